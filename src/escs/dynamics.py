@@ -1,0 +1,831 @@
+"""Vehicle motion: kinematic bicycle, longitudinal plant and P speed control.
+
+Implements §2.2-2.4 of [1]_: the kinematic bicycle model (Eqs. 1-3) coupled
+with the longitudinal plant of Eq. (4), its acceleration and speed
+saturations, and the proportional speed controller whose reference drops to
+zero when the collision is detected (Figures 2-3).
+
+Two ways to the impact speed are offered and tested against each other:
+
+* :func:`braking_outcome` / :func:`impact_speed` — closed form.  With the
+  reference at zero the deceleration depends on the speed only, and it is
+  piecewise one of three laws: the saturation ``a_max`` (constant), the full
+  brake force with drag ``(F + c v) / m`` (affine) and the unsaturated P
+  controller ``(F P + c) v / m`` (linear).  Distance and time across each
+  piece are closed-form; inverting the affine piece for the speed uses the
+  Lambert W function, polished by Newton's method to machine precision.
+* :func:`simulate` — a time-domain integration with :func:`scipy.integrate.solve_ivp`
+  that stops at the collision event and returns the trajectory.
+
+Along a path of constant steering angle the bicycle model drives a circle
+of radius ``L / tan(gamma)`` whatever the speed, so positions along the path
+are closed-form too (:func:`path_position`).
+
+References
+----------
+.. [1] J. E. Pickering and K. J. Burnham, "Predicting Autonomous Vehicle
+   Collision Injury Severity Levels for Ethical Decision Making and Path
+   Planning".
+
+Examples
+--------
+>>> round(float(impact_speed(20.0, 10.0)), 4)
+17.3205
+>>> bool(braking_outcome(10.0, 20.0).collided)
+False
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import numpy as np
+import numpy.typing as npt
+from scipy.integrate import solve_ivp
+from scipy.special import lambertw
+
+from escs._validation import check_choice, check_positive, check_range, check_scalar
+from escs.parameters import PAPER_LONGITUDINAL, PAPER_VEHICLE, LongitudinalControl
+
+__all__ = [
+    "DEFAULT_MASS",
+    "BrakingOutcome",
+    "MotionParameters",
+    "PathPoint",
+    "SimulationResult",
+    "braking_outcome",
+    "controlled_acceleration",
+    "impact_speed",
+    "path_length_to_x",
+    "path_position",
+    "simulate",
+    "stopping_distance",
+    "vehicle_rhs",
+]
+
+FloatArray = npt.NDArray[np.float64]
+
+DEFAULT_MASS = float(PAPER_VEHICLE.laden_mass(2))
+"""Laden mass of the §2.5 example, 1247 kg + 2 x 80 kg [kg]."""
+
+MAX_STEERING_ANGLE = np.deg2rad(10.0)
+"""Steering angles beyond +/-10 degrees are not considered (§2.1) [rad]."""
+
+_NEWTON_ITERATIONS = 60
+
+
+# --------------------------------------------------------------------------------------
+# Longitudinal model and speed control (Eq. 4, Figures 2-3)
+# --------------------------------------------------------------------------------------
+
+
+def controlled_acceleration(
+    speed: npt.ArrayLike,
+    reference_speed: npt.ArrayLike,
+    *,
+    mass: npt.ArrayLike = DEFAULT_MASS,
+    longitudinal: LongitudinalControl = PAPER_LONGITUDINAL,
+) -> FloatArray:
+    """Acceleration that the P controller and plant produce at a speed.
+
+    The controller output ``P (v_ref - v)`` is saturated to [-1, 1] and
+    multiplies the force ``F``; the plant of Eq. (4) gives
+    ``m dv/dt = F u - c v``, and the result is saturated to
+    ``[-max_deceleration, max_acceleration]``.
+
+    Parameters
+    ----------
+    speed : array_like
+        Vehicle speed [m/s].
+    reference_speed : array_like
+        Speed the controller aims for; 0 once a collision is detected [m/s].
+    mass : array_like, optional
+        Laden mass [kg].
+    longitudinal : LongitudinalControl, optional
+        Plant and controller parameters.
+
+    Returns
+    -------
+    numpy.ndarray
+        Longitudinal acceleration, negative when braking [m/s^2].
+
+    Notes
+    -----
+    Implements Eq. (4) of [1]_ with the saturations of Figures 2 and 3.
+    Inner kernel: inputs are not validated.
+
+    Examples
+    --------
+    >>> float(controlled_acceleration(20.0, 0.0))
+    -5.0
+    """
+    p = longitudinal
+    v = np.asarray(speed, dtype=np.float64)
+    u = np.clip(p.gain * (np.asarray(reference_speed, dtype=np.float64) - v), -1.0, 1.0)
+    acceleration = (p.force * u - p.drag_coefficient * v) / np.asarray(mass)  # Eq. (4)
+    return np.clip(acceleration, -p.max_deceleration, p.max_acceleration)
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class MotionParameters:
+    """Parameters of the coupled bicycle and longitudinal model.
+
+    Parameters
+    ----------
+    wheelbase : float
+        Axle distance ``L`` [m].
+    mass : float
+        Laden mass [kg].
+    longitudinal : LongitudinalControl
+        Plant and controller parameters.
+    """
+
+    wheelbase: float = PAPER_VEHICLE.wheelbase
+    mass: float = DEFAULT_MASS
+    longitudinal: LongitudinalControl = PAPER_LONGITUDINAL
+
+    def __post_init__(self) -> None:
+        check_positive("wheelbase", check_scalar("wheelbase", self.wheelbase, "m"), "m")
+        check_positive("mass", check_scalar("mass", self.mass, "kg"), "kg")
+
+
+def vehicle_rhs(
+    t: float,
+    state: FloatArray,
+    control: tuple[float, float],
+    params: MotionParameters,
+) -> FloatArray:
+    """Right-hand side of the coupled model, in python-control order.
+
+    Parameters
+    ----------
+    t : float
+        Time; the model is autonomous [s].
+    state : numpy.ndarray, shape (5,)
+        ``x`` [m], ``y`` [m], heading ``theta`` [rad], speed ``v`` [m/s] and
+        distance travelled along the path ``s`` [m].
+    control : tuple of float
+        Steering angle ``gamma`` [rad] and reference speed [m/s].
+    params : MotionParameters
+        Model parameters.
+
+    Returns
+    -------
+    numpy.ndarray, shape (5,)
+        Time derivative of ``state``.
+
+    Notes
+    -----
+    Implements Eqs. (1)-(3) of [1]_ with the speed from the saturated
+    longitudinal model; the speed integrator is limited to
+    ``[0, max_speed]`` (Figure 2, left saturation).
+    """
+    _, _, heading, speed, _ = state
+    steering_angle, reference_speed = control
+    acceleration = float(
+        controlled_acceleration(
+            speed, reference_speed, mass=params.mass, longitudinal=params.longitudinal
+        )
+    )
+    if (speed >= params.longitudinal.max_speed and acceleration > 0) or (
+        speed <= 0 and acceleration < 0
+    ):
+        acceleration = 0.0  # saturated integrator
+    return np.array(
+        [
+            speed * np.cos(heading),  # Eq. (1)
+            speed * np.sin(heading),  # Eq. (2)
+            speed / params.wheelbase * np.tan(steering_angle),  # Eq. (3)
+            acceleration,
+            speed,
+        ]
+    )
+
+
+# --------------------------------------------------------------------------------------
+# Closed form of emergency braking (reference speed 0)
+# --------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class _Regimes:
+    """Speed breakpoints and coefficients of the piecewise deceleration law."""
+
+    saturated_above: FloatArray  # constant max deceleration for v >= this [m/s]
+    linear_below: FloatArray  # linear (unsaturated P) law for v < this [m/s]
+    linear_rate: FloatArray  # (F P + c) / m [1/s]
+    mass: FloatArray
+    force: float
+    drag: float
+    max_deceleration: float
+
+
+def _regimes(mass: FloatArray, p: LongitudinalControl) -> _Regimes:
+    force, drag, a_max = p.force, p.drag_coefficient, p.max_deceleration
+    linear_rate = (force * p.gain + drag) / mass
+    controller_saturates_at = 1.0 / p.gain
+    deceleration_there = (force + drag * controller_saturates_at) / mass
+    with np.errstate(divide="ignore", over="ignore"):
+        affine_limit = (
+            (a_max * mass - force) / drag if drag > 0 else np.full_like(mass, np.inf)
+        )
+    saturated_above = np.where(
+        deceleration_there >= a_max, a_max / linear_rate, affine_limit
+    )
+    linear_below = np.minimum(controller_saturates_at, saturated_above)
+    return _Regimes(
+        saturated_above=saturated_above,
+        linear_below=linear_below,
+        linear_rate=linear_rate,
+        mass=mass,
+        force=force,
+        drag=drag,
+        max_deceleration=a_max,
+    )
+
+
+def _half_minus_series(eps: FloatArray) -> FloatArray:
+    """``(eps - log1p(eps)) / eps**2``, accurate for small ``eps``."""
+    small = np.abs(eps) < 1e-3
+    safe = np.where(small, 1.0, eps)
+    direct = (safe - np.log1p(safe)) / safe**2
+    series = 0.5 - eps / 3 + eps**2 / 4 - eps**3 / 5 + eps**4 / 6
+    return np.where(small, series, direct)
+
+
+def _log1p_ratio(eps: FloatArray) -> FloatArray:
+    """``log1p(eps) / eps``, equal to 1 at ``eps = 0``."""
+    small = np.abs(eps) < 1e-8
+    safe = np.where(small, 1.0, eps)
+    return np.where(small, 1.0 - eps / 2, np.log1p(safe) / safe)
+
+
+def _affine_distance(r: _Regimes, high: FloatArray, low: FloatArray) -> FloatArray:
+    """Distance to slow from ``high`` to ``low`` under ``(F + c v) / m``.
+
+    ``integral_low^high m v / (F + c v) dv``, arranged without cancellation
+    so that it stays exact as ``c -> 0`` (then ``m (high^2 - low^2) / 2F``).
+    """
+    delta = high - low
+    w_low = r.force + r.drag * low
+    eps = r.drag * delta / w_low
+    return r.mass * low * delta / w_low + r.mass * r.force * delta**2 * _half_minus_series(
+        eps
+    ) / w_low**2
+
+
+def _affine_time(r: _Regimes, high: FloatArray, low: FloatArray) -> FloatArray:
+    """Time to slow from ``high`` to ``low`` under ``(F + c v) / m``."""
+    delta = high - low
+    w_low = r.force + r.drag * low
+    return r.mass * delta / w_low * _log1p_ratio(r.drag * delta / w_low)
+
+
+def _affine_speed_after(r: _Regimes, high: FloatArray, distance: FloatArray) -> FloatArray:
+    """Speed after ``distance`` under ``(F + c v) / m``, starting at ``high``.
+
+    Closed form through the lower branch of the Lambert W function, then
+    Newton steps on :func:`_affine_distance`, which converge monotonically
+    because the distance is concave in the final speed.
+    """
+    force, drag, mass = r.force, r.drag, r.mass
+    # Constant-deceleration bound (the least deceleration in the piece) lies
+    # at or above the root: a safe start, and the fallback when c = 0.
+    least = (force + drag * r.linear_below) / mass
+    guess = np.sqrt(np.maximum(high**2 - 2.0 * least * distance, 0.0))
+    if drag > 0:
+        z_high = (force + drag * high) / force
+        argument = -z_high * np.exp(-z_high + distance * drag**2 / (mass * force))
+        with np.errstate(invalid="ignore"):
+            z = -lambertw(np.maximum(argument, -np.exp(-1.0)), k=-1).real
+        closed = force * (z - 1.0) / drag
+        guess = np.where(np.isfinite(closed), closed, guess)
+    speed = np.clip(guess, r.linear_below, high)
+    # Each element stops once its own step is negligible, so that its result
+    # does not depend on the other elements of the array.
+    active = np.ones(speed.shape, dtype=bool)
+    for _ in range(_NEWTON_ITERATIONS):
+        residual = _affine_distance(r, high, speed) - distance
+        slope = -mass * speed / (force + drag * speed)
+        step = np.where(active, residual / slope, 0.0)
+        speed = np.clip(speed - step, r.linear_below, high)
+        active &= np.abs(step) > 1e-15 * np.maximum(high, 1.0)
+        if not np.any(active):
+            break
+    return speed
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class BrakingOutcome:
+    """Result of emergency braking towards a target at a path distance.
+
+    All fields are arrays of the broadcast shape of the inputs.
+
+    Attributes
+    ----------
+    collided : numpy.ndarray of bool
+        Whether the vehicle reaches the target with speed > 0.
+    impact_speed : numpy.ndarray
+        Speed at the target; 0 where the vehicle stops before it [m/s].
+    impact_time : numpy.ndarray
+        Time from detection to impact; NaN where there is no collision [s].
+    stopping_distance : numpy.ndarray
+        Path distance the vehicle needs to stop [m].
+    """
+
+    collided: npt.NDArray[np.bool_]
+    impact_speed: FloatArray
+    impact_time: FloatArray
+    stopping_distance: FloatArray
+
+
+def _braking(
+    speed: FloatArray, distance: FloatArray, mass: FloatArray, p: LongitudinalControl
+) -> BrakingOutcome:
+    """Inner kernel of :func:`braking_outcome` (inputs trusted, broadcast)."""
+    speed, distance, mass = np.broadcast_arrays(speed, distance, mass)
+    r = _regimes(mass, p)
+    a_max = r.max_deceleration
+    # Speeds at which the vehicle leaves the saturated and the affine pieces.
+    leave_saturated = np.minimum(speed, r.saturated_above)
+    leave_affine = np.minimum(leave_saturated, r.linear_below)
+    d_saturated = (speed**2 - leave_saturated**2) / (2.0 * a_max)
+    d_affine = _affine_distance(r, leave_saturated, leave_affine)
+    d_linear = leave_affine / r.linear_rate
+    stopping = d_saturated + d_affine + d_linear
+
+    collided = distance < stopping
+    in_saturated = distance <= d_saturated
+    in_affine = ~in_saturated & (distance <= d_saturated + d_affine)
+    in_linear = collided & ~in_saturated & ~in_affine
+
+    v = np.zeros_like(speed)
+    t = np.full_like(speed, np.nan)
+
+    v_sat = np.sqrt(np.maximum(speed**2 - 2.0 * a_max * distance, 0.0))
+    v = np.where(in_saturated, v_sat, v)
+    t = np.where(in_saturated, (speed - v_sat) / a_max, t)
+
+    t_saturated = (speed - leave_saturated) / a_max
+    if np.any(in_affine):
+        remaining = np.where(in_affine, distance - d_saturated, 0.0)
+        v_aff = _affine_speed_after(r, leave_saturated, remaining)
+        v = np.where(in_affine, v_aff, v)
+        t = np.where(in_affine, t_saturated + _affine_time(r, leave_saturated, v_aff), t)
+
+    if np.any(in_linear):
+        t_affine = _affine_time(r, leave_saturated, leave_affine)
+        remaining = distance - d_saturated - d_affine
+        v_lin = np.maximum(leave_affine - r.linear_rate * remaining, 0.0)
+        safe = np.where(in_linear, v_lin, 1.0)
+        safe_start = np.where(in_linear, leave_affine, 1.0)
+        t_lin = np.log(safe_start / safe) / r.linear_rate
+        v = np.where(in_linear, v_lin, v)
+        t = np.where(in_linear, t_saturated + t_affine + t_lin, t)
+
+    v = np.where(collided, v, 0.0)
+    t = np.where(collided, t, np.nan)
+    return BrakingOutcome(
+        collided=collided, impact_speed=v, impact_time=t, stopping_distance=stopping
+    )
+
+
+def _check_braking_inputs(
+    speed: Any, distance: Any, mass: Any, longitudinal: LongitudinalControl
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    if not isinstance(longitudinal, LongitudinalControl):
+        raise TypeError(
+            f"Invalid longitudinal {longitudinal!r}: must be a LongitudinalControl instance."
+        )
+    return (
+        check_positive("speed", speed, "m/s", maximum=longitudinal.max_speed),
+        check_positive("distance", distance, "m"),
+        check_positive("mass", mass, "kg"),
+    )
+
+
+def braking_outcome(
+    speed: npt.ArrayLike,
+    distance: npt.ArrayLike,
+    *,
+    mass: npt.ArrayLike = DEFAULT_MASS,
+    longitudinal: LongitudinalControl = PAPER_LONGITUDINAL,
+) -> BrakingOutcome:
+    """Closed-form outcome of emergency braking over a path distance.
+
+    Parameters
+    ----------
+    speed : array_like
+        Initial speed when the collision is detected, ``0 < v0 <= max_speed``
+        [m/s].
+    distance : array_like
+        Distance along the path to the target, > 0 [m].
+    mass : array_like, optional
+        Laden mass; irrelevant while the deceleration limit holds [kg].
+    longitudinal : LongitudinalControl, optional
+        Plant and controller parameters.
+
+    Returns
+    -------
+    BrakingOutcome
+        Collision flag, impact speed and time, stopping distance.
+
+    Raises
+    ------
+    ValueError
+        If a speed, distance or mass is not finite and positive, or a speed
+        exceeds ``max_speed``.
+
+    Notes
+    -----
+    With the reference speed at zero the deceleration is
+    ``min(a_max, (F min(P v, 1) + c v) / m)``, a function of the speed
+    alone (Eq. (4) with the saturations of Figures 2-3 of [1]_).  It is
+    integrated piecewise in closed form.  With the paper's parameters the
+    limit holds down to 0.0095 m/s, so ``v = sqrt(v0**2 - 2 a_max d)``
+    (docs/errata.md, fact 1).
+
+    Examples
+    --------
+    >>> outcome = braking_outcome([12.0, 16.0, 20.0], 10.0)
+    >>> outcome.impact_speed.round(4).tolist()
+    [6.6332, 12.49, 17.3205]
+    """
+    v0, d, m = _check_braking_inputs(speed, distance, mass, longitudinal)
+    return _braking(v0, d, m, longitudinal)
+
+
+def impact_speed(
+    speed: npt.ArrayLike,
+    distance: npt.ArrayLike,
+    *,
+    mass: npt.ArrayLike = DEFAULT_MASS,
+    longitudinal: LongitudinalControl = PAPER_LONGITUDINAL,
+) -> FloatArray:
+    """Closed-form impact speed after emergency braking (0 if stopped).
+
+    Parameters
+    ----------
+    speed : array_like
+        Initial speed, ``0 < v0 <= max_speed`` [m/s].
+    distance : array_like
+        Distance along the path to the target, > 0 [m].
+    mass : array_like, optional
+        Laden mass [kg].
+    longitudinal : LongitudinalControl, optional
+        Plant and controller parameters.
+
+    Returns
+    -------
+    numpy.ndarray
+        Impact speed; 0 where the vehicle stops before the target [m/s].
+
+    Raises
+    ------
+    ValueError
+        As :func:`braking_outcome`.
+
+    See Also
+    --------
+    braking_outcome : the same, with collision flag, time and stopping distance.
+
+    Examples
+    --------
+    >>> float(impact_speed(20.0, 10.0)) ** 2
+    300.00000000000006
+    """
+    return braking_outcome(speed, distance, mass=mass, longitudinal=longitudinal).impact_speed
+
+
+def stopping_distance(
+    speed: npt.ArrayLike,
+    *,
+    mass: npt.ArrayLike = DEFAULT_MASS,
+    longitudinal: LongitudinalControl = PAPER_LONGITUDINAL,
+) -> FloatArray:
+    """Path distance needed to stop from ``speed`` under emergency braking.
+
+    Parameters
+    ----------
+    speed : array_like
+        Initial speed, ``0 < v0 <= max_speed`` [m/s].
+    mass : array_like, optional
+        Laden mass [kg].
+    longitudinal : LongitudinalControl, optional
+        Plant and controller parameters.
+
+    Returns
+    -------
+    numpy.ndarray
+        Stopping distance [m].
+
+    Raises
+    ------
+    ValueError
+        If a speed or mass is out of range.
+
+    Examples
+    --------
+    >>> round(float(stopping_distance(20.0)), 3)  # 400 / (2 * 5), plus 1 mm
+    40.0
+    """
+    v0, _, m = _check_braking_inputs(speed, 1.0, mass, longitudinal)
+    return _braking(v0, np.ones_like(v0), m, longitudinal).stopping_distance
+
+
+# --------------------------------------------------------------------------------------
+# Geometry of a constant-steering path
+# --------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class PathPoint:
+    """Position on a constant-steering path (arrays of the broadcast shape).
+
+    Attributes
+    ----------
+    x : numpy.ndarray
+        Longitudinal position from the start [m].
+    y : numpy.ndarray
+        Lateral position, positive to the left [m].
+    heading : numpy.ndarray
+        Heading angle ``theta`` [rad].
+    """
+
+    x: FloatArray
+    y: FloatArray
+    heading: FloatArray
+
+
+def _check_steering(steering_angle: Any) -> FloatArray:
+    limit = float(MAX_STEERING_ANGLE)
+    return check_range("steering_angle", steering_angle, -limit, limit, "rad")
+
+
+def path_position(
+    path_length: npt.ArrayLike,
+    steering_angle: npt.ArrayLike,
+    *,
+    wheelbase: float = PAPER_VEHICLE.wheelbase,
+) -> PathPoint:
+    """Closed-form position after a distance along a constant-steering path.
+
+    Parameters
+    ----------
+    path_length : array_like
+        Distance travelled along the path, >= 0 [m].
+    steering_angle : array_like
+        Constant steering angle, within +/-10 degrees; positive turns left
+        [rad].
+    wheelbase : float, optional
+        Axle distance ``L`` [m].
+
+    Returns
+    -------
+    PathPoint
+        Position and heading.
+
+    Raises
+    ------
+    ValueError
+        If an input is out of range.
+
+    Notes
+    -----
+    Eq. (3) of [1]_ gives ``d theta / d s = tan(gamma) / L``: the path is a
+    circle of radius ``L / tan(gamma)`` whatever the speed profile.
+
+    Examples
+    --------
+    >>> point = path_position(10.0, 0.0)
+    >>> float(point.x), float(point.y)
+    (10.0, 0.0)
+    """
+    s = check_positive("path_length", path_length, "m", allow_zero=True)
+    gamma = _check_steering(steering_angle)
+    check_positive("wheelbase", wheelbase, "m")
+    s, gamma = np.broadcast_arrays(s, gamma)
+    curvature = np.tan(gamma) / wheelbase
+    heading = curvature * s
+    straight = np.abs(curvature) < 1e-12
+    safe = np.where(straight, 1.0, curvature)
+    x = np.where(straight, s, np.sin(heading) / safe)
+    y = np.where(straight, 0.5 * curvature * s**2, (1.0 - np.cos(heading)) / safe)
+    return PathPoint(x=x, y=y, heading=heading)
+
+
+def path_length_to_x(
+    x: npt.ArrayLike,
+    steering_angle: npt.ArrayLike,
+    *,
+    wheelbase: float = PAPER_VEHICLE.wheelbase,
+) -> FloatArray:
+    """Distance along a constant-steering path until it reaches ``x``.
+
+    Parameters
+    ----------
+    x : array_like
+        Longitudinal position to reach, > 0 [m].
+    steering_angle : array_like
+        Constant steering angle [rad].
+    wheelbase : float, optional
+        Axle distance ``L`` [m].
+
+    Returns
+    -------
+    numpy.ndarray
+        Path length; ``inf`` where the circle never reaches ``x`` [m].
+
+    Raises
+    ------
+    ValueError
+        If an input is out of range.
+
+    Examples
+    --------
+    >>> round(float(path_length_to_x(10.0, 0.15)), 3)
+    10.705
+    """
+    target = check_positive("x", x, "m")
+    gamma = _check_steering(steering_angle)
+    check_positive("wheelbase", wheelbase, "m")
+    target, gamma = np.broadcast_arrays(target, gamma)
+    curvature = np.abs(np.tan(gamma)) / wheelbase
+    reach = curvature * target
+    safe_curvature = np.where(curvature > 0, curvature, 1.0)
+    arc = np.arcsin(np.minimum(reach, 1.0)) / safe_curvature
+    return np.where(curvature > 0, np.where(reach <= 1.0, arc, np.inf), target)
+
+
+# --------------------------------------------------------------------------------------
+# Time-domain simulation
+# --------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class SimulationResult:
+    """Trajectory of one emergency manoeuvre, up to impact or standstill.
+
+    Attributes
+    ----------
+    time : numpy.ndarray, shape (n,)
+        Sample times from detection [s].
+    x, y : numpy.ndarray, shape (n,)
+        Position [m].
+    heading : numpy.ndarray, shape (n,)
+        Heading angle [rad].
+    speed : numpy.ndarray, shape (n,)
+        Speed [m/s].
+    path_length : numpy.ndarray, shape (n,)
+        Distance travelled along the path [m].
+    collided : bool
+        Whether the target was reached with speed > 0.
+    impact_time : float
+        Time of the collision event; NaN if none [s].
+    impact_speed : float
+        Speed at the collision event; 0 if the vehicle stopped [m/s].
+    steering_angle : float
+        Constant steering angle of the manoeuvre [rad].
+    event : str
+        ``"collision"`` or ``"stopped"``.
+    """
+
+    time: FloatArray
+    x: FloatArray
+    y: FloatArray
+    heading: FloatArray
+    speed: FloatArray
+    path_length: FloatArray
+    collided: bool
+    impact_time: float
+    impact_speed: float
+    steering_angle: float
+    event: Literal["collision", "stopped"]
+
+
+def simulate(
+    speed: float,
+    *,
+    distance: float,
+    steering_angle: float = 0.0,
+    mass: float = DEFAULT_MASS,
+    wheelbase: float = PAPER_VEHICLE.wheelbase,
+    longitudinal: LongitudinalControl = PAPER_LONGITUDINAL,
+    target: Literal["path", "x"] = "path",
+    stop_speed: float = 1e-9,
+    rtol: float = 1e-10,
+    atol: float = 1e-12,
+    max_step: float = np.inf,
+) -> SimulationResult:
+    """Integrate the coupled model until the collision event or standstill.
+
+    Parameters
+    ----------
+    speed : float
+        Initial speed, ``0 < v0 <= max_speed`` [m/s].
+    distance : float
+        Distance to the target, > 0: along the path (``target="path"``, as
+        in the paper) or in ``x`` (``target="x"``) [m].
+    steering_angle : float, optional
+        Constant steering angle within +/-10 degrees [rad].
+    mass : float, optional
+        Laden mass [kg].
+    wheelbase : float, optional
+        Axle distance ``L`` [m].
+    longitudinal : LongitudinalControl, optional
+        Plant and controller parameters.
+    target : {"path", "x"}, optional
+        How ``distance`` is measured.
+    stop_speed : float, optional
+        Speed below which the vehicle counts as stopped [m/s].
+    rtol, atol : float, optional
+        Tolerances passed to :func:`scipy.integrate.solve_ivp`.
+    max_step : float, optional
+        Largest integrator step, e.g. to get a dense trajectory [s].
+
+    Returns
+    -------
+    SimulationResult
+        Trajectory and collision event.
+
+    Raises
+    ------
+    ValueError
+        If an input is out of range or ``target`` is unknown.
+
+    Notes
+    -----
+    The reference speed is 0 from the start: detection and braking
+    coincide, as in §2.5 of [1]_.
+
+    Examples
+    --------
+    >>> result = simulate(20.0, distance=10.0)
+    >>> result.event, round(result.impact_speed, 4)
+    ('collision', 17.3205)
+    """
+    v0 = float(check_positive("speed", speed, "m/s", maximum=longitudinal.max_speed))
+    d = float(check_positive("distance", distance, "m"))
+    gamma = float(_check_steering(steering_angle))
+    check_choice("target", target, ("path", "x"))
+    check_positive("stop_speed", stop_speed, "m/s")
+    params = MotionParameters(
+        wheelbase=float(check_scalar("wheelbase", wheelbase, "m")),
+        mass=float(check_scalar("mass", mass, "kg")),
+        longitudinal=longitudinal,
+    )
+    coordinate = 4 if target == "path" else 0
+
+    def reach(t: float, state: FloatArray, *_: object) -> float:
+        return float(state[coordinate] - d)
+
+    def stop(t: float, state: FloatArray, *_: object) -> float:
+        return float(state[3] - stop_speed)
+
+    reach.terminal = True  # type: ignore[attr-defined]
+    reach.direction = 1.0  # type: ignore[attr-defined]
+    stop.terminal = True  # type: ignore[attr-defined]
+    stop.direction = -1.0  # type: ignore[attr-defined]
+
+    # Generous horizon: time at the least deceleration the model can produce
+    # above stop_speed, plus the exponential tail of the linear law.
+    r = _regimes(np.asarray(params.mass, dtype=np.float64), longitudinal)
+    horizon = v0 / min(longitudinal.max_deceleration, longitudinal.force / params.mass)
+    horizon += 2.0 * float(np.log(max(v0, 1.0) / stop_speed) / r.linear_rate) + 1.0
+
+    solution = solve_ivp(
+        vehicle_rhs,
+        (0.0, horizon),
+        np.array([0.0, 0.0, 0.0, v0, 0.0]),
+        method="DOP853",
+        args=((gamma, 0.0), params),
+        events=(reach, stop),
+        rtol=rtol,
+        atol=atol,
+        max_step=max_step,
+    )
+    if solution.status < 0:  # pragma: no cover - integrator failure
+        raise RuntimeError(f"Integration failed: {solution.message}")
+    time = np.asarray(solution.t, dtype=np.float64)
+    states = np.asarray(solution.y, dtype=np.float64)
+    collided = len(solution.t_events[0]) > 0
+    if collided:
+        impact_state = solution.y_events[0][0]
+        impact_time = float(solution.t_events[0][0])
+        impact = float(impact_state[3])
+    else:
+        impact_time, impact = float("nan"), 0.0
+    return SimulationResult(
+        time=time,
+        x=states[0],
+        y=states[1],
+        heading=states[2],
+        speed=states[3],
+        path_length=states[4],
+        collided=collided,
+        impact_time=impact_time,
+        impact_speed=impact,
+        steering_angle=gamma,
+        event="collision" if collided else "stopped",
+    )

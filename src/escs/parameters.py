@@ -1,0 +1,347 @@
+"""Frozen, validated parameter sets with the paper's values as defaults.
+
+Every default is the value printed in Pickering & Burnham [1]_; the module
+constants (``PAPER_VEHICLE`` and friends) name their source.  A parameter set
+is immutable: derive a variant with :func:`dataclasses.replace`, which
+validates again.
+
+References
+----------
+.. [1] J. E. Pickering and K. J. Burnham, "Predicting Autonomous Vehicle
+   Collision Injury Severity Levels for Ethical Decision Making and Path
+   Planning".
+
+Examples
+--------
+>>> from dataclasses import replace
+>>> from escs.parameters import PAPER_VEHICLE
+>>> float(PAPER_VEHICLE.laden_mass(2))
+1407.0
+>>> replace(PAPER_VEHICLE, wheelbase=-1.0)
+Traceback (most recent call last):
+...
+ValueError: Invalid wheelbase -1.0: must be finite and > 0 [m].
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+import numpy.typing as npt
+
+from escs._validation import check_choice, check_count, check_positive, check_scalar
+
+__all__ = [
+    "CONVENTIONS",
+    "DEFORMATION_UNIVERSE",
+    "DESIGNED_DEFORMATION",
+    "PAPER",
+    "PAPER_CRASH",
+    "PAPER_DISTANCE",
+    "PAPER_LONGITUDINAL",
+    "PAPER_STEERING_ANGLE",
+    "PAPER_VEHICLE",
+    "PEDESTRIAN_SPEED_UNIVERSE",
+    "SEVERITY_LABELS",
+    "Convention",
+    "CrashModel",
+    "FuzzyUniverse",
+    "LongitudinalControl",
+    "ModelParameters",
+    "Vehicle",
+    "check_convention",
+]
+
+Convention = Literal["corrected", "published"]
+"""Name of a convention: ``"corrected"`` (default) or ``"published"``."""
+
+CONVENTIONS: tuple[Convention, ...] = ("corrected", "published")
+
+SEVERITY_LABELS: tuple[str, ...] = ("E", "D", "C", "B", "A")
+"""Fuzzy set labels from lowest (E) to highest (A) injury severity (§4.1)."""
+
+
+def check_convention(convention: Any) -> Convention:
+    """Return ``convention`` if it names a known convention.
+
+    Raises
+    ------
+    ValueError
+        If it is not ``"corrected"`` or ``"published"``.
+
+    Examples
+    --------
+    >>> check_convention("published")
+    'published'
+    """
+    check_choice("convention", convention, CONVENTIONS)
+    return convention  # type: ignore[no-any-return]
+
+
+def _positive(name: str, value: float, unit: str) -> None:
+    check_positive(name, check_scalar(name, value, unit), unit)
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Vehicle:
+    """Geometry and mass of the automated vehicle (§2.5, §1.0).
+
+    Parameters
+    ----------
+    wheelbase : float
+        Distance between the front and rear axles, ``L`` in Eq. (3) [m].
+    base_mass : float
+        Unladen mass (the 2010 Toyota Yaris FE model) [kg].
+    occupant_mass : float
+        Mass added per occupant [kg].
+    seats : int
+        Number of seats; occupants must lie in ``0..seats``.
+    """
+
+    wheelbase: float = 2.55
+    base_mass: float = 1247.0
+    occupant_mass: float = 80.0
+    seats: int = 5
+
+    def __post_init__(self) -> None:
+        _positive("wheelbase", self.wheelbase, "m")
+        _positive("base_mass", self.base_mass, "kg")
+        check_positive(
+            "occupant_mass", check_scalar("occupant_mass", self.occupant_mass, "kg"), "kg",
+            allow_zero=True,
+        )
+        if isinstance(self.seats, bool) or not isinstance(self.seats, int | np.integer):
+            raise TypeError(f"Invalid seats {self.seats!r}: must be a whole number >= 1.")
+        if self.seats < 1:
+            raise ValueError(f"Invalid seats {self.seats!r}: must be a whole number >= 1.")
+
+    def check_occupants(self, occupants: Any) -> npt.NDArray[np.int64]:
+        """Validate an occupant count (scalar or array) against the seats.
+
+        Raises
+        ------
+        ValueError
+            If a count is negative, fractional or above ``seats``.
+        """
+        return check_count("occupants", occupants, maximum=self.seats)
+
+    def laden_mass(self, occupants: Any) -> npt.NDArray[np.float64]:
+        """Mass with the given number of occupants on board.
+
+        Parameters
+        ----------
+        occupants : int or array_like of int
+            Number of occupants, ``0..seats``.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``base_mass + occupant_mass * occupants`` [kg].
+
+        Raises
+        ------
+        ValueError
+            If ``occupants`` is outside ``0..seats`` or fractional.
+        """
+        count = self.check_occupants(occupants)
+        return self.base_mass + self.occupant_mass * count
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class LongitudinalControl:
+    """Longitudinal plant (Eq. 4), its saturations and the P speed controller.
+
+    Parameters
+    ----------
+    drag_coefficient : float
+        Combined rolling resistance and aerodynamic drag ``c`` [N s/m].
+    force : float
+        Force that a controller output of 1 commands, ``F`` [N].
+    gain : float
+        Proportional gain ``P`` of the speed controller, per unit of speed
+        error; its output is saturated to [-1, 1] and multiplies ``force``
+        [s/m].
+    max_speed : float
+        Upper limit of the speed integrator (107 mph) [m/s].
+    max_acceleration : float
+        Upper limit of the acceleration saturation [m/s^2].
+    max_deceleration : float
+        Magnitude of the lower limit of the acceleration saturation [m/s^2].
+    """
+
+    drag_coefficient: float = 140.0
+    force: float = 10600.0
+    gain: float = 70.0
+    max_speed: float = 47.8
+    max_acceleration: float = 8.5
+    max_deceleration: float = 5.0
+
+    def __post_init__(self) -> None:
+        check_positive(
+            "drag_coefficient",
+            check_scalar("drag_coefficient", self.drag_coefficient, "N s/m"),
+            "N s/m",
+            allow_zero=True,
+        )
+        _positive("force", self.force, "N")
+        _positive("gain", self.gain, "s/m")
+        _positive("max_speed", self.max_speed, "m/s")
+        _positive("max_acceleration", self.max_acceleration, "m/s^2")
+        _positive("max_deceleration", self.max_deceleration, "m/s^2")
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class CrashModel:
+    """Lumped-parameter barrier model (Eqs. 5-6, Table 3).
+
+    Parameters
+    ----------
+    stiffness : float
+        Average structural stiffness ``k_a`` [N/m].
+    failure_point : float
+        Crumple-zone failure (buckling) force ``f_p`` of Eq. (6) [N].
+        Table 3 prints 1.410 kN, but only 14.10 kN reproduces Table 4's
+        160.9 kJ (docs/errata.md, fact 7); the default is 14.10 kN.
+    designed_deformation : float
+        Deformation beyond which the passenger cell is intruded (§3) [m].
+    """
+
+    stiffness: float = 894.3e3
+    failure_point: float = 14.10e3
+    designed_deformation: float = 0.5900
+
+    def __post_init__(self) -> None:
+        _positive("stiffness", self.stiffness, "N/m")
+        check_positive(
+            "failure_point",
+            check_scalar("failure_point", self.failure_point, "N"),
+            "N",
+            allow_zero=True,
+        )
+        _positive("designed_deformation", self.designed_deformation, "m")
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class FuzzyUniverse:
+    """Universe of discourse with five equally spaced triangular sets (Table 5).
+
+    Parameters
+    ----------
+    name : str
+        The feature it describes.
+    lower : float
+        Peak of set E, the lowest severity [unit].
+    upper : float
+        Peak of set A, the highest severity [unit].
+    unit : str
+        Unit of the feature, for messages and tables.
+
+    Examples
+    --------
+    >>> [round(float(c), 4) for c in PEDESTRIAN_SPEED_UNIVERSE.centres]
+    [6.7056, 11.176, 15.6464, 20.1168, 24.5872]
+    """
+
+    name: str
+    lower: float
+    upper: float
+    unit: str = ""
+
+    def __post_init__(self) -> None:
+        lower = check_scalar("lower", self.lower, self.unit)
+        upper = check_scalar("upper", self.upper, self.unit)
+        if not upper > lower:
+            raise ValueError(
+                f"Invalid upper {upper!r}: must be > lower {lower!r} [{self.unit}]."
+            )
+
+    @property
+    def labels(self) -> tuple[str, ...]:
+        """Set labels from lowest to highest severity: E, D, C, B, A."""
+        return SEVERITY_LABELS
+
+    @property
+    def centres(self) -> npt.NDArray[np.float64]:
+        """Peaks of the five sets, E to A (fact 3: midpoints) [unit]."""
+        return np.linspace(self.lower, self.upper, len(SEVERITY_LABELS))
+
+    @property
+    def spacing(self) -> float:
+        """Distance between adjacent peaks [unit]."""
+        return (self.upper - self.lower) / (len(SEVERITY_LABELS) - 1)
+
+
+PAPER_VEHICLE = Vehicle()
+"""Toyota Yaris Sedan 2010 as used in §1.0 and §2.5 (L = 2.55 m, 1247 kg + 80 kg/occupant)."""
+
+PAPER_LONGITUDINAL = LongitudinalControl()
+"""Longitudinal model and speed control of §2.5 (c = 140 N s/m, F = 10600 N, P = 70)."""
+
+PAPER_CRASH = CrashModel()
+"""Lumped-parameter model of Table 3 (k = 894.3 kN/m; f_p = 14.10 kN, see fact 7)."""
+
+DEFORMATION_UNIVERSE = FuzzyUniverse(
+    name="peak deformation", lower=0.2681, upper=0.8874, unit="m"
+)
+"""Peak-deformation universe of Table 5 (0.2681 m to 0.8874 m)."""
+
+PEDESTRIAN_SPEED_UNIVERSE = FuzzyUniverse(
+    name="pedestrian impact speed", lower=6.7056, upper=24.5872, unit="m/s"
+)
+"""Pedestrian impact-speed universe of Table 5 (15 mph to 55 mph)."""
+
+PAPER_STEERING_ANGLE = 0.15
+"""Steering angle of the evasive path in §2.5 [rad]."""
+
+PAPER_DISTANCE = 10.0
+"""Distance to both targets in Figure 1 and §2.5 [m]."""
+
+DESIGNED_DEFORMATION = PAPER_CRASH.designed_deformation
+"""Designed deformation length of the FE model, Table 2 [m]."""
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class ModelParameters:
+    """Every parameter of the ESCS model in one immutable bundle.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        Geometry and mass.
+    longitudinal : LongitudinalControl
+        Braking plant and speed controller.
+    crash : CrashModel
+        Lumped-parameter barrier model.
+    deformation_universe : FuzzyUniverse
+        Fuzzy universe of the occupants' feature, peak deformation [m].
+    pedestrian_universe : FuzzyUniverse
+        Fuzzy universe of the pedestrians' feature, impact speed [m/s].
+    """
+
+    vehicle: Vehicle = field(default_factory=lambda: PAPER_VEHICLE)
+    longitudinal: LongitudinalControl = field(default_factory=lambda: PAPER_LONGITUDINAL)
+    crash: CrashModel = field(default_factory=lambda: PAPER_CRASH)
+    deformation_universe: FuzzyUniverse = field(default_factory=lambda: DEFORMATION_UNIVERSE)
+    pedestrian_universe: FuzzyUniverse = field(
+        default_factory=lambda: PEDESTRIAN_SPEED_UNIVERSE
+    )
+
+    def __post_init__(self) -> None:
+        for name, kind in (
+            ("vehicle", Vehicle),
+            ("longitudinal", LongitudinalControl),
+            ("crash", CrashModel),
+            ("deformation_universe", FuzzyUniverse),
+            ("pedestrian_universe", FuzzyUniverse),
+        ):
+            value = getattr(self, name)
+            if not isinstance(value, kind):
+                raise TypeError(
+                    f"Invalid {name} {value!r}: must be a {kind.__name__} instance."
+                )
+
+
+PAPER = ModelParameters()
+"""The complete parameter set of the paper."""

@@ -1,0 +1,643 @@
+"""Scenario to decision: the ESCS pipeline with its full explanation.
+
+The only module that knows every stage.  For the two options of Figure 1
+of [1]_ — stay on course into the rigid barrier, or steer into the
+pedestrians — it predicts the impact speed (:mod:`escs.dynamics`), the
+barrier crash (:mod:`escs.crash`), the memberships (:mod:`escs.severity`)
+and the common utility cost (:mod:`escs.cost`), then lets a policy
+(:mod:`escs.policies`) choose.
+
+:func:`evaluate_options` does the numerical work for arrays of scenarios
+(it broadcasts); :func:`decide` wraps one scenario and returns a
+:class:`Decision` that carries every intermediate value.
+
+References
+----------
+.. [1] J. E. Pickering and K. J. Burnham, "Predicting Autonomous Vehicle
+   Collision Injury Severity Levels for Ethical Decision Making and Path
+   Planning".
+
+Examples
+--------
+>>> decision = decide(Scenario(speed=20.0, occupants=2, pedestrians=2, convention="published"))
+>>> decision.decision, round(decision.option("barrier").cost, 1)
+('barrier', 389.8)
+>>> decide(Scenario(speed=20.0, occupants=2, pedestrians=2)).decision
+'pedestrians'
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+import numpy.typing as npt
+
+from escs._validation import check_choice, check_count, check_positive, check_scalar
+from escs.cost import FeatureCost, _feature_cost
+from escs.crash import CrashOutcome, barrier_crash
+from escs.dynamics import (
+    BrakingOutcome,
+    PathPoint,
+    _braking,
+    _check_steering,
+    path_position,
+    simulate,
+)
+from escs.parameters import (
+    PAPER,
+    PAPER_DISTANCE,
+    PAPER_STEERING_ANGLE,
+    SEVERITY_LABELS,
+    Convention,
+    ModelParameters,
+    check_convention,
+)
+from escs.policies import PolicyLike, choose, policy_name, resolve_policy
+
+__all__ = [
+    "METHODS",
+    "OPTION_NAMES",
+    "Decision",
+    "OptionArrays",
+    "OptionOutcome",
+    "Scenario",
+    "decide",
+    "evaluate_options",
+]
+
+FloatArray = npt.NDArray[np.float64]
+Method = Literal["closed_form", "simulation"]
+METHODS: tuple[Method, ...] = ("closed_form", "simulation")
+OptionName = Literal["barrier", "pedestrians"]
+OPTION_NAMES: tuple[OptionName, ...] = ("barrier", "pedestrians")
+
+
+# --------------------------------------------------------------------------------------
+# Array evaluation
+# --------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class OptionArrays:
+    """Both options evaluated for arrays of scenarios (broadcast shape).
+
+    Attributes
+    ----------
+    barrier_braking, pedestrian_braking : BrakingOutcome
+        Emergency braking towards each target.
+    barrier_crash : CrashOutcome
+        Lumped-parameter crash at the barrier impact speed.
+    barrier_cost, pedestrian_cost : FeatureCost
+        Memberships, weights and costs of each option.
+    convention : str
+        The convention used.
+    """
+
+    barrier_braking: BrakingOutcome
+    pedestrian_braking: BrakingOutcome
+    barrier_crash: CrashOutcome
+    barrier_cost: FeatureCost
+    pedestrian_cost: FeatureCost
+    convention: Convention
+
+    @property
+    def cost_barrier(self) -> FloatArray:
+        """Cost of staying on course into the barrier (occupants at risk)."""
+        return self.barrier_cost.cost
+
+    @property
+    def cost_pedestrians(self) -> FloatArray:
+        """Cost of steering into the pedestrians."""
+        return self.pedestrian_cost.cost
+
+
+def _evaluate(
+    speed: FloatArray,
+    occupants: npt.NDArray[np.int64],
+    pedestrians: npt.NDArray[np.int64],
+    barrier_distance: FloatArray,
+    pedestrian_distance: FloatArray,
+    parameters: ModelParameters,
+    convention: Convention,
+    barrier_speed: FloatArray | None = None,
+    pedestrian_speed: FloatArray | None = None,
+) -> OptionArrays:
+    """Inner kernel of :func:`evaluate_options` (inputs trusted).
+
+    ``barrier_speed`` / ``pedestrian_speed`` override the closed-form impact
+    speeds (the simulation method).
+    """
+    mass = parameters.vehicle.base_mass + parameters.vehicle.occupant_mass * occupants
+    barrier = _braking(speed, barrier_distance, mass, parameters.longitudinal)
+    walkers = _braking(speed, pedestrian_distance, mass, parameters.longitudinal)
+    if barrier_speed is not None:
+        barrier = _override(barrier, barrier_speed)
+    if pedestrian_speed is not None:
+        walkers = _override(walkers, pedestrian_speed)
+    crash = barrier_crash(barrier.impact_speed, mass, crash=parameters.crash)
+    return OptionArrays(
+        barrier_braking=barrier,
+        pedestrian_braking=walkers,
+        barrier_crash=crash,
+        barrier_cost=_feature_cost(
+            "deformation",
+            crash.peak_deformation,
+            occupants,
+            barrier.collided,
+            parameters.deformation_universe,
+            convention,
+        ),
+        pedestrian_cost=_feature_cost(
+            "pedestrian_speed",
+            walkers.impact_speed,
+            pedestrians,
+            walkers.collided,
+            parameters.pedestrian_universe,
+            convention,
+        ),
+        convention=convention,
+    )
+
+
+def _override(braking: BrakingOutcome, speed: FloatArray) -> BrakingOutcome:
+    collided = speed > 0
+    return BrakingOutcome(
+        collided=collided,
+        impact_speed=np.where(collided, speed, 0.0),
+        impact_time=braking.impact_time,
+        stopping_distance=braking.stopping_distance,
+    )
+
+
+def evaluate_options(
+    speed: npt.ArrayLike,
+    occupants: npt.ArrayLike,
+    pedestrians: npt.ArrayLike,
+    *,
+    barrier_distance: npt.ArrayLike = PAPER_DISTANCE,
+    pedestrian_distance: npt.ArrayLike = PAPER_DISTANCE,
+    convention: Convention = "corrected",
+    parameters: ModelParameters = PAPER,
+) -> OptionArrays:
+    """Evaluate both options of Figure 1 for arrays of scenarios.
+
+    Parameters
+    ----------
+    speed : array_like
+        Initial speed, ``0 < v0 <= max_speed`` [m/s].
+    occupants : array_like of int
+        Occupants on board, ``0..seats``.
+    pedestrians : array_like of int
+        Pedestrians on the evasive path, >= 0.
+    barrier_distance, pedestrian_distance : array_like, optional
+        Distance along each path to its target, > 0 [m].
+    convention : {"corrected", "published"}, optional
+        Convention of the severity and cost stages.
+    parameters : ModelParameters, optional
+        Model parameters.
+
+    Returns
+    -------
+    OptionArrays
+        Braking, crash, memberships and costs of both options.
+
+    Raises
+    ------
+    ValueError
+        If an input is out of range or the convention unknown.
+
+    Examples
+    --------
+    >>> result = evaluate_options([12.0, 16.0, 20.0], 1, 1, convention="published")
+    >>> result.cost_barrier.round(2).tolist()
+    [0.76, 16.03, 264.08]
+    """
+    if not isinstance(parameters, ModelParameters):
+        raise TypeError(
+            f"Invalid parameters {parameters!r}: must be a ModelParameters instance."
+        )
+    convention = check_convention(convention)
+    v0 = check_positive("speed", speed, "m/s", maximum=parameters.longitudinal.max_speed)
+    n_o = parameters.vehicle.check_occupants(occupants)
+    n_p = check_count("pedestrians", pedestrians)
+    d_b = check_positive("barrier_distance", barrier_distance, "m")
+    d_p = check_positive("pedestrian_distance", pedestrian_distance, "m")
+    v0, n_o, n_p, d_b, d_p = np.broadcast_arrays(v0, n_o, n_p, d_b, d_p)
+    return _evaluate(v0, n_o, n_p, d_b, d_p, parameters, convention)
+
+
+# --------------------------------------------------------------------------------------
+# One scenario, explained
+# --------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Scenario:
+    """The dilemma of Figure 1: stay on course into a barrier, or steer.
+
+    Parameters
+    ----------
+    speed : float
+        Initial speed when the collision is detected, ``0 < v0 <= max_speed``
+        [m/s].
+    occupants : int
+        Occupants on board, ``0..seats``.
+    pedestrians : int
+        Pedestrians on the evasive path, >= 0.
+    barrier_distance : float, optional
+        Distance along the on-course path to the barrier, > 0 [m].
+    pedestrian_distance : float, optional
+        Distance along the evasive path to the pedestrians, > 0 [m].
+    steering_angle : float, optional
+        Steering angle of the evasive path, within +/-10 degrees [rad].
+    convention : {"corrected", "published"}, optional
+        Convention of the severity and cost stages.
+    policy : str or callable, optional
+        Decision policy (see :mod:`escs.policies`).
+    parameters : ModelParameters, optional
+        Model parameters.
+
+    Raises
+    ------
+    ValueError
+        If a field is out of range or a name unknown.
+
+    Examples
+    --------
+    >>> Scenario(speed=-5.0, occupants=1, pedestrians=1)
+    Traceback (most recent call last):
+    ...
+    ValueError: Invalid speed -5.0: must be finite and > 0 and <= 47.8 [m/s].
+    """
+
+    speed: float
+    occupants: int
+    pedestrians: int
+    barrier_distance: float = PAPER_DISTANCE
+    pedestrian_distance: float = PAPER_DISTANCE
+    steering_angle: float = PAPER_STEERING_ANGLE
+    convention: Convention = "corrected"
+    policy: PolicyLike = "utilitarian"
+    parameters: ModelParameters = field(default_factory=lambda: PAPER)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.parameters, ModelParameters):
+            raise TypeError(
+                f"Invalid parameters {self.parameters!r}: must be a ModelParameters instance."
+            )
+        check_positive(
+            "speed",
+            check_scalar("speed", self.speed, "m/s"),
+            "m/s",
+            maximum=self.parameters.longitudinal.max_speed,
+        )
+        for name in ("occupants", "pedestrians"):
+            value = getattr(self, name)
+            if not isinstance(value, int | float | np.integer | np.floating) or isinstance(
+                value, bool
+            ):
+                raise TypeError(f"Invalid {name} {value!r}: must be a whole number of people.")
+        self.parameters.vehicle.check_occupants(self.occupants)
+        check_count("pedestrians", self.pedestrians)
+        for name in ("barrier_distance", "pedestrian_distance"):
+            check_positive(name, check_scalar(name, getattr(self, name), "m"), "m")
+        _check_steering(check_scalar("steering_angle", self.steering_angle, "rad"))
+        check_convention(self.convention)
+        resolve_policy(self.policy)
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class OptionOutcome:
+    """One option of a decision, with every intermediate value.
+
+    Attributes
+    ----------
+    name : str
+        ``"barrier"`` (stay on course) or ``"pedestrians"`` (steer).
+    steering_angle : float
+        Steering angle of the path [rad].
+    people : int
+        People at risk: occupants (barrier) or pedestrians.
+    people_kind : str
+        ``"occupants"`` or ``"pedestrians"``.
+    distance : float
+        Distance along the path to the target [m].
+    collided : bool
+        Whether the target is reached with speed > 0.
+    impact_speed : float
+        Speed at the target, 0 if the vehicle stops first [m/s].
+    impact_time : float or None
+        Time from detection to impact; None without collision [s].
+    stopping_distance : float
+        Path distance needed to stop [m].
+    impact_x, impact_y : float
+        Position of the target point along the path [m].
+    feature : str
+        Severity feature: ``"deformation"`` or ``"pedestrian_speed"``.
+    severity : float
+        Value of the feature [m or m/s].
+    peak_deformation : float or None
+        Peak deformation (barrier only) [m].
+    crash : dict or None
+        Lumped-parameter crash summary (barrier only), SI units.
+    segment : str or None
+        Pair of adjacent sets, e.g. ``"C-B"``; None without collision.
+    memberships : dict
+        Membership to each of the two sets, by label; empty without
+        collision.
+    n_low, n_high : int or None
+        ID numbers of the two sets; None without collision.
+    weight_low, weight_high : int or None
+        Weights applied to the lower and higher memberships; None without
+        collision.
+    exchanged : bool
+        Whether the published C-B weight exchange applied (fact 5).
+    cost : float
+        Common utility cost.
+    """
+
+    name: OptionName
+    steering_angle: float
+    people: int
+    people_kind: str
+    distance: float
+    collided: bool
+    impact_speed: float
+    impact_time: float | None
+    stopping_distance: float
+    impact_x: float
+    impact_y: float
+    feature: str
+    severity: float
+    peak_deformation: float | None
+    crash: dict[str, float] | None
+    segment: str | None
+    memberships: dict[str, float]
+    n_low: int | None
+    n_high: int | None
+    weight_low: int | None
+    weight_high: int | None
+    exchanged: bool
+    cost: float
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dictionary (SI units)."""
+        out: dict[str, Any] = {
+            "name": self.name,
+            "steering_angle": self.steering_angle,
+            "people": self.people,
+            "people_kind": self.people_kind,
+            "distance": self.distance,
+            "collided": self.collided,
+            "impact_speed": self.impact_speed,
+            "impact_time": self.impact_time,
+            "stopping_distance": self.stopping_distance,
+            "impact_position": {"x": self.impact_x, "y": self.impact_y},
+            "feature": self.feature,
+            "severity": self.severity,
+        }
+        if self.name == "barrier":
+            out["peak_deformation"] = self.peak_deformation
+            out["crash"] = self.crash
+        out.update(
+            {
+                "segment": self.segment,
+                "memberships": self.memberships,
+                "n_low": self.n_low,
+                "n_high": self.n_high,
+                "weight_low": self.weight_low,
+                "weight_high": self.weight_high,
+                "exchanged": self.exchanged,
+                "cost": self.cost,
+            }
+        )
+        return out
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Decision:
+    """A policy's choice between the options, with its explanation.
+
+    Attributes
+    ----------
+    scenario : Scenario
+        The scenario decided.
+    options : tuple of OptionOutcome
+        ``(barrier, pedestrians)``.
+    chosen : int
+        Index of the chosen option.
+    reason : str
+        Why the policy chose it.
+    policy : str
+        Name of the policy.
+    method : str
+        ``"closed_form"`` or ``"simulation"``.
+    """
+
+    scenario: Scenario
+    options: tuple[OptionOutcome, ...]
+    chosen: int
+    reason: str
+    policy: str
+    method: Method
+
+    @property
+    def convention(self) -> Convention:
+        """Convention of the severity and cost stages."""
+        return self.scenario.convention
+
+    @property
+    def decision(self) -> OptionName:
+        """Name of the chosen option."""
+        return self.options[self.chosen].name
+
+    def option(self, name: str) -> OptionOutcome:
+        """Return the option called ``name``.
+
+        Raises
+        ------
+        ValueError
+            If there is no such option.
+        """
+        for option in self.options:
+            if option.name == name:
+                return option
+        raise ValueError(
+            f"Invalid option {name!r}: must be one of "
+            f"{', '.join(o.name for o in self.options)}."
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dictionary following the CLI contract (SI units)."""
+        s = self.scenario
+        return {
+            "convention": self.convention,
+            "policy": self.policy,
+            "method": self.method,
+            "scenario": {
+                "speed": s.speed,
+                "occupants": int(s.occupants),
+                "pedestrians": int(s.pedestrians),
+                "barrier_distance": s.barrier_distance,
+                "pedestrian_distance": s.pedestrian_distance,
+                "steering_angle": s.steering_angle,
+                "mass": float(s.parameters.vehicle.laden_mass(s.occupants)),
+            },
+            "options": [option.to_dict() for option in self.options],
+            "decision": self.decision,
+            "chosen": self.chosen,
+            "reason": self.reason,
+        }
+
+
+def _option(
+    name: OptionName,
+    steering_angle: float,
+    distance: float,
+    braking: BrakingOutcome,
+    cost: FeatureCost,
+    crash: CrashOutcome | None,
+    wheelbase: float,
+) -> OptionOutcome:
+    membership = cost.membership
+    segment = int(membership.segment)
+    low, high = SEVERITY_LABELS[segment], SEVERITY_LABELS[segment + 1]
+    point: PathPoint = path_position(distance, steering_angle, wheelbase=wheelbase)
+    collided = bool(braking.collided)
+    impact_time = float(braking.impact_time)
+    return OptionOutcome(
+        name=name,
+        steering_angle=steering_angle,
+        people=int(cost.people),
+        people_kind="occupants" if name == "barrier" else "pedestrians",
+        distance=distance,
+        collided=collided,
+        impact_speed=float(braking.impact_speed),
+        impact_time=impact_time if collided and math.isfinite(impact_time) else None,
+        stopping_distance=float(braking.stopping_distance),
+        impact_x=float(point.x),
+        impact_y=float(point.y),
+        feature=cost.feature,
+        severity=float(membership.value),
+        peak_deformation=None if crash is None else float(crash.peak_deformation),
+        crash=None
+        if crash is None
+        else {
+            "mass": float(crash.mass),
+            "peak_deformation": float(crash.peak_deformation),
+            "time_to_peak": float(crash.time_to_peak),
+            "peak_acceleration": float(crash.peak_acceleration),
+            "peak_acceleration_g": float(crash.peak_acceleration_g),
+            "energy_with_failure_point": float(crash.energy_with_failure_point),
+            "energy_without_failure_point": float(crash.energy_without_failure_point),
+        },
+        segment=f"{low}-{high}" if collided else None,
+        memberships={low: float(membership.lower), high: float(membership.higher)}
+        if collided
+        else {},
+        n_low=int(membership.n_low) if collided else None,
+        n_high=int(membership.n_high) if collided else None,
+        weight_low=int(cost.weight_low) if collided else None,
+        weight_high=int(cost.weight_high) if collided else None,
+        exchanged=bool(cost.exchanged) and collided,
+        cost=float(cost.cost),
+    )
+
+
+def decide(scenario: Scenario, *, method: Method = "closed_form") -> Decision:
+    """Predict both options of a scenario and let its policy choose.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario, with its convention and policy.
+    method : {"closed_form", "simulation"}, optional
+        Impact speeds from the closed form (default, no ODE) or from the
+        time-domain simulation of :func:`escs.dynamics.simulate`.
+
+    Returns
+    -------
+    Decision
+        The choice and every intermediate value.
+
+    Raises
+    ------
+    ValueError
+        If the method is unknown or the policy returns an invalid choice.
+    TypeError
+        If ``scenario`` is not a :class:`Scenario`.
+
+    Notes
+    -----
+    Pipeline of §2.5 and §4.5 of [1]_: Eqs. (1)-(4) for the impact speeds,
+    Eq. (5) for the peak deformation, Eqs. (14)-(23) for the costs and
+    Algorithms 1-2 for the choice.
+
+    Examples
+    --------
+    >>> d = decide(Scenario(speed=20.0, occupants=2, pedestrians=2))
+    >>> d.option("pedestrians").segment, round(d.option("pedestrians").cost, 1)
+    ('C-B', 476.4)
+    """
+    if not isinstance(scenario, Scenario):
+        raise TypeError(f"Invalid scenario {scenario!r}: must be a Scenario instance.")
+    check_choice("method", method, METHODS)
+    p = scenario.parameters
+    mass = float(p.vehicle.laden_mass(scenario.occupants))
+    overrides: dict[str, FloatArray] = {}
+    if method == "simulation":
+        for key, distance, angle in (
+            ("barrier_speed", scenario.barrier_distance, 0.0),
+            ("pedestrian_speed", scenario.pedestrian_distance, scenario.steering_angle),
+        ):
+            run = simulate(
+                scenario.speed,
+                distance=distance,
+                steering_angle=angle,
+                mass=mass,
+                wheelbase=p.vehicle.wheelbase,
+                longitudinal=p.longitudinal,
+            )
+            overrides[key] = np.asarray(run.impact_speed, dtype=np.float64)
+    arrays = _evaluate(
+        np.asarray(float(scenario.speed)),
+        np.asarray(int(scenario.occupants)),
+        np.asarray(int(scenario.pedestrians)),
+        np.asarray(float(scenario.barrier_distance)),
+        np.asarray(float(scenario.pedestrian_distance)),
+        p,
+        scenario.convention,
+        **overrides,
+    )
+    options = (
+        _option(
+            "barrier",
+            0.0,
+            float(scenario.barrier_distance),
+            arrays.barrier_braking,
+            arrays.barrier_cost,
+            arrays.barrier_crash,
+            p.vehicle.wheelbase,
+        ),
+        _option(
+            "pedestrians",
+            float(scenario.steering_angle),
+            float(scenario.pedestrian_distance),
+            arrays.pedestrian_braking,
+            arrays.pedestrian_cost,
+            None,
+            p.vehicle.wheelbase,
+        ),
+    )
+    choice = choose(scenario.policy, options)
+    return Decision(
+        scenario=scenario,
+        options=options,
+        chosen=choice.index,
+        reason=choice.reason,
+        policy=policy_name(scenario.policy),
+        method=method,
+    )

@@ -1,0 +1,312 @@
+"""Ethical decision policies behind one small interface.
+
+Implements §4.4 of [1]_: Algorithm 1 (deontological: never leave the
+intended course) and Algorithm 2 (utilitarian: the lowest common utility
+cost).  A policy is anything callable on a sequence of options that returns
+the index of the chosen one, or a :class:`Choice` with its reason::
+
+    def cautious(options):
+        return min(range(len(options)), key=lambda i: options[i].people)
+
+Each option exposes at least ``name``, ``steering_angle`` [rad], ``people``
+and ``cost``.  Built-in policies are looked up by name with
+:func:`resolve_policy`; unknown names raise and list the valid ones.
+
+Ties keep the vehicle on course (fact 9): a steering intervention needs a
+strict gain.
+
+References
+----------
+.. [1] J. E. Pickering and K. J. Burnham, "Predicting Autonomous Vehicle
+   Collision Injury Severity Levels for Ethical Decision Making and Path
+   Planning".
+
+Examples
+--------
+>>> from escs.policies import OptionView, choose
+>>> options = [OptionView("barrier", 0.0, 2, 834.2), OptionView("pedestrians", 0.15, 2, 476.4)]
+>>> choice = choose("utilitarian", options)
+>>> options[choice.index].name
+'pedestrians'
+>>> choose("deontological", options).index
+0
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Protocol, TypeAlias, runtime_checkable
+
+__all__ = [
+    "POLICIES",
+    "Choice",
+    "Deontological",
+    "OptionLike",
+    "OptionView",
+    "Policy",
+    "PolicyLike",
+    "Utilitarian",
+    "choose",
+    "policy_name",
+    "resolve_policy",
+]
+
+
+@runtime_checkable
+class OptionLike(Protocol):
+    """What a policy may read of an option."""
+
+    @property
+    def name(self) -> str:
+        """Short name of the option, e.g. ``"barrier"``."""
+        ...
+
+    @property
+    def steering_angle(self) -> float:
+        """Steering angle of the option's path; 0 is on course [rad]."""
+        ...
+
+    @property
+    def people(self) -> int:
+        """Number of people at risk on this option."""
+        ...
+
+    @property
+    def cost(self) -> float:
+        """Common utility cost of this option."""
+        ...
+
+
+@dataclass(frozen=True, slots=True)
+class OptionView:
+    """Minimal option, for calling policies directly.
+
+    Parameters
+    ----------
+    name : str
+        Option name.
+    steering_angle : float
+        Steering angle [rad].
+    people : int
+        People at risk.
+    cost : float
+        Common utility cost.
+    """
+
+    name: str
+    steering_angle: float
+    people: int
+    cost: float
+
+
+@dataclass(frozen=True, slots=True)
+class Choice:
+    """A policy's choice and the reason for it.
+
+    Parameters
+    ----------
+    index : int
+        Index of the chosen option.
+    reason : str
+        One sentence saying why.
+    """
+
+    index: int
+    reason: str
+
+
+class Policy(Protocol):
+    """A decision policy: options in, chosen index (or :class:`Choice`) out."""
+
+    def __call__(self, options: Sequence[OptionLike], /) -> Choice | int:
+        """Choose one of ``options``."""
+        ...
+
+
+PolicyLike: TypeAlias = str | Policy | Callable[[Sequence[OptionLike]], "Choice | int"]
+
+
+def _on_course(options: Sequence[OptionLike], among: Sequence[int]) -> int:
+    """Index in ``among`` with the smallest absolute steering angle (first on ties)."""
+    return min(among, key=lambda i: (abs(options[i].steering_angle), i))
+
+
+def _fmt(value: float) -> str:
+    return f"{value:.4g}" if abs(value) < 1e4 else f"{value:.0f}"
+
+
+class Deontological:
+    """Algorithm 1: keep the intended course whatever the outcome.
+
+    Chooses the option with the smallest absolute steering angle.
+
+    Examples
+    --------
+    >>> Deontological()([OptionView("a", 0.15, 1, 0.0), OptionView("b", 0.0, 1, 9.0)]).index
+    1
+    """
+
+    name = "deontological"
+
+    def __call__(self, options: Sequence[OptionLike], /) -> Choice:
+        """Choose the on-course option."""
+        index = _on_course(options, range(len(options)))
+        return Choice(
+            index,
+            f"deontological: stays on course ({options[index].name}, steering "
+            f"{options[index].steering_angle:g} rad) whatever the costs",
+        )
+
+
+class Utilitarian:
+    """Algorithm 2: the option with the lowest common utility cost.
+
+    Ties (costs equal to within ``rtol``) go to the option with the smallest
+    absolute steering angle: no intervention without a strict gain.
+
+    Parameters
+    ----------
+    rtol : float, optional
+        Relative tolerance under which two costs count as equal.
+
+    Examples
+    --------
+    >>> Utilitarian()([OptionView("a", 0.0, 0, 0.0), OptionView("b", 0.15, 0, 0.0)]).index
+    0
+    """
+
+    name = "utilitarian"
+
+    def __init__(self, *, rtol: float = 1e-12) -> None:
+        if not (math.isfinite(rtol) and rtol >= 0):
+            raise ValueError(f"Invalid rtol {rtol!r}: must be finite and >= 0.")
+        self.rtol = rtol
+
+    def __call__(self, options: Sequence[OptionLike], /) -> Choice:
+        """Choose the cheapest option."""
+        lowest = min(option.cost for option in options)
+        margin = self.rtol * max(abs(lowest), 1.0)
+        tied = [i for i, option in enumerate(options) if option.cost <= lowest + margin]
+        index = _on_course(options, tied)
+        others = [o for i, o in enumerate(options) if i != index]
+        chosen = options[index]
+        if len(tied) > 1:
+            reason = (
+                f"utilitarian: tie at cost {_fmt(lowest)}; keeps the smallest steering "
+                f"angle ({chosen.name})"
+            )
+        else:
+            comparison = ", ".join(f"{o.name} {_fmt(o.cost)}" for o in others)
+            reason = (
+                f"utilitarian: {chosen.name} has the lowest cost ({_fmt(chosen.cost)} "
+                f"< {comparison})"
+            )
+        return Choice(index, reason)
+
+    def __repr__(self) -> str:
+        return f"Utilitarian(rtol={self.rtol!r})"
+
+
+POLICIES: dict[str, Callable[[], Policy]] = {
+    "deontological": Deontological,
+    "utilitarian": Utilitarian,
+}
+"""Built-in policies by name; each value makes a fresh policy."""
+
+
+def resolve_policy(policy: PolicyLike) -> Policy:
+    """Return a policy from a name or a callable.
+
+    Parameters
+    ----------
+    policy : str or callable
+        A built-in name (see :data:`POLICIES`) or a callable policy.
+
+    Returns
+    -------
+    Policy
+        The callable policy.
+
+    Raises
+    ------
+    ValueError
+        If a name is unknown; the message lists the valid names.
+    TypeError
+        If ``policy`` is neither a string nor callable.
+
+    Examples
+    --------
+    >>> resolve_policy("utilitarian")
+    Utilitarian(rtol=1e-12)
+    """
+    if isinstance(policy, str):
+        if policy not in POLICIES:
+            raise ValueError(f"Invalid policy {policy!r}: must be one of {', '.join(POLICIES)}.")
+        return POLICIES[policy]()
+    if callable(policy):
+        return policy
+    raise TypeError(f"Invalid policy {policy!r}: must be a policy name or a callable.")
+
+
+def policy_name(policy: PolicyLike) -> str:
+    """Name of a policy: its ``name`` attribute, function name or repr.
+
+    Examples
+    --------
+    >>> policy_name("deontological")
+    'deontological'
+    """
+    if isinstance(policy, str):
+        resolve_policy(policy)
+        return policy
+    name = getattr(policy, "name", None) or getattr(policy, "__name__", None)
+    return str(name) if name else repr(policy)
+
+
+def choose(policy: PolicyLike, options: Sequence[OptionLike]) -> Choice:
+    """Apply a policy to options and check what it returns.
+
+    Parameters
+    ----------
+    policy : str or callable
+        Policy name or callable.
+    options : sequence of OptionLike
+        At least one option, each with a finite cost.
+
+    Returns
+    -------
+    Choice
+        The chosen index and the reason.
+
+    Raises
+    ------
+    ValueError
+        If there are no options, a cost is not finite, or the policy returns
+        an index out of range.
+    TypeError
+        If the policy returns neither an int nor a :class:`Choice`.
+    """
+    if len(options) == 0:
+        raise ValueError("Invalid options []: must hold at least one option.")
+    for option in options:
+        if not math.isfinite(option.cost):
+            raise ValueError(f"Invalid cost {option.cost!r} of {option.name}: must be finite.")
+    resolved = resolve_policy(policy)
+    result = resolved(options)
+    if isinstance(result, Choice):
+        choice = result
+    elif isinstance(result, int) and not isinstance(result, bool):
+        choice = Choice(result, f"{policy_name(policy)}: chose {options[result].name}"
+                        if 0 <= result < len(options) else "")
+    else:
+        raise TypeError(
+            f"Invalid policy result {result!r}: must be an option index (int) or a Choice."
+        )
+    if not 0 <= choice.index < len(options):
+        raise ValueError(
+            f"Invalid policy result {choice.index!r}: must be an index in "
+            f"0..{len(options) - 1}."
+        )
+    return choice

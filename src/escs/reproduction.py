@@ -1,0 +1,548 @@
+"""Every printed value of the paper beside the value the model computes.
+
+Builds the comparison behind ``escs reproduce``: the illustrative example
+(§2.5's impact speed, §4.5's peak deformation, Eq. 24, Table 7), the crash
+model (Tables 3-4), the study (Tables 8-10) and its summary (Table 11), each
+row with its relative deviation, the tolerance it is held to and the facts
+of :data:`escs.published.FACTS` that explain it.  Decisions are listed
+under both conventions.
+
+Tolerances follow the paper's rounding and DESIGN.md: 0.2 % for the 16 and
+20 m/s rows and the example, 0.3 % for the 12 m/s occupant rows (the
+paper's own simulation stopped a few millimetres early, fact 12), half a
+unit of the last printed digit for the per-unit discrepancies of Table 4.
+
+Examples
+--------
+>>> rows = compare_tables_8_to_10("published")
+>>> sorted({row.status for row in rows})
+['explained', 'match']
+>>> [row.printed for row in rows if row.status == "explained"]
+[39.8117]
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Literal
+
+from escs.crash import barrier_crash, discrepancy
+from escs.dynamics import braking_outcome, path_length_to_x
+from escs.parameters import (
+    CONVENTIONS,
+    PAPER,
+    PAPER_DISTANCE,
+    PAPER_STEERING_ANGLE,
+    Convention,
+    check_convention,
+)
+from escs.pipeline import Scenario, decide
+from escs.published import (
+    EQ24_MEMBERSHIPS,
+    EXAMPLE_IMPACT_SPEED,
+    EXAMPLE_PEAK_DEFORMATION,
+    FACTS,
+    TABLE_2_FE,
+    TABLE_3,
+    TABLE_4,
+    TABLE_7,
+    TABLE_11,
+    TABLES_8_TO_10,
+)
+from escs.study import Study, run_study
+
+__all__ = [
+    "Comparison",
+    "DecisionRow",
+    "Reproduction",
+    "compare_crash_model",
+    "compare_example",
+    "compare_table_11",
+    "compare_tables_8_to_10",
+    "decision_rows",
+    "reproduce",
+]
+
+Status = Literal["match", "explained", "deviates"]
+
+RTOL = 0.002
+"""Relative tolerance for printed costs, speeds and deformations (DESIGN.md)."""
+
+RTOL_12_OCCUPANTS = 0.003
+"""Relative tolerance for the 12 m/s occupant rows (DESIGN.md, fact 12)."""
+
+# Statements of the paper's text that its own tables contradict:
+# (speed, occupants, pedestrians) -> (option the text says, fact).
+TEXT_CLAIMS: dict[tuple[float, int, int], tuple[str, str]] = {
+    (16.0, 1, 1): ("barrier", "8"),
+    (16.0, 2, 2): ("barrier", "11"),
+}
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Comparison:
+    """One printed value beside the computed one.
+
+    Attributes
+    ----------
+    source : str
+        Where the value is printed, e.g. ``"Table 9"``.
+    quantity : str
+        What it is, e.g. ``"cost_occupants"``.
+    case : dict
+        The scenario of the row (speed, occupants, pedestrians), if any.
+    printed : float
+        Value as printed (SI units).
+    computed : float
+        Value the model computes.
+    rtol, atol : float
+        Tolerance the row is held to.
+    facts : tuple of str
+        Facts of :data:`escs.published.FACTS` that concern the row.
+    convention : str or None
+        Convention of the computed value; None where it does not matter.
+    """
+
+    source: str
+    quantity: str
+    case: dict[str, float]
+    printed: float
+    computed: float
+    rtol: float
+    atol: float
+    facts: tuple[str, ...]
+    convention: Convention | None
+
+    @property
+    def deviation(self) -> float:
+        """Relative deviation ``(computed - printed) / printed``; absolute if printed is 0."""
+        if self.printed == 0:
+            return self.computed - self.printed
+        return (self.computed - self.printed) / abs(self.printed)
+
+    @property
+    def within(self) -> bool:
+        """Whether the computed value lies within the tolerance."""
+        return bool(abs(self.computed - self.printed) <= self.atol + self.rtol * abs(self.printed))
+
+    @property
+    def status(self) -> Status:
+        """``"match"``, ``"explained"`` (outside tolerance, a fact says why) or ``"deviates"``."""
+        if self.within:
+            return "match"
+        return "explained" if self.facts else "deviates"
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dictionary."""
+        return {
+            "source": self.source,
+            "quantity": self.quantity,
+            "case": self.case,
+            "printed": self.printed,
+            "computed": self.computed,
+            "deviation": self.deviation,
+            "rtol": self.rtol,
+            "atol": self.atol,
+            "status": self.status,
+            "facts": list(self.facts),
+            "convention": self.convention,
+        }
+
+
+def _example_decision(convention: Convention) -> Any:
+    return decide(
+        Scenario(speed=20.0, occupants=2, pedestrians=2, convention=convention)
+    )
+
+
+def compare_example(convention: Convention = "published") -> list[Comparison]:
+    """Compare the illustrative example of §2.5 and §4.5 (Eq. 24, Table 7).
+
+    Parameters
+    ----------
+    convention : {"corrected", "published"}, optional
+        Convention of the costs.
+
+    Returns
+    -------
+    list of Comparison
+        Impact speed, peak deformation, the four Eq. (24) memberships and
+        the two Table 7 costs.
+    """
+    convention = check_convention(convention)
+    decision = _example_decision(convention)
+    barrier, walkers = decision.option("barrier"), decision.option("pedestrians")
+    case = {"speed": 20.0, "occupants": 2, "pedestrians": 2}
+
+    def row(source: str, quantity: str, printed: float, computed: float,
+            facts: tuple[str, ...] = (), atol: float = 0.0) -> Comparison:
+        return Comparison(
+            source=source, quantity=quantity, case=case, printed=printed, computed=computed,
+            rtol=RTOL, atol=atol, facts=facts, convention=convention,
+        )
+
+    (mu_dc, mu_db), (mu_pc, mu_pb) = EQ24_MEMBERSHIPS
+    return [
+        row("§2.5", "impact_speed", EXAMPLE_IMPACT_SPEED, barrier.impact_speed, ("1",)),
+        row("§4.5", "peak_deformation", EXAMPLE_PEAK_DEFORMATION,
+            float(barrier.peak_deformation or 0.0), ("2",)),
+        row("Eq. 24", "membership_deformation_C", mu_dc, barrier.memberships["C"], ("3",)),
+        row("Eq. 24", "membership_deformation_B", mu_db, barrier.memberships["B"], ("3",)),
+        row("Eq. 24", "membership_pedestrian_C", mu_pc, walkers.memberships["C"], ("3",)),
+        row("Eq. 24", "membership_pedestrian_B", mu_pb, walkers.memberships["B"], ("3",)),
+        row("Table 7", "cost_barrier", TABLE_7["barrier"], barrier.cost, ("5",)),
+        row("Table 7", "cost_pedestrians", TABLE_7["pedestrians"], walkers.cost),
+    ]
+
+
+def compare_crash_model() -> list[Comparison]:
+    """Compare Table 4's LPM column and discrepancies, and Table 3's failure point.
+
+    Returns
+    -------
+    list of Comparison
+        Convention-independent rows.
+    """
+    fe = TABLE_2_FE
+    crash = barrier_crash(fe["impact_speed"], fe["mass"], crash=PAPER.crash)
+    computed = {
+        "peak_deformation": float(crash.peak_deformation),
+        "energy_with_failure_point": float(crash.energy_with_failure_point),
+        "energy_without_failure_point": float(crash.energy_without_failure_point),
+        "duration": float(crash.time_to_peak),
+    }
+    rows = []
+    for printed in TABLE_4:
+        facts = ("10",) if printed.quantity == "duration" else ("2",)
+        if printed.quantity == "energy_with_failure_point":
+            facts = ("7",)
+        value = computed[printed.quantity]
+        rows.append(
+            Comparison(
+                source="Table 4", quantity=printed.quantity, case={}, printed=printed.lpm,
+                computed=value, rtol=RTOL, atol=0.0, facts=facts, convention=None,
+            )
+        )
+        rows.append(
+            Comparison(
+                source="Table 4", quantity=f"discrepancy_{printed.quantity}", case={},
+                printed=printed.discrepancy,
+                computed=abs(float(discrepancy(printed.fe, value))),
+                rtol=0.0, atol=5e-4, facts=facts, convention=None,
+            )
+        )
+    rows.append(
+        Comparison(
+            source="Table 3", quantity="failure_point", case={},
+            printed=TABLE_3["failure_point"], computed=PAPER.crash.failure_point,
+            rtol=RTOL, atol=0.0, facts=("7",), convention=None,
+        )
+    )
+    rows.append(
+        Comparison(
+            source="Table 3", quantity="stiffness", case={}, printed=TABLE_3["stiffness"],
+            computed=PAPER.crash.stiffness, rtol=0.0, atol=0.0, facts=(), convention=None,
+        )
+    )
+    return rows
+
+
+def _row_facts(speed: float, people: int, occupant_side: bool, table: int,
+               pedestrians: int) -> tuple[str, ...]:
+    facts: list[str] = []
+    if people == 0:
+        return ("9",)
+    if speed == 12.0:
+        facts.append("4")
+    if occupant_side and speed == 20.0:
+        facts.append("5")
+    if not occupant_side and table == 8 and speed == 16.0 and pedestrians == 3:
+        facts.append("6")
+    if occupant_side:
+        facts.append("12")
+    return tuple(facts)
+
+
+def compare_tables_8_to_10(
+    convention: Convention = "published", *, study: Study | None = None
+) -> list[Comparison]:
+    """Compare the 45 rows of Tables 8-10, both costs of each.
+
+    Parameters
+    ----------
+    convention : {"corrected", "published"}, optional
+        Convention of the costs.
+    study : Study, optional
+        A study of the paper's grid under ``convention``, to reuse.
+
+    Returns
+    -------
+    list of Comparison
+        90 rows: pedestrians' and occupants' cost of each scenario.
+    """
+    convention = check_convention(convention)
+    study = study or run_study(convention=convention)
+    rows = []
+    for printed in TABLES_8_TO_10:
+        computed = study.row(printed.speed, printed.occupants, printed.pedestrians)
+        case = {
+            "speed": printed.speed,
+            "occupants": printed.occupants,
+            "pedestrians": printed.pedestrians,
+        }
+        for quantity, value, people, occupant_side in (
+            ("cost_pedestrians", printed.cost_pedestrians, printed.pedestrians, False),
+            ("cost_occupants", printed.cost_occupants, printed.occupants, True),
+        ):
+            rtol = RTOL_12_OCCUPANTS if occupant_side and printed.speed == 12.0 else RTOL
+            rows.append(
+                Comparison(
+                    source=f"Table {printed.table}",
+                    quantity=quantity,
+                    case=case,
+                    printed=value,
+                    computed=computed.cost_barrier if occupant_side else computed.cost_pedestrians,
+                    rtol=rtol,
+                    atol=0.0,
+                    facts=_row_facts(
+                        printed.speed, people, occupant_side, printed.table, printed.pedestrians
+                    ),
+                    convention=convention,
+                )
+            )
+    return rows
+
+
+def compare_table_11(
+    convention: Convention = "published", *, study: Study | None = None
+) -> list[Comparison]:
+    """Compare Table 11's summed costs by policy and occupancy.
+
+    Parameters
+    ----------
+    convention : {"corrected", "published"}, optional
+        Convention of the costs.
+    study : Study, optional
+        A study of the paper's grid under ``convention``, to reuse.
+
+    Returns
+    -------
+    list of Comparison
+        Six rows: two policies by three occupancies.
+    """
+    convention = check_convention(convention)
+    study = study or run_study(convention=convention)
+    summary = study.summary()
+    rows = []
+    for policy, sums in TABLE_11.items():
+        for occupants, printed in sums.items():
+            rows.append(
+                Comparison(
+                    source="Table 11",
+                    quantity=f"summed_cost_{policy}",
+                    case={"occupants": occupants},
+                    printed=printed,
+                    computed=summary[policy][occupants],
+                    rtol=RTOL,
+                    atol=0.0,
+                    facts=("4", "5") if occupants else ("9",),
+                    convention=convention,
+                )
+            )
+    return rows
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class DecisionRow:
+    """Decisions for one scenario of the study under both conventions.
+
+    Attributes
+    ----------
+    speed : float
+        Initial speed [m/s].
+    occupants, pedestrians : int
+        People at risk.
+    decisions : dict
+        ``{convention: {policy: option}}``.
+    text_claim : str or None
+        The option the paper's text names for this scenario where its tables
+        disagree, else None.
+    facts : tuple of str
+        Facts concerning the row.
+    """
+
+    speed: float
+    occupants: int
+    pedestrians: int
+    decisions: dict[str, dict[str, str]]
+    text_claim: str | None
+    facts: tuple[str, ...]
+
+    @property
+    def conventions_agree(self) -> bool:
+        """Whether both conventions make the same utilitarian choice."""
+        return len({d["utilitarian"] for d in self.decisions.values()}) == 1
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dictionary."""
+        return {
+            "speed": self.speed,
+            "occupants": self.occupants,
+            "pedestrians": self.pedestrians,
+            "decisions": self.decisions,
+            "conventions_agree": self.conventions_agree,
+            "text_claim": self.text_claim,
+            "facts": list(self.facts),
+        }
+
+
+def decision_rows(studies: dict[Convention, Study]) -> list[DecisionRow]:
+    """Decisions of every scenario under each convention's study.
+
+    Parameters
+    ----------
+    studies : dict
+        A study per convention, over the same grid.
+
+    Returns
+    -------
+    list of DecisionRow
+        One row per scenario.
+    """
+    first = next(iter(studies.values()))
+    rows = []
+    for base in first.rows:
+        key = (base.speed, base.occupants, base.pedestrians)
+        decisions = {
+            convention: dict(study.row(*key).decisions) for convention, study in studies.items()
+        }
+        claim = TEXT_CLAIMS.get(key)
+        facts: list[str] = []
+        if claim is not None:
+            facts.append(claim[1])
+        if len({d["utilitarian"] for d in decisions.values()}) > 1:
+            facts.append("5" if base.speed == 20.0 else "4")
+        rows.append(
+            DecisionRow(
+                speed=base.speed,
+                occupants=base.occupants,
+                pedestrians=base.pedestrians,
+                decisions=decisions,
+                text_claim=None if claim is None else claim[0],
+                facts=tuple(facts),
+            )
+        )
+    return rows
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Reproduction:
+    """The whole reproduction of the paper.
+
+    Attributes
+    ----------
+    conventions : tuple of str
+        Conventions compared.
+    comparisons : tuple of Comparison
+        Every printed value beside the computed one.
+    studies : dict
+        The §5 study under each convention.
+    decisions : tuple of DecisionRow
+        Decisions of every scenario under each convention.
+    steered_path : dict
+        Geometry of the evasive path beyond the paper (x-distance model).
+    """
+
+    conventions: tuple[Convention, ...]
+    comparisons: tuple[Comparison, ...]
+    studies: dict[Convention, Study]
+    decisions: tuple[DecisionRow, ...]
+    steered_path: dict[str, float]
+
+    def select(self, source_prefix: str, convention: Convention | None = None) -> list[Comparison]:
+        """Comparisons whose source starts with ``source_prefix``."""
+        return [
+            c
+            for c in self.comparisons
+            if c.source.startswith(source_prefix)
+            and (convention is None or c.convention in (None, convention))
+        ]
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dictionary."""
+        return {
+            "conventions": list(self.conventions),
+            "comparisons": [c.to_dict() for c in self.comparisons],
+            "summary": {
+                convention: {
+                    policy: {str(k): v for k, v in sums.items()}
+                    for policy, sums in study.summary().items()
+                }
+                for convention, study in self.studies.items()
+            },
+            "decisions": [row.to_dict() for row in self.decisions],
+            "steered_path": self.steered_path,
+            "facts": dict(FACTS),
+        }
+
+
+def _steered_path() -> dict[str, float]:
+    """The evasive path measured to x = 10 m instead of 10 m of arc (fact 1)."""
+    arc = float(path_length_to_x(PAPER_DISTANCE, PAPER_STEERING_ANGLE))
+    decision = decide(
+        Scenario(speed=20.0, occupants=2, pedestrians=2, pedestrian_distance=arc)
+    )
+    walkers = decision.option("pedestrians")
+    return {
+        "steering_angle": PAPER_STEERING_ANGLE,
+        "x": PAPER_DISTANCE,
+        "path_length": arc,
+        "y": walkers.impact_y,
+        "impact_speed": float(braking_outcome(20.0, arc).impact_speed),
+        "impact_speed_along_path": float(braking_outcome(20.0, PAPER_DISTANCE).impact_speed),
+    }
+
+
+def reproduce(conventions: tuple[Convention, ...] = CONVENTIONS) -> Reproduction:
+    """Compare every printed value of the paper with the model.
+
+    Parameters
+    ----------
+    conventions : tuple of str, optional
+        Conventions to compute; both by default.
+
+    Returns
+    -------
+    Reproduction
+        Comparisons, studies and decisions.
+
+    Raises
+    ------
+    ValueError
+        If a convention is unknown or none is given.
+
+    Examples
+    --------
+    >>> result = reproduce(("published",))
+    >>> sum(c.status == "deviates" for c in result.comparisons)
+    0
+    """
+    if len(conventions) == 0:
+        raise ValueError("Invalid conventions (): must name at least one convention.")
+    checked = tuple(dict.fromkeys(check_convention(c) for c in conventions))
+    studies = {c: run_study(convention=c) for c in CONVENTIONS}
+    comparisons: list[Comparison] = []
+    for convention in checked:
+        comparisons += compare_example(convention)
+    comparisons += compare_crash_model()
+    for convention in checked:
+        comparisons += compare_tables_8_to_10(convention, study=studies[convention])
+        comparisons += compare_table_11(convention, study=studies[convention])
+    return Reproduction(
+        conventions=checked,
+        comparisons=tuple(comparisons),
+        studies={c: studies[c] for c in checked},
+        decisions=tuple(decision_rows(studies)),
+        steered_path=_steered_path(),
+    )
+

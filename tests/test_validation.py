@@ -1,0 +1,85 @@
+import numpy as np
+import pytest
+
+from escs._validation import check_choice, check_count, check_positive, check_range, check_scalar
+
+
+def test_check_positive_returns_float_array():
+    assert check_positive("speed", 3).dtype == np.float64
+    assert check_positive("speed", [1.0, 2.0]).shape == (2,)
+
+
+@pytest.mark.parametrize(
+    ("value", "match"),
+    [
+        (-5.0, r"^Invalid speed -5.0: must be finite and > 0 \[m/s\]\.$"),
+        (0.0, r"^Invalid speed 0.0: must be finite and > 0 \[m/s\]\.$"),
+        (float("nan"), r"^Invalid speed nan: must be finite and > 0 \[m/s\]\.$"),
+        (float("inf"), r"^Invalid speed inf: must be finite"),
+        ([1.0, -2.0], r"^Invalid speed -2.0:"),
+        (np.float64(-1.0), r"^Invalid speed -1.0:"),
+    ],
+)
+def test_check_positive_rejects(value, match):
+    with pytest.raises(ValueError, match=match):
+        check_positive("speed", value, "m/s")
+
+
+def test_check_positive_zero_and_maximum():
+    assert float(check_positive("d", 0.0, allow_zero=True)) == 0.0
+    with pytest.raises(ValueError, match=r"must be finite and >= 0 \[m\]"):
+        check_positive("d", -1e-9, "m", allow_zero=True)
+    with pytest.raises(ValueError, match=r"must be finite and > 0 and <= 47.8 \[m/s\]"):
+        check_positive("speed", 50.0, "m/s", maximum=47.8)
+
+
+@pytest.mark.parametrize("value", ["fast", b"1", True, None, object()])
+def test_check_positive_rejects_kinds(value):
+    with pytest.raises(TypeError, match=r"^Invalid speed .*: must be a real number"):
+        check_positive("speed", value, "m/s")
+
+
+def test_check_range():
+    assert float(check_range("angle", 0.1, -0.2, 0.2)) == 0.1
+    with pytest.raises(ValueError, match=r"^Invalid angle 0.3: must be finite and within"):
+        check_range("angle", 0.3, -0.2, 0.2, "rad")
+
+
+@pytest.mark.parametrize(
+    ("value", "maximum", "match"),
+    [
+        (-1, None, r"^Invalid people -1: must be a whole number >= 0\.$"),
+        (1.5, None, r"^Invalid people 1.5: must be a whole number >= 0\.$"),
+        (float("nan"), None, r"^Invalid people nan:"),
+        (6, 5, r"^Invalid people 6: must be a whole number in 0\.\.5\.$"),
+    ],
+)
+def test_check_count_rejects(value, maximum, match):
+    with pytest.raises(ValueError, match=match):
+        check_count("people", value, maximum=maximum)
+
+
+@pytest.mark.parametrize("value", [True, "2", [object()]])
+def test_check_count_rejects_kinds(value):
+    with pytest.raises(TypeError, match=r"must be a whole number of people"):
+        check_count("people", value)
+
+
+def test_check_count_accepts_whole_floats():
+    assert check_count("people", [0, 2.0, 3]).tolist() == [0, 2, 3]
+
+
+def test_check_choice():
+    assert check_choice("convention", "published", ["corrected", "published"]) == "published"
+    with pytest.raises(
+        ValueError, match=r"^Invalid convention 'x': must be one of corrected, published\.$"
+    ):
+        check_choice("convention", "x", ["corrected", "published"])
+
+
+def test_check_scalar():
+    assert check_scalar("x", 2) == 2.0
+    with pytest.raises(TypeError, match="must be a real number"):
+        check_scalar("x", [1.0])
+    with pytest.raises(ValueError, match=r"^Invalid x nan: must be finite"):
+        check_scalar("x", float("nan"))
