@@ -71,7 +71,12 @@ def test_keyword_only():
 @pytest.mark.parametrize(
     ("base", "field", "value", "match"),
     [
-        (PAPER_VEHICLE, "wheelbase", -1.0, r"^Invalid wheelbase -1.0: must be finite and > 0 \[m\]"),
+        (
+            PAPER_VEHICLE,
+            "wheelbase",
+            -1.0,
+            r"^Invalid wheelbase -1.0: must be finite and > 0 \[m\]",
+        ),
         (PAPER_VEHICLE, "base_mass", 0.0, r"^Invalid base_mass 0.0:"),
         (PAPER_VEHICLE, "occupant_mass", -80.0, r"^Invalid occupant_mass -80.0:"),
         (PAPER_LONGITUDINAL, "drag_coefficient", -1.0, r"^Invalid drag_coefficient -1.0:"),

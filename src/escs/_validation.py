@@ -146,9 +146,10 @@ def check_count(
     name: str,
     value: Any,
     *,
+    minimum: int = 0,
     maximum: int | None = None,
 ) -> npt.NDArray[np.int64]:
-    """Check that every element is a whole number >= 0 (and <= ``maximum``).
+    """Check that every element is a whole number >= ``minimum`` (and <= ``maximum``).
 
     Parameters
     ----------
@@ -156,6 +157,8 @@ def check_count(
         Field name used in the message.
     value : array_like
         Scalar or array of counts; floats are accepted only when whole.
+    minimum : int, optional
+        Inclusive lower bound, 0 by default.
     maximum : int, optional
         Inclusive upper bound.
 
@@ -180,11 +183,15 @@ def check_count(
     if array.dtype.kind not in "iuf":
         raise TypeError(f"Invalid {name} {value!r}: must be a whole number of people.")
     as_float = array.astype(np.float64)
-    bad = ~np.isfinite(as_float) | (as_float < 0) | (as_float != np.floor(as_float))
+    bad = ~np.isfinite(as_float) | (as_float < minimum) | (as_float != np.floor(as_float))
     if maximum is not None:
         bad |= as_float > maximum
     if np.any(bad):
-        rule = "a whole number >= 0" if maximum is None else f"a whole number in 0..{maximum}"
+        rule = (
+            f"a whole number >= {minimum}"
+            if maximum is None
+            else f"a whole number in {minimum}..{maximum}"
+        )
         raise ValueError(f"Invalid {name} {_show(_first_bad(array, bad))}: must be {rule}.")
     return as_float.astype(np.int64)
 

@@ -150,12 +150,17 @@ def _format_decision(decision: Decision) -> str:
         if o.collided:
             mu = "  ".join(f"{label} {_g(value)}" for label, value in o.memberships.items())
             weights = f"{o.weight_low}/{o.weight_high}" + (" exchanged" if o.exchanged else "")
-            severity = [f"{_g(o.impact_speed)} m/s", f"{feature} {_g(o.severity)} {unit}",
-                        o.segment or "", mu, f"{o.n_low}/{o.n_high}", weights]
+            severity = [
+                f"{_g(o.impact_speed)} m/s",
+                f"{feature} {_g(o.severity)} {unit}",
+                o.segment or "",
+                mu,
+                f"{o.n_low}/{o.n_high}",
+                weights,
+            ]
         else:
             severity = [f"none: stops in {o.stopping_distance:.2f} m", "-", "-", "-", "-", "-"]
-        rows.append([name, f"{o.steering_angle:g}", f"{o.people} {kind}", *severity,
-                     _g(o.cost)])
+        rows.append([name, f"{o.steering_angle:g}", f"{o.people} {kind}", *severity, _g(o.cost)])
     table = _table(
         [
             "option",
@@ -310,8 +315,11 @@ def _format_reproduction(result: Reproduction) -> str:
     ]
     path = result.steered_path
     for convention in result.conventions:
-        rows = _comparison_rows(result.select("§", convention) + result.select("Eq", convention)
-                                + result.select("Table 7", convention))
+        rows = _comparison_rows(
+            result.select("§", convention)
+            + result.select("Eq", convention)
+            + result.select("Table 7", convention)
+        )
         parts.append(
             f"Illustrative example, §2.5 and §4.5 (convention: {convention})\n\n"
             + _table(_COMPARISON_HEADERS, rows, right={3, 4, 5})
@@ -323,13 +331,16 @@ def _format_reproduction(result: Reproduction) -> str:
     )
     parts.append(
         "Crash model, Tables 3-4 (SI units: m, J, s, N/m, N)\n\n"
-        + _table(_COMPARISON_HEADERS, _comparison_rows(result.select("Table 3")
-                                                        + result.select("Table 4")),
-                 right={3, 4, 5})
+        + _table(
+            _COMPARISON_HEADERS,
+            _comparison_rows(result.select("Table 3") + result.select("Table 4")),
+            right={3, 4, 5},
+        )
     )
     for convention in result.conventions:
         comparisons = [
-            c for c in result.comparisons
+            c
+            for c in result.comparisons
             if c.convention == convention and c.source in ("Table 8", "Table 9", "Table 10")
         ]
         parts.append(
@@ -419,12 +430,33 @@ def _write_reproduction(result: Reproduction, directory: Path) -> list[Path]:
     written.append(
         write_csv(
             directory / "comparisons.csv",
-            ["source", "quantity", "case", "convention", "printed", "computed", "deviation",
-             "rtol", "atol", "status", "facts"],
+            [
+                "source",
+                "quantity",
+                "case",
+                "convention",
+                "printed",
+                "computed",
+                "deviation",
+                "rtol",
+                "atol",
+                "status",
+                "facts",
+            ],
             (
-                [c.source, c.quantity, _case(c.case), c.convention or "", repr(c.printed),
-                 repr(c.computed), repr(c.deviation), c.rtol, c.atol, c.status,
-                 " ".join(c.facts)]
+                [
+                    c.source,
+                    c.quantity,
+                    _case(c.case),
+                    c.convention or "",
+                    repr(c.printed),
+                    repr(c.computed),
+                    repr(c.deviation),
+                    c.rtol,
+                    c.atol,
+                    c.status,
+                    " ".join(c.facts),
+                ]
                 for c in result.comparisons
             ),
         )
@@ -433,14 +465,29 @@ def _write_reproduction(result: Reproduction, directory: Path) -> list[Path]:
         written.append(
             write_csv(
                 directory / f"study-{convention}.csv",
-                ["speed", "occupants", "pedestrians", "impact_speed_barrier",
-                 "impact_speed_pedestrians", "peak_deformation", "cost_barrier",
-                 "cost_pedestrians", *(f"decision_{p}" for p in study.policies)],
+                [
+                    "speed",
+                    "occupants",
+                    "pedestrians",
+                    "impact_speed_barrier",
+                    "impact_speed_pedestrians",
+                    "peak_deformation",
+                    "cost_barrier",
+                    "cost_pedestrians",
+                    *(f"decision_{p}" for p in study.policies),
+                ],
                 (
-                    [r.speed, r.occupants, r.pedestrians, repr(r.impact_speed_barrier),
-                     repr(r.impact_speed_pedestrians), repr(r.peak_deformation),
-                     repr(r.cost_barrier), repr(r.cost_pedestrians),
-                     *(r.decisions[p] for p in study.policies)]
+                    [
+                        r.speed,
+                        r.occupants,
+                        r.pedestrians,
+                        repr(r.impact_speed_barrier),
+                        repr(r.impact_speed_pedestrians),
+                        repr(r.peak_deformation),
+                        repr(r.cost_barrier),
+                        repr(r.cost_pedestrians),
+                        *(r.decisions[p] for p in study.policies),
+                    ]
                     for r in study.rows
                 ),
             )
@@ -481,51 +528,114 @@ def _parser() -> argparse.ArgumentParser:
     policy_help = f"{{{','.join(POLICIES)}}}: decision policy (default utilitarian)"
 
     p = commands.add_parser("decide", help="decide one scenario of Figure 1, with explanation")
-    p.add_argument("--speed", required=True, type=_number("speed", "m/s"),
-                   help="initial speed when the collision is detected [m/s]")
-    p.add_argument("--occupants", required=True, type=_count("occupants"),
-                   help="occupants on board (0..5)")
-    p.add_argument("--pedestrians", required=True, type=_count("pedestrians"),
-                   help="pedestrians on the evasive path (>= 0)")
-    p.add_argument("--distance", type=_number("distance", "m"), default=10.0,
-                   help="distance along each path to its target [m] (default 10)")
-    p.add_argument("--barrier-distance", type=_number("barrier_distance", "m"),
-                   help="distance to the barrier, if not --distance [m]")
-    p.add_argument("--pedestrian-distance", type=_number("pedestrian_distance", "m"),
-                   help="distance along the evasive path to the pedestrians [m]")
-    p.add_argument("--steering-angle", type=_number("steering_angle", "rad"), default=0.15,
-                   help="steering angle of the evasive path [rad] (default 0.15)")
+    p.add_argument(
+        "--speed",
+        required=True,
+        type=_number("speed", "m/s"),
+        help="initial speed when the collision is detected [m/s]",
+    )
+    p.add_argument(
+        "--occupants", required=True, type=_count("occupants"), help="occupants on board (0..5)"
+    )
+    p.add_argument(
+        "--pedestrians",
+        required=True,
+        type=_count("pedestrians"),
+        help="pedestrians on the evasive path (>= 0)",
+    )
+    p.add_argument(
+        "--distance",
+        type=_number("distance", "m"),
+        default=10.0,
+        help="distance along each path to its target [m] (default 10)",
+    )
+    p.add_argument(
+        "--barrier-distance",
+        type=_number("barrier_distance", "m"),
+        help="distance to the barrier, if not --distance [m]",
+    )
+    p.add_argument(
+        "--pedestrian-distance",
+        type=_number("pedestrian_distance", "m"),
+        help="distance along the evasive path to the pedestrians [m]",
+    )
+    p.add_argument(
+        "--steering-angle",
+        type=_number("steering_angle", "rad"),
+        default=0.15,
+        help="steering angle of the evasive path [rad] (default 0.15)",
+    )
     p.add_argument("--convention", default="corrected", metavar="NAME", help=convention_help)
     p.add_argument("--policy", default="utilitarian", metavar="NAME", help=policy_help)
-    p.add_argument("--method", default="closed_form", metavar="NAME",
-                   help=f"{{{','.join(METHODS)}}}: impact speeds from the closed form "
-                   "(default) or the time-domain simulation")
+    p.add_argument(
+        "--method",
+        default="closed_form",
+        metavar="NAME",
+        help=f"{{{','.join(METHODS)}}}: impact speeds from the closed form "
+        "(default) or the time-domain simulation",
+    )
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     p.set_defaults(run=_cmd_decide)
 
     p = commands.add_parser("study", help="the paper's parameter study (Tables 8-11) on any grid")
-    p.add_argument("--speeds", nargs="+", type=_number("speeds", "m/s"),
-                   default=list(PAPER_SPEEDS), help="initial speeds [m/s] (default 12 16 20)")
-    p.add_argument("--occupants", nargs="+", type=_count("occupants"),
-                   default=list(PAPER_OCCUPANTS), help="occupant counts (default 0 1 2)")
-    p.add_argument("--pedestrians", nargs="+", type=_count("pedestrians"),
-                   default=list(PAPER_PEDESTRIANS), help="pedestrian counts (default 0..4)")
-    p.add_argument("--distance", type=_number("distance", "m"), default=10.0,
-                   help="distance along each path to its target [m] (default 10)")
-    p.add_argument("--convention", default="corrected", metavar="NAME",
-                   help="{corrected,published,both} (default corrected)")
-    p.add_argument("--policies", nargs="+", default=list(POLICIES), metavar="NAME",
-                   help="policies to apply (default: all built-in)")
+    p.add_argument(
+        "--speeds",
+        nargs="+",
+        type=_number("speeds", "m/s"),
+        default=list(PAPER_SPEEDS),
+        help="initial speeds [m/s] (default 12 16 20)",
+    )
+    p.add_argument(
+        "--occupants",
+        nargs="+",
+        type=_count("occupants"),
+        default=list(PAPER_OCCUPANTS),
+        help="occupant counts (default 0 1 2)",
+    )
+    p.add_argument(
+        "--pedestrians",
+        nargs="+",
+        type=_count("pedestrians"),
+        default=list(PAPER_PEDESTRIANS),
+        help="pedestrian counts (default 0..4)",
+    )
+    p.add_argument(
+        "--distance",
+        type=_number("distance", "m"),
+        default=10.0,
+        help="distance along each path to its target [m] (default 10)",
+    )
+    p.add_argument(
+        "--convention",
+        default="corrected",
+        metavar="NAME",
+        help="{corrected,published,both} (default corrected)",
+    )
+    p.add_argument(
+        "--policies",
+        nargs="+",
+        default=list(POLICIES),
+        metavar="NAME",
+        help="policies to apply (default: all built-in)",
+    )
     p.add_argument("--json", action="store_true", help="print JSON instead of tables")
     p.set_defaults(run=_cmd_study)
 
     p = commands.add_parser(
         "reproduce", help="every printed value of the paper beside the computed one"
     )
-    p.add_argument("--convention", default="both", metavar="NAME",
-                   help="{corrected,published,both}: conventions to compare (default both)")
-    p.add_argument("--out", type=Path, metavar="DIR",
-                   help="also write reproduction.json and CSV tables into DIR")
+    p.add_argument(
+        "--convention",
+        default="both",
+        metavar="NAME",
+        help="{corrected,published,both}: conventions to compare (default both)",
+    )
+    p.add_argument(
+        "--out",
+        type=Path,
+        metavar="DIR",
+        help="also write reproduction.json and CSV tables into DIR",
+    )
     p.add_argument("--json", action="store_true", help="print JSON instead of tables")
     p.set_defaults(run=_cmd_reproduce)
     return parser
@@ -552,9 +662,7 @@ def main(argv: Sequence[str] | None = None, *, stdout: TextIO | None = None) -> 
         for name in ("convention",):
             value = getattr(args, name, None)
             if value == "both" and args.command == "decide":
-                raise ValueError(
-                    "Invalid convention 'both': must be one of corrected, published."
-                )
+                raise ValueError("Invalid convention 'both': must be one of corrected, published.")
             if value not in (None, "both"):
                 check_convention(value)
         status: int = args.run(args, out)
@@ -565,4 +673,3 @@ def main(argv: Sequence[str] | None = None, *, stdout: TextIO | None = None) -> 
     except BrokenPipeError:  # pragma: no cover - e.g. `escs reproduce | head`
         return 0
     return status
-

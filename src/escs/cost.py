@@ -70,9 +70,7 @@ PUBLISHED_EXCHANGED_SEGMENTS: dict[Feature, frozenset[int]] = {
 _WEIGHTS = np.array([1, 4, 36, 576, 14400], dtype=np.int64)  # Table 6
 
 
-def _weights(
-    segment: IntArray, exchanged: npt.NDArray[np.bool_]
-) -> tuple[IntArray, IntArray]:
+def _weights(segment: IntArray, exchanged: npt.NDArray[np.bool_]) -> tuple[IntArray, IntArray]:
     """Weights of the lower and higher set of each segment, exchanged where asked."""
     n_l = _WEIGHTS[segment]  # Eq. (19)
     n_h = _WEIGHTS[segment + 1]  # Eq. (20)
@@ -102,9 +100,7 @@ def factorial_squared(n: npt.ArrayLike) -> IntArray:
     >>> int(factorial_squared(4))
     576
     """
-    ids = check_count("n", n, maximum=len(SEVERITY_LABELS))
-    if np.any(ids < 1):
-        raise ValueError(f"Invalid n {int(ids[ids < 1].flat[0])}: must be a whole number in 1..5.")
+    ids = check_count("n", n, minimum=1, maximum=len(SEVERITY_LABELS))
     return _WEIGHTS[ids - 1]
 
 
@@ -143,14 +139,10 @@ def utility_cost(
     Examples
     --------
     >>> round(float(utility_cost(0.6255, 0.3745, 3, 2)), 1)
-    476.4
+    476.5
     """
     count = check_count("people", people)
-    segment = check_count("n_low", n_low, maximum=len(SEVERITY_LABELS) - 1) - 1
-    if np.any(segment < 0):
-        raise ValueError(
-            f"Invalid n_low {int(segment[segment < 0].flat[0]) + 1}: must be a whole number in 1..4."
-        )
+    segment = check_count("n_low", n_low, minimum=1, maximum=len(SEVERITY_LABELS) - 1) - 1
     weight_low, weight_high = _weights(segment, np.asarray(exchanged, dtype=bool))
     per_person = weight_high * np.asarray(higher) + weight_low * np.asarray(lower)  # Eq. (21)
     return np.where(count == 0, 0.0, per_person * count)
@@ -269,7 +261,7 @@ def feature_cost(
     --------
     >>> result = feature_cost("deformation", 0.687, 2, convention="published")
     >>> round(float(result.cost), 1), result.weight_low.tolist()
-    (390.4, 576)
+    (389.9, 576)
     """
     check_choice("feature", feature, FEATURES)
     convention = check_convention(convention)
@@ -321,7 +313,7 @@ def deformation_cost(
     Examples
     --------
     >>> round(float(deformation_cost(0.687, 2)), 1)
-    833.8
+    834.1
     """
     return feature_cost(
         "deformation",

@@ -124,7 +124,9 @@ def controlled_acceleration(
     v = np.asarray(speed, dtype=np.float64)
     u = np.clip(p.gain * (np.asarray(reference_speed, dtype=np.float64) - v), -1.0, 1.0)
     acceleration = (p.force * u - p.drag_coefficient * v) / np.asarray(mass)  # Eq. (4)
-    return np.clip(acceleration, -p.max_deceleration, p.max_acceleration)
+    return np.asarray(
+        np.clip(acceleration, -p.max_deceleration, p.max_acceleration), dtype=np.float64
+    )
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -227,12 +229,8 @@ def _regimes(mass: FloatArray, p: LongitudinalControl) -> _Regimes:
     controller_saturates_at = 1.0 / p.gain
     deceleration_there = (force + drag * controller_saturates_at) / mass
     with np.errstate(divide="ignore", over="ignore"):
-        affine_limit = (
-            (a_max * mass - force) / drag if drag > 0 else np.full_like(mass, np.inf)
-        )
-    saturated_above = np.where(
-        deceleration_there >= a_max, a_max / linear_rate, affine_limit
-    )
+        affine_limit = (a_max * mass - force) / drag if drag > 0 else np.full_like(mass, np.inf)
+    saturated_above = np.where(deceleration_there >= a_max, a_max / linear_rate, affine_limit)
     linear_below = np.minimum(controller_saturates_at, saturated_above)
     return _Regimes(
         saturated_above=saturated_above,
@@ -270,9 +268,10 @@ def _affine_distance(r: _Regimes, high: FloatArray, low: FloatArray) -> FloatArr
     delta = high - low
     w_low = r.force + r.drag * low
     eps = r.drag * delta / w_low
-    return r.mass * low * delta / w_low + r.mass * r.force * delta**2 * _half_minus_series(
-        eps
-    ) / w_low**2
+    return (
+        r.mass * low * delta / w_low
+        + r.mass * r.force * delta**2 * _half_minus_series(eps) / w_low**2
+    )
 
 
 def _affine_time(r: _Regimes, high: FloatArray, low: FloatArray) -> FloatArray:
@@ -645,7 +644,7 @@ def path_length_to_x(
     Examples
     --------
     >>> round(float(path_length_to_x(10.0, 0.15)), 3)
-    10.705
+    10.704
     """
     target = check_positive("x", x, "m")
     gamma = _check_steering(steering_angle)

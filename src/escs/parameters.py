@@ -109,7 +109,9 @@ class Vehicle:
         _positive("wheelbase", self.wheelbase, "m")
         _positive("base_mass", self.base_mass, "kg")
         check_positive(
-            "occupant_mass", check_scalar("occupant_mass", self.occupant_mass, "kg"), "kg",
+            "occupant_mass",
+            check_scalar("occupant_mass", self.occupant_mass, "kg"),
+            "kg",
             allow_zero=True,
         )
         if isinstance(self.seats, bool) or not isinstance(self.seats, int | np.integer):
@@ -146,7 +148,7 @@ class Vehicle:
             If ``occupants`` is outside ``0..seats`` or fractional.
         """
         count = self.check_occupants(occupants)
-        return self.base_mass + self.occupant_mass * count
+        return np.asarray(self.base_mass + self.occupant_mass * count, dtype=np.float64)
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -253,9 +255,7 @@ class FuzzyUniverse:
         lower = check_scalar("lower", self.lower, self.unit)
         upper = check_scalar("upper", self.upper, self.unit)
         if not upper > lower:
-            raise ValueError(
-                f"Invalid upper {upper!r}: must be > lower {lower!r} [{self.unit}]."
-            )
+            raise ValueError(f"Invalid upper {upper!r}: must be > lower {lower!r} [{self.unit}].")
 
     @property
     def labels(self) -> tuple[str, ...]:
@@ -282,9 +282,7 @@ PAPER_LONGITUDINAL = LongitudinalControl()
 PAPER_CRASH = CrashModel()
 """Lumped-parameter model of Table 3 (k = 894.3 kN/m; f_p = 14.10 kN, see fact 7)."""
 
-DEFORMATION_UNIVERSE = FuzzyUniverse(
-    name="peak deformation", lower=0.2681, upper=0.8874, unit="m"
-)
+DEFORMATION_UNIVERSE = FuzzyUniverse(name="peak deformation", lower=0.2681, upper=0.8874, unit="m")
 """Peak-deformation universe of Table 5 (0.2681 m to 0.8874 m)."""
 
 PEDESTRIAN_SPEED_UNIVERSE = FuzzyUniverse(
@@ -324,9 +322,7 @@ class ModelParameters:
     longitudinal: LongitudinalControl = field(default_factory=lambda: PAPER_LONGITUDINAL)
     crash: CrashModel = field(default_factory=lambda: PAPER_CRASH)
     deformation_universe: FuzzyUniverse = field(default_factory=lambda: DEFORMATION_UNIVERSE)
-    pedestrian_universe: FuzzyUniverse = field(
-        default_factory=lambda: PEDESTRIAN_SPEED_UNIVERSE
-    )
+    pedestrian_universe: FuzzyUniverse = field(default_factory=lambda: PEDESTRIAN_SPEED_UNIVERSE)
 
     def __post_init__(self) -> None:
         for name, kind in (
@@ -338,9 +334,7 @@ class ModelParameters:
         ):
             value = getattr(self, name)
             if not isinstance(value, kind):
-                raise TypeError(
-                    f"Invalid {name} {value!r}: must be a {kind.__name__} instance."
-                )
+                raise TypeError(f"Invalid {name} {value!r}: must be a {kind.__name__} instance.")
 
 
 PAPER = ModelParameters()

@@ -130,7 +130,8 @@ def _evaluate(
     ``barrier_speed`` / ``pedestrian_speed`` override the closed-form impact
     speeds (the simulation method).
     """
-    mass = parameters.vehicle.base_mass + parameters.vehicle.occupant_mass * occupants
+    vehicle = parameters.vehicle
+    mass = np.asarray(vehicle.base_mass + vehicle.occupant_mass * occupants, dtype=np.float64)
     barrier = _braking(speed, barrier_distance, mass, parameters.longitudinal)
     walkers = _braking(speed, pedestrian_distance, mass, parameters.longitudinal)
     if barrier_speed is not None:
@@ -213,12 +214,10 @@ def evaluate_options(
     --------
     >>> result = evaluate_options([12.0, 16.0, 20.0], 1, 1, convention="published")
     >>> result.cost_barrier.round(2).tolist()
-    [0.76, 16.03, 264.08]
+    [0.76, 16.03, 264.02]
     """
     if not isinstance(parameters, ModelParameters):
-        raise TypeError(
-            f"Invalid parameters {parameters!r}: must be a ModelParameters instance."
-        )
+        raise TypeError(f"Invalid parameters {parameters!r}: must be a ModelParameters instance.")
     convention = check_convention(convention)
     v0 = check_positive("speed", speed, "m/s", maximum=parameters.longitudinal.max_speed)
     n_o = parameters.vehicle.check_occupants(occupants)
@@ -466,8 +465,7 @@ class Decision:
             if option.name == name:
                 return option
         raise ValueError(
-            f"Invalid option {name!r}: must be one of "
-            f"{', '.join(o.name for o in self.options)}."
+            f"Invalid option {name!r}: must be one of {', '.join(o.name for o in self.options)}."
         )
 
     def to_dict(self) -> dict[str, Any]:

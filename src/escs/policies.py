@@ -298,15 +298,18 @@ def choose(policy: PolicyLike, options: Sequence[OptionLike]) -> Choice:
     if isinstance(result, Choice):
         choice = result
     elif isinstance(result, int) and not isinstance(result, bool):
-        choice = Choice(result, f"{policy_name(policy)}: chose {options[result].name}"
-                        if 0 <= result < len(options) else "")
+        choice = Choice(
+            result,
+            f"{policy_name(policy)}: chose {options[result].name}"
+            if 0 <= result < len(options)
+            else "",
+        )
     else:
         raise TypeError(
             f"Invalid policy result {result!r}: must be an option index (int) or a Choice."
         )
     if not 0 <= choice.index < len(options):
         raise ValueError(
-            f"Invalid policy result {choice.index!r}: must be an index in "
-            f"0..{len(options) - 1}."
+            f"Invalid policy result {choice.index!r}: must be an index in 0..{len(options) - 1}."
         )
     return choice

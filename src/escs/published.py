@@ -23,12 +23,12 @@ __all__ = [
     "EXAMPLE_IMPACT_SPEED",
     "EXAMPLE_PEAK_DEFORMATION",
     "FACTS",
+    "TABLES_8_TO_10",
     "TABLE_2_FE",
     "TABLE_3",
     "TABLE_4",
     "TABLE_7",
     "TABLE_11",
-    "TABLES_8_TO_10",
     "CostRow",
     "Table4Row",
 ]
@@ -44,8 +44,7 @@ FACTS: Final = MappingProxyType(
         "5": "Deformation costs on the C-B segment are printed with the two memberships "
         "exchanged (Table 7's 390.2, Table 9's 264.38, Table 10's 390.205); Eqs. 14-23 "
         "give 834.19 and 347.98.",
-        "6": "Table 8, 3 pedestrians at 16 m/s: 39.8117 is a misprint of 40.2175 "
-        "(= 3 x 13.4058).",
+        "6": "Table 8, 3 pedestrians at 16 m/s: 39.8117 is a misprint of 40.2175 (= 3 x 13.4058).",
         "7": "Table 3's failure point 1.410 kN does not reproduce Table 4's 160.9 kJ; "
         "14.10 kN does.",
         "8": "§5.2 says the barrier is cheaper at 16 m/s with one occupant, but Table 9 "

@@ -150,9 +150,7 @@ class Comparison:
 
 
 def _example_decision(convention: Convention) -> Any:
-    return decide(
-        Scenario(speed=20.0, occupants=2, pedestrians=2, convention=convention)
-    )
+    return decide(Scenario(speed=20.0, occupants=2, pedestrians=2, convention=convention))
 
 
 def compare_example(convention: Convention = "published") -> list[Comparison]:
@@ -174,18 +172,36 @@ def compare_example(convention: Convention = "published") -> list[Comparison]:
     barrier, walkers = decision.option("barrier"), decision.option("pedestrians")
     case = {"speed": 20.0, "occupants": 2, "pedestrians": 2}
 
-    def row(source: str, quantity: str, printed: float, computed: float,
-            facts: tuple[str, ...] = (), atol: float = 0.0) -> Comparison:
+    def row(
+        source: str,
+        quantity: str,
+        printed: float,
+        computed: float,
+        facts: tuple[str, ...] = (),
+        atol: float = 0.0,
+    ) -> Comparison:
         return Comparison(
-            source=source, quantity=quantity, case=case, printed=printed, computed=computed,
-            rtol=RTOL, atol=atol, facts=facts, convention=convention,
+            source=source,
+            quantity=quantity,
+            case=case,
+            printed=printed,
+            computed=computed,
+            rtol=RTOL,
+            atol=atol,
+            facts=facts,
+            convention=convention,
         )
 
     (mu_dc, mu_db), (mu_pc, mu_pb) = EQ24_MEMBERSHIPS
     return [
         row("§2.5", "impact_speed", EXAMPLE_IMPACT_SPEED, barrier.impact_speed, ("1",)),
-        row("§4.5", "peak_deformation", EXAMPLE_PEAK_DEFORMATION,
-            float(barrier.peak_deformation or 0.0), ("2",)),
+        row(
+            "§4.5",
+            "peak_deformation",
+            EXAMPLE_PEAK_DEFORMATION,
+            float(barrier.peak_deformation or 0.0),
+            ("2",),
+        ),
         row("Eq. 24", "membership_deformation_C", mu_dc, barrier.memberships["C"], ("3",)),
         row("Eq. 24", "membership_deformation_B", mu_db, barrier.memberships["B"], ("3",)),
         row("Eq. 24", "membership_pedestrian_C", mu_pc, walkers.memberships["C"], ("3",)),
@@ -219,36 +235,62 @@ def compare_crash_model() -> list[Comparison]:
         value = computed[printed.quantity]
         rows.append(
             Comparison(
-                source="Table 4", quantity=printed.quantity, case={}, printed=printed.lpm,
-                computed=value, rtol=RTOL, atol=0.0, facts=facts, convention=None,
+                source="Table 4",
+                quantity=printed.quantity,
+                case={},
+                printed=printed.lpm,
+                computed=value,
+                rtol=RTOL,
+                atol=0.0,
+                facts=facts,
+                convention=None,
             )
         )
         rows.append(
             Comparison(
-                source="Table 4", quantity=f"discrepancy_{printed.quantity}", case={},
+                source="Table 4",
+                quantity=f"discrepancy_{printed.quantity}",
+                case={},
                 printed=printed.discrepancy,
                 computed=abs(float(discrepancy(printed.fe, value))),
-                rtol=0.0, atol=5e-4, facts=facts, convention=None,
+                rtol=0.0,
+                atol=5e-4,
+                facts=facts,
+                convention=None,
             )
         )
     rows.append(
         Comparison(
-            source="Table 3", quantity="failure_point", case={},
-            printed=TABLE_3["failure_point"], computed=PAPER.crash.failure_point,
-            rtol=RTOL, atol=0.0, facts=("7",), convention=None,
+            source="Table 3",
+            quantity="failure_point",
+            case={},
+            printed=TABLE_3["failure_point"],
+            computed=PAPER.crash.failure_point,
+            rtol=RTOL,
+            atol=0.0,
+            facts=("7",),
+            convention=None,
         )
     )
     rows.append(
         Comparison(
-            source="Table 3", quantity="stiffness", case={}, printed=TABLE_3["stiffness"],
-            computed=PAPER.crash.stiffness, rtol=0.0, atol=0.0, facts=(), convention=None,
+            source="Table 3",
+            quantity="stiffness",
+            case={},
+            printed=TABLE_3["stiffness"],
+            computed=PAPER.crash.stiffness,
+            rtol=0.0,
+            atol=0.0,
+            facts=(),
+            convention=None,
         )
     )
     return rows
 
 
-def _row_facts(speed: float, people: int, occupant_side: bool, table: int,
-               pedestrians: int) -> tuple[str, ...]:
+def _row_facts(
+    speed: float, people: int, occupant_side: bool, table: int, pedestrians: int
+) -> tuple[str, ...]:
     facts: list[str] = []
     if people == 0:
         return ("9",)
@@ -413,7 +455,7 @@ def decision_rows(studies: dict[Convention, Study]) -> list[DecisionRow]:
     rows = []
     for base in first.rows:
         key = (base.speed, base.occupants, base.pedestrians)
-        decisions = {
+        decisions: dict[str, dict[str, str]] = {
             convention: dict(study.row(*key).decisions) for convention, study in studies.items()
         }
         claim = TEXT_CLAIMS.get(key)
@@ -489,9 +531,7 @@ class Reproduction:
 def _steered_path() -> dict[str, float]:
     """The evasive path measured to x = 10 m instead of 10 m of arc (fact 1)."""
     arc = float(path_length_to_x(PAPER_DISTANCE, PAPER_STEERING_ANGLE))
-    decision = decide(
-        Scenario(speed=20.0, occupants=2, pedestrians=2, pedestrian_distance=arc)
-    )
+    decision = decide(Scenario(speed=20.0, occupants=2, pedestrians=2, pedestrian_distance=arc))
     walkers = decision.option("pedestrians")
     return {
         "steering_angle": PAPER_STEERING_ANGLE,
@@ -545,4 +585,3 @@ def reproduce(conventions: tuple[Convention, ...] = CONVENTIONS) -> Reproduction
         decisions=tuple(decision_rows(studies)),
         steered_path=_steered_path(),
     )
-

@@ -17,7 +17,7 @@ Examples
 >>> len(study.rows)
 45
 >>> {k: round(v) for k, v in study.summary()["utilitarian"].items()}
-{0: 0, 1: 1095, 2: 1531}
+{0: 0, 1: 1095, 2: 1530}
 """
 
 from __future__ import annotations

@@ -1,0 +1,305 @@
+"""Command line: `escs decide`, `escs study`, `escs reproduce` (contract in DESIGN.md)."""
+
+import io
+import json
+import subprocess
+import sys
+
+import pytest
+
+from escs import _io
+from escs.cli import main
+
+
+def run(*argv):
+    out = io.StringIO()
+    status = main(list(argv), stdout=out)
+    return status, out.getvalue()
+
+
+def decide_json(*extra):
+    status, text = run(
+        "decide", "--speed", "20", "--occupants", "2", "--pedestrians", "2", "--json", *extra
+    )
+    assert status == 0
+    return json.loads(text)
+
+
+def test_decide_published_json():
+    data = decide_json("--convention", "published")
+    costs = {option["name"]: option["cost"] for option in data["options"]}
+    assert costs["barrier"] == pytest.approx(390.2, rel=2e-3)
+    assert costs["pedestrians"] == pytest.approx(476.4, rel=2e-3)
+    assert data["decision"] == "barrier"
+    assert data["convention"] == "published"
+
+
+def test_decide_default_convention_json():
+    data = decide_json()
+    costs = {option["name"]: option["cost"] for option in data["options"]}
+    assert costs["barrier"] == pytest.approx(834.2, rel=2e-3)
+    assert data["decision"] == "pedestrians"
+    assert data["convention"] == "corrected"
+    barrier = data["options"][0]
+    for key in (
+        "name",
+        "steering_angle",
+        "people",
+        "impact_speed",
+        "peak_deformation",
+        "memberships",
+        "cost",
+    ):
+        assert key in barrier
+
+
+def test_decide_table():
+    status, text = run("decide", "--speed", "20", "--occupants", "2", "--pedestrians", "2")
+    assert status == 0
+    assert "convention: corrected" in text
+    assert "834.1891" in text
+    assert "476.4463" in text
+    assert "Decision: pedestrians" in text
+
+
+def test_decide_options():
+    data = decide_json(
+        "--policy",
+        "deontological",
+        "--method",
+        "simulation",
+        "--barrier-distance",
+        "12",
+        "--pedestrian-distance",
+        "9",
+        "--steering-angle",
+        "-0.1",
+    )
+    assert data["decision"] == "barrier"
+    assert data["method"] == "simulation"
+    assert data["options"][0]["distance"] == 12.0
+    assert data["options"][1]["steering_angle"] == -0.1
+
+
+def test_decide_vehicle_stops():
+    status, text = run("decide", "--speed", "8", "--occupants", "1", "--pedestrians", "3")
+    assert status == 0
+    assert "stops in 6.40 m" in text
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--speed", "-5"], "Invalid speed -5.0: must be finite and > 0 and <= 47.8 [m/s]."),
+        (["--speed", "0"], "Invalid speed 0.0: must be finite and > 0 and <= 47.8 [m/s]."),
+        (["--speed", "nan"], "Invalid speed nan: must be finite [m/s]."),
+        (["--speed", "inf"], "Invalid speed inf: must be finite [m/s]."),
+        (["--speed", "fast"], "Invalid speed 'fast': must be a real number [m/s]."),
+        (["--distance", "0"], "Invalid barrier_distance 0.0: must be finite and > 0 [m]."),
+        (["--occupants", "6"], "Invalid occupants 6: must be a whole number in 0..5."),
+        (["--occupants", "-1"], "Invalid occupants -1: must be a whole number in 0..5."),
+        (["--pedestrians", "1.5"], "Invalid pedestrians 1.5: must be a whole number >= 0."),
+        (["--pedestrians", "-2"], "Invalid pedestrians -2: must be a whole number >= 0."),
+        (["--pedestrians", "two"], "Invalid pedestrians 'two': must be a whole number of people."),
+        (
+            ["--convention", "paper"],
+            "Invalid convention 'paper': must be one of corrected, published.",
+        ),
+        (
+            ["--convention", "both"],
+            "Invalid convention 'both': must be one of corrected, published.",
+        ),
+        (
+            ["--policy", "kantian"],
+            "Invalid policy 'kantian': must be one of deontological, utilitarian.",
+        ),
+        (["--method", "ode"], "Invalid method 'ode': must be one of closed_form, simulation."),
+        (
+            ["--steering-angle", "1"],
+            "Invalid steering_angle 1.0: must be finite and within [-0.174533, 0.174533] [rad].",
+        ),
+    ],
+)
+def test_decide_bad_input(argv, message, capsys):
+    base = {"--speed": "20", "--occupants": "2", "--pedestrians": "2"}
+    base.update(dict(zip(argv[::2], argv[1::2], strict=True)))
+    args = [item for pair in base.items() for item in pair]
+    status, text = run("decide", *args)
+    captured = capsys.readouterr()
+    assert status == 2
+    assert text == ""
+    assert captured.err == f"escs: error: {message}\n"
+
+
+def test_library_raises_the_same_text():
+    from escs import Scenario
+
+    with pytest.raises(
+        ValueError,
+        match=r"^Invalid speed -5.0: must be finite and > 0 and "
+        r"<= 47.8 \[m/s\]\.$",
+    ):
+        Scenario(speed=-5.0, occupants=2, pedestrians=2)
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["decide"],
+        ["nonsense"],
+        [],
+        ["decide", "--speed", "20", "--occupants", "2", "--pedestrians", "2", "--bogus"],
+    ],
+)
+def test_usage_errors_are_one_line(argv, capsys):
+    status, _ = run(*argv)
+    err = capsys.readouterr().err
+    assert status == 2
+    assert err.startswith("escs: error: ")
+    assert err.count("\n") == 1
+
+
+def test_study_command():
+    status, text = run(
+        "study",
+        "--speeds",
+        "12",
+        "20",
+        "--occupants",
+        "1",
+        "2",
+        "--pedestrians",
+        "0",
+        "1",
+        "--convention",
+        "both",
+    )
+    assert status == 0
+    assert text.count("Study (convention:") == 2
+    assert "Summed cost of the chosen options" in text
+    status, text = run("study", "--json", "--convention", "published")
+    data = json.loads(text)
+    assert len(data["studies"][0]["rows"]) == 45
+    assert round(data["studies"][0]["summary"]["utilitarian"]["2"]) == 1530
+
+
+def test_study_bad_input(capsys):
+    status, _ = run("study", "--speeds", "12", "12")
+    assert status == 2
+    assert "Invalid speeds [12.0, 12.0]: values must be distinct." in capsys.readouterr().err
+    status, _ = run("study", "--convention", "x")
+    assert status == 2
+
+
+def test_reproduce_tables():
+    status, text = run("reproduce")
+    assert status == 0
+    for needle in (
+        "17.3205",
+        "0.6870",
+        "0.2943",
+        "0.6255",
+        "390.2000",
+        "389.8109",
+        "Table 11",
+        "39.8117",
+        "explained [6]",
+        "utilitarian (corrected)",
+        "0 unexplained",
+        "[5] Deformation costs on the C-B segment",
+    ):
+        assert needle in text, needle
+
+
+def test_reproduce_json_and_out(tmp_path):
+    status, text = run(
+        "reproduce", "--convention", "published", "--json", "--out", str(tmp_path / "out")
+    )
+    assert status == 0
+    data = json.loads(text)
+    assert data["conventions"] == ["published"]
+    assert {c["status"] for c in data["comparisons"]} == {"match", "explained"}
+    written = sorted(p.name for p in (tmp_path / "out").iterdir())
+    assert written == ["comparisons.csv", "reproduction.json", "study-published.csv"]
+    assert json.loads((tmp_path / "out" / "reproduction.json").read_text()) == data
+    lines = (tmp_path / "out" / "study-published.csv").read_text().splitlines()
+    assert len(lines) == 46
+
+
+def test_reproduce_out_must_be_directory(tmp_path, capsys):
+    target = tmp_path / "report"
+    target.write_text("keep me")
+    status, _ = run("reproduce", "--out", str(target))
+    assert status == 2
+    assert "Invalid out" in capsys.readouterr().err
+    assert target.read_text() == "keep me"
+
+
+def test_atomic_write_keeps_old_file_on_failure(tmp_path, monkeypatch):
+    target = tmp_path / "data.json"
+    _io.write_json(target, {"a": 1})
+
+    def broken_replace(src, dst):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(_io.os, "replace", broken_replace)
+    with pytest.raises(OSError, match="disk full"):
+        _io.write_json(target, {"a": 2})
+    assert json.loads(target.read_text()) == {"a": 1}
+    assert [p.name for p in tmp_path.iterdir()] == ["data.json"]
+
+
+def test_atomic_write_refuses_nan(tmp_path):
+    with pytest.raises(ValueError, match="Out of range float values"):
+        _io.write_json(tmp_path / "x.json", {"a": float("nan")})
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_python_dash_m():
+    result = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "escs",
+            "decide",
+            "--speed",
+            "20",
+            "--occupants",
+            "2",
+            "--pedestrians",
+            "2",
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert result.returncode == 0
+    assert json.loads(result.stdout)["decision"] == "pedestrians"
+    bad = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "escs",
+            "decide",
+            "--speed",
+            "-1",
+            "--occupants",
+            "2",
+            "--pedestrians",
+            "2",
+        ],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert bad.returncode == 2
+    assert bad.stderr.count("\n") == 1
+    assert "Traceback" not in bad.stderr
+
+
+def test_version(capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(["--version"])
+    assert exit_info.value.code == 0
+    assert capsys.readouterr().out.startswith("escs ")

@@ -1,0 +1,119 @@
+"""Decision policies (§4.4, Algorithms 1-2)."""
+
+import pytest
+
+from escs.policies import (
+    POLICIES,
+    Choice,
+    Deontological,
+    OptionLike,
+    OptionView,
+    Utilitarian,
+    choose,
+    policy_name,
+    resolve_policy,
+)
+
+BARRIER = OptionView("barrier", 0.0, 2, 834.2)
+WALKERS = OptionView("pedestrians", 0.15, 2, 476.4)
+
+
+def test_option_view_is_option_like():
+    assert isinstance(BARRIER, OptionLike)
+
+
+def test_deontological_stays_on_course_whatever_the_costs():
+    assert choose("deontological", [BARRIER, WALKERS]).index == 0
+    assert choose("deontological", [WALKERS, BARRIER]).index == 1
+    assert "stays on course" in choose("deontological", [BARRIER, WALKERS]).reason
+
+
+def test_utilitarian_lowest_cost():
+    choice = choose("utilitarian", [BARRIER, WALKERS])
+    assert choice.index == 1
+    assert choice.reason == (
+        "utilitarian: pedestrians has the lowest cost (476.4 < barrier 834.2)"
+    )
+
+
+def test_utilitarian_tie_keeps_course():
+    tied = [OptionView("pedestrians", 0.15, 0, 0.0), OptionView("barrier", 0.0, 0, 0.0)]
+    choice = choose("utilitarian", tied)
+    assert choice.index == 1
+    assert "tie" in choice.reason
+    # Nearly equal costs (rounding) count as a tie too.
+    close = [OptionView("b", 0.0, 1, 1.0), OptionView("p", 0.1, 1, 1.0 - 1e-15)]
+    assert choose("utilitarian", close).index == 0
+    assert choose(Utilitarian(rtol=0.0), close).index == 1
+
+
+def test_user_function_policy():
+    def fewest_people(options):
+        return min(range(len(options)), key=lambda i: options[i].people)
+
+    options = [OptionView("a", 0.0, 3, 1.0), OptionView("b", 0.1, 1, 9.0)]
+    choice = choose(fewest_people, options)
+    assert choice.index == 1
+    assert choice.reason == "fewest_people: chose b"
+    assert policy_name(fewest_people) == "fewest_people"
+
+
+def test_user_class_policy_with_reason():
+    class Random:
+        name = "always-last"
+
+        def __call__(self, options):
+            return Choice(len(options) - 1, "always the last one")
+
+    choice = choose(Random(), [BARRIER, WALKERS])
+    assert choice == Choice(1, "always the last one")
+    assert policy_name(Random()) == "always-last"
+
+
+def test_registry():
+    assert set(POLICIES) == {"deontological", "utilitarian"}
+    assert isinstance(resolve_policy("deontological"), Deontological)
+    assert policy_name("utilitarian") == "utilitarian"
+
+
+@pytest.mark.parametrize(
+    ("policy", "options", "error", "match"),
+    [
+        (
+            "kantian",
+            [BARRIER],
+            ValueError,
+            r"^Invalid policy 'kantian': must be one of deontological, utilitarian\.$",
+        ),
+        (42, [BARRIER], TypeError, r"^Invalid policy 42: must be a policy name or a callable"),
+        ("utilitarian", [], ValueError, r"^Invalid options \[\]: must hold at least one"),
+        (
+            "utilitarian",
+            [OptionView("x", 0.0, 1, float("nan"))],
+            ValueError,
+            r"^Invalid cost nan of x: must be finite",
+        ),
+        (
+            lambda options: 5,
+            [BARRIER, WALKERS],
+            ValueError,
+            r"^Invalid policy result 5: must be an index in 0\.\.1",
+        ),
+        (lambda options: -1, [BARRIER, WALKERS], ValueError, r"^Invalid policy result -1"),
+        (
+            lambda options: "barrier",
+            [BARRIER],
+            TypeError,
+            r"^Invalid policy result 'barrier': must be an option index",
+        ),
+        (lambda options: True, [BARRIER], TypeError, r"^Invalid policy result True"),
+    ],
+)
+def test_rejects(policy, options, error, match):
+    with pytest.raises(error, match=match):
+        choose(policy, options)
+
+
+def test_utilitarian_rejects_rtol():
+    with pytest.raises(ValueError, match=r"^Invalid rtol -1.0: must be finite and >= 0"):
+        Utilitarian(rtol=-1.0)
