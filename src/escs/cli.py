@@ -614,9 +614,9 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--policies",
         nargs="+",
-        default=list(POLICIES),
+        default=["utilitarian", "deontological"],
         metavar="NAME",
-        help="policies to apply (default: all built-in)",
+        help="policies to apply (default: utilitarian deontological)",
     )
     p.add_argument("--json", action="store_true", help="print JSON instead of tables")
     p.set_defaults(run=_cmd_study)

@@ -1,0 +1,85 @@
+"""The README's set-up commands, CI and the docs stay true to the code."""
+
+import re
+from pathlib import Path
+
+import pytest
+
+import escs
+from escs.published import FACTS
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def readme_commands():
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    return re.findall(r"```sh\n(.+?)\n```", text, flags=re.S), text
+
+
+def test_readme_starts_with_two_setup_commands():
+    commands, text = readme_commands()
+    assert len(commands) >= 2
+    first, second = commands[:2]
+    assert text.index(first) < text.index("## ")  # before any section
+    assert "pip install ." in first
+    assert first.endswith("escs reproduce")
+    assert '".[test]"' in second
+    for tool in ("ruff format --check", "ruff check", "mypy", "pytest"):
+        assert tool in second
+
+
+def test_ci_runs_the_readme_test_command():
+    _, text = readme_commands()
+    second = readme_commands()[0][1]
+    ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8").strip().splitlines()
+    assert ci[-1] == second
+    assert text.count(second) == 1
+
+
+@pytest.mark.parametrize("fact", sorted(FACTS, key=int))
+def test_every_fact_is_documented(fact):
+    errata = (ROOT / "docs" / "errata.md").read_text(encoding="utf-8")
+    assert f"## Fact {fact}\n" in errata
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        "vehicle_rhs",
+        "controlled_acceleration",
+        "braking_outcome",
+        "impact_speed",
+        "simulate",
+        "path_position",
+        "path_length_to_x",
+        "peak_deformation",
+        "time_to_peak",
+        "peak_acceleration",
+        "collision_energy",
+        "crash_pulse",
+        "fit_stiffness",
+        "discrepancy",
+        "barrier_crash",
+        "memberships",
+        "factorial_squared",
+        "utility_cost",
+        "deformation_cost",
+        "pedestrian_cost",
+        "Deontological",
+        "Utilitarian",
+        "decide",
+        "run_study",
+        "evaluate_options",
+        "reproduce",
+    ],
+)
+def test_model_doc_maps_function(name):
+    model = (ROOT / "docs" / "model.md").read_text(encoding="utf-8")
+    assert f"`{name}" in model
+
+
+def test_changelog_and_version():
+    changelog = (ROOT / "CHANGELOG.md").read_text(encoding="utf-8")
+    assert "## [Unreleased]" in changelog
+    pyproject = (ROOT / "pyproject.toml").read_text(encoding="utf-8")
+    assert f'version = "{escs.__version__}"' in pyproject
