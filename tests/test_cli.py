@@ -303,3 +303,71 @@ def test_version(capsys):
         main(["--version"])
     assert exit_info.value.code == 0
     assert capsys.readouterr().out.startswith("escs ")
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (
+            ["--pedestrians", "99999999999999999999999"],
+            "Invalid pedestrians 99999999999999999999999: must be a whole number of people.",
+        ),
+        (
+            ["--pedestrians", "1e30"],
+            "Invalid pedestrians 1e+30: must be a whole number <= 1000000000 (1e9).",
+        ),
+        (["--speed", "-inf"], "Invalid speed -inf: must be finite [m/s]."),
+        (["--speed", "1_0"], "Invalid speed '1_0': must be a real number [m/s]."),
+        (["--speed", "-1e3"], "Invalid speed -1000.0: must be finite and > 0 and <= 47.8 [m/s]."),
+    ],
+)
+def test_decide_hostile_input(argv, message, capsys):
+    base = {"--speed": "20", "--occupants": "2", "--pedestrians": "2"}
+    base.update(dict(zip(argv[::2], argv[1::2], strict=True)))
+    status, text = run("decide", *[item for pair in base.items() for item in pair])
+    assert status == 2
+    assert text == ""
+    assert capsys.readouterr().err == f"escs: error: {message}\n"
+
+
+@pytest.mark.parametrize("distance", ["1e300", "1e308"])
+def test_astronomic_distance_stops_without_warnings(distance):
+    data = decide_json("--distance", distance)
+    assert [option["collided"] for option in data["options"]] == [False, False]
+    assert data["options"][1]["impact_position"]["y"] >= 0
+
+
+def test_reproduce_out_bad_paths(tmp_path, capsys):
+    status, _ = run("reproduce", "--out", "")
+    assert status == 2
+    assert capsys.readouterr().err == "escs: error: Invalid out '': must name a directory.\n"
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    status, _ = run("reproduce", "--out", str(blocker / "sub"))
+    err = capsys.readouterr().err
+    assert status == 2
+    assert err.startswith(f"escs: error: Invalid out '{blocker / 'sub'}': cannot write there")
+    assert err.count("\n") == 1
+
+
+def test_written_files_follow_the_umask(tmp_path):
+    import os
+    import stat
+
+    old = os.umask(0o022)
+    try:
+        _io.write_text(tmp_path / "a.txt", "x")
+    finally:
+        os.umask(old)
+    assert stat.S_IMODE((tmp_path / "a.txt").stat().st_mode) == 0o644
+
+
+def test_bugs_are_not_disguised_as_bad_input(monkeypatch):
+    import escs.cli
+
+    def broken(*args, **kwargs):
+        raise ValueError("math domain error")
+
+    monkeypatch.setattr(escs.cli, "decide", broken)
+    with pytest.raises(ValueError, match="math domain error"):
+        main(["decide", "--speed", "20", "--occupants", "2", "--pedestrians", "2"])

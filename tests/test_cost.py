@@ -164,3 +164,16 @@ def test_scalar_and_array_calls_agree(feature, convention, items):
     for i, (value, count) in enumerate(items):
         scalar = float(feature_cost(feature, value, count, convention=convention).cost)
         assert scalar == array[i]
+
+
+@pytest.mark.parametrize(
+    ("lower", "higher", "match"),
+    [
+        (np.nan, 0.5, r"^Invalid lower nan: must be finite"),
+        (0.5, np.inf, r"^Invalid higher inf: must be finite"),
+        (2.0, -2.0, r"^Invalid higher -2.0: lower \+ higher memberships must sum to 1"),
+    ],
+)
+def test_utility_cost_rejects_memberships(lower, higher, match):
+    with pytest.raises(ValueError, match=match):
+        utility_cost(lower, higher, 3, 1)

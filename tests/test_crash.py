@@ -177,3 +177,10 @@ def test_rejects(call, match):
 def test_rejects_crash_kind():
     with pytest.raises(TypeError, match="must be a CrashModel instance"):
         peak_deformation(10.0, 1247.0, crash=894.3e3)  # type: ignore[arg-type]
+
+
+def test_fitted_negative_failure_point_is_not_clipped():
+    fit = fit_stiffness([0.1, 0.2, 0.3], [-1e3 + 5e4, -1e3 + 1e5, -1e3 + 1.5e5])
+    assert fit.failure_point == pytest.approx(-1e3)
+    with pytest.raises(ValueError, match=r"^Invalid failure_point -(999\.9|1000\.0).*>= 0 \[N\]"):
+        fit.crash_model()

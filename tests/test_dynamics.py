@@ -251,3 +251,32 @@ def test_newton_polish_converges_from_either_side():
         grid = np.linspace(speed, 20.0, 200001)
         integrand = mass * grid / (force + drag * grid)
         assert np.trapezoid(integrand, grid) == pytest.approx(distance, rel=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "match"),
+    [
+        ({"longitudinal": "paper"}, TypeError, r"^Invalid longitudinal 'paper'"),
+        ({"speed": [20.0, 30.0]}, TypeError, r"^Invalid speed \[20.0, 30.0\]: must be a real"),
+        ({"rtol": -1.0}, ValueError, r"^Invalid rtol -1.0: must be finite and > 0"),
+        ({"atol": 0.0}, ValueError, r"^Invalid atol 0.0:"),
+        ({"max_step": 0.0}, ValueError, r"^Invalid max_step 0.0: must be > 0"),
+    ],
+)
+def test_simulate_rejects_kinds_and_tolerances(kwargs, error, match):
+    arguments = {"speed": 20.0, "distance": 10.0} | kwargs
+    with pytest.raises(error, match=match):
+        simulate(**arguments)
+
+
+def test_path_position_is_finite_for_astronomic_distances():
+    point = path_position([1e200, 1e300], 0.0)
+    assert point.y.tolist() == [0.0, 0.0]
+    assert np.all(np.isfinite(path_position(1e200, 0.1).y))
+
+
+def test_small_headings_keep_precision():
+    # 1 - cos(h) loses every digit for h ~ 1e-9; 2 sin(h/2)^2 does not.
+    y = float(path_position(1e-3, 1e-6).y)
+    curvature = np.tan(1e-6) / 2.55
+    assert y == pytest.approx(0.5 * curvature * 1e-6, rel=1e-9)

@@ -50,7 +50,7 @@ def test_explanation_carries_every_stage():
     assert barrier.impact_speed == pytest.approx(17.3205, abs=5e-5)
     assert barrier.peak_deformation == pytest.approx(0.6870, abs=5e-5)
     assert barrier.crash is not None
-    assert barrier.crash["mass"] == 1407.0
+    assert float(barrier.crash.mass) == 1407.0
     assert barrier.segment == "C-B"
     assert walkers.segment == "C-B"
     assert set(barrier.memberships) == {"C", "B"}

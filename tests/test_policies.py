@@ -117,3 +117,27 @@ def test_rejects(policy, options, error, match):
 def test_utilitarian_rejects_rtol():
     with pytest.raises(ValueError, match=r"^Invalid rtol -1.0: must be finite and >= 0"):
         Utilitarian(rtol=-1.0)
+
+
+def test_numpy_integer_results_are_accepted():
+    import numpy as np
+
+    choice = choose(lambda options: np.argmin([o.cost for o in options]), [BARRIER, WALKERS])
+    assert choice.index == 1
+    assert type(choice.index) is int
+
+
+def test_vectorised_utilitarian_agrees_with_the_class():
+    import numpy as np
+
+    from escs.policies import utilitarian_index
+
+    rng = np.random.default_rng(3)
+    costs = rng.integers(0, 4, size=(200, 3)).astype(float)
+    angles = (0.0, 0.1, -0.05)
+    indices = utilitarian_index(costs, angles)
+    for row, index in zip(costs, indices, strict=True):
+        options = [
+            OptionView(f"o{i}", a, 1, c) for i, (a, c) in enumerate(zip(angles, row, strict=True))
+        ]
+        assert choose("utilitarian", options).index == index

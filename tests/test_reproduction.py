@@ -6,6 +6,8 @@ Tables 2-11 of Pickering & Burnham).  Tolerances come from DESIGN.md: the
 paper's simulation located the impact a few millimetres off, fact 12).
 """
 
+from dataclasses import replace
+
 import pytest
 
 from escs.published import FACTS, TABLE_7, TABLE_11, TABLES_8_TO_10
@@ -138,9 +140,9 @@ def test_table_rows_covered():
 
 def test_steered_path_beyond_paper():
     path = reproduce(("published",)).steered_path
-    assert path["path_length"] == pytest.approx(10.70, abs=5e-3)
-    assert path["y"] == pytest.approx(3.28, abs=5e-3)
-    assert path["impact_speed"] == pytest.approx(17.12, abs=5e-3)
+    assert path.path_length == pytest.approx(10.70, abs=5e-3)
+    assert path.y == pytest.approx(3.28, abs=5e-3)
+    assert path.impact_speed == pytest.approx(17.12, abs=5e-3)
 
 
 def test_reproduce_rejects():
@@ -148,3 +150,39 @@ def test_reproduce_rejects():
         reproduce(())
     with pytest.raises(ValueError, match=r"^Invalid convention 'both'"):
         reproduce(("both",))  # type: ignore[arg-type]
+
+
+def test_a_fact_tag_alone_explains_nothing():
+    from escs.reproduction import Comparison, Explanation
+
+    far_off = Comparison(
+        source="Table 9",
+        quantity="cost_occupants",
+        case={},
+        printed=16.028,
+        computed=1e6,
+        rtol=2e-3,
+        atol=0.0,
+        facts=("12",),
+        convention="corrected",
+    )
+    assert far_off.status == "deviates"
+    failed = Explanation(facts=("5",), claim="the published convention gives 1e6", holds=False)
+    assert replace(far_off, explanation=failed).status == "deviates"
+    held = Explanation(facts=("5",), claim="the published convention gives 16.03", holds=True)
+    assert replace(far_off, explanation=held).status == "explained"
+
+
+def test_explanations_are_checked_against_the_published_convention():
+    rows = {
+        (c.source, c.quantity, tuple(c.case.values())): c
+        for c in compare_tables_8_to_10("corrected", study=CORRECTED, published=PUBLISHED)
+    }
+    barrier = rows[("Table 10", "cost_occupants", (20.0, 2, 1))]
+    assert barrier.status == "explained"
+    assert barrier.explanation is not None
+    assert "389.811" in barrier.explanation.claim
+    # A study that does not reproduce the print leaves the row unexplained.
+    wrong = compare_tables_8_to_10("corrected", study=CORRECTED, published=CORRECTED)
+    statuses = {(c.source, c.quantity, tuple(c.case.values())): c.status for c in wrong}
+    assert statuses[("Table 10", "cost_occupants", (20.0, 2, 1))] == "deviates"

@@ -125,3 +125,10 @@ def test_rejects(kwargs, error, match):
 def test_rejects_universe_kind():
     with pytest.raises(TypeError, match="must be a FuzzyUniverse instance"):
         memberships(0.5, (0.2681, 0.8874))  # type: ignore[arg-type]
+
+
+def test_exact_centre_is_on_the_segment_below():
+    # Eq. (9): lower < s <= upper, so a value at a centre belongs to the segment below it.
+    centres = PEDESTRIAN_SPEED_UNIVERSE.centres
+    segments = memberships(centres[1:], PEDESTRIAN_SPEED_UNIVERSE).segment
+    assert segments.tolist() == [0, 1, 2, 3]

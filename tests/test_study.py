@@ -76,3 +76,16 @@ def test_row_lookup_rejects_missing():
 def test_rejects(kwargs, match):
     with pytest.raises(ValueError, match=match):
         run_study(**kwargs)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"parameters": None}, r"^Invalid parameters None: must be a ModelParameters"),
+        ({"policies": "utilitarian"}, r"^Invalid policies 'utilitarian': must be a sequence"),
+        ({"speeds": 12.0}, r"^Invalid speeds 12.0: must be a sequence"),
+    ],
+)
+def test_rejects_kinds(kwargs, match):
+    with pytest.raises(TypeError, match=match):
+        run_study(**kwargs)

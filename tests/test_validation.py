@@ -83,3 +83,21 @@ def test_check_scalar():
         check_scalar("x", [1.0])
     with pytest.raises(ValueError, match=r"^Invalid x nan: must be finite"):
         check_scalar("x", float("nan"))
+
+
+def test_counts_have_an_upper_limit():
+    from escs._validation import MAX_COUNT
+
+    assert check_count("people", MAX_COUNT).tolist() == MAX_COUNT
+    with pytest.raises(ValueError, match=r"^Invalid people 1e\+19: must be a whole number <= "):
+        check_count("people", 1e19)
+    with pytest.raises(ValueError, match=r"^Invalid people 10000000000:"):
+        check_count("people", [1, 10**10])
+
+
+def test_check_finite():
+    from escs._validation import check_finite
+
+    assert check_finite("x", -3.0) == -3.0
+    with pytest.raises(ValueError, match=r"^Invalid x inf: must be finite \[m\]\.$"):
+        check_finite("x", [1.0, np.inf], "m")

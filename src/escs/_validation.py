@@ -17,11 +17,17 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
+    "MAX_COUNT",
     "check_choice",
     "check_count",
+    "check_finite",
     "check_positive",
     "check_range",
 ]
+
+
+MAX_COUNT = 10**9
+"""Largest number of people a count may hold (exact in float64 and int64)."""
 
 
 def _unit(unit: str) -> str:
@@ -98,6 +104,25 @@ def check_positive(
         raise ValueError(
             f"Invalid {name} {_show(_first_bad(array, bad))}: must be finite and {rule}"
             f"{_unit(unit)}."
+        )
+    return array
+
+
+def check_finite(name: str, value: Any, unit: str = "") -> npt.NDArray[np.float64]:
+    """Check that every element is finite; return floats.
+
+    Raises
+    ------
+    ValueError
+        If an element is NaN or infinite.
+    TypeError
+        If ``value`` is not numeric.
+    """
+    array = _as_float_array(name, value, unit)
+    bad = ~np.isfinite(array)
+    if np.any(bad):
+        raise ValueError(
+            f"Invalid {name} {_show(_first_bad(array, bad))}: must be finite{_unit(unit)}."
         )
     return array
 
@@ -193,6 +218,12 @@ def check_count(
             else f"a whole number in {minimum}..{maximum}"
         )
         raise ValueError(f"Invalid {name} {_show(_first_bad(array, bad))}: must be {rule}.")
+    huge = as_float > MAX_COUNT
+    if np.any(huge):
+        raise ValueError(
+            f"Invalid {name} {_show(_first_bad(array, huge))}: must be a whole number "
+            f"<= {MAX_COUNT} (1e9)."
+        )
     return as_float.astype(np.int64)
 
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -36,7 +37,18 @@ class UsageError(Exception):
     """Bad command-line input; reported in one line with exit status 2."""
 
 
+_NUMBER = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?|[+-]?(inf|infinity|nan)", re.I)
+_NEGATIVE_NUMBER = re.compile(
+    r"^-(\d+\.?\d*([eE][+-]?\d+)?|\.\d+([eE][+-]?\d+)?|inf|infinity|nan)$", re.I
+)
+
+
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        # Let "-inf" and "-1e3" through as values, so that the library can name the rule.
+        self._negative_number_matcher = _NEGATIVE_NUMBER
+
     def error(self, message: str) -> NoReturn:
         # "argument --speed: Invalid speed ..." -> "Invalid speed ..."
         head, sep, tail = message.partition(": ")
@@ -52,28 +64,25 @@ class _Parser(argparse.ArgumentParser):
 
 def _number(field: str, unit: str) -> Callable[[str], float]:
     def parse(text: str) -> float:
-        try:
-            return float(text)
-        except ValueError:
+        if not _NUMBER.fullmatch(text.strip()):
             raise argparse.ArgumentTypeError(
                 f"Invalid {field} {text!r}: must be a real number [{unit}]."
-            ) from None
+            )
+        return float(text)
 
     return parse
 
 
 def _count(field: str) -> Callable[[str], int | float]:
     def parse(text: str) -> int | float:
+        if not _NUMBER.fullmatch(text.strip()):
+            raise argparse.ArgumentTypeError(
+                f"Invalid {field} {text!r}: must be a whole number of people."
+            )
         try:
             return int(text)
         except ValueError:
-            pass
-        try:
             return float(text)  # the library rejects fractional and non-finite counts
-        except ValueError:
-            raise argparse.ArgumentTypeError(
-                f"Invalid {field} {text!r}: must be a whole number of people."
-            ) from None
 
     return parse
 
@@ -116,8 +125,8 @@ def _status(comparison: Comparison) -> str:
 
 
 def _json(data: Any, out: TextIO) -> None:
-    json.dump(data, out, indent=2, allow_nan=False)
-    out.write("\n")
+    text = json.dumps(data, indent=2, allow_nan=False)  # whole, before anything is written
+    out.write(text + "\n")
 
 
 # --------------------------------------------------------------------------------------
@@ -178,14 +187,14 @@ def _format_decision(decision: Decision) -> str:
         right={1, 9},
     )
     barrier = decision.option("barrier")
-    crash = barrier.crash or {}
+    crash = barrier.crash
     crash_line = ""
-    if barrier.collided and crash:
+    if barrier.collided and crash is not None:
         crash_line = (
             f"\nBarrier crash (lumped-parameter model): peak deformation "
-            f"{crash['peak_deformation']:.4f} m after {crash['time_to_peak']:.4f} s, peak "
-            f"deceleration {crash['peak_acceleration_g']:.1f} g, energy "
-            f"{crash['energy_without_failure_point'] / 1e3:.1f} kJ\n"
+            f"{float(crash.peak_deformation):.4f} m after {float(crash.time_to_peak):.4f} s, "
+            f"peak deceleration {float(crash.peak_acceleration_g):.1f} g, energy "
+            f"{float(crash.energy_without_failure_point) / 1e3:.1f} kJ\n"
         )
     return f"{head}\n\n{table}\n{crash_line}\nDecision: {decision.decision} -- {decision.reason}"
 
@@ -326,8 +335,8 @@ def _format_reproduction(result: Reproduction) -> str:
         )
     parts.append(
         "Evasive path measured to x = 10 m instead of 10 m of arc (beyond the paper): "
-        f"{path['path_length']:.3f} m of arc, y = {path['y']:.3f} m, impact at "
-        f"{path['impact_speed']:.4f} m/s instead of {path['impact_speed_along_path']:.4f} m/s"
+        f"{path.path_length:.3f} m of arc, y = {path.y:.3f} m, impact at "
+        f"{path.impact_speed:.4f} m/s instead of {path.impact_speed_along_path:.4f} m/s"
     )
     parts.append(
         "Crash model, Tables 3-4 (SI units: m, J, s, N/m, N)\n\n"
@@ -495,15 +504,28 @@ def _write_reproduction(result: Reproduction, directory: Path) -> list[Path]:
     return written
 
 
+def _check_out(text: str) -> None:
+    if not text.strip():
+        raise ValueError(f"Invalid out {text!r}: must name a directory.")
+    path = Path(text)
+    if path.exists() and not path.is_dir():
+        raise ValueError(f"Invalid out {text!r}: must be a directory, not a file.")
+
+
 def _cmd_reproduce(args: argparse.Namespace, out: TextIO) -> int:
     conventions: tuple[Convention, ...] = (
         CONVENTIONS if args.convention == "both" else (check_convention(args.convention),)
     )
+    if args.out is not None:
+        _check_out(args.out)
     result = reproduce(conventions)
     if args.out is not None:
-        if args.out.exists() and not args.out.is_dir():
-            raise ValueError(f"Invalid out {str(args.out)!r}: must be a directory.")
-        _write_reproduction(result, args.out)
+        try:
+            _write_reproduction(result, Path(args.out))
+        except OSError as error:
+            raise ValueError(
+                f"Invalid out {args.out!r}: cannot write there ({error.strerror or error})."
+            ) from None
     if args.json:
         _json(result.to_dict(), out)
     else:
@@ -632,13 +654,17 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--out",
-        type=Path,
         metavar="DIR",
         help="also write reproduction.json and CSV tables into DIR",
     )
     p.add_argument("--json", action="store_true", help="print JSON instead of tables")
     p.set_defaults(run=_cmd_reproduce)
     return parser
+
+
+def _fail(message: str) -> int:
+    print(f"escs: error: {' '.join(message.split())}", file=sys.stderr)
+    return 2
 
 
 def main(argv: Sequence[str] | None = None, *, stdout: TextIO | None = None) -> int:
@@ -666,10 +692,13 @@ def main(argv: Sequence[str] | None = None, *, stdout: TextIO | None = None) -> 
             if value not in (None, "both"):
                 check_convention(value)
         status: int = args.run(args, out)
-    except (UsageError, ValueError) as error:
-        message = " ".join(str(error).split())
-        print(f"escs: error: {message}", file=sys.stderr)
-        return 2
+    except UsageError as error:
+        return _fail(str(error))
+    except (ValueError, TypeError) as error:
+        # The library's own messages start with "Invalid"; anything else is a bug.
+        if not str(error).startswith("Invalid "):
+            raise
+        return _fail(str(error))
     except BrokenPipeError:  # pragma: no cover - e.g. `escs reproduce | head`
         return 0
     return status

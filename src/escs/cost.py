@@ -33,7 +33,7 @@ from typing import Literal
 import numpy as np
 import numpy.typing as npt
 
-from escs._validation import check_choice, check_count, check_positive
+from escs._validation import check_choice, check_count, check_finite, check_positive
 from escs.parameters import (
     DEFORMATION_UNIVERSE,
     PEDESTRIAN_SPEED_UNIVERSE,
@@ -72,9 +72,9 @@ _WEIGHTS = np.array([1, 4, 36, 576, 14400], dtype=np.int64)  # Table 6
 
 def _weights(segment: IntArray, exchanged: npt.NDArray[np.bool_]) -> tuple[IntArray, IntArray]:
     """Weights of the lower and higher set of each segment, exchanged where asked."""
-    n_l = _WEIGHTS[segment]  # Eq. (19)
-    n_h = _WEIGHTS[segment + 1]  # Eq. (20)
-    return np.where(exchanged, n_h, n_l), np.where(exchanged, n_l, n_h)
+    of_lower = _WEIGHTS[segment]  # N_l, Eq. (19)
+    of_higher = _WEIGHTS[segment + 1]  # N_h, Eq. (20)
+    return np.where(exchanged, of_higher, of_lower), np.where(exchanged, of_lower, of_higher)
 
 
 def factorial_squared(n: npt.ArrayLike) -> IntArray:
@@ -134,7 +134,8 @@ def utility_cost(
     Raises
     ------
     ValueError
-        If ``people`` or ``n_low`` is out of range.
+        If ``people`` or ``n_low`` is out of range, or the memberships are not
+        finite or do not sum to 1.
 
     Examples
     --------
@@ -142,9 +143,13 @@ def utility_cost(
     476.5
     """
     count = check_count("people", people)
+    mu_low = check_finite("lower", lower)
+    mu_high = check_finite("higher", higher)
+    if not np.allclose(mu_low + mu_high, 1.0, rtol=0.0, atol=1e-9):
+        raise ValueError(f"Invalid higher {higher!r}: lower + higher memberships must sum to 1.")
     segment = check_count("n_low", n_low, minimum=1, maximum=len(SEVERITY_LABELS) - 1) - 1
     weight_low, weight_high = _weights(segment, np.asarray(exchanged, dtype=bool))
-    per_person = weight_high * np.asarray(higher) + weight_low * np.asarray(lower)  # Eq. (21)
+    per_person = weight_high * mu_high + weight_low * mu_low  # Eq. (21)
     return np.where(count == 0, 0.0, per_person * count)
 
 

@@ -28,6 +28,7 @@ Examples
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -251,6 +252,20 @@ class CrashOutcome:
         """Peak deceleration in units of standard gravity [g]."""
         return self.peak_acceleration / STANDARD_GRAVITY
 
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dictionary (SI units; lists for arrays, floats for scalars)."""
+        fields = {
+            "impact_speed": self.impact_speed,
+            "mass": self.mass,
+            "peak_deformation": self.peak_deformation,
+            "time_to_peak": self.time_to_peak,
+            "peak_acceleration": self.peak_acceleration,
+            "peak_acceleration_g": self.peak_acceleration_g,
+            "energy_with_failure_point": self.energy_with_failure_point,
+            "energy_without_failure_point": self.energy_without_failure_point,
+        }
+        return {key: np.asarray(value).tolist() for key, value in fields.items()}
+
 
 def barrier_crash(
     speed: npt.ArrayLike, mass: npt.ArrayLike, *, crash: CrashModel = PAPER_CRASH
@@ -421,10 +436,17 @@ class StiffnessFit:
     energy: float
 
     def crash_model(self, base: CrashModel = PAPER_CRASH) -> CrashModel:
-        """Return ``base`` with the fitted stiffness and failure point."""
+        """Return ``base`` with the fitted stiffness and failure point.
+
+        Raises
+        ------
+        ValueError
+            If the fitted stiffness is not positive or the failure point is
+            negative (the data do not fit the model of Eq. 6).
+        """
         return CrashModel(
             stiffness=self.stiffness,
-            failure_point=max(self.failure_point, 0.0),
+            failure_point=self.failure_point,
             designed_deformation=base.designed_deformation,
         )
 

@@ -49,7 +49,7 @@ from escs._validation import check_choice, check_positive, check_range, check_sc
 from escs.parameters import PAPER_LONGITUDINAL, PAPER_VEHICLE, LongitudinalControl
 
 __all__ = [
-    "DEFAULT_MASS",
+    "EXAMPLE_MASS",
     "BrakingOutcome",
     "MotionParameters",
     "PathPoint",
@@ -66,7 +66,7 @@ __all__ = [
 
 FloatArray = npt.NDArray[np.float64]
 
-DEFAULT_MASS = float(PAPER_VEHICLE.laden_mass(2))
+EXAMPLE_MASS = float(PAPER_VEHICLE.laden_mass(2))
 """Laden mass of the §2.5 example, 1247 kg + 2 x 80 kg [kg]."""
 
 MAX_STEERING_ANGLE = np.deg2rad(10.0)
@@ -84,7 +84,7 @@ def controlled_acceleration(
     speed: npt.ArrayLike,
     reference_speed: npt.ArrayLike,
     *,
-    mass: npt.ArrayLike = DEFAULT_MASS,
+    mass: npt.ArrayLike = EXAMPLE_MASS,
     longitudinal: LongitudinalControl = PAPER_LONGITUDINAL,
 ) -> FloatArray:
     """Acceleration that the P controller and plant produce at a speed.
@@ -144,7 +144,7 @@ class MotionParameters:
     """
 
     wheelbase: float = PAPER_VEHICLE.wheelbase
-    mass: float = DEFAULT_MASS
+    mass: float = EXAMPLE_MASS
     longitudinal: LongitudinalControl = PAPER_LONGITUDINAL
 
     def __post_init__(self) -> None:
@@ -343,7 +343,14 @@ def _braking(
     speed: FloatArray, distance: FloatArray, mass: FloatArray, p: LongitudinalControl
 ) -> BrakingOutcome:
     """Inner kernel of :func:`braking_outcome` (inputs trusted, broadcast)."""
-    speed, distance, mass = np.broadcast_arrays(speed, distance, mass)
+    with np.errstate(over="ignore"):  # astronomic distances: 2 a d -> inf is harmless
+        v0, d, m = np.broadcast_arrays(speed, distance, mass)
+        return _braking_pieces(v0, d, m, p)
+
+
+def _braking_pieces(
+    speed: FloatArray, distance: FloatArray, mass: FloatArray, p: LongitudinalControl
+) -> BrakingOutcome:
     r = _regimes(mass, p)
     a_max = r.max_deceleration
     # Speeds at which the vehicle leaves the saturated and the affine pieces.
@@ -408,7 +415,7 @@ def braking_outcome(
     speed: npt.ArrayLike,
     distance: npt.ArrayLike,
     *,
-    mass: npt.ArrayLike = DEFAULT_MASS,
+    mass: npt.ArrayLike = EXAMPLE_MASS,
     longitudinal: LongitudinalControl = PAPER_LONGITUDINAL,
 ) -> BrakingOutcome:
     """Closed-form outcome of emergency braking over a path distance.
@@ -459,7 +466,7 @@ def impact_speed(
     speed: npt.ArrayLike,
     distance: npt.ArrayLike,
     *,
-    mass: npt.ArrayLike = DEFAULT_MASS,
+    mass: npt.ArrayLike = EXAMPLE_MASS,
     longitudinal: LongitudinalControl = PAPER_LONGITUDINAL,
 ) -> FloatArray:
     """Closed-form impact speed after emergency braking (0 if stopped).
@@ -500,7 +507,7 @@ def impact_speed(
 def stopping_distance(
     speed: npt.ArrayLike,
     *,
-    mass: npt.ArrayLike = DEFAULT_MASS,
+    mass: npt.ArrayLike = EXAMPLE_MASS,
     longitudinal: LongitudinalControl = PAPER_LONGITUDINAL,
 ) -> FloatArray:
     """Path distance needed to stop from ``speed`` under emergency braking.
@@ -526,7 +533,7 @@ def stopping_distance(
 
     Examples
     --------
-    >>> round(float(stopping_distance(20.0)), 3)  # 400 / (2 * 5), plus 1 mm
+    >>> round(float(stopping_distance(20.0)), 3)  # 400 / (2 * 5), plus 9 micrometres
     40.0
     """
     v0, _, m = _check_braking_inputs(speed, 1.0, mass, longitudinal)
@@ -607,10 +614,11 @@ def path_position(
     s, gamma = np.broadcast_arrays(s, gamma)
     curvature = np.tan(gamma) / wheelbase
     heading = curvature * s
-    straight = np.abs(curvature) < 1e-12
+    straight = curvature == 0
     safe = np.where(straight, 1.0, curvature)
     x = np.where(straight, s, np.sin(heading) / safe)
-    y = np.where(straight, 0.5 * curvature * s**2, (1.0 - np.cos(heading)) / safe)
+    # 1 - cos(h) = 2 sin(h/2)^2, without cancellation for small headings.
+    y = np.where(straight, 0.0, 2.0 * np.sin(0.5 * heading) ** 2 / safe)
     return PathPoint(x=x, y=y, heading=heading)
 
 
@@ -708,7 +716,7 @@ def simulate(
     *,
     distance: float,
     steering_angle: float = 0.0,
-    mass: float = DEFAULT_MASS,
+    mass: float = EXAMPLE_MASS,
     wheelbase: float = PAPER_VEHICLE.wheelbase,
     longitudinal: LongitudinalControl = PAPER_LONGITUDINAL,
     target: Literal["path", "x"] = "path",
@@ -764,11 +772,22 @@ def simulate(
     >>> result.event, round(result.impact_speed, 4)
     ('collision', 17.3205)
     """
-    v0 = float(check_positive("speed", speed, "m/s", maximum=longitudinal.max_speed))
-    d = float(check_positive("distance", distance, "m"))
-    gamma = float(_check_steering(steering_angle))
+    if not isinstance(longitudinal, LongitudinalControl):
+        raise TypeError(
+            f"Invalid longitudinal {longitudinal!r}: must be a LongitudinalControl instance."
+        )
+    v0 = float(
+        check_positive(
+            "speed", check_scalar("speed", speed, "m/s"), "m/s", maximum=longitudinal.max_speed
+        )
+    )
+    d = float(check_positive("distance", check_scalar("distance", distance, "m"), "m"))
+    gamma = float(_check_steering(check_scalar("steering_angle", steering_angle, "rad")))
     check_choice("target", target, ("path", "x"))
-    check_positive("stop_speed", stop_speed, "m/s")
+    for name, value in (("stop_speed", stop_speed), ("rtol", rtol), ("atol", atol)):
+        check_positive(name, check_scalar(name, value))
+    if not (isinstance(max_step, int | float) and max_step > 0):
+        raise ValueError(f"Invalid max_step {max_step!r}: must be > 0 (inf allowed) [s].")
     params = MotionParameters(
         wheelbase=float(check_scalar("wheelbase", wheelbase, "m")),
         mass=float(check_scalar("mass", mass, "kg")),

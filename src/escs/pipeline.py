@@ -90,8 +90,8 @@ class OptionArrays:
         Emergency braking towards each target.
     barrier_crash : CrashOutcome
         Lumped-parameter crash at the barrier impact speed.
-    barrier_cost, pedestrian_cost : FeatureCost
-        Memberships, weights and costs of each option.
+    barrier_feature, pedestrian_feature : FeatureCost
+        Memberships, weights and costs of each option's severity feature.
     convention : str
         The convention used.
     """
@@ -99,19 +99,19 @@ class OptionArrays:
     barrier_braking: BrakingOutcome
     pedestrian_braking: BrakingOutcome
     barrier_crash: CrashOutcome
-    barrier_cost: FeatureCost
-    pedestrian_cost: FeatureCost
+    barrier_feature: FeatureCost
+    pedestrian_feature: FeatureCost
     convention: Convention
 
     @property
     def cost_barrier(self) -> FloatArray:
         """Cost of staying on course into the barrier (occupants at risk)."""
-        return self.barrier_cost.cost
+        return self.barrier_feature.cost
 
     @property
     def cost_pedestrians(self) -> FloatArray:
         """Cost of steering into the pedestrians."""
-        return self.pedestrian_cost.cost
+        return self.pedestrian_feature.cost
 
 
 def _evaluate(
@@ -143,7 +143,7 @@ def _evaluate(
         barrier_braking=barrier,
         pedestrian_braking=walkers,
         barrier_crash=crash,
-        barrier_cost=_feature_cost(
+        barrier_feature=_feature_cost(
             "deformation",
             crash.peak_deformation,
             occupants,
@@ -151,7 +151,7 @@ def _evaluate(
             parameters.deformation_universe,
             convention,
         ),
-        pedestrian_cost=_feature_cost(
+        pedestrian_feature=_feature_cost(
             "pedestrian_speed",
             walkers.impact_speed,
             pedestrians,
@@ -340,8 +340,8 @@ class OptionOutcome:
         Value of the feature [m or m/s].
     peak_deformation : float or None
         Peak deformation (barrier only) [m].
-    crash : dict or None
-        Lumped-parameter crash summary (barrier only), SI units.
+    crash : CrashOutcome or None
+        Lumped-parameter crash (barrier only; 0-d arrays).
     segment : str or None
         Pair of adjacent sets, e.g. ``"C-B"``; None without collision.
     memberships : dict
@@ -372,7 +372,7 @@ class OptionOutcome:
     feature: str
     severity: float
     peak_deformation: float | None
-    crash: dict[str, float] | None
+    crash: CrashOutcome | None
     segment: str | None
     memberships: dict[str, float]
     n_low: int | None
@@ -400,7 +400,7 @@ class OptionOutcome:
         }
         if self.name == "barrier":
             out["peak_deformation"] = self.peak_deformation
-            out["crash"] = self.crash
+            out["crash"] = None if self.crash is None else self.crash.to_dict()
         out.update(
             {
                 "segment": self.segment,
@@ -450,8 +450,13 @@ class Decision:
 
     @property
     def decision(self) -> OptionName:
-        """Name of the chosen option."""
+        """Name of the chosen option (the ``"decision"`` of the JSON contract)."""
         return self.options[self.chosen].name
+
+    @property
+    def chosen_option(self) -> OptionOutcome:
+        """The chosen option, with every intermediate value."""
+        return self.options[self.chosen]
 
     def option(self, name: str) -> OptionOutcome:
         """Return the option called ``name``.
@@ -521,17 +526,7 @@ def _option(
         feature=cost.feature,
         severity=float(membership.value),
         peak_deformation=None if crash is None else float(crash.peak_deformation),
-        crash=None
-        if crash is None
-        else {
-            "mass": float(crash.mass),
-            "peak_deformation": float(crash.peak_deformation),
-            "time_to_peak": float(crash.time_to_peak),
-            "peak_acceleration": float(crash.peak_acceleration),
-            "peak_acceleration_g": float(crash.peak_acceleration_g),
-            "energy_with_failure_point": float(crash.energy_with_failure_point),
-            "energy_without_failure_point": float(crash.energy_without_failure_point),
-        },
+        crash=crash,
         segment=f"{low}-{high}" if collided else None,
         memberships={low: float(membership.lower), high: float(membership.higher)}
         if collided
@@ -616,7 +611,7 @@ def decide(scenario: Scenario, *, method: Method = "closed_form") -> Decision:
             0.0,
             float(scenario.barrier_distance),
             arrays.barrier_braking,
-            arrays.barrier_cost,
+            arrays.barrier_feature,
             arrays.barrier_crash,
             p.vehicle.wheelbase,
         ),
@@ -625,7 +620,7 @@ def decide(scenario: Scenario, *, method: Method = "closed_form") -> Decision:
             float(scenario.steering_angle),
             float(scenario.pedestrian_distance),
             arrays.pedestrian_braking,
-            arrays.pedestrian_cost,
+            arrays.pedestrian_feature,
             None,
             p.vehicle.wheelbase,
         ),

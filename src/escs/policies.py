@@ -39,6 +39,9 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Protocol, TypeAlias, runtime_checkable
 
+import numpy as np
+import numpy.typing as npt
+
 __all__ = [
     "POLICIES",
     "Choice",
@@ -51,6 +54,7 @@ __all__ = [
     "choose",
     "policy_name",
     "resolve_policy",
+    "utilitarian_index",
 ]
 
 
@@ -186,10 +190,11 @@ class Utilitarian:
 
     def __call__(self, options: Sequence[OptionLike], /) -> Choice:
         """Choose the cheapest option."""
-        lowest = min(option.cost for option in options)
+        costs = [option.cost for option in options]
+        index = int(utilitarian_index(costs, [o.steering_angle for o in options], rtol=self.rtol))
+        lowest = min(costs)
         margin = self.rtol * max(abs(lowest), 1.0)
-        tied = [i for i, option in enumerate(options) if option.cost <= lowest + margin]
-        index = _on_course(options, tied)
+        tied = [i for i, cost in enumerate(costs) if cost <= lowest + margin]
         others = [o for i, o in enumerate(options) if i != index]
         chosen = options[index]
         if len(tied) > 1:
@@ -207,6 +212,46 @@ class Utilitarian:
 
     def __repr__(self) -> str:
         return f"Utilitarian(rtol={self.rtol!r})"
+
+
+def utilitarian_index(
+    costs: npt.ArrayLike,
+    steering_angles: npt.ArrayLike,
+    *,
+    rtol: float = 1e-12,
+) -> npt.NDArray[np.intp]:
+    """Vectorised Algorithm 2: the cheapest option, ties to the smallest angle.
+
+    Parameters
+    ----------
+    costs : array_like, shape (..., k)
+        Cost of each of ``k`` options, for any number of scenarios.
+    steering_angles : array_like, shape (k,) or broadcastable to ``costs``
+        Steering angle of each option [rad].
+    rtol : float, optional
+        Relative tolerance under which two costs count as equal.
+
+    Returns
+    -------
+    numpy.ndarray of int
+        Index of the chosen option, shape ``costs.shape[:-1]``.
+
+    Notes
+    -----
+    The same rule as :class:`Utilitarian`, for arrays: among the options
+    whose cost is within ``rtol * max(|lowest|, 1)`` of the lowest, the one
+    with the smallest absolute steering angle (then the first).
+
+    Examples
+    --------
+    >>> utilitarian_index([[834.2, 476.4], [2.0, 2.0]], [0.0, 0.15]).tolist()
+    [1, 0]
+    """
+    c = np.asarray(costs, dtype=np.float64)
+    lowest = c.min(axis=-1, keepdims=True)
+    tied = c <= lowest + rtol * np.maximum(np.abs(lowest), 1.0)
+    angle = np.broadcast_to(np.abs(np.asarray(steering_angles, dtype=np.float64)), c.shape)
+    return np.asarray(np.argmin(np.where(tied, angle, np.inf), axis=-1), dtype=np.intp)
 
 
 POLICIES: dict[str, Callable[[], Policy]] = {
@@ -297,7 +342,8 @@ def choose(policy: PolicyLike, options: Sequence[OptionLike]) -> Choice:
     result = resolved(options)
     if isinstance(result, Choice):
         choice = result
-    elif isinstance(result, int) and not isinstance(result, bool):
+    elif isinstance(result, int | np.integer) and not isinstance(result, bool | np.bool_):
+        result = int(result)
         choice = Choice(
             result,
             f"{policy_name(policy)}: chose {options[result].name}"

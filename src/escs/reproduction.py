@@ -23,11 +23,12 @@ Examples
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, replace
 from typing import Any, Literal
 
-from escs.crash import barrier_crash, discrepancy
-from escs.dynamics import braking_outcome, path_length_to_x
+from escs.crash import barrier_crash, collision_energy, discrepancy
+from escs.dynamics import braking_outcome, path_length_to_x, path_position
 from escs.parameters import (
     CONVENTIONS,
     PAPER,
@@ -54,7 +55,9 @@ from escs.study import Study, run_study
 __all__ = [
     "Comparison",
     "DecisionRow",
+    "Explanation",
     "Reproduction",
+    "SteeredPath",
     "compare_crash_model",
     "compare_example",
     "compare_table_11",
@@ -80,6 +83,25 @@ TEXT_CLAIMS: dict[tuple[float, int, int], tuple[str, str]] = {
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
+class Explanation:
+    """A check that a fact accounts for a printed value outside tolerance.
+
+    Attributes
+    ----------
+    facts : tuple of str
+        The facts that predict the printed value.
+    claim : str
+        What was checked, with the numbers.
+    holds : bool
+        Whether the check passed.
+    """
+
+    facts: tuple[str, ...]
+    claim: str
+    holds: bool
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
 class Comparison:
     """One printed value beside the computed one.
 
@@ -101,6 +123,8 @@ class Comparison:
         Facts of :data:`escs.published.FACTS` that concern the row.
     convention : str or None
         Convention of the computed value; None where it does not matter.
+    explanation : Explanation or None
+        For a value outside tolerance, the check that a fact predicts it.
     """
 
     source: str
@@ -112,6 +136,7 @@ class Comparison:
     atol: float
     facts: tuple[str, ...]
     convention: Convention | None
+    explanation: Explanation | None = None
 
     @property
     def deviation(self) -> float:
@@ -123,14 +148,16 @@ class Comparison:
     @property
     def within(self) -> bool:
         """Whether the computed value lies within the tolerance."""
-        return bool(abs(self.computed - self.printed) <= self.atol + self.rtol * abs(self.printed))
+        return _close(self.computed, self.printed, self.rtol, self.atol)
 
     @property
     def status(self) -> Status:
-        """``"match"``, ``"explained"`` (outside tolerance, a fact says why) or ``"deviates"``."""
+        """Match, explained (a fact's check holds) or deviates."""
         if self.within:
             return "match"
-        return "explained" if self.facts else "deviates"
+        if self.explanation is not None and self.explanation.holds:
+            return "explained"
+        return "deviates"
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dictionary."""
@@ -145,8 +172,30 @@ class Comparison:
             "atol": self.atol,
             "status": self.status,
             "facts": list(self.facts),
+            "explanation": None
+            if self.explanation is None
+            else {
+                "facts": list(self.explanation.facts),
+                "claim": self.explanation.claim,
+                "holds": self.explanation.holds,
+            },
             "convention": self.convention,
         }
+
+
+def _close(value: float, reference: float, rtol: float, atol: float) -> bool:
+    return bool(abs(value - reference) <= atol + rtol * abs(reference))
+
+
+def _by_convention(
+    printed: float, published: float, facts: tuple[str, ...], rtol: float
+) -> Explanation:
+    """The fact says the print follows the published convention: check it does."""
+    return Explanation(
+        facts=facts,
+        claim=f"the published convention gives {published:.6g} for the printed {printed:.6g}",
+        holds=_close(published, printed, rtol, 0.0),
+    )
 
 
 def _example_decision(convention: Convention) -> Any:
@@ -170,6 +219,7 @@ def compare_example(convention: Convention = "published") -> list[Comparison]:
     convention = check_convention(convention)
     decision = _example_decision(convention)
     barrier, walkers = decision.option("barrier"), decision.option("pedestrians")
+    published_barrier = _example_decision("published").option("barrier").cost
     case = {"speed": 20.0, "occupants": 2, "pedestrians": 2}
 
     def row(
@@ -178,7 +228,7 @@ def compare_example(convention: Convention = "published") -> list[Comparison]:
         printed: float,
         computed: float,
         facts: tuple[str, ...] = (),
-        atol: float = 0.0,
+        explanation: Explanation | None = None,
     ) -> Comparison:
         return Comparison(
             source=source,
@@ -187,9 +237,10 @@ def compare_example(convention: Convention = "published") -> list[Comparison]:
             printed=printed,
             computed=computed,
             rtol=RTOL,
-            atol=atol,
+            atol=0.0,
             facts=facts,
             convention=convention,
+            explanation=explanation,
         )
 
     (mu_dc, mu_db), (mu_pc, mu_pb) = EQ24_MEMBERSHIPS
@@ -202,11 +253,18 @@ def compare_example(convention: Convention = "published") -> list[Comparison]:
             float(barrier.peak_deformation or 0.0),
             ("2",),
         ),
-        row("Eq. 24", "membership_deformation_C", mu_dc, barrier.memberships["C"], ("3",)),
-        row("Eq. 24", "membership_deformation_B", mu_db, barrier.memberships["B"], ("3",)),
+        row("Eq. 24", "membership_deformation_C", mu_dc, barrier.memberships["C"], ("3", "12")),
+        row("Eq. 24", "membership_deformation_B", mu_db, barrier.memberships["B"], ("3", "12")),
         row("Eq. 24", "membership_pedestrian_C", mu_pc, walkers.memberships["C"], ("3",)),
         row("Eq. 24", "membership_pedestrian_B", mu_pb, walkers.memberships["B"], ("3",)),
-        row("Table 7", "cost_barrier", TABLE_7["barrier"], barrier.cost, ("5",)),
+        row(
+            "Table 7",
+            "cost_barrier",
+            TABLE_7["barrier"],
+            barrier.cost,
+            ("5",),
+            _by_convention(TABLE_7["barrier"], published_barrier, ("5",), RTOL),
+        ),
         row("Table 7", "cost_pedestrians", TABLE_7["pedestrians"], walkers.cost),
     ]
 
@@ -227,11 +285,21 @@ def compare_crash_model() -> list[Comparison]:
         "energy_without_failure_point": float(crash.energy_without_failure_point),
         "duration": float(crash.time_to_peak),
     }
+    printed_lpm = {row.quantity: row.lpm for row in TABLE_4}
+    sampled = math.ceil(computed["duration"] * 1e3 - 1e-9) / 1e3
+    explanations = {
+        "duration": Explanation(
+            facts=("10",),
+            claim=f"the next 1 ms sample after the computed peak {computed['duration']:.5f} s "
+            f"is {sampled:.4f} s",
+            holds=_close(sampled, printed_lpm["duration"], 0.0, 1e-12),
+        )
+    }
     rows = []
     for printed in TABLE_4:
-        facts = ("10",) if printed.quantity == "duration" else ("2",)
-        if printed.quantity == "energy_with_failure_point":
-            facts = ("7",)
+        facts = {"duration": ("10",), "energy_with_failure_point": ("7",)}.get(
+            printed.quantity, ("2",)
+        )
         value = computed[printed.quantity]
         rows.append(
             Comparison(
@@ -244,8 +312,10 @@ def compare_crash_model() -> list[Comparison]:
                 atol=0.0,
                 facts=facts,
                 convention=None,
+                explanation=explanations.get(printed.quantity),
             )
         )
+        from_printed = abs(float(discrepancy(printed.fe, printed.lpm)))
         rows.append(
             Comparison(
                 source="Table 4",
@@ -257,8 +327,23 @@ def compare_crash_model() -> list[Comparison]:
                 atol=5e-4,
                 facts=facts,
                 convention=None,
+                explanation=Explanation(
+                    facts=facts,
+                    claim=f"Eq. 8 with the printed LPM value {printed.lpm:.4g} gives "
+                    f"{from_printed:.4f}",
+                    holds=_close(from_printed, printed.discrepancy, 0.0, 5e-5),
+                ),
             )
         )
+    delta = crash.peak_deformation
+    tenfold = float(
+        collision_energy(
+            delta, crash=replace(PAPER.crash, failure_point=10 * TABLE_3["failure_point"])
+        )
+    )
+    as_printed = float(
+        collision_energy(delta, crash=replace(PAPER.crash, failure_point=TABLE_3["failure_point"]))
+    )
     rows.append(
         Comparison(
             source="Table 3",
@@ -270,6 +355,14 @@ def compare_crash_model() -> list[Comparison]:
             atol=0.0,
             facts=("7",),
             convention=None,
+            explanation=Explanation(
+                facts=("7",),
+                claim=f"with 10 x the printed value the energy is {tenfold / 1e3:.2f} kJ "
+                f"(Table 4: {printed_lpm['energy_with_failure_point'] / 1e3:.1f} kJ); with the "
+                f"printed value {as_printed / 1e3:.2f} kJ",
+                holds=_close(tenfold, printed_lpm["energy_with_failure_point"], RTOL, 0.0)
+                and not _close(as_printed, printed_lpm["energy_with_failure_point"], RTOL, 0.0),
+            ),
         )
     )
     rows.append(
@@ -288,17 +381,16 @@ def compare_crash_model() -> list[Comparison]:
     return rows
 
 
-def _row_facts(
-    speed: float, people: int, occupant_side: bool, table: int, pedestrians: int
-) -> tuple[str, ...]:
-    facts: list[str] = []
+def _row_facts(speed: float, people: int, occupant_side: bool, misprint: bool) -> tuple[str, ...]:
+    """Facts that concern a row of Tables 8-10 (tags; they explain nothing by themselves)."""
     if people == 0:
         return ("9",)
+    facts: list[str] = []
     if speed == 12.0:
         facts.append("4")
     if occupant_side and speed == 20.0:
         facts.append("5")
-    if not occupant_side and table == 8 and speed == 16.0 and pedestrians == 3:
+    if misprint:
         facts.append("6")
     if occupant_side:
         facts.append("12")
@@ -306,7 +398,10 @@ def _row_facts(
 
 
 def compare_tables_8_to_10(
-    convention: Convention = "published", *, study: Study | None = None
+    convention: Convention = "published",
+    *,
+    study: Study | None = None,
+    published: Study | None = None,
 ) -> list[Comparison]:
     """Compare the 45 rows of Tables 8-10, both costs of each.
 
@@ -316,6 +411,8 @@ def compare_tables_8_to_10(
         Convention of the costs.
     study : Study, optional
         A study of the paper's grid under ``convention``, to reuse.
+    published : Study, optional
+        The same under ``"published"``, to check the facts against.
 
     Returns
     -------
@@ -324,39 +421,66 @@ def compare_tables_8_to_10(
     """
     convention = check_convention(convention)
     study = study or run_study(convention=convention)
+    published = published or (
+        study if convention == "published" else run_study(convention="published")
+    )
+    one_pedestrian = {
+        (r.table, r.speed): r.cost_pedestrians for r in TABLES_8_TO_10 if r.pedestrians == 1
+    }
     rows = []
     for printed in TABLES_8_TO_10:
         computed = study.row(printed.speed, printed.occupants, printed.pedestrians)
+        reference = published.row(printed.speed, printed.occupants, printed.pedestrians)
         case = {
             "speed": printed.speed,
             "occupants": printed.occupants,
             "pedestrians": printed.pedestrians,
         }
+        misprint = (printed.table, printed.speed, printed.pedestrians) == (8, 16.0, 3)
         for quantity, value, people, occupant_side in (
             ("cost_pedestrians", printed.cost_pedestrians, printed.pedestrians, False),
             ("cost_occupants", printed.cost_occupants, printed.occupants, True),
         ):
             rtol = RTOL_12_OCCUPANTS if occupant_side and printed.speed == 12.0 else RTOL
+            facts = _row_facts(
+                printed.speed, people, occupant_side, misprint and not occupant_side
+            )
+            mine = computed.cost_barrier if occupant_side else computed.cost_pedestrians
+            theirs = reference.cost_barrier if occupant_side else reference.cost_pedestrians
+            if misprint and not occupant_side:
+                linear = printed.pedestrians * one_pedestrian[(printed.table, printed.speed)]
+                explanation = Explanation(
+                    facts=("6",),
+                    claim=f"{printed.pedestrians} x the printed one-pedestrian cost is "
+                    f"{linear:.4f}, and the model gives {mine:.4f}",
+                    holds=_close(mine, linear, rtol, 0.0) and not _close(linear, value, rtol, 0.0),
+                )
+            else:
+                explanation = _by_convention(
+                    value, theirs, tuple(f for f in facts if f in ("4", "5")) or facts, rtol
+                )
             rows.append(
                 Comparison(
                     source=f"Table {printed.table}",
                     quantity=quantity,
                     case=case,
                     printed=value,
-                    computed=computed.cost_barrier if occupant_side else computed.cost_pedestrians,
+                    computed=mine,
                     rtol=rtol,
                     atol=0.0,
-                    facts=_row_facts(
-                        printed.speed, people, occupant_side, printed.table, printed.pedestrians
-                    ),
+                    facts=facts,
                     convention=convention,
+                    explanation=explanation if convention == "corrected" or misprint else None,
                 )
             )
     return rows
 
 
 def compare_table_11(
-    convention: Convention = "published", *, study: Study | None = None
+    convention: Convention = "published",
+    *,
+    study: Study | None = None,
+    published: Study | None = None,
 ) -> list[Comparison]:
     """Compare Table 11's summed costs by policy and occupancy.
 
@@ -366,6 +490,8 @@ def compare_table_11(
         Convention of the costs.
     study : Study, optional
         A study of the paper's grid under ``convention``, to reuse.
+    published : Study, optional
+        The same under ``"published"``, to check the facts against.
 
     Returns
     -------
@@ -374,10 +500,14 @@ def compare_table_11(
     """
     convention = check_convention(convention)
     study = study or run_study(convention=convention)
-    summary = study.summary()
+    published = published or (
+        study if convention == "published" else run_study(convention="published")
+    )
+    summary, reference = study.summary(), published.summary()
     rows = []
     for policy, sums in TABLE_11.items():
         for occupants, printed in sums.items():
+            facts = ("4", "5") if occupants else ("9",)
             rows.append(
                 Comparison(
                     source="Table 11",
@@ -387,8 +517,11 @@ def compare_table_11(
                     computed=summary[policy][occupants],
                     rtol=RTOL,
                     atol=0.0,
-                    facts=("4", "5") if occupants else ("9",),
+                    facts=facts,
                     convention=convention,
+                    explanation=_by_convention(printed, reference[policy][occupants], facts, RTOL)
+                    if convention == "corrected"
+                    else None,
                 )
             )
     return rows
@@ -491,7 +624,7 @@ class Reproduction:
         The §5 study under each convention.
     decisions : tuple of DecisionRow
         Decisions of every scenario under each convention.
-    steered_path : dict
+    steered_path : SteeredPath
         Geometry of the evasive path beyond the paper (x-distance model).
     """
 
@@ -499,7 +632,7 @@ class Reproduction:
     comparisons: tuple[Comparison, ...]
     studies: dict[Convention, Study]
     decisions: tuple[DecisionRow, ...]
-    steered_path: dict[str, float]
+    steered_path: SteeredPath
 
     def select(self, source_prefix: str, convention: Convention | None = None) -> list[Comparison]:
         """Comparisons whose source starts with ``source_prefix``."""
@@ -523,24 +656,54 @@ class Reproduction:
                 for convention, study in self.studies.items()
             },
             "decisions": [row.to_dict() for row in self.decisions],
-            "steered_path": self.steered_path,
+            "steered_path": self.steered_path.to_dict(),
             "facts": dict(FACTS),
         }
 
 
-def _steered_path() -> dict[str, float]:
+@dataclass(frozen=True, slots=True, kw_only=True)
+class SteeredPath:
+    """The evasive path of §2.5 measured to x = 10 m instead of 10 m of arc.
+
+    Attributes
+    ----------
+    steering_angle : float
+        Steering angle [rad].
+    x : float
+        Longitudinal distance to the target [m].
+    path_length : float
+        Arc length to reach ``x`` [m].
+    y : float
+        Lateral position there [m].
+    impact_speed : float
+        Impact speed after ``path_length`` [m/s].
+    impact_speed_along_path : float
+        Impact speed after ``x`` of arc, as the paper assumes [m/s].
+    """
+
+    steering_angle: float
+    x: float
+    path_length: float
+    y: float
+    impact_speed: float
+    impact_speed_along_path: float
+
+    def to_dict(self) -> dict[str, float]:
+        """JSON-ready dictionary."""
+        return {name: getattr(self, name) for name in self.__slots__}
+
+
+def _steered_path() -> SteeredPath:
     """The evasive path measured to x = 10 m instead of 10 m of arc (fact 1)."""
     arc = float(path_length_to_x(PAPER_DISTANCE, PAPER_STEERING_ANGLE))
-    decision = decide(Scenario(speed=20.0, occupants=2, pedestrians=2, pedestrian_distance=arc))
-    walkers = decision.option("pedestrians")
-    return {
-        "steering_angle": PAPER_STEERING_ANGLE,
-        "x": PAPER_DISTANCE,
-        "path_length": arc,
-        "y": walkers.impact_y,
-        "impact_speed": float(braking_outcome(20.0, arc).impact_speed),
-        "impact_speed_along_path": float(braking_outcome(20.0, PAPER_DISTANCE).impact_speed),
-    }
+    return SteeredPath(
+        steering_angle=PAPER_STEERING_ANGLE,
+        x=PAPER_DISTANCE,
+        path_length=arc,
+        y=float(path_position(arc, PAPER_STEERING_ANGLE).y),
+        impact_speed=float(braking_outcome(20.0, arc).impact_speed),
+        impact_speed_along_path=float(braking_outcome(20.0, PAPER_DISTANCE).impact_speed),
+    )
 
 
 def reproduce(conventions: tuple[Convention, ...] = CONVENTIONS) -> Reproduction:
@@ -576,8 +739,12 @@ def reproduce(conventions: tuple[Convention, ...] = CONVENTIONS) -> Reproduction
         comparisons += compare_example(convention)
     comparisons += compare_crash_model()
     for convention in checked:
-        comparisons += compare_tables_8_to_10(convention, study=studies[convention])
-        comparisons += compare_table_11(convention, study=studies[convention])
+        comparisons += compare_tables_8_to_10(
+            convention, study=studies[convention], published=studies["published"]
+        )
+        comparisons += compare_table_11(
+            convention, study=studies[convention], published=studies["published"]
+        )
     return Reproduction(
         conventions=checked,
         comparisons=tuple(comparisons),

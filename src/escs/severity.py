@@ -29,7 +29,6 @@ Examples
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -161,14 +160,13 @@ def _memberships(
     value: FloatArray, universe: FuzzyUniverse, saturate: bool
 ) -> tuple[IntArray, FloatArray, FloatArray]:
     """Inner kernel of :func:`memberships` (inputs trusted)."""
-    spacing = universe.spacing
+    centres = universe.centres
     last = len(SEVERITY_LABELS) - 2
     # Segment (c_l, c_h] holding the value (Eq. 9: lower < s <= upper); the
     # end segments extend beyond the universe.
-    position = (value - universe.lower) / spacing
-    segment = np.clip(np.ceil(position) - 1, 0, last).astype(np.int64)
-    higher_centre = universe.lower + (segment + 1) * spacing
-    lower = (higher_centre - value) / spacing  # Eqs. (14)-(15)
+    segment = np.clip(np.searchsorted(centres, value, side="left") - 1, 0, last)
+    segment = segment.astype(np.int64)
+    lower = (centres[segment + 1] - value) / universe.spacing  # Eqs. (14)-(15)
     if saturate:
         lower = np.clip(lower, 0.0, 1.0)
     return segment, lower, 1.0 - lower  # Eqs. (16)-(17)
@@ -224,14 +222,3 @@ def memberships(
     return Membership(
         value=crisp, segment=segment, lower=lower, higher=higher, convention=convention
     )
-
-
-def _describe(membership: Membership) -> dict[str, Any]:
-    """Scalar membership as a plain dictionary (for explanations)."""
-    return {
-        "segment": f"{membership.lower_label}-{membership.higher_label}",
-        membership.lower_label: float(membership.lower),
-        membership.higher_label: float(membership.higher),
-        "n_low": int(membership.n_low),
-        "n_high": int(membership.n_high),
-    }

@@ -230,6 +230,16 @@ def run_study(
     -----
     Reproduces Tables 8-11 of [1]_ with the default grid.
     """
+    if not isinstance(parameters, ModelParameters):
+        raise TypeError(f"Invalid parameters {parameters!r}: must be a ModelParameters instance.")
+    for name, given in (
+        ("speeds", speeds),
+        ("occupants", occupants),
+        ("pedestrians", pedestrians),
+        ("policies", policies),
+    ):
+        if isinstance(given, str | bytes) or not isinstance(given, Sequence | np.ndarray):
+            raise TypeError(f"Invalid {name} {given!r}: must be a sequence (list or tuple).")
     convention = check_convention(convention)
     v = check_positive("speeds", list(speeds), "m/s", maximum=parameters.longitudinal.max_speed)
     n_o = parameters.vehicle.check_occupants(list(occupants))
