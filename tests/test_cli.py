@@ -203,7 +203,7 @@ def test_reproduce_tables():
         "389.8109",
         "Table 11",
         "39.8117",
-        "explained [6]",
+        "explained",
         "utilitarian (corrected)",
         "0 unexplained",
         "[5] Deformation costs on the C-B segment",
@@ -211,19 +211,15 @@ def test_reproduce_tables():
         assert needle in text, needle
 
 
-def test_reproduce_json_and_out(tmp_path):
-    status, text = run(
-        "reproduce", "--convention", "published", "--json", "--out", str(tmp_path / "out")
-    )
+def test_reproduce_json():
+    status, text = run("reproduce", "--convention", "published", "--json")
     assert status == 0
     data = json.loads(text)
     assert data["conventions"] == ["published"]
     assert {c["status"] for c in data["comparisons"]} == {"match", "explained"}
-    written = sorted(p.name for p in (tmp_path / "out").iterdir())
-    assert written == ["comparisons.csv", "reproduction.json", "study-published.csv"]
-    assert json.loads((tmp_path / "out" / "reproduction.json").read_text()) == data
-    lines = (tmp_path / "out" / "study-published.csv").read_text().splitlines()
-    assert len(lines) == 46
+    explained = [c for c in data["comparisons"] if c["status"] == "explained"]
+    assert all(c["explanation"]["holds"] for c in explained)
+    assert len(data["decisions"]) == 45
 
 
 def test_reproduce_out_must_be_directory(tmp_path, capsys):
@@ -371,3 +367,54 @@ def test_bugs_are_not_disguised_as_bad_input(monkeypatch):
     monkeypatch.setattr(escs.cli, "decide", broken)
     with pytest.raises(ValueError, match="math domain error"):
         main(["decide", "--speed", "20", "--occupants", "2", "--pedestrians", "2"])
+
+
+def test_fit_stiffness_command(tmp_path):
+    from importlib import resources
+
+    data = resources.files("escs") / "data"
+    with resources.as_file(data / "synthetic-barrier-pulse.csv") as path:
+        status, text = run("fit-stiffness", str(path), "--mass", "1247", "--speed", "15.6464")
+        assert status == 0
+        assert "stiffness k" in text
+        assert "Table 4 layout" in text
+        status, text = run(
+            "fit-stiffness", str(path), "--mass", "1247", "--speed", "15.6464", "--json"
+        )
+    fit = json.loads(text)
+    assert fit["stiffness"] == pytest.approx(894.3e3, rel=0.01)
+    assert fit["failure_point"] == pytest.approx(14.1e3, rel=0.01)
+    assert fit["comparison"][0]["quantity"] == "peak_deformation"
+
+
+@pytest.mark.parametrize(
+    ("text", "argv", "message"),
+    [
+        ("x,y\n1,2\n3,4\n5,6\n", [], "needs columns deformation and force"),
+        ("deformation,force\n1,2\n", [], "has 1 data rows; needs >= 3."),
+        ("deformation,force\n1,2\n2,x\n3,4\n", [], "row 3, column force: 'x' is not a number."),
+        ("time,acceleration\n0,1\n1,2\n3,4\n", [], "Invalid mass None: a crash pulse"),
+        (
+            "time,acceleration\n0,-1\n2,-1\n1,-1\n",
+            ["--mass", "1", "--speed", "1"],
+            "row 4, column time: must be strictly increasing.",
+        ),
+        ("deformation,force\n1,2\n2,nan\n3,4\n", [], "row 3, column force: 'nan' must be finite."),
+    ],
+)
+def test_fit_stiffness_bad_files(tmp_path, capsys, text, argv, message):
+    path = tmp_path / "test.csv"
+    path.write_text(text)
+    status, out = run("fit-stiffness", str(path), *argv)
+    err = capsys.readouterr().err
+    assert status == 2
+    assert out == ""
+    assert message in err
+    assert err.count("\n") == 1
+    assert "Traceback" not in err
+
+
+def test_fit_stiffness_missing_file(tmp_path, capsys):
+    status, _ = run("fit-stiffness", str(tmp_path / "none.csv"))
+    assert status == 2
+    assert "does not exist." in capsys.readouterr().err

@@ -83,3 +83,21 @@ def test_changelog_and_version():
     assert "## [Unreleased]" in changelog
     pyproject = (ROOT / "pyproject.toml").read_text(encoding="utf-8")
     assert f'version = "{escs.__version__}"' in pyproject
+
+
+def test_docstring_summaries_are_short():
+    # STYLE.md: a summary line under 64 characters.
+    import ast
+
+    long_lines = []
+    for path in sorted((ROOT / "src" / "escs").glob("*.py")):
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        nodes = [
+            tree,
+            *(n for n in ast.walk(tree) if isinstance(n, ast.FunctionDef | ast.ClassDef)),
+        ]
+        for node in nodes:
+            doc = ast.get_docstring(node)
+            if doc and len(doc.splitlines()[0]) >= 64:
+                long_lines.append(f"{path.name}:{getattr(node, 'lineno', 1)}")
+    assert long_lines == []

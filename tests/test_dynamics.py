@@ -119,7 +119,9 @@ def test_closed_form_agrees_with_integrator_property(speed, fraction, force, gai
     run = simulate(speed, distance=distance, mass=mass, longitudinal=longitudinal)
     if abs(fraction - 1.0) > 1e-3:  # away from the stopping point itself
         assert run.collided == bool(closed.collided)
-    assert run.impact_speed == pytest.approx(float(closed.impact_speed), rel=1e-6, abs=1e-7)
+    # Just short of the stopping point the impact speed is a tiny difference that the
+    # integrator's tolerance dominates: 1e-6 m/s absolute there.
+    assert run.impact_speed == pytest.approx(float(closed.impact_speed), rel=1e-6, abs=1e-6)
 
 
 @given(

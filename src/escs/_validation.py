@@ -23,6 +23,7 @@ __all__ = [
     "check_finite",
     "check_positive",
     "check_range",
+    "check_samples",
 ]
 
 
@@ -65,7 +66,7 @@ def check_positive(
     allow_zero: bool = False,
     maximum: float | None = None,
 ) -> npt.NDArray[np.float64]:
-    """Check that every element is finite and > 0 (or >= 0); return floats.
+    """Check that every element is finite and > 0 (or >= 0).
 
     Parameters
     ----------
@@ -174,7 +175,10 @@ def check_count(
     minimum: int = 0,
     maximum: int | None = None,
 ) -> npt.NDArray[np.int64]:
-    """Check that every element is a whole number >= ``minimum`` (and <= ``maximum``).
+    """Check that every element is a whole number in range.
+
+    The range is ``minimum`` to ``maximum`` (no upper bound if None), and
+    never above :data:`MAX_COUNT`.
 
     Parameters
     ----------
@@ -256,7 +260,7 @@ def check_choice(name: str, value: Any, choices: Iterable[str]) -> str:
 
 
 def check_scalar(name: str, value: Any, unit: str = "") -> float:
-    """Return ``value`` as a Python float, requiring a finite real scalar.
+    """Return ``value`` as a float; it must be a finite real scalar.
 
     Raises
     ------
@@ -271,3 +275,33 @@ def check_scalar(name: str, value: Any, unit: str = "") -> float:
     if not math.isfinite(result):
         raise ValueError(f"Invalid {name} {_show(result)}: must be finite{_unit(unit)}.")
     return result
+
+
+def check_samples(
+    x_name: str, x: Any, y_name: str, y: Any, *, minimum: int = 3
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """Check two 1-D sample arrays: same length, enough, finite.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        ``x`` and ``y`` as float arrays.
+
+    Raises
+    ------
+    ValueError
+        If the shapes differ or are not 1-D, there are too few samples, or a
+        sample is not finite.
+    """
+    first = np.asarray(x, dtype=np.float64)
+    second = np.asarray(y, dtype=np.float64)
+    if first.ndim != 1 or second.shape != first.shape:
+        raise ValueError(
+            f"Invalid {y_name} shape {second.shape}: must match {x_name} shape {first.shape}, 1-D."
+        )
+    if first.size < minimum:
+        raise ValueError(f"Invalid {x_name} length {first.size}: must be >= {minimum} samples.")
+    for name, values in ((x_name, first), (y_name, second)):
+        if not np.all(np.isfinite(values)):
+            raise ValueError(f"Invalid {name}: every sample must be finite.")
+    return first, second

@@ -1,4 +1,4 @@
-"""Command-line interface: ``escs decide``, ``escs study``, ``escs reproduce``.
+"""Command line: decide, study, reproduce and fit-stiffness.
 
 Bad input exits with status 2 and one line on standard error that names the
 field, the value and the rule — the same text the library raises.
@@ -22,19 +22,26 @@ from pathlib import Path
 from typing import Any, NoReturn, TextIO
 
 from escs import __version__
-from escs._io import write_csv, write_json
+from escs._tables import (
+    decision_table,
+    fit_tables,
+    reproduction_tables,
+    study_table,
+    summary_table,
+)
+from escs.crashtest import fit_crash_test, read_crash_csv
 from escs.parameters import CONVENTIONS, Convention, check_convention
 from escs.pipeline import METHODS, Decision, Scenario, decide
 from escs.policies import POLICIES
 from escs.published import FACTS
-from escs.reproduction import Comparison, Reproduction, reproduce
-from escs.study import PAPER_OCCUPANTS, PAPER_PEDESTRIANS, PAPER_SPEEDS, Study, run_study
+from escs.reproduction import Reproduction, reproduce
+from escs.study import PAPER_OCCUPANTS, PAPER_PEDESTRIANS, PAPER_SPEEDS, run_study
 
 __all__ = ["main"]
 
 
 class UsageError(Exception):
-    """Bad command-line input; reported in one line with exit status 2."""
+    """Bad command-line input, reported in one line (status 2)."""
 
 
 _NUMBER = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?|[+-]?(inf|infinity|nan)", re.I)
@@ -87,41 +94,8 @@ def _count(field: str) -> Callable[[str], int | float]:
     return parse
 
 
-# --------------------------------------------------------------------------------------
-# Plain-text tables
-# --------------------------------------------------------------------------------------
-
-
-def _table(headers: Sequence[str], rows: Sequence[Sequence[str]], right: set[int]) -> str:
-    """Align ``rows`` under ``headers``; columns in ``right`` align right."""
-    widths = [len(h) for h in headers]
-    for row in rows:
-        widths = [max(w, len(cell)) for w, cell in zip(widths, row, strict=True)]
-
-    def line(cells: Sequence[str]) -> str:
-        parts = [
-            cell.rjust(width) if i in right else cell.ljust(width)
-            for i, (cell, width) in enumerate(zip(cells, widths, strict=True))
-        ]
-        return "  ".join(parts).rstrip()
-
-    rule = "  ".join("-" * w for w in widths)
-    return "\n".join([line(headers), rule, *(line(row) for row in rows)])
-
-
-def _g(value: float, digits: int = 4) -> str:
-    """Fixed decimals, as the paper prints them."""
-    return f"{value:.{digits}f}"
-
-
-def _percent(value: float) -> str:
-    return f"{100 * value:+.3f} %"
-
-
-def _status(comparison: Comparison) -> str:
-    flags = ",".join(comparison.facts)
-    mark = {"match": "ok", "explained": "explained", "deviates": "DEVIATES"}[comparison.status]
-    return f"{mark} [{flags}]" if flags else mark
+def _conventions(name: str) -> tuple[Convention, ...]:
+    return CONVENTIONS if name == "both" else (check_convention(name),)
 
 
 def _json(data: Any, out: TextIO) -> None:
@@ -141,62 +115,26 @@ def _people(count: float, noun: str) -> str:
 def _format_decision(decision: Decision) -> str:
     s = decision.scenario
     mass = float(s.parameters.vehicle.laden_mass(s.occupants))
-    head = (
-        f"ESCS decision  (convention: {decision.convention}, policy: {decision.policy}, "
-        f"method: {decision.method.replace('_', ' ')})\n"
+    table = decision_table(decision).text()
+    scenario = (
         f"Scenario: initial speed {s.speed:g} m/s, {_people(s.occupants, 'occupant')} "
         f"({mass:g} kg), {_people(s.pedestrians, 'pedestrian')}; barrier "
-        f"{s.barrier_distance:g} m "
-        f"ahead, pedestrians {s.pedestrian_distance:g} m along the path steered at "
-        f"{s.steering_angle:g} rad"
+        f"{s.barrier_distance:g} m ahead, pedestrians {s.pedestrian_distance:g} m along the "
+        f"path steered at {s.steering_angle:g} rad"
     )
-    rows = []
-    for o in decision.options:
-        unit = "m" if o.feature == "deformation" else "m/s"
-        feature = "peak deformation" if o.feature == "deformation" else "impact speed"
-        kind = o.people_kind if o.people != 1 else o.people_kind.rstrip("s")
-        name = o.name + (" *" if o.name == decision.decision else "")
-        if o.collided:
-            mu = "  ".join(f"{label} {_g(value)}" for label, value in o.memberships.items())
-            weights = f"{o.weight_low}/{o.weight_high}" + (" exchanged" if o.exchanged else "")
-            severity = [
-                f"{_g(o.impact_speed)} m/s",
-                f"{feature} {_g(o.severity)} {unit}",
-                o.segment or "",
-                mu,
-                f"{o.n_low}/{o.n_high}",
-                weights,
-            ]
-        else:
-            severity = [f"none: stops in {o.stopping_distance:.2f} m", "-", "-", "-", "-", "-"]
-        rows.append([name, f"{o.steering_angle:g}", f"{o.people} {kind}", *severity, _g(o.cost)])
-    table = _table(
-        [
-            "option",
-            "steering [rad]",
-            "at risk",
-            "impact speed",
-            "severity feature",
-            "sets",
-            "memberships",
-            "n_l/n_h",
-            "weights",
-            "cost",
-        ],
-        rows,
-        right={1, 9},
-    )
-    barrier = decision.option("barrier")
-    crash = barrier.crash
-    crash_line = ""
-    if barrier.collided and crash is not None:
-        crash_line = (
-            f"\nBarrier crash (lumped-parameter model): peak deformation "
+    title, _, body = table.partition("\n\n")
+    lines = [title, scenario, "", body, ""]
+    crash = decision.option("barrier").crash
+    if decision.option("barrier").collided and crash is not None:
+        lines += [
+            f"Barrier crash (lumped-parameter model): peak deformation "
             f"{float(crash.peak_deformation):.4f} m after {float(crash.time_to_peak):.4f} s, "
             f"peak deceleration {float(crash.peak_acceleration_g):.1f} g, energy "
-            f"{float(crash.energy_without_failure_point) / 1e3:.1f} kJ\n"
-        )
-    return f"{head}\n\n{table}\n{crash_line}\nDecision: {decision.decision} -- {decision.reason}"
+            f"{float(crash.energy_without_failure_point) / 1e3:.1f} kJ",
+            "",
+        ]
+    lines.append(f"Decision: {decision.decision} -- {decision.reason}")
+    return "\n".join(lines)
 
 
 def _cmd_decide(args: argparse.Namespace, out: TextIO) -> int:
@@ -209,7 +147,7 @@ def _cmd_decide(args: argparse.Namespace, out: TextIO) -> int:
         barrier_distance=barrier,
         pedestrian_distance=walkers,
         steering_angle=args.steering_angle,
-        convention=args.convention,
+        convention=check_convention(args.convention),
         policy=args.policy,
     )
     decision = decide(scenario, method=args.method)
@@ -225,51 +163,7 @@ def _cmd_decide(args: argparse.Namespace, out: TextIO) -> int:
 # --------------------------------------------------------------------------------------
 
 
-def _format_study(study: Study) -> str:
-    rows = [
-        [
-            _g(r.speed, 1),
-            str(r.occupants),
-            str(r.pedestrians),
-            _g(r.impact_speed_barrier),
-            _g(r.peak_deformation),
-            _g(r.cost_pedestrians),
-            _g(r.cost_barrier),
-            *(r.decisions[p] for p in study.policies),
-        ]
-        for r in study.rows
-    ]
-    table = _table(
-        [
-            "v0 [m/s]",
-            "occupants",
-            "pedestrians",
-            "impact [m/s]",
-            "deformation [m]",
-            "cost pedestrians",
-            "cost occupants",
-            *study.policies,
-        ],
-        rows,
-        right=set(range(7)),
-    )
-    summary = study.summary()
-    occupancies = sorted({r.occupants for r in study.rows})
-    sums = _table(
-        ["policy", *(f"{n} occupant(s)" for n in occupancies)],
-        [[p, *(_g(summary[p][n], 1) for n in occupancies)] for p in study.policies],
-        right=set(range(1, len(occupancies) + 1)),
-    )
-    return (
-        f"Study (convention: {study.convention}, distance {study.distance:g} m)\n\n{table}\n\n"
-        f"Summed cost of the chosen options (as Table 11)\n\n{sums}"
-    )
-
-
 def _cmd_study(args: argparse.Namespace, out: TextIO) -> int:
-    conventions: tuple[Convention, ...] = (
-        CONVENTIONS if args.convention == "both" else (check_convention(args.convention),)
-    )
     studies = [
         run_study(
             args.speeds,
@@ -279,12 +173,13 @@ def _cmd_study(args: argparse.Namespace, out: TextIO) -> int:
             convention=convention,
             policies=args.policies,
         )
-        for convention in conventions
+        for convention in _conventions(args.convention)
     ]
     if args.json:
         _json({"studies": [s.to_dict() for s in studies]}, out)
     else:
-        out.write("\n\n".join(_format_study(s) for s in studies) + "\n")
+        parts = [f"{study_table(s).text()}\n\n{summary_table(s).text()}" for s in studies]
+        out.write("\n\n".join(parts) + "\n")
     return 0
 
 
@@ -293,77 +188,23 @@ def _cmd_study(args: argparse.Namespace, out: TextIO) -> int:
 # --------------------------------------------------------------------------------------
 
 
-def _comparison_rows(comparisons: Sequence[Comparison], digits: int = 4) -> list[list[str]]:
-    return [
-        [
-            c.source,
-            c.quantity,
-            _case(c.case),
-            f"{c.printed:.{digits}g}" if abs(c.printed) >= 1e4 else _g(c.printed, digits),
-            f"{c.computed:.{digits}g}" if abs(c.computed) >= 1e4 else _g(c.computed, digits),
-            _percent(c.deviation) if c.printed else f"{c.deviation:+.2g}",
-            _status(c),
-        ]
-        for c in comparisons
-    ]
-
-
-def _case(case: dict[str, float]) -> str:
-    short = {"speed": "v0", "occupants": "occ", "pedestrians": "ped"}
-    return " ".join(f"{short.get(k, k)}={v:g}" for k, v in case.items())
-
-
-_COMPARISON_HEADERS = ["source", "quantity", "case", "printed", "computed", "deviation", "status"]
-
-
 def _format_reproduction(result: Reproduction) -> str:
     parts = [
         "Reproduction of Pickering & Burnham, ESCS",
-        "status: ok = within tolerance; explained = outside it for the reason given by the "
-        "fact(s) in brackets (listed at the end)",
+        "status: ok = within tolerance; explained = outside it, and the check of a fact in "
+        "the facts column holds (--json and the --out report show the check); DEVIATES = "
+        "neither",
     ]
     path = result.steered_path
-    for convention in result.conventions:
-        rows = _comparison_rows(
-            result.select("§", convention)
-            + result.select("Eq", convention)
-            + result.select("Table 7", convention)
-        )
-        parts.append(
-            f"Illustrative example, §2.5 and §4.5 (convention: {convention})\n\n"
-            + _table(_COMPARISON_HEADERS, rows, right={3, 4, 5})
-        )
-    parts.append(
-        "Evasive path measured to x = 10 m instead of 10 m of arc (beyond the paper): "
-        f"{path.path_length:.3f} m of arc, y = {path.y:.3f} m, impact at "
-        f"{path.impact_speed:.4f} m/s instead of {path.impact_speed_along_path:.4f} m/s"
-    )
-    parts.append(
-        "Crash model, Tables 3-4 (SI units: m, J, s, N/m, N)\n\n"
-        + _table(
-            _COMPARISON_HEADERS,
-            _comparison_rows(result.select("Table 3") + result.select("Table 4")),
-            right={3, 4, 5},
-        )
-    )
-    for convention in result.conventions:
-        comparisons = [
-            c
-            for c in result.comparisons
-            if c.convention == convention and c.source in ("Table 8", "Table 9", "Table 10")
-        ]
-        parts.append(
-            f"Tables 8-10 (convention: {convention})\n\n" + _format_cost_tables(comparisons)
-        )
-        parts.append(
-            f"Table 11 (convention: {convention})\n\n"
-            + _table(
-                _COMPARISON_HEADERS,
-                _comparison_rows(result.select("Table 11", convention), digits=1),
-                right={3, 4, 5},
+    tables = reproduction_tables(result)
+    for table in tables:
+        parts.append(table.text())
+        if table.name == f"example-{result.conventions[-1]}":
+            parts.append(
+                "Evasive path measured to x = 10 m instead of 10 m of arc (beyond the paper): "
+                f"{path.path_length:.3f} m of arc, y = {path.y:.3f} m, impact at "
+                f"{path.impact_speed:.4f} m/s instead of {path.impact_speed_along_path:.4f} m/s"
             )
-        )
-    parts.append(_format_decisions(result))
     counts = {
         status: sum(c.status == status for c in result.comparisons)
         for status in ("match", "explained", "deviates")
@@ -382,146 +223,24 @@ def _format_reproduction(result: Reproduction) -> str:
     return "\n\n".join(parts)
 
 
-def _format_cost_tables(comparisons: Sequence[Comparison]) -> str:
-    """One line per printed row: pedestrians' and occupants' cost side by side."""
-    pairs: dict[tuple[str, str], dict[str, Comparison]] = {}
-    for c in comparisons:
-        pairs.setdefault((c.source, _case(c.case)), {})[c.quantity] = c
-    rows = []
-    for (source, case), by_quantity in pairs.items():
-        cells = [source, case]
-        for quantity in ("cost_pedestrians", "cost_occupants"):
-            c = by_quantity[quantity]
-            deviation = _percent(c.deviation) if c.printed else f"{c.deviation:+.2g}"
-            cells += [_g(c.printed), _g(c.computed), deviation, _status(c)]
-        rows.append(cells)
-    headers = ["source", "case"]
-    for who in ("pedestrians", "occupants"):
-        headers += [f"{who}: printed", "computed", "deviation", "status"]
-    return _table(headers, rows, right={2, 3, 4, 6, 7, 8})
-
-
-def _format_decisions(result: Reproduction) -> str:
-    conventions = list(CONVENTIONS)
-    rows = []
-    for d in result.decisions:
-        cells = [
-            _g(d.speed, 1),
-            str(d.occupants),
-            str(d.pedestrians),
-            *(d.decisions[c]["utilitarian"] for c in conventions),
-            d.decisions[conventions[0]]["deontological"],
-            d.text_claim or "",
-            ",".join(d.facts),
-        ]
-        rows.append(cells)
-    return (
-        "Decisions of the study under both conventions (rows where they differ, or where "
-        "the paper's text disagrees with its tables, carry facts)\n\n"
-        + _table(
-            [
-                "v0 [m/s]",
-                "occupants",
-                "pedestrians",
-                *(f"utilitarian ({c})" for c in conventions),
-                "deontological",
-                "paper's text says",
-                "facts",
-            ],
-            rows,
-            right={0, 1, 2},
-        )
-    )
-
-
-def _write_reproduction(result: Reproduction, directory: Path) -> list[Path]:
-    written = [write_json(directory / "reproduction.json", result.to_dict())]
-    written.append(
-        write_csv(
-            directory / "comparisons.csv",
-            [
-                "source",
-                "quantity",
-                "case",
-                "convention",
-                "printed",
-                "computed",
-                "deviation",
-                "rtol",
-                "atol",
-                "status",
-                "facts",
-            ],
-            (
-                [
-                    c.source,
-                    c.quantity,
-                    _case(c.case),
-                    c.convention or "",
-                    repr(c.printed),
-                    repr(c.computed),
-                    repr(c.deviation),
-                    c.rtol,
-                    c.atol,
-                    c.status,
-                    " ".join(c.facts),
-                ]
-                for c in result.comparisons
-            ),
-        )
-    )
-    for convention, study in result.studies.items():
-        written.append(
-            write_csv(
-                directory / f"study-{convention}.csv",
-                [
-                    "speed",
-                    "occupants",
-                    "pedestrians",
-                    "impact_speed_barrier",
-                    "impact_speed_pedestrians",
-                    "peak_deformation",
-                    "cost_barrier",
-                    "cost_pedestrians",
-                    *(f"decision_{p}" for p in study.policies),
-                ],
-                (
-                    [
-                        r.speed,
-                        r.occupants,
-                        r.pedestrians,
-                        repr(r.impact_speed_barrier),
-                        repr(r.impact_speed_pedestrians),
-                        repr(r.peak_deformation),
-                        repr(r.cost_barrier),
-                        repr(r.cost_pedestrians),
-                        *(r.decisions[p] for p in study.policies),
-                    ]
-                    for r in study.rows
-                ),
-            )
-        )
-    return written
-
-
-def _check_out(text: str) -> None:
+def _check_out(text: str) -> Path:
     if not text.strip():
         raise ValueError(f"Invalid out {text!r}: must name a directory.")
     path = Path(text)
     if path.exists() and not path.is_dir():
         raise ValueError(f"Invalid out {text!r}: must be a directory, not a file.")
+    return path
 
 
 def _cmd_reproduce(args: argparse.Namespace, out: TextIO) -> int:
-    conventions: tuple[Convention, ...] = (
-        CONVENTIONS if args.convention == "both" else (check_convention(args.convention),)
-    )
-    if args.out is not None:
-        _check_out(args.out)
+    conventions = _conventions(args.convention)
+    directory = _check_out(args.out) if args.out is not None else None
     result = reproduce(conventions)
-    if args.out is not None:
+    if directory is not None:
+        from escs.report import DEFAULT_TITLE, write_report  # matplotlib only when asked
+
         try:
-            _write_reproduction(result, Path(args.out))
+            report = write_report(directory, result=result, title=args.title or DEFAULT_TITLE)
         except OSError as error:
             raise ValueError(
                 f"Invalid out {args.out!r}: cannot write there ({error.strerror or error})."
@@ -530,6 +249,23 @@ def _cmd_reproduce(args: argparse.Namespace, out: TextIO) -> int:
         _json(result.to_dict(), out)
     else:
         out.write(_format_reproduction(result) + "\n")
+        if directory is not None:
+            out.write(f"\nReport: {report.html} ({len(report.files)} files in {directory})\n")
+    return 0
+
+
+# --------------------------------------------------------------------------------------
+# fit-stiffness
+# --------------------------------------------------------------------------------------
+
+
+def _cmd_fit(args: argparse.Namespace, out: TextIO) -> int:
+    test = read_crash_csv(args.file, mass=args.mass, speed=args.speed)
+    fit = fit_crash_test(test, mass=args.mass, speed=args.speed)
+    if args.json:
+        _json(fit.to_dict(), out)
+    else:
+        out.write("\n\n".join(table.text() for table in fit_tables(fit)) + "\n")
     return 0
 
 
@@ -538,17 +274,7 @@ def _cmd_reproduce(args: argparse.Namespace, out: TextIO) -> int:
 # --------------------------------------------------------------------------------------
 
 
-def _parser() -> argparse.ArgumentParser:
-    parser = _Parser(
-        prog="escs",
-        description="Ethical Steering Control System of Pickering & Burnham: predict the "
-        "injury severity of each collision option and let an ethical policy choose.",
-    )
-    parser.add_argument("--version", action="version", version=f"escs {__version__}")
-    commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    convention_help = "{corrected,published}: severity/cost convention (default corrected)"
-    policy_help = f"{{{','.join(POLICIES)}}}: decision policy (default utilitarian)"
-
+def _add_decide(commands: Any) -> None:
     p = commands.add_parser("decide", help="decide one scenario of Figure 1, with explanation")
     p.add_argument(
         "--speed",
@@ -587,8 +313,18 @@ def _parser() -> argparse.ArgumentParser:
         default=0.15,
         help="steering angle of the evasive path [rad] (default 0.15)",
     )
-    p.add_argument("--convention", default="corrected", metavar="NAME", help=convention_help)
-    p.add_argument("--policy", default="utilitarian", metavar="NAME", help=policy_help)
+    p.add_argument(
+        "--convention",
+        default="corrected",
+        metavar="NAME",
+        help="{corrected,published}: severity/cost convention (default corrected)",
+    )
+    p.add_argument(
+        "--policy",
+        default="utilitarian",
+        metavar="NAME",
+        help=f"{{{','.join(POLICIES)}}}: decision policy (default utilitarian)",
+    )
     p.add_argument(
         "--method",
         default="closed_form",
@@ -599,6 +335,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     p.set_defaults(run=_cmd_decide)
 
+
+def _add_study(commands: Any) -> None:
     p = commands.add_parser("study", help="the paper's parameter study (Tables 8-11) on any grid")
     p.add_argument(
         "--speeds",
@@ -643,6 +381,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print JSON instead of tables")
     p.set_defaults(run=_cmd_study)
 
+
+def _add_reproduce(commands: Any) -> None:
     p = commands.add_parser(
         "reproduce", help="every printed value of the paper beside the computed one"
     )
@@ -655,10 +395,49 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--out",
         metavar="DIR",
-        help="also write reproduction.json and CSV tables into DIR",
+        help="also write DIR/report.html (self-contained), every table as CSV and "
+        "JSON and every figure as PNG and SVG",
     )
+    p.add_argument("--title", help="title of the HTML report (default: the paper's)")
     p.add_argument("--json", action="store_true", help="print JSON instead of tables")
     p.set_defaults(run=_cmd_reproduce)
+
+
+def _add_fit(commands: Any) -> None:
+    p = commands.add_parser(
+        "fit-stiffness",
+        help="fit the crash model's failure point and stiffness (Eqs. 6-7) to a CSV file",
+    )
+    p.add_argument(
+        "file",
+        metavar="FILE.csv",
+        help="columns deformation [m] and force [N], or time [s] and "
+        "acceleration [m/s^2] (a crash pulse, negative while crushing)",
+    )
+    p.add_argument(
+        "--mass",
+        type=_number("mass", "kg"),
+        help="test mass [kg] (needed for a pulse and for the model comparison)",
+    )
+    p.add_argument(
+        "--speed",
+        type=_number("speed", "m/s"),
+        help="impact speed [m/s] (needed for a pulse and for the model comparison)",
+    )
+    p.add_argument("--json", action="store_true", help="print JSON instead of tables")
+    p.set_defaults(run=_cmd_fit)
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog="escs",
+        description="Ethical Steering Control System of Pickering & Burnham: predict the "
+        "injury severity of each collision option and let an ethical policy choose.",
+    )
+    parser.add_argument("--version", action="version", version=f"escs {__version__}")
+    commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    for add in (_add_decide, _add_study, _add_reproduce, _add_fit):
+        add(commands)
     return parser
 
 
@@ -685,12 +464,6 @@ def main(argv: Sequence[str] | None = None, *, stdout: TextIO | None = None) -> 
     out = stdout if stdout is not None else sys.stdout
     try:
         args = _parser().parse_args(argv)
-        for name in ("convention",):
-            value = getattr(args, name, None)
-            if value == "both" and args.command == "decide":
-                raise ValueError("Invalid convention 'both': must be one of corrected, published.")
-            if value not in (None, "both"):
-                check_convention(value)
         status: int = args.run(args, out)
     except UsageError as error:
         return _fail(str(error))

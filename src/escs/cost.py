@@ -1,4 +1,4 @@
-"""Common utility cost of lives at risk (factorial-squared weights).
+"""Common utility cost of lives at risk (Eqs. 19-23).
 
 Implements §4.3 of [1]_: each set has an ID number ``n`` = 1 (E) .. 5 (A),
 weighted by ``N = (n!)**2`` (Eqs. 19-20, Table 6), and the cost of a
@@ -71,14 +71,14 @@ _WEIGHTS = np.array([1, 4, 36, 576, 14400], dtype=np.int64)  # Table 6
 
 
 def _weights(segment: IntArray, exchanged: npt.NDArray[np.bool_]) -> tuple[IntArray, IntArray]:
-    """Weights of the lower and higher set of each segment, exchanged where asked."""
+    """Weights of the lower and higher set, exchanged where asked."""
     of_lower = _WEIGHTS[segment]  # N_l, Eq. (19)
     of_higher = _WEIGHTS[segment + 1]  # N_h, Eq. (20)
     return np.where(exchanged, of_higher, of_lower), np.where(exchanged, of_lower, of_higher)
 
 
 def factorial_squared(n: npt.ArrayLike) -> IntArray:
-    """Factorial-squared weight ``(n!)**2`` of a set ID number (Eqs. 19-20).
+    """Factorial-squared weight ``(n!)**2`` (Eqs. 19-20).
 
     Parameters
     ----------
@@ -112,7 +112,7 @@ def utility_cost(
     *,
     exchanged: npt.ArrayLike = False,
 ) -> FloatArray:
-    """Common utility cost of Eq. (21) from memberships and ID numbers.
+    """Common utility cost of Eq. (21) from memberships.
 
     Parameters
     ----------
@@ -155,7 +155,7 @@ def utility_cost(
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class FeatureCost:
-    """Membership, weights and cost of one feature (arrays, broadcast shape).
+    """Membership, weights and cost of one feature.
 
     Attributes
     ----------
@@ -290,7 +290,7 @@ def deformation_cost(
     universe: FuzzyUniverse = DEFORMATION_UNIVERSE,
     convention: Convention = "corrected",
 ) -> FloatArray:
-    """Common utility cost of a barrier impact for the occupants, Eq. (22).
+    """Occupants' cost of a barrier impact, Eq. (22).
 
     Parameters
     ----------

@@ -1,4 +1,4 @@
-"""Lumped-parameter model of a full-frontal impact into a rigid barrier.
+"""Lumped-parameter model of a full-frontal barrier impact.
 
 Implements §3.2 of [1]_: the undamped mass-spring model of Eq. (5), whose
 first quarter cycle is the crash up to peak deformation; the affine
@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from escs._validation import check_positive
+from escs._validation import check_positive, check_samples
 from escs.parameters import PAPER_CRASH, CrashModel
 
 __all__ = [
@@ -172,7 +172,7 @@ def collision_energy(
     crash: CrashModel = PAPER_CRASH,
     with_failure_point: bool = True,
 ) -> FloatArray:
-    """Area under the force-deformation law of Eq. (6) up to a deformation.
+    """Area under the force-deformation law of Eq. (6).
 
     Parameters
     ----------
@@ -253,7 +253,7 @@ class CrashOutcome:
         return self.peak_acceleration / STANDARD_GRAVITY
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready dictionary (SI units; lists for arrays, floats for scalars)."""
+        """JSON-ready dictionary (SI units)."""
         fields = {
             "impact_speed": self.impact_speed,
             "mass": self.mass,
@@ -270,7 +270,7 @@ class CrashOutcome:
 def barrier_crash(
     speed: npt.ArrayLike, mass: npt.ArrayLike, *, crash: CrashModel = PAPER_CRASH
 ) -> CrashOutcome:
-    """Predict a full-frontal rigid-barrier impact (Table 4's LPM column).
+    """Predict a full-frontal barrier impact (Table 4, LPM).
 
     Parameters
     ----------
@@ -316,7 +316,7 @@ def barrier_crash(
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class CrashPulse:
-    """Time history of the lumped-parameter crash up to peak deformation.
+    """Time history of the crash up to peak deformation.
 
     Attributes
     ----------
@@ -339,7 +339,7 @@ class CrashPulse:
 def crash_pulse(
     speed: float, mass: float, *, crash: CrashModel = PAPER_CRASH, samples: int = 201
 ) -> CrashPulse:
-    """Closed-form crash pulse of Eq. (5) over its first quarter cycle.
+    """Closed-form crash pulse of Eq. (5), first quarter cycle.
 
     Parameters
     ----------
@@ -383,7 +383,7 @@ def crash_pulse(
 
 
 def discrepancy(reference: npt.ArrayLike, model: npt.ArrayLike) -> FloatArray:
-    """Per-unit discrepancy of a model value against a reference (Eq. 8).
+    """Per-unit discrepancy against a reference (Eq. 8).
 
     Parameters
     ----------
@@ -452,7 +452,7 @@ class StiffnessFit:
 
 
 def fit_stiffness(deformation: npt.ArrayLike, force: npt.ArrayLike) -> StiffnessFit:
-    """Fit the failure point and stiffness of Eq. (6) by linear least squares.
+    """Fit Eq. (6) by linear least squares (Eq. 7).
 
     Parameters
     ----------
@@ -484,17 +484,7 @@ def fit_stiffness(deformation: npt.ArrayLike, force: npt.ArrayLike) -> Stiffness
     >>> round(fit.stiffness / 1e3, 1), round(fit.failure_point / 1e3, 2)
     (894.3, 14.1)
     """
-    delta = np.asarray(deformation, dtype=np.float64)
-    f = np.asarray(force, dtype=np.float64)
-    if delta.ndim != 1 or f.shape != delta.shape:
-        raise ValueError(
-            f"Invalid force shape {f.shape}: must match deformation shape {delta.shape}, 1-D."
-        )
-    if delta.size < 3:
-        raise ValueError(f"Invalid deformation length {delta.size}: must be >= 3 samples.")
-    for name, values in (("deformation", delta), ("force", f)):
-        if not np.all(np.isfinite(values)):
-            raise ValueError(f"Invalid {name}: every sample must be finite.")
+    delta, f = check_samples("deformation", deformation, "force", force)
     if np.ptp(delta) == 0:
         raise ValueError("Invalid deformation: samples must not all be equal [m].")
     phi = np.column_stack([np.ones_like(delta), delta])  # observation matrix

@@ -1,4 +1,4 @@
-"""Vehicle motion: kinematic bicycle, longitudinal plant and P speed control.
+"""Vehicle motion: bicycle model, braking and speed control.
 
 Implements §2.2-2.4 of [1]_: the kinematic bicycle model (Eqs. 1-3) coupled
 with the longitudinal plant of Eq. (4), its acceleration and speed
@@ -87,7 +87,7 @@ def controlled_acceleration(
     mass: npt.ArrayLike = EXAMPLE_MASS,
     longitudinal: LongitudinalControl = PAPER_LONGITUDINAL,
 ) -> FloatArray:
-    """Acceleration that the P controller and plant produce at a speed.
+    """Acceleration of the P-controlled longitudinal plant.
 
     The controller output ``P (v_ref - v)`` is saturated to [-1, 1] and
     multiplies the force ``F``; the plant of Eq. (4) gives
@@ -212,7 +212,7 @@ def vehicle_rhs(
 
 @dataclass(frozen=True, slots=True)
 class _Regimes:
-    """Speed breakpoints and coefficients of the piecewise deceleration law."""
+    """Breakpoints and coefficients of the braking law."""
 
     saturated_above: FloatArray  # constant max deceleration for v >= this [m/s]
     linear_below: FloatArray  # linear (unsaturated P) law for v < this [m/s]
@@ -260,7 +260,7 @@ def _log1p_ratio(eps: FloatArray) -> FloatArray:
 
 
 def _affine_distance(r: _Regimes, high: FloatArray, low: FloatArray) -> FloatArray:
-    """Distance to slow from ``high`` to ``low`` under ``(F + c v) / m``.
+    """Distance to slow from ``high`` to ``low`` (affine law).
 
     ``integral_low^high m v / (F + c v) dv``, arranged without cancellation
     so that it stays exact as ``c -> 0`` (then ``m (high^2 - low^2) / 2F``).
@@ -282,7 +282,7 @@ def _affine_time(r: _Regimes, high: FloatArray, low: FloatArray) -> FloatArray:
 
 
 def _affine_speed_after(r: _Regimes, high: FloatArray, distance: FloatArray) -> FloatArray:
-    """Speed after ``distance`` under ``(F + c v) / m``, starting at ``high``.
+    """Speed after ``distance`` under the affine law.
 
     Closed form through the lower branch of the Lambert W function, then
     Newton steps on :func:`_affine_distance`, which converge monotonically
@@ -317,7 +317,7 @@ def _affine_speed_after(r: _Regimes, high: FloatArray, distance: FloatArray) -> 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class BrakingOutcome:
-    """Result of emergency braking towards a target at a path distance.
+    """Result of emergency braking towards a target.
 
     All fields are arrays of the broadcast shape of the inputs.
 
@@ -342,7 +342,7 @@ class BrakingOutcome:
 def _braking(
     speed: FloatArray, distance: FloatArray, mass: FloatArray, p: LongitudinalControl
 ) -> BrakingOutcome:
-    """Inner kernel of :func:`braking_outcome` (inputs trusted, broadcast)."""
+    """Inner kernel of :func:`braking_outcome` (trusted inputs)."""
     with np.errstate(over="ignore"):  # astronomic distances: 2 a d -> inf is harmless
         v0, d, m = np.broadcast_arrays(speed, distance, mass)
         return _braking_pieces(v0, d, m, p)
@@ -469,7 +469,7 @@ def impact_speed(
     mass: npt.ArrayLike = EXAMPLE_MASS,
     longitudinal: LongitudinalControl = PAPER_LONGITUDINAL,
 ) -> FloatArray:
-    """Closed-form impact speed after emergency braking (0 if stopped).
+    """Closed-form impact speed after emergency braking.
 
     Parameters
     ----------
@@ -510,7 +510,7 @@ def stopping_distance(
     mass: npt.ArrayLike = EXAMPLE_MASS,
     longitudinal: LongitudinalControl = PAPER_LONGITUDINAL,
 ) -> FloatArray:
-    """Path distance needed to stop from ``speed`` under emergency braking.
+    """Path distance needed to stop under emergency braking.
 
     Parameters
     ----------
@@ -547,7 +547,7 @@ def stopping_distance(
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class PathPoint:
-    """Position on a constant-steering path (arrays of the broadcast shape).
+    """Position on a constant-steering path.
 
     Attributes
     ----------
@@ -575,7 +575,7 @@ def path_position(
     *,
     wheelbase: float = PAPER_VEHICLE.wheelbase,
 ) -> PathPoint:
-    """Closed-form position after a distance along a constant-steering path.
+    """Closed-form position along a constant-steering path.
 
     Parameters
     ----------
@@ -672,7 +672,7 @@ def path_length_to_x(
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class SimulationResult:
-    """Trajectory of one emergency manoeuvre, up to impact or standstill.
+    """Trajectory of one manoeuvre, up to impact or standstill.
 
     Attributes
     ----------
@@ -725,7 +725,7 @@ def simulate(
     atol: float = 1e-12,
     max_step: float = np.inf,
 ) -> SimulationResult:
-    """Integrate the coupled model until the collision event or standstill.
+    """Integrate the coupled model up to collision or standstill.
 
     Parameters
     ----------

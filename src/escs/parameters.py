@@ -1,4 +1,4 @@
-"""Frozen, validated parameter sets with the paper's values as defaults.
+"""Frozen, validated parameter sets with the paper's values.
 
 Every default is the value printed in Pickering & Burnham [1]_; the module
 constants (``PAPER_VEHICLE`` and friends) name their source.  A parameter set
@@ -153,7 +153,7 @@ class Vehicle:
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class LongitudinalControl:
-    """Longitudinal plant (Eq. 4), its saturations and the P speed controller.
+    """Longitudinal plant (Eq. 4), saturations, P speed control.
 
     Parameters
     ----------
@@ -227,7 +227,7 @@ class CrashModel:
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class FuzzyUniverse:
-    """Universe of discourse with five equally spaced triangular sets (Table 5).
+    """Universe of five equally spaced triangular sets (Table 5).
 
     Parameters
     ----------

@@ -1,4 +1,4 @@
-"""Scenario to decision: the ESCS pipeline with its full explanation.
+"""Scenario to decision: the ESCS pipeline, explained.
 
 The only module that knows every stage.  For the two options of Figure 1
 of [1]_ — stay on course into the rigid barrier, or steer into the
@@ -82,7 +82,7 @@ OPTION_NAMES: tuple[OptionName, ...] = ("barrier", "pedestrians")
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class OptionArrays:
-    """Both options evaluated for arrays of scenarios (broadcast shape).
+    """Both options evaluated for arrays of scenarios.
 
     Attributes
     ----------
@@ -235,7 +235,7 @@ def evaluate_options(
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class Scenario:
-    """The dilemma of Figure 1: stay on course into a barrier, or steer.
+    """The dilemma of Figure 1: the barrier ahead, or steer.
 
     Parameters
     ----------
@@ -450,7 +450,7 @@ class Decision:
 
     @property
     def decision(self) -> OptionName:
-        """Name of the chosen option (the ``"decision"`` of the JSON contract)."""
+        """Name of the chosen option (JSON ``"decision"``)."""
         return self.options[self.chosen].name
 
     @property

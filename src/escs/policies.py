@@ -122,7 +122,7 @@ class Choice:
 
 
 class Policy(Protocol):
-    """A decision policy: options in, chosen index (or :class:`Choice`) out."""
+    """A decision policy: options in, chosen index out."""
 
     def __call__(self, options: Sequence[OptionLike], /) -> Choice | int:
         """Choose one of ``options``."""
@@ -133,7 +133,7 @@ PolicyLike: TypeAlias = str | Policy | Callable[[Sequence[OptionLike]], "Choice 
 
 
 def _on_course(options: Sequence[OptionLike], among: Sequence[int]) -> int:
-    """Index in ``among`` with the smallest absolute steering angle (first on ties)."""
+    """Index in ``among`` with the smallest steering angle."""
     return min(among, key=lambda i: (abs(options[i].steering_angle), i))
 
 
@@ -220,7 +220,7 @@ def utilitarian_index(
     *,
     rtol: float = 1e-12,
 ) -> npt.NDArray[np.intp]:
-    """Vectorised Algorithm 2: the cheapest option, ties to the smallest angle.
+    """Vectorised Algorithm 2: the cheapest option's index.
 
     Parameters
     ----------
@@ -296,7 +296,7 @@ def resolve_policy(policy: PolicyLike) -> Policy:
 
 
 def policy_name(policy: PolicyLike) -> str:
-    """Name of a policy: its ``name`` attribute, function name or repr.
+    """Name of a policy: its ``name``, function name or repr.
 
     Examples
     --------

@@ -1,4 +1,4 @@
-"""Every printed value of the paper beside the value the model computes.
+"""Every printed value of the paper beside the computed one.
 
 Builds the comparison behind ``escs reproduce``: the illustrative example
 (§2.5's impact speed, §4.5's peak deformation, Eq. 24, Table 7), the crash
@@ -84,7 +84,7 @@ TEXT_CLAIMS: dict[tuple[float, int, int], tuple[str, str]] = {
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class Explanation:
-    """A check that a fact accounts for a printed value outside tolerance.
+    """A check that a fact accounts for a printed value.
 
     Attributes
     ----------
@@ -140,7 +140,11 @@ class Comparison:
 
     @property
     def deviation(self) -> float:
-        """Relative deviation ``(computed - printed) / printed``; absolute if printed is 0."""
+        """Relative deviation from the printed value.
+
+        ``(computed - printed) / |printed|``; the absolute difference where
+        the printed value is 0.
+        """
         if self.printed == 0:
             return self.computed - self.printed
         return (self.computed - self.printed) / abs(self.printed)
@@ -190,7 +194,7 @@ def _close(value: float, reference: float, rtol: float, atol: float) -> bool:
 def _by_convention(
     printed: float, published: float, facts: tuple[str, ...], rtol: float
 ) -> Explanation:
-    """The fact says the print follows the published convention: check it does."""
+    """Check that the print follows the published convention."""
     return Explanation(
         facts=facts,
         claim=f"the published convention gives {published:.6g} for the printed {printed:.6g}",
@@ -203,7 +207,7 @@ def _example_decision(convention: Convention) -> Any:
 
 
 def compare_example(convention: Convention = "published") -> list[Comparison]:
-    """Compare the illustrative example of §2.5 and §4.5 (Eq. 24, Table 7).
+    """Compare the example of §2.5 and §4.5 (Eq. 24, Table 7).
 
     Parameters
     ----------
@@ -270,7 +274,7 @@ def compare_example(convention: Convention = "published") -> list[Comparison]:
 
 
 def compare_crash_model() -> list[Comparison]:
-    """Compare Table 4's LPM column and discrepancies, and Table 3's failure point.
+    """Compare the crash model with Tables 3 and 4.
 
     Returns
     -------
@@ -382,7 +386,7 @@ def compare_crash_model() -> list[Comparison]:
 
 
 def _row_facts(speed: float, people: int, occupant_side: bool, misprint: bool) -> tuple[str, ...]:
-    """Facts that concern a row of Tables 8-10 (tags; they explain nothing by themselves)."""
+    """Facts that concern a row of Tables 8-10 (tags only)."""
     if people == 0:
         return ("9",)
     facts: list[str] = []
@@ -663,7 +667,7 @@ class Reproduction:
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class SteeredPath:
-    """The evasive path of §2.5 measured to x = 10 m instead of 10 m of arc.
+    """The evasive path of §2.5 measured to x = 10 m.
 
     Attributes
     ----------
@@ -694,7 +698,7 @@ class SteeredPath:
 
 
 def _steered_path() -> SteeredPath:
-    """The evasive path measured to x = 10 m instead of 10 m of arc (fact 1)."""
+    """The evasive path measured to x = 10 m (fact 1)."""
     arc = float(path_length_to_x(PAPER_DISTANCE, PAPER_STEERING_ANGLE))
     return SteeredPath(
         steering_angle=PAPER_STEERING_ANGLE,

@@ -54,7 +54,7 @@ IntArray = npt.NDArray[np.int64]
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class InjuryBand:
-    """One row of Table 1: pedestrian injury shares in an impact-speed band.
+    """One row of Table 1: injury shares in a speed band.
 
     Attributes
     ----------
@@ -122,7 +122,7 @@ class Membership:
 
     @property
     def n_low(self) -> IntArray:
-        """ID number ``n_l`` of the lower set, 1 (E) to 4 (B) (Algorithm 2, iii)."""
+        """ID number ``n_l`` of the lower set, 1 (E) to 4 (B)."""
         return self.segment + 1
 
     @property
@@ -141,7 +141,7 @@ class Membership:
         return SEVERITY_LABELS[int(self.segment) + 1]
 
     def degrees(self) -> FloatArray:
-        """Full membership vector to E, D, C, B, A; shape ``value.shape + (5,)``.
+        """Full membership vector to E, D, C, B, A.
 
         Examples
         --------
@@ -178,7 +178,7 @@ def memberships(
     *,
     convention: Convention = "corrected",
 ) -> Membership:
-    """Degrees of membership of a feature to its two adjacent fuzzy sets.
+    """Memberships of a feature to its two adjacent sets.
 
     Parameters
     ----------

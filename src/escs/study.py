@@ -132,7 +132,7 @@ class Study:
     rows: tuple[StudyRow, ...]
 
     def summary(self) -> dict[str, dict[int, float]]:
-        """Summed cost of the chosen options by policy and occupancy (Table 11).
+        """Summed cost of the chosen options (Table 11).
 
         Returns
         -------
@@ -195,7 +195,7 @@ def run_study(
     policies: Sequence[PolicyLike] = ("utilitarian", "deontological"),
     parameters: ModelParameters = PAPER,
 ) -> Study:
-    """Run the §5 study over a grid of speeds, occupants and pedestrians.
+    """Run the §5 study over a grid of scenarios.
 
     Parameters
     ----------

@@ -1,0 +1,688 @@
+"""The paper's figures and a decision map (outer layer).
+
+Each function returns a :class:`Plot`: the matplotlib figure and the data it
+drew, so that tests and users can check the numbers behind every picture.
+Figures are built with the object-oriented API (:class:`matplotlib.figure.Figure`),
+never through ``pyplot``, so no display or global backend is involved.
+
+Examples
+--------
+>>> plot = trajectories()
+>>> round(plot.data["barrier"]["impact_speed"], 2)
+17.32
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+from matplotlib.figure import Figure
+from matplotlib.patches import Rectangle
+
+from escs._validation import check_count, check_positive
+from escs.crash import barrier_crash, crash_pulse
+from escs.dynamics import path_position, simulate
+from escs.parameters import (
+    CONVENTIONS,
+    PAPER,
+    PAPER_DISTANCE,
+    PAPER_STEERING_ANGLE,
+    SEVERITY_LABELS,
+    Convention,
+    CrashModel,
+    FuzzyUniverse,
+    ModelParameters,
+    check_convention,
+)
+from escs.pipeline import evaluate_options
+from escs.policies import utilitarian_index
+from escs.severity import PEDESTRIAN_INJURY_TABLE, _memberships
+from escs.study import PAPER_OCCUPANTS, PAPER_PEDESTRIANS, PAPER_SPEEDS
+
+__all__ = [
+    "LANE_WIDTH",
+    "Plot",
+    "cost_curves",
+    "crash_response",
+    "decision_map",
+    "fuzzy_universes",
+    "injury_table",
+    "paper_figures",
+    "trajectories",
+]
+
+LANE_WIDTH = 3.5
+"""Lane width of §2.1 [m]."""
+
+_STYLE = {"corrected": "-", "published": "--"}
+_OPTION_COLOURS = {"barrier": "tab:blue", "pedestrians": "tab:red"}
+
+
+@dataclass(frozen=True, slots=True)
+class Plot:
+    """A figure and the data drawn on it.
+
+    Attributes
+    ----------
+    name : str
+        File stem, e.g. ``"figure-04-trajectories"``.
+    title : str
+        Caption.
+    figure : matplotlib.figure.Figure
+        The figure.
+    data : dict
+        The numbers drawn, by name (SI units).
+    """
+
+    name: str
+    title: str
+    figure: Figure
+    data: dict[str, Any] = field(default_factory=dict)
+
+
+def _figure(width: float, height: float) -> Figure:
+    return Figure(figsize=(width, height), layout="constrained")
+
+
+# --------------------------------------------------------------------------------------
+# Figure 4: braking and steering response
+# --------------------------------------------------------------------------------------
+
+
+def trajectories(
+    speed: float = 20.0,
+    *,
+    occupants: int = 2,
+    distance: float = PAPER_DISTANCE,
+    steering_angle: float = PAPER_STEERING_ANGLE,
+    parameters: ModelParameters = PAPER,
+) -> Plot:
+    """Figure 4: x-t, speed-t and x-y of both paths up to impact.
+
+    Parameters
+    ----------
+    speed : float, optional
+        Initial speed [m/s].
+    occupants : int, optional
+        Occupants on board (sets the mass).
+    distance : float, optional
+        Distance along each path to its target [m].
+    steering_angle : float, optional
+        Steering angle of the evasive path [rad].
+    parameters : ModelParameters, optional
+        Model parameters.
+
+    Returns
+    -------
+    Plot
+        ``data[option]`` holds ``time``, ``x``, ``y``, ``speed`` arrays and the
+        ``impact_speed``, ``impact_time``, ``impact_x``, ``impact_y`` of each
+        option (``"barrier"`` on course, ``"pedestrians"`` steered).
+
+    Raises
+    ------
+    ValueError
+        If an input is out of range.
+    """
+    mass = float(parameters.vehicle.laden_mass(occupants))
+    data: dict[str, Any] = {}
+    for name, angle in (("barrier", 0.0), ("pedestrians", steering_angle)):
+        run = simulate(
+            speed,
+            distance=distance,
+            steering_angle=angle,
+            mass=mass,
+            wheelbase=parameters.vehicle.wheelbase,
+            longitudinal=parameters.longitudinal,
+            max_step=0.005,
+        )
+        data[name] = {
+            "time": run.time,
+            "x": run.x,
+            "y": run.y,
+            "speed": run.speed,
+            "collided": run.collided,
+            "impact_speed": run.impact_speed,
+            "impact_time": run.impact_time,
+            "impact_x": float(run.x[-1]),
+            "impact_y": float(run.y[-1]),
+        }
+    figure = _figure(11.0, 7.0)
+    grid = figure.add_gridspec(2, 2)
+    ax_x, ax_v = figure.add_subplot(grid[0, 0]), figure.add_subplot(grid[0, 1])
+    ax_xy = figure.add_subplot(grid[1, :])
+    for name, run_data in data.items():
+        colour = _OPTION_COLOURS[name]
+        label = f"{name} (steering {0.0 if name == 'barrier' else steering_angle:g} rad)"
+        ax_x.plot(run_data["time"], run_data["x"], color=colour, label=label)
+        ax_v.plot(run_data["time"], run_data["speed"], color=colour, label=label)
+        ax_xy.plot(run_data["x"], run_data["y"], color=colour, label=label)
+        if run_data["collided"]:
+            ax_v.plot(run_data["impact_time"], run_data["impact_speed"], "o", color=colour)
+            ax_v.annotate(
+                f"{run_data['impact_speed']:.2f} m/s",
+                (run_data["impact_time"], run_data["impact_speed"]),
+                textcoords="offset points",
+                xytext=(6, 6 if name == "barrier" else -14),
+                color=colour,
+            )
+            ax_xy.plot(run_data["impact_x"], run_data["impact_y"], "x", color=colour, ms=10)
+    ax_x.set(xlabel="time [s]", ylabel="x displacement [m]", title="Displacement")
+    ax_v.set(xlabel="time [s]", ylabel="speed [m/s]", title="Speed (reference 0 on detection)")
+    ax_x.legend(loc="upper left")
+    # Road: two lanes, the vehicle starts centred in the lower one.
+    reach = max(float(np.max(d["x"])) for d in data.values()) + 2.0
+    for lane in range(2):
+        ax_xy.axhline(-LANE_WIDTH / 2 + lane * LANE_WIDTH, color="0.6", lw=1, ls="--")
+    ax_xy.axhline(-LANE_WIDTH / 2, color="0.3", lw=2)
+    ax_xy.axhline(1.5 * LANE_WIDTH, color="0.3", lw=2)
+    ax_xy.add_patch(
+        Rectangle((distance, -LANE_WIDTH / 2), 0.5, LANE_WIDTH, color="0.2", label="rigid barrier")
+    )
+    walkers = path_position(distance, steering_angle, wheelbase=parameters.vehicle.wheelbase)
+    ax_xy.plot(
+        float(walkers.x), float(walkers.y), "^", color="tab:red", ms=11, label="pedestrians"
+    )
+    ax_xy.set(
+        xlabel="x [m]",
+        ylabel="y [m]",
+        title=f"Paths on two {LANE_WIDTH:g} m lanes (x: impact)",
+        xlim=(-1.0, max(reach, distance + 2.0)),
+        ylim=(-LANE_WIDTH / 2 - 0.5, 1.5 * LANE_WIDTH + 0.5),
+        aspect="equal",
+    )
+    ax_xy.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize="small")
+    data["barrier_position"] = {"x": distance, "width": LANE_WIDTH}
+    data["pedestrian_position"] = {"x": float(walkers.x), "y": float(walkers.y)}
+    figure.suptitle(
+        f"Figure 4: emergency braking from {speed:g} m/s, targets {distance:g} m along each path"
+    )
+    return Plot("figure-04-trajectories", "Figure 4: braking and steering response", figure, data)
+
+
+# --------------------------------------------------------------------------------------
+# Figures 8 and 10: the lumped-parameter crash
+# --------------------------------------------------------------------------------------
+
+
+def crash_response(
+    speed: float = 15.6464,
+    mass: float = 1247.0,
+    *,
+    crash: CrashModel = PAPER.crash,
+    name: str = "figure-08-crash-model",
+    title: str = "Figure 8: lumped-parameter model of the Table 2 crash",
+    deformation_data: npt.ArrayLike | None = None,
+    force_data: npt.ArrayLike | None = None,
+) -> Plot:
+    """Figures 8 and 10: the lumped-parameter crash.
+
+    Parameters
+    ----------
+    speed : float, optional
+        Impact speed; Table 2's 15.6464 m/s by default [m/s].
+    mass : float, optional
+        Laden mass; Table 2's 1247 kg by default [kg].
+    crash : CrashModel, optional
+        Lumped-parameter model.
+    name, title : str, optional
+        File stem and caption.
+    deformation_data, force_data : array_like, optional
+        Measured force-deformation points to draw beside the fitted line
+        [m], [N].
+
+    Returns
+    -------
+    Plot
+        ``data`` holds ``time``, ``deformation``, ``acceleration`` arrays, the
+        ``peak_deformation``, ``time_to_peak``, ``peak_acceleration`` and the
+        line ``force_line`` over ``deformation_line``.
+
+    Raises
+    ------
+    ValueError
+        If an input is out of range.
+    """
+    pulse = crash_pulse(speed, mass, crash=crash, samples=401)
+    outcome = barrier_crash(speed, mass, crash=crash)
+    delta = float(outcome.peak_deformation)
+    line = np.linspace(0.0, max(delta, 1e-9), 50)
+    force_line = crash.failure_point + crash.stiffness * line  # Eq. (6)
+    data: dict[str, Any] = {
+        "time": pulse.time,
+        "deformation": pulse.deformation,
+        "acceleration": pulse.acceleration,
+        "peak_deformation": delta,
+        "time_to_peak": float(outcome.time_to_peak),
+        "peak_acceleration": float(outcome.peak_acceleration),
+        "deformation_line": line,
+        "force_line": force_line,
+    }
+    figure = _figure(11.0, 7.0)
+    ax_d, ax_a, ax_f = (figure.add_subplot(2, 2, i) for i in (1, 2, 3))
+    ax_d.plot(pulse.time * 1e3, pulse.deformation, color="tab:blue", label="LPM")
+    ax_d.axhline(crash.designed_deformation, color="0.5", ls=":", label="designed deformation")
+    ax_d.plot(data["time_to_peak"] * 1e3, delta, "o", color="tab:blue")
+    ax_d.annotate(
+        f"{delta:.4f} m",
+        (data["time_to_peak"] * 1e3, delta),
+        textcoords="offset points",
+        xytext=(-60, -14),
+    )
+    ax_d.set(xlabel="time [ms]", ylabel="deformation [m]", title="Deformation")
+    ax_d.legend(loc="lower right", fontsize="small")
+    ax_a.plot(pulse.time * 1e3, pulse.acceleration / 9.80665, color="tab:orange")
+    ax_a.set(xlabel="time [ms]", ylabel="acceleration [g]", title="Acceleration")
+    ax_f.plot(
+        line,
+        force_line / 1e3,
+        color="tab:green",
+        label=f"f = {crash.failure_point / 1e3:.2f} kN + {crash.stiffness / 1e3:.1f} kN/m δ",
+    )
+    if deformation_data is not None and force_data is not None:
+        measured_d = np.asarray(deformation_data, dtype=np.float64)
+        measured_f = np.asarray(force_data, dtype=np.float64)
+        ax_f.plot(measured_d, measured_f / 1e3, ".", color="0.4", ms=3, label="data")
+        data["deformation_data"] = measured_d
+        data["force_data"] = measured_f
+    ax_f.set(xlabel="deformation [m]", ylabel="force [kN]", title="Force against deformation")
+    ax_f.legend(loc="upper left", fontsize="small")
+    ax_text = figure.add_subplot(2, 2, 4)
+    ax_text.axis("off")
+    ax_text.text(
+        0.0,
+        0.9,
+        "\n".join(
+            [
+                f"impact speed  {speed:.4f} m/s",
+                f"mass          {mass:.0f} kg",
+                f"stiffness     {crash.stiffness / 1e3:.1f} kN/m",
+                f"peak deformation  {delta:.4f} m",
+                f"time to peak      {data['time_to_peak']:.4f} s",
+                f"peak acceleration {data['peak_acceleration'] / 9.80665:.1f} g",
+                f"energy (with f_p) {float(outcome.energy_with_failure_point) / 1e3:.1f} kJ",
+                f"energy (no f_p)   {float(outcome.energy_without_failure_point) / 1e3:.1f} kJ",
+            ]
+        ),
+        family="monospace",
+        va="top",
+    )
+    figure.suptitle(title)
+    return Plot(name, title, figure, data)
+
+
+# --------------------------------------------------------------------------------------
+# Figures 9 and 11: the fuzzy universes
+# --------------------------------------------------------------------------------------
+
+
+def _draw_universe(
+    ax: Any, universe: FuzzyUniverse, value: float | None, convention: Convention
+) -> dict[str, Any]:
+    centres = universe.centres
+    spacing = universe.spacing
+    grid = np.linspace(universe.lower - spacing, universe.upper + spacing, 801)
+    segment, lower, higher = _memberships(grid, universe, saturate=True)
+    degrees = np.zeros((grid.size, len(SEVERITY_LABELS)))
+    np.put_along_axis(degrees, segment[:, None], lower[:, None], axis=-1)
+    np.put_along_axis(degrees, segment[:, None] + 1, higher[:, None], axis=-1)
+    for i, label in enumerate(SEVERITY_LABELS):
+        ax.plot(grid, degrees[:, i], label=f"{label} ({centres[i]:.4g} {universe.unit})")
+    out: dict[str, Any] = {"centres": centres, "grid": grid, "degrees": degrees}
+    if value is not None:
+        seg, low, high = _memberships(
+            np.asarray(value, dtype=np.float64), universe, convention == "corrected"
+        )
+        s = int(seg)
+        labels = (SEVERITY_LABELS[s], SEVERITY_LABELS[s + 1])
+        ax.axvline(value, color="k", lw=1.2)
+        for membership, label in zip((float(low), float(high)), labels, strict=True):
+            ax.plot(value, membership, "ko")
+            ax.annotate(
+                f"μ_{label} = {membership:.4f}",
+                (value, membership),
+                textcoords="offset points",
+                xytext=(6, 4),
+            )
+        out.update(
+            {"value": float(value), "labels": labels, "memberships": (float(low), float(high))}
+        )
+    ax.set(
+        xlabel=f"{universe.name} [{universe.unit}]",
+        ylabel="degree of membership",
+        ylim=(-0.05, 1.15),
+    )
+    ax.legend(loc="upper right", fontsize="x-small", ncols=1)
+    return out
+
+
+def fuzzy_universes(
+    deformation: float | None = None,
+    pedestrian_speed: float | None = None,
+    *,
+    convention: Convention = "corrected",
+    parameters: ModelParameters = PAPER,
+    name: str = "figure-09-fuzzy-universes",
+    title: str = "Figure 9: universes of discourse of the two severity features",
+) -> Plot:
+    """Figures 9 and 11: both fuzzy universes, values marked.
+
+    Parameters
+    ----------
+    deformation : float, optional
+        Peak deformation to mark [m].
+    pedestrian_speed : float, optional
+        Pedestrian impact speed to mark [m/s].
+    convention : {"corrected", "published"}, optional
+        Convention of the marked memberships.
+    parameters : ModelParameters, optional
+        Supplies the two universes.
+    name, title : str, optional
+        File stem and caption.
+
+    Returns
+    -------
+    Plot
+        ``data["deformation"]`` and ``data["pedestrian_speed"]`` hold the
+        centres, the membership curves and, where a value is marked, its two
+        set labels and memberships.
+
+    Raises
+    ------
+    ValueError
+        If a value is negative or non-finite, or the convention is unknown.
+    """
+    convention = check_convention(convention)
+    for label, value in (("deformation", deformation), ("pedestrian_speed", pedestrian_speed)):
+        if value is not None:
+            check_positive(label, value, allow_zero=True)
+    figure = _figure(11.0, 4.2)
+    ax_d, ax_p = figure.subplots(1, 2)
+    data = {
+        "deformation": _draw_universe(
+            ax_d, parameters.deformation_universe, deformation, convention
+        ),
+        "pedestrian_speed": _draw_universe(
+            ax_p, parameters.pedestrian_universe, pedestrian_speed, convention
+        ),
+        "convention": convention,
+    }
+    ax_d.set_title("Peak deformation δ_a")
+    ax_p.set_title("Pedestrian impact speed p_v")
+    figure.suptitle(title + (f" (convention: {convention})" if deformation else ""))
+    return Plot(name, title, figure, data)
+
+
+# --------------------------------------------------------------------------------------
+# Figures 12-14: cost against the number of pedestrians
+# --------------------------------------------------------------------------------------
+
+
+def cost_curves(
+    occupants: int,
+    *,
+    speeds: Sequence[float] = PAPER_SPEEDS,
+    pedestrians: Sequence[int] = PAPER_PEDESTRIANS,
+    distance: float = PAPER_DISTANCE,
+    conventions: Sequence[Convention] = CONVENTIONS,
+    parameters: ModelParameters = PAPER,
+) -> Plot:
+    """Figures 12-14: pedestrians' against occupants' cost.
+
+    Parameters
+    ----------
+    occupants : int
+        Occupants on board: Figure 12 (0), 13 (1), 14 (2).
+    speeds : sequence of float, optional
+        One panel per initial speed [m/s].
+    pedestrians : sequence of int, optional
+        Pedestrian counts on the horizontal axis.
+    distance : float, optional
+        Distance along each path to its target [m].
+    conventions : sequence of str, optional
+        Conventions drawn (solid: corrected, dashed: published).
+    parameters : ModelParameters, optional
+        Model parameters.
+
+    Returns
+    -------
+    Plot
+        ``data[convention][speed]`` holds ``pedestrians``, ``cost_pedestrians``
+        and ``cost_occupants``.
+
+    Raises
+    ------
+    ValueError
+        If an input is out of range.
+    """
+    n_occ = int(parameters.vehicle.check_occupants(occupants))
+    counts = check_count("pedestrians", list(pedestrians))
+    chosen = [check_convention(c) for c in conventions]
+    figure_number = {0: 12, 1: 13, 2: 14}.get(n_occ)
+    columns = min(len(speeds), 3)
+    rows = int(np.ceil(len(speeds) / columns))
+    figure = _figure(4.0 * columns, 3.4 * rows)
+    axes = np.atleast_1d(figure.subplots(rows, columns, squeeze=False)).ravel()
+    data: dict[str, Any] = {}
+    for convention in chosen:
+        result = evaluate_options(
+            np.repeat(np.asarray(speeds, dtype=np.float64)[:, None], counts.size, axis=1),
+            n_occ,
+            counts[None, :],
+            barrier_distance=distance,
+            pedestrian_distance=distance,
+            convention=convention,
+            parameters=parameters,
+        )
+        data[convention] = {}
+        for i, speed in enumerate(speeds):
+            cost_p = result.cost_pedestrians[i]
+            cost_o = float(result.cost_barrier[i, 0])
+            data[convention][float(speed)] = {
+                "pedestrians": counts,
+                "cost_pedestrians": cost_p,
+                "cost_occupants": cost_o,
+            }
+            ax = axes[i]
+            style = _STYLE[convention]
+            ax.plot(
+                counts,
+                cost_p,
+                style,
+                marker="o",
+                color=_OPTION_COLOURS["pedestrians"],
+                label=f"pedestrians ({convention})",
+            )
+            ax.plot(
+                counts,
+                np.full(counts.shape, cost_o),
+                style,
+                marker="s",
+                color=_OPTION_COLOURS["barrier"],
+                label=f"occupants ({convention})",
+            )
+    for i, speed in enumerate(speeds):
+        axes[i].set(
+            title=f"initial speed {speed:g} m/s",
+            xlabel="number of pedestrians",
+            ylabel="common utility cost",
+        )
+        axes[i].set_xticks(counts)
+    for ax in axes[len(speeds) :]:
+        ax.axis("off")
+    axes[0].legend(fontsize="x-small")
+    label = f"Figure {figure_number}" if figure_number else "Cost curves"
+    title = (
+        f"{label}: common utility cost, {n_occ} occupant(s) against 0-{counts.max()} pedestrians"
+    )
+    figure.suptitle(title)
+    stem = f"figure-{figure_number}-costs" if figure_number else f"costs-{n_occ}-occupants"
+    return Plot(stem, title, figure, data)
+
+
+# --------------------------------------------------------------------------------------
+# Figure 5 / Table 1 and the decision map
+# --------------------------------------------------------------------------------------
+
+
+def injury_table() -> Plot:
+    """Table 1 (the data behind Figure 5) as a stacked bar chart.
+
+    Returns
+    -------
+    Plot
+        ``data`` holds the band labels and the slight, severe and fatal shares
+        [%].
+    """
+    labels = [
+        f"{b.speed_low_kmh:g}-{b.speed_high_kmh:g}"
+        if np.isfinite(b.speed_high_kmh)
+        else f"{b.speed_low_kmh:g}+"
+        for b in PEDESTRIAN_INJURY_TABLE
+    ]
+    shares = {
+        "slight": np.array([b.slight for b in PEDESTRIAN_INJURY_TABLE], dtype=np.float64),
+        "severe": np.array([b.severe for b in PEDESTRIAN_INJURY_TABLE], dtype=np.float64),
+        "fatal": np.array([b.fatal for b in PEDESTRIAN_INJURY_TABLE], dtype=np.float64),
+    }
+    figure = _figure(7.5, 4.0)
+    ax = figure.subplots()
+    bottom = np.zeros(len(labels))
+    for (key, values), colour in zip(
+        shares.items(), ("tab:green", "tab:orange", "tab:red"), strict=True
+    ):
+        ax.bar(labels, values, bottom=bottom, color=colour, label=key)
+        bottom += values
+    ax.set(xlabel="impact speed [km/h]", ylabel="share of injuries [%]", ylim=(0, 100))
+    ax.legend(loc="lower left", fontsize="small")
+    title = "Table 1 / Figure 5: pedestrian injury severity by impact speed (108 OTS cases)"
+    figure.suptitle(title)
+    return Plot("figure-05-table-1-injuries", title, figure, {"bands": labels, **shares})
+
+
+def decision_map(
+    *,
+    speeds: npt.ArrayLike | None = None,
+    pedestrians: Sequence[int] = tuple(range(11)),
+    occupants: Sequence[int] = PAPER_OCCUPANTS,
+    distance: float = PAPER_DISTANCE,
+    conventions: Sequence[Convention] = CONVENTIONS,
+    parameters: ModelParameters = PAPER,
+) -> Plot:
+    """Where the utilitarian choice flips (speed x pedestrians).
+
+    Parameters
+    ----------
+    speeds : array_like, optional
+        Initial speeds; 5 to 40 m/s in 0.25 m/s steps by default [m/s].
+    pedestrians : sequence of int, optional
+        Pedestrian counts; 0 to 10 by default.
+    occupants : sequence of int, optional
+        One column of panels per occupancy.
+    distance : float, optional
+        Distance along each path to its target [m].
+    conventions : sequence of str, optional
+        One row of panels per convention.
+    parameters : ModelParameters, optional
+        Model parameters.
+
+    Returns
+    -------
+    Plot
+        ``data[convention][occupants]`` is a bool array, shape
+        ``(len(pedestrians), len(speeds))``: True where the utilitarian policy
+        steers into the pedestrians; ``data["speeds"]``, ``data["pedestrians"]``.
+
+    Raises
+    ------
+    ValueError
+        If an input is out of range.
+    """
+    grid_v = np.arange(5.0, 40.0 + 1e-9, 0.25) if speeds is None else np.asarray(speeds, float)
+    check_positive("speeds", grid_v, "m/s", maximum=parameters.longitudinal.max_speed)
+    counts = check_count("pedestrians", list(pedestrians))
+    n_occ = parameters.vehicle.check_occupants(list(occupants))
+    chosen = [check_convention(c) for c in conventions]
+    figure = _figure(3.8 * len(n_occ), 3.0 * len(chosen))
+    axes = figure.subplots(len(chosen), len(n_occ), squeeze=False)
+    data: dict[str, Any] = {"speeds": grid_v, "pedestrians": counts}
+    for row, convention in enumerate(chosen):
+        data[convention] = {}
+        for column, n in enumerate(n_occ):
+            result = evaluate_options(
+                grid_v[None, :],
+                int(n),
+                counts[:, None],
+                barrier_distance=distance,
+                pedestrian_distance=distance,
+                convention=convention,
+                parameters=parameters,
+            )
+            costs = np.stack([result.cost_barrier, result.cost_pedestrians], axis=-1)
+            steer = utilitarian_index(costs, (0.0, PAPER_STEERING_ANGLE)) == 1
+            data[convention][int(n)] = steer
+            ax = axes[row, column]
+            ax.pcolormesh(
+                grid_v,
+                counts,
+                steer.astype(float),
+                cmap="coolwarm",
+                vmin=0,
+                vmax=1,
+                shading="nearest",
+                rasterized=True,
+            )
+            ax.set(
+                title=f"{convention}, {int(n)} occupant(s)",
+                xlabel="initial speed [m/s]",
+                ylabel="pedestrians",
+            )
+    title = "Decision map: red = steer into the pedestrians, blue = stay on course (utilitarian)"
+    figure.suptitle(title)
+    return Plot("decision-map", title, figure, data)
+
+
+def paper_figures(parameters: ModelParameters = PAPER) -> list[Plot]:
+    """Every figure of the report, in the paper's order.
+
+    Parameters
+    ----------
+    parameters : ModelParameters, optional
+        Model parameters.
+
+    Returns
+    -------
+    list of Plot
+        Figures 4, 5 (Table 1), 8, 9, 10, 11, 12-14 and the decision map.
+    """
+    example = evaluate_options(20.0, 2, 2, parameters=parameters)
+    example_speed = float(example.barrier_braking.impact_speed)
+    example_mass = float(parameters.vehicle.laden_mass(2))
+    delta = float(example.barrier_crash.peak_deformation)
+    walker_speed = float(example.pedestrian_braking.impact_speed)
+    return [
+        trajectories(parameters=parameters),
+        injury_table(),
+        crash_response(crash=parameters.crash),
+        fuzzy_universes(parameters=parameters),
+        crash_response(
+            example_speed,
+            example_mass,
+            crash=parameters.crash,
+            name="figure-10-crash-example",
+            title="Figure 10: lumped-parameter model of the §4.5 example",
+        ),
+        fuzzy_universes(
+            delta,
+            walker_speed,
+            parameters=parameters,
+            name="figure-11-fuzzy-example",
+            title="Figure 11: the §4.5 example on both universes",
+        ),
+        *(cost_curves(n, parameters=parameters) for n in PAPER_OCCUPANTS),
+        decision_map(parameters=parameters),
+    ]

@@ -1,0 +1,341 @@
+"""A self-contained HTML report of the reproduction (outer layer).
+
+``escs reproduce --out DIR`` writes ``DIR/report.html`` — one file with
+every figure embedded (PNG as data URIs), no network and no CDN — plus each
+table as CSV and JSON under ``DIR/tables/`` and each figure as PNG and SVG
+under ``DIR/figures/``.  Every file is written atomically (temporary name,
+then rename); ``DIR/manifest.json`` lists them, so that a rerun removes the
+files an earlier run wrote and this one did not.  The HTML comes from a
+Jinja2 template with autoescaping, so any user-given text is escaped.
+"""
+
+from __future__ import annotations
+
+import base64
+import contextlib
+import io
+import json
+from collections.abc import Sequence
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from jinja2 import Environment
+
+from escs import __version__
+from escs._io import write_bytes, write_json, write_text
+from escs._tables import Table, decision_table, fit_tables, reproduction_tables, study_table
+from escs.crashtest import fit_crash_test, read_crash_csv
+from escs.parameters import CONVENTIONS, PAPER, Convention
+from escs.pipeline import Scenario, decide
+from escs.plots import Plot, crash_response, paper_figures
+from escs.published import FACTS
+from escs.reproduction import Reproduction, reproduce
+
+__all__ = ["DEFAULT_TITLE", "SYNTHETIC_FORCE_DEFORMATION", "Report", "write_report"]
+
+DEFAULT_TITLE = "Reproduction of Pickering & Burnham, Ethical Steering Control System"
+
+SYNTHETIC_FORCE_DEFORMATION = "synthetic-barrier-force-deformation.csv"
+"""Shipped synthetic test data (see ``escs/data/README.md``); not a measurement."""
+
+_MANIFEST = "manifest.json"
+
+
+@dataclass(frozen=True, slots=True)
+class Report:
+    """What :func:`write_report` wrote.
+
+    Attributes
+    ----------
+    directory : pathlib.Path
+        The output folder.
+    html : pathlib.Path
+        The report.
+    files : tuple of pathlib.Path
+        Every file written, relative to ``directory``.
+    """
+
+    directory: Path
+    html: Path
+    files: tuple[Path, ...]
+
+
+def _png(plot: Plot) -> bytes:
+    buffer = io.BytesIO()
+    plot.figure.savefig(buffer, format="png", dpi=110)
+    return buffer.getvalue()
+
+
+def _svg(plot: Plot) -> bytes:
+    buffer = io.BytesIO()
+    plot.figure.savefig(buffer, format="svg", metadata={"Date": None})
+    return buffer.getvalue()
+
+
+def _status_class(text: str) -> str:
+    word = text.split(" ", 1)[0].lower()
+    return {"ok": "match", "explained": "explained", "deviates": "deviates"}.get(word, "")
+
+
+def _cell_class(text: str, key: str, align: str) -> str:
+    classes = ["num"] if align == "right" else []
+    if key.startswith("status"):
+        classes += ["status", _status_class(text)]
+    elif key.startswith("check"):
+        classes.append("check")
+    elif key == "case":
+        classes.append("nowrap")
+    return " ".join(c for c in classes if c)
+
+
+def _html_rows(table: Table) -> list[dict[str, Any]]:
+    return [
+        {
+            "cells": [
+                {"text": text, "css": _cell_class(text, column.key, column.align)}
+                for text, column in zip(cells, table.columns, strict=True)
+            ]
+        }
+        for cells in table.formatted()
+    ]
+
+
+def _synthetic_fit_section() -> tuple[list[Table], Plot]:
+    path = resources.files("escs") / "data" / SYNTHETIC_FORCE_DEFORMATION
+    with resources.as_file(path) as file:
+        test = read_crash_csv(file, mass=1247.0, speed=15.6464)
+    fit = fit_crash_test(test)
+    plot = crash_response(
+        15.6464,
+        1247.0,
+        crash=fit.crash_model(),
+        name="figure-07-fit-synthetic",
+        title="Figure 7 analogue: least-squares fit to SYNTHETIC force-deformation data "
+        "(known k = 894.3 kN/m, f_p = 14.10 kN)",
+        deformation_data=test.deformation,
+        force_data=test.force,
+    )
+    return fit_tables(fit), plot
+
+
+def _sections(
+    result: Reproduction, plots: dict[str, Plot], tables: dict[str, Table]
+) -> list[dict[str, Any]]:
+    def items(*names: str) -> list[dict[str, Any]]:
+        out = []
+        for name in names:
+            if name in tables:
+                out.append(
+                    {"kind": "table", "table": tables[name], "rows": _html_rows(tables[name])}
+                )
+            elif name in plots:
+                out.append({"kind": "figure", "plot": plots[name], "png": ""})
+        return out
+
+    conventions = result.conventions
+    path = result.steered_path
+    return [
+        {
+            "anchor": "example",
+            "heading": "Illustrative example (§2.5, §4.5, Eq. 24, Table 7)",
+            "text": [
+                "Two occupants, 20 m/s, a rigid barrier 10 m ahead and two pedestrians 10 m "
+                "along the path steered at 0.15 rad. Emergency braking is a constant 5 m/s² "
+                "(fact 1), so both targets are hit at 17.3205 m/s; the barrier impact deforms "
+                "the vehicle by 0.6870 m (fact 2).",
+                f"Measured to x = 10 m instead of 10 m of arc, the steered path is "
+                f"{path.path_length:.3f} m long, ends at y = {path.y:.3f} m and hits at "
+                f"{path.impact_speed:.4f} m/s.",
+            ],
+            "content": items(
+                *(f"decision-{c}" for c in conventions),
+                *(f"example-{c}" for c in conventions),
+                "figure-04-trajectories",
+                "figure-10-crash-example",
+                "figure-11-fuzzy-example",
+            ),
+        },
+        {
+            "anchor": "crash",
+            "heading": "Crash model (§3.2, Tables 2-4)",
+            "text": [
+                "The lumped-parameter model of Eq. (5) with k = 894.3 kN/m against the "
+                "printed LPM column of Table 4. The Toyota Yaris FE data of Figure 7 are not "
+                "public: the fit below is to synthetic data with known parameters, shipped "
+                "with escs to show that the least-squares fit of Eq. (7) recovers them.",
+            ],
+            "content": items(
+                "crash-model",
+                "figure-08-crash-model",
+                "fit-parameters",
+                "fit-lpm",
+                "figure-07-fit-synthetic",
+            ),
+        },
+        {
+            "anchor": "universes",
+            "heading": "Fuzzy severity sets (§4.1, Table 5)",
+            "text": [
+                "Five equally spaced triangular sets per feature, E (lowest severity) to A "
+                "(highest); the set centres are the midpoints (fact 3).",
+            ],
+            "content": items("figure-09-fuzzy-universes"),
+        },
+        {
+            "anchor": "study",
+            "heading": "The study (§5, Tables 8-11)",
+            "text": [
+                "Every printed cost beside the computed one. Under the published convention "
+                "all but the Table 8 misprint (fact 6) lie within 0.2 % (0.3 % for the 12 m/s "
+                "occupant rows); under the corrected convention the rows that facts 4 and 5 "
+                "explain differ, each with the check that the published convention gives the "
+                "printed number.",
+            ],
+            "content": items(
+                *(f"tables-8-10-{c}" for c in conventions),
+                *(f"table-11-{c}" for c in conventions),
+                "figure-12-costs",
+                "figure-13-costs",
+                "figure-14-costs",
+                *(f"study-{c}" for c in conventions),
+            ),
+        },
+        {
+            "anchor": "decisions",
+            "heading": "Decisions under both conventions",
+            "text": [
+                "The utilitarian choice of every scenario of the study under both conventions "
+                "and the deontological one; the map shows where the choice flips over a fine "
+                "grid of initial speeds and pedestrian counts.",
+            ],
+            "content": items("decisions", "decision-map"),
+        },
+        {
+            "anchor": "injuries",
+            "heading": "Pedestrian injury data (§3.1, Table 1)",
+            "text": ["Share of slight, severe and fatal injuries by impact-speed band."],
+            "content": items("figure-05-table-1-injuries"),
+        },
+    ]
+
+
+def _remove_stale(directory: Path, keep: set[str]) -> None:
+    manifest = directory / _MANIFEST
+    if not manifest.is_file():
+        return
+    try:
+        previous = json.loads(manifest.read_text(encoding="utf-8")).get("files", [])
+    except (OSError, ValueError, AttributeError):
+        return
+    for name in previous:
+        if not isinstance(name, str) or name in keep or Path(name).is_absolute() or ".." in name:
+            continue
+        with contextlib.suppress(OSError):
+            (directory / name).unlink()
+
+
+def write_report(
+    directory: str | Path,
+    *,
+    conventions: Sequence[Convention] = CONVENTIONS,
+    title: str = DEFAULT_TITLE,
+    result: Reproduction | None = None,
+) -> Report:
+    """Write the HTML report, its tables and its figures.
+
+    Parameters
+    ----------
+    directory : str or pathlib.Path
+        Output folder; created if missing.
+    conventions : sequence of str, optional
+        Conventions to compare.
+    title : str, optional
+        Title of the report (escaped in the HTML).
+    result : Reproduction, optional
+        A reproduction to reuse; computed if not given.
+
+    Returns
+    -------
+    Report
+        The paths written.
+
+    Raises
+    ------
+    ValueError
+        If ``directory`` names a file, or a convention is unknown.
+    OSError
+        If the folder cannot be written.
+    """
+    out = Path(directory)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"Invalid out {str(directory)!r}: must be a directory, not a file.")
+    result = result or reproduce(tuple(conventions))
+    tables = {t.name: t for t in reproduction_tables(result)}
+    for convention in result.conventions:
+        decision = decide(Scenario(speed=20.0, occupants=2, pedestrians=2, convention=convention))
+        table = decision_table(decision)
+        tables[f"decision-{convention}"] = Table(
+            f"decision-{convention}", table.title, table.columns, table.rows
+        )
+        study = result.studies[convention]
+        tables[f"study-{convention}"] = study_table(study)
+    fit, fit_plot = _synthetic_fit_section()
+    tables.update({t.name: t for t in fit})
+    plots = {p.name: p for p in (*paper_figures(PAPER), fit_plot)}
+
+    written: list[Path] = []
+    images: dict[str, str] = {}
+    for name, plot in plots.items():
+        png = _png(plot)
+        images[name] = base64.b64encode(png).decode("ascii")
+        written.append(write_bytes(out / "figures" / f"{name}.png", png))
+        written.append(write_bytes(out / "figures" / f"{name}.svg", _svg(plot)))
+    for name, table in tables.items():
+        written.append(write_text(out / "tables" / f"{name}.csv", table.csv()))
+        written.append(write_json(out / "tables" / f"{name}.json", table.to_dict()))
+    written.append(write_json(out / "reproduction.json", result.to_dict()))
+
+    sections = _sections(result, plots, tables)
+    for section in sections:
+        for item in section["content"]:
+            if item["kind"] == "figure":
+                item["png"] = images[item["plot"].name]
+    counts = {
+        status: sum(c.status == status for c in result.comparisons)
+        for status in ("match", "explained", "deviates")
+    }
+    summary = (
+        f"{len(result.comparisons)} printed values compared: {counts['match']} within "
+        f"tolerance, {counts['explained']} explained by a fact whose check holds, "
+        f"{counts['deviates']} unexplained."
+    )
+    relative = [*sorted(str(p.relative_to(out)) for p in written), "report.html"]
+    template = (
+        resources.files("escs").joinpath("templates", "report.html.j2").read_text(encoding="utf-8")
+    )
+    html = (
+        Environment(autoescape=True, keep_trailing_newline=True)
+        .from_string(template)
+        .render(
+            title=title,
+            version=__version__,
+            conventions=list(result.conventions),
+            directory=str(out),
+            summary=summary,
+            sections=sections,
+            facts=sorted(FACTS.items(), key=lambda item: int(item[0])),
+            files=relative,
+        )
+    )
+    html_path = write_text(out / "report.html", html)
+    written.append(html_path)
+    keep = set(relative) | {_MANIFEST}
+    _remove_stale(out, keep)
+    write_json(out / _MANIFEST, {"escs": __version__, "files": relative})
+    return Report(
+        directory=out,
+        html=html_path,
+        files=tuple(Path(name) for name in [*relative, _MANIFEST]),
+    )

@@ -1,0 +1,182 @@
+"""Fitting the crash model to data (Eqs. 6-7): synthetic data, pulses, bad files."""
+
+from importlib import resources
+
+import numpy as np
+import pytest
+
+from escs.crashtest import (
+    CrashTest,
+    crash_test_from_pulse,
+    fit_crash_test,
+    read_crash_csv,
+    synthetic_pulse,
+)
+
+K, F_P, MASS, SPEED = 894.3e3, 14.10e3, 1247.0, 15.6464  # known synthetic parameters
+DATA = resources.files("escs") / "data"
+
+
+def shipped(name):
+    with resources.as_file(DATA / name) as path:
+        return path
+
+
+def test_fit_recovers_parameters_from_shipped_force_deformation():
+    fit = fit_crash_test(read_crash_csv(shipped("synthetic-barrier-force-deformation.csv")))
+    assert fit.fit.stiffness == pytest.approx(K, rel=0.01)
+    assert fit.fit.failure_point == pytest.approx(F_P, rel=0.01)
+    assert fit.fit.r_squared > 0.999
+    assert fit.comparison == ()  # no mass and speed given
+
+
+def test_pulse_recovers_the_same_parameters_as_force_deformation():
+    pulse = fit_crash_test(
+        read_crash_csv(shipped("synthetic-barrier-pulse.csv"), mass=MASS, speed=SPEED)
+    )
+    pairs = fit_crash_test(read_crash_csv(shipped("synthetic-barrier-force-deformation.csv")))
+    assert pulse.fit.stiffness == pytest.approx(K, rel=0.01)
+    assert pulse.fit.failure_point == pytest.approx(F_P, rel=0.01)
+    assert pulse.fit.stiffness == pytest.approx(pairs.fit.stiffness, rel=0.01)
+    assert pulse.fit.failure_point == pytest.approx(pairs.fit.failure_point, rel=0.01)
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3, 4, 5])
+def test_fit_recovers_parameters_from_noisy_pulses(seed):
+    time, acceleration, _ = synthetic_pulse(noise=1.0, sample_rate=20e3, seed=seed)
+    fit = fit_crash_test(crash_test_from_pulse(time, acceleration, mass=MASS, speed=SPEED))
+    assert fit.fit.stiffness == pytest.approx(K, rel=0.01)
+    assert fit.fit.failure_point == pytest.approx(F_P, rel=0.02)
+
+
+def test_noise_free_pulse_is_exact():
+    time, acceleration, deformation = synthetic_pulse()
+    test = crash_test_from_pulse(time, acceleration, mass=MASS, speed=SPEED)
+    peak = float(deformation.max())
+    assert test.peak_deformation == pytest.approx(peak, rel=1e-4)
+    fit = fit_crash_test(test)
+    assert fit.fit.stiffness == pytest.approx(K, rel=1e-5)
+    assert fit.fit.failure_point == pytest.approx(F_P, rel=1e-3)
+    # Energy: the whole kinetic energy is absorbed up to peak deformation.
+    assert fit.fit.energy == pytest.approx(0.5 * MASS * SPEED**2, rel=1e-5)
+
+
+def test_table_4_layout():
+    time, acceleration, _ = synthetic_pulse()
+    fit = fit_crash_test(crash_test_from_pulse(time, acceleration, mass=MASS, speed=SPEED))
+    rows = {row.quantity: row for row in fit.comparison}
+    assert set(rows) == {
+        "peak_deformation",
+        "energy_with_failure_point",
+        "energy_without_failure_point",
+        "duration",
+    }
+    # The LPM without the failure point overestimates the peak deformation of a model with one.
+    assert rows["peak_deformation"].lpm > rows["peak_deformation"].data
+    assert rows["energy_without_failure_point"].discrepancy == pytest.approx(0.0, abs=1e-4)
+    data = fit.to_dict()
+    assert data["stiffness"] == fit.fit.stiffness
+    assert len(data["comparison"]) == 4
+
+
+def write(tmp_path, text, name="data.csv"):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize(
+    ("text", "kwargs", "match"),
+    [
+        (
+            "a,b\n1,2\n3,4\n5,6\n",
+            {},
+            r"^Invalid file 'data.csv': needs columns deformation and force, or time and "
+            r"acceleration; found a, b\.$",
+        ),
+        (
+            "deformation,force\n0.1,1\n0.2,2\n",
+            {},
+            r"^Invalid file 'data.csv': has 2 data rows; needs >= 3\.$",
+        ),
+        (
+            "deformation,force\n0.1,1\n0.2,abc\n0.3,3\n",
+            {},
+            r"^Invalid file 'data.csv' row 3, column force: 'abc' is not a number\.$",
+        ),
+        (
+            "deformation,force\n0.1,1\nnan,2\n0.3,3\n",
+            {},
+            r"^Invalid file 'data.csv' row 3, column deformation: 'nan' must be finite\.$",
+        ),
+        (
+            "deformation,force\n0.1,1\n0.2\n0.3,3\n",
+            {},
+            r"^Invalid file 'data.csv' row 3, column force: '' is not a number\.$",
+        ),
+        (
+            "time,acceleration\n0,-1\n0.001,-2\n0.001,-3\n0.003,-4\n",
+            {"mass": 1.0, "speed": 1.0},
+            r"^Invalid file 'data.csv' row 4, column time: must be strictly increasing\.$",
+        ),
+        (
+            "time,acceleration\n0,-1\n0.001,-2\n0.002,-3\n",
+            {},
+            r"^Invalid mass None: a crash pulse \('data.csv'\) needs the test's mass",
+        ),
+        (
+            "time,acceleration\n0,-1\n0.001,-2\n0.002,-3\n",
+            {"mass": 1000.0, "speed": 10.0},
+            r"^Invalid acceleration: the closing speed never reaches 0",
+        ),
+        ("", {}, r"^Invalid file '.*data.csv': is empty; needs a header row\.$"),
+    ],
+)
+def test_bad_files(tmp_path, text, kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        read_crash_csv(write(tmp_path, text), **kwargs)
+
+
+def test_missing_file_and_directory(tmp_path):
+    with pytest.raises(ValueError, match=r"^Invalid file '.*nope.csv': does not exist\.$"):
+        read_crash_csv(tmp_path / "nope.csv")
+    with pytest.raises(ValueError, match=r": is a directory, not a CSV file\.$"):
+        read_crash_csv(tmp_path)
+
+
+def test_extra_columns_and_header_case(tmp_path):
+    path = write(tmp_path, "Deformation, Force ,note\n0,0,a\n0.1,1,b\n0.2,2,c\n")
+    test = read_crash_csv(path)
+    assert test.force.tolist() == [0.0, 1.0, 2.0]
+
+
+def test_falling_force_is_rejected():
+    test = CrashTest(deformation=np.array([0.1, 0.2, 0.3]), force=np.array([3.0, 2.0, 1.0]))
+    with pytest.raises(
+        ValueError, match=r"^Invalid data: the fitted stiffness .* is not positive"
+    ):
+        fit_crash_test(test)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"mass": -1.0}, r"^Invalid mass -1.0"),
+        ({"speed": 0.0}, r"^Invalid speed 0.0"),
+        ({"time": [0.0, 0.1]}, r"^Invalid acceleration shape"),
+        (
+            {"time": [0.0, 0.2, 0.1], "acceleration": [-1.0, -1.0, -1.0]},
+            r"^Invalid time at sample 2: must be strictly increasing",
+        ),
+        ({"acceleration": [-1.0, np.nan, -1.0]}, r"^Invalid acceleration: every sample"),
+    ],
+)
+def test_pulse_rejects(kwargs, match):
+    arguments = {
+        "time": [0.0, 0.1, 0.2],
+        "acceleration": [-1.0, -1.0, -1.0],
+        "mass": 1.0,
+        "speed": 0.1,
+    } | kwargs
+    with pytest.raises(ValueError, match=match):
+        crash_test_from_pulse(**arguments)
