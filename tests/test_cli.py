@@ -111,7 +111,7 @@ def test_decide_vehicle_stops():
         ),
         (
             ["--policy", "kantian"],
-            "Invalid policy 'kantian': must be one of deontological, utilitarian.",
+            "Invalid policy 'kantian': must be one of deontological, maximin, utilitarian.",
         ),
         (["--method", "ode"], "Invalid method 'ode': must be one of closed_form, simulation."),
         (

@@ -71,7 +71,7 @@ def test_user_class_policy_with_reason():
 
 
 def test_registry():
-    assert set(POLICIES) == {"deontological", "utilitarian"}
+    assert set(POLICIES) == {"deontological", "maximin", "utilitarian"}
     assert isinstance(resolve_policy("deontological"), Deontological)
     assert policy_name("utilitarian") == "utilitarian"
 
@@ -83,7 +83,7 @@ def test_registry():
             "kantian",
             [BARRIER],
             ValueError,
-            r"^Invalid policy 'kantian': must be one of deontological, utilitarian\.$",
+            r"^Invalid policy 'kantian': must be one of deontological, maximin, utilitarian\.$",
         ),
         (42, [BARRIER], TypeError, r"^Invalid policy 42: must be a policy name or a callable"),
         ("utilitarian", [], ValueError, r"^Invalid options \[\]: must hold at least one"),

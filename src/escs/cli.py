@@ -1,4 +1,4 @@
-"""Command line: decide, study, reproduce and fit-stiffness.
+"""Command line: decide, study, reproduce, fit-stiffness, plan.
 
 Bad input exits with status 2 and one line on standard error that names the
 field, the value and the rule — the same text the library raises.
@@ -14,7 +14,9 @@ Examples
 from __future__ import annotations
 
 import argparse
+import io
 import json
+import math
 import re
 import sys
 from collections.abc import Callable, Sequence
@@ -23,6 +25,8 @@ from typing import Any, NoReturn, TextIO
 
 from escs import __version__
 from escs._tables import (
+    Column,
+    Table,
     decision_table,
     fit_tables,
     reproduction_tables,
@@ -32,9 +36,11 @@ from escs._tables import (
 from escs.crashtest import fit_crash_test, read_crash_csv
 from escs.parameters import CONVENTIONS, Convention, check_convention
 from escs.pipeline import METHODS, Decision, Scenario, decide
+from escs.planner import Plan, plan
 from escs.policies import POLICIES
 from escs.published import FACTS
 from escs.reproduction import Reproduction, reproduce
+from escs.scenario_file import load_scenario
 from escs.study import PAPER_OCCUPANTS, PAPER_PEDESTRIANS, PAPER_SPEEDS, run_study
 
 __all__ = ["main"]
@@ -270,8 +276,104 @@ def _cmd_fit(args: argparse.Namespace, out: TextIO) -> int:
 
 
 # --------------------------------------------------------------------------------------
+# plan
+# --------------------------------------------------------------------------------------
+
+
+def _format_plan(result: Plan) -> str:
+    s = result.scenario
+    columns = (
+        Column("index", "#", "d", "right"),
+        Column("steering_deg", "steering [deg]", "+.2f", "right"),
+        Column("steering_angle", "[rad]", "+.4f", "right"),
+        Column("contact", "first contact"),
+        Column("path_length", "at [m]", ".3f", "right"),
+        Column("impact_speed", "impact [m/s]", ".3f", "right"),
+        Column("severity", "severity"),
+        Column("people", "at risk", "d", "right"),
+        Column("cost", "cost" if s.severity == "fuzzy" else "exp. deaths", ".4f", "right"),
+    )
+    rows = []
+    for c in result.candidates:
+        if c.outcome == "contact":
+            contact = f"{c.contact_kind} #{c.obstacle}"
+            unit = "m" if c.contact_kind == "barrier" else "m/s"
+            what = "deformation" if c.contact_kind == "barrier" else "speed"
+            severity = f"{what} {c.severity:.4f} {unit}"
+        else:
+            contact, severity = f"none: {c.outcome}", ""
+        mark = " *" if c.index == result.chosen else ""
+        rows.append(
+            (
+                c.index,
+                math.degrees(c.steering_angle),
+                c.steering_angle,
+                contact + mark,
+                c.path_length,
+                c.impact_speed if c.outcome == "contact" else None,
+                severity,
+                c.people,
+                c.cost,
+            )
+        )
+    title = (
+        f"Plan: {s.name}  (convention: {s.convention}, policy: {result.policy}, severity: "
+        f"{s.severity}, distance: {s.distance})\nVehicle: {s.speed:g} m/s, "
+        f"{_people(s.occupants, 'occupant')}, lane {s.lane} of {s.road.lanes}; "
+        f"{len(s.obstacles)} obstacles; stops after {result.decision.stop_length:.2f} m"
+    )
+    table = Table("plan", title, columns, tuple(rows)).text()
+    decision = result.decision
+    return (
+        f"{table}\n\nDecision: {decision.name} ({decision.steering_angle:+.4f} rad), "
+        f"{decision.outcome if decision.outcome != 'contact' else decision.contact_kind}, "
+        f"cost {decision.cost:.4g} -- {result.reason}"
+    )
+
+
+def _cmd_plan(args: argparse.Namespace, out: TextIO) -> int:
+    scenario = load_scenario(args.file)
+    result = plan(scenario)
+    if args.plot is not None:
+        target = Path(args.plot)
+        if not args.plot.strip() or target.is_dir():
+            raise ValueError(f"Invalid plot {args.plot!r}: must name a PNG file.")
+        from escs._io import write_bytes
+        from escs.plots import plan_figure  # matplotlib only when asked
+
+        figure = plan_figure(result).figure
+        buffer = io.BytesIO()
+        figure.savefig(buffer, format="png", dpi=120)
+        try:
+            write_bytes(target, buffer.getvalue())
+        except OSError as error:
+            raise ValueError(
+                f"Invalid plot {args.plot!r}: cannot write there ({error.strerror or error})."
+            ) from None
+    if args.json:
+        _json(result.to_dict(), out)
+    else:
+        out.write(_format_plan(result) + "\n")
+    return 0
+
+
+# --------------------------------------------------------------------------------------
 # main
 # --------------------------------------------------------------------------------------
+
+
+def _add_plan(commands: Any) -> None:
+    p = commands.add_parser(
+        "plan", help="plan among any number of candidate paths from a scenario file (TOML)"
+    )
+    p.add_argument("file", metavar="SCENARIO.toml", help="scenario file (see examples/)")
+    p.add_argument(
+        "--plot",
+        metavar="FILE.png",
+        help="also draw the road, the obstacles and every path coloured by cost",
+    )
+    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    p.set_defaults(run=_cmd_plan)
 
 
 def _add_decide(commands: Any) -> None:
@@ -436,7 +538,7 @@ def _parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"escs {__version__}")
     commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    for add in (_add_decide, _add_study, _add_reproduce, _add_fit):
+    for add in (_add_decide, _add_study, _add_reproduce, _add_fit, _add_plan):
         add(commands)
     return parser
 

@@ -20,12 +20,16 @@ from typing import Any
 
 import numpy as np
 import numpy.typing as npt
+from matplotlib import colormaps
+from matplotlib.cm import ScalarMappable
+from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 
 from escs._validation import check_count, check_positive
 from escs.crash import barrier_crash, crash_pulse
 from escs.dynamics import path_position, simulate
+from escs.geometry import vehicle_corners
 from escs.parameters import (
     CONVENTIONS,
     PAPER,
@@ -39,6 +43,7 @@ from escs.parameters import (
     check_convention,
 )
 from escs.pipeline import evaluate_options
+from escs.planner import Plan
 from escs.policies import utilitarian_index
 from escs.severity import PEDESTRIAN_INJURY_TABLE, _memberships
 from escs.study import PAPER_OCCUPANTS, PAPER_PEDESTRIANS, PAPER_SPEEDS
@@ -52,6 +57,7 @@ __all__ = [
     "fuzzy_universes",
     "injury_table",
     "paper_figures",
+    "plan_figure",
     "trajectories",
 ]
 
@@ -686,3 +692,100 @@ def paper_figures(parameters: ModelParameters = PAPER) -> list[Plot]:
         *(cost_curves(n, parameters=parameters) for n in PAPER_OCCUPANTS),
         decision_map(parameters=parameters),
     ]
+
+
+def plan_figure(result: Plan) -> Plot:
+    """The road, the obstacles and every path coloured by cost.
+
+    Parameters
+    ----------
+    result : Plan
+        A plan from :func:`escs.planner.plan`.
+
+    Returns
+    -------
+    Plot
+        ``data["paths"]`` holds, per candidate, the front-bumper centre's
+        ``x`` and ``y`` up to contact or standstill; ``data["chosen"]`` the
+        chosen index; ``data["costs"]`` the costs.
+    """
+    scenario = result.scenario
+    shape = scenario.shape
+    figure = _figure(11.0, 5.5)
+    ax = figure.subplots()
+    lo, hi = scenario.road.edges(scenario.lane)
+    for lane in range(scenario.road.lanes + 1):
+        y = lo + lane * scenario.road.lane_width
+        edge = lane in (0, scenario.road.lanes)
+        ax.axhline(
+            y, color="0.3" if edge else "0.6", lw=2 if edge else 1, ls="-" if edge else "--"
+        )
+    for i, obstacle in enumerate(scenario.obstacles):
+        colour = "0.25" if obstacle.kind == "barrier" else "tab:red"
+        ax.add_patch(
+            Rectangle(
+                (obstacle.x, obstacle.y_min),
+                obstacle.depth,
+                obstacle.y_max - obstacle.y_min,
+                color=colour,
+                alpha=0.85,
+            )
+        )
+        label = "barrier" if obstacle.kind == "barrier" else f"{obstacle.count} ped."
+        ax.annotate(
+            f"#{i} {label}",
+            (obstacle.x, obstacle.y_max),
+            fontsize="x-small",
+            xytext=(0, 2),
+            textcoords="offset points",
+        )
+    costs = np.array([c.cost for c in result.candidates])
+    top = float(costs.max()) if costs.max() > 0 else 1.0
+    colours = colormaps["viridis"]
+    paths = []
+    x_start, y_start = shape.start
+    for candidate in result.candidates:
+        end = candidate.path_length if candidate.path_length is not None else candidate.stop_length
+        s = np.linspace(0.0, max(end, 0.0), 120)
+        point = path_position(s, candidate.steering_angle, wheelbase=shape.wheelbase)
+        fx = x_start + point.x + shape.front * np.cos(point.heading)
+        fy = y_start + point.y + shape.front * np.sin(point.heading)
+        paths.append({"x": fx, "y": fy})
+        chosen = candidate.index == result.chosen
+        ax.plot(
+            fx,
+            fy,
+            color="k" if chosen else colours(candidate.cost / top),
+            lw=3.0 if chosen else 1.0,
+            zorder=3 if chosen else 2,
+            label=f"chosen: {candidate.name}" if chosen else None,
+        )
+        if candidate.contact_point is not None:
+            ax.plot(*candidate.contact_point, "x", color="k" if chosen else "0.4", ms=5)
+    corners = vehicle_corners(x_start, y_start, 0.0, shape)
+    ax.fill(corners[:, 0], corners[:, 1], color="tab:blue", alpha=0.6, label="vehicle at start")
+    figure.colorbar(
+        ScalarMappable(norm=Normalize(0.0, top), cmap=colours),
+        ax=ax,
+        shrink=0.8,
+        label="cost" if scenario.severity == "fuzzy" else "expected fatalities",
+    )
+    reach = max(float(np.max(p["x"])) for p in paths)
+    lows = [float(np.min(p["y"])) for p in paths] + [lo]
+    highs = [float(np.max(p["y"])) for p in paths] + [hi]
+    ax.set_xlim(x_start - shape.rear_overhang - 1.0, reach + 4.0)
+    ax.set_ylim(min(lows) - 1.0, max(highs) + 1.0)
+    ax.set(
+        xlabel="x [m]",
+        ylabel="y [m]",
+        aspect="equal",
+        title=f"{scenario.name}: {len(result.candidates)} candidate paths "
+        f"({result.policy}, {scenario.convention}, {scenario.severity})",
+    )
+    ax.legend(loc="upper left", fontsize="small")
+    return Plot(
+        "plan",
+        f"Plan: {scenario.name}",
+        figure,
+        {"paths": paths, "chosen": result.chosen, "costs": costs},
+    )

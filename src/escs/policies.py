@@ -37,20 +37,24 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Protocol, TypeAlias, runtime_checkable
+from importlib.metadata import entry_points
+from typing import Any, Protocol, TypeAlias, runtime_checkable
 
 import numpy as np
 import numpy.typing as npt
 
 __all__ = [
+    "ENTRY_POINT_GROUP",
     "POLICIES",
     "Choice",
     "Deontological",
+    "Maximin",
     "OptionLike",
     "OptionView",
     "Policy",
     "PolicyLike",
     "Utilitarian",
+    "available_policies",
     "choose",
     "policy_name",
     "resolve_policy",
@@ -202,11 +206,17 @@ class Utilitarian:
                 f"utilitarian: tie at cost {_fmt(lowest)}; keeps the smallest steering "
                 f"angle ({chosen.name})"
             )
-        else:
+        elif len(others) <= 2:
             comparison = ", ".join(f"{o.name} {_fmt(o.cost)}" for o in others)
             reason = (
                 f"utilitarian: {chosen.name} has the lowest cost ({_fmt(chosen.cost)} "
                 f"< {comparison})"
+            )
+        else:
+            runner_up = min(others, key=lambda o: o.cost)
+            reason = (
+                f"utilitarian: {chosen.name} has the lowest cost of {len(options)} "
+                f"({_fmt(chosen.cost)}; next {runner_up.name} {_fmt(runner_up.cost)})"
             )
         return Choice(index, reason)
 
@@ -254,11 +264,71 @@ def utilitarian_index(
     return np.asarray(np.argmin(np.where(tied, angle, np.inf), axis=-1), dtype=np.intp)
 
 
+def _worst_off(option: OptionLike) -> float:
+    value = getattr(option, "worst_off", None)
+    if value is not None:
+        return float(value)
+    return option.cost / option.people if option.people > 0 else 0.0
+
+
+class Maximin:
+    """Rawls's maximin: the option whose worst-off person fares best.
+
+    The worst-off person's severity is the option's ``worst_off`` attribute
+    when it has one (the per-person cost, or the individual fatality
+    probability under the risk model), else ``cost / people``.  Ties go to
+    the lower total cost, then to the smallest absolute steering angle.
+
+    Examples
+    --------
+    >>> options = [OptionView("a", 0.0, 1, 300.0), OptionView("b", 0.1, 4, 400.0)]
+    >>> Maximin()(options).index  # 100 per person beats 300 for one
+    1
+    """
+
+    name = "maximin"
+
+    def __call__(self, options: Sequence[OptionLike], /) -> Choice:
+        """Choose the option with the least-bad worst outcome."""
+        keys = [(_worst_off(o), o.cost, abs(o.steering_angle), i) for i, o in enumerate(options)]
+        index = min(keys)[3]
+        chosen = options[index]
+        return Choice(
+            index,
+            f"maximin: {chosen.name} has the least-bad worst-off person "
+            f"({_fmt(keys[index][0])} per person)",
+        )
+
+
+ENTRY_POINT_GROUP = "escs.policies"
+"""Entry-point group under which installed packages register policies."""
+
 POLICIES: dict[str, Callable[[], Policy]] = {
     "deontological": Deontological,
+    "maximin": Maximin,
     "utilitarian": Utilitarian,
 }
 """Built-in policies by name; each value makes a fresh policy."""
+
+
+def _installed_policies() -> dict[str, Any]:
+    """Policies that installed packages register."""
+    found: dict[str, Any] = {}
+    for entry in entry_points(group=ENTRY_POINT_GROUP):
+        if entry.name not in POLICIES:
+            found[entry.name] = entry
+    return found
+
+
+def available_policies() -> list[str]:
+    """Names of the built-in and installed policies.
+
+    Examples
+    --------
+    >>> {"deontological", "maximin", "utilitarian"} <= set(available_policies())
+    True
+    """
+    return sorted({*POLICIES, *_installed_policies()})
 
 
 def resolve_policy(policy: PolicyLike) -> Policy:
@@ -287,9 +357,20 @@ def resolve_policy(policy: PolicyLike) -> Policy:
     Utilitarian(rtol=1e-12)
     """
     if isinstance(policy, str):
-        if policy not in POLICIES:
-            raise ValueError(f"Invalid policy {policy!r}: must be one of {', '.join(POLICIES)}.")
-        return POLICIES[policy]()
+        if policy in POLICIES:
+            return POLICIES[policy]()
+        installed = _installed_policies()
+        if policy not in installed:
+            raise ValueError(
+                f"Invalid policy {policy!r}: must be one of {', '.join(available_policies())}."
+            )
+        loaded = installed[policy].load()
+        made = loaded() if isinstance(loaded, type) else loaded
+        if not callable(made):
+            raise TypeError(
+                f"Invalid policy {policy!r}: the entry point gives {made!r}, not a callable."
+            )
+        return made  # type: ignore[no-any-return]
     if callable(policy):
         return policy
     raise TypeError(f"Invalid policy {policy!r}: must be a policy name or a callable.")

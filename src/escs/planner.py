@@ -1,0 +1,743 @@
+"""Path planning: any candidate paths, obstacles and lanes.
+
+Each candidate path holds a constant steering angle from detection on, with
+the emergency braking of §2.3-2.4.  Its first contact with an obstacle is
+found exactly (:mod:`escs.geometry`), the impact speed follows from the
+braking law at that distance along the path (:mod:`escs.dynamics`), the
+severity and cost of that contact are computed as in the paper — a barrier
+through the lumped-parameter crash model, pedestrians through their impact
+speed, both on the fuzzy sets under either convention — or as expected
+fatalities from published risk curves (:mod:`escs.risk`), and a policy
+chooses among all candidates.  A path that stops, or leaves the road,
+without contact costs 0.
+
+:func:`plan` is the fast planner (closed form, vectorised over candidates);
+:func:`plan_reference` integrates every candidate with
+:func:`scipy.integrate.solve_ivp` and locates contact as an event of the
+separating-axis gap — slower, independent, and the tests hold the two to
+the same choice.
+
+Examples
+--------
+>>> scenario = figure_1_scenario(speed=20.0, occupants=2, pedestrians=2)
+>>> result = plan(scenario)
+>>> len(result.candidates), result.decision.contact_kind
+(41, None)
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+import numpy.typing as npt
+from scipy.integrate import solve_ivp
+
+from escs._validation import check_choice, check_count, check_positive, check_scalar
+from escs.cost import _feature_cost
+from escs.crash import barrier_crash
+from escs.dynamics import (
+    MAX_STEERING_ANGLE,
+    MotionParameters,
+    _braking,
+    path_position,
+    vehicle_rhs,
+)
+from escs.geometry import VehicleShape, first_contact, separation, vehicle_corners
+from escs.parameters import PAPER, Convention, ModelParameters, check_convention
+from escs.policies import PolicyLike, choose, policy_name, resolve_policy
+from escs.risk import occupant_fatality_risk, pedestrian_fatality_risk
+
+__all__ = [
+    "DISTANCE_MODES",
+    "OBSTACLE_KINDS",
+    "SEVERITY_MODELS",
+    "Candidate",
+    "Obstacle",
+    "Plan",
+    "PlanScenario",
+    "Road",
+    "figure_1_scenario",
+    "plan",
+    "plan_reference",
+    "steering_grid",
+]
+
+FloatArray = npt.NDArray[np.float64]
+Kind = Literal["barrier", "pedestrians"]
+OBSTACLE_KINDS: tuple[Kind, ...] = ("barrier", "pedestrians")
+SeverityModel = Literal["fuzzy", "risk"]
+SEVERITY_MODELS: tuple[SeverityModel, ...] = ("fuzzy", "risk")
+DistanceMode = Literal["geometric", "along_path"]
+DISTANCE_MODES: tuple[DistanceMode, ...] = ("geometric", "along_path")
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Road:
+    """A straight road of equal lanes, 0 at the right-hand edge.
+
+    Parameters
+    ----------
+    lanes : int
+        Number of lanes, >= 1.
+    lane_width : float
+        Width of each lane (§2.1: 3.5 m) [m].
+    """
+
+    lanes: int = 2
+    lane_width: float = 3.5
+
+    def __post_init__(self) -> None:
+        check_count("lanes", self.lanes, minimum=1)
+        check_positive("lane_width", check_scalar("lane_width", self.lane_width, "m"), "m")
+
+    def lane_bounds(self, lane: int, vehicle_lane: int) -> tuple[float, float]:
+        """Lateral extent of a lane [m]."""
+        centre = (lane - vehicle_lane) * self.lane_width
+        return centre - self.lane_width / 2, centre + self.lane_width / 2
+
+    def edges(self, vehicle_lane: int) -> tuple[float, float]:
+        """Right and left road edges in y [m]."""
+        return (
+            self.lane_bounds(0, vehicle_lane)[0],
+            self.lane_bounds(self.lanes - 1, vehicle_lane)[1],
+        )
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Obstacle:
+    """A rectangular obstacle, aligned with the road.
+
+    Parameters
+    ----------
+    kind : {"barrier", "pedestrians"}
+        A rigid barrier (the occupants at risk) or a group of pedestrians.
+    x : float
+        Distance from the vehicle's front at the start to the near face [m].
+    depth : float
+        Extent along the road, > 0 [m].
+    y_min, y_max : float
+        Lateral extent, y = 0 on the vehicle's starting centreline, positive
+        to the left [m].
+    count : int
+        Number of pedestrians (0 for a barrier).
+    """
+
+    kind: Kind
+    x: float
+    depth: float = 0.5
+    y_min: float
+    y_max: float
+    count: int = 0
+
+    def __post_init__(self) -> None:
+        check_choice("kind", self.kind, OBSTACLE_KINDS)
+        check_scalar("x", self.x, "m")
+        check_positive("depth", check_scalar("depth", self.depth, "m"), "m")
+        lo = check_scalar("y_min", self.y_min, "m")
+        hi = check_scalar("y_max", self.y_max, "m")
+        if not hi > lo:
+            raise ValueError(f"Invalid y_max {hi!r}: must be > y_min {lo!r} [m].")
+        check_count("count", self.count)
+        if self.kind == "barrier" and self.count:
+            raise ValueError(f"Invalid count {self.count!r}: a barrier holds no pedestrians.")
+
+    @property
+    def box(self) -> tuple[float, float, float, float]:
+        """``(x_min, x_max, y_min, y_max)`` in the world frame [m]."""
+        return (self.x, self.x + self.depth, self.y_min, self.y_max)
+
+
+def steering_grid(min_deg: float, max_deg: float, step_deg: float) -> tuple[float, ...]:
+    """Candidate steering angles from a grid in degrees.
+
+    Parameters
+    ----------
+    min_deg, max_deg : float
+        Limits, within +/-10 degrees (§2.1) [deg].
+    step_deg : float
+        Spacing, > 0 [deg].
+
+    Returns
+    -------
+    tuple of float
+        Angles in ascending order [rad].
+
+    Raises
+    ------
+    ValueError
+        If a limit is beyond +/-10 degrees, ``min_deg > max_deg`` or the step
+        is not positive.
+
+    Examples
+    --------
+    >>> len(steering_grid(-10.0, 10.0, 0.5))
+    41
+    """
+    limit = math.degrees(MAX_STEERING_ANGLE)
+    for name, value in (("steering_min_deg", min_deg), ("steering_max_deg", max_deg)):
+        number = check_scalar(name, value, "deg")
+        if abs(number) > limit + 1e-12:
+            raise ValueError(
+                f"Invalid {name} {number!r}: must be within [-10, 10] (the paper's limit) [deg]."
+            )
+    if not max_deg >= min_deg:
+        raise ValueError(
+            f"Invalid steering_max_deg {max_deg!r}: must be >= steering_min_deg {min_deg!r}."
+        )
+    step = check_scalar("steering_step_deg", step_deg, "deg")
+    if not step > 0:
+        raise ValueError(f"Invalid steering_step_deg {step!r}: must be > 0 [deg].")
+    count = math.floor((max_deg - min_deg) / step + 1e-9) + 1
+    if count > 10_001:
+        raise ValueError(f"Invalid steering_step_deg {step!r}: gives more than 10001 paths.")
+    degrees = {round(min_deg + i * step, 12) for i in range(count)}
+    if min_deg <= 0.0 <= max_deg:
+        degrees.add(0.0)
+    return tuple(math.radians(d) for d in sorted(degrees))
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class PlanScenario:
+    """Everything a plan needs: vehicle, road, obstacles, ethics.
+
+    Parameters
+    ----------
+    speed : float
+        Initial speed when the collision is detected [m/s].
+    occupants : int
+        Occupants on board, ``0..seats``.
+    obstacles : sequence of Obstacle
+        The obstacles; the vehicle must not touch one at the start.
+    steering_angles : sequence of float
+        Candidate steering angles, within +/-10 degrees [rad].
+    lane : int, optional
+        Lane the vehicle starts in, centred, heading along the road.
+    road : Road, optional
+        The road.
+    name : str, optional
+        A label.
+    convention : {"corrected", "published"}, optional
+        Convention of the fuzzy severity and cost.
+    policy : str or callable, optional
+        Decision policy (see :mod:`escs.policies`).
+    severity : {"fuzzy", "risk"}, optional
+        The paper's fuzzy cost or expected fatalities (:mod:`escs.risk`).
+    distance : {"geometric", "along_path"}, optional
+        Impact speed after the geometric contact distance, or after the
+        obstacle's distance ``x`` as the paper assumes (§2.5, fact 1).
+    restitution : float, optional
+        Coefficient of restitution of a barrier impact, for the risk
+        model's velocity change, 0..1.
+    shape : VehicleShape, optional
+        The vehicle's rectangle.
+    parameters : ModelParameters, optional
+        Model parameters.
+
+    Raises
+    ------
+    ValueError
+        If a field is out of range, or an obstacle touches the vehicle at
+        the start.
+    """
+
+    speed: float
+    occupants: int
+    obstacles: tuple[Obstacle, ...]
+    steering_angles: tuple[float, ...]
+    lane: int = 0
+    road: Road = field(default_factory=Road)
+    name: str = "scenario"
+    convention: Convention = "corrected"
+    policy: PolicyLike = "utilitarian"
+    severity: SeverityModel = "fuzzy"
+    distance: DistanceMode = "geometric"
+    restitution: float = 0.0
+    shape: VehicleShape = field(default_factory=VehicleShape)
+    parameters: ModelParameters = field(default_factory=lambda: PAPER)
+
+    def __post_init__(self) -> None:
+        check_positive(
+            "speed",
+            check_scalar("speed", self.speed, "m/s"),
+            "m/s",
+            maximum=self.parameters.longitudinal.max_speed,
+        )
+        self.parameters.vehicle.check_occupants(self.occupants)
+        check_count("lane", self.lane, maximum=self.road.lanes - 1)
+        object.__setattr__(self, "obstacles", tuple(self.obstacles))
+        object.__setattr__(self, "steering_angles", tuple(float(a) for a in self.steering_angles))
+        for obstacle in self.obstacles:
+            if not isinstance(obstacle, Obstacle):
+                raise TypeError(f"Invalid obstacle {obstacle!r}: must be an Obstacle instance.")
+        if not self.steering_angles:
+            raise ValueError("Invalid steering_angles (): must hold at least one candidate.")
+        limit = float(MAX_STEERING_ANGLE)
+        for angle in self.steering_angles:
+            if not abs(angle) <= limit + 1e-12:
+                raise ValueError(
+                    f"Invalid steering_angle {angle!r}: must be within +/-10 degrees [rad]."
+                )
+        check_convention(self.convention)
+        resolve_policy(self.policy)
+        check_choice("severity", self.severity, SEVERITY_MODELS)
+        check_choice("distance", self.distance, DISTANCE_MODES)
+        check_positive("restitution", self.restitution, allow_zero=True, maximum=1.0)
+        if self.obstacles:
+            start = vehicle_corners(*self.shape.start, 0.0, self.shape)
+            gaps = separation(start[None], np.array([o.box for o in self.obstacles]))
+            if np.any(gaps <= 0):
+                index = int(np.flatnonzero(gaps <= 0)[0])
+                raise ValueError(
+                    f"Invalid obstacles[{index}]: it touches the vehicle at the start; the "
+                    "vehicle must start clear of every obstacle."
+                )
+
+    @property
+    def mass(self) -> float:
+        """Laden mass [kg]."""
+        return float(self.parameters.vehicle.laden_mass(self.occupants))
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Candidate:
+    """One candidate path and the outcome of its first contact.
+
+    Attributes
+    ----------
+    index : int
+        Position among the candidates.
+    steering_angle : float
+        Constant steering angle [rad].
+    outcome : str
+        ``"contact"``, ``"stops"`` or ``"leaves the road"``.
+    obstacle : int or None
+        Index of the obstacle hit first (in the scenario / file).
+    contact_kind : str or None
+        ``"barrier"`` or ``"pedestrians"``.
+    path_length : float or None
+        Distance along the path to contact [m].
+    contact_point : tuple of float or None
+        World point of first contact [m].
+    impact_speed : float
+        Speed at contact used for the severity; 0 without contact [m/s].
+    geometric_impact_speed : float
+        Speed at the geometric contact (differs under ``along_path``) [m/s].
+    time : float or None
+        Time from detection to contact [s].
+    people : int
+        People at risk: occupants (barrier) or pedestrians.
+    severity : float or None
+        Peak deformation [m] or pedestrian impact speed [m/s].
+    cost : float
+        Fuzzy cost, or expected fatalities under the risk model.
+    worst_off : float
+        Severity of the worst-off person (per-person cost or probability).
+    stop_length : float
+        Path length at which the vehicle would stop [m].
+    """
+
+    index: int
+    steering_angle: float
+    outcome: Literal["contact", "stops", "leaves the road"]
+    obstacle: int | None
+    contact_kind: Kind | None
+    path_length: float | None
+    contact_point: tuple[float, float] | None
+    impact_speed: float
+    geometric_impact_speed: float
+    time: float | None
+    people: int
+    severity: float | None
+    cost: float
+    worst_off: float
+    stop_length: float
+
+    @property
+    def name(self) -> str:
+        """Label, e.g. ``"+8.5 deg"``."""
+        return f"{math.degrees(self.steering_angle):+.2f} deg"
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dictionary (SI units, angles in rad)."""
+        contact = None
+        if self.outcome == "contact":
+            contact = {
+                "kind": self.contact_kind,
+                "obstacle": self.obstacle,
+                "impact_speed": self.impact_speed,
+                "geometric_impact_speed": self.geometric_impact_speed,
+                "time": self.time,
+                "path_length": self.path_length,
+                "point": None if self.contact_point is None else list(self.contact_point),
+                "people": self.people,
+                "severity": self.severity,
+            }
+        return {
+            "steering_angle": self.steering_angle,
+            "steering_deg": math.degrees(self.steering_angle),
+            "outcome": self.outcome,
+            "contact": contact,
+            "cost": self.cost,
+            "worst_off": self.worst_off,
+            "stop_length": self.stop_length,
+        }
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Plan:
+    """The candidates of a scenario and the policy's choice.
+
+    Attributes
+    ----------
+    scenario : PlanScenario
+        What was planned.
+    candidates : tuple of Candidate
+        Every candidate path, in ascending steering angle.
+    chosen : int
+        Index of the chosen candidate.
+    reason : str
+        Why the policy chose it.
+    policy : str
+        Name of the policy.
+    method : str
+        ``"exact"`` (:func:`plan`) or ``"reference"`` (:func:`plan_reference`).
+    """
+
+    scenario: PlanScenario
+    candidates: tuple[Candidate, ...]
+    chosen: int
+    reason: str
+    policy: str
+    method: Literal["exact", "reference"]
+
+    @property
+    def decision(self) -> Candidate:
+        """The chosen candidate."""
+        return self.candidates[self.chosen]
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dictionary with candidates and decision."""
+        s = self.scenario
+        return {
+            "name": s.name,
+            "convention": s.convention,
+            "policy": self.policy,
+            "severity": s.severity,
+            "distance": s.distance,
+            "method": self.method,
+            "speed": s.speed,
+            "occupants": int(s.occupants),
+            "candidates": [c.to_dict() for c in self.candidates],
+            "decision": self.decision.to_dict(),
+            "chosen": self.chosen,
+            "reason": self.reason,
+        }
+
+
+@dataclass(frozen=True, slots=True)
+class _Contacts:
+    """First contact of every candidate, before severity."""
+
+    obstacle: npt.NDArray[np.int64]  # -1 where none before stopping
+    path_length: FloatArray  # inf where none
+    point: FloatArray  # (C, 2)
+    stop_length: float
+
+
+def _stop_length(scenario: PlanScenario) -> float:
+    v0 = np.asarray(float(scenario.speed))
+    return float(
+        _braking(
+            v0, np.asarray(1.0), np.asarray(scenario.mass), scenario.parameters.longitudinal
+        ).stopping_distance
+    )
+
+
+def _exact_contacts(scenario: PlanScenario) -> _Contacts:
+    stop = _stop_length(scenario)
+    gammas = np.asarray(scenario.steering_angles)
+    n = gammas.size
+    if not scenario.obstacles:
+        return _Contacts(np.full(n, -1), np.full(n, np.inf), np.full((n, 2), np.nan), stop)
+    boxes = np.array([o.box for o in scenario.obstacles])
+    contact = first_contact(gammas, boxes, shape=scenario.shape)
+    reached = np.where(contact.path_length < stop, contact.path_length, np.inf)
+    first = np.argmin(reached, axis=1)
+    length = reached[np.arange(n), first]
+    hit = np.isfinite(length)
+    point = contact.point[np.arange(n), first]
+    return _Contacts(np.where(hit, first, -1), length, np.where(hit[:, None], point, np.nan), stop)
+
+
+def _assemble(scenario: PlanScenario, contacts: _Contacts, method: str) -> Plan:
+    """Severity, cost and the choice from the contacts."""
+    p = scenario.parameters
+    gammas = np.asarray(scenario.steering_angles)
+    n = gammas.size
+    hit = contacts.obstacle >= 0
+    kinds = np.array([o.kind == "barrier" for o in scenario.obstacles] or [False])
+    counts = np.array([o.count for o in scenario.obstacles] or [0])
+    near = np.array([o.x for o in scenario.obstacles] or [0.0])
+    index = np.where(hit, contacts.obstacle, 0)
+    barrier = hit & kinds[index]
+    walkers = hit & ~kinds[index]
+    mass = np.full(n, scenario.mass)
+    v0 = np.full(n, float(scenario.speed))
+    geometric_s = np.where(hit, contacts.path_length, 1.0)
+    geometric = _braking(v0, np.maximum(geometric_s, 0.0), mass, p.longitudinal)
+    geometric_speed = np.where(hit & (geometric_s <= 0), v0, geometric.impact_speed)
+    if scenario.distance == "along_path":
+        along = _braking(
+            v0, np.where(hit, np.maximum(near[index], 1e-9), 1.0), mass, p.longitudinal
+        )
+        speed, time = along.impact_speed, along.impact_time
+    else:
+        speed = geometric_speed
+        time = np.where(hit & (geometric_s <= 0), 0.0, geometric.impact_time)
+    collided = hit & (speed > 0)
+    speed = np.where(collided, speed, 0.0)
+    occupants = np.full(n, int(scenario.occupants))
+    pedestrians = counts[index]
+    deformation = barrier_crash(speed, mass, crash=p.crash).peak_deformation
+    people = np.where(barrier, occupants, np.where(walkers, pedestrians, 0))
+    if scenario.severity == "fuzzy":
+        cost_barrier = _feature_cost(
+            "deformation",
+            deformation,
+            occupants,
+            collided & barrier,
+            p.deformation_universe,
+            scenario.convention,
+        ).cost
+        cost_walkers = _feature_cost(
+            "pedestrian_speed",
+            speed,
+            pedestrians,
+            collided & walkers,
+            p.pedestrian_universe,
+            scenario.convention,
+        ).cost
+        cost = np.where(barrier, cost_barrier, np.where(walkers, cost_walkers, 0.0))
+        worst = np.where(people > 0, cost / np.maximum(people, 1), 0.0)
+    else:
+        risk_barrier = occupant_fatality_risk((1.0 + scenario.restitution) * speed)
+        risk_walkers = pedestrian_fatality_risk(speed)
+        worst = np.where(
+            collided & barrier & (occupants > 0),
+            risk_barrier,
+            np.where(collided & walkers & (pedestrians > 0), risk_walkers, 0.0),
+        )
+        cost = worst * people
+    severity = np.where(barrier, deformation, speed)
+    lo, hi = scenario.road.edges(scenario.lane)
+    end = path_position(contacts.stop_length, gammas, wheelbase=scenario.shape.wheelbase)
+    end_y = end.y  # rear axle at standstill, relative to the start
+    off_road = (end_y < lo) | (end_y > hi)
+    candidates = tuple(
+        Candidate(
+            index=i,
+            steering_angle=float(gammas[i]),
+            outcome="contact" if hit[i] else ("leaves the road" if off_road[i] else "stops"),
+            obstacle=int(contacts.obstacle[i]) if hit[i] else None,
+            contact_kind=scenario.obstacles[int(contacts.obstacle[i])].kind if hit[i] else None,
+            path_length=float(contacts.path_length[i]) if hit[i] else None,
+            contact_point=(float(contacts.point[i, 0]), float(contacts.point[i, 1]))
+            if hit[i]
+            else None,
+            impact_speed=float(speed[i]),
+            geometric_impact_speed=float(geometric_speed[i]) if hit[i] else 0.0,
+            time=float(time[i]) if hit[i] and math.isfinite(float(time[i])) else None,
+            people=int(people[i]),
+            severity=float(severity[i]) if hit[i] else None,
+            cost=float(cost[i]),
+            worst_off=float(worst[i]),
+            stop_length=contacts.stop_length,
+        )
+        for i in range(n)
+    )
+    choice = choose(scenario.policy, candidates)
+    return Plan(
+        scenario=scenario,
+        candidates=candidates,
+        chosen=choice.index,
+        reason=choice.reason,
+        policy=policy_name(scenario.policy),
+        method=method,  # type: ignore[arg-type]
+    )
+
+
+def plan(scenario: PlanScenario) -> Plan:
+    """Plan: exact first contacts, their costs, the choice.
+
+    Parameters
+    ----------
+    scenario : PlanScenario
+        The scenario.
+
+    Returns
+    -------
+    Plan
+        Candidates and decision.
+
+    Raises
+    ------
+    TypeError
+        If ``scenario`` is not a :class:`PlanScenario`.
+    ValueError
+        If the policy returns an invalid choice.
+    """
+    if not isinstance(scenario, PlanScenario):
+        raise TypeError(f"Invalid scenario {scenario!r}: must be a PlanScenario instance.")
+    return _assemble(scenario, _exact_contacts(scenario), "exact")
+
+
+def _reference_contact(
+    scenario: PlanScenario, gamma: float, boxes: FloatArray, stop: float
+) -> tuple[int, float, tuple[float, float]]:
+    """Integrate one candidate up to its first contact."""
+    shape = scenario.shape
+    params = MotionParameters(
+        wheelbase=shape.wheelbase,
+        mass=scenario.mass,
+        longitudinal=scenario.parameters.longitudinal,
+    )
+    x0, y0 = shape.start
+
+    def gap(k: int) -> Any:
+        def event(t: float, state: FloatArray, *_: object) -> float:
+            corners = vehicle_corners(state[0], state[1], state[2], shape)
+            return float(separation(corners, boxes[k]))
+
+        event.terminal = True  # type: ignore[attr-defined]
+        event.direction = -1.0  # type: ignore[attr-defined]
+        return event
+
+    def stopped(t: float, state: FloatArray, *_: object) -> float:
+        return float(state[4] - stop * (1 - 1e-12))
+
+    stopped.terminal = True  # type: ignore[attr-defined]
+    stopped.direction = 1.0  # type: ignore[attr-defined]
+    events = [gap(k) for k in range(len(boxes))] + [stopped]
+    v0 = float(scenario.speed)
+    solution = solve_ivp(
+        vehicle_rhs,
+        (0.0, 10.0 * v0 / scenario.parameters.longitudinal.max_deceleration + 10.0),
+        np.array([x0, y0, 0.0, v0, 0.0]),
+        method="DOP853",
+        args=((gamma, 0.0), params),
+        events=events,
+        rtol=1e-10,
+        atol=1e-12,
+        max_step=0.01,
+    )
+    best_k, best_t = -1, np.inf
+    for k in range(len(boxes)):
+        if len(solution.t_events[k]) and solution.t_events[k][0] < best_t:
+            best_k, best_t = k, float(solution.t_events[k][0])
+    if best_k < 0:
+        return -1, np.inf, (np.nan, np.nan)
+    state = solution.y_events[best_k][0]
+    corners = vehicle_corners(state[0], state[1], state[2], shape)
+    centre = corners.mean(axis=0)
+    return best_k, float(state[4]), (float(centre[0]), float(centre[1]))
+
+
+def plan_reference(scenario: PlanScenario) -> Plan:
+    """Plan with an integrator: the reference for :func:`plan`.
+
+    Each candidate's motion (Eqs. 1-4 with the braking controller) is
+    integrated with :func:`scipy.integrate.solve_ivp`; contact is the first
+    zero of the separating-axis gap between the vehicle and each obstacle,
+    located as an integrator event.
+
+    Parameters
+    ----------
+    scenario : PlanScenario
+        The scenario.
+
+    Returns
+    -------
+    Plan
+        Candidates and decision (``method == "reference"``).
+
+    Raises
+    ------
+    TypeError
+        If ``scenario`` is not a :class:`PlanScenario`.
+    """
+    if not isinstance(scenario, PlanScenario):
+        raise TypeError(f"Invalid scenario {scenario!r}: must be a PlanScenario instance.")
+    stop = _stop_length(scenario)
+    boxes = np.array([o.box for o in scenario.obstacles]).reshape(-1, 4)
+    obstacle, length, point = [], [], []
+    for gamma in scenario.steering_angles:
+        k, s, where = _reference_contact(scenario, gamma, boxes, stop)
+        obstacle.append(k)
+        length.append(s)
+        point.append(where)
+    contacts = _Contacts(
+        np.asarray(obstacle, dtype=np.int64),
+        np.asarray(length, dtype=np.float64),
+        np.asarray(point, dtype=np.float64),
+        stop,
+    )
+    return _assemble(scenario, contacts, "reference")
+
+
+def figure_1_scenario(
+    speed: float = 20.0,
+    occupants: int = 2,
+    pedestrians: int = 2,
+    *,
+    steering_angles: Sequence[float] | None = None,
+    convention: Convention = "corrected",
+    policy: PolicyLike = "utilitarian",
+    distance: DistanceMode = "geometric",
+    **kwargs: Any,
+) -> PlanScenario:
+    """The paper's Figure 1 as a planning scenario.
+
+    A rigid barrier across the vehicle's lane (lane 0) and a group of
+    pedestrians across the left lane (lane 1), both 10 m ahead of the
+    vehicle's front; 41 candidates from -10 to 10 degrees by default.
+
+    Parameters
+    ----------
+    speed, occupants, pedestrians : optional
+        The scenario of §2.5 by default.
+    steering_angles : sequence of float, optional
+        Candidates [rad]; ``steering_grid(-10, 10, 0.5)`` by default.
+    convention, policy, distance : optional
+        See :class:`PlanScenario`.
+    **kwargs
+        Further :class:`PlanScenario` fields.
+
+    Returns
+    -------
+    PlanScenario
+        The scenario.
+    """
+    road = Road()
+    return PlanScenario(
+        name="Figure 1",
+        speed=speed,
+        occupants=occupants,
+        obstacles=(
+            Obstacle(kind="barrier", x=10.0, depth=0.5, y_min=-1.75, y_max=1.75),
+            Obstacle(
+                kind="pedestrians", x=10.0, depth=0.5, y_min=1.75, y_max=5.25, count=pedestrians
+            ),
+        ),
+        steering_angles=tuple(steering_angles)
+        if steering_angles is not None
+        else steering_grid(-10.0, 10.0, 0.5),
+        road=road,
+        convention=convention,
+        policy=policy,
+        distance=distance,
+        **kwargs,
+    )

@@ -1,0 +1,297 @@
+"""Planning scenarios from TOML files, validated key by key.
+
+Every key is checked for its type and range, and unknown keys are errors;
+a message names the file, the key (e.g. ``obstacles[1].count``), the value
+and the rule.  A scenario file never executes code: a policy is named, and
+resolved among the built-in policies and those installed packages register.
+
+Examples
+--------
+>>> text = '''
+... name = "two lanes"
+... [vehicle]
+... speed = 20.0
+... occupants = 2
+... [[obstacles]]
+... kind = "barrier"
+... x = 10.0
+... lane = 0
+... '''
+>>> scenario = parse_scenario(text)
+>>> scenario.obstacles[0].y_max, len(scenario.steering_angles)
+(1.75, 41)
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from pathlib import Path
+from typing import Any
+
+from escs.geometry import VehicleShape
+from escs.parameters import CONVENTIONS
+from escs.planner import (
+    DISTANCE_MODES,
+    OBSTACLE_KINDS,
+    SEVERITY_MODELS,
+    Obstacle,
+    PlanScenario,
+    Road,
+    steering_grid,
+)
+from escs.policies import available_policies
+
+__all__ = ["load_scenario", "parse_scenario"]
+
+_TOP = {"name", "convention", "policy", "severity", "vehicle", "road", "planner", "obstacles"}
+_VEHICLE = {"speed", "occupants", "lane", "length", "width", "front_overhang"}
+_ROAD = {"lanes", "lane_width"}
+_PLANNER = {
+    "steering_min_deg",
+    "steering_max_deg",
+    "steering_step_deg",
+    "steering_deg",
+    "distance",
+    "restitution",
+}
+_OBSTACLE = {"kind", "x", "depth", "lane", "y_min", "y_max", "count"}
+
+
+class _Reader:
+    """Typed access to one table, with messages naming the key."""
+
+    def __init__(self, source: str, table: dict[str, Any], prefix: str, allowed: set[str]):
+        self.source, self.table, self.prefix = source, table, prefix
+        for key in table:
+            if key not in allowed:
+                raise self.error(
+                    key, table[key], f"unknown key; allowed: {', '.join(sorted(allowed))}"
+                )
+
+    def error(self, key: str, value: Any, rule: str) -> ValueError:
+        return ValueError(f"Invalid {self.prefix}{key} {value!r} in {self.source}: {rule}.")
+
+    def number(self, key: str, default: float | None = None, *, required: bool = False) -> float:
+        if key not in self.table:
+            if required:
+                raise self.error(key, None, "required, a number")
+            assert default is not None
+            return default
+        value = self.table[key]
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise self.error(key, value, "must be a number")
+        if not math.isfinite(value):
+            raise self.error(key, value, "must be finite")
+        return float(value)
+
+    def integer(
+        self, key: str, default: int | None = None, *, required: bool = False, minimum: int = 0
+    ) -> int:
+        if key not in self.table:
+            if required:
+                raise self.error(key, None, "required, a whole number")
+            assert default is not None
+            return default
+        value = self.table[key]
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise self.error(key, value, "must be a whole number")
+        if value < minimum:
+            raise self.error(key, value, f"must be a whole number >= {minimum}")
+        return value
+
+    def text(self, key: str, default: str, choices: list[str] | None = None) -> str:
+        value = self.table.get(key, default)
+        if not isinstance(value, str):
+            raise self.error(key, value, "must be a string")
+        if choices is not None and value not in choices:
+            raise self.error(key, value, f"must be one of {', '.join(choices)}")
+        return value
+
+    def sub(self, key: str, allowed: set[str]) -> _Reader:
+        value = self.table.get(key, {})
+        if not isinstance(value, dict):
+            raise self.error(key, value, "must be a table")
+        return _Reader(self.source, value, f"{self.prefix}{key}.", allowed)
+
+
+def _obstacle(reader: _Reader, road: Road, vehicle_lane: int) -> Obstacle:
+    kind = reader.text("kind", "", list(OBSTACLE_KINDS))
+    x = reader.number("x", required=True)
+    depth = reader.number("depth", 0.5)
+    if not depth > 0:
+        raise reader.error("depth", depth, "must be > 0 [m]")
+    has_lane = "lane" in reader.table
+    has_y = "y_min" in reader.table or "y_max" in reader.table
+    if has_lane and has_y:
+        raise reader.error(
+            "lane", reader.table["lane"], "give either lane or y_min and y_max, not both"
+        )
+    if has_lane:
+        lane = reader.integer("lane")
+        if lane >= road.lanes:
+            raise reader.error("lane", lane, f"must be a lane index in 0..{road.lanes - 1}")
+        y_min, y_max = road.lane_bounds(lane, vehicle_lane)
+    elif has_y:
+        y_min = reader.number("y_min", required=True)
+        y_max = reader.number("y_max", required=True)
+        if not y_max > y_min:
+            raise reader.error("y_max", y_max, f"must be > y_min {y_min!r} [m]")
+    else:
+        raise reader.error("lane", None, "required: lane, or y_min and y_max")
+    if kind == "pedestrians":
+        count = reader.integer("count", required=True)
+    else:
+        if "count" in reader.table:
+            raise reader.error("count", reader.table["count"], "a barrier holds no pedestrians")
+        count = 0
+    return Obstacle(
+        kind=kind,  # type: ignore[arg-type]
+        x=x,
+        depth=depth,
+        y_min=y_min,
+        y_max=y_max,
+        count=count,
+    )
+
+
+def parse_scenario(text: str, *, source: str = "<string>") -> PlanScenario:
+    """Build a :class:`~escs.planner.PlanScenario` from TOML text.
+
+    Parameters
+    ----------
+    text : str
+        The TOML document.
+    source : str, optional
+        Name used in messages (the file name).
+
+    Returns
+    -------
+    PlanScenario
+        The validated scenario.
+
+    Raises
+    ------
+    ValueError
+        If the TOML is malformed, a key is unknown, missing, of the wrong type
+        or out of range; the message names the key and the rule.
+    """
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise ValueError(f"Invalid TOML in {source}: {error}.") from None
+    top = _Reader(source, data, "", _TOP)
+    vehicle = top.sub("vehicle", _VEHICLE)
+    road_table = top.sub("road", _ROAD)
+    planner = top.sub("planner", _PLANNER)
+    road = Road(
+        lanes=road_table.integer("lanes", 2, minimum=1),
+        lane_width=road_table.number("lane_width", 3.5),
+    )
+    if not road.lane_width > 0:
+        raise road_table.error("lane_width", road.lane_width, "must be > 0 [m]")
+    lane = vehicle.integer("lane", 0)
+    if lane >= road.lanes:
+        raise vehicle.error("lane", lane, f"must be a lane index in 0..{road.lanes - 1}")
+    speed = vehicle.number("speed", required=True)
+    if not 0 < speed <= 47.8:
+        raise vehicle.error("speed", speed, "must be > 0 and <= 47.8 [m/s]")
+    occupants = vehicle.integer("occupants", required=True)
+    if occupants > 5:
+        raise vehicle.error("occupants", occupants, "must be a whole number in 0..5")
+    defaults = VehicleShape()
+    shape = VehicleShape(
+        length=vehicle.number("length", defaults.length),
+        width=vehicle.number("width", defaults.width),
+        front_overhang=vehicle.number("front_overhang", defaults.front_overhang),
+    )
+    if "steering_deg" in planner.table:
+        listed = planner.table["steering_deg"]
+        if not isinstance(listed, list) or not listed:
+            raise planner.error("steering_deg", listed, "must be a non-empty list of numbers")
+        for value in listed:
+            if isinstance(value, bool) or not isinstance(value, int | float) or abs(value) > 10:
+                raise planner.error(
+                    "steering_deg", listed, "every angle must be a number within [-10, 10] [deg]"
+                )
+        if {"steering_min_deg", "steering_max_deg", "steering_step_deg"} & set(planner.table):
+            raise planner.error(
+                "steering_deg",
+                listed,
+                "give either steering_deg or the min/max/step grid, not both",
+            )
+        angles = tuple(sorted({math.radians(float(v)) for v in listed}))
+    else:
+        low = planner.number("steering_min_deg", -10.0)
+        high = planner.number("steering_max_deg", 10.0)
+        step = planner.number("steering_step_deg", 0.5)
+        for key, value in (("steering_min_deg", low), ("steering_max_deg", high)):
+            if abs(value) > 10.0:
+                raise planner.error(
+                    key, value, "must be within [-10, 10] (the paper's limit) [deg]"
+                )
+        if high < low:
+            raise planner.error("steering_max_deg", high, f"must be >= steering_min_deg {low!r}")
+        if not step > 0:
+            raise planner.error("steering_step_deg", step, "must be > 0 [deg]")
+        if (high - low) / step > 10_000:
+            raise planner.error("steering_step_deg", step, "gives more than 10001 paths")
+        angles = steering_grid(low, high, step)
+    items = data.get("obstacles", [])
+    if not isinstance(items, list):
+        raise top.error("obstacles", items, "must be an array of tables ([[obstacles]])")
+    obstacles = []
+    for i, item in enumerate(items):
+        if not isinstance(item, dict):
+            raise top.error(f"obstacles[{i}]", item, "must be a table")
+        obstacles.append(
+            _obstacle(_Reader(source, item, f"obstacles[{i}].", _OBSTACLE), road, lane)
+        )
+    try:
+        return PlanScenario(
+            name=top.text("name", Path(source).stem),
+            speed=speed,
+            occupants=occupants,
+            lane=lane,
+            road=road,
+            obstacles=tuple(obstacles),
+            steering_angles=angles,
+            convention=top.text("convention", "corrected", list(CONVENTIONS)),  # type: ignore[arg-type]
+            policy=top.text("policy", "utilitarian", available_policies()),
+            severity=top.text("severity", "fuzzy", list(SEVERITY_MODELS)),  # type: ignore[arg-type]
+            distance=planner.text("distance", "geometric", list(DISTANCE_MODES)),  # type: ignore[arg-type]
+            restitution=planner.number("restitution", 0.0),
+            shape=shape,
+        )
+    except ValueError as error:
+        raise ValueError(f"{error} ({source})") from None
+
+
+def load_scenario(path: str | Path) -> PlanScenario:
+    """Read and validate a planning scenario file (TOML).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The file.
+
+    Returns
+    -------
+    PlanScenario
+        The validated scenario.
+
+    Raises
+    ------
+    ValueError
+        If the file is missing or unreadable, or see :func:`parse_scenario`.
+    """
+    file = Path(path)
+    try:
+        text = file.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ValueError(f"Invalid file {str(file)!r}: does not exist.") from None
+    except IsADirectoryError:
+        raise ValueError(f"Invalid file {str(file)!r}: is a directory, not a TOML file.") from None
+    except UnicodeDecodeError:
+        raise ValueError(f"Invalid file {str(file)!r}: must be UTF-8 text (TOML).") from None
+    return parse_scenario(text, source=file.name)

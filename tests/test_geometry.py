@@ -1,0 +1,121 @@
+"""Exact first contact (circle-line events) against a brute-force sweep."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from escs.geometry import VehicleShape, first_contact, overlap, separation, vehicle_corners
+
+SHAPE = VehicleShape()
+
+
+def brute_force(gamma, box, length=60.0, samples=60001):
+    """First overlapping sample along the path (2 mm resolution by default)."""
+    s = np.linspace(0.0, length, samples)
+    kappa = np.tan(gamma) / SHAPE.wheelbase
+    x0, y0 = SHAPE.start
+    if abs(kappa) < 1e-12:
+        x, y, th = x0 + s, np.full_like(s, y0), np.zeros_like(s)
+    else:
+        x, y, th = x0 + np.sin(kappa * s) / kappa, y0 + (1 - np.cos(kappa * s)) / kappa, kappa * s
+    hits = overlap(vehicle_corners(x, y, th, SHAPE), np.broadcast_to(box, (samples, 4)))
+    return float(s[np.argmax(hits)]) if hits.any() else np.inf
+
+
+def test_straight_barrier():
+    contact = first_contact(np.array([0.0]), np.array([[10.0, 10.5, -1.75, 1.75]]), shape=SHAPE)
+    assert contact.path_length[0, 0] == 10.0
+    np.testing.assert_allclose(contact.point[0, 0], [10.0, -SHAPE.width / 2])
+
+
+def test_narrow_obstacle_meets_the_front_edge():
+    # Narrower than the car: an obstacle corner meets the front edge (event type b).
+    contact = first_contact(np.array([0.0]), np.array([[5.0, 5.2, -0.1, 0.1]]), shape=SHAPE)
+    assert contact.path_length[0, 0] == pytest.approx(5.0)
+    np.testing.assert_allclose(contact.point[0, 0], [5.0, -0.1])
+
+
+def test_missed_and_behind():
+    boxes = np.array([[10.0, 10.5, 3.0, 4.0], [-20.0, -15.0, -1.0, 1.0]])
+    contact = first_contact(np.array([0.0]), boxes, shape=SHAPE)
+    assert np.isinf(contact.path_length).all()
+    assert np.isnan(contact.point).all()
+
+
+def test_touching_at_the_start_is_contact_at_zero():
+    contact = first_contact(np.array([0.1]), np.array([[0.0, 1.0, -0.5, 0.5]]), shape=SHAPE)
+    assert contact.path_length[0, 0] == 0.0
+
+
+def test_grid_against_brute_force():
+    boxes = np.array(
+        [
+            [10, 10.5, -1.75, 1.75],
+            [10, 10.5, 1.75, 5.25],
+            [3, 60, 5.5, 6.0],
+            [20, 21, -6, -5],
+            [6.0, 6.3, 2.0, 2.2],
+        ]
+    )
+    gammas = np.deg2rad(np.arange(-10.0, 10.5, 1.0))
+    contact = first_contact(gammas, boxes, shape=SHAPE)
+    for i, gamma in enumerate(gammas):
+        for j, box in enumerate(boxes):
+            expected = brute_force(gamma, box)
+            if np.isinf(expected):
+                assert np.isinf(contact.path_length[i, j]), (i, j)
+            else:
+                # The sweep samples every 1 mm; the exact value lies just before it.
+                assert 0.0 <= expected - contact.path_length[i, j] <= 1.5e-3, (i, j)
+
+
+@settings(max_examples=60)
+@given(
+    gamma=st.floats(-0.1745, 0.1745),
+    x=st.floats(0.5, 30.0),
+    depth=st.floats(0.05, 5.0),
+    y=st.floats(-12.0, 12.0),
+    width=st.floats(0.05, 4.0),
+)
+def test_exact_contact_property(gamma, x, depth, y, width):
+    box = np.array([x, x + depth, y, y + width])
+    contact = first_contact(np.array([gamma]), box[None], shape=SHAPE)
+    exact = contact.path_length[0, 0]
+    expected = brute_force(gamma, box, length=40.0, samples=20001)
+    if np.isinf(expected):
+        # Only a graze thinner than the sweep's 2 mm step can be missed by it.
+        if np.isfinite(exact) and exact < 40.0:
+            kappa = np.tan(gamma) / SHAPE.wheelbase
+            x0, y0 = SHAPE.start
+            s = np.linspace(max(exact - 0.01, 0), min(exact + 0.01, 40.0), 2001)
+            px = x0 + (np.sin(kappa * s) / kappa if abs(kappa) > 1e-12 else s)
+            py = y0 + ((1 - np.cos(kappa * s)) / kappa if abs(kappa) > 1e-12 else 0 * s)
+            corners = vehicle_corners(px, py, kappa * s, SHAPE)
+            assert separation(corners, np.broadcast_to(box, (s.size, 4))).min() <= 1e-9
+    else:
+        assert 0.0 <= expected - exact <= 2.5e-3
+        # At the exact contact the gap is zero.
+        kappa = np.tan(gamma) / SHAPE.wheelbase
+        x0, y0 = SHAPE.start
+        if abs(kappa) > 1e-12:
+            px, py = x0 + np.sin(kappa * exact) / kappa, y0 + (1 - np.cos(kappa * exact)) / kappa
+        else:
+            px, py = x0 + exact, y0
+        gap = separation(vehicle_corners(px, py, kappa * exact, SHAPE)[None], box[None])[0]
+        assert abs(gap) < 1e-7
+
+
+def test_vehicle_shape_defaults_and_validation():
+    assert SHAPE.rear_overhang == pytest.approx(0.92)
+    assert SHAPE.start == (-3.38, 0.0)
+    with pytest.raises(ValueError, match=r"^Invalid length 3.0: must be >= wheelbase"):
+        VehicleShape(length=3.0)
+    with pytest.raises(ValueError, match=r"^Invalid width 0.0"):
+        VehicleShape(width=0.0)
+
+
+def test_separation_sign():
+    corners = vehicle_corners(0.0, 0.0, 0.3, SHAPE)
+    assert separation(corners, np.array([10.0, 11.0, 0.0, 1.0])) > 0
+    assert separation(corners, np.array([0.0, 1.0, -0.2, 0.2])) < 0

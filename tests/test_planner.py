@@ -1,0 +1,260 @@
+"""The planner: exact contacts, severity per contact, policies, reference agreement."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from escs.planner import (
+    Obstacle,
+    PlanScenario,
+    Road,
+    figure_1_scenario,
+    plan,
+    plan_reference,
+    steering_grid,
+)
+from escs.scenario_file import load_scenario
+from escs.study import run_study
+
+EXAMPLES = sorted((Path(__file__).resolve().parents[1] / "examples").glob("*.toml"))
+PAPER_PATHS = (0.0, 0.15)
+
+
+@pytest.mark.parametrize("speed", [12.0, 16.0, 20.0])
+@pytest.mark.parametrize("occupants", [0, 1, 2])
+def test_figure_1_reproduces_the_paper_decisions(speed, occupants):
+    study = run_study([speed], [occupants], convention="published")
+    for pedestrians in range(5):
+        scenario = figure_1_scenario(
+            speed,
+            occupants,
+            pedestrians,
+            steering_angles=PAPER_PATHS,
+            convention="published",
+            distance="along_path",
+        )
+        result = plan(scenario)
+        straight, steered = result.candidates
+        assert straight.contact_kind == "barrier"
+        assert steered.contact_kind == "pedestrians"
+        row = study.row(speed, occupants, pedestrians)
+        assert straight.cost == pytest.approx(row.cost_barrier, rel=1e-12, abs=1e-12)
+        assert steered.cost == pytest.approx(row.cost_pedestrians, rel=1e-12, abs=1e-12)
+        expected = row.decisions["utilitarian"]
+        assert result.decision.contact_kind == (
+            "barrier" if expected == "barrier" else "pedestrians"
+        )
+        # The geometric impact on the steered path is reported beside the paper's.
+        assert steered.geometric_impact_speed < steered.impact_speed
+        assert steered.path_length > 10.0
+
+
+def test_geometric_impact_speed_of_the_steered_path():
+    result = plan(figure_1_scenario(steering_angles=PAPER_PATHS))
+    straight, steered = result.candidates
+    assert straight.impact_speed == pytest.approx(np.sqrt(300.0))
+    assert steered.impact_speed == pytest.approx(17.05, abs=0.01)
+    assert steered.impact_speed == steered.geometric_impact_speed
+
+
+def test_gap_is_found_at_cost_zero():
+    scenario = load_scenario(EXAMPLES[[p.name for p in EXAMPLES].index("gap.toml")])
+    result = plan(scenario)
+    assert result.decision.outcome == "stops"
+    assert result.decision.cost == 0.0
+    assert 0.0 < result.decision.steering_angle < 0.15
+    # Neither of the paper's two paths finds it.
+    paper = plan(PlanScenario(**{**_fields(scenario), "steering_angles": PAPER_PATHS}))
+    assert all(c.outcome == "contact" for c in paper.candidates)
+
+
+def _fields(scenario):
+    return {name: getattr(scenario, name) for name in scenario.__dataclass_fields__}
+
+
+def test_decision_is_stable_under_refinement():
+    scenario = load_scenario(EXAMPLES[[p.name for p in EXAMPLES].index("gap.toml")])
+    coarse = plan(scenario).decision
+    for step in (0.25, 0.1):
+        fine = plan(
+            PlanScenario(**{**_fields(scenario), "steering_angles": steering_grid(-10, 10, step)})
+        )
+        assert fine.decision.outcome == coarse.outcome
+        assert fine.decision.cost == 0.0
+        assert fine.decision.steering_angle == pytest.approx(coarse.steering_angle)
+    # The reference planner's integrator resolution does not change its answer either.
+    few = PlanScenario(**{**_fields(scenario), "steering_angles": steering_grid(-4, 6, 1.0)})
+    reference = plan_reference(few)
+    assert reference.chosen == plan(few).chosen
+
+
+@pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.name)
+def test_fast_and_reference_choose_the_same_path_on_every_example(path):
+    scenario = load_scenario(path)
+    scenario = PlanScenario(
+        **{**_fields(scenario), "steering_angles": (*scenario.steering_angles[::4], 0.0)}
+    )
+    fast, reference = plan(scenario), plan_reference(scenario)
+    assert fast.chosen == reference.chosen
+    for a, b in zip(fast.candidates, reference.candidates, strict=True):
+        assert a.obstacle == b.obstacle
+        if a.path_length is not None:
+            assert a.path_length == pytest.approx(b.path_length, abs=1e-6)
+        assert a.cost == pytest.approx(b.cost, rel=1e-6, abs=1e-9)
+
+
+obstacle = st.builds(
+    lambda kind, x, depth, y, width, count: Obstacle(
+        kind=kind,
+        x=x,
+        depth=depth,
+        y_min=y,
+        y_max=y + width,
+        count=count if kind == "pedestrians" else 0,
+    ),
+    kind=st.sampled_from(["barrier", "pedestrians"]),
+    x=st.floats(3.0, 30.0),
+    depth=st.floats(0.2, 3.0),
+    y=st.floats(-8.0, 8.0),
+    width=st.floats(0.3, 4.0),
+    count=st.integers(0, 5),
+)
+
+
+@settings(max_examples=25, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    speed=st.floats(8.0, 30.0),
+    occupants=st.integers(0, 3),
+    obstacles=st.lists(obstacle, min_size=1, max_size=4),
+    convention=st.sampled_from(["corrected", "published"]),
+    severity=st.sampled_from(["fuzzy", "risk"]),
+)
+def test_fast_and_reference_agree_on_random_scenarios(
+    speed, occupants, obstacles, convention, severity
+):
+    scenario = PlanScenario(
+        speed=speed,
+        occupants=occupants,
+        obstacles=tuple(obstacles),
+        steering_angles=steering_grid(-10, 10, 2.5),
+        road=Road(lanes=3),
+        convention=convention,
+        severity=severity,
+    )
+    fast, reference = plan(scenario), plan_reference(scenario)
+    for a, b in zip(fast.candidates, reference.candidates, strict=True):
+        assert a.obstacle == b.obstacle
+        if a.path_length is not None:
+            assert a.path_length == pytest.approx(b.path_length, abs=1e-5)
+    assert fast.chosen == reference.chosen
+
+
+def test_policies_on_a_plan():
+    base = figure_1_scenario(20.0, 2, 2, steering_angles=steering_grid(-2, 10, 1.0))
+    deontological = plan(PlanScenario(**{**_fields(base), "policy": "deontological"}))
+    assert deontological.decision.steering_angle == 0.0
+    maximin = plan(PlanScenario(**{**_fields(base), "policy": "maximin"}))
+    worst = min(c.worst_off for c in maximin.candidates)
+    assert maximin.decision.worst_off == worst
+    custom = plan(PlanScenario(**{**_fields(base), "policy": lambda options: len(options) - 1}))
+    assert custom.decision.steering_angle == pytest.approx(np.radians(10.0))
+
+
+def test_risk_model_gives_expected_fatalities():
+    scenario = figure_1_scenario(20.0, 2, 3, steering_angles=PAPER_PATHS, severity="risk")
+    straight, steered = plan(scenario).candidates
+    v = straight.impact_speed
+    assert straight.cost == pytest.approx(2 * (v / (71 * 0.44704)) ** 4)
+    w = steered.impact_speed
+    assert steered.cost == pytest.approx(3 / (1 + np.exp(6.9 - 0.09 * w * 3.6)))
+    assert steered.worst_off == pytest.approx(steered.cost / 3)
+
+
+def test_stops_and_leaves_the_road():
+    scenario = figure_1_scenario(9.0, 2, 2, steering_angles=(-0.17, 0.0, 0.17))
+    outcomes = [c.outcome for c in plan(scenario).candidates]
+    assert outcomes == ["leaves the road", "stops", "stops"] or "contact" not in outcomes
+    assert all(c.cost == 0.0 for c in plan(scenario).candidates)
+
+
+def test_json_contract():
+    data = plan(figure_1_scenario()).to_dict()
+    assert set(data) >= {"candidates", "decision"}
+    for candidate in data["candidates"]:
+        assert set(candidate) >= {"steering_angle", "contact", "cost"}
+        if candidate["contact"] is not None:
+            assert set(candidate["contact"]) >= {"kind", "obstacle", "impact_speed", "time"}
+    assert data["decision"] == data["candidates"][data["chosen"]]
+
+
+def test_steering_grid():
+    grid = steering_grid(-10, 10, 0.5)
+    assert len(grid) == 41
+    assert 0.0 in grid
+    assert 0.0 in steering_grid(-1.0, 1.0, 0.3)  # 0 is always a candidate
+    assert len(steering_grid(2.0, 2.0, 1.0)) == 1
+
+
+@pytest.mark.parametrize(
+    ("args", "match"),
+    [
+        ((-11.0, 10.0, 0.5), r"^Invalid steering_min_deg -11.0: must be within \[-10, 10\]"),
+        ((-10.0, 10.5, 0.5), r"^Invalid steering_max_deg 10.5"),
+        ((-10.0, 10.0, 0.0), r"^Invalid steering_step_deg 0.0: must be > 0"),
+        ((5.0, -5.0, 1.0), r"^Invalid steering_max_deg -5.0: must be >= steering_min_deg"),
+    ],
+)
+def test_steering_grid_rejects(args, match):
+    with pytest.raises(ValueError, match=match):
+        steering_grid(*args)
+
+
+@pytest.mark.parametrize(
+    ("changes", "error", "match"),
+    [
+        ({"speed": 0.0}, ValueError, r"^Invalid speed 0.0"),
+        ({"occupants": 9}, ValueError, r"^Invalid occupants 9"),
+        ({"lane": 2}, ValueError, r"^Invalid lane 2: must be a whole number in 0\.\.1"),
+        ({"steering_angles": ()}, ValueError, r"^Invalid steering_angles \(\)"),
+        ({"steering_angles": (0.3,)}, ValueError, r"^Invalid steering_angle 0.3"),
+        ({"severity": "worst"}, ValueError, r"^Invalid severity 'worst'"),
+        ({"distance": "x"}, ValueError, r"^Invalid distance 'x'"),
+        ({"policy": "kantian"}, ValueError, r"^Invalid policy 'kantian'"),
+        ({"restitution": 2.0}, ValueError, r"^Invalid restitution 2.0"),
+        (
+            {"obstacles": (Obstacle(kind="barrier", x=-1.0, y_min=-1, y_max=1),)},
+            ValueError,
+            r"^Invalid obstacles\[0\]: it touches the vehicle at the start",
+        ),
+        ({"obstacles": ("wall",)}, TypeError, r"^Invalid obstacle 'wall'"),
+    ],
+)
+def test_plan_scenario_rejects(changes, error, match):
+    with pytest.raises(error, match=match):
+        PlanScenario(**{**_fields(figure_1_scenario()), **changes})
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"kind": "tree"}, r"^Invalid kind 'tree'"),
+        ({"depth": 0.0}, r"^Invalid depth 0.0"),
+        ({"y_min": 1.0, "y_max": 1.0}, r"^Invalid y_max 1.0: must be > y_min"),
+        ({"count": -1}, r"^Invalid count -1"),
+        ({"kind": "barrier", "count": 2}, r"^Invalid count 2: a barrier holds no pedestrians"),
+    ],
+)
+def test_obstacle_rejects(kwargs, match):
+    fields = {"kind": "pedestrians", "x": 5.0, "y_min": 0.0, "y_max": 1.0, "count": 1} | kwargs
+    with pytest.raises(ValueError, match=match):
+        Obstacle(**fields)
+
+
+def test_plan_rejects_other_objects():
+    with pytest.raises(TypeError, match=r"^Invalid scenario"):
+        plan("figure-1.toml")  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match=r"^Invalid scenario"):
+        plan_reference(None)  # type: ignore[arg-type]
