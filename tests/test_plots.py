@@ -140,3 +140,17 @@ def test_paper_figures_are_all_there():
 def test_rejects(call, match):
     with pytest.raises(ValueError, match=match):
         call()
+
+
+def test_plan_figure():
+    from escs.planner import figure_1_scenario, plan
+    from escs.plots import plan_figure
+
+    result = plan(figure_1_scenario(steering_angles=(0.0, 0.05, 0.15)))
+    drawn = plan_figure(result)
+    assert drawn.data["chosen"] == result.chosen
+    assert len(drawn.data["paths"]) == 3
+    straight = drawn.data["paths"][0]
+    assert straight["x"][-1] == pytest.approx(10.0)  # the front bumper reaches the barrier
+    np.testing.assert_allclose(straight["y"], 0.0, atol=1e-12)
+    assert drawn.data["costs"].tolist() == [c.cost for c in result.candidates]

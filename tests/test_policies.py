@@ -141,3 +141,29 @@ def test_vectorised_utilitarian_agrees_with_the_class():
             OptionView(f"o{i}", a, 1, c) for i, (a, c) in enumerate(zip(angles, row, strict=True))
         ]
         assert choose("utilitarian", options).index == index
+
+
+def test_installed_policy_by_name(monkeypatch):
+    from importlib.metadata import EntryPoint
+
+    import escs.policies as policies
+
+    point = EntryPoint(
+        name="fewest-people", value="plugin_policy:FewestPeople", group=policies.ENTRY_POINT_GROUP
+    )
+    monkeypatch.setattr(
+        policies,
+        "entry_points",
+        lambda group: [point] if group == policies.ENTRY_POINT_GROUP else [],
+    )
+    assert "fewest-people" in policies.available_policies()
+    options = [OptionView("a", 0.0, 3, 1.0), OptionView("b", 0.1, 1, 9.0)]
+    assert choose("fewest-people", options).index == 1
+    from escs.planner import figure_1_scenario, plan
+
+    result = plan(
+        figure_1_scenario(20.0, 2, 5, steering_angles=(0.0, 0.15), policy="fewest-people")
+    )
+    assert result.decision.contact_kind == "barrier"  # 2 occupants < 5 pedestrians
+    with pytest.raises(ValueError, match=r"must be one of deontological, fewest-people, maximin"):
+        resolve_policy("nobody")
