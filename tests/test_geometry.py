@@ -119,3 +119,11 @@ def test_separation_sign():
     corners = vehicle_corners(0.0, 0.0, 0.3, SHAPE)
     assert separation(corners, np.array([10.0, 11.0, 0.0, 1.0])) > 0
     assert separation(corners, np.array([0.0, 1.0, -0.2, 0.2])) < 0
+
+
+@pytest.mark.parametrize("gamma", [1.3651397652017348e-10, 1e-8, -1e-6, 1e-4])
+def test_nearly_straight_paths_keep_precision(gamma):
+    # Radii up to 1e10 m: the rotation is computed from cross and dot products.
+    box = np.array([[2.0, 3.0, 0.0, 1.0]])
+    exact = first_contact(np.array([gamma]), box, shape=SHAPE).path_length[0, 0]
+    assert exact == pytest.approx(2.0, abs=1e-6)

@@ -234,34 +234,39 @@ def _rotation_events(
         Position of the moving point at that event.
     """
     d = points - centre  # (C, O, P, 2)
-    r = np.hypot(d[..., 0], d[..., 1])[..., None]  # (C, O, P, 1)
-    alpha = np.arctan2(d[..., 1], d[..., 0])[..., None]
+    dx, dy = d[..., 0][..., None], d[..., 1][..., None]  # (C, O, P, 1)
+    r = np.hypot(dx, dy)
     cx, cy = centre[..., 0:1], centre[..., 1:2]  # (C, 1, 1, 1)
     sigma = direction[..., None]
     angles, xs, ys = [], [], []
-    safe_r = np.where(r > 0, r, 1.0)
+
+    def turn(ex: FloatArray, ey: FloatArray) -> FloatArray:
+        # Rotation from d to e, from their cross and dot products: accurate even
+        # for the huge radii of nearly straight paths.
+        return np.mod(sigma * np.arctan2(dx * ey - dy * ex, dx * ex + dy * ey), _TWO_PI)
+
     with np.errstate(invalid="ignore"):
-        # Vertical lines: cos(theta) = (a - cx) / r; theta = +-beta.
+        # Vertical lines x = a: the point at horizontal offset a - cx from the centre.
         a, lo, hi = (vertical[..., None, :, i] for i in range(3))  # (C|1, O, 1, V)
-        c = (a - cx) / safe_r
-        ok = (np.abs(c) <= 1.0) & (r > 0)
-        beta = np.arccos(np.clip(c, -1.0, 1.0))
-        for theta in (beta, -beta):
-            y = cy + r * np.sin(theta)
+        ex = a - cx
+        half = np.sqrt(np.maximum((r - ex) * (r + ex), 0.0))
+        ok = (np.abs(ex) <= r) & (r > 0)
+        for ey in (half, -half):
+            y = cy + ey
             valid = ok & (y >= lo) & (y <= hi)
-            psi = np.mod(sigma * (theta - alpha), _TWO_PI)
+            psi = turn(np.broadcast_to(ex, ey.shape), ey)
             angles.append(np.where(valid, psi, np.inf))
             xs.append(np.broadcast_to(a, psi.shape))
             ys.append(y)
-        # Horizontal lines: sin(theta) = (b - cy) / r; theta = beta or pi - beta.
+        # Horizontal lines y = b.
         b, lo, hi = (horizontal[..., None, :, i] for i in range(3))
-        c = (b - cy) / safe_r
-        ok = (np.abs(c) <= 1.0) & (r > 0)
-        beta = np.arcsin(np.clip(c, -1.0, 1.0))
-        for theta in (beta, np.pi - beta):
-            x = cx + r * np.cos(theta)
+        ey = b - cy
+        half = np.sqrt(np.maximum((r - ey) * (r + ey), 0.0))
+        ok = (np.abs(ey) <= r) & (r > 0)
+        for ex in (half, -half):
+            x = cx + ex
             valid = ok & (x >= lo) & (x <= hi)
-            psi = np.mod(sigma * (theta - alpha), _TWO_PI)
+            psi = turn(ex, np.broadcast_to(ey, ex.shape))
             angles.append(np.where(valid, psi, np.inf))
             xs.append(x)
             ys.append(np.broadcast_to(b, psi.shape))
