@@ -4,7 +4,7 @@ No public Toyota Yaris FE data can be shipped, so `escs` ships made-up data
 with known parameters instead: the lumped-parameter model with failure point,
 m x'' = -(f_p + k x), with the paper's Table 2-3 values (1247 kg, 15.6464 m/s,
 k = 894.3 kN/m, f_p = 14.10 kN), sampled at 20 kHz with Gaussian noise of
-1 m/s^2 on the acceleration (seed 2026). Two files hold the same samples:
+0.5 m/s^2 on the acceleration (seed 2026). Two files hold the same samples:
 
 - synthetic-barrier-pulse.csv: time [s], acceleration [m/s^2] (to 10 % past the peak);
 - synthetic-barrier-force-deformation.csv: deformation [m], force [N] = -m a,
@@ -29,7 +29,7 @@ OUT = Path(__file__).resolve().parents[1] / "src" / "escs" / "data"
 def main() -> None:
     """Write both CSV files."""
     time, acceleration, deformation = synthetic_pulse(
-        mass=MASS, speed=SPEED, noise=1.0, sample_rate=20e3, seed=2026
+        mass=MASS, speed=SPEED, noise=0.5, sample_rate=20e3, seed=2026
     )
     write_csv(
         OUT / "synthetic-barrier-pulse.csv",

@@ -41,12 +41,13 @@ def test_pulse_recovers_the_same_parameters_as_force_deformation():
     assert pulse.fit.failure_point == pytest.approx(pairs.fit.failure_point, rel=0.01)
 
 
-@pytest.mark.parametrize("seed", [1, 2, 3, 4, 5])
+@pytest.mark.parametrize("seed", range(20))
 def test_fit_recovers_parameters_from_noisy_pulses(seed):
-    time, acceleration, _ = synthetic_pulse(noise=1.0, sample_rate=20e3, seed=seed)
+    # The shipped data's noise (0.5 m/s^2 at 20 kHz): every seed recovers both within 1 %.
+    time, acceleration, _ = synthetic_pulse(noise=0.5, sample_rate=20e3, seed=seed)
     fit = fit_crash_test(crash_test_from_pulse(time, acceleration, mass=MASS, speed=SPEED))
     assert fit.fit.stiffness == pytest.approx(K, rel=0.01)
-    assert fit.fit.failure_point == pytest.approx(F_P, rel=0.02)
+    assert fit.fit.failure_point == pytest.approx(F_P, rel=0.01)
 
 
 def test_noise_free_pulse_is_exact():
@@ -127,7 +128,7 @@ def write(tmp_path, text, name="data.csv"):
         (
             "time,acceleration\n0,-1\n0.001,-2\n0.002,-3\n",
             {"mass": 1000.0, "speed": 10.0},
-            r"^Invalid acceleration: the closing speed never reaches 0",
+            r"^Invalid file .data.csv.: acceleration: the closing speed never reaches 0",
         ),
         ("", {}, r"^Invalid file '.*data.csv': is empty; needs a header row\.$"),
     ],
@@ -153,7 +154,7 @@ def test_extra_columns_and_header_case(tmp_path):
 def test_falling_force_is_rejected():
     test = CrashTest(deformation=np.array([0.1, 0.2, 0.3]), force=np.array([3.0, 2.0, 1.0]))
     with pytest.raises(
-        ValueError, match=r"^Invalid data: the fitted stiffness .* is not positive"
+        ValueError, match=r"^Invalid data in data: the fitted stiffness .* is not positive"
     ):
         fit_crash_test(test)
 
@@ -180,3 +181,75 @@ def test_pulse_rejects(kwargs, match):
     } | kwargs
     with pytest.raises(ValueError, match=match):
         crash_test_from_pulse(**arguments)
+
+
+@pytest.mark.parametrize(
+    ("text", "kwargs", "match"),
+    [
+        (
+            "deformation,force,force\n0,1,1\n1,2,2\n2,3,3\n",
+            {},
+            r"^Invalid file 'data.csv': column force appears more than once\.$",
+        ),
+        (
+            "deformation,force,time,acceleration\n0,1,0,1\n1,2,1,2\n2,3,2,3\n",
+            {},
+            r"^Invalid file 'data.csv': has both deformation/force and time/acceleration",
+        ),
+        (
+            "deformation,force\n0,1\n\n\n1,1_000\n2,3\n",
+            {},
+            r"^Invalid file 'data.csv' row 5, column force: '1_000' is not a number\.$",
+        ),
+        (
+            "time,acceleration\n0,-1000\n0.01,-1000\n0.02,-1000\n0.03,-1000\n",
+            {"mass": 1000.0, "speed": 10.0},
+            r"^Invalid file 'data.csv': acceleration: the closing speed reaches 0 after 2 samples",
+        ),
+    ],
+)
+def test_more_bad_files(tmp_path, text, kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        read_crash_csv(write(tmp_path, text), **kwargs)
+
+
+@pytest.mark.parametrize(
+    ("deformation", "force", "match"),
+    [
+        (
+            [0.0, 0.1, 0.2, 0.3],
+            [-4e5, -3e5, -2e5, -1e5],
+            r"^Invalid force in data: the barrier "
+            r"force must be positive",
+        ),
+        (
+            [0.0, 0.1, 0.2, 0.3],
+            [5e4, 5e4, 5e4, 5e4],
+            r"^Invalid force: samples must not all be "
+            r"equal; Eq. \(6\) needs a slope",
+        ),
+        ([0.0, 1e200, 2e200, 3e200], [1.0, 2e200, 3e200, 4e200], r"^Invalid data: magnitudes"),
+    ],
+)
+def test_nonsense_fits_are_rejected(deformation, force, match):
+    test = CrashTest(deformation=np.array(deformation), force=np.array(force))
+    with pytest.raises(ValueError, match=match):
+        fit_crash_test(test)
+
+
+def test_pre_trigger_samples_are_left_out(tmp_path):
+    time, acceleration, _ = synthetic_pulse()
+    lines = ["time,acceleration"] + [f"{t - 0.02:.6f},0.0" for t in time[:200:10]]
+    lines += [f"{t:.6f},{a:.9f}" for t, a in zip(time, acceleration, strict=True)]
+    path = write(tmp_path, "\n".join(lines) + "\n")
+    fit = fit_crash_test(read_crash_csv(path, mass=MASS, speed=SPEED))
+    assert fit.fit.stiffness == pytest.approx(K, rel=1e-4)
+    assert fit.fit.failure_point == pytest.approx(F_P, rel=1e-2)
+
+
+def test_json_has_no_nan():
+    time, acceleration, _ = synthetic_pulse()
+    fit = fit_crash_test(crash_test_from_pulse(time, acceleration, mass=MASS, speed=SPEED))
+    import json
+
+    json.dumps(fit.to_dict(), allow_nan=False)

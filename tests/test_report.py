@@ -158,3 +158,44 @@ def test_write_report_rejects_a_file(tmp_path):
     target.write_text("x")
     with pytest.raises(ValueError, match=r"^Invalid out '.*file': must be a directory"):
         write_report(target)
+
+
+def test_a_foreign_manifest_deletes_nothing(tmp_path):
+    precious = tmp_path / "important.txt"
+    precious.write_text("mine")
+    (tmp_path / "figures").mkdir()
+    figure = tmp_path / "figures" / "old.png"
+    figure.write_bytes(b"x")
+    (tmp_path / "manifest.json").write_text(
+        json.dumps({"files": ["important.txt", "figures/old.png"]})
+    )
+    write_report(tmp_path)
+    assert precious.read_text() == "mine"
+    assert figure.exists()  # not listed by an escs manifest: left alone
+    manifest = json.loads((tmp_path / "manifest.json").read_text())
+    assert manifest["generator"] == "escs reproduce --out"
+
+
+def test_svg_output_is_reproducible(tmp_path):
+    write_report(tmp_path / "a")
+    write_report(tmp_path / "b")
+    for name in ("figure-04-trajectories.svg", "decision-map.svg"):
+        assert (tmp_path / "a" / "figures" / name).read_bytes() == (
+            tmp_path / "b" / "figures" / name
+        ).read_bytes()
+
+
+def test_title_needs_out(capsys):
+    assert main(["reproduce", "--title", "x"], stdout=io.StringIO()) == 2
+    assert "Invalid title 'x': only used with --out DIR." in capsys.readouterr().err
+
+
+def test_interrupt_is_one_line(monkeypatch, capsys):
+    import escs.cli
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(escs.cli, "reproduce", interrupted)
+    assert main(["reproduce"], stdout=io.StringIO()) == 130
+    assert capsys.readouterr().err.count("\n") == 1

@@ -388,6 +388,13 @@ def reproduction_tables(result: Reproduction) -> list[Table]:
             result.select("Table 3") + result.select("Table 4"),
         )
     )
+    tables.append(
+        comparison_table(
+            "sets-and-weights",
+            "Fuzzy universes and weights, Tables 5-6",
+            result.select("Table 5") + result.select("Table 6"),
+        )
+    )
     for convention in result.conventions:
         tables.append(
             cost_table(

@@ -240,6 +240,8 @@ def _check_out(text: str) -> Path:
 
 def _cmd_reproduce(args: argparse.Namespace, out: TextIO) -> int:
     conventions = _conventions(args.convention)
+    if args.title is not None and args.out is None:
+        raise ValueError(f"Invalid title {args.title!r}: only used with --out DIR.")
     directory = _check_out(args.out) if args.out is not None else None
     result = reproduce(conventions)
     if directory is not None:
@@ -574,6 +576,9 @@ def main(argv: Sequence[str] | None = None, *, stdout: TextIO | None = None) -> 
         if not str(error).startswith("Invalid "):
             raise
         return _fail(str(error))
+    except KeyboardInterrupt:
+        print("escs: interrupted; files already written are complete", file=sys.stderr)
+        return 130
     except BrokenPipeError:  # pragma: no cover - e.g. `escs reproduce | head`
         return 0
     return status

@@ -487,11 +487,17 @@ def fit_stiffness(deformation: npt.ArrayLike, force: npt.ArrayLike) -> Stiffness
     delta, f = check_samples("deformation", deformation, "force", force)
     if np.ptp(delta) == 0:
         raise ValueError("Invalid deformation: samples must not all be equal [m].")
+    if np.ptp(f) == 0:
+        raise ValueError("Invalid force: samples must not all be equal; Eq. (6) needs a slope.")
+    if max(float(np.max(np.abs(delta))), float(np.max(np.abs(f)))) > 1e100:
+        raise ValueError(
+            "Invalid data: magnitudes above 1e100 cannot be fitted in double precision."
+        )
     phi = np.column_stack([np.ones_like(delta), delta])  # observation matrix
     theta, *_ = np.linalg.lstsq(phi, f, rcond=None)  # Eq. (7)
     residual = f - phi @ theta
     total = float(np.sum((f - f.mean()) ** 2))
-    r_squared = 1.0 - float(np.sum(residual**2)) / total if total > 0 else 1.0
+    r_squared = 1.0 - float(np.sum(residual**2)) / total
     order = np.argsort(delta, kind="stable")
     energy = float(np.trapezoid(f[order], delta[order]))
     return StiffnessFit(

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import csv
 import math
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -145,6 +146,11 @@ def crash_test_from_pulse(
             f"to -speed [m/s^2]."
         )
     end = int(stopped[0])
+    if end < 2:
+        raise ValueError(
+            f"Invalid acceleration: the closing speed reaches 0 after {end + 1} samples; "
+            "needs >= 3 samples up to peak deformation."
+        )
     # Interpolate the instant of zero closing speed within the last interval.
     fraction = velocity[end - 1] / (velocity[end - 1] - velocity[end]) if end > 0 else 0.0
     t_peak = t[end - 1] + fraction * (t[end] - t[end - 1]) if end > 0 else t[0]
@@ -209,27 +215,41 @@ class CrashTestFit:
         return self.fit.crash_model()
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready dictionary (SI units)."""
-        return {
-            "source": self.test.source,
-            "samples": int(self.test.deformation.size),
-            "mass": self.test.mass,
-            "speed": self.test.speed,
-            "failure_point": self.fit.failure_point,
-            "stiffness": self.fit.stiffness,
-            "r_squared": self.fit.r_squared,
-            "energy": self.fit.energy,
-            "peak_deformation": self.test.peak_deformation,
-            "comparison": [
-                {
-                    "quantity": row.quantity,
-                    "data": row.data,
-                    "lpm": row.lpm,
-                    "discrepancy": row.discrepancy,
-                }
-                for row in self.comparison
-            ],
-        }
+        """JSON-ready dictionary (SI units; null where not finite)."""
+        data: dict[str, Any] = _finite(
+            {
+                "source": self.test.source,
+                "samples": int(self.test.deformation.size),
+                "mass": self.test.mass,
+                "speed": self.test.speed,
+                "failure_point": self.fit.failure_point,
+                "stiffness": self.fit.stiffness,
+                "r_squared": self.fit.r_squared,
+                "energy": self.fit.energy,
+                "peak_deformation": self.test.peak_deformation,
+                "comparison": [
+                    {
+                        "quantity": row.quantity,
+                        "data": row.data,
+                        "lpm": row.lpm,
+                        "discrepancy": row.discrepancy,
+                    }
+                    for row in self.comparison
+                ],
+            }
+        )
+        return data
+
+
+def _finite(value: Any) -> Any:
+    """Replace non-finite floats by None, recursively."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_finite(v) for v in value]
+    return value
 
 
 def fit_crash_test(
@@ -263,11 +283,20 @@ def fit_crash_test(
     """
     if not isinstance(test, CrashTest):
         raise TypeError(f"Invalid test {test!r}: must be a CrashTest instance.")
-    fit = fit_stiffness(test.deformation, test.force)
-    if fit.stiffness <= 0:
+    if float(np.median(test.force)) <= 0:
         raise ValueError(
-            f"Invalid data: the fitted stiffness {fit.stiffness:.4g} N/m is not positive; "
-            "force must rise with deformation."
+            f"Invalid force in {test.source}: the barrier force must be positive (compressive); "
+            f"its median is {float(np.median(test.force)):.4g} N."
+        )
+    try:
+        fit = fit_stiffness(test.deformation, test.force)
+    except ValueError as error:
+        raise ValueError(f"{error} ({test.source})") from None
+    scale = float(np.max(np.abs(test.force))) / max(test.peak_deformation, 1e-300)
+    if not fit.stiffness > 1e-6 * scale:
+        raise ValueError(
+            f"Invalid data in {test.source}: the fitted stiffness {fit.stiffness:.4g} N/m is "
+            "not positive; the force must rise with deformation for Eq. (6)."
         )
     mass = test.mass if mass is None else mass
     speed = test.speed if speed is None else speed
@@ -301,39 +330,52 @@ def fit_crash_test(
     return CrashTestFit(test=test, fit=fit, comparison=tuple(rows))
 
 
-def _read_rows(path: Path) -> tuple[list[str], list[list[str]]]:
+_NUMBER = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?|[+-]?(inf|infinity|nan)", re.I)
+
+Rows = list[tuple[int, list[str]]]  # (line number in the file, cells)
+
+
+def _read_rows(path: Path) -> tuple[list[str], Rows]:
     try:
         with path.open(newline="", encoding="utf-8-sig") as stream:
-            lines = [row for row in csv.reader(stream) if row and any(c.strip() for c in row)]
+            reader = csv.reader(stream)
+            lines = [
+                (reader.line_num, row) for row in reader if row and any(c.strip() for c in row)
+            ]
     except FileNotFoundError:
         raise ValueError(f"Invalid file {str(path)!r}: does not exist.") from None
     except IsADirectoryError:
         raise ValueError(f"Invalid file {str(path)!r}: is a directory, not a CSV file.") from None
-    except UnicodeDecodeError:
+    except (UnicodeDecodeError, ValueError):
         raise ValueError(f"Invalid file {str(path)!r}: must be UTF-8 text (CSV).") from None
     except csv.Error as error:
         raise ValueError(f"Invalid file {str(path)!r}: not readable as CSV ({error}).") from None
+    except OSError as error:
+        raise ValueError(
+            f"Invalid file {str(path)!r}: cannot be read ({error.strerror or error})."
+        ) from None
     if not lines:
         raise ValueError(f"Invalid file {str(path)!r}: is empty; needs a header row.")
-    header = [cell.strip().lower() for cell in lines[0]]
+    header = [cell.strip().lower() for cell in lines[0][1]]
+    for name in ("deformation", "force", "time", "acceleration"):
+        if header.count(name) > 1:
+            raise ValueError(f"Invalid file {path.name!r}: column {name} appears more than once.")
     return header, lines[1:]
 
 
-def _column(path: Path, header: list[str], rows: list[list[str]], name: str) -> FloatArray:
+def _column(path: Path, header: list[str], rows: Rows, name: str) -> FloatArray:
     index = header.index(name)
     values = []
-    for number, row in enumerate(rows, start=2):  # row 1 is the header
+    for line, row in rows:
         cell = row[index].strip() if index < len(row) else ""
-        try:
-            value = float(cell)
-        except ValueError:
+        if not _NUMBER.fullmatch(cell):
             raise ValueError(
-                f"Invalid file {path.name!r} row {number}, column {name}: {cell!r} is not a "
-                "number."
-            ) from None
+                f"Invalid file {path.name!r} row {line}, column {name}: {cell!r} is not a number."
+            )
+        value = float(cell)
         if not math.isfinite(value):
             raise ValueError(
-                f"Invalid file {path.name!r} row {number}, column {name}: {cell!r} must be finite."
+                f"Invalid file {path.name!r} row {line}, column {name}: {cell!r} must be finite."
             )
         values.append(value)
     return np.asarray(values, dtype=np.float64)
@@ -350,7 +392,8 @@ def read_crash_csv(
         CSV file with a header row and either the columns ``deformation`` [m]
         and ``force`` [N], or ``time`` [s] and ``acceleration`` [m/s^2] (a
         pulse, which then needs ``mass`` and ``speed``).  Other columns are
-        ignored.
+        ignored.  A pulse's contact is at ``time = 0``: earlier samples (a
+        pre-trigger) are left out.
     mass : float, optional
         Test mass [kg]; required for a pulse.
     speed : float, optional
@@ -364,24 +407,27 @@ def read_crash_csv(
     Raises
     ------
     ValueError
-        With the file, row and column, if the file is missing or empty, lacks
-        the columns, has fewer than 3 data rows, a non-numeric or non-finite
-        cell, or a non-increasing time; or if a pulse lacks mass or speed.
+        With the file, line and column, if the file is missing or empty,
+        lacks the columns (or has both pairs, or a column twice), has fewer
+        than 3 data rows, a non-numeric or non-finite cell, or a
+        non-increasing time; or if a pulse lacks mass or speed.
     """
     file = Path(path)
     header, rows = _read_rows(file)
-    if {"deformation", "force"} <= set(header):
-        kind = "force-deformation"
-    elif {"time", "acceleration"} <= set(header):
-        kind = "pulse"
-    else:
+    pairs = {"deformation", "force"} <= set(header), {"time", "acceleration"} <= set(header)
+    if all(pairs):
+        raise ValueError(
+            f"Invalid file {file.name!r}: has both deformation/force and time/acceleration "
+            "columns; give one pair."
+        )
+    if not any(pairs):
         raise ValueError(
             f"Invalid file {file.name!r}: needs columns deformation and force, or time and "
             f"acceleration; found {', '.join(header) or 'none'}."
         )
     if len(rows) < 3:
         raise ValueError(f"Invalid file {file.name!r}: has {len(rows)} data rows; needs >= 3.")
-    if kind == "force-deformation":
+    if pairs[0]:
         deformation = _column(file, header, rows, "deformation")
         force = _column(file, header, rows, "force")
         return CrashTest(
@@ -396,12 +442,24 @@ def read_crash_csv(
     time = _column(file, header, rows, "time")
     steps = np.diff(time)
     if np.any(steps <= 0):
-        row = int(np.flatnonzero(steps <= 0)[0]) + 3
+        line = rows[int(np.flatnonzero(steps <= 0)[0]) + 1][0]
         raise ValueError(
-            f"Invalid file {file.name!r} row {row}, column time: must be strictly increasing."
+            f"Invalid file {file.name!r} row {line}, column time: must be strictly increasing."
         )
     acceleration = _column(file, header, rows, "acceleration")
-    return crash_test_from_pulse(time, acceleration, mass=mass, speed=speed, source=file.name)
+    after_contact = time >= 0.0
+    try:
+        return crash_test_from_pulse(
+            time[after_contact],
+            acceleration[after_contact],
+            mass=mass,
+            speed=speed,
+            source=file.name,
+        )
+    except ValueError as error:
+        raise ValueError(
+            f"Invalid file {file.name!r}: {str(error).removeprefix('Invalid ')}"
+        ) from None
 
 
 def synthetic_pulse(

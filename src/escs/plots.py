@@ -45,6 +45,7 @@ from escs.parameters import (
 from escs.pipeline import evaluate_options
 from escs.planner import Plan
 from escs.policies import utilitarian_index
+from escs.risk import pedestrian_fatality_risk
 from escs.severity import PEDESTRIAN_INJURY_TABLE, _memberships
 from escs.study import PAPER_OCCUPANTS, PAPER_PEDESTRIANS, PAPER_SPEEDS
 
@@ -180,6 +181,11 @@ def trajectories(
     ax_x.set(xlabel="time [s]", ylabel="x displacement [m]", title="Displacement")
     ax_v.set(xlabel="time [s]", ylabel="speed [m/s]", title="Speed (reference 0 on detection)")
     ax_x.legend(loc="upper left")
+    ax_v.legend(
+        loc="upper right",
+        fontsize="small",
+        title="both paths brake alike" if len(data) == 2 else None,
+    )
     # Road: two lanes, the vehicle starts centred in the lower one.
     reach = max(float(np.max(d["x"])) for d in data.values()) + 2.0
     for lane in range(2):
@@ -332,7 +338,7 @@ def _draw_universe(
     centres = universe.centres
     spacing = universe.spacing
     grid = np.linspace(universe.lower - spacing, universe.upper + spacing, 801)
-    segment, lower, higher = _memberships(grid, universe, saturate=True)
+    segment, lower, higher = _memberships(grid, universe, convention == "corrected")
     degrees = np.zeros((grid.size, len(SEVERITY_LABELS)))
     np.put_along_axis(degrees, segment[:, None], lower[:, None], axis=-1)
     np.put_along_axis(degrees, segment[:, None] + 1, higher[:, None], axis=-1)
@@ -357,12 +363,14 @@ def _draw_universe(
         out.update(
             {"value": float(value), "labels": labels, "memberships": (float(low), float(high))}
         )
+    low_end = min(-0.05, float(degrees.min()) - 0.05)
+    high_end = max(1.05, float(degrees.max()) + 0.05)
     ax.set(
         xlabel=f"{universe.name} [{universe.unit}]",
         ylabel="degree of membership",
-        ylim=(-0.05, 1.15),
+        ylim=(low_end, high_end + 0.25),
     )
-    ax.legend(loc="upper right", fontsize="x-small", ncols=1)
+    ax.legend(loc="upper center", fontsize="x-small", ncols=5, handlelength=1.2, columnspacing=0.8)
     return out
 
 
@@ -536,13 +544,14 @@ def cost_curves(
 
 
 def injury_table() -> Plot:
-    """Table 1 (the data behind Figure 5) as a stacked bar chart.
+    """Table 1 as bars, beside Figure 5's fatality risk curve.
 
     Returns
     -------
     Plot
         ``data`` holds the band labels and the slight, severe and fatal shares
-        [%].
+        [%], and the Rosén & Sander (2009) curve ``risk_speed`` [m/s] against
+        ``risk`` [%] (:func:`escs.risk.pedestrian_fatality_risk`).
     """
     labels = [
         f"{b.speed_low_kmh:g}-{b.speed_high_kmh:g}"
@@ -555,19 +564,46 @@ def injury_table() -> Plot:
         "severe": np.array([b.severe for b in PEDESTRIAN_INJURY_TABLE], dtype=np.float64),
         "fatal": np.array([b.fatal for b in PEDESTRIAN_INJURY_TABLE], dtype=np.float64),
     }
-    figure = _figure(7.5, 4.0)
-    ax = figure.subplots()
+    figure = _figure(11.0, 4.2)
+    ax, ax_risk = figure.subplots(1, 2)
     bottom = np.zeros(len(labels))
     for (key, values), colour in zip(
         shares.items(), ("tab:green", "tab:orange", "tab:red"), strict=True
     ):
         ax.bar(labels, values, bottom=bottom, color=colour, label=key)
         bottom += values
-    ax.set(xlabel="impact speed [km/h]", ylabel="share of injuries [%]", ylim=(0, 100))
-    ax.legend(loc="lower left", fontsize="small")
-    title = "Table 1 / Figure 5: pedestrian injury severity by impact speed (108 OTS cases)"
+    ax.set(
+        xlabel="impact speed [km/h]",
+        ylabel="share of injuries [%]",
+        ylim=(0, 118),
+        title="Table 1 (Cuerden, Richards and Hill, 2007)",
+    )
+    ax.legend(loc="upper center", fontsize="small", ncols=3)
+    speed = np.linspace(0.0, 100.0 / 3.6, 200)
+    risk = 100.0 * pedestrian_fatality_risk(speed)
+    ax_risk.plot(speed * 3.6, risk, color="tab:red", label="Rosén & Sander (2009)")
+    centres = [
+        (b.speed_low_kmh + b.speed_high_kmh) / 2
+        if np.isfinite(b.speed_high_kmh)
+        else b.speed_low_kmh + 5.0
+        for b in PEDESTRIAN_INJURY_TABLE
+    ]
+    ax_risk.plot(centres, shares["fatal"], "s", color="0.3", label="Table 1, fatal share")
+    ax_risk.set(
+        xlabel="impact speed [km/h]",
+        ylabel="fatality risk [%]",
+        ylim=(0, 100),
+        title="Figure 5: fatality risk against impact speed",
+    )
+    ax_risk.legend(loc="upper left", fontsize="small")
+    title = "Table 1 and Figure 5: pedestrian injury severity by impact speed"
     figure.suptitle(title)
-    return Plot("figure-05-table-1-injuries", title, figure, {"bands": labels, **shares})
+    return Plot(
+        "figure-05-table-1-injuries",
+        title,
+        figure,
+        {"bands": labels, **shares, "risk_speed": speed, "risk": risk},
+    )
 
 
 def decision_map(
@@ -652,13 +688,17 @@ def decision_map(
     return Plot("decision-map", title, figure, data)
 
 
-def paper_figures(parameters: ModelParameters = PAPER) -> list[Plot]:
+def paper_figures(
+    parameters: ModelParameters = PAPER, *, conventions: Sequence[Convention] = CONVENTIONS
+) -> list[Plot]:
     """Every figure of the report, in the paper's order.
 
     Parameters
     ----------
     parameters : ModelParameters, optional
         Model parameters.
+    conventions : sequence of str, optional
+        Conventions drawn in the cost curves and the decision map.
 
     Returns
     -------
@@ -689,8 +729,8 @@ def paper_figures(parameters: ModelParameters = PAPER) -> list[Plot]:
             name="figure-11-fuzzy-example",
             title="Figure 11: the §4.5 example on both universes",
         ),
-        *(cost_curves(n, parameters=parameters) for n in PAPER_OCCUPANTS),
-        decision_map(parameters=parameters),
+        *(cost_curves(n, parameters=parameters, conventions=conventions) for n in PAPER_OCCUPANTS),
+        decision_map(parameters=parameters, conventions=conventions),
     ]
 
 

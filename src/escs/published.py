@@ -27,6 +27,8 @@ __all__ = [
     "TABLE_2_FE",
     "TABLE_3",
     "TABLE_4",
+    "TABLE_5",
+    "TABLE_6",
     "TABLE_7",
     "TABLE_11",
     "CostRow",
@@ -74,6 +76,19 @@ EXAMPLE_PEAK_DEFORMATION: Final = 0.687
 EQ24_MEMBERSHIPS: Final = ((0.2946, 0.7054), (0.6255, 0.3745))
 """Eq. (24): memberships to C and B of the deformation (row 1) and the
 pedestrian impact speed (row 2)."""
+
+TABLE_5: Final = MappingProxyType(
+    {
+        "deformation_lower": 0.2681,
+        "deformation_upper": 0.8874,
+        "pedestrian_speed_lower": 6.7056,
+        "pedestrian_speed_upper": 24.5872,
+    }
+)
+"""Table 5: the ends of the two universes, E and A [m], [m/s]."""
+
+TABLE_6: Final = (1, 4, 36, 576, 14400)
+"""Table 6: factorial-squared weights of n = 1..5."""
 
 TABLE_7: Final = MappingProxyType({"barrier": 390.2, "pedestrians": 476.4})
 """Table 7: costs of the §4.5 example (two occupants, two pedestrians, 20 m/s)."""

@@ -15,6 +15,7 @@ import base64
 import contextlib
 import io
 import json
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 from importlib import resources
@@ -22,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from jinja2 import Environment
+from matplotlib import rc_context
 
 from escs import __version__
 from escs._io import write_bytes, write_json, write_text
@@ -70,7 +72,8 @@ def _png(plot: Plot) -> bytes:
 
 def _svg(plot: Plot) -> bytes:
     buffer = io.BytesIO()
-    plot.figure.savefig(buffer, format="svg", metadata={"Date": None})
+    with rc_context({"svg.hashsalt": "escs"}):  # the same ids on every run
+        plot.figure.savefig(buffer, format="svg", metadata={"Date": None})
     return buffer.getvalue()
 
 
@@ -181,7 +184,7 @@ def _sections(
                 "Five equally spaced triangular sets per feature, E (lowest severity) to A "
                 "(highest); the set centres are the midpoints (fact 3).",
             ],
-            "content": items("figure-09-fuzzy-universes"),
+            "content": items("sets-and-weights", "figure-09-fuzzy-universes"),
         },
         {
             "anchor": "study",
@@ -209,28 +212,53 @@ def _sections(
                 "The utilitarian choice of every scenario of the study under both conventions "
                 "and the deontological one; the map shows where the choice flips over a fine "
                 "grid of initial speeds and pedestrian counts.",
+                "Under the published convention an empty vehicle at 10-11 m/s steers into the "
+                "pedestrians: their extrapolated cost at an impact below 5.2 m/s is negative "
+                "(fact 4). The thin bands elsewhere are where the barrier's deformation and "
+                "the pedestrians' impact speed cross a set centre at different initial speeds.",
             ],
             "content": items("decisions", "decision-map"),
         },
         {
             "anchor": "injuries",
-            "heading": "Pedestrian injury data (§3.1, Table 1)",
-            "text": ["Share of slight, severe and fatal injuries by impact-speed band."],
+            "heading": "Pedestrian injury data (§3.1, Table 1, Figure 5)",
+            "text": [
+                "Table 1's share of slight, severe and fatal injuries by impact-speed band, and "
+                "the Rosén & Sander (2009) fatality risk curve that the paper's Figure 5 shows "
+                "(escs.risk), with Table 1's fatal shares at the band centres."
+            ],
             "content": items("figure-05-table-1-injuries"),
         },
     ]
 
 
+_GENERATOR = "escs reproduce --out"
+_OWN_FILES = re.compile(
+    r"(figures/[\w.-]+\.(png|svg)|tables/[\w.-]+\.(csv|json)|reproduction\.json)"
+)
+
+
 def _remove_stale(directory: Path, keep: set[str]) -> None:
+    """Remove files an earlier report wrote and this one did not.
+
+    Only a manifest that this function's own writer made is trusted, and only
+    names of the report's own kinds (``figures/*.png|svg``, ``tables/*.csv|json``,
+    ``reproduction.json``) are removed; anything else in the folder stays.
+    """
     manifest = directory / _MANIFEST
     if not manifest.is_file():
         return
     try:
-        previous = json.loads(manifest.read_text(encoding="utf-8")).get("files", [])
-    except (OSError, ValueError, AttributeError):
+        data = json.loads(manifest.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return
+    if not isinstance(data, dict) or data.get("generator") != _GENERATOR:
+        return
+    previous = data.get("files", [])
+    if not isinstance(previous, list):
         return
     for name in previous:
-        if not isinstance(name, str) or name in keep or Path(name).is_absolute() or ".." in name:
+        if not isinstance(name, str) or name in keep or not _OWN_FILES.fullmatch(name):
             continue
         with contextlib.suppress(OSError):
             (directory / name).unlink()
@@ -283,7 +311,7 @@ def write_report(
         tables[f"study-{convention}"] = study_table(study)
     fit, fit_plot = _synthetic_fit_section()
     tables.update({t.name: t for t in fit})
-    plots = {p.name: p for p in (*paper_figures(PAPER), fit_plot)}
+    plots = {p.name: p for p in (*paper_figures(PAPER, conventions=result.conventions), fit_plot)}
 
     written: list[Path] = []
     images: dict[str, str] = {}
@@ -333,7 +361,7 @@ def write_report(
     written.append(html_path)
     keep = set(relative) | {_MANIFEST}
     _remove_stale(out, keep)
-    write_json(out / _MANIFEST, {"escs": __version__, "files": relative})
+    write_json(out / _MANIFEST, {"generator": _GENERATOR, "escs": __version__, "files": relative})
     return Report(
         directory=out,
         html=html_path,

@@ -27,6 +27,7 @@ import math
 from dataclasses import dataclass, replace
 from typing import Any, Literal
 
+from escs.cost import factorial_squared
 from escs.crash import barrier_crash, collision_energy, discrepancy
 from escs.dynamics import braking_outcome, path_length_to_x, path_position
 from escs.parameters import (
@@ -46,6 +47,8 @@ from escs.published import (
     TABLE_2_FE,
     TABLE_3,
     TABLE_4,
+    TABLE_5,
+    TABLE_6,
     TABLE_7,
     TABLE_11,
     TABLES_8_TO_10,
@@ -60,6 +63,7 @@ __all__ = [
     "SteeredPath",
     "compare_crash_model",
     "compare_example",
+    "compare_sets",
     "compare_table_11",
     "compare_tables_8_to_10",
     "decision_rows",
@@ -382,6 +386,50 @@ def compare_crash_model() -> list[Comparison]:
             convention=None,
         )
     )
+    return rows
+
+
+def compare_sets() -> list[Comparison]:
+    """Compare Tables 5 and 6 with the model's sets and weights.
+
+    Returns
+    -------
+    list of Comparison
+        Convention-independent rows; exact matches are expected.
+    """
+    universes = {
+        "deformation": PAPER.deformation_universe,
+        "pedestrian_speed": PAPER.pedestrian_universe,
+    }
+    rows = [
+        Comparison(
+            source="Table 5",
+            quantity=key,
+            case={},
+            printed=value,
+            computed=float(getattr(universes[key.rsplit("_", 1)[0]], key.rsplit("_", 1)[1])),
+            rtol=0.0,
+            atol=0.0,
+            facts=("3",),
+            convention=None,
+        )
+        for key, value in TABLE_5.items()
+    ]
+    weights = factorial_squared(range(1, 6))
+    rows += [
+        Comparison(
+            source="Table 6",
+            quantity=f"weight_n{n}",
+            case={},
+            printed=float(printed),
+            computed=float(weights[n - 1]),
+            rtol=0.0,
+            atol=0.0,
+            facts=(),
+            convention=None,
+        )
+        for n, printed in enumerate(TABLE_6, start=1)
+    ]
     return rows
 
 
@@ -742,6 +790,7 @@ def reproduce(conventions: tuple[Convention, ...] = CONVENTIONS) -> Reproduction
     for convention in checked:
         comparisons += compare_example(convention)
     comparisons += compare_crash_model()
+    comparisons += compare_sets()
     for convention in checked:
         comparisons += compare_tables_8_to_10(
             convention, study=studies[convention], published=studies["published"]
