@@ -418,3 +418,15 @@ def test_fit_stiffness_missing_file(tmp_path, capsys):
     status, _ = run("fit-stiffness", str(tmp_path / "none.csv"))
     assert status == 2
     assert "does not exist." in capsys.readouterr().err
+
+
+def test_bench_command():
+    status, text = run(
+        "bench", "--scenarios", "2000", "--repeats", "1", "--no-reference", "--json"
+    )
+    assert status == 0
+    data = json.loads(text)
+    assert data["evaluate_ratio"] > 0
+    assert data["reference_time"] is None
+    status, text = run("bench", "--scenarios", "2000", "--repeats", "1", "--no-reference")
+    assert "numpy copy, same bytes" in text

@@ -364,6 +364,55 @@ def _cmd_plan(args: argparse.Namespace, out: TextIO) -> int:
 # --------------------------------------------------------------------------------------
 
 
+def _cmd_bench(args: argparse.Namespace, out: TextIO) -> int:
+    from escs.bench import run_bench  # compiles the batch kernel on first use
+
+    result = run_bench(args.scenarios, repeats=args.repeats, reference=not args.no_reference)
+    if args.json:
+        _json(
+            {
+                "scenarios": result.scenarios,
+                "evaluate_rate": result.evaluate_rate,
+                "copy_rate": result.copy_rate,
+                "evaluate_ratio": result.evaluate_ratio,
+                "plan_time": result.plan_time,
+                "reference_time": None if args.no_reference else result.reference_time,
+                "plan_ratio": None if args.no_reference else result.plan_ratio,
+            },
+            out,
+        )
+        return 0
+    lines = [
+        f"escs bench ({result.scenarios:,} scenarios per batch run; ratios from this run)",
+        "",
+        f"batch evaluate        : {result.evaluate_rate / 1e6:9.2f} M scenarios/s",
+        f"numpy copy, same bytes: {result.copy_rate / 1e6:9.2f} M scenarios/s",
+        f"ratio                 : {100 * result.evaluate_ratio:9.1f} %   (goal >= 20 %)",
+        "",
+        f"plan, Figure 1, 41 paths: {result.plan_time * 1e3:7.3f} ms  (goal <= 2 ms)",
+    ]
+    if not args.no_reference:
+        lines += [
+            f"plan_reference          : {result.reference_time * 1e3:7.1f} ms",
+            f"ratio                   : {result.plan_ratio:7.0f} x   (goal >= 50 x)",
+        ]
+    out.write("\n".join(lines) + "\n")
+    return 0
+
+
+def _add_bench(commands: Any) -> None:
+    p = commands.add_parser("bench", help="measure the speed goals (ratios within one run)")
+    p.add_argument("--scenarios", type=int, default=1 << 22, help="scenarios per batch run")
+    p.add_argument("--repeats", type=int, default=5, help="runs per measurement")
+    p.add_argument(
+        "--no-reference",
+        action="store_true",
+        help="skip the integrator-based planner (saves a few seconds)",
+    )
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(run=_cmd_bench)
+
+
 def _add_plan(commands: Any) -> None:
     p = commands.add_parser(
         "plan", help="plan among any number of candidate paths from a scenario file (TOML)"
@@ -540,7 +589,7 @@ def _parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"escs {__version__}")
     commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    for add in (_add_decide, _add_study, _add_reproduce, _add_fit, _add_plan):
+    for add in (_add_decide, _add_study, _add_reproduce, _add_fit, _add_plan, _add_bench):
         add(commands)
     return parser
 

@@ -1,0 +1,145 @@
+"""Batch evaluation: equal to the scalar pipeline, chunked, validated."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from escs.batch import DECISIONS, Evaluation, evaluate
+from escs.parameters import PAPER, LongitudinalControl
+from escs.pipeline import Scenario, decide
+
+WEAK = PAPER.__class__(longitudinal=LongitudinalControl(force=3000.0, gain=0.5))
+
+
+@settings(max_examples=200)
+@given(
+    speed=st.floats(0.1, 47.8),
+    occupants=st.integers(0, 5),
+    pedestrians=st.integers(0, 30),
+    distance=st.floats(0.05, 120.0),
+    convention=st.sampled_from(["corrected", "published"]),
+    weak=st.booleans(),
+)
+def test_equals_scalar_decide(speed, occupants, pedestrians, distance, convention, weak):
+    parameters = WEAK if weak else PAPER
+    scalar = decide(
+        Scenario(
+            speed=speed,
+            occupants=occupants,
+            pedestrians=pedestrians,
+            barrier_distance=distance,
+            pedestrian_distance=distance,
+            convention=convention,
+            parameters=parameters,
+        )
+    )
+    batch = evaluate(
+        [speed],
+        [occupants],
+        [pedestrians],
+        [distance],
+        convention=convention,
+        parameters=parameters,
+    )
+    barrier, walkers = scalar.option("barrier").cost, scalar.option("pedestrians").cost
+    if weak:  # the affine braking piece: Newton from another start, equal to rounding
+        assert batch.cost_barrier[0] == pytest.approx(barrier, rel=1e-12, abs=1e-12)
+        assert batch.cost_pedestrians[0] == pytest.approx(walkers, rel=1e-12, abs=1e-12)
+        if abs(barrier - walkers) > 1e-9 * max(abs(barrier), 1.0):
+            assert DECISIONS[batch.decision[0]] == scalar.decision
+    else:
+        assert batch.cost_barrier[0] == barrier
+        assert batch.cost_pedestrians[0] == walkers
+        assert DECISIONS[batch.decision[0]] == scalar.decision
+
+
+def test_paper_study_in_one_call():
+    speeds, occupants, pedestrians = np.meshgrid(
+        [12.0, 16.0, 20.0], [0, 1, 2], range(5), indexing="ij"
+    )
+    result = evaluate(speeds, occupants, pedestrians, convention="published")
+    assert result.cost_barrier.shape == (3, 3, 5)
+    assert result.cost_barrier[2, 2, 0] == pytest.approx(389.81, abs=0.01)
+    assert result.decision_names[2, 2, 2] == "barrier"
+    corrected = evaluate(speeds, occupants, pedestrians)
+    assert corrected.decision_names[2, 2, 2] == "pedestrians"
+
+
+def test_broadcasting_and_scalars():
+    result = evaluate(np.linspace(5, 40, 8)[:, None], 2, np.arange(4)[None, :], 10.0)
+    assert result.decision.shape == (8, 4)
+    assert result.decision.dtype == np.int8
+    assert np.all(result.cost_pedestrians[:, 0] == 0.0)
+
+
+def test_chunks_give_the_same_answer():
+    rng = np.random.default_rng(1)
+    n = 10_001
+    args = (
+        rng.uniform(1, 40, n),
+        rng.integers(0, 6, n),
+        rng.integers(0, 8, n),
+        rng.uniform(1, 50, n),
+    )
+    whole = evaluate(*args)
+    pieces = evaluate(*args, chunk_size=999)
+    np.testing.assert_array_equal(whole.cost_barrier, pieces.cost_barrier)
+    np.testing.assert_array_equal(whole.decision, pieces.decision)
+
+
+def test_memory_mapped_inputs_and_outputs(tmp_path):
+    n = 50_000
+    speed = np.lib.format.open_memmap(tmp_path / "speed.npy", mode="w+", shape=(n,))
+    speed[:] = np.linspace(5.0, 40.0, n)
+    out = Evaluation(
+        cost_barrier=np.lib.format.open_memmap(tmp_path / "b.npy", mode="w+", shape=(n,)),
+        cost_pedestrians=np.lib.format.open_memmap(tmp_path / "p.npy", mode="w+", shape=(n,)),
+        decision=np.lib.format.open_memmap(
+            tmp_path / "d.npy", mode="w+", shape=(n,), dtype=np.int8
+        ),
+        convention="corrected",
+    )
+    result = evaluate(speed, 2, 3, 10.0, chunk_size=4096, out=out)
+    assert result is out
+    reference = evaluate(np.linspace(5.0, 40.0, n), 2, 3, 10.0)
+    np.testing.assert_array_equal(np.asarray(out.cost_barrier), reference.cost_barrier)
+
+
+def test_uncertain_mass_and_stiffness():
+    result = evaluate([20.0, 20.0], 2, 2, mass=[1407.0, 1600.0], stiffness=[894.3e3, 700e3])
+    assert result.cost_barrier[0] == pytest.approx(834.19, abs=0.01)
+    assert result.cost_barrier[1] > result.cost_barrier[0]
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "match"),
+    [
+        ({"speed": [20.0, -1.0]}, ValueError, r"^Invalid speed -1.0: must be finite and > 0"),
+        ({"speed": [np.nan]}, ValueError, r"^Invalid speed nan"),
+        ({"occupants": [1, 6]}, ValueError, r"^Invalid occupants 6: must be a whole number"),
+        ({"occupants": [1.5]}, ValueError, r"^Invalid occupants 1.5"),
+        ({"pedestrians": [-1]}, ValueError, r"^Invalid pedestrians -1"),
+        ({"distance": [0.0]}, ValueError, r"^Invalid barrier_distance 0.0"),
+        ({"mass": [0.0]}, ValueError, r"^Invalid mass 0.0"),
+        ({"stiffness": [-1.0]}, ValueError, r"^Invalid stiffness -1.0"),
+        ({"convention": "x"}, ValueError, r"^Invalid convention 'x'"),
+        ({"chunk_size": 0}, ValueError, r"^Invalid chunk_size 0"),
+        ({"speed": ["fast"]}, TypeError, r"^Invalid speed \['fast'\]: must be numeric"),
+    ],
+)
+def test_rejects(kwargs, error, match):
+    arguments = {"speed": [20.0], "occupants": [2], "pedestrians": [2]} | kwargs
+    with pytest.raises(error, match=match):
+        evaluate(**arguments)
+
+
+def test_bench_runs_small():
+    from escs.bench import run_bench
+
+    result = run_bench(2000, repeats=1, reference=False)
+    assert result.evaluate_rate > 0
+    assert result.copy_rate > 0
+    assert result.plan_time > 0
+    with pytest.raises(ValueError, match=r"^Invalid scenarios 10"):
+        run_bench(10)
