@@ -400,6 +400,134 @@ def _cmd_bench(args: argparse.Namespace, out: TextIO) -> int:
     return 0
 
 
+def _cmd_robustness(args: argparse.Namespace, out: TextIO) -> int:
+    from escs.robustness import analyse
+
+    result = analyse(
+        args.speed,
+        args.occupants,
+        args.pedestrians,
+        args.distance,
+        samples=args.samples,
+        speed_sd=args.speed_sd,
+        distance_sd=args.distance_sd,
+        mass_sd=args.mass_sd,
+        stiffness_rsd=args.stiffness_rsd,
+        seed=args.seed,
+        convention=args.convention,
+        confidence=args.confidence,
+    )
+    if args.json:
+        _json(result.to_dict(), out)
+        return 0
+    percent = round(100 * result.confidence)
+    rows = [
+        (name, result.probabilities[name], *result.intervals[name], result.nominal_costs[name])
+        for name in ("barrier", "pedestrians")
+    ]
+    decisions = Table(
+        "robustness",
+        f"Robustness of the utilitarian decision  (convention: {result.convention}, "
+        f"{result.samples:,} samples, seed {result.seed})",
+        (
+            Column("option", "option"),
+            Column("probability", "probability", ".4f", "right"),
+            Column("low", f"{percent} % CI low", ".4f", "right"),
+            Column("high", "high", ".4f", "right"),
+            Column("nominal_cost", "nominal cost", ".4f", "right"),
+        ),
+        tuple(rows),
+    )
+    sensitivity = Table(
+        "sensitivity",
+        "Sensitivity: each uncertain input alone, the others nominal",
+        (
+            Column("input", "input"),
+            Column("flip", "P(decision flips)", ".4f", "right"),
+            Column("low", f"{percent} % CI low", ".4f", "right"),
+            Column("high", "high", ".4f", "right"),
+        ),
+        tuple((s.input, s.flip_probability, *s.interval) for s in result.sensitivity),
+        note="" if result.sensitivity else "No input is uncertain (every sd is 0).",
+    )
+    low, high = result.regret_interval
+    out.write(
+        f"{decisions.text()}\n\nNominal decision: {result.nominal_decision}; expected regret "
+        f"{result.expected_regret:.4g} ({percent} % CI {low:.4g} to {high:.4g})\n\n"
+        f"{sensitivity.text()}\n"
+    )
+    return 0
+
+
+def _add_robustness(commands: Any) -> None:
+    p = commands.add_parser(
+        "robustness", help="how sure a decision is when its inputs are only estimates"
+    )
+    p.add_argument(
+        "--speed", required=True, type=_number("speed", "m/s"), help="nominal initial speed [m/s]"
+    )
+    p.add_argument(
+        "--occupants", required=True, type=_count("occupants"), help="occupants on board"
+    )
+    p.add_argument(
+        "--pedestrians",
+        required=True,
+        type=_count("pedestrians"),
+        help="pedestrians on the evasive path",
+    )
+    p.add_argument(
+        "--distance",
+        type=_number("distance", "m"),
+        default=10.0,
+        help="nominal distance to the targets [m] (default 10)",
+    )
+    p.add_argument(
+        "--samples",
+        type=_count("samples"),
+        default=100_000,
+        help="samples per analysis (default 100000)",
+    )
+    p.add_argument(
+        "--speed-sd",
+        type=_number("speed_sd", "m/s"),
+        default=0.0,
+        help="standard deviation of the speed [m/s]",
+    )
+    p.add_argument(
+        "--distance-sd",
+        type=_number("distance_sd", "m"),
+        default=0.0,
+        help="standard deviation of the distance [m]",
+    )
+    p.add_argument(
+        "--mass-sd",
+        type=_number("mass_sd", "kg"),
+        default=0.0,
+        help="standard deviation of the laden mass [kg]",
+    )
+    p.add_argument(
+        "--stiffness-rsd",
+        type=_number("stiffness_rsd", "1"),
+        default=0.0,
+        help="relative standard deviation of the crash stiffness",
+    )
+    p.add_argument("--seed", type=_count("seed"), help="random seed (reproducible runs)")
+    p.add_argument(
+        "--confidence",
+        type=_number("confidence", "1"),
+        default=0.95,
+        help="confidence level of the intervals (default 0.95)",
+    )
+    p.add_argument(
+        "--convention",
+        default="corrected",
+        metavar="NAME",
+        help="{corrected,published} (default corrected)",
+    )
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(run=_cmd_robustness)
+
+
 def _add_bench(commands: Any) -> None:
     p = commands.add_parser("bench", help="measure the speed goals (ratios within one run)")
     p.add_argument("--scenarios", type=int, default=1 << 22, help="scenarios per batch run")
@@ -589,7 +717,15 @@ def _parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"escs {__version__}")
     commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    for add in (_add_decide, _add_study, _add_reproduce, _add_fit, _add_plan, _add_bench):
+    for add in (
+        _add_decide,
+        _add_study,
+        _add_reproduce,
+        _add_fit,
+        _add_plan,
+        _add_robustness,
+        _add_bench,
+    ):
         add(commands)
     return parser
 

@@ -1,0 +1,125 @@
+"""Robustness under uncertain inputs: probabilities, regret, sensitivity, reproducibility."""
+
+import io
+import json
+
+import pytest
+
+from escs.cli import main
+from escs.robustness import analyse
+
+
+def test_certain_inputs_give_certain_decisions():
+    result = analyse(20.0, 2, 2, samples=1000, seed=0)
+    assert result.nominal_decision == "pedestrians"
+    assert result.probabilities == {"barrier": 0.0, "pedestrians": 1.0}
+    assert result.expected_regret == 0.0
+    assert result.sensitivity == ()
+
+
+def test_reproducible_with_a_seed():
+    kwargs = {"samples": 5000, "speed_sd": 1.0, "stiffness_rsd": 0.1, "seed": 7}
+    assert analyse(20.0, 2, 2, **kwargs).to_dict() == analyse(20.0, 2, 2, **kwargs).to_dict()
+    other = analyse(20.0, 2, 2, **{**kwargs, "seed": 8})
+    assert other.probabilities != analyse(20.0, 2, 2, **kwargs).probabilities
+
+
+def test_stiffness_is_the_most_influential_near_the_example():
+    result = analyse(
+        20.0, 2, 2, samples=40_000, speed_sd=0.5, mass_sd=30.0, stiffness_rsd=0.1, seed=3
+    )
+    ranking = [s.input for s in result.sensitivity]
+    assert ranking[0] == "stiffness"
+    assert set(ranking) == {"speed", "mass", "stiffness"}
+    top = result.sensitivity[0]
+    assert top.interval[0] <= top.flip_probability <= top.interval[1]
+    assert 0.0 < result.probabilities["barrier"] < 0.2
+    assert result.regret_interval[0] <= result.expected_regret <= result.regret_interval[1]
+
+
+def test_regret_is_the_mean_extra_cost():
+    # At 16 m/s with one occupant the decision is close: 13.41 (one pedestrian) vs 16.03.
+    result = analyse(16.0, 1, 1, samples=20_000, speed_sd=2.0, seed=1)
+    assert result.nominal_decision == "pedestrians"
+    assert result.expected_regret > 0
+    assert sum(result.probabilities.values()) == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"samples": 0}, r"^Invalid samples 0: must be a whole number >= 1"),
+        ({"speed_sd": -1.0}, r"^Invalid speed_sd -1.0: must be finite and >= 0"),
+        ({"mass_sd": float("nan")}, r"^Invalid mass_sd nan"),
+        ({"stiffness_rsd": -0.1}, r"^Invalid stiffness_rsd -0.1"),
+        ({"confidence": 1.0}, r"^Invalid confidence 1.0: must be within \(0, 1\)"),
+        ({"seed": -3}, r"^Invalid seed -3"),
+        ({"convention": "x"}, r"^Invalid convention 'x'"),
+        ({"speed_sd": 1e6}, r"^Invalid speed_sd 1000000.0: too many samples fall outside"),
+    ],
+)
+def test_rejects(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        analyse(20.0, 2, 2, **{"samples": 100, **kwargs})
+
+
+def test_cli(capsys):
+    out = io.StringIO()
+    assert (
+        main(
+            [
+                "robustness",
+                "--speed",
+                "20",
+                "--occupants",
+                "2",
+                "--pedestrians",
+                "1",
+                "--samples",
+                "2000",
+                "--speed-sd",
+                "1",
+                "--seed",
+                "2",
+                "--json",
+            ],
+            stdout=out,
+        )
+        == 0
+    )
+    data = json.loads(out.getvalue())
+    assert data["nominal_decision"] == "pedestrians"
+    assert data["sensitivity"][0]["input"] == "speed"
+    out = io.StringIO()
+    assert (
+        main(
+            [
+                "robustness",
+                "--speed",
+                "20",
+                "--occupants",
+                "2",
+                "--pedestrians",
+                "1",
+                "--samples",
+                "2000",
+                "--mass-sd",
+                "20",
+                "--seed",
+                "2",
+            ],
+            stdout=out,
+        )
+        == 0
+    )
+    assert "Sensitivity" in out.getvalue()
+    for argv, message in (
+        (["--samples", "0"], "Invalid samples 0: must be a whole number >= 1."),
+        (["--speed-sd", "-1"], "Invalid speed_sd -1.0: must be finite and >= 0 [m/s]."),
+    ):
+        status = main(
+            ["robustness", "--speed", "20", "--occupants", "2", "--pedestrians", "1", *argv],
+            stdout=io.StringIO(),
+        )
+        assert status == 2
+        assert capsys.readouterr().err == f"escs: error: {message}\n"
