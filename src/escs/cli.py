@@ -528,6 +528,91 @@ def _add_robustness(commands: Any) -> None:
     p.set_defaults(run=_cmd_robustness)
 
 
+def _cmd_sweep(args: argparse.Namespace, out: TextIO) -> int:
+    from escs.sweep import load_study, read_dataset, run_sweep
+
+    study = load_study(args.file)
+    if not args.out.strip():
+        raise ValueError(f"Invalid out {args.out!r}: must name a directory.")
+    result = run_sweep(
+        study,
+        args.out,
+        backend=args.backend,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        local_cluster=args.local_cluster,
+    )
+    figure_path = None
+    if len(study.speed) > 1 and len(study.pedestrians) > 1:
+        from escs._io import write_bytes
+        from escs.plots import sweep_map
+
+        buffer = io.BytesIO()
+        sweep_map(read_dataset(result.directory), study).figure.savefig(
+            buffer, format="png", dpi=110
+        )
+        figure_path = write_bytes(Path(result.directory) / "_decision-map.png", buffer.getvalue())
+    if args.json:
+        _json(
+            {
+                "directory": str(result.directory),
+                "rows": result.rows,
+                "chunks": result.chunks,
+                "computed": result.computed,
+                "summary": result.summary,
+                "figure": None if figure_path is None else str(figure_path),
+            },
+            out,
+        )
+        return 0
+    rows = [
+        (key, shares["barrier"], shares["pedestrians"], result.summary["flips_along_speed"][key])
+        for key, shares in result.summary["shares"].items()
+    ]
+    table = Table(
+        "sweep",
+        f"Sweep: {result.rows:,} rows in {result.chunks} chunks ({result.computed} computed now, "
+        f"{result.chunks - result.computed} already there) -> {result.directory}",
+        (
+            Column("group", "convention/policy"),
+            Column("barrier", "share barrier", ".4f", "right"),
+            Column("pedestrians", "share pedestrians", ".4f", "right"),
+            Column("flips", "flips along speed", "d", "right"),
+        ),
+        tuple(rows),
+        note="" if figure_path is None else f"Decision map: {figure_path}",
+    )
+    out.write(table.text() + "\n")
+    return 0
+
+
+def _add_sweep(commands: Any) -> None:
+    p = commands.add_parser(
+        "sweep",
+        help="a large grid study into a resumable Parquet dataset (local, processes, dask)",
+    )
+    p.add_argument("file", metavar="STUDY.toml", help="study file with a [grid] table")
+    p.add_argument("--out", required=True, metavar="DIR", help="dataset folder (resumable)")
+    p.add_argument(
+        "--backend", default="local", metavar="NAME", help="{local,processes,dask} (default local)"
+    )
+    p.add_argument("--workers", type=_count("workers"), help="processes (processes backend)")
+    group = p.add_mutually_exclusive_group()
+    group.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="Dask scheduler address, e.g. tcp://host:8786 (dask backend)",
+    )
+    group.add_argument(
+        "--local-cluster",
+        type=_count("local_cluster"),
+        metavar="N",
+        help="start a Dask LocalCluster of N workers (dask backend)",
+    )
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(run=_cmd_sweep)
+
+
 def _add_bench(commands: Any) -> None:
     p = commands.add_parser("bench", help="measure the speed goals (ratios within one run)")
     p.add_argument("--scenarios", type=int, default=1 << 22, help="scenarios per batch run")
@@ -724,6 +809,7 @@ def _parser() -> argparse.ArgumentParser:
         _add_fit,
         _add_plan,
         _add_robustness,
+        _add_sweep,
         _add_bench,
     ):
         add(commands)

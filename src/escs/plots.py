@@ -59,6 +59,7 @@ __all__ = [
     "injury_table",
     "paper_figures",
     "plan_figure",
+    "sweep_map",
     "trajectories",
 ]
 
@@ -829,3 +830,54 @@ def plan_figure(result: Plan) -> Plot:
         figure,
         {"paths": paths, "chosen": result.chosen, "costs": costs},
     )
+
+
+def sweep_map(table: Any, study: Any) -> Plot:
+    """Decision map of a sweep: speed x pedestrians.
+
+    Parameters
+    ----------
+    table : pyarrow.Table
+        The sweep's dataset (:func:`escs.sweep.read_dataset`), in grid order.
+    study : escs.sweep.Study
+        Its grid.
+
+    Returns
+    -------
+    Plot
+        ``data[(convention, policy)][occupants]``: bool array
+        ``(pedestrians, speeds)``, True where the choice is the pedestrians
+        (first distance of the grid).
+    """
+    steer = np.asarray(table.column("decision").to_pylist()) == "pedestrians"
+    grid = steer.reshape(study.shape)
+    groups = [(c, p) for c in study.conventions for p in study.policies]
+    figure = _figure(3.8 * len(study.occupants), 2.8 * len(groups))
+    axes = figure.subplots(len(groups), len(study.occupants), squeeze=False)
+    data: dict[Any, Any] = {}
+    speeds = np.asarray(study.speed)
+    counts = np.asarray(study.pedestrians)
+    for row, (c, p) in enumerate(groups):
+        data[(c, p)] = {}
+        for column, n in enumerate(study.occupants):
+            cells = grid[study.conventions.index(c), study.policies.index(p), column, :, 0, :]
+            data[(c, p)][n] = cells
+            ax = axes[row, column]
+            ax.pcolormesh(
+                speeds,
+                counts,
+                cells.astype(float),
+                cmap="coolwarm",
+                vmin=0,
+                vmax=1,
+                shading="nearest",
+                rasterized=True,
+            )
+            ax.set(
+                title=f"{c}, {p}, {n} occupant(s)",
+                xlabel="initial speed [m/s]",
+                ylabel="pedestrians",
+            )
+    title = "Sweep decision map: red = pedestrians, blue = barrier"
+    figure.suptitle(title)
+    return Plot("sweep-decision-map", title, figure, data)
