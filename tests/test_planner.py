@@ -176,7 +176,7 @@ def test_risk_model_gives_expected_fatalities():
 def test_stops_and_leaves_the_road():
     scenario = figure_1_scenario(9.0, 2, 2, steering_angles=(-0.17, 0.0, 0.17))
     outcomes = [c.outcome for c in plan(scenario).candidates]
-    assert outcomes == ["leaves the road", "stops", "stops"] or "contact" not in outcomes
+    assert outcomes == ["leaves the road", "stops", "stops"]
     assert all(c.cost == 0.0 for c in plan(scenario).candidates)
 
 
@@ -258,3 +258,53 @@ def test_plan_rejects_other_objects():
         plan("figure-1.toml")  # type: ignore[arg-type]
     with pytest.raises(TypeError, match=r"^Invalid scenario"):
         plan_reference(None)  # type: ignore[arg-type]
+
+
+def test_clearance_counts_near_misses_as_contacts():
+    from escs.scenario_file import load_scenario as load
+
+    scenario = load(EXAMPLES[[p.name for p in EXAMPLES].index("gap.toml")])
+    tight = plan(scenario).decision
+    assert tight.outcome == "stops"
+    careful = plan(
+        PlanScenario(
+            **{
+                **_fields(scenario),
+                "clearance": 0.3,
+                "steering_angles": steering_grid(-10, 10, 0.1),
+            }
+        )
+    )
+    assert (
+        careful.decision.outcome == "contact"
+        or careful.decision.steering_angle != pytest.approx(tight.steering_angle)
+    )
+    grown = plan(PlanScenario(**{**_fields(scenario), "clearance": 0.3}))
+    plain = plan(scenario)
+    for a, b in zip(grown.candidates, plain.candidates, strict=True):
+        if a.path_length is not None and b.path_length is not None:
+            assert a.path_length <= b.path_length + 1e-12  # grown obstacles are met earlier
+
+
+def test_reference_finds_short_contacts():
+    # A contact that lasts less than one integrator step (found by a review).
+    scenario = PlanScenario(
+        speed=28.25,
+        occupants=1,
+        steering_angles=(0.1479,),
+        obstacles=(Obstacle(kind="barrier", x=4.4345, depth=4.2866, y_min=0.3438, y_max=0.6292),),
+    )
+    exact, reference = plan(scenario).decision, plan_reference(scenario).decision
+    assert exact.path_length == pytest.approx(4.378, abs=1e-3)
+    assert reference.path_length == pytest.approx(exact.path_length, abs=1e-6)
+
+
+def test_along_path_keeps_the_geometric_distance_for_side_walls():
+    wall = Obstacle(kind="barrier", x=-5.0, depth=60.0, y_min=-2.25, y_max=-1.75)
+    scenario = PlanScenario(
+        speed=12.0, occupants=1, obstacles=(wall,), steering_angles=(-0.17,), distance="along_path"
+    )
+    hit = plan(scenario).decision
+    assert hit.outcome == "contact"
+    assert hit.impact_speed == pytest.approx(hit.geometric_impact_speed)
+    assert hit.impact_speed < 12.0

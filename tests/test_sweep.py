@@ -95,7 +95,7 @@ def test_rerun_computes_nothing_and_resumes_missing_chunks(study, local, tmp_pat
 
 def test_killed_process_then_rerun_gives_every_row_once(tmp_path, local):
     path = tmp_path / "study.toml"
-    path.write_text(STUDY.replace("chunk_size = 700", "chunk_size = 150"))
+    path.write_text(STUDY.replace("chunk_size = 700", "chunk_size = 20"))
     out = tmp_path / "out"
     process = subprocess.Popen(
         [sys.executable, "-m", "escs", "sweep", str(path), "--out", str(out)],
@@ -104,7 +104,7 @@ def test_killed_process_then_rerun_gives_every_row_once(tmp_path, local):
     )
     deadline = time.time() + 120
     while time.time() < deadline and len(list(out.glob("part-*.parquet"))) < 3:
-        time.sleep(0.05)
+        time.sleep(0.005)
     os.kill(process.pid, signal.SIGKILL)
     process.wait()
     done = len(list(out.glob("part-*.parquet")))

@@ -291,6 +291,11 @@ def _format_plan(result: Plan) -> str:
         Column("contact", "first contact"),
         Column("path_length", "at [m]", ".3f", "right"),
         Column("impact_speed", "impact [m/s]", ".3f", "right"),
+        *(
+            [Column("geometric", "geometric [m/s]", ".3f", "right")]
+            if s.distance == "along_path"
+            else []
+        ),
         Column("severity", "severity"),
         Column("people", "at risk", "d", "right"),
         Column("cost", "cost" if s.severity == "fuzzy" else "exp. deaths", ".4f", "right"),
@@ -305,6 +310,11 @@ def _format_plan(result: Plan) -> str:
         else:
             contact, severity = f"none: {c.outcome}", ""
         mark = " *" if c.index == result.chosen else ""
+        geometric = (
+            [c.geometric_impact_speed if c.outcome == "contact" else None]
+            if s.distance == "along_path"
+            else []
+        )
         rows.append(
             (
                 c.index,
@@ -313,6 +323,7 @@ def _format_plan(result: Plan) -> str:
                 contact + mark,
                 c.path_length,
                 c.impact_speed if c.outcome == "contact" else None,
+                *geometric,
                 severity,
                 c.people,
                 c.cost,

@@ -35,6 +35,7 @@ from typing import Any, Literal
 import numpy as np
 import numpy.typing as npt
 from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
 
 from escs._validation import check_choice, check_count, check_positive, check_scalar
 from escs.cost import _feature_cost
@@ -232,6 +233,10 @@ class PlanScenario:
     restitution : float, optional
         Coefficient of restitution of a barrier impact, for the risk
         model's velocity change, 0..1.
+    clearance : float, optional
+        Safety margin: obstacles are grown by it on every side, so a path
+        that passes closer than this counts as a contact (at the grown
+        boundary, a conservative impact speed); 0 by default [m].
     shape : VehicleShape, optional
         The vehicle's rectangle.
     parameters : ModelParameters, optional
@@ -256,6 +261,7 @@ class PlanScenario:
     severity: SeverityModel = "fuzzy"
     distance: DistanceMode = "geometric"
     restitution: float = 0.0
+    clearance: float = 0.0
     shape: VehicleShape = field(default_factory=VehicleShape)
     parameters: ModelParameters = field(default_factory=lambda: PAPER)
 
@@ -286,9 +292,12 @@ class PlanScenario:
         check_choice("severity", self.severity, SEVERITY_MODELS)
         check_choice("distance", self.distance, DISTANCE_MODES)
         check_positive("restitution", self.restitution, allow_zero=True, maximum=1.0)
+        check_positive(
+            "clearance", check_scalar("clearance", self.clearance, "m"), "m", allow_zero=True
+        )
         if self.obstacles:
             start = vehicle_corners(*self.shape.start, 0.0, self.shape)
-            gaps = separation(start[None], np.array([o.box for o in self.obstacles]))
+            gaps = separation(start[None], self.boxes())
             if np.any(gaps <= 0):
                 index = int(np.flatnonzero(gaps <= 0)[0])
                 raise ValueError(
@@ -300,6 +309,11 @@ class PlanScenario:
     def mass(self) -> float:
         """Laden mass [kg]."""
         return float(self.parameters.vehicle.laden_mass(self.occupants))
+
+    def boxes(self) -> FloatArray:
+        """Obstacle boxes, grown by the clearance [m]."""
+        grow = np.array([-1.0, 1.0, -1.0, 1.0]) * self.clearance
+        return np.array([o.box for o in self.obstacles]).reshape(-1, 4) + grow
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -463,8 +477,7 @@ def _exact_contacts(scenario: PlanScenario) -> _Contacts:
     n = gammas.size
     if not scenario.obstacles:
         return _Contacts(np.full(n, -1), np.full(n, np.inf), np.full((n, 2), np.nan), stop)
-    boxes = np.array([o.box for o in scenario.obstacles])
-    contact = first_contact(gammas, boxes, shape=scenario.shape)
+    contact = first_contact(gammas, scenario.boxes(), shape=scenario.shape)
     reached = np.where(contact.path_length < stop, contact.path_length, np.inf)
     first = np.argmin(reached, axis=1)
     length = reached[np.arange(n), first]
@@ -491,9 +504,10 @@ def _assemble(scenario: PlanScenario, contacts: _Contacts, method: str) -> Plan:
     geometric = _braking(v0, np.maximum(geometric_s, 0.0), mass, p.longitudinal)
     geometric_speed = np.where(hit & (geometric_s <= 0), v0, geometric.impact_speed)
     if scenario.distance == "along_path":
-        along = _braking(
-            v0, np.where(hit, np.maximum(near[index], 1e-9), 1.0), mass, p.longitudinal
-        )
+        # The paper's distance: the obstacle's x ahead of the front; an obstacle
+        # beside or behind the front (x <= 0, a side wall) keeps its geometric one.
+        paper = np.where(near[index] > 0, near[index], np.maximum(geometric_s, 1e-12))
+        along = _braking(v0, np.where(hit, paper, 1.0), mass, p.longitudinal)
         speed, time = along.impact_speed, along.impact_time
     else:
         speed = geometric_speed
@@ -598,7 +612,13 @@ def plan(scenario: PlanScenario) -> Plan:
 def _reference_contact(
     scenario: PlanScenario, gamma: float, boxes: FloatArray, stop: float
 ) -> tuple[int, float, tuple[float, float]]:
-    """Integrate one candidate up to its first contact."""
+    """Integrate one candidate up to its first contact.
+
+    The trajectory is integrated to standstill with dense output; the
+    separating-axis gap to every obstacle is sampled every millisecond of
+    it, and the first sign change is located with Brent's method on the
+    dense output.  Independent of :mod:`escs.geometry`'s closed form.
+    """
     shape = scenario.shape
     params = MotionParameters(
         wheelbase=shape.wheelbase,
@@ -607,21 +627,11 @@ def _reference_contact(
     )
     x0, y0 = shape.start
 
-    def gap(k: int) -> Any:
-        def event(t: float, state: FloatArray, *_: object) -> float:
-            corners = vehicle_corners(state[0], state[1], state[2], shape)
-            return float(separation(corners, boxes[k]))
-
-        event.terminal = True  # type: ignore[attr-defined]
-        event.direction = -1.0  # type: ignore[attr-defined]
-        return event
-
     def stopped(t: float, state: FloatArray, *_: object) -> float:
         return float(state[4] - stop * (1 - 1e-12))
 
     stopped.terminal = True  # type: ignore[attr-defined]
     stopped.direction = 1.0  # type: ignore[attr-defined]
-    events = [gap(k) for k in range(len(boxes))] + [stopped]
     v0 = float(scenario.speed)
     solution = solve_ivp(
         vehicle_rhs,
@@ -629,20 +639,38 @@ def _reference_contact(
         np.array([x0, y0, 0.0, v0, 0.0]),
         method="DOP853",
         args=((gamma, 0.0), params),
-        events=events,
+        events=[stopped],
+        dense_output=True,
         rtol=1e-10,
         atol=1e-12,
         max_step=0.01,
     )
-    best_k, best_t = -1, np.inf
-    for k in range(len(boxes)):
-        if len(solution.t_events[k]) and solution.t_events[k][0] < best_t:
-            best_k, best_t = k, float(solution.t_events[k][0])
-    if best_k < 0:
+    end = float(solution.t[-1])
+    times = np.linspace(0.0, end, max(int(end / 1e-3) + 2, 3))
+    states = solution.sol(times)
+    corners = vehicle_corners(states[0], states[1], states[2], shape)  # (T, 4, 2)
+    gaps = separation(corners[:, None], boxes[None, :])  # (T, O)
+    touching = gaps <= 0.0
+    if not touching.any():
         return -1, np.inf, (np.nan, np.nan)
-    state = solution.y_events[best_k][0]
-    corners = vehicle_corners(state[0], state[1], state[2], shape)
-    centre = corners.mean(axis=0)
+    first = int(touching.any(axis=1).argmax())
+    if first == 0:
+        return int(np.argmax(touching[0])), 0.0, (float(x0 + shape.front), float(y0))
+    best_k, best_t = -1, np.inf
+    for obstacle in np.flatnonzero(touching[first]):
+
+        def gap(t: float, k: int = int(obstacle)) -> float:
+            state = solution.sol(t)
+            return float(
+                separation(vehicle_corners(state[0], state[1], state[2], shape), boxes[k])
+            )
+
+        t_k = brentq(gap, times[first - 1], times[first], xtol=1e-13, rtol=1e-15)
+        if t_k < best_t:
+            best_k, best_t = int(obstacle), float(t_k)
+    state = solution.sol(best_t)
+    corners_at = vehicle_corners(state[0], state[1], state[2], shape)
+    centre = corners_at.mean(axis=0)
     return best_k, float(state[4]), (float(centre[0]), float(centre[1]))
 
 
@@ -672,7 +700,7 @@ def plan_reference(scenario: PlanScenario) -> Plan:
     if not isinstance(scenario, PlanScenario):
         raise TypeError(f"Invalid scenario {scenario!r}: must be a PlanScenario instance.")
     stop = _stop_length(scenario)
-    boxes = np.array([o.box for o in scenario.obstacles]).reshape(-1, 4)
+    boxes = scenario.boxes()
     obstacle, length, point = [], [], []
     for gamma in scenario.steering_angles:
         k, s, where = _reference_contact(scenario, gamma, boxes, stop)

@@ -823,7 +823,7 @@ def plan_figure(result: Plan) -> Plot:
         title=f"{scenario.name}: {len(result.candidates)} candidate paths "
         f"({result.policy}, {scenario.convention}, {scenario.severity})",
     )
-    ax.legend(loc="upper left", fontsize="small")
+    ax.legend(loc="upper left", bbox_to_anchor=(0.0, -0.15), fontsize="small", ncols=2)
     return Plot(
         "plan",
         f"Plan: {scenario.name}",

@@ -29,6 +29,7 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
+from escs._validation import MAX_COUNT
 from escs.geometry import VehicleShape
 from escs.parameters import CONVENTIONS
 from escs.planner import (
@@ -48,6 +49,7 @@ _TOP = {"name", "convention", "policy", "severity", "vehicle", "road", "planner"
 _VEHICLE = {"speed", "occupants", "lane", "length", "width", "front_overhang"}
 _ROAD = {"lanes", "lane_width"}
 _PLANNER = {
+    "clearance",
     "steering_min_deg",
     "steering_max_deg",
     "steering_step_deg",
@@ -116,6 +118,8 @@ class _Reader:
 
 
 def _obstacle(reader: _Reader, road: Road, vehicle_lane: int) -> Obstacle:
+    if "kind" not in reader.table:
+        raise reader.error("kind", None, "required: barrier or pedestrians")
     kind = reader.text("kind", "", list(OBSTACLE_KINDS))
     x = reader.number("x", required=True)
     depth = reader.number("depth", 0.5)
@@ -141,6 +145,8 @@ def _obstacle(reader: _Reader, road: Road, vehicle_lane: int) -> Obstacle:
         raise reader.error("lane", None, "required: lane, or y_min and y_max")
     if kind == "pedestrians":
         count = reader.integer("count", required=True)
+        if count > MAX_COUNT:
+            raise reader.error("count", count, f"must be a whole number <= {MAX_COUNT} (1e9)")
     else:
         if "count" in reader.table:
             raise reader.error("count", reader.table["count"], "a barrier holds no pedestrians")
@@ -180,16 +186,16 @@ def parse_scenario(text: str, *, source: str = "<string>") -> PlanScenario:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise ValueError(f"Invalid TOML in {source}: {error}.") from None
+    except RecursionError:
+        raise ValueError(f"Invalid TOML in {source}: nested too deeply.") from None
     top = _Reader(source, data, "", _TOP)
     vehicle = top.sub("vehicle", _VEHICLE)
     road_table = top.sub("road", _ROAD)
     planner = top.sub("planner", _PLANNER)
-    road = Road(
-        lanes=road_table.integer("lanes", 2, minimum=1),
-        lane_width=road_table.number("lane_width", 3.5),
-    )
-    if not road.lane_width > 0:
-        raise road_table.error("lane_width", road.lane_width, "must be > 0 [m]")
+    lane_width = road_table.number("lane_width", 3.5)
+    if not lane_width > 0:
+        raise road_table.error("lane_width", lane_width, "must be > 0 [m]")
+    road = Road(lanes=road_table.integer("lanes", 2, minimum=1), lane_width=lane_width)
     lane = vehicle.integer("lane", 0)
     if lane >= road.lanes:
         raise vehicle.error("lane", lane, f"must be a lane index in 0..{road.lanes - 1}")
@@ -200,17 +206,32 @@ def parse_scenario(text: str, *, source: str = "<string>") -> PlanScenario:
     if occupants > 5:
         raise vehicle.error("occupants", occupants, "must be a whole number in 0..5")
     defaults = VehicleShape()
-    shape = VehicleShape(
-        length=vehicle.number("length", defaults.length),
-        width=vehicle.number("width", defaults.width),
-        front_overhang=vehicle.number("front_overhang", defaults.front_overhang),
-    )
+    size = {
+        key: vehicle.number(key, getattr(defaults, key))
+        for key in ("length", "width", "front_overhang")
+    }
+    for key, value in size.items():
+        if not (value > 0 or (key == "front_overhang" and value == 0)):
+            raise vehicle.error(key, value, "must be > 0 [m]")
+    if size["length"] < defaults.wheelbase + size["front_overhang"]:
+        raise vehicle.error(
+            "length",
+            size["length"],
+            f"must be >= wheelbase + front_overhang "
+            f"({defaults.wheelbase + size['front_overhang']:g}) [m]",
+        )
+    shape = VehicleShape(**size)
     if "steering_deg" in planner.table:
         listed = planner.table["steering_deg"]
         if not isinstance(listed, list) or not listed:
             raise planner.error("steering_deg", listed, "must be a non-empty list of numbers")
         for value in listed:
-            if isinstance(value, bool) or not isinstance(value, int | float) or abs(value) > 10:
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, int | float)
+                or not math.isfinite(value)
+                or abs(value) > 10
+            ):
                 raise planner.error(
                     "steering_deg", listed, "every angle must be a number within [-10, 10] [deg]"
                 )
@@ -261,10 +282,12 @@ def parse_scenario(text: str, *, source: str = "<string>") -> PlanScenario:
             severity=top.text("severity", "fuzzy", list(SEVERITY_MODELS)),  # type: ignore[arg-type]
             distance=planner.text("distance", "geometric", list(DISTANCE_MODES)),  # type: ignore[arg-type]
             restitution=planner.number("restitution", 0.0),
+            clearance=planner.number("clearance", 0.0),
             shape=shape,
         )
     except ValueError as error:
-        raise ValueError(f"{error} ({source})") from None
+        message = str(error)
+        raise ValueError(message if source in message else f"{message} ({source})") from None
 
 
 def load_scenario(path: str | Path) -> PlanScenario:
@@ -294,4 +317,8 @@ def load_scenario(path: str | Path) -> PlanScenario:
         raise ValueError(f"Invalid file {str(file)!r}: is a directory, not a TOML file.") from None
     except UnicodeDecodeError:
         raise ValueError(f"Invalid file {str(file)!r}: must be UTF-8 text (TOML).") from None
+    except OSError as error:
+        raise ValueError(
+            f"Invalid file {str(file)!r}: cannot be read ({error.strerror or error})."
+        ) from None
     return parse_scenario(text, source=file.name)
