@@ -17,7 +17,7 @@ from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
-__all__ = ["write_bytes", "write_csv", "write_json", "write_text"]
+__all__ = ["read_text", "write_bytes", "write_csv", "write_json", "write_text"]
 
 
 def _umask() -> int:
@@ -61,3 +61,29 @@ def write_csv(path: Path, header: Sequence[str], rows: Iterable[Sequence[Any]]) 
     writer.writerow(header)
     writer.writerows(rows)
     return write_text(path, buffer.getvalue())
+
+
+def read_text(path: Path, kind: str) -> str:
+    """Read a UTF-8 text file; failures raise one-line ValueErrors.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The file.
+    kind : str
+        What it should be, for messages (e.g. ``"TOML"``).
+    """
+    try:
+        return path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ValueError(f"Invalid file {str(path)!r}: does not exist.") from None
+    except IsADirectoryError:
+        raise ValueError(
+            f"Invalid file {str(path)!r}: is a directory, not a {kind} file."
+        ) from None
+    except UnicodeDecodeError:
+        raise ValueError(f"Invalid file {str(path)!r}: must be UTF-8 text ({kind}).") from None
+    except OSError as error:
+        raise ValueError(
+            f"Invalid file {str(path)!r}: cannot be read ({error.strerror or error})."
+        ) from None

@@ -607,6 +607,21 @@ def injury_table() -> Plot:
     )
 
 
+def _map_panel(ax: Any, speeds: Any, counts: Any, steer: Any, title: str) -> None:
+    """One decision-map panel: red where the choice is pedestrians."""
+    ax.pcolormesh(
+        speeds,
+        counts,
+        np.asarray(steer, dtype=float),
+        cmap="coolwarm",
+        vmin=0,
+        vmax=1,
+        shading="nearest",
+        rasterized=True,
+    )
+    ax.set(title=title, xlabel="initial speed [m/s]", ylabel="pedestrians")
+
+
 def decision_map(
     *,
     speeds: npt.ArrayLike | None = None,
@@ -668,21 +683,8 @@ def decision_map(
             costs = np.stack([result.cost_barrier, result.cost_pedestrians], axis=-1)
             steer = utilitarian_index(costs, (0.0, PAPER_STEERING_ANGLE)) == 1
             data[convention][int(n)] = steer
-            ax = axes[row, column]
-            ax.pcolormesh(
-                grid_v,
-                counts,
-                steer.astype(float),
-                cmap="coolwarm",
-                vmin=0,
-                vmax=1,
-                shading="nearest",
-                rasterized=True,
-            )
-            ax.set(
-                title=f"{convention}, {int(n)} occupant(s)",
-                xlabel="initial speed [m/s]",
-                ylabel="pedestrians",
+            _map_panel(
+                axes[row, column], grid_v, counts, steer, f"{convention}, {int(n)} occupant(s)"
             )
     title = "Decision map: red = steer into the pedestrians, blue = stay on course (utilitarian)"
     figure.suptitle(title)
@@ -862,22 +864,7 @@ def sweep_map(table: Any, study: Any) -> Plot:
         for column, n in enumerate(study.occupants):
             cells = grid[study.conventions.index(c), study.policies.index(p), column, :, 0, :]
             data[(c, p)][n] = cells
-            ax = axes[row, column]
-            ax.pcolormesh(
-                speeds,
-                counts,
-                cells.astype(float),
-                cmap="coolwarm",
-                vmin=0,
-                vmax=1,
-                shading="nearest",
-                rasterized=True,
-            )
-            ax.set(
-                title=f"{c}, {p}, {n} occupant(s)",
-                xlabel="initial speed [m/s]",
-                ylabel="pedestrians",
-            )
+            _map_panel(axes[row, column], speeds, counts, cells, f"{c}, {p}, {n} occupant(s)")
     title = "Sweep decision map: red = pedestrians, blue = barrier"
     figure.suptitle(title)
     return Plot("sweep-decision-map", title, figure, data)

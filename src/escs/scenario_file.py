@@ -29,6 +29,7 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
+from escs._io import read_text
 from escs._validation import MAX_COUNT
 from escs.geometry import VehicleShape
 from escs.parameters import CONVENTIONS
@@ -309,16 +310,5 @@ def load_scenario(path: str | Path) -> PlanScenario:
         If the file is missing or unreadable, or see :func:`parse_scenario`.
     """
     file = Path(path)
-    try:
-        text = file.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ValueError(f"Invalid file {str(file)!r}: does not exist.") from None
-    except IsADirectoryError:
-        raise ValueError(f"Invalid file {str(file)!r}: is a directory, not a TOML file.") from None
-    except UnicodeDecodeError:
-        raise ValueError(f"Invalid file {str(file)!r}: must be UTF-8 text (TOML).") from None
-    except OSError as error:
-        raise ValueError(
-            f"Invalid file {str(file)!r}: cannot be read ({error.strerror or error})."
-        ) from None
+    text = read_text(file, "TOML")
     return parse_scenario(text, source=file.name)

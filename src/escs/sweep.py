@@ -44,6 +44,7 @@ from typing import Any, Literal
 import numpy as np
 import numpy.typing as npt
 
+from escs._io import read_text
 from escs.batch import DECISIONS, evaluate
 from escs.parameters import CONVENTIONS, Convention
 
@@ -267,12 +268,7 @@ def load_study(path: str | Path) -> Study:
         If the file is missing or unreadable, or see :func:`parse_study`.
     """
     file = Path(path)
-    try:
-        text = file.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ValueError(f"Invalid file {str(file)!r}: does not exist.") from None
-    except (IsADirectoryError, UnicodeDecodeError):
-        raise ValueError(f"Invalid file {str(file)!r}: must be a UTF-8 TOML file.") from None
+    text = read_text(file, "TOML")
     return parse_study(text, source=file.name)
 
 
