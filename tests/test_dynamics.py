@@ -138,9 +138,16 @@ def test_impact_speed_decreases_with_distance(speed, distances):
 
 @given(speed=st.lists(st.floats(0.1, 47.8), min_size=1, max_size=5), distance=st.floats(0.1, 60))
 def test_scalar_and_array_calls_agree(speed, distance):
+    # NumPy's vectorised exp/log may differ from the scalar path in the last bit, and the
+    # affine braking piece uses them: agreement to a few ulp.
     array = impact_speed(np.array(speed), distance, longitudinal=WEAK)
     for i, v in enumerate(speed):
-        assert float(impact_speed(v, distance, longitudinal=WEAK)) == array[i]
+        assert float(impact_speed(v, distance, longitudinal=WEAK)) == pytest.approx(
+            array[i], rel=1e-14, abs=1e-300
+        )
+    paper = impact_speed(np.array(speed), distance)
+    for i, v in enumerate(speed):  # the saturated piece is plain arithmetic: exact
+        assert float(impact_speed(v, distance)) == paper[i]
 
 
 def test_steered_path_geometry_fact_1():
