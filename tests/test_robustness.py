@@ -123,3 +123,28 @@ def test_cli(capsys):
         )
         assert status == 2
         assert capsys.readouterr().err == f"escs: error: {message}\n"
+
+
+def test_cli_accepts_whole_float_samples():
+    out = io.StringIO()
+    assert (
+        main(
+            [
+                "robustness",
+                "--speed",
+                "20",
+                "--occupants",
+                "2",
+                "--pedestrians",
+                "1",
+                "--samples",
+                "1e3",
+                "--seed",
+                "1",
+                "--json",
+            ],
+            stdout=out,
+        )
+        == 0
+    )
+    assert json.loads(out.getvalue())["samples"] == 1000

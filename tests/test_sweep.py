@@ -214,3 +214,68 @@ def test_bad_options(tmp_path, capsys, argv, message):
     assert status == 2
     assert message in capsys.readouterr().err
     assert not (tmp_path / "out").exists()
+
+
+def test_summary_says_where_the_decision_flips(study, tmp_path):
+    result = run_sweep(study, tmp_path, progress=False)
+    flips = result.summary["flips"]
+    assert flips
+    example = next(
+        f
+        for f in flips
+        if f["convention"] == "corrected"
+        and f["policy"] == "utilitarian"
+        and f["occupants"] == 2
+        and f["pedestrians"] == 2
+        and f["distance"] == 10.0
+    )
+    assert all(10.0 < v < 30.0 for v in example["speeds"])
+    total = sum(
+        len(f["speeds"])
+        for f in flips
+        if f["convention"] == "corrected" and f["policy"] == "utilitarian"
+    )
+    assert total == result.summary["flips_along_speed"]["corrected/utilitarian"]
+    table = read_dataset(tmp_path)
+    grouped = table.group_by(["convention", "policy"]).aggregate([("cost_barrier", "mean")])
+    assert grouped.num_rows == 6
+
+
+def test_over_limit_count_writes_nothing(tmp_path, capsys):
+    path = tmp_path / "s.toml"
+    path.write_text(STUDY.replace("pedestrians = [0, 1, 2, 3, 4]", "pedestrians = [100000000000]"))
+    status = main(["sweep", str(path), "--out", str(tmp_path / "out")], stdout=io.StringIO())
+    assert status == 2
+    assert "must be a whole number <= 1000000000" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()
+
+
+def test_bad_scheduler_is_one_line(tmp_path, capsys):
+    path = tmp_path / "s.toml"
+    path.write_text(STUDY)
+    status = main(
+        [
+            "sweep",
+            str(path),
+            "--out",
+            str(tmp_path / "out"),
+            "--backend",
+            "dask",
+            "--scheduler",
+            "not an address",
+        ],
+        stdout=io.StringIO(),
+    )
+    err = capsys.readouterr().err
+    assert status == 2
+    assert err.startswith("escs: error: Invalid scheduler 'not an address': cannot connect")
+    assert err.count("\n") == 1
+    assert not (tmp_path / "out").exists()
+
+
+def test_evaluate_at_the_top_level():
+    import escs
+
+    assert escs.evaluate([20.0], 2, 2).decision_names.tolist() == ["pedestrians"]
+    with pytest.raises(AttributeError, match="no attribute 'evaluat'"):
+        escs.evaluat  # noqa: B018

@@ -35,6 +35,16 @@ from escs.study import Study, run_study
 
 __version__ = "0.1.0"
 
+
+def __getattr__(name: str) -> object:
+    """Load ``escs.evaluate`` on first use (Numba compiles it)."""
+    if name == "evaluate":
+        from escs.batch import evaluate
+
+        return evaluate
+    raise AttributeError(f"module 'escs' has no attribute {name!r}")
+
+
 __all__ = [
     "CONVENTIONS",
     "PAPER",
@@ -56,6 +66,7 @@ __all__ = [
     "braking_outcome",
     "decide",
     "deformation_cost",
+    "evaluate",
     "evaluate_options",
     "factorial_squared",
     "fit_stiffness",

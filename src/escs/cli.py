@@ -95,7 +95,8 @@ def _count(field: str) -> Callable[[str], int | float]:
         try:
             return int(text)
         except ValueError:
-            return float(text)  # the library rejects fractional and non-finite counts
+            value = float(text)  # the library rejects fractional and non-finite counts
+            return int(value) if value.is_integer() and abs(value) <= 2**53 else value
 
     return parse
 
@@ -540,7 +541,7 @@ def _add_robustness(commands: Any) -> None:
 
 
 def _cmd_sweep(args: argparse.Namespace, out: TextIO) -> int:
-    from escs.sweep import load_study, read_dataset, run_sweep
+    from escs.sweep import load_study, run_sweep, steering_grid_of
 
     study = load_study(args.file)
     if not args.out.strip():
@@ -559,7 +560,7 @@ def _cmd_sweep(args: argparse.Namespace, out: TextIO) -> int:
         from escs.plots import sweep_map
 
         buffer = io.BytesIO()
-        sweep_map(read_dataset(result.directory), study).figure.savefig(
+        sweep_map(steering_grid_of(study, result.directory), study).figure.savefig(
             buffer, format="png", dpi=110
         )
         figure_path = write_bytes(Path(result.directory) / "_decision-map.png", buffer.getvalue())

@@ -834,13 +834,14 @@ def plan_figure(result: Plan) -> Plot:
     )
 
 
-def sweep_map(table: Any, study: Any) -> Plot:
+def sweep_map(steer: Any, study: Any) -> Plot:
     """Decision map of a sweep: speed x pedestrians.
 
     Parameters
     ----------
-    table : pyarrow.Table
-        The sweep's dataset (:func:`escs.sweep.read_dataset`), in grid order.
+    steer : numpy.ndarray of bool, shape ``study.shape``
+        Where the choice is the pedestrians
+        (:func:`escs.sweep.steering_grid_of`).
     study : escs.sweep.Study
         Its grid.
 
@@ -848,11 +849,9 @@ def sweep_map(table: Any, study: Any) -> Plot:
     -------
     Plot
         ``data[(convention, policy)][occupants]``: bool array
-        ``(pedestrians, speeds)``, True where the choice is the pedestrians
-        (first distance of the grid).
+        ``(pedestrians, speeds)`` at the grid's first distance.
     """
-    steer = np.asarray(table.column("decision").to_pylist()) == "pedestrians"
-    grid = steer.reshape(study.shape)
+    grid = np.asarray(steer, dtype=bool).reshape(study.shape)
     groups = [(c, p) for c in study.conventions for p in study.policies]
     figure = _figure(3.8 * len(study.occupants), 2.8 * len(groups))
     axes = figure.subplots(len(groups), len(study.occupants), squeeze=False)

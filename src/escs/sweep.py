@@ -45,6 +45,7 @@ import numpy as np
 import numpy.typing as npt
 
 from escs._io import read_text
+from escs._validation import MAX_COUNT
 from escs.batch import DECISIONS, evaluate
 from escs.parameters import CONVENTIONS, Convention
 
@@ -58,6 +59,7 @@ __all__ = [
     "parse_study",
     "read_dataset",
     "run_sweep",
+    "steering_grid_of",
     "write_chunk",
 ]
 
@@ -224,6 +226,11 @@ def parse_study(text: str, *, source: str = "<string>") -> Study:
             "grid.pedestrians", grid.get("pedestrians", [0, 1, 2, 3, 4]), source, whole=True
         )
     )
+    for n in pedestrians:
+        if n > MAX_COUNT:
+            raise _error(
+                "grid.pedestrians", n, f"must be a whole number <= {MAX_COUNT} (1e9)", source
+            )
     conventions = _names(
         "grid.conventions", grid.get("conventions", ["corrected"]), CONVENTIONS, source
     )
@@ -332,11 +339,11 @@ def _chunk_table(study: Study, index: int) -> Any:
             "distance": distance,
             "occupants": occupants,
             "pedestrians": pedestrians,
-            "convention": pa.array(np.asarray(study.conventions)[c_i]).dictionary_encode(),
-            "policy": pa.array(np.asarray(study.policies)[p_i]).dictionary_encode(),
+            "convention": pa.array(np.asarray(study.conventions)[c_i]),
+            "policy": pa.array(np.asarray(study.policies)[p_i]),
             "cost_barrier": cost_b,
             "cost_pedestrians": cost_p,
-            "decision": pa.array(np.asarray(DECISIONS)[decision]).dictionary_encode(),
+            "decision": pa.array(np.asarray(DECISIONS)[decision]),
         }
     )
 
@@ -415,6 +422,35 @@ def _prepare(study: Study, directory: Path) -> None:
     write_json(manifest, wanted)
 
 
+def _connect(scheduler: str | None, local_cluster: int | None) -> tuple[Any, Any]:
+    """A Dask client, and the local cluster it started, if any."""
+    from distributed import Client, LocalCluster
+
+    if scheduler is None:
+        cluster = LocalCluster(
+            n_workers=local_cluster or 2,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+        )
+        return Client(cluster), cluster
+    try:
+        return Client(scheduler, timeout="10s"), None
+    except (OSError, TimeoutError, ValueError, TypeError) as error:
+        reason = " ".join(str(error).split()) or type(error).__name__
+        raise ValueError(
+            f"Invalid scheduler {scheduler!r}: cannot connect ({reason[:120]})."
+        ) from None
+
+
+def _close(connection: tuple[Any, Any]) -> None:
+    client, cluster = connection
+    if client is not None:
+        client.close()
+    if cluster is not None:
+        cluster.close()
+
+
 def _run_chunks(
     study: Study,
     directory: Path,
@@ -424,6 +460,7 @@ def _run_chunks(
     scheduler: str | None,
     local_cluster: int | None,
     tick: Callable[[], None],
+    connection: tuple[Any, Any] = (None, None),
 ) -> None:
     if backend == "local":
         for index in todo:
@@ -438,18 +475,9 @@ def _run_chunks(
                 future.result()
                 tick()
     else:
-        from distributed import Client, LocalCluster
         from distributed import as_completed as dask_completed
 
-        cluster = None
-        if scheduler is None:
-            cluster = LocalCluster(
-                n_workers=local_cluster or 2,
-                threads_per_worker=1,
-                processes=True,
-                dashboard_address=None,
-            )
-        client = Client(scheduler if scheduler is not None else cluster)
+        client = connection[0]
         try:
             tasks = client.map(
                 write_chunk, [study] * len(todo), todo, [str(directory)] * len(todo), pure=False
@@ -458,9 +486,7 @@ def _run_chunks(
                 task.result()
                 tick()
         finally:
-            client.close()
-            if cluster is not None:
-                cluster.close()
+            _close(connection)
 
 
 def read_dataset(directory: str | Path) -> Any:
@@ -475,29 +501,51 @@ def read_dataset(directory: str | Path) -> Any:
     return pa.concat_tables([pq.read_table(p) for p in parts])
 
 
+def steering_grid_of(study: Study, directory: str | Path) -> npt.NDArray[np.bool_]:
+    """Whether each row chose the pedestrians, in ``study.shape``.
+
+    Reads only the ``decision`` column, part by part: one byte per row.
+    """
+    import pyarrow.compute as pc
+    import pyarrow.parquet as pq
+
+    steer = np.zeros(study.rows, dtype=bool)
+    for index in range(study.chunks):
+        column = pq.read_table(_part(Path(directory), index), columns=["decision"])["decision"]
+        start = index * study.chunk_size
+        values = pc.equal(column, "pedestrians").to_numpy(zero_copy_only=False)
+        steer[start : start + values.size] = values
+    return steer.reshape(study.shape)
+
+
 def _summary(study: Study, directory: Path) -> dict[str, Any]:
-    table = read_dataset(directory)
-    decision = np.asarray(table.column("decision").to_pylist())
-    convention = np.asarray(table.column("convention").to_pylist())
-    policy = np.asarray(table.column("policy").to_pylist())
+    steer = steering_grid_of(study, directory)  # (conv, policy, occ, ped, dist, speed)
+    speeds = np.asarray(study.speed)
     shares: dict[str, dict[str, float]] = {}
-    flips: dict[str, int] = {}
-    steer = decision == "pedestrians"
-    per_speed = steer.reshape(-1, len(study.speed))
-    changes = np.count_nonzero(np.diff(per_speed.astype(np.int8), axis=1), axis=1)
-    group_convention = convention.reshape(-1, len(study.speed))[:, 0]
-    group_policy = policy.reshape(-1, len(study.speed))[:, 0]
-    for c in study.conventions:
-        for p in study.policies:
-            mask = (convention == c) & (policy == p)
-            key = f"{c}/{p}"
-            shares[key] = {
-                "pedestrians": float(steer[mask].mean()),
-                "barrier": float(1 - steer[mask].mean()),
-            }
-            groups = (group_convention == c) & (group_policy == p)
-            flips[key] = int(changes[groups].sum())
-    return {"rows": study.rows, "shares": shares, "flips_along_speed": flips}
+    counts: dict[str, int] = {}
+    flips: list[dict[str, Any]] = []
+    changes = np.diff(steer.astype(np.int8), axis=-1) != 0
+    for c, convention in enumerate(study.conventions):
+        for p, policy in enumerate(study.policies):
+            key = f"{convention}/{policy}"
+            share = float(steer[c, p].mean())
+            shares[key] = {"pedestrians": share, "barrier": 1.0 - share}
+            counts[key] = int(changes[c, p].sum())
+            lines = np.argwhere(changes[c, p].any(axis=-1))
+            for o, n, d in lines:
+                where = np.flatnonzero(changes[c, p, o, n, d])
+                flips.append(
+                    {
+                        "convention": convention,
+                        "policy": policy,
+                        "occupants": study.occupants[o],
+                        "pedestrians": study.pedestrians[n],
+                        "distance": study.distance[d],
+                        # midpoints of the speed intervals in which the choice changes [m/s]
+                        "speeds": ((speeds[where] + speeds[where + 1]) / 2).tolist(),
+                    }
+                )
+    return {"rows": study.rows, "shares": shares, "flips_along_speed": counts, "flips": flips}
 
 
 def run_sweep(
@@ -561,7 +609,12 @@ def run_sweep(
     folder = Path(directory)
     if folder.exists() and not folder.is_dir():
         raise ValueError(f"Invalid out {str(directory)!r}: must be a directory, not a file.")
-    _prepare(study, folder)
+    connection = _connect(scheduler, local_cluster) if backend == "dask" else (None, None)
+    try:
+        _prepare(study, folder)
+    except BaseException:
+        _close(connection)
+        raise
     for stale in folder.glob(".part-*.tmp"):  # left by a killed worker
         with contextlib.suppress(OSError):
             stale.unlink()
@@ -574,7 +627,15 @@ def run_sweep(
         desc="sweep",
     ) as bar:
         _run_chunks(
-            study, folder, todo, backend, workers, scheduler, local_cluster, lambda: bar.update(1)
+            study,
+            folder,
+            todo,
+            backend,
+            workers,
+            scheduler,
+            local_cluster,
+            lambda: bar.update(1),
+            connection,
         )
     summary = _summary(study, folder)
     from escs._io import write_json
