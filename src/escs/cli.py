@@ -475,24 +475,7 @@ def _add_robustness(commands: Any) -> None:
     p = commands.add_parser(
         "robustness", help="how sure a decision is when its inputs are only estimates"
     )
-    p.add_argument(
-        "--speed", required=True, type=_number("speed", "m/s"), help="nominal initial speed [m/s]"
-    )
-    p.add_argument(
-        "--occupants", required=True, type=_count("occupants"), help="occupants on board"
-    )
-    p.add_argument(
-        "--pedestrians",
-        required=True,
-        type=_count("pedestrians"),
-        help="pedestrians on the evasive path",
-    )
-    p.add_argument(
-        "--distance",
-        type=_number("distance", "m"),
-        default=10.0,
-        help="nominal distance to the targets [m] (default 10)",
-    )
+    _add_scenario_arguments(p, "nominal ")
     p.add_argument(
         "--samples",
         type=_count("samples"),
@@ -652,13 +635,13 @@ def _add_plan(commands: Any) -> None:
     p.set_defaults(run=_cmd_plan)
 
 
-def _add_decide(commands: Any) -> None:
-    p = commands.add_parser("decide", help="decide one scenario of Figure 1, with explanation")
+def _add_scenario_arguments(p: argparse.ArgumentParser, nominal: str) -> None:
+    """Figure 1 scenario flags shared by decide and robustness."""
     p.add_argument(
         "--speed",
         required=True,
         type=_number("speed", "m/s"),
-        help="initial speed when the collision is detected [m/s]",
+        help=f"{nominal}initial speed when the collision is detected [m/s]",
     )
     p.add_argument(
         "--occupants", required=True, type=_count("occupants"), help="occupants on board (0..5)"
@@ -673,8 +656,13 @@ def _add_decide(commands: Any) -> None:
         "--distance",
         type=_number("distance", "m"),
         default=10.0,
-        help="distance along each path to its target [m] (default 10)",
+        help=f"{nominal}distance along each path to its target [m] (default 10)",
     )
+
+
+def _add_decide(commands: Any) -> None:
+    p = commands.add_parser("decide", help="decide one scenario of Figure 1, with explanation")
+    _add_scenario_arguments(p, "")
     p.add_argument(
         "--barrier-distance",
         type=_number("barrier_distance", "m"),
