@@ -1,9 +1,66 @@
-"""Shared test settings: hypothesis without deadlines (timings vary on CI)."""
+"""Shared test settings and fixtures.
+
+Hypothesis runs without deadlines (timings vary on CI).  Browser tests use
+Debian's Chromium (``/usr/bin/chromium``) through Playwright; no tool
+downloads a browser.  On CI (``CI=true``) a missing browser is an error;
+elsewhere those tests skip with a message that says how to enable them.
+"""
+
+from __future__ import annotations
 
 import os
+import shutil
+from collections.abc import Iterator
+from typing import Any
 
+import pytest
 from hypothesis import settings
 
 settings.register_profile("default", deadline=None, max_examples=100)
 settings.register_profile("ci", deadline=None, max_examples=200, print_blob=True)
 settings.load_profile("ci" if os.environ.get("CI") else "default")
+
+CHROMIUM_ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
+"""Flags that keep Chromium off the (closed) network and out of the sandbox."""
+
+
+def chromium_path() -> str | None:
+    """Debian's Chromium, if installed."""
+    for name in ("chromium", "chromium-browser"):
+        found = shutil.which(name)
+        if found:
+            return found
+    return None
+
+
+@pytest.fixture(scope="session")
+def browser() -> Iterator[Any]:
+    """A headless Chromium driven by Playwright (session-wide)."""
+    path = chromium_path()
+    missing = None
+    if path is None:
+        missing = "Debian's chromium is not installed (apt-get install chromium)"
+    else:
+        try:
+            from playwright.sync_api import sync_playwright
+        except ImportError:
+            missing = 'playwright is not installed (pip install -e ".[test]")'
+    if missing is not None:
+        if os.environ.get("CI"):
+            pytest.fail(f"browser tests are required on CI: {missing}")
+        pytest.skip(f"browser tests skipped: {missing}; install it to enable them")
+    with sync_playwright() as playwright:
+        chromium = playwright.chromium.launch(executable_path=path, args=CHROMIUM_ARGS)
+        try:
+            yield chromium
+        finally:
+            chromium.close()

@@ -2,7 +2,9 @@
 
 import numpy as np
 import pytest
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.patches import Rectangle
+from matplotlib.text import Annotation
 
 from escs.plots import (
     cost_curves,
@@ -32,6 +34,26 @@ def test_figure_4_impact_at_17_32_after_10_m():
     road = plot.figure.axes[2]
     assert any(isinstance(p, Rectangle) for p in road.patches)  # the barrier
     assert len(road.get_lines()) >= 4
+
+
+@pytest.mark.parametrize("dpi", [100, 110])  # 110: the report's PNG
+def test_figure_4_speed_labels_sit_inside_their_axes(dpi):
+    plot = trajectories()
+    plot.figure.set_dpi(dpi)
+    FigureCanvasAgg(plot.figure).draw()
+    speed = plot.figure.axes[1]
+    labels = [text for text in speed.texts if isinstance(text, Annotation)]
+    assert [label.get_text() for label in labels] == ["17.32 m/s", "17.32 m/s"]
+    frame = speed.get_window_extent()
+    boxes = [label.get_window_extent() for label in labels]
+    for box in boxes:
+        assert frame.x0 <= box.x0 < box.x1 <= frame.x1
+        assert frame.y0 <= box.y0 < box.y1 <= frame.y1
+        assert not box.overlaps(speed.get_legend().get_window_extent())
+        for line in speed.get_lines():  # no vertex of a curve under a label
+            points = line.get_transform().transform(line.get_xydata())
+            assert not box.count_contains(points)
+    assert not boxes[0].overlaps(boxes[1])
 
 
 def test_figure_8_peak_deformation():

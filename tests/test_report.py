@@ -57,7 +57,13 @@ def test_report_is_self_contained(written):
     parser = Resources()
     parser.feed(html)
     for tag, name, value in parser.attributes:
-        if name in ("src", "href", "srcset", "data", "poster"):
+        if tag == "a" and name == "href" and not value.startswith("#"):
+            # links (not resources) to the files written beside the report
+            assert (written / value).is_file(), value
+            assert not value.startswith("/")
+            assert ":" not in value
+            assert ".." not in value
+        elif name in ("src", "href", "srcset", "data", "poster"):
             assert value.startswith(("data:", "#")), (tag, name, value[:60])
     assert "script" not in parser.tags
     assert "link" not in parser.tags
@@ -109,6 +115,27 @@ def test_tables_hold_the_printed_and_computed_values(written):
     csv = (written / "tables" / "tables-8-10-published.csv").read_text().splitlines()
     assert len(csv) == 46
     assert csv[0].startswith("source,case,printed_pedestrians")
+
+
+@pytest.mark.parametrize("convention", ["published", "corrected"])
+def test_tables_8_10_are_two_stacked_halves_with_the_row_keys(written, convention):
+    html = (written / "report.html").read_text(encoding="utf-8")
+    for who in ("pedestrians", "occupants"):
+        start = html.index(f'<table id="table-tables-8-10-{convention}-{who}">')
+        table = html[start : html.index("</table>", start)]
+        assert f"Tables 8-10 (convention: {convention}): cost of the {who}" in table
+        headers = table[table.index("<thead>") : table.index("</thead>")]
+        for label in ("source", "case", "printed", "computed", "deviation", "status", "facts"):
+            assert f">{label}</th>" in headers
+        assert table.count("<tr>") + table.count('<tr class="has-check">') == 46  # + header
+
+
+def test_the_file_list_links_every_file(written):
+    html = (written / "report.html").read_text(encoding="utf-8")
+    files = html[html.index('<ul class="files">') :]
+    manifest = json.loads((written / "manifest.json").read_text())
+    for name in manifest["files"]:
+        assert f'<li><a href="{name}"><code>{name}</code></a></li>' in files
 
 
 def test_manifest_lists_every_file(written):

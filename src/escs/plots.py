@@ -171,16 +171,21 @@ def trajectories(
         ax_xy.plot(run_data["x"], run_data["y"], color=colour, label=label)
         if run_data["collided"]:
             ax_v.plot(run_data["impact_time"], run_data["impact_speed"], "o", color=colour)
+            # The impact is the last, slowest point (lower right): the label goes to
+            # its left and below the line, which rises to the left, so it stays inside.
             ax_v.annotate(
                 f"{run_data['impact_speed']:.2f} m/s",
                 (run_data["impact_time"], run_data["impact_speed"]),
                 textcoords="offset points",
-                xytext=(6, 6 if name == "barrier" else -14),
+                xytext=(-8, -4 if name == "barrier" else -17),
+                ha="right",
+                va="top",
                 color=colour,
             )
             ax_xy.plot(run_data["impact_x"], run_data["impact_y"], "x", color=colour, ms=10)
     ax_x.set(xlabel="time [s]", ylabel="x displacement [m]", title="Displacement")
     ax_v.set(xlabel="time [s]", ylabel="speed [m/s]", title="Speed (reference 0 on detection)")
+    ax_v.margins(y=0.2)  # room for the two impact labels below the slowest point
     ax_x.legend(loc="upper left")
     ax_v.legend(
         loc="upper right",
@@ -834,14 +839,14 @@ def plan_figure(result: Plan) -> Plot:
     )
 
 
-def sweep_map(steer: Any, study: Any) -> Plot:
+def sweep_map(decisions: Any, study: Any) -> Plot:
     """Decision map of a sweep: speed x pedestrians.
 
     Parameters
     ----------
-    steer : numpy.ndarray of bool, shape ``study.shape``
-        Where the choice is the pedestrians
-        (:func:`escs.sweep.steering_grid_of`).
+    decisions : escs.sweep.DecisionMap
+        The decisions at the grid's first distance
+        (:func:`escs.sweep.decision_map_of`; long axes strided).
     study : escs.sweep.Study
         Its grid.
 
@@ -851,17 +856,17 @@ def sweep_map(steer: Any, study: Any) -> Plot:
         ``data[(convention, policy)][occupants]``: bool array
         ``(pedestrians, speeds)`` at the grid's first distance.
     """
-    grid = np.asarray(steer, dtype=bool).reshape(study.shape)
+    grid = np.asarray(decisions.steer, dtype=bool)
     groups = [(c, p) for c in study.conventions for p in study.policies]
     figure = _figure(3.8 * len(study.occupants), 2.8 * len(groups))
     axes = figure.subplots(len(groups), len(study.occupants), squeeze=False)
     data: dict[Any, Any] = {}
-    speeds = np.asarray(study.speed)
-    counts = np.asarray(study.pedestrians)
+    speeds = np.asarray(decisions.speeds)
+    counts = np.asarray(decisions.pedestrians)
     for row, (c, p) in enumerate(groups):
         data[(c, p)] = {}
         for column, n in enumerate(study.occupants):
-            cells = grid[study.conventions.index(c), study.policies.index(p), column, :, 0, :]
+            cells = grid[study.conventions.index(c), study.policies.index(p), column]
             data[(c, p)][n] = cells
             _map_panel(axes[row, column], speeds, counts, cells, f"{c}, {p}, {n} occupant(s)")
     title = "Sweep decision map: red = pedestrians, blue = barrier"

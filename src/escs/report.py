@@ -7,6 +7,12 @@ under ``DIR/figures/``.  Every file is written atomically (temporary name,
 then rename); ``DIR/manifest.json`` lists them, so that a rerun removes the
 files an earlier run wrote and this one did not.  The HTML comes from a
 Jinja2 template with autoescaping, so any user-given text is escaped.
+
+Every table fits the page, on screen and in print (A4): a decision is
+transposed, Tables 8-10 become two stacked tables (the pedestrians' and the
+occupants' costs), the check of a fact goes beneath its row, and a value
+never wraps inside its cell.  Only the HTML is arranged so; the CSV and JSON
+files hold each table as the CLI computes it.
 """
 
 from __future__ import annotations
@@ -17,7 +23,7 @@ import io
 import json
 import re
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -27,7 +33,14 @@ from matplotlib import rc_context
 
 from escs import __version__
 from escs._io import write_bytes, write_json, write_text
-from escs._tables import Table, decision_table, fit_tables, reproduction_tables, study_table
+from escs._tables import (
+    Column,
+    Table,
+    decision_table,
+    fit_tables,
+    reproduction_tables,
+    study_table,
+)
 from escs.crashtest import fit_crash_test, read_crash_csv
 from escs.parameters import CONVENTIONS, PAPER, Convention
 from escs.pipeline import Scenario, decide
@@ -86,23 +99,157 @@ def _cell_class(text: str, key: str, align: str) -> str:
     classes = ["num"] if align == "right" else []
     if key.startswith("status"):
         classes += ["status", _status_class(text)]
-    elif key.startswith("check"):
-        classes.append("check")
-    elif key == "case":
-        classes.append("nowrap")
     return " ".join(c for c in classes if c)
 
 
-def _html_rows(table: Table) -> list[dict[str, Any]]:
-    return [
-        {
-            "cells": [
-                {"text": text, "css": _cell_class(text, column.key, column.align)}
-                for text, column in zip(cells, table.columns, strict=True)
-            ]
-        }
-        for cells in table.formatted()
+@dataclass(frozen=True, slots=True)
+class _Cell:
+    """One HTML cell: text, CSS classes, whether it heads its row."""
+
+    text: str
+    css: str = ""
+    header: bool = False
+
+
+@dataclass(frozen=True, slots=True)
+class _Row:
+    """One HTML row: its value cells and the prose shown beneath them."""
+
+    cells: tuple[_Cell, ...]
+    prose: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True, slots=True)
+class _HtmlTable:
+    """One ``<table>`` of the report: a view of a :class:`Table`."""
+
+    anchor: str
+    caption: str
+    headers: tuple[_Cell, ...]
+    rows: tuple[_Row, ...]
+
+
+_PROSE = "check"
+"""Key (prefix) of the columns that hold prose, shown beneath their row."""
+
+_HALVES = ("pedestrians", "occupants")
+"""The halves of Tables 8-10: column keys ``*_pedestrians`` and ``*_occupants``."""
+
+
+def _is_prose(column: Column) -> bool:
+    return column.key.startswith(_PROSE)
+
+
+def _html_table(table: Table, anchor: str) -> _HtmlTable:
+    """Value columns side by side and prose beneath its row.
+
+    Columns empty in every row are left out (the CSV and JSON keep them).
+    """
+    cells = table.formatted()
+    shown = [
+        i
+        for i, column in enumerate(table.columns)
+        if not _is_prose(column) and any(row[i] for row in cells)
     ]
+    prose = [i for i, column in enumerate(table.columns) if _is_prose(column)]
+    return _HtmlTable(
+        anchor=anchor,
+        caption=table.title,
+        headers=tuple(
+            _Cell(table.columns[i].label, "num" if table.columns[i].align == "right" else "")
+            for i in shown
+        ),
+        rows=tuple(
+            _Row(
+                cells=tuple(
+                    _Cell(
+                        row[i], _cell_class(row[i], table.columns[i].key, table.columns[i].align)
+                    )
+                    for i in shown
+                ),
+                prose=tuple(row[i] for i in prose if row[i]),
+            )
+            for row in cells
+        ),
+    )
+
+
+def _transposed(table: Table, anchor: str) -> _HtmlTable:
+    """One column per row of ``table`` (few rows, many columns).
+
+    Each row of the result holds one quantity for every option, so its cells
+    are left-aligned: there is no column of like numbers to align.
+    """
+    cells = table.formatted()
+    key, *fields = range(len(table.columns))
+    return _HtmlTable(
+        anchor=anchor,
+        caption=table.title,
+        headers=(
+            _Cell(table.columns[key].label),
+            *(_Cell(row[key]) for row in cells),
+        ),
+        rows=tuple(
+            _Row(
+                cells=(
+                    _Cell(table.columns[i].label, header=True),
+                    *(
+                        _Cell(row[i], _cell_class(row[i], table.columns[i].key, "left"))
+                        for row in cells
+                    ),
+                )
+            )
+            for i in fields
+        ),
+    )
+
+
+def _has_halves(table: Table) -> bool:
+    return all(any(c.key.endswith(f"_{who}") for c in table.columns) for who in _HALVES)
+
+
+def _halves(table: Table) -> list[Table]:
+    """Split the side-by-side halves of Tables 8-10 into two tables.
+
+    The columns of neither half (the row keys) are repeated in each; a half's
+    columns lose the suffix of their key and the prefix of their label.
+    """
+    suffixes = tuple(f"_{who}" for who in _HALVES)
+    halves = []
+    for who in _HALVES:
+        suffix, prefix = f"_{who}", f"{who}: "
+        keep = [
+            i
+            for i, column in enumerate(table.columns)
+            if column.key.endswith(suffix) or not column.key.endswith(suffixes)
+        ]
+        columns = tuple(
+            replace(
+                table.columns[i],
+                key=table.columns[i].key.removesuffix(suffix),
+                label=table.columns[i].label.removeprefix(prefix),
+            )
+            for i in keep
+        )
+        rows = tuple(tuple(row[i] for i in keep) for row in table.rows)
+        halves.append(
+            Table(f"{table.name}-{who}", f"{table.title}: cost of the {who}", columns, rows)
+        )
+    return halves
+
+
+def _html_tables(table: Table) -> list[_HtmlTable]:
+    """The HTML tables that show ``table``, each fitting a page.
+
+    A decision (few options, many columns) is transposed; Tables 8-10 (both
+    costs side by side) become two stacked tables, the pedestrians' and the
+    occupants', each with the row keys; prose columns go beneath their row.
+    """
+    if table.name.startswith("decision-"):
+        return [_transposed(table, "")]
+    if _has_halves(table):
+        return [_html_table(half, f"table-{half.name}") for half in _halves(table)]
+    return [_html_table(table, "")]
 
 
 def _synthetic_fit_section() -> tuple[list[Table], Plot]:
@@ -131,7 +278,7 @@ def _sections(
         for name in names:
             if name in tables:
                 out.append(
-                    {"kind": "table", "table": tables[name], "rows": _html_rows(tables[name])}
+                    {"kind": "table", "table": tables[name], "parts": _html_tables(tables[name])}
                 )
             elif name in plots:
                 out.append({"kind": "figure", "plot": plots[name], "png": ""})
