@@ -2,6 +2,7 @@
 
 import io
 import json
+import pathlib
 import subprocess
 import sys
 
@@ -430,3 +431,212 @@ def test_bench_command():
     assert data["reference_time"] is None
     status, text = run("bench", "--scenarios", "2000", "--repeats", "1", "--no-reference")
     assert "numpy copy, same bytes" in text
+
+
+# --- issue 8: fit, plan input (helper) ---
+
+_ISSUE8_GRID = "steering_min_deg = -10.0\nsteering_max_deg = 10.0\nsteering_step_deg = 0.5\n"
+
+
+def _issue8_scenario(tmp_path, planner):
+    """examples/figure-1.toml with other [planner] keys."""
+    from pathlib import Path
+
+    example = Path(__file__).resolve().parents[1] / "examples" / "figure-1.toml"
+    text = example.read_text(encoding="utf-8")
+    assert _ISSUE8_GRID in text
+    path = tmp_path / "s.toml"
+    path.write_text(text.replace(_ISSUE8_GRID, planner + "\n", 1), encoding="utf-8")
+    return path
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        (
+            "deformation,force\n0.0,1\n0.1,2\n0.2,3\n0.4,4\n0.3,5\n0.5,6\n",
+            "escs: error: Invalid file 'test.csv' row 6, column deformation: 0.3 is below the "
+            "previous row's 0.4; rows must be in order of increasing deformation.\n",
+        ),
+        (
+            "deformation,force\n0.0,1\n0.1,2,7\n0.2,3\n",
+            "escs: error: Invalid file 'test.csv' row 3: has 3 fields but the header has 2; "
+            "every row must have as many fields as the header.\n",
+        ),
+        (
+            "deformation,force,note\n0.0,1,a\n0.1,2\n0.2,3,c\n",
+            "escs: error: Invalid file 'test.csv' row 3: has 2 fields but the header has 3; "
+            "every row must have as many fields as the header.\n",
+        ),
+    ],
+)
+def test_issue8_fit_stiffness_rejects_rows_out_of_order_or_shape(tmp_path, capsys, text, message):
+    path = tmp_path / "test.csv"
+    path.write_text(text)
+    status, out = run("fit-stiffness", str(path))
+    assert (status, out) == (2, "")
+    assert capsys.readouterr().err == message
+
+
+def test_issue8_fit_stiffness_accepts_equal_deformations(tmp_path):
+    path = tmp_path / "test.csv"
+    path.write_text("deformation,force\n0.0,1\n0.1,2\n0.1,2.2\n0.2,3\n")
+    status, text = run("fit-stiffness", str(path), "--json")
+    assert status == 0
+    assert json.loads(text)["samples"] == 4
+
+
+def test_issue8_plan_with_one_candidate(tmp_path):
+    path = _issue8_scenario(tmp_path, "steering_deg = [0.0]")
+    status, text = run("plan", str(path))
+    assert status == 0
+    assert text.rstrip().endswith("-- utilitarian: +0.00 deg is the only option (cost 834.2)")
+    assert "<" not in text.splitlines()[-1]
+    status, text = run("plan", str(path), "--json")
+    assert status == 0
+    data = json.loads(text)
+    assert len(data["candidates"]) == 1
+    assert data["reason"] == "utilitarian: +0.00 deg is the only option (cost 834.2)"
+
+
+@pytest.mark.parametrize(
+    ("planner", "message"),
+    [
+        (
+            "steering_deg = [1.0, 1.0]",
+            "Invalid planner.steering_deg[1] 1.0 in s.toml: repeats steering_deg[0]; angles "
+            "must be distinct.",
+        ),
+        (
+            "steering_deg = [" + ", ".join(["0.0"] * 10_002) + "]",
+            "Invalid planner.steering_deg list of 10,002 angles in s.toml: must hold <= 10,001 "
+            "angles (the documented limit).",
+        ),
+        (
+            "steering_step_deg = 0.001",
+            "Invalid planner.steering_step_deg 0.001 in s.toml: gives more than 10,001 paths "
+            "(the documented limit).",
+        ),
+        (
+            "clearance = nan",
+            "Invalid planner.clearance nan in s.toml: must be finite.",
+        ),
+    ],
+)
+def test_issue8_plan_rejects_bad_candidates(tmp_path, capsys, planner, message):
+    path = _issue8_scenario(tmp_path, planner)
+    status, out = run("plan", str(path))
+    assert (status, out) == (2, "")
+    assert capsys.readouterr().err == f"escs: error: {message}\n"
+
+
+def test_issue8_plan_rejects_too_many_obstacles(tmp_path, capsys):
+    path = _issue8_scenario(tmp_path, "")
+    wall = '[[obstacles]]\nkind = "barrier"\nx = 30.0\nlane = 0\n'
+    path.write_text(path.read_text(encoding="utf-8") + wall * 9_999, encoding="utf-8")
+    status, out = run("plan", str(path))
+    assert (status, out) == (2, "")
+    assert capsys.readouterr().err == (
+        "escs: error: Invalid obstacles list of 10,001 obstacles in s.toml: must hold "
+        "<= 10,000 obstacles (the documented limit).\n"
+    )
+
+
+# --- issue 8: every input answered (terminal, plots, conventions, files, run errors) ---
+
+ROOT_EXAMPLES = pathlib.Path(__file__).parents[1] / "examples"
+HOSTILE_NAME = 'name = "\\u001b]0;pwned\\u0007\\u001b[2J\\u0000\\u202e end"\n'
+
+
+def _gap_with_name(tmp_path):
+    text = (ROOT_EXAMPLES / "gap.toml").read_text()
+    lines = [line for line in text.splitlines(keepends=True) if not line.startswith("name")]
+    path = tmp_path / "hostile.toml"
+    path.write_text(HOSTILE_NAME + "".join(lines))
+    return path
+
+
+def test_text_from_files_reaches_the_terminal_escaped(tmp_path):
+    status, text = run("plan", str(_gap_with_name(tmp_path)))
+    assert status == 0
+    assert not any(ord(c) < 32 and c not in "\n\t" for c in text)
+    assert "\u202e" not in text
+    assert "Plan: \\x1b]0;pwned\\x07\\x1b[2J\\x00\\u202e end" in text
+    status, text = run("plan", str(_gap_with_name(tmp_path)), "--json")
+    assert "\\u001b]0;pwned" in text  # JSON escapes it itself
+    assert json.loads(text)["name"].startswith("\x1b]0;pwned")
+
+
+def test_printable_keeps_newlines_tabs_and_unicode():
+    from escs.cli import printable
+
+    assert printable("a\tb\nc é ✓ 10 m/s²") == "a\tb\nc é ✓ 10 m/s²"
+    assert printable("\x9b\x7f\r") == "\\x9b\\x7f\\x0d"
+
+
+@pytest.mark.parametrize(
+    ("suffix", "magic"), [(".png", b"\x89PNG"), (".svg", b"<?xml"), (".PDF", b"%PDF")]
+)
+def test_plot_writes_the_format_its_suffix_names(tmp_path, suffix, magic):
+    target = tmp_path / f"plan{suffix}"
+    status, _ = run("plan", str(ROOT_EXAMPLES / "gap.toml"), "--plot", str(target))
+    assert status == 0
+    assert target.read_bytes().startswith(magic)
+
+
+@pytest.mark.parametrize("name", ["plan.txt", "plan", "plan.jpeg"])
+def test_plot_refuses_other_suffixes_before_any_work(tmp_path, capsys, name):
+    target = tmp_path / name
+    status, _ = run("plan", str(ROOT_EXAMPLES / "gap.toml"), "--plot", str(target))
+    assert status == 2
+    assert capsys.readouterr().err == (
+        f"escs: error: Invalid plot {str(target)!r}: the suffix must be .png, .svg or .pdf "
+        "(the format written).\n"
+    )
+    assert not target.exists()
+
+
+@pytest.mark.parametrize("command", ["study", "reproduce"])
+def test_convention_message_lists_both(capsys, command):
+    status, _ = run(command, "--convention", "nope")
+    assert status == 2
+    assert capsys.readouterr().err == (
+        "escs: error: Invalid convention 'nope': must be one of corrected, published, both.\n"
+    )
+
+
+def test_oversized_input_files_are_refused_unread(tmp_path, capsys):
+    from escs._validation import MAX_FILE_BYTES
+
+    path = tmp_path / "big.toml"
+    path.write_bytes(b"# padding\n" * (MAX_FILE_BYTES // 10 + 1))
+    for argv in (["plan", str(path)], ["sweep", str(path), "--out", str(tmp_path / "o")]):
+        assert run(*argv)[0] == 2
+        err = capsys.readouterr().err
+        assert err == (
+            f"escs: error: Invalid file {str(path)!r}: {path.stat().st_size:,} bytes; input "
+            f"files must be <= {MAX_FILE_BYTES:,} bytes (the documented limit).\n"
+        )
+    csv = tmp_path / "big.csv"
+    csv.write_bytes(b"deformation,force\n" + b"0.1,1.0\n" * (MAX_FILE_BYTES // 8))
+    assert run("fit-stiffness", str(csv))[0] == 2
+    assert "input files must be <= " in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
+
+
+def test_work_that_cannot_finish_is_one_line_and_status_1(tmp_path, capsys, monkeypatch):
+    from escs import sweep
+
+    def dies(*args, **kwargs):
+        raise sweep.SweepError(
+            "sweep stopped: a worker process died 3 times (killed, or out of memory); the "
+            "parts already written are complete; run the same command again to resume"
+        )
+
+    monkeypatch.setattr(sweep, "run_sweep", dies)
+    path = tmp_path / "s.toml"
+    path.write_text("[grid]\nspeed = [20.0]\n")
+    assert run("sweep", str(path), "--out", str(tmp_path / "o"))[0] == 1
+    err = capsys.readouterr().err
+    assert err.startswith("escs: error: sweep stopped: a worker process died 3 times")
+    assert err.count("\n") == 1

@@ -1,5 +1,8 @@
 """Fitting the crash model to data (Eqs. 6-7): synthetic data, pulses, bad files."""
 
+import dataclasses
+import json
+import math
 from importlib import resources
 
 import numpy as np
@@ -7,6 +10,7 @@ import pytest
 
 from escs.crashtest import (
     CrashTest,
+    LpmComparison,
     crash_test_from_pulse,
     fit_crash_test,
     read_crash_csv,
@@ -111,7 +115,7 @@ def write(tmp_path, text, name="data.csv"):
             r"^Invalid file 'data.csv' row 3, column deformation: 'nan' must be finite\.$",
         ),
         (
-            "deformation,force\n0.1,1\n0.2\n0.3,3\n",
+            "deformation,force\n0.1,1\n0.2,\n0.3,3\n",
             {},
             r"^Invalid file 'data.csv' row 3, column force: '' is not a number\.$",
         ),
@@ -250,6 +254,97 @@ def test_pre_trigger_samples_are_left_out(tmp_path):
 def test_json_has_no_nan():
     time, acceleration, _ = synthetic_pulse()
     fit = fit_crash_test(crash_test_from_pulse(time, acceleration, mass=MASS, speed=SPEED))
-    import json
+    data = fit.to_dict()
+    assert json.loads(json.dumps(data, allow_nan=False)) == data
+    # A discrepancy without data to divide by is NaN in the fit, null in the JSON.
+    undefined = LpmComparison(quantity="duration", data=0.0, lpm=0.05, discrepancy=math.nan)
+    with_nan = dataclasses.replace(fit, comparison=(*fit.comparison[:3], undefined))
+    data = with_nan.to_dict()
+    assert data["comparison"][3] == {
+        "quantity": "duration",
+        "data": 0.0,
+        "lpm": 0.05,
+        "discrepancy": None,
+    }
+    assert data["comparison"][:3] == fit.to_dict()["comparison"][:3]
+    json.dumps(data, allow_nan=False)  # raises on a NaN or an infinity
 
-    json.dumps(fit.to_dict(), allow_nan=False)
+
+@pytest.mark.parametrize(
+    ("text", "match"),
+    [
+        (
+            "deformation,force\n0.1,1\n0.2,2,9\n0.3,3\n",
+            r"^Invalid file 'data.csv' row 3: has 3 fields but the header has 2; every row "
+            r"must have as many fields as the header\.$",
+        ),
+        (
+            "deformation,force\n0.1,1\n0.2\n0.3,3\n",
+            r"^Invalid file 'data.csv' row 3: has 1 fields but the header has 2;",
+        ),
+        (  # a trailing comma is an extra (empty) field
+            "deformation,force\n0.1,1\n0.2,2\n0.3,3,\n",
+            r"^Invalid file 'data.csv' row 4: has 3 fields but the header has 2;",
+        ),
+        (  # in a column that is otherwise ignored, too
+            "time,acceleration,note\n0,-1,a\n0.001,-2\n0.002,-3,c\n",
+            r"^Invalid file 'data.csv' row 3: has 2 fields but the header has 3;",
+        ),
+        (  # blank lines are skipped, but counted in the row number
+            "deformation,force\n\n0.1,1\n\n0.2,2\n0.3,3,4,5\n",
+            r"^Invalid file 'data.csv' row 6: has 4 fields but the header has 2;",
+        ),
+    ],
+)
+def test_rows_must_have_the_header_s_fields(tmp_path, text, match):
+    with pytest.raises(ValueError, match=match):
+        read_crash_csv(write(tmp_path, text), mass=1.0, speed=1.0)
+
+
+@pytest.mark.parametrize(
+    ("text", "match"),
+    [
+        (
+            "deformation,force\n0.0,1\n0.1,2\n0.2,3\n0.4,4\n0.3,5\n0.5,6\n",
+            r"^Invalid file 'data.csv' row 6, column deformation: 0.3 is below the previous "
+            r"row's 0.4; rows must be in order of increasing deformation\.$",
+        ),
+        (  # the line in the file, blank lines included
+            "deformation,force\n0.2,1\n\n0.1,2\n0.3,3\n",
+            r"^Invalid file 'data.csv' row 4, column deformation: 0.1 is below the previous "
+            r"row's 0.2;",
+        ),
+        (  # a cell that is not a number is named first
+            "deformation,force\n0.2,1\n0.1,2\n0.3,x\n",
+            r"^Invalid file 'data.csv' row 4, column force: 'x' is not a number\.$",
+        ),
+    ],
+)
+def test_deformation_must_not_decrease(tmp_path, text, match):
+    with pytest.raises(ValueError, match=match):
+        read_crash_csv(write(tmp_path, text))
+
+
+def test_out_of_order_rows_are_rejected_not_sorted(tmp_path):
+    # The shipped data with two rows exchanged: rejected at the second of them.
+    lines = shipped("synthetic-barrier-force-deformation.csv").read_text().splitlines()
+    lines[7], lines[8] = lines[8], lines[7]
+    path = write(tmp_path, "\n".join(lines) + "\n")
+    with pytest.raises(ValueError, match=r"^Invalid file 'data.csv' row 9, column deformation: "):
+        read_crash_csv(path)
+
+
+def test_equal_deformations_are_in_order(tmp_path):
+    # Non-decreasing: a repeated deformation (a plateau of the data) is accepted.
+    test = read_crash_csv(write(tmp_path, "deformation,force\n0,1\n0.1,2\n0.1,2.5\n0.2,3\n"))
+    assert test.deformation.tolist() == [0.0, 0.1, 0.1, 0.2]
+    assert test.force.tolist() == [1.0, 2.0, 2.5, 3.0]
+
+
+@pytest.mark.parametrize(
+    "name", ["synthetic-barrier-force-deformation.csv", "synthetic-barrier-pulse.csv"]
+)
+def test_shipped_files_are_in_order_with_full_rows(name):
+    test = read_crash_csv(shipped(name), mass=MASS, speed=SPEED)
+    assert np.all(np.diff(test.deformation) >= 0)
+    assert test.deformation.size > 1000

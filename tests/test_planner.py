@@ -1,5 +1,6 @@
 """The planner: exact contacts, severity per contact, policies, reference agreement."""
 
+import itertools
 from pathlib import Path
 
 import numpy as np
@@ -7,6 +8,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from escs._validation import MAX_CANDIDATES, MAX_OBSTACLES
 from escs.planner import (
     Obstacle,
     PlanScenario,
@@ -308,3 +310,100 @@ def test_along_path_keeps_the_geometric_distance_for_side_walls():
     assert hit.outcome == "contact"
     assert hit.impact_speed == pytest.approx(hit.geometric_impact_speed)
     assert hit.impact_speed < 12.0
+
+
+@pytest.mark.parametrize(
+    ("args", "size"),
+    [
+        ((-10.0, 10.0, 0.002), 10_001),  # exactly the limit
+        ((-1.0, 1.0, 0.3), 8),  # 0 added off the grid
+    ],
+)
+def test_steering_grid_up_to_the_limit(args, size):
+    assert len(steering_grid(*args)) == size <= MAX_CANDIDATES
+
+
+@pytest.mark.parametrize(
+    ("args", "step"),
+    [
+        ((-10.0, 10.0, 0.001), "0.001"),  # 20,001 steps
+        ((-10.0, 10.0, 5e-324), "5e-324"),  # an infinite number of steps
+        ((-10.0, 9.999, 0.0019999), "0.0019999"),  # 10,001 steps, then 0 added
+    ],
+)
+def test_steering_grid_rejects_too_many_paths(args, step):
+    with pytest.raises(
+        ValueError,
+        match=rf"^Invalid steering_step_deg {step}: gives more than 10,001 paths "
+        r"\(the documented limit\)\.$",
+    ):
+        steering_grid(*args)
+
+
+def test_plan_scenario_accepts_the_limits():
+    base = _fields(figure_1_scenario())
+    angles = tuple(np.linspace(-0.17, 0.17, MAX_CANDIDATES))
+    assert len(PlanScenario(**{**base, "steering_angles": angles}).steering_angles) == 10_001
+    walls = tuple(
+        Obstacle(kind="barrier", x=10.0 + i, depth=0.5, y_min=-1.0, y_max=1.0)
+        for i in range(MAX_OBSTACLES)
+    )
+    assert len(PlanScenario(**{**base, "obstacles": walls}).obstacles) == 10_000
+
+
+@pytest.mark.parametrize(
+    ("changes", "match"),
+    [
+        (  # the length is checked before any angle: these would fail one by one
+            {"steering_angles": ("left",) * (MAX_CANDIDATES + 1)},
+            r"^Invalid steering_angles length 10,002: must be <= 10,001 candidates "
+            r"\(the documented limit\)\.$",
+        ),
+        (  # an endless generator is never drawn beyond the limit
+            {"steering_angles": itertools.repeat(0.0)},
+            r"^Invalid steering_angles length > 10,001: must be <= 10,001 candidates "
+            r"\(the documented limit\)\.$",
+        ),
+        (  # ... nor are the obstacles inspected
+            {"obstacles": ["wall"] * (MAX_OBSTACLES + 1)},
+            r"^Invalid obstacles length 10,001: must be <= 10,000 obstacles "
+            r"\(the documented limit\)\.$",
+        ),
+        (
+            {"obstacles": iter(["wall"] * (MAX_OBSTACLES + 1))},
+            r"^Invalid obstacles length > 10,000: must be <= 10,000 obstacles",
+        ),
+    ],
+)
+def test_plan_scenario_rejects_too_many(changes, match):
+    with pytest.raises(ValueError, match=match):
+        PlanScenario(**{**_fields(figure_1_scenario()), **changes})
+
+
+def test_a_generator_within_the_limits_is_accepted():
+    base = _fields(figure_1_scenario())
+    scenario = PlanScenario(
+        **{
+            **base,
+            "steering_angles": (a for a in (0.0, 0.1)),
+            "obstacles": iter(base["obstacles"]),
+        }
+    )
+    assert scenario.steering_angles == (0.0, 0.1)
+    assert scenario.obstacles == base["obstacles"]
+
+
+@pytest.mark.parametrize(
+    ("policy", "reason"),
+    [
+        ("utilitarian", "utilitarian: +0.00 deg is the only option (cost 834.2)"),
+        ("deontological", "deontological: +0.00 deg is the only option (steering 0 rad)"),
+        ("maximin", "maximin: +0.00 deg is the only option (417.1 per person)"),
+    ],
+)
+def test_one_candidate_plan_reads_well(policy, reason):
+    scenario = figure_1_scenario(20.0, 2, 2, steering_angles=(0.0,), policy=policy)
+    for result in (plan(scenario), plan_reference(scenario)):
+        assert (result.chosen, result.reason) == (0, reason)
+        assert result.decision.contact_kind == "barrier"
+        assert result.to_dict()["reason"] == reason

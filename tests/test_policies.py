@@ -47,6 +47,43 @@ def test_utilitarian_tie_keeps_course():
     assert choose(Utilitarian(rtol=0.0), close).index == 1
 
 
+@pytest.mark.parametrize(
+    ("policy", "reason"),
+    [
+        ("utilitarian", "utilitarian: pedestrians is the only option (cost 476.4)"),
+        ("deontological", "deontological: pedestrians is the only option (steering 0.15 rad)"),
+        ("maximin", "maximin: pedestrians is the only option (238.2 per person)"),
+    ],
+)
+def test_one_option_reads_as_the_only_option(policy, reason):
+    choice = choose(policy, [WALKERS])
+    assert choice == Choice(0, reason)
+    assert "<" not in choice.reason
+    assert "()" not in choice.reason
+
+
+@pytest.mark.parametrize(
+    ("policy", "reason"),
+    [
+        ("utilitarian", "utilitarian: pedestrians has the lowest cost (476.4 < barrier 834.2)"),
+        (
+            "deontological",
+            "deontological: stays on course (barrier, steering 0 rad) whatever the costs",
+        ),
+        ("maximin", "maximin: pedestrians has the least-bad worst-off person (238.2 per person)"),
+    ],
+)
+def test_two_options_keep_their_reasons(policy, reason):
+    assert choose(policy, [BARRIER, WALKERS]).reason == reason
+
+
+def test_utilitarian_reason_names_the_runner_up_among_many():
+    options = [OptionView(f"o{i}", 0.01 * i, 1, 10.0 + i) for i in range(4)]
+    choice = choose("utilitarian", options)
+    assert choice.index == 0
+    assert choice.reason == "utilitarian: o0 has the lowest cost of 4 (10; next o1 11)"
+
+
 def test_user_function_policy():
     def fewest_people(options):
         return min(range(len(options)), key=lambda i: options[i].people)

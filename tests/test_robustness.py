@@ -55,7 +55,18 @@ def test_regret_is_the_mean_extra_cost():
         ({"confidence": 1.0}, r"^Invalid confidence 1.0: must be within \(0, 1\)"),
         ({"seed": -3}, r"^Invalid seed -3"),
         ({"convention": "x"}, r"^Invalid convention 'x'"),
-        ({"speed_sd": 1e6}, r"^Invalid speed_sd 1000000.0: too many samples fall outside"),
+        ({"speed_sd": 1e6}, r"^Invalid speed_sd 1000000.0: must be <= the nominal speed 20 "),
+        ({"speed_sd": 1e300}, r"^Invalid speed_sd 1e\+300: must be <= the nominal speed 20 "),
+        (
+            {"distance_sd": 1e200},
+            r"^Invalid distance_sd 1e\+200: must be <= the nominal distance 10 \[m\]\.$",
+        ),
+        ({"mass_sd": 2000.0}, r"^Invalid mass_sd 2000.0: must be <= the nominal laden mass 1407 "),
+        ({"stiffness_rsd": 1.5}, r"^Invalid stiffness_rsd 1.5: must be <= the nominal relative "),
+        (
+            {"samples": 10**12},
+            r"^Invalid samples 1,000,000,000,000: must be <= 100,000,000 samples \(the documented",
+        ),
     ],
 )
 def test_rejects(kwargs, match):
@@ -115,6 +126,15 @@ def test_cli(capsys):
     assert "Sensitivity" in out.getvalue()
     for argv, message in (
         (["--samples", "0"], "Invalid samples 0: must be a whole number >= 1."),
+        (
+            ["--samples", "1000000000000"],
+            "Invalid samples 1,000,000,000,000: must be <= 100,000,000 samples (the documented "
+            "limit).",
+        ),
+        (
+            ["--distance-sd", "1e200"],
+            "Invalid distance_sd 1e+200: must be <= the nominal distance 10 [m].",
+        ),
         (["--speed-sd", "-1"], "Invalid speed_sd -1.0: must be finite and >= 0 [m/s]."),
     ):
         status = main(

@@ -1,11 +1,16 @@
 """Scenario files (TOML): the documented keys, and every bad key named in one line."""
 
 import io
+import math
+import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 
+from escs._validation import MAX_CANDIDATES, MAX_OBSTACLES
 from escs.cli import main
+from escs.planner import plan
 from escs.scenario_file import load_scenario, parse_scenario
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
@@ -206,3 +211,168 @@ def test_plan_plot_bad_target(tmp_path, capsys):
     )
     assert status == 2
     assert "Invalid plot" in capsys.readouterr().err
+
+
+def with_planner(lines):
+    """The documented example with other [planner] keys."""
+    grid = "steering_min_deg = -10.0\nsteering_max_deg = 10.0\nsteering_step_deg = 0.5\n"
+    return ISSUE_EXAMPLE.replace(grid, lines + "\n", 1)
+
+
+def test_one_listed_angle_plans_with_a_readable_reason():
+    scenario = parse_scenario(with_planner("steering_deg = [0.0]"), source="s.toml")
+    assert scenario.steering_angles == (0.0,)
+    result = plan(scenario)
+    assert result.reason == "utilitarian: +0.00 deg is the only option (cost 834.2)"
+
+
+def test_listed_angles_are_sorted_and_converted():
+    scenario = parse_scenario(with_planner("steering_deg = [8.594, 0, -2.5]"))
+    assert scenario.steering_angles == tuple(math.radians(d) for d in (-2.5, 0.0, 8.594))
+
+
+def test_listed_angles_up_to_the_limit():
+    angles = ", ".join(repr(float(d)) for d in np.linspace(-10.0, 10.0, MAX_CANDIDATES))
+    scenario = parse_scenario(with_planner(f"steering_deg = [{angles}]"))
+    assert len(scenario.steering_angles) == 10_001
+
+
+@pytest.mark.parametrize(
+    ("planner", "message"),
+    [
+        (
+            "steering_deg = [1.0, 1.0]",
+            "Invalid planner.steering_deg[1] 1.0 in s.toml: repeats steering_deg[0]; angles "
+            "must be distinct.",
+        ),
+        (
+            "steering_deg = [1, 0.5, 1.0]",  # the same angle, written as an integer
+            "Invalid planner.steering_deg[2] 1.0 in s.toml: repeats steering_deg[0]; angles "
+            "must be distinct.",
+        ),
+        (
+            "steering_deg = [0.0, -0.0]",
+            "Invalid planner.steering_deg[1] -0.0 in s.toml: repeats steering_deg[0];",
+        ),
+        (
+            "steering_deg = [0.0, 12.0]",
+            "Invalid planner.steering_deg[1] 12.0 in s.toml: must be a finite number within "
+            "[-10, 10] [deg].",
+        ),
+        (
+            "steering_deg = [inf]",
+            "Invalid planner.steering_deg[0] inf in s.toml: must be a finite number",
+        ),
+        (
+            "steering_deg = [0.0, nan]",
+            "Invalid planner.steering_deg[1] nan in s.toml: must be a finite number",
+        ),
+        (
+            'steering_deg = [0.0, "left"]',
+            "Invalid planner.steering_deg[1] 'left' in s.toml: must be a finite number",
+        ),
+        (
+            "steering_deg = []",
+            "Invalid planner.steering_deg [] in s.toml: must be a non-empty list of numbers.",
+        ),
+        (
+            "steering_deg = [0.0]\nsteering_min_deg = -10.0",
+            "Invalid planner.steering_min_deg -10.0 in s.toml: give either steering_deg or "
+            "the min/max/step grid, not both.",
+        ),
+        (
+            "steering_step_deg = 0.001",
+            "Invalid planner.steering_step_deg 0.001 in s.toml: gives more than 10,001 paths "
+            "(the documented limit).",
+        ),
+        (
+            "steering_step_deg = 5e-324",
+            "Invalid planner.steering_step_deg 5e-324 in s.toml: gives more than 10,001 paths "
+            "(the documented limit).",
+        ),
+        (  # 10,001 steps, and 0 is not among them: the grid's own count, file named
+            "steering_min_deg = -10.0\nsteering_max_deg = 9.999\nsteering_step_deg = 0.0019999",
+            "Invalid steering_step_deg 0.0019999: gives more than 10,001 paths "
+            "(the documented limit). (s.toml)",
+        ),
+    ],
+)
+def test_bad_steering(tmp_path, capsys, planner, message):
+    path = tmp_path / "s.toml"
+    path.write_text(with_planner(planner))
+    with pytest.raises(ValueError, match=r"^Invalid ") as error:
+        load_scenario(path)
+    assert str(error.value).startswith(message)
+    assert main(["plan", str(path)], stdout=io.StringIO()) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"escs: error: {message}")
+    assert err.count("\n") == 1
+
+
+@pytest.mark.parametrize("value", ['"left"', "1e3"])
+def test_too_many_listed_angles_are_counted_before_they_are_read(value):
+    # 10,002 entries, each of them invalid: the length is the first thing checked.
+    listed = ", ".join([value] * (MAX_CANDIDATES + 1))
+    message = (
+        "Invalid planner.steering_deg list of 10,002 angles in s.toml: must hold <= 10,001 "
+        "angles (the documented limit)."
+    )
+    with pytest.raises(ValueError, match=rf"^{re.escape(message)}$"):
+        parse_scenario(with_planner(f"steering_deg = [{listed}]"), source="s.toml")
+
+
+def test_too_many_obstacles_are_counted_before_they_are_built():
+    # 10,001 tables, each of them invalid: the length is the first thing checked.
+    tree = '[[obstacles]]\nkind = "tree"\n'
+    text = ISSUE_EXAMPLE + tree * (MAX_OBSTACLES - 1)
+    message = (
+        "Invalid obstacles list of 10,001 obstacles in s.toml: must hold <= 10,000 obstacles "
+        "(the documented limit)."
+    )
+    with pytest.raises(ValueError, match=rf"^{re.escape(message)}$"):
+        parse_scenario(text, source="s.toml")
+    # One fewer: the tables are read, and the first bad one is named.
+    with pytest.raises(ValueError, match=r"^Invalid obstacles\[2\]\.kind 'tree' in s\.toml"):
+        parse_scenario(text.replace(tree, "", 1), source="s.toml")
+
+
+NUMBER_KEYS = [
+    # (text in the example, the line with the number replaced, the key as named)
+    ("speed = 20.0", "speed = {}", "vehicle.speed"),
+    ("occupants = 2", "occupants = 2\nlength = {}", "vehicle.length"),
+    ("occupants = 2", "occupants = 2\nwidth = {}", "vehicle.width"),
+    ("occupants = 2", "occupants = 2\nfront_overhang = {}", "vehicle.front_overhang"),
+    ("lane_width = 3.5", "lane_width = {}", "road.lane_width"),
+    ("steering_min_deg = -10.0", "steering_min_deg = {}", "planner.steering_min_deg"),
+    ("steering_max_deg = 10.0", "steering_max_deg = {}", "planner.steering_max_deg"),
+    ("steering_step_deg = 0.5", "steering_step_deg = {}", "planner.steering_step_deg"),
+    ("steering_step_deg = 0.5", "steering_step_deg = 0.5\nclearance = {}", "planner.clearance"),
+    (
+        "steering_step_deg = 0.5",
+        "steering_step_deg = 0.5\nrestitution = {}",
+        "planner.restitution",
+    ),
+    ('kind = "barrier"\nx = 10.0', 'kind = "barrier"\nx = {}', "obstacles[0].x"),
+    ("depth = 0.5", "depth = {}", "obstacles[0].depth"),
+    ("x = 10.0\nlane = 1", "x = 10.0\ny_min = {}\ny_max = 5.25", "obstacles[1].y_min"),
+    ("x = 10.0\nlane = 1", "x = 10.0\ny_min = 1.75\ny_max = {}", "obstacles[1].y_max"),
+]
+
+
+@pytest.mark.parametrize("value", ["inf", "-inf", "nan", "+inf"])
+@pytest.mark.parametrize(("old", "new", "key"), NUMBER_KEYS, ids=[k for *_, k in NUMBER_KEYS])
+def test_non_finite_numbers_are_named_as_given(old, new, key, value):
+    text = bad((old, new.format(value)))
+    shown = value.removeprefix("+")  # TOML's +inf is Python's inf
+    message = f"Invalid {key} {shown} in x.toml: must be finite."
+    with pytest.raises(ValueError, match=rf"^{re.escape(message)}$"):
+        parse_scenario(text, source="x.toml")
+
+
+def test_non_finite_speed_through_the_command_line(tmp_path, capsys):
+    path = tmp_path / "x.toml"
+    path.write_text(bad(("speed = 20.0", "speed = inf")))
+    assert main(["plan", str(path)], stdout=io.StringIO()) == 2
+    assert capsys.readouterr().err == (
+        "escs: error: Invalid vehicle.speed inf in x.toml: must be finite.\n"
+    )

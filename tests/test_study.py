@@ -89,3 +89,16 @@ def test_rejects(kwargs, match):
 def test_rejects_kinds(kwargs, match):
     with pytest.raises(TypeError, match=match):
         run_study(**kwargs)
+
+
+def test_study_size_is_bounded_before_any_work(capsys):
+    from escs.cli import main
+
+    speeds = [str(v) for v in range(1, 41)]
+    pedestrians = [str(n) for n in range(1001)]
+    argv = ["study", "--speeds", *speeds, "--occupants", "0", "1", "2", "--pedestrians"]
+    assert main([*argv, *pedestrians]) == 2
+    assert capsys.readouterr().err == (
+        "escs: error: Invalid rows 120,120: must be <= 100,000 rows of a study (the documented "
+        "limit).\n"
+    )

@@ -6,6 +6,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 
 import numpy as np
@@ -13,7 +14,16 @@ import pytest
 
 from escs.batch import evaluate
 from escs.cli import main
-from escs.sweep import load_study, parse_study, read_dataset, run_sweep
+from escs.sweep import (
+    Study,
+    check_part,
+    decision_map_of,
+    load_study,
+    parse_study,
+    read_dataset,
+    run_sweep,
+    steering_grid_of,
+)
 
 STUDY = """
 [grid]
@@ -279,3 +289,382 @@ def test_evaluate_at_the_top_level():
     assert escs.evaluate([20.0], 2, 2).decision_names.tolist() == ["pedestrians"]
     with pytest.raises(AttributeError, match="no attribute 'evaluat'"):
         escs.evaluat  # noqa: B018
+
+
+# --------------------------------------------------------------------------------------
+# Issue 8: one study per folder, damaged parts, workers, interrupts, limits
+# --------------------------------------------------------------------------------------
+
+SMALL = STUDY.replace("num = 41", "num = 5")
+
+
+def _reference_summary(study, directory):
+    """The summary computed from the whole decision grid at once."""
+    steer = steering_grid_of(study, directory)
+    changes = np.diff(steer.astype(np.int8), axis=-1) != 0
+    speeds = np.asarray(study.speed)
+    shares, counts, flips = {}, {}, []
+    for c, convention in enumerate(study.conventions):
+        for p, policy in enumerate(study.policies):
+            key = f"{convention}/{policy}"
+            share = float(steer[c, p].mean())
+            shares[key] = {"pedestrians": share, "barrier": 1.0 - share}
+            counts[key] = int(changes[c, p].sum())
+            for o, n, d in np.argwhere(changes[c, p].any(axis=-1)):
+                where = np.flatnonzero(changes[c, p, o, n, d])
+                flips.append(
+                    {
+                        "convention": convention,
+                        "policy": policy,
+                        "occupants": study.occupants[o],
+                        "pedestrians": study.pedestrians[n],
+                        "distance": study.distance[d],
+                        "speeds": ((speeds[where] + speeds[where + 1]) / 2).tolist(),
+                    }
+                )
+    return shares, counts, flips
+
+
+@pytest.mark.parametrize("chunk_size", [700, 41, 1, 100_000])
+def test_streamed_summary_equals_the_whole_grid(tmp_path, chunk_size):
+    study = parse_study(STUDY.replace("chunk_size = 700", f"chunk_size = {chunk_size}"))
+    if chunk_size == 1:
+        study = parse_study(SMALL.replace("chunk_size = 700", "chunk_size = 1"))
+    result = run_sweep(study, tmp_path, progress=False)
+    shares, counts, flips = _reference_summary(study, tmp_path)
+    assert result.summary["shares"] == shares
+    assert result.summary["flips_along_speed"] == counts
+    assert result.summary["flips"] == flips
+    assert result.summary["flip_lines"] == len(flips)
+    assert result.summary["flips_truncated"] is False
+
+
+def test_decision_map_streams_and_strides(study, tmp_path):
+    run_sweep(study, tmp_path, progress=False)
+    whole = steering_grid_of(study, tmp_path)
+    full = decision_map_of(study, tmp_path)
+    np.testing.assert_array_equal(full.steer, whole[:, :, :, :, 0, :])
+    strided = decision_map_of(study, tmp_path, most=4)
+    pick = [0, 13, 27, 40]  # evenly strided, first and last kept
+    assert strided.speeds.tolist() == [study.speed[i] for i in pick]
+    np.testing.assert_array_equal(strided.steer, whole[:, :, :, [0, 1, 3, 4], 0, :][..., pick])
+
+
+def _hold_lock(folder):
+    """Hold a sweep's folder lock from another process; return it once held."""
+    folder.mkdir(parents=True, exist_ok=True)
+    code = (
+        "import fcntl, json, os, sys, time\n"
+        f"fd = os.open({str(folder / '.escs-sweep.lock')!r}, os.O_RDWR | os.O_CREAT)\n"
+        "fcntl.flock(fd, fcntl.LOCK_EX)\n"
+        "os.write(fd, json.dumps({'pid': os.getpid(), 'host': 'h', 'since': 'now'}).encode())\n"
+        "print('held', flush=True)\n"
+        "sys.stdin.read()\n"
+    )
+    holder = subprocess.Popen(
+        [sys.executable, "-c", code], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True
+    )
+    assert holder.stdout.readline() == "held\n"
+    return holder
+
+
+def test_a_second_run_on_a_held_folder_exits_naming_the_holder(tmp_path, capsys):
+    path = tmp_path / "s.toml"
+    path.write_text(SMALL)
+    holder = _hold_lock(tmp_path / "out")
+    try:
+        status = main(["sweep", str(path), "--out", str(tmp_path / "out")], stdout=io.StringIO())
+        err = capsys.readouterr().err
+        assert status == 2
+        assert err == (
+            f"escs: error: Invalid out {str(tmp_path / 'out')!r}: another escs sweep (pid "
+            f"{holder.pid} on 'h' since now) is writing there; wait for it (--wait) or use "
+            "another folder.\n"
+        )
+        assert not list((tmp_path / "out").glob("part-*"))
+        assert not (tmp_path / "out" / "_study.json").exists()
+    finally:
+        holder.communicate("")
+
+
+def test_wait_waits_for_the_holder(study, tmp_path):
+    holder = _hold_lock(tmp_path)
+    results = []
+    waiting = threading.Thread(
+        target=lambda: results.append(run_sweep(study, tmp_path, progress=False, wait=True))
+    )
+    waiting.start()
+    time.sleep(0.5)
+    assert waiting.is_alive()  # still waiting
+    assert not list(tmp_path.glob("part-*"))
+    holder.communicate("")
+    waiting.join(timeout=120)
+    assert results[0].computed == study.chunks
+
+
+def test_two_studies_started_together_never_mix(tmp_path):
+    first, second = tmp_path / "a.toml", tmp_path / "b.toml"
+    first.write_text(SMALL)
+    second.write_text(SMALL.replace("distance = [10.0, 12.5]", "distance = [10.0, 15.0]"))
+    out = tmp_path / "c"
+    runs = [
+        subprocess.Popen(
+            [sys.executable, "-m", "escs", "sweep", str(p), "--out", str(out)],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        for p in (first, second)
+    ]
+    outcomes = [(run.wait(timeout=300), run.stderr.read()) for run in runs]
+    for run in runs:
+        run.stderr.close()
+    assert sorted(status for status, _ in outcomes) == [0, 2]
+    won, lost = (first, second) if outcomes[0][0] == 0 else (second, first)
+    message = next(err for status, err in outcomes if status == 2)
+    assert message.count("\n") == 1
+    assert "another escs sweep" in message or "holds the chunks of a different study" in message
+    study = load_study(won)
+    assert json.loads((out / "_study.json").read_text())["fingerprint"] == study.fingerprint()
+    table = read_dataset(out)
+    assert table.num_rows == study.rows
+    assert sorted(set(table["distance"].to_pylist())) == list(study.distance)
+    assert lost != won
+
+
+def test_damaged_parts_are_recomputed_and_named(study, local, tmp_path):
+    run_sweep(study, tmp_path, progress=False)
+    part = tmp_path / "part-000005.parquet"
+    os.truncate(part, 100)
+    (tmp_path / "part-000007.parquet").write_bytes((tmp_path / "part-000001.parquet").read_bytes())
+    (tmp_path / "part-000010.parquet").write_bytes(b"")
+    result = run_sweep(study, tmp_path, progress=False)
+    assert result.computed == 3
+    assert set(result.repaired) == {
+        "part-000005.parquet",
+        "part-000007.parquet",
+        "part-000010.parquet",
+    }
+    assert result.repaired["part-000005.parquet"].startswith("unreadable (")
+    assert result.repaired["part-000007.parquet"] == (
+        "column speed does not hold its chunk's grid values"
+    )
+    assert read_dataset(tmp_path).equals(local)
+    assert run_sweep(study, tmp_path, progress=False).repaired == {}
+
+
+def test_check_part_reasons(study, tmp_path):
+    import pyarrow.parquet as pq
+
+    run_sweep(study, tmp_path, progress=False)
+    assert check_part(study, 3, tmp_path) is None
+    table = pq.read_table(tmp_path / "part-000003.parquet")
+    pq.write_table(table.slice(0, 10), tmp_path / "part-000003.parquet")
+    assert check_part(study, 3, tmp_path) == "holds 10 rows, not its chunk's 700"
+    pq.write_table(table.drop_columns(["decision"]), tmp_path / "part-000003.parquet")
+    assert check_part(study, 3, tmp_path) == "columns differ from the dataset's"
+
+
+def test_cli_says_what_it_repaired(tmp_path):
+    path = tmp_path / "s.toml"
+    path.write_text(SMALL)
+    out = tmp_path / "out"
+    assert main(["sweep", str(path), "--out", str(out)], stdout=io.StringIO()) == 0
+    os.truncate(out / "part-000000.parquet", 100)
+    text = io.StringIO()
+    assert main(["sweep", str(path), "--out", str(out)], stdout=text) == 0
+    assert "Repaired part-000000.parquet: unreadable (" in text.getvalue()
+    assert "(1 computed now, 1 already there)" in text.getvalue()
+
+
+def _children(pid):
+    import psutil
+
+    return psutil.Process(pid).children(recursive=True)
+
+
+def _wait_for_parts(out, count=1, timeout=180):
+    """Wait until ``count`` parts are written: the workers are computing."""
+    deadline = time.time() + timeout
+    while len(list(out.glob("part-*.parquet"))) < count:
+        assert time.time() < deadline, "no part was written"
+        time.sleep(0.02)
+
+
+def _sweep_process(path, out, *options, session=False):
+    return subprocess.Popen(
+        [sys.executable, "-m", "escs", "sweep", str(path), "--out", str(out), *options],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=session,
+    )
+
+
+LONG = STUDY.replace("num = 41", "num = 2000").replace("chunk_size = 700", "chunk_size = 20000")
+
+
+def test_a_killed_pool_worker_is_retried(tmp_path):
+    path = tmp_path / "s.toml"
+    path.write_text(LONG)
+    process = _sweep_process(path, tmp_path / "out", "--backend", "processes", "--workers", "2")
+    _wait_for_parts(tmp_path / "out")
+    worker = next(c for c in _children(process.pid) if "spawn_main" in " ".join(c.cmdline()))
+    worker.kill()
+    out, err = process.communicate(timeout=300)
+    assert process.returncode == 0, err
+    assert "A worker process died; its chunks were computed again (1 retry)" in out
+    study = load_study(path)
+    assert read_dataset(tmp_path / "out").num_rows == study.rows
+    assert all(check_part(study, i, tmp_path / "out") is None for i in range(study.chunks))
+
+
+def test_workers_die_with_their_killed_parent(tmp_path):
+    import psutil
+
+    path = tmp_path / "s.toml"
+    path.write_text(LONG)
+    process = _sweep_process(path, tmp_path / "out", "--backend", "processes", "--workers", "2")
+    _wait_for_parts(tmp_path / "out")
+    family = _children(process.pid)
+    assert len(family) >= 2
+    process.kill()
+    process.communicate()
+    _, alive = psutil.wait_procs(family, timeout=60)
+    assert not alive, [p.cmdline() for p in alive]
+
+
+@pytest.mark.parametrize(
+    "options",
+    [
+        ("--backend", "local"),
+        ("--backend", "processes", "--workers", "2"),
+        ("--backend", "dask", "--local-cluster", "2"),
+    ],
+)
+def test_ctrl_c_is_one_line_and_130_on_every_backend(tmp_path, options):
+    import psutil
+
+    path = tmp_path / "s.toml"
+    path.write_text(LONG)
+    process = _sweep_process(path, tmp_path / "out", *options, session=True)
+    _wait_for_parts(tmp_path / "out")
+    family = _children(process.pid)
+    os.killpg(process.pid, signal.SIGINT)  # as a terminal's Ctrl-C: the whole group
+    _, err = process.communicate(timeout=120)
+    assert process.returncode == 130
+    assert err == "escs: interrupted; files already written are complete\n"
+    _, alive = psutil.wait_procs(family, timeout=60)
+    assert not alive
+
+
+def test_worker_counts_are_bounded_by_the_machine(tmp_path, capsys):
+    from escs._validation import available_cores
+
+    path = tmp_path / "s.toml"
+    path.write_text(SMALL)
+    out = str(tmp_path / "out")
+    cores = available_cores()
+    for argv, field in (
+        (["--backend", "dask", "--local-cluster", "1000"], "local_cluster"),
+        (["--backend", "processes", "--workers", "1000"], "workers"),
+    ):
+        assert main(["sweep", str(path), "--out", out, *argv], stdout=io.StringIO()) == 2
+        err = capsys.readouterr().err
+        assert err == (
+            f"escs: error: Invalid {field} 1000: must be <= {cores} (the cores this machine "
+            "has).\n"
+        )
+    assert main(["sweep", str(path), "--out", out, "--workers", "2"], stdout=io.StringIO()) == 2
+    assert capsys.readouterr().err == (
+        "escs: error: Invalid workers 2: only the processes backend takes workers (backend is "
+        "'local').\n"
+    )
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        (
+            ("num = 41", "num = 1000000000"),
+            "Invalid grid.speed.num 1000000000 in s.toml: must be <= 100,000 values per axis.",
+        ),
+        (
+            ("stop = 30.0", "stop = inf"),
+            "Invalid grid.speed.stop inf in s.toml: must be a finite number.",
+        ),
+        (
+            ("start = 10.0", "start = nan"),
+            "Invalid grid.speed.start nan in s.toml: must be a finite number.",
+        ),
+        (
+            ("distance = [10.0, 12.5]", "distance = {start = 1.0, stop = 50.0, num = 99999}"),
+            "Invalid grid (8,999,910,000 rows) in s.toml: must give <= 1,000,000,000 rows per "
+            "study.",
+        ),
+        (
+            ("chunk_size = 700", "chunk_size = 100000000"),
+            "Invalid sweep.chunk_size 100000000 in s.toml: must be <= 2,000,000 rows.",
+        ),
+        (
+            ("distance = [10.0, 12.5]", "distance = [10.0, inf]"),
+            "Invalid grid.distance inf in s.toml: every value must be a finite number.",
+        ),
+    ],
+)
+def test_oversized_or_non_finite_grids_are_refused_at_once(tmp_path, capsys, change, message):
+    path = tmp_path / "s.toml"
+    old, new = change
+    text = STUDY.replace(old, new, 1)
+    if "rows)" in message:
+        text = text.replace("num = 41", "num = 1000")
+    path.write_text(text)
+    start = time.perf_counter()
+    status = main(["sweep", str(path), "--out", str(tmp_path / "out")], stdout=io.StringIO())
+    assert time.perf_counter() - start < 5  # refused before any work
+    err = capsys.readouterr().err
+    assert status == 2
+    assert err == f"escs: error: {message}\n"
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_long_list_is_refused_by_its_length(tmp_path, capsys):
+    path = tmp_path / "s.toml"
+    speeds = ", ".join(["20.0"] * 100_001)
+    path.write_text(
+        STUDY.replace("speed = {start = 10.0, stop = 30.0, num = 41}", f"speed = [{speeds}]")
+    )
+    assert main(["sweep", str(path), "--out", str(tmp_path / "out")], stdout=io.StringIO()) == 2
+    assert capsys.readouterr().err == (
+        "escs: error: Invalid grid.speed (a list of 100,001 values) in s.toml: must hold <= "
+        "100,000 values per axis.\n"
+    )
+
+
+def test_study_limits_hold_in_the_library():
+    with pytest.raises(
+        ValueError, match=r"^Invalid rows 10,000,000,000: must be <= 1,000,000,000"
+    ):
+        Study(
+            speed=tuple(range(1, 100_001)),
+            distance=tuple(range(1, 100_001)),
+            occupants=(0,),
+            pedestrians=(0,),
+        )
+    with pytest.raises(ValueError, match=r"^Invalid chunk_size 0: must be a whole number >= 1"):
+        Study(speed=(10.0,), chunk_size=0)
+    with pytest.raises(ValueError, match=r"^Invalid len\(speed\) 0: must be a whole number >= 1"):
+        Study(speed=())
+
+
+@pytest.mark.parametrize("out", ["/proc/sweep", "afile/sub"])
+def test_unwritable_out_is_one_line(tmp_path, capsys, monkeypatch, out):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "afile").write_text("x")
+    path = tmp_path / "s.toml"
+    path.write_text(SMALL)
+    assert main(["sweep", str(path), "--out", out], stdout=io.StringIO()) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"escs: error: Invalid out {out!r}: cannot write there (")
+    assert err.count("\n") == 1

@@ -17,6 +17,8 @@ from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
+from escs._validation import check_file_size
+
 __all__ = ["read_text", "write_bytes", "write_csv", "write_json", "write_text"]
 
 
@@ -73,6 +75,7 @@ def read_text(path: Path, kind: str) -> str:
     kind : str
         What it should be, for messages (e.g. ``"TOML"``).
     """
+    check_file_size(path)
     try:
         return path.read_text(encoding="utf-8")
     except FileNotFoundError:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import numbers
+import os
 from collections.abc import Iterable
 from typing import Any
 
@@ -17,18 +18,63 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
+    "MAX_AXIS_VALUES",
+    "MAX_BENCH_SCENARIOS",
+    "MAX_CANDIDATES",
+    "MAX_CHUNK_ROWS",
     "MAX_COUNT",
+    "MAX_FILE_BYTES",
+    "MAX_GRID_ROWS",
+    "MAX_OBSTACLES",
+    "MAX_SAMPLES",
+    "MAX_STUDY_ROWS",
+    "RunError",
+    "available_cores",
     "check_choice",
     "check_count",
+    "check_file_size",
     "check_finite",
+    "check_limit",
     "check_positive",
     "check_range",
     "check_samples",
+    "check_workers",
 ]
 
 
 MAX_COUNT = 10**9
 """Largest number of people a count may hold (exact in float64 and int64)."""
+
+
+class RunError(RuntimeError):
+    """Work that could not finish through no fault of its input.
+
+    For example a worker process killed from outside.  Its message is one
+    line that says what happened and what was kept; the CLI prints it and
+    exits with status 1.
+    """
+
+
+# Limits on every count that sizes memory or time, checked before any work
+# starts; the library and the CLI share them (docs/limits.md lists them).
+MAX_CANDIDATES = 10_001
+"""Most candidate paths (steering angles) of one plan."""
+MAX_OBSTACLES = 10_000
+"""Most obstacles of one planning scenario."""
+MAX_STUDY_ROWS = 100_000
+"""Most rows of one ``escs study`` (held and printed whole; ``escs sweep`` streams)."""
+MAX_GRID_ROWS = 10**9
+"""Most rows of one sweep (about 10 GB of Parquet; minutes per core)."""
+MAX_AXIS_VALUES = 100_000
+"""Most values along one axis of a sweep's grid."""
+MAX_CHUNK_ROWS = 2_000_000
+"""Most rows of one sweep chunk (about 0.5 GB of working memory)."""
+MAX_SAMPLES = 10**8
+"""Most Monte Carlo samples of one robustness analysis (streamed)."""
+MAX_FILE_BYTES = 4 << 20
+"""Largest input file read (TOML scenario or study, CSV crash test): 4 MiB."""
+MAX_BENCH_SCENARIOS = 1 << 24
+"""Most scenarios of one ``escs bench`` batch run (about 1.7 GB)."""
 
 
 def _unit(unit: str) -> str:
@@ -305,3 +351,89 @@ def check_samples(
         if not np.all(np.isfinite(values)):
             raise ValueError(f"Invalid {name}: every sample must be finite.")
     return first, second
+
+
+def check_limit(name: str, value: Any, limit: int, *, minimum: int = 1, what: str = "") -> int:
+    """Check a size that bounds memory or time (a whole number).
+
+    Parameters
+    ----------
+    name : str
+        Field name used in the message.
+    value : int
+        The size asked for.
+    limit : int
+        Inclusive upper bound (one of the ``MAX_*`` limits).
+    minimum : int, optional
+        Inclusive lower bound.
+    what : str, optional
+        What the limit bounds, for the message (e.g. ``"rows"``).
+
+    Returns
+    -------
+    int
+        ``value``.
+
+    Raises
+    ------
+    ValueError
+        If ``value`` is not a whole number within ``minimum..limit``.
+    """
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise ValueError(f"Invalid {name} {value!r}: must be a whole number >= {minimum}.")
+    number = int(value)
+    if number < minimum:
+        raise ValueError(f"Invalid {name} {number!r}: must be a whole number >= {minimum}.")
+    if number > limit:
+        unit = f" {what}" if what else ""
+        raise ValueError(
+            f"Invalid {name} {number:,}: must be <= {limit:,}{unit} (the documented limit)."
+        )
+    return number
+
+
+def check_file_size(path: Any) -> None:
+    """Refuse an input file above :data:`MAX_FILE_BYTES` before reading it.
+
+    Raises
+    ------
+    ValueError
+        If the file is larger than the limit (a missing file is left to the
+        reader, which names it).
+    """
+    try:
+        size = os.stat(path).st_size
+    except OSError:
+        return
+    if size > MAX_FILE_BYTES:
+        raise ValueError(
+            f"Invalid file {str(path)!r}: {size:,} bytes; input files must be <= "
+            f"{MAX_FILE_BYTES:,} bytes (the documented limit)."
+        )
+
+
+def available_cores() -> int:
+    """Cores this process may run on (its CPU affinity where known)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):  # pragma: no cover - not Linux
+        return os.cpu_count() or 1
+
+
+def check_workers(name: str, value: Any) -> int:
+    """Check a worker count: ``1 .. available_cores()``.
+
+    Raises
+    ------
+    ValueError
+        If ``value`` is not a whole number, below 1, or above the cores this
+        machine gives the process.
+    """
+    cores = available_cores()
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or int(value) < 1:
+        raise ValueError(f"Invalid {name} {value!r}: must be a whole number >= 1.")
+    if int(value) > cores:
+        raise ValueError(
+            f"Invalid {name} {int(value)!r}: must be <= {cores} (the cores this machine has)."
+        )
+    return int(value)

@@ -33,6 +33,7 @@ from escs._tables import (
     study_table,
     summary_table,
 )
+from escs._validation import RunError
 from escs.crashtest import fit_crash_test, read_crash_csv
 from escs.parameters import CONVENTIONS, Convention, check_convention
 from escs.pipeline import METHODS, Decision, Scenario, decide
@@ -43,7 +44,45 @@ from escs.reproduction import Reproduction, reproduce
 from escs.scenario_file import load_scenario
 from escs.study import PAPER_OCCUPANTS, PAPER_PEDESTRIANS, PAPER_SPEEDS, run_study
 
-__all__ = ["main"]
+__all__ = ["main", "printable"]
+
+
+_CONTROL = re.compile("[\x00-\x08\x0b-\x1f\x7f-\x9f\u200e\u200f\u202a-\u202e\u2066-\u2069]")
+
+
+def printable(text: str) -> str:
+    r"""Escape control characters: terminal escapes, NUL, bidi.
+
+    Text read from files (a scenario's name, say) reaches the terminal only
+    through this: newlines and tabs stay, every other control character is
+    shown as its escape, so a file can neither retitle the window nor clear
+    the screen.
+
+    Examples
+    --------
+    >>> printable("a\x1b]0;pwned\x07\x1b[2J\x00b")
+    'a\\x1b]0;pwned\\x07\\x1b[2J\\x00b'
+    """
+    return _CONTROL.sub(
+        lambda m: f"\\x{ord(m[0]):02x}" if ord(m[0]) < 0x100 else f"\\u{ord(m[0]):04x}", text
+    )
+
+
+class _Printable(io.TextIOBase):
+    """A text stream that escapes control characters on the way out."""
+
+    def __init__(self, stream: TextIO) -> None:
+        self._stream = stream
+
+    def writable(self) -> bool:
+        return True
+
+    def write(self, text: str) -> int:
+        self._stream.write(printable(text))
+        return len(text)
+
+    def flush(self) -> None:
+        self._stream.flush()
 
 
 class UsageError(Exception):
@@ -86,11 +125,11 @@ def _number(field: str, unit: str) -> Callable[[str], float]:
     return parse
 
 
-def _count(field: str) -> Callable[[str], int | float]:
+def _count(field: str, noun: str = "") -> Callable[[str], int | float]:
     def parse(text: str) -> int | float:
         if not _NUMBER.fullmatch(text.strip()):
             raise argparse.ArgumentTypeError(
-                f"Invalid {field} {text!r}: must be a whole number of people."
+                f"Invalid {field} {text!r}: must be a whole number{noun}."
             )
         try:
             return int(text)
@@ -102,7 +141,13 @@ def _count(field: str) -> Callable[[str], int | float]:
 
 
 def _conventions(name: str) -> tuple[Convention, ...]:
-    return CONVENTIONS if name == "both" else (check_convention(name),)
+    if name == "both":
+        return CONVENTIONS
+    if name not in CONVENTIONS:
+        raise ValueError(
+            f"Invalid convention {name!r}: must be one of {', '.join(CONVENTIONS)}, both."
+        )
+    return (check_convention(name),)
 
 
 def _json(data: Any, out: TextIO) -> None:
@@ -345,19 +390,35 @@ def _format_plan(result: Plan) -> str:
     )
 
 
+_PLOT_FORMATS = ("png", "svg", "pdf")
+
+
+def _plot_target(text: str) -> tuple[Path, str]:
+    """The file ``--plot`` names and the format its suffix names."""
+    target = Path(text)
+    suffix = target.suffix.lower().removeprefix(".")
+    if not text.strip() or target.is_dir():
+        raise ValueError(f"Invalid plot {text!r}: must name a .png, .svg or .pdf file.")
+    if suffix not in _PLOT_FORMATS:
+        raise ValueError(
+            f"Invalid plot {text!r}: the suffix must be .png, .svg or .pdf (the format written)."
+        )
+    return target, suffix
+
+
 def _cmd_plan(args: argparse.Namespace, out: TextIO) -> int:
+    plot = _plot_target(args.plot) if args.plot is not None else None
     scenario = load_scenario(args.file)
     result = plan(scenario)
-    if args.plot is not None:
-        target = Path(args.plot)
-        if not args.plot.strip() or target.is_dir():
-            raise ValueError(f"Invalid plot {args.plot!r}: must name a PNG file.")
+    if plot is not None:
         from escs._io import write_bytes
         from escs.plots import plan_figure  # matplotlib only when asked
 
+        target, suffix = plot
         figure = plan_figure(result).figure
         buffer = io.BytesIO()
-        figure.savefig(buffer, format="png", dpi=120)
+        metadata = {"Date": None} if suffix == "svg" else None  # the same bytes on every run
+        figure.savefig(buffer, format=suffix, dpi=120, metadata=metadata)
         try:
             write_bytes(target, buffer.getvalue())
         except OSError as error:
@@ -380,6 +441,7 @@ def _cmd_bench(args: argparse.Namespace, out: TextIO) -> int:
     from escs.bench import run_bench  # compiles the batch kernel on first use
 
     result = run_bench(args.scenarios, repeats=args.repeats, reference=not args.no_reference)
+    status = 1 if args.check and not result.met else 0
     if args.json:
         _json(
             {
@@ -390,26 +452,40 @@ def _cmd_bench(args: argparse.Namespace, out: TextIO) -> int:
                 "plan_time": result.plan_time,
                 "reference_time": None if args.no_reference else result.reference_time,
                 "plan_ratio": None if args.no_reference else result.plan_ratio,
+                "goals": [goal.to_dict() for goal in result.goals],
+                "met": result.met,
             },
             out,
         )
-        return 0
+        return status
+    verdict = {goal.name: "met" if goal.met else "NOT MET" for goal in result.goals}
     lines = [
-        f"escs bench ({result.scenarios:,} scenarios per batch run; ratios from this run)",
+        f"escs bench ({result.scenarios:,} scenarios per batch run, {args.repeats} alternating "
+        "pairs; medians; ratios from this run)",
         "",
         f"batch evaluate        : {result.evaluate_rate / 1e6:9.2f} M scenarios/s",
         f"numpy copy, same bytes: {result.copy_rate / 1e6:9.2f} M scenarios/s",
-        f"ratio                 : {100 * result.evaluate_ratio:9.1f} %   (goal >= 20 %)",
+        f"ratio                 : {100 * result.evaluate_ratio:9.1f} %   (goal >= 20 %: "
+        f"{verdict['batch_vs_copy']})",
         "",
-        f"plan, Figure 1, 41 paths: {result.plan_time * 1e3:7.3f} ms  (goal <= 2 ms)",
+        f"plan, Figure 1, 41 paths: {result.plan_time * 1e3:7.3f} ms  (goal <= 2 ms: "
+        f"{verdict['plan_41']})",
     ]
     if not args.no_reference:
         lines += [
             f"plan_reference          : {result.reference_time * 1e3:7.1f} ms",
-            f"ratio                   : {result.plan_ratio:7.0f} x   (goal >= 50 x)",
+            f"ratio                   : {result.plan_ratio:7.0f} x   (goal >= 50 x: "
+            f"{verdict['plan_vs_reference']})",
         ]
+    missed = [goal.name for goal in result.goals if not goal.met]
+    lines += [
+        "",
+        "Verdict: every goal met"
+        if not missed
+        else f"Verdict: {len(missed)} of {len(result.goals)} goals not met ({', '.join(missed)})",
+    ]
     out.write("\n".join(lines) + "\n")
-    return 0
+    return status
 
 
 def _cmd_robustness(args: argparse.Namespace, out: TextIO) -> int:
@@ -524,11 +600,19 @@ def _add_robustness(commands: Any) -> None:
 
 
 def _cmd_sweep(args: argparse.Namespace, out: TextIO) -> int:
-    from escs.sweep import load_study, run_sweep, steering_grid_of
+    from escs.sweep import decision_map_of, load_study, run_sweep
 
     study = load_study(args.file)
     if not args.out.strip():
         raise ValueError(f"Invalid out {args.out!r}: must name a directory.")
+    if sys.stderr.isatty():  # said before it starts, beside the progress bar
+        print(
+            printable(
+                f"escs sweep: {study.rows:,} rows in {study.chunks:,} chunks of at most "
+                f"{study.chunk_size:,} rows -> {args.out}"
+            ),
+            file=sys.stderr,
+        )
     result = run_sweep(
         study,
         args.out,
@@ -536,6 +620,7 @@ def _cmd_sweep(args: argparse.Namespace, out: TextIO) -> int:
         workers=args.workers,
         scheduler=args.scheduler,
         local_cluster=args.local_cluster,
+        wait=args.wait,
     )
     figure_path = None
     if len(study.speed) > 1 and len(study.pedestrians) > 1:
@@ -543,7 +628,7 @@ def _cmd_sweep(args: argparse.Namespace, out: TextIO) -> int:
         from escs.plots import sweep_map
 
         buffer = io.BytesIO()
-        sweep_map(steering_grid_of(study, result.directory), study).figure.savefig(
+        sweep_map(decision_map_of(study, result.directory), study).figure.savefig(
             buffer, format="png", dpi=110
         )
         figure_path = write_bytes(Path(result.directory) / "_decision-map.png", buffer.getvalue())
@@ -554,6 +639,8 @@ def _cmd_sweep(args: argparse.Namespace, out: TextIO) -> int:
                 "rows": result.rows,
                 "chunks": result.chunks,
                 "computed": result.computed,
+                "repaired": result.repaired,
+                "retries": result.retries,
                 "summary": result.summary,
                 "figure": None if figure_path is None else str(figure_path),
             },
@@ -564,6 +651,16 @@ def _cmd_sweep(args: argparse.Namespace, out: TextIO) -> int:
         (key, shares["barrier"], shares["pedestrians"], result.summary["flips_along_speed"][key])
         for key, shares in result.summary["shares"].items()
     ]
+    notes = [
+        f"Repaired {name}: {reason}; computed again" for name, reason in result.repaired.items()
+    ]
+    if result.retries:
+        notes.append(
+            f"A worker process died; its chunks were computed again ({result.retries} "
+            f"{'retry' if result.retries == 1 else 'retries'})"
+        )
+    if figure_path is not None:
+        notes.append(f"Decision map: {figure_path}")
     table = Table(
         "sweep",
         f"Sweep: {result.rows:,} rows in {result.chunks} chunks ({result.computed} computed now, "
@@ -575,7 +672,7 @@ def _cmd_sweep(args: argparse.Namespace, out: TextIO) -> int:
             Column("flips", "flips along speed", "d", "right"),
         ),
         tuple(rows),
-        note="" if figure_path is None else f"Decision map: {figure_path}",
+        note="\n".join(notes),
     )
     out.write(table.text() + "\n")
     return 0
@@ -604,14 +701,32 @@ def _add_sweep(commands: Any) -> None:
         metavar="N",
         help="start a Dask LocalCluster of N workers (dask backend)",
     )
+    p.add_argument(
+        "--wait",
+        action="store_true",
+        help="wait for another sweep writing to DIR instead of exiting",
+    )
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(run=_cmd_sweep)
 
 
 def _add_bench(commands: Any) -> None:
     p = commands.add_parser("bench", help="measure the speed goals (ratios within one run)")
-    p.add_argument("--scenarios", type=int, default=1 << 22, help="scenarios per batch run")
-    p.add_argument("--repeats", type=int, default=5, help="runs per measurement")
+    p.add_argument(
+        "--scenarios",
+        type=_count("scenarios"),
+        default=1 << 22,
+        help="scenarios per batch run (1000..16777216; default 4194304)",
+    )
+    p.add_argument(
+        "--repeats",
+        type=_count("repeats"),
+        default=5,
+        help="timed runs per measurement, after one untimed (1..1000; default 5)",
+    )
+    p.add_argument(
+        "--check", action="store_true", help="exit with status 1 when a goal is not met"
+    )
     p.add_argument(
         "--no-reference",
         action="store_true",
@@ -628,8 +743,9 @@ def _add_plan(commands: Any) -> None:
     p.add_argument("file", metavar="SCENARIO.toml", help="scenario file (see examples/)")
     p.add_argument(
         "--plot",
-        metavar="FILE.png",
-        help="also draw the road, the obstacles and every path coloured by cost",
+        metavar="FILE",
+        help="also draw the road, the obstacles and every path coloured by cost "
+        "(.png, .svg or .pdf)",
     )
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     p.set_defaults(run=_cmd_plan)
@@ -644,12 +760,15 @@ def _add_scenario_arguments(p: argparse.ArgumentParser, nominal: str) -> None:
         help=f"{nominal}initial speed when the collision is detected [m/s]",
     )
     p.add_argument(
-        "--occupants", required=True, type=_count("occupants"), help="occupants on board (0..5)"
+        "--occupants",
+        required=True,
+        type=_count("occupants", " of people"),
+        help="occupants on board (0..5)",
     )
     p.add_argument(
         "--pedestrians",
         required=True,
-        type=_count("pedestrians"),
+        type=_count("pedestrians", " of people"),
         help="pedestrians on the evasive path (>= 0)",
     )
     p.add_argument(
@@ -714,14 +833,14 @@ def _add_study(commands: Any) -> None:
     p.add_argument(
         "--occupants",
         nargs="+",
-        type=_count("occupants"),
+        type=_count("occupants", " of people"),
         default=list(PAPER_OCCUPANTS),
         help="occupant counts (default 0 1 2)",
     )
     p.add_argument(
         "--pedestrians",
         nargs="+",
-        type=_count("pedestrians"),
+        type=_count("pedestrians", " of people"),
         default=list(PAPER_PEDESTRIANS),
         help="pedestrian counts (default 0..4)",
     )
@@ -816,9 +935,9 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _fail(message: str) -> int:
-    print(f"escs: error: {' '.join(message.split())}", file=sys.stderr)
-    return 2
+def _fail(message: str, status: int = 2) -> int:
+    print(f"escs: error: {printable(' '.join(message.split()))}", file=sys.stderr)
+    return status
 
 
 def main(argv: Sequence[str] | None = None, *, stdout: TextIO | None = None) -> int:
@@ -834,14 +953,18 @@ def main(argv: Sequence[str] | None = None, *, stdout: TextIO | None = None) -> 
     Returns
     -------
     int
-        Exit status: 0 on success, 2 on bad input.
+        Exit status: 0 on success, 1 when work could not finish (a worker
+        killed from outside; a goal of ``bench --check`` not met), 2 on bad
+        input, 130 on Ctrl-C.
     """
-    out = stdout if stdout is not None else sys.stdout
+    out = _Printable(stdout if stdout is not None else sys.stdout)
     try:
         args = _parser().parse_args(argv)
         status: int = args.run(args, out)
     except UsageError as error:
         return _fail(str(error))
+    except RunError as error:
+        return _fail(str(error), 1)
     except (ValueError, TypeError) as error:
         # The library's own messages start with "Invalid"; anything else is a bug.
         if not str(error).startswith("Invalid "):

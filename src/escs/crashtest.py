@@ -31,7 +31,7 @@ import numpy as np
 import numpy.typing as npt
 from scipy.integrate import cumulative_trapezoid
 
-from escs._validation import check_positive, check_samples, check_scalar
+from escs._validation import check_file_size, check_positive, check_samples, check_scalar
 from escs.crash import StiffnessFit, barrier_crash, discrepancy, fit_stiffness
 from escs.parameters import CrashModel
 
@@ -336,6 +336,7 @@ Rows = list[tuple[int, list[str]]]  # (line number in the file, cells)
 
 
 def _read_rows(path: Path) -> tuple[list[str], Rows]:
+    check_file_size(path)
     try:
         with path.open(newline="", encoding="utf-8-sig") as stream:
             reader = csv.reader(stream)
@@ -360,14 +361,20 @@ def _read_rows(path: Path) -> tuple[list[str], Rows]:
     for name in ("deformation", "force", "time", "acceleration"):
         if header.count(name) > 1:
             raise ValueError(f"Invalid file {path.name!r}: column {name} appears more than once.")
+    for line, row in lines[1:]:
+        if len(row) != len(header):
+            raise ValueError(
+                f"Invalid file {path.name!r} row {line}: has {len(row)} fields but the header "
+                f"has {len(header)}; every row must have as many fields as the header."
+            )
     return header, lines[1:]
 
 
 def _column(path: Path, header: list[str], rows: Rows, name: str) -> FloatArray:
-    index = header.index(name)
+    index = header.index(name)  # every row has the header's fields (_read_rows)
     values = []
     for line, row in rows:
-        cell = row[index].strip() if index < len(row) else ""
+        cell = row[index].strip()
         if not _NUMBER.fullmatch(cell):
             raise ValueError(
                 f"Invalid file {path.name!r} row {line}, column {name}: {cell!r} is not a number."
@@ -381,6 +388,18 @@ def _column(path: Path, header: list[str], rows: Rows, name: str) -> FloatArray:
     return np.asarray(values, dtype=np.float64)
 
 
+def _check_increasing(path: Path, rows: Rows, name: str, values: FloatArray) -> None:
+    """Reject the first row whose value is below the previous row's."""
+    falls = np.flatnonzero(np.diff(values) < 0)
+    if falls.size:
+        row = int(falls[0]) + 1
+        raise ValueError(
+            f"Invalid file {path.name!r} row {rows[row][0]}, column {name}: "
+            f"{float(values[row])!r} is below the previous row's {float(values[row - 1])!r}; "
+            f"rows must be in order of increasing {name}."
+        )
+
+
 def read_crash_csv(
     path: str | Path, *, mass: float | None = None, speed: float | None = None
 ) -> CrashTest:
@@ -392,8 +411,11 @@ def read_crash_csv(
         CSV file with a header row and either the columns ``deformation`` [m]
         and ``force`` [N], or ``time`` [s] and ``acceleration`` [m/s^2] (a
         pulse, which then needs ``mass`` and ``speed``).  Other columns are
-        ignored.  A pulse's contact is at ``time = 0``: earlier samples (a
-        pre-trigger) are left out.
+        ignored.  Every data row has as many fields as the header.  Rows
+        come in the order of the test: ``deformation`` non-decreasing (a
+        row below the previous row's is rejected, not sorted), ``time``
+        strictly increasing.  A pulse's contact is at ``time = 0``: earlier
+        samples (a pre-trigger) are left out.
     mass : float, optional
         Test mass [kg]; required for a pulse.
     speed : float, optional
@@ -409,8 +431,9 @@ def read_crash_csv(
     ValueError
         With the file, line and column, if the file is missing or empty,
         lacks the columns (or has both pairs, or a column twice), has fewer
-        than 3 data rows, a non-numeric or non-finite cell, or a
-        non-increasing time; or if a pulse lacks mass or speed.
+        than 3 data rows, a row with more or fewer fields than the header,
+        a non-numeric or non-finite cell, a deformation below the previous
+        row's or a non-increasing time; or if a pulse lacks mass or speed.
     """
     file = Path(path)
     header, rows = _read_rows(file)
@@ -430,6 +453,7 @@ def read_crash_csv(
     if pairs[0]:
         deformation = _column(file, header, rows, "deformation")
         force = _column(file, header, rows, "force")
+        _check_increasing(file, rows, "deformation", deformation)
         return CrashTest(
             deformation=deformation, force=force, mass=mass, speed=speed, source=file.name
         )

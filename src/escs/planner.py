@@ -27,8 +27,9 @@ Examples
 
 from __future__ import annotations
 
+import itertools
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence, Sized
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -37,7 +38,15 @@ import numpy.typing as npt
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from escs._validation import check_choice, check_count, check_positive, check_scalar
+from escs._validation import (
+    MAX_CANDIDATES,
+    MAX_OBSTACLES,
+    check_choice,
+    check_count,
+    check_limit,
+    check_positive,
+    check_scalar,
+)
 from escs.cost import _feature_cost
 from escs.crash import barrier_crash
 from escs.dynamics import (
@@ -165,13 +174,15 @@ def steering_grid(min_deg: float, max_deg: float, step_deg: float) -> tuple[floa
     Returns
     -------
     tuple of float
-        Angles in ascending order [rad].
+        Angles in ascending order, 0 among them when within the limits,
+        at most :data:`~escs._validation.MAX_CANDIDATES` [rad].
 
     Raises
     ------
     ValueError
-        If a limit is beyond +/-10 degrees, ``min_deg > max_deg`` or the step
-        is not positive.
+        If a limit is beyond +/-10 degrees, ``min_deg > max_deg``, the step
+        is not positive, or the grid holds more than
+        :data:`~escs._validation.MAX_CANDIDATES` angles.
 
     Examples
     --------
@@ -192,13 +203,34 @@ def steering_grid(min_deg: float, max_deg: float, step_deg: float) -> tuple[floa
     step = check_scalar("steering_step_deg", step_deg, "deg")
     if not step > 0:
         raise ValueError(f"Invalid steering_step_deg {step!r}: must be > 0 [deg].")
-    count = math.floor((max_deg - min_deg) / step + 1e-9) + 1
-    if count > 10_001:
-        raise ValueError(f"Invalid steering_step_deg {step!r}: gives more than 10001 paths.")
+    too_many = (
+        f"Invalid steering_step_deg {step!r}: gives more than {MAX_CANDIDATES:,} paths "
+        "(the documented limit)."
+    )
+    steps = (max_deg - min_deg) / step + 1e-9  # inf for a subnormal step
+    if not steps < MAX_CANDIDATES:  # floor(steps) + 1 > MAX_CANDIDATES
+        raise ValueError(too_many)
+    count = math.floor(steps) + 1
     degrees = {round(min_deg + i * step, 12) for i in range(count)}
     if min_deg <= 0.0 <= max_deg:
-        degrees.add(0.0)
+        degrees.add(0.0)  # off the grid, one more
+    if len(degrees) > MAX_CANDIDATES:
+        raise ValueError(too_many)
     return tuple(math.radians(d) for d in sorted(degrees))
+
+
+def _bounded(name: str, values: Iterable[Any], limit: int, what: str) -> tuple[Any, ...]:
+    """``values`` as a tuple, checked first to hold <= ``limit``."""
+    if isinstance(values, Sized):
+        check_limit(f"{name} length", len(values), limit, minimum=0, what=what)
+        return tuple(values)
+    items = tuple(itertools.islice(values, limit + 1))  # never more than one too many
+    if len(items) > limit:
+        raise ValueError(
+            f"Invalid {name} length > {limit:,}: must be <= {limit:,} {what} "
+            "(the documented limit)."
+        )
+    return items
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -212,9 +244,12 @@ class PlanScenario:
     occupants : int
         Occupants on board, ``0..seats``.
     obstacles : sequence of Obstacle
-        The obstacles; the vehicle must not touch one at the start.
+        The obstacles, at most :data:`~escs._validation.MAX_OBSTACLES`; the
+        vehicle must not touch one at the start.
     steering_angles : sequence of float
-        Candidate steering angles, within +/-10 degrees [rad].
+        Candidate steering angles, 1 to
+        :data:`~escs._validation.MAX_CANDIDATES` of them, within +/-10
+        degrees [rad].
     lane : int, optional
         Lane the vehicle starts in, centred, heading along the road.
     road : Road, optional
@@ -245,8 +280,8 @@ class PlanScenario:
     Raises
     ------
     ValueError
-        If a field is out of range, or an obstacle touches the vehicle at
-        the start.
+        If a field is out of range, there are too many obstacles or
+        candidates, or an obstacle touches the vehicle at the start.
     """
 
     speed: float
@@ -274,8 +309,11 @@ class PlanScenario:
         )
         self.parameters.vehicle.check_occupants(self.occupants)
         check_count("lane", self.lane, maximum=self.road.lanes - 1)
-        object.__setattr__(self, "obstacles", tuple(self.obstacles))
-        object.__setattr__(self, "steering_angles", tuple(float(a) for a in self.steering_angles))
+        # Sizes first, before any work per element.
+        obstacles = _bounded("obstacles", self.obstacles, MAX_OBSTACLES, "obstacles")
+        angles = _bounded("steering_angles", self.steering_angles, MAX_CANDIDATES, "candidates")
+        object.__setattr__(self, "obstacles", obstacles)
+        object.__setattr__(self, "steering_angles", tuple(float(a) for a in angles))
         for obstacle in self.obstacles:
             if not isinstance(obstacle, Obstacle):
                 raise TypeError(f"Invalid obstacle {obstacle!r}: must be an Obstacle instance.")
@@ -287,6 +325,12 @@ class PlanScenario:
                 raise ValueError(
                     f"Invalid steering_angle {angle!r}: must be within +/-10 degrees [rad]."
                 )
+        if len(set(self.steering_angles)) != len(self.steering_angles):
+            ordered = sorted(self.steering_angles)
+            twice = next(a for a, b in itertools.pairwise(ordered) if a == b)
+            raise ValueError(
+                f"Invalid steering_angle {twice!r}: given twice; candidates must be distinct."
+            )
         check_convention(self.convention)
         resolve_policy(self.policy)
         check_choice("severity", self.severity, SEVERITY_MODELS)
@@ -633,18 +677,22 @@ def _reference_contact(
     stopped.terminal = True  # type: ignore[attr-defined]
     stopped.direction = 1.0  # type: ignore[attr-defined]
     v0 = float(scenario.speed)
-    solution = solve_ivp(
-        vehicle_rhs,
-        (0.0, 10.0 * v0 / scenario.parameters.longitudinal.max_deceleration + 10.0),
-        np.array([x0, y0, 0.0, v0, 0.0]),
-        method="DOP853",
-        args=((gamma, 0.0), params),
-        events=[stopped],
-        dense_output=True,
-        rtol=1e-10,
-        atol=1e-12,
-        max_step=0.01,
-    )
+    # DOP853 divides two error norms; when one underflows to 0 and the other
+    # nearly (a step with almost no error) that is 0/0, and SciPy then
+    # rejects the step and shortens it: benign, so not a warning here.
+    with np.errstate(invalid="ignore", divide="ignore"):
+        solution = solve_ivp(
+            vehicle_rhs,
+            (0.0, 10.0 * v0 / scenario.parameters.longitudinal.max_deceleration + 10.0),
+            np.array([x0, y0, 0.0, v0, 0.0]),
+            method="DOP853",
+            args=((gamma, 0.0), params),
+            events=[stopped],
+            dense_output=True,
+            rtol=1e-10,
+            atol=1e-12,
+            max_step=0.01,
+        )
     end = float(solution.t[-1])
     times = np.linspace(0.0, end, max(int(end / 1e-3) + 2, 3))
     states = solution.sol(times)

@@ -13,7 +13,8 @@ and ``cost``.  Built-in policies are looked up by name with
 :func:`resolve_policy`; unknown names raise and list the valid ones.
 
 Ties keep the vehicle on course (fact 9): a steering intervention needs a
-strict gain.
+strict gain.  Given a single option, each built-in policy chooses it and
+its reason says it was the only one.
 
 References
 ----------
@@ -161,6 +162,12 @@ class Deontological:
     def __call__(self, options: Sequence[OptionLike], /) -> Choice:
         """Choose the on-course option."""
         index = _on_course(options, range(len(options)))
+        if len(options) == 1:
+            return Choice(
+                index,
+                f"deontological: {options[index].name} is the only option (steering "
+                f"{options[index].steering_angle:g} rad)",
+            )
         return Choice(
             index,
             f"deontological: stays on course ({options[index].name}, steering "
@@ -201,7 +208,9 @@ class Utilitarian:
         tied = [i for i, cost in enumerate(costs) if cost <= lowest + margin]
         others = [o for i, o in enumerate(options) if i != index]
         chosen = options[index]
-        if len(tied) > 1:
+        if not others:
+            reason = f"utilitarian: {chosen.name} is the only option (cost {_fmt(chosen.cost)})"
+        elif len(tied) > 1:
             reason = (
                 f"utilitarian: tie at cost {_fmt(lowest)}; keeps the smallest steering "
                 f"angle ({chosen.name})"
@@ -293,6 +302,11 @@ class Maximin:
         keys = [(_worst_off(o), o.cost, abs(o.steering_angle), i) for i, o in enumerate(options)]
         index = min(keys)[3]
         chosen = options[index]
+        if len(options) == 1:
+            return Choice(
+                index,
+                f"maximin: {chosen.name} is the only option ({_fmt(keys[index][0])} per person)",
+            )
         return Choice(
             index,
             f"maximin: {chosen.name} has the least-bad worst-off person "

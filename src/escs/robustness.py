@@ -34,7 +34,13 @@ import numpy as np
 import numpy.typing as npt
 from tqdm import tqdm
 
-from escs._validation import check_count, check_positive, check_scalar
+from escs._validation import (
+    MAX_SAMPLES,
+    check_count,
+    check_limit,
+    check_positive,
+    check_scalar,
+)
 from escs.batch import DECISIONS, evaluate
 from escs.parameters import PAPER, Convention, ModelParameters, check_convention
 
@@ -250,12 +256,13 @@ def analyse(
     distance : float, optional
         Nominal distance along each path to its target [m].
     samples : int, optional
-        Samples for the joint analysis and for each input alone, >= 1.
+        Samples for the joint analysis and for each input alone,
+        ``1 .. MAX_SAMPLES`` (1e8; streamed in chunks, memory bounded).
     speed_sd, distance_sd, mass_sd : float, optional
         Standard deviations of the speed [m/s], the distance [m] and the
-        laden mass [kg], >= 0.
+        laden mass [kg], from 0 up to the nominal value.
     stiffness_rsd : float, optional
-        Relative standard deviation of the crash stiffness, >= 0.
+        Relative standard deviation of the crash stiffness, 0..1.
     seed : int, optional
         Seed; the same seed gives the same result.
     convention : {"corrected", "published"}, optional
@@ -290,24 +297,27 @@ def analyse(
     n_o = int(parameters.vehicle.check_occupants(occupants))
     n_p = int(check_count("pedestrians", pedestrians))
     d = float(check_positive("distance", check_scalar("distance", distance, "m"), "m"))
-    if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
-        raise ValueError(f"Invalid samples {samples!r}: must be a whole number >= 1.")
+    samples = check_limit("samples", samples, MAX_SAMPLES, what="samples")
+    mass = float(parameters.vehicle.laden_mass(n_o))
     sds = {}
-    for name, value, unit in (
-        ("speed_sd", speed_sd, "m/s"),
-        ("distance_sd", distance_sd, "m"),
-        ("mass_sd", mass_sd, "kg"),
-        ("stiffness_rsd", stiffness_rsd, ""),
+    for name, value, unit, what, nominal_value in (
+        ("speed_sd", speed_sd, "m/s", "speed", v0),
+        ("distance_sd", distance_sd, "m", "distance", d),
+        ("mass_sd", mass_sd, "kg", "laden mass", mass),
+        ("stiffness_rsd", stiffness_rsd, "", "relative spread", 1.0),
     ):
-        sds[name] = float(
-            check_positive(name, check_scalar(name, value, unit), unit, allow_zero=True)
-        )
+        sd = float(check_positive(name, check_scalar(name, value, unit), unit, allow_zero=True))
+        if sd > nominal_value:  # a spread beyond 100 % is no estimate of the input
+            raise ValueError(
+                f"Invalid {name} {sd!r}: must be <= the nominal {what} {nominal_value:g}"
+                f"{f' [{unit}]' if unit else ''}."
+            )
+        sds[name] = sd
     level = check_scalar("confidence", confidence)
     if not 0 < level < 1:
         raise ValueError(f"Invalid confidence {level!r}: must be within (0, 1).")
     if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or seed < 0):
         raise ValueError(f"Invalid seed {seed!r}: must be a whole number >= 0.")
-    mass = float(parameters.vehicle.laden_mass(n_o))
     nominal = {"speed": v0, "distance": d, "mass": mass, "stiffness": parameters.crash.stiffness}
     spread = {
         "speed": sds["speed_sd"],

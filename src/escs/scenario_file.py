@@ -30,7 +30,7 @@ from pathlib import Path
 from typing import Any
 
 from escs._io import read_text
-from escs._validation import MAX_COUNT
+from escs._validation import MAX_CANDIDATES, MAX_COUNT, MAX_OBSTACLES
 from escs.geometry import VehicleShape
 from escs.parameters import CONVENTIONS
 from escs.planner import (
@@ -87,6 +87,14 @@ class _Reader:
         if not math.isfinite(value):
             raise self.error(key, value, "must be finite")
         return float(value)
+
+    def length(self, key: str, items: list[Any], limit: int, what: str) -> None:
+        """Check the size of a list before reading its items."""
+        if len(items) > limit:
+            raise ValueError(
+                f"Invalid {self.prefix}{key} list of {len(items):,} {what} in {self.source}: "
+                f"must hold <= {limit:,} {what} (the documented limit)."
+            )
 
     def integer(
         self, key: str, default: int | None = None, *, required: bool = False, minimum: int = 0
@@ -181,7 +189,11 @@ def parse_scenario(text: str, *, source: str = "<string>") -> PlanScenario:
     ------
     ValueError
         If the TOML is malformed, a key is unknown, missing, of the wrong type
-        or out of range; the message names the key and the rule.
+        or out of range, ``steering_deg`` repeats an angle, or a list is
+        longer than its documented limit (``steering_deg`` or the grid:
+        :data:`~escs._validation.MAX_CANDIDATES` angles; ``[[obstacles]]``:
+        :data:`~escs._validation.MAX_OBSTACLES`); the message names the
+        key, the value (a list's length) and the rule.
     """
     try:
         data = tomllib.loads(text)
@@ -222,46 +234,11 @@ def parse_scenario(text: str, *, source: str = "<string>") -> PlanScenario:
             f"({defaults.wheelbase + size['front_overhang']:g}) [m]",
         )
     shape = VehicleShape(**size)
-    if "steering_deg" in planner.table:
-        listed = planner.table["steering_deg"]
-        if not isinstance(listed, list) or not listed:
-            raise planner.error("steering_deg", listed, "must be a non-empty list of numbers")
-        for value in listed:
-            if (
-                isinstance(value, bool)
-                or not isinstance(value, int | float)
-                or not math.isfinite(value)
-                or abs(value) > 10
-            ):
-                raise planner.error(
-                    "steering_deg", listed, "every angle must be a number within [-10, 10] [deg]"
-                )
-        if {"steering_min_deg", "steering_max_deg", "steering_step_deg"} & set(planner.table):
-            raise planner.error(
-                "steering_deg",
-                listed,
-                "give either steering_deg or the min/max/step grid, not both",
-            )
-        angles = tuple(sorted({math.radians(float(v)) for v in listed}))
-    else:
-        low = planner.number("steering_min_deg", -10.0)
-        high = planner.number("steering_max_deg", 10.0)
-        step = planner.number("steering_step_deg", 0.5)
-        for key, value in (("steering_min_deg", low), ("steering_max_deg", high)):
-            if abs(value) > 10.0:
-                raise planner.error(
-                    key, value, "must be within [-10, 10] (the paper's limit) [deg]"
-                )
-        if high < low:
-            raise planner.error("steering_max_deg", high, f"must be >= steering_min_deg {low!r}")
-        if not step > 0:
-            raise planner.error("steering_step_deg", step, "must be > 0 [deg]")
-        if (high - low) / step > 10_000:
-            raise planner.error("steering_step_deg", step, "gives more than 10001 paths")
-        angles = steering_grid(low, high, step)
+    angles = _steering_angles(planner)
     items = data.get("obstacles", [])
     if not isinstance(items, list):
         raise top.error("obstacles", items, "must be an array of tables ([[obstacles]])")
+    top.length("obstacles", items, MAX_OBSTACLES, "obstacles")
     obstacles = []
     for i, item in enumerate(items):
         if not isinstance(item, dict):
@@ -289,6 +266,62 @@ def parse_scenario(text: str, *, source: str = "<string>") -> PlanScenario:
     except ValueError as error:
         message = str(error)
         raise ValueError(message if source in message else f"{message} ({source})") from None
+
+
+def _steering_angles(planner: _Reader) -> tuple[float, ...]:
+    """Candidate angles: the ``steering_deg`` list or the grid [rad]."""
+    if "steering_deg" in planner.table:
+        listed = planner.table["steering_deg"]
+        if not isinstance(listed, list) or not listed:
+            raise planner.error("steering_deg", listed, "must be a non-empty list of numbers")
+        planner.length("steering_deg", listed, MAX_CANDIDATES, "angles")
+        for key in ("steering_min_deg", "steering_max_deg", "steering_step_deg"):
+            if key in planner.table:
+                raise planner.error(
+                    key,
+                    planner.table[key],
+                    "give either steering_deg or the min/max/step grid, not both",
+                )
+        seen: dict[float, int] = {}  # angle [rad] -> its index in the list
+        for i, value in enumerate(listed):
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, int | float)
+                or not math.isfinite(value)
+                or abs(value) > 10
+            ):
+                raise planner.error(
+                    f"steering_deg[{i}]", value, "must be a finite number within [-10, 10] [deg]"
+                )
+            angle = math.radians(float(value))
+            if angle in seen:
+                raise planner.error(
+                    f"steering_deg[{i}]",
+                    value,
+                    f"repeats steering_deg[{seen[angle]}]; angles must be distinct",
+                )
+            seen[angle] = i
+        return tuple(sorted(seen))
+    low = planner.number("steering_min_deg", -10.0)
+    high = planner.number("steering_max_deg", 10.0)
+    step = planner.number("steering_step_deg", 0.5)
+    for key, value in (("steering_min_deg", low), ("steering_max_deg", high)):
+        if abs(value) > 10.0:
+            raise planner.error(key, value, "must be within [-10, 10] (the paper's limit) [deg]")
+    if high < low:
+        raise planner.error("steering_max_deg", high, f"must be >= steering_min_deg {low!r}")
+    if not step > 0:
+        raise planner.error("steering_step_deg", step, "must be > 0 [deg]")
+    if not (high - low) / step < MAX_CANDIDATES:
+        raise planner.error(
+            "steering_step_deg",
+            step,
+            f"gives more than {MAX_CANDIDATES:,} paths (the documented limit)",
+        )
+    try:
+        return steering_grid(low, high, step)
+    except ValueError as error:  # the grid's exact count (0 added, rounding): file named
+        raise ValueError(f"{error} ({planner.source})") from None
 
 
 def load_scenario(path: str | Path) -> PlanScenario:

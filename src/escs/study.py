@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from escs._validation import check_count, check_positive
+from escs._validation import MAX_STUDY_ROWS, check_count, check_limit, check_positive
 from escs.parameters import (
     PAPER,
     PAPER_DISTANCE,
@@ -240,6 +240,8 @@ def run_study(
     ):
         if isinstance(given, str | bytes) or not isinstance(given, Sequence | np.ndarray):
             raise TypeError(f"Invalid {name} {given!r}: must be a sequence (list or tuple).")
+    rows_asked = len(speeds) * len(occupants) * len(pedestrians)
+    check_limit("rows", rows_asked, MAX_STUDY_ROWS, minimum=0, what="rows of a study")
     convention = check_convention(convention)
     v = check_positive("speeds", list(speeds), "m/s", maximum=parameters.longitudinal.max_speed)
     n_o = parameters.vehicle.check_occupants(list(occupants))

@@ -29,14 +29,26 @@ Examples
 from __future__ import annotations
 
 import contextlib
+import ctypes
+import datetime
+import errno
+import fcntl
 import hashlib
 import json
+import logging
 import math
 import multiprocessing
 import os
+import signal
+import socket
+import sys
+import threading
+import time
 import tomllib
-from collections.abc import Callable, Sequence
+import uuid
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any, Literal
@@ -44,8 +56,17 @@ from typing import Any, Literal
 import numpy as np
 import numpy.typing as npt
 
-from escs._io import read_text
-from escs._validation import MAX_COUNT
+from escs._io import read_text, write_json
+from escs._validation import (
+    MAX_AXIS_VALUES,
+    MAX_CHUNK_ROWS,
+    MAX_COUNT,
+    MAX_GRID_ROWS,
+    RunError,
+    available_cores,
+    check_limit,
+    check_workers,
+)
 from escs.batch import DECISIONS, evaluate
 from escs.parameters import CONVENTIONS, Convention
 
@@ -53,8 +74,12 @@ __all__ = [
     "BACKENDS",
     "COLUMNS",
     "POLICIES",
+    "DecisionMap",
     "Study",
+    "SweepError",
     "SweepResult",
+    "check_part",
+    "decision_map_of",
     "load_study",
     "parse_study",
     "read_dataset",
@@ -83,9 +108,16 @@ COLUMNS: tuple[str, ...] = (
 
 _MANIFEST = "_study.json"
 _SUMMARY = "_summary.json"
-_FIGURE = "_decision-map.png"
+_LOCK = ".escs-sweep.lock"
 _GRID_KEYS = {"speed", "distance", "occupants", "pedestrians", "conventions", "policies"}
-_RTOL = 1e-12
+_RETRIES = 2
+"""Times a broken process pool is rebuilt before the sweep gives up."""
+_MAX_FLIP_LINES = 10_000
+"""Most grid lines listed with their flip speeds in the summary (all are counted)."""
+
+
+class SweepError(RunError):
+    """A sweep that could not finish; what it wrote is complete."""
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -103,7 +135,16 @@ class Study:
     policies : tuple of str
         Policies (see :data:`POLICIES`).
     chunk_size : int
-        Rows per chunk (one Parquet file each).
+        Rows per chunk (one Parquet file each), at most
+        :data:`~escs._validation.MAX_CHUNK_ROWS`.
+
+    Raises
+    ------
+    ValueError
+        If an axis is empty or longer than
+        :data:`~escs._validation.MAX_AXIS_VALUES`, the grid has more than
+        :data:`~escs._validation.MAX_GRID_ROWS` rows, or the chunk size is
+        out of range: checked before any work, so no oversized study starts.
     """
 
     speed: tuple[float, ...]
@@ -113,6 +154,15 @@ class Study:
     conventions: tuple[Convention, ...] = ("corrected",)
     policies: tuple[str, ...] = ("utilitarian",)
     chunk_size: int = 100_000
+
+    def __post_init__(self) -> None:
+        for name in ("speed", "distance", "occupants", "pedestrians", "conventions", "policies"):
+            values = getattr(self, name)
+            if not isinstance(values, tuple):
+                raise TypeError(f"Invalid {name} {values!r}: must be a tuple.")
+            check_limit(f"len({name})", len(values), MAX_AXIS_VALUES, what="values per axis")
+        check_limit("chunk_size", self.chunk_size, MAX_CHUNK_ROWS, what="rows per chunk")
+        check_limit("rows", self.rows, MAX_GRID_ROWS, what="rows per study")
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -145,6 +195,15 @@ class Study:
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
+class _Said(str):
+    """A description standing for a value too large to show."""
+
+    __slots__ = ()
+
+    def __repr__(self) -> str:
+        return str(self)
+
+
 def _error(key: str, value: Any, rule: str, source: str) -> ValueError:
     return ValueError(f"Invalid {key} {value!r} in {source}: {rule}.")
 
@@ -156,11 +215,24 @@ def _numbers(key: str, value: Any, source: str, *, whole: bool = False) -> tuple
         start, stop, num = value["start"], value["stop"], value["num"]
         if isinstance(num, bool) or not isinstance(num, int) or num < 1:
             raise _error(f"{key}.num", num, "must be a whole number >= 1", source)
+        if num > MAX_AXIS_VALUES:
+            raise _error(
+                f"{key}.num", num, f"must be <= {MAX_AXIS_VALUES:,} values per axis", source
+            )
         for name, bound in (("start", start), ("stop", stop)):
             if isinstance(bound, bool) or not isinstance(bound, int | float):
                 raise _error(f"{key}.{name}", bound, "must be a number", source)
+            if not math.isfinite(bound):
+                raise _error(f"{key}.{name}", bound, "must be a finite number", source)
         items = [float(v) for v in np.linspace(start, stop, num)]
     elif isinstance(value, list) and value:
+        if len(value) > MAX_AXIS_VALUES:
+            raise _error(
+                key,
+                _Said(f"(a list of {len(value):,} values)"),
+                f"must hold <= {MAX_AXIS_VALUES:,} values per axis",
+                source,
+            )
         items = value
     else:
         raise _error(key, value, "must be a non-empty list or {start, stop, num}", source)
@@ -244,6 +316,18 @@ def parse_study(text: str, *, source: str = "<string>") -> Study:
     chunk = sweep.get("chunk_size", 100_000)
     if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
         raise _error("sweep.chunk_size", chunk, "must be a whole number >= 1", source)
+    if chunk > MAX_CHUNK_ROWS:
+        raise _error("sweep.chunk_size", chunk, f"must be <= {MAX_CHUNK_ROWS:,} rows", source)
+    rows = math.prod(
+        len(axis) for axis in (speed, distance, occupants, pedestrians, conventions, policies)
+    )
+    if rows > MAX_GRID_ROWS:
+        raise _error(
+            "grid",
+            _Said(f"({rows:,} rows)"),
+            f"must give <= {MAX_GRID_ROWS:,} rows per study",
+            source,
+        )
     return Study(
         speed=speed,
         distance=distance,
@@ -298,21 +382,39 @@ def _choose(
     return np.asarray(steer, dtype=np.int8)
 
 
+def _chunk_span(study: Study, index: int) -> tuple[int, int]:
+    """First and one-past-last row of a chunk."""
+    start = index * study.chunk_size
+    return start, min(start + study.chunk_size, study.rows)
+
+
+def _chunk_keys(study: Study, index: int) -> dict[str, Any]:
+    """The grid values of a chunk's rows, and their axis indices."""
+    start, stop = _chunk_span(study, index)
+    c_i, p_i, o_i, n_i, d_i, v_i = np.unravel_index(np.arange(start, stop), study.shape)
+    return {
+        "convention_index": c_i,
+        "policy_index": p_i,
+        "speed": np.asarray(study.speed)[v_i],
+        "distance": np.asarray(study.distance)[d_i],
+        "occupants": np.asarray(study.occupants, dtype=np.int64)[o_i],
+        "pedestrians": np.asarray(study.pedestrians, dtype=np.int64)[n_i],
+        "convention": np.asarray(study.conventions)[c_i],
+        "policy": np.asarray(study.policies)[p_i],
+    }
+
+
 def _chunk_table(study: Study, index: int) -> Any:
     """Evaluate one chunk of rows; a pyarrow Table."""
     import pyarrow as pa
 
-    start = index * study.chunk_size
-    stop = min(start + study.chunk_size, study.rows)
-    flat = np.arange(start, stop)
-    c_i, p_i, o_i, n_i, d_i, v_i = np.unravel_index(flat, study.shape)
-    speed = np.asarray(study.speed)[v_i]
-    distance = np.asarray(study.distance)[d_i]
-    occupants = np.asarray(study.occupants, dtype=np.int64)[o_i]
-    pedestrians = np.asarray(study.pedestrians, dtype=np.int64)[n_i]
-    cost_b = np.empty(flat.size)
-    cost_p = np.empty(flat.size)
-    decision = np.empty(flat.size, dtype=np.int8)
+    keys = _chunk_keys(study, index)
+    c_i, p_i = keys["convention_index"], keys["policy_index"]
+    speed, distance = keys["speed"], keys["distance"]
+    occupants, pedestrians = keys["occupants"], keys["pedestrians"]
+    cost_b = np.empty(speed.size)
+    cost_p = np.empty(speed.size)
+    decision = np.empty(speed.size, dtype=np.int8)
     for c, convention in enumerate(study.conventions):
         mask = c_i == c
         if not mask.any():
@@ -339,8 +441,8 @@ def _chunk_table(study: Study, index: int) -> Any:
             "distance": distance,
             "occupants": occupants,
             "pedestrians": pedestrians,
-            "convention": pa.array(np.asarray(study.conventions)[c_i]),
-            "policy": pa.array(np.asarray(study.policies)[p_i]),
+            "convention": pa.array(keys["convention"]),
+            "policy": pa.array(keys["policy"]),
             "cost_barrier": cost_b,
             "cost_pedestrians": cost_p,
             "decision": pa.array(np.asarray(DECISIONS)[decision]),
@@ -355,7 +457,8 @@ def _part(directory: Path, index: int) -> Path:
 def write_chunk(study: Study, index: int, directory: str) -> str:
     """Evaluate and write one chunk atomically; return its file name.
 
-    Runs in whichever worker the backend gives it; safe to repeat.
+    Runs in whichever worker the backend gives it; safe to repeat.  The
+    temporary name is unique to this call, so two writers never share one.
     """
     import pyarrow.parquet as pq
 
@@ -363,7 +466,7 @@ def write_chunk(study: Study, index: int, directory: str) -> str:
     target = _part(folder, index)
     if target.exists():
         return target.name
-    temporary = folder / f".{target.name}.{os.getpid()}.tmp"
+    temporary = folder / f".{target.name}.{os.getpid()}-{uuid.uuid4().hex[:8]}.tmp"
     try:
         pq.write_table(_chunk_table(study, index), temporary)
         os.replace(temporary, target)
@@ -371,6 +474,58 @@ def write_chunk(study: Study, index: int, directory: str) -> str:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(temporary)
     return target.name
+
+
+def check_part(study: Study, index: int, directory: str | Path) -> str | None:
+    """Why a written chunk cannot be trusted, or None if it can.
+
+    A part is trusted when it reads whole, has the dataset's columns, holds
+    exactly the rows of its chunk (the grid values of every row checked) and
+    a valid decision in each.
+
+    Parameters
+    ----------
+    study : Study
+        The grid.
+    index : int
+        Chunk index, ``0 .. study.chunks - 1``.
+    directory : str or pathlib.Path
+        The dataset folder.
+
+    Returns
+    -------
+    str or None
+        A short reason (e.g. ``"unreadable (Parquet magic bytes not found)"``),
+        or None for a sound part.
+    """
+    import pyarrow as pa
+    import pyarrow.compute as pc
+    import pyarrow.parquet as pq
+
+    try:
+        table = pq.read_table(_part(Path(directory), index))
+    except (OSError, ValueError, pa.ArrowException) as error:
+        first = (str(error).strip().splitlines() or [type(error).__name__])[0]
+        return f"unreadable ({first[:100]})"
+    if table.column_names != list(COLUMNS):
+        return "columns differ from the dataset's"
+    start, stop = _chunk_span(study, index)
+    if table.num_rows != stop - start:
+        return f"holds {table.num_rows:,} rows, not its chunk's {stop - start:,}"
+    keys = _chunk_keys(study, index)
+    for name in ("speed", "distance", "occupants", "pedestrians", "convention", "policy"):
+        values = table[name].to_numpy(zero_copy_only=False)
+        if not np.array_equal(values, keys[name]):
+            return f"column {name} does not hold its chunk's grid values"
+    if (
+        table["decision"].null_count
+        or not pc.all(pc.is_in(table["decision"], value_set=pa.array(DECISIONS))).as_py()
+    ):
+        return "column decision holds an unknown value"
+    for name in ("cost_barrier", "cost_pedestrians"):
+        if table[name].null_count or not pc.all(pc.is_finite(table[name])).as_py():
+            return f"column {name} holds a missing or non-finite value"
+    return None
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -389,6 +544,10 @@ class SweepResult:
         Chunks computed by this run (the others were already there).
     summary : dict
         Decision shares and flip counts (also written to ``_summary.json``).
+    repaired : dict of str to str
+        Damaged part files found and computed again: file name to reason.
+    retries : int
+        Times a process pool or Dask worker died and its chunks were run again.
     """
 
     directory: Path
@@ -396,10 +555,56 @@ class SweepResult:
     chunks: int
     computed: int
     summary: dict[str, Any]
+    repaired: dict[str, str]
+    retries: int = 0
+
+
+# --------------------------------------------------------------------------------------
+# One study per folder: an exclusive lock for the whole run
+# --------------------------------------------------------------------------------------
+
+
+def _holder(fd: int) -> str:
+    """Who holds the lock, from what it wrote into the lock file."""
+    with contextlib.suppress(OSError, ValueError, TypeError):
+        data = json.loads(os.pread(fd, 4096, 0).decode("utf-8"))
+        return f"pid {int(data['pid'])} on {str(data['host'])!r} since {data['since']!s}"
+    return "a process that has not said who it is yet"
+
+
+@contextlib.contextmanager
+def _locked(directory: Path, *, wait: bool) -> Iterator[None]:
+    """Hold an exclusive lock on the dataset folder until exit."""
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+        fd = os.open(directory / _LOCK, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o666)
+    except OSError as error:
+        raise ValueError(
+            f"Invalid out {str(directory)!r}: cannot write there ({error.strerror or error})."
+        ) from None
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | (0 if wait else fcntl.LOCK_NB))
+        except OSError as error:
+            if error.errno not in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
+                raise ValueError(
+                    f"Invalid out {str(directory)!r}: cannot lock it ({error.strerror or error})."
+                ) from None
+            raise ValueError(
+                f"Invalid out {str(directory)!r}: another escs sweep ({_holder(fd)}) is "
+                "writing there; wait for it (--wait) or use another folder."
+            ) from None
+        since = datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds")
+        note = json.dumps({"pid": os.getpid(), "host": socket.gethostname(), "since": since})
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, note.encode("utf-8"), 0)
+        yield
+    finally:
+        os.close(fd)  # releases the lock
 
 
 def _prepare(study: Study, directory: Path) -> None:
-    directory.mkdir(parents=True, exist_ok=True)
+    """Under the lock: the folder holds this study or none."""
     manifest = directory / _MANIFEST
     wanted = {"fingerprint": study.fingerprint(), "study": asdict(study)}
     if manifest.exists():
@@ -407,7 +612,7 @@ def _prepare(study: Study, directory: Path) -> None:
             existing = json.loads(manifest.read_text(encoding="utf-8"))
         except (OSError, ValueError):
             existing = {}
-        if existing.get("fingerprint") != wanted["fingerprint"]:
+        if not isinstance(existing, dict) or existing.get("fingerprint") != wanted["fingerprint"]:
             raise ValueError(
                 f"Invalid out {str(directory)!r}: it holds the chunks of a different study; "
                 "use a new folder."
@@ -417,22 +622,178 @@ def _prepare(study: Study, directory: Path) -> None:
         raise ValueError(
             f"Invalid out {str(directory)!r}: it holds Parquet parts of an unknown study."
         )
-    from escs._io import write_json
-
     write_json(manifest, wanted)
+
+
+def _survey(study: Study, directory: Path) -> tuple[list[int], dict[str, str]]:
+    """Chunks to compute; damaged parts (removed, to recompute)."""
+    for stale in directory.glob(".part-*.tmp"):  # left by a killed writer; we hold the lock
+        with contextlib.suppress(OSError):
+            stale.unlink()
+    todo, repaired = [], {}
+    for index in range(study.chunks):
+        path = _part(directory, index)
+        if not path.exists():
+            todo.append(index)
+            continue
+        reason = check_part(study, index, directory)
+        if reason is not None:
+            path.unlink()
+            repaired[path.name] = reason
+            todo.append(index)
+    return todo, repaired
+
+
+# --------------------------------------------------------------------------------------
+# Backends: workers that die with their parent, interrupts in one line
+# --------------------------------------------------------------------------------------
+
+
+def _die_with_parent(parent: int) -> None:
+    """Make this worker process end when the process ``parent`` dies."""
+    if sys.platform.startswith("linux"):
+        with contextlib.suppress(OSError, AttributeError):
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # PR_SET_PDEATHSIG
+    if os.getppid() != parent:  # the parent died before the line above
+        os._exit(1)
+
+    def watch() -> None:  # elsewhere, and as a second guard: poll the parent
+        while os.getppid() == parent:
+            time.sleep(0.5)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="escs-parent-watch", daemon=True).start()
+
+
+@contextlib.contextmanager
+def _interrupts_held() -> Iterator[None]:
+    """Hold Ctrl-C back while child processes start.
+
+    A child inherits the blocked signal mask across ``exec``, so a worker
+    never receives the terminal's Ctrl-C (no traceback from every worker);
+    a Ctrl-C meant for this process is delivered when the block ends.
+    """
+    if not hasattr(signal, "pthread_sigmask"):  # pragma: no cover - not POSIX
+        yield
+        return
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
+def _worker_init(parent: int) -> None:
+    """Pool worker start-up: Ctrl-C is the parent's to answer."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _die_with_parent(parent)
+
+
+def _stop_pool(pool: ProcessPoolExecutor) -> None:
+    """Kill a pool's workers at once and release it."""
+    kill = getattr(pool, "kill_workers", None)  # Python >= 3.14
+    if kill is not None:
+        with contextlib.suppress(Exception):
+            kill()
+    else:
+        for process in list(getattr(pool, "_processes", {}).values()):
+            with contextlib.suppress(Exception):
+                process.kill()
+    pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _died(what: str, retries: int) -> SweepError:
+    return SweepError(
+        f"sweep stopped: {what} died {retries + 1} times (killed, or out of memory); the "
+        "parts already written are complete; run the same command again to resume"
+    )
+
+
+def _run_processes(
+    study: Study, directory: Path, todo: list[int], workers: int | None, tick: Callable[[], None]
+) -> int:
+    """Run chunks in a process pool, rebuilt when a worker dies."""
+    # "spawn": the batch kernel's OpenMP threads make fork() unsafe.
+    context = multiprocessing.get_context("spawn")
+    _start_helpers(fork_server=False)
+    pending = set(todo)
+    for retries in range(_RETRIES + 1):
+        pool = ProcessPoolExecutor(
+            max_workers=workers,
+            mp_context=context,
+            initializer=_worker_init,
+            initargs=(os.getpid(),),
+        )
+        try:
+            with _interrupts_held():  # workers start on submit
+                futures = {
+                    pool.submit(write_chunk, study, i, str(directory)): i for i in sorted(pending)
+                }
+            for future in as_completed(futures):
+                future.result()
+                pending.discard(futures[future])
+                tick()
+        except BrokenProcessPool:
+            _stop_pool(pool)
+            for index in sorted(pending):  # finished, but not yet seen
+                if _part(directory, index).exists():
+                    pending.discard(index)
+                    tick()
+            continue
+        except BaseException:
+            _stop_pool(pool)
+            raise
+        pool.shutdown(wait=True)
+        return retries
+    raise _died("a worker process", _RETRIES)
+
+
+def _start_helpers(*, fork_server: bool) -> None:
+    """Start multiprocessing's helper processes quietly, once.
+
+    The resource tracker (and the fork server, if asked) start with Ctrl-C
+    ignored, which the workers forked from the server inherit; the tracker
+    says nothing of the semaphore a killed worker leaves (the sweep reports
+    the death itself).
+    """
+    from multiprocessing import forkserver, resource_tracker
+
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    warnings = os.environ.get("PYTHONWARNINGS")
+    os.environ["PYTHONWARNINGS"] = "ignore::UserWarning:multiprocessing.resource_tracker"
+    try:
+        resource_tracker.ensure_running()
+        if fork_server:
+            forkserver.ensure_running()
+    finally:
+        signal.signal(signal.SIGINT, previous)
+        if warnings is None:
+            del os.environ["PYTHONWARNINGS"]
+        else:
+            os.environ["PYTHONWARNINGS"] = warnings
 
 
 def _connect(scheduler: str | None, local_cluster: int | None) -> tuple[Any, Any]:
     """A Dask client, and the local cluster it started, if any."""
+    import dask
     from distributed import Client, LocalCluster
 
     if scheduler is None:
-        cluster = LocalCluster(
-            n_workers=local_cluster or 2,
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=None,
-        )
+        # Workers fork from a fork server started with Ctrl-C ignored, and
+        # inherit that (restarted workers too), so that only this process
+        # answers Ctrl-C; they end with this process (Dask watches the parent
+        # through a pipe).  The server imports nothing heavy: forking it is
+        # safe although the batch kernel runs OpenMP threads.
+        _start_helpers(fork_server=True)
+        with dask.config.set({"distributed.worker.multiprocessing-method": "forkserver"}):
+            cluster = LocalCluster(
+                n_workers=local_cluster or 2,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=None,
+                silence_logs=logging.CRITICAL,  # failures reach us as task errors
+            )
         return Client(cluster), cluster
     try:
         return Client(scheduler, timeout="10s"), None
@@ -445,10 +806,31 @@ def _connect(scheduler: str | None, local_cluster: int | None) -> tuple[Any, Any
 
 def _close(connection: tuple[Any, Any]) -> None:
     client, cluster = connection
-    if client is not None:
-        client.close()
-    if cluster is not None:
-        cluster.close()
+    with contextlib.suppress(Exception):
+        if client is not None:
+            client.close()
+    with contextlib.suppress(Exception):
+        if cluster is not None:
+            cluster.close()
+
+
+def _run_dask(
+    study: Study, directory: Path, todo: list[int], client: Any, tick: Callable[[], None]
+) -> int:
+    """Run chunks on Dask (which retries a dead worker's tasks)."""
+    from distributed import KilledWorker
+    from distributed import as_completed as dask_completed
+
+    tasks = client.map(
+        write_chunk, [study] * len(todo), todo, [str(directory)] * len(todo), pure=False
+    )
+    try:
+        for task in dask_completed(tasks):
+            task.result()
+            tick()
+    except KilledWorker:
+        raise _died("a Dask worker running one chunk", _RETRIES) from None
+    return 0
 
 
 def _run_chunks(
@@ -457,36 +839,24 @@ def _run_chunks(
     todo: list[int],
     backend: Backend,
     workers: int | None,
-    scheduler: str | None,
-    local_cluster: int | None,
     tick: Callable[[], None],
-    connection: tuple[Any, Any] = (None, None),
-) -> None:
+    connection: tuple[Any, Any],
+) -> int:
+    if not todo:
+        return 0
     if backend == "local":
         for index in todo:
             write_chunk(study, index, str(directory))
             tick()
-    elif backend == "processes":
-        # "spawn": the batch kernel's OpenMP threads make fork() unsafe.
-        context = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-            futures = [pool.submit(write_chunk, study, i, str(directory)) for i in todo]
-            for future in as_completed(futures):
-                future.result()
-                tick()
-    else:
-        from distributed import as_completed as dask_completed
+        return 0
+    if backend == "processes":
+        return _run_processes(study, directory, todo, workers, tick)
+    return _run_dask(study, directory, todo, connection[0], tick)
 
-        client = connection[0]
-        try:
-            tasks = client.map(
-                write_chunk, [study] * len(todo), todo, [str(directory)] * len(todo), pure=False
-            )
-            for task in dask_completed(tasks):
-                task.result()
-                tick()
-        finally:
-            _close(connection)
+
+# --------------------------------------------------------------------------------------
+# Reading back: the dataset, the decision grid, the summary (streamed part by part)
+# --------------------------------------------------------------------------------------
 
 
 def read_dataset(directory: str | Path) -> Any:
@@ -501,51 +871,157 @@ def read_dataset(directory: str | Path) -> Any:
     return pa.concat_tables([pq.read_table(p) for p in parts])
 
 
-def steering_grid_of(study: Study, directory: str | Path) -> npt.NDArray[np.bool_]:
-    """Whether each row chose the pedestrians, in ``study.shape``.
-
-    Reads only the ``decision`` column, part by part: one byte per row.
-    """
+def _steering_parts(study: Study, directory: str | Path) -> Iterator[tuple[int, Any]]:
+    """Each chunk's first row, and which rows chose the pedestrians."""
     import pyarrow.compute as pc
     import pyarrow.parquet as pq
 
-    steer = np.zeros(study.rows, dtype=bool)
     for index in range(study.chunks):
         column = pq.read_table(_part(Path(directory), index), columns=["decision"])["decision"]
-        start = index * study.chunk_size
-        values = pc.equal(column, "pedestrians").to_numpy(zero_copy_only=False)
+        yield (
+            index * study.chunk_size,
+            pc.equal(column, "pedestrians").to_numpy(zero_copy_only=False),
+        )
+
+
+def steering_grid_of(study: Study, directory: str | Path) -> npt.NDArray[np.bool_]:
+    """Whether each row chose the pedestrians, in ``study.shape``.
+
+    Reads only the ``decision`` column, part by part: one byte per row of
+    the whole study in memory (the summary and the decision map stream
+    instead).
+    """
+    steer = np.zeros(study.rows, dtype=bool)
+    for start, values in _steering_parts(study, directory):
         steer[start : start + values.size] = values
     return steer.reshape(study.shape)
 
 
+@dataclass(frozen=True, slots=True, kw_only=True)
+class DecisionMap:
+    """Decisions over speed x pedestrians at the first distance.
+
+    Attributes
+    ----------
+    steer : numpy.ndarray of bool, shape (conventions, policies, occupants, n, m)
+        Whether the pedestrians are chosen.
+    speeds : numpy.ndarray, shape (m,)
+        The speeds drawn [m/s] (every speed, or evenly strided ones).
+    pedestrians : numpy.ndarray, shape (n,)
+        The pedestrian counts drawn.
+    """
+
+    steer: npt.NDArray[np.bool_]
+    speeds: npt.NDArray[np.float64]
+    pedestrians: npt.NDArray[np.int64]
+
+
+def _strided(size: int, most: int) -> npt.NDArray[np.int64]:
+    return np.unique(np.linspace(0, size - 1, min(size, most)).round().astype(np.int64))
+
+
+def decision_map_of(study: Study, directory: str | Path, *, most: int = 400) -> DecisionMap:
+    """Read the decision map of a sweep, streaming part by part.
+
+    Parameters
+    ----------
+    study : Study
+        The grid.
+    directory : str or pathlib.Path
+        The dataset folder.
+    most : int, optional
+        Most speeds and most pedestrian counts drawn; longer axes are
+        strided evenly (first and last kept).
+
+    Returns
+    -------
+    DecisionMap
+        Memory ``conventions x policies x occupants x most**2`` bytes at most.
+    """
+    most = check_limit("most", most, 10_000)
+    conv, pol, occ, ped, _, spd = study.shape
+    pick_n, pick_s = _strided(ped, most), _strided(spd, most)
+    where_n = np.full(ped, -1)
+    where_n[pick_n] = np.arange(pick_n.size)
+    where_s = np.full(spd, -1)
+    where_s[pick_s] = np.arange(pick_s.size)
+    steer = np.zeros((conv, pol, occ, pick_n.size, pick_s.size), dtype=bool)
+    for start, values in _steering_parts(study, directory):
+        c, p, o, n, d, s = np.unravel_index(np.arange(start, start + values.size), study.shape)
+        keep = (d == 0) & (where_n[n] >= 0) & (where_s[s] >= 0)
+        steer[c[keep], p[keep], o[keep], where_n[n[keep]], where_s[s[keep]]] = values[keep]
+    return DecisionMap(
+        steer=steer,
+        speeds=np.asarray(study.speed)[pick_s],
+        pedestrians=np.asarray(study.pedestrians, dtype=np.int64)[pick_n],
+    )
+
+
 def _summary(study: Study, directory: Path) -> dict[str, Any]:
-    steer = steering_grid_of(study, directory)  # (conv, policy, occ, ped, dist, speed)
+    """Shares and flips along speed, streamed part by part."""
+    conv, pol = len(study.conventions), len(study.policies)
+    lines_shape = study.shape[:-1]  # (conv, policy, occ, ped, dist): one line per speed sweep
+    per_group = study.rows // (conv * pol)
+    width = len(study.speed)
     speeds = np.asarray(study.speed)
+    chosen = np.zeros(conv * pol, dtype=np.int64)
+    flipped = np.zeros(conv * pol, dtype=np.int64)
+    flips: list[dict[str, Any]] = []
+    lines = 0
+    current: tuple[int, list[float]] | None = None
+
+    def close(line: tuple[int, list[float]]) -> None:
+        nonlocal lines
+        lines += 1
+        if len(flips) >= _MAX_FLIP_LINES:
+            return
+        c, p, o, n, d = (int(i) for i in np.unravel_index(line[0], lines_shape))
+        flips.append(
+            {
+                "convention": study.conventions[c],
+                "policy": study.policies[p],
+                "occupants": study.occupants[o],
+                "pedestrians": study.pedestrians[n],
+                "distance": study.distance[d],
+                # midpoints of the speed intervals in which the choice changes [m/s]
+                "speeds": line[1],
+            }
+        )
+
+    previous: npt.NDArray[np.bool_] = np.zeros(0, dtype=bool)
+    for start, values in _steering_parts(study, directory):
+        chosen += np.bincount((start + np.flatnonzero(values)) // per_group, minlength=conv * pol)
+        joined = np.concatenate([previous, values])  # the previous part's last row, if any
+        rows = start - previous.size + 1 + np.flatnonzero(joined[1:] != joined[:-1])
+        rows = rows[rows % width != 0]  # a change between two lines is no flip
+        flipped += np.bincount(rows // per_group, minlength=conv * pol)
+        for row in rows.tolist():
+            line, s = divmod(row, width)
+            midpoint = float((speeds[s - 1] + speeds[s]) / 2)
+            if current is not None and current[0] == line:
+                current[1].append(midpoint)
+            else:
+                if current is not None:
+                    close(current)
+                current = (line, [midpoint])
+        previous = values[-1:]
+    if current is not None:
+        close(current)
     shares: dict[str, dict[str, float]] = {}
     counts: dict[str, int] = {}
-    flips: list[dict[str, Any]] = []
-    changes = np.diff(steer.astype(np.int8), axis=-1) != 0
-    for c, convention in enumerate(study.conventions):
-        for p, policy in enumerate(study.policies):
-            key = f"{convention}/{policy}"
-            share = float(steer[c, p].mean())
-            shares[key] = {"pedestrians": share, "barrier": 1.0 - share}
-            counts[key] = int(changes[c, p].sum())
-            lines = np.argwhere(changes[c, p].any(axis=-1))
-            for o, n, d in lines:
-                where = np.flatnonzero(changes[c, p, o, n, d])
-                flips.append(
-                    {
-                        "convention": convention,
-                        "policy": policy,
-                        "occupants": study.occupants[o],
-                        "pedestrians": study.pedestrians[n],
-                        "distance": study.distance[d],
-                        # midpoints of the speed intervals in which the choice changes [m/s]
-                        "speeds": ((speeds[where] + speeds[where + 1]) / 2).tolist(),
-                    }
-                )
-    return {"rows": study.rows, "shares": shares, "flips_along_speed": counts, "flips": flips}
+    for g in range(conv * pol):
+        key = f"{study.conventions[g // pol]}/{study.policies[g % pol]}"
+        share = float(chosen[g] / per_group)
+        shares[key] = {"pedestrians": share, "barrier": 1.0 - share}
+        counts[key] = int(flipped[g])
+    return {
+        "rows": study.rows,
+        "shares": shares,
+        "flips_along_speed": counts,
+        "flips": flips,
+        "flip_lines": lines,
+        "flips_truncated": lines > len(flips),
+    }
 
 
 def run_sweep(
@@ -557,8 +1033,16 @@ def run_sweep(
     scheduler: str | None = None,
     local_cluster: int | None = None,
     progress: bool | None = None,
+    wait: bool = False,
 ) -> SweepResult:
     """Compute the missing chunks of a study, then summarise it.
+
+    The run holds an exclusive lock on the folder from start to end: a
+    second run on the same folder exits at once naming the holder (or
+    waits, with ``wait=True``), and the check that the folder holds this
+    study is made under the lock.  Every part already there is read and
+    checked (:func:`check_part`) before it is trusted; a damaged part is
+    computed again and named in :attr:`SweepResult.repaired`.
 
     Parameters
     ----------
@@ -570,24 +1054,31 @@ def run_sweep(
     backend : {"local", "processes", "dask"}, optional
         Where chunks run.
     workers : int, optional
-        Processes for the ``processes`` backend.
+        Processes for the ``processes`` backend, ``1..cores`` (default: the
+        cores this machine gives the process).
     scheduler : str, optional
         Address of a Dask scheduler (``dask`` backend).
     local_cluster : int, optional
         Workers of a Dask ``LocalCluster`` started for the run, when no
-        scheduler is given (default 2).
+        scheduler is given, ``1..cores`` (default 2, or 1 on one core).
     progress : bool, optional
-        Show a progress bar; by default only on a terminal.
+        Show a progress bar with an estimate of the time left; by default
+        only on a terminal.
+    wait : bool, optional
+        Wait for another run holding the folder instead of failing.
 
     Returns
     -------
     SweepResult
-        Counts and the summary.
+        Counts, repaired parts, retries and the summary.
 
     Raises
     ------
     ValueError
-        If the folder holds a different study, or an option is invalid.
+        If the folder holds a different study, is held by another run, cannot
+        be written, or an option is invalid.
+    SweepError
+        If workers keep dying (the parts written so far are complete).
     """
     from tqdm import tqdm
 
@@ -601,46 +1092,51 @@ def run_sweep(
         )
     if (scheduler is not None or local_cluster is not None) and backend != "dask":
         raise ValueError(f"Invalid backend {backend!r}: a scheduler or local cluster needs dask.")
-    for name, value in (("workers", workers), ("local_cluster", local_cluster)):
-        if value is not None and (
-            isinstance(value, bool) or not isinstance(value, int) or value < 1
-        ):
-            raise ValueError(f"Invalid {name} {value!r}: must be a whole number >= 1.")
+    if workers is not None:
+        if backend != "processes":
+            raise ValueError(
+                f"Invalid workers {workers!r}: only the processes backend takes workers "
+                f"(backend is {backend!r})."
+            )
+        workers = check_workers("workers", workers)
+    if local_cluster is not None:
+        local_cluster = check_workers("local_cluster", local_cluster)
+    elif backend == "dask" and scheduler is None:
+        local_cluster = min(2, available_cores())
     folder = Path(directory)
     if folder.exists() and not folder.is_dir():
         raise ValueError(f"Invalid out {str(directory)!r}: must be a directory, not a file.")
-    connection = _connect(scheduler, local_cluster) if backend == "dask" else (None, None)
+    # A scheduler is checked before anything is written; a local cluster
+    # starts only when there is work.
+    connection = _connect(scheduler, None) if scheduler is not None else (None, None)
     try:
-        _prepare(study, folder)
-    except BaseException:
+        with _locked(folder, wait=wait):
+            _prepare(study, folder)
+            todo, repaired = _survey(study, folder)
+            if backend == "dask" and scheduler is None and todo:
+                connection = _connect(None, local_cluster)
+            with tqdm(
+                total=study.chunks,
+                initial=study.chunks - len(todo),
+                unit="chunk",
+                disable=True if progress is False else None,
+                desc="sweep",
+            ) as bar:
+                retries = _run_chunks(
+                    study, folder, todo, backend, workers, lambda: bar.update(1), connection
+                )
+            _close(connection)
+            connection = (None, None)
+            summary = _summary(study, folder)
+            write_json(folder / _SUMMARY, summary)
+    finally:
         _close(connection)
-        raise
-    for stale in folder.glob(".part-*.tmp"):  # left by a killed worker
-        with contextlib.suppress(OSError):
-            stale.unlink()
-    todo = [i for i in range(study.chunks) if not _part(folder, i).exists()]
-    with tqdm(
-        total=study.chunks,
-        initial=study.chunks - len(todo),
-        unit="chunk",
-        disable=True if progress is False else None,
-        desc="sweep",
-    ) as bar:
-        _run_chunks(
-            study,
-            folder,
-            todo,
-            backend,
-            workers,
-            scheduler,
-            local_cluster,
-            lambda: bar.update(1),
-            connection,
-        )
-    summary = _summary(study, folder)
-    from escs._io import write_json
-
-    write_json(folder / _SUMMARY, summary)
     return SweepResult(
-        directory=folder, rows=study.rows, chunks=study.chunks, computed=len(todo), summary=summary
+        directory=folder,
+        rows=study.rows,
+        chunks=study.chunks,
+        computed=len(todo),
+        summary=summary,
+        repaired=repaired,
+        retries=retries,
     )

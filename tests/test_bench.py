@@ -1,0 +1,95 @@
+"""``escs bench``: goals with verdicts, limits checked before any allocation."""
+
+import io
+import json
+import math
+
+import pytest
+
+from escs import bench
+from escs.bench import BenchResult, Goal, run_bench
+from escs.cli import main
+
+
+def _result(ratio: float, plan_time: float = 1e-3) -> BenchResult:
+    return BenchResult(
+        scenarios=1000,
+        evaluate_rate=ratio * 1e8,
+        copy_rate=1e8,
+        evaluate_ratio=ratio,
+        plan_time=plan_time,
+        reference_time=1.0,
+    )
+
+
+def test_goals_and_verdicts():
+    met = _result(0.3)
+    assert [g.name for g in met.goals] == ["batch_vs_copy", "plan_41", "plan_vs_reference"]
+    assert met.met
+    missed = _result(0.1, plan_time=3e-3)
+    assert [g.met for g in missed.goals] == [False, False, True]
+    assert not missed.met
+    assert Goal(name="x", measured=2.0, target=2.0, unit="ms", at_least=False).met
+    no_reference = BenchResult(
+        scenarios=1000,
+        evaluate_rate=1.0,
+        copy_rate=1.0,
+        evaluate_ratio=1.0,
+        plan_time=1e-3,
+        reference_time=math.nan,
+    )
+    assert [g.name for g in no_reference.goals] == ["batch_vs_copy", "plan_41"]
+
+
+@pytest.mark.parametrize(
+    ("ratio", "check", "status"), [(0.3, True, 0), (0.1, True, 1), (0.1, False, 0)]
+)
+def test_check_turns_a_missed_goal_into_status_1(monkeypatch, ratio, check, status):
+    monkeypatch.setattr(bench, "run_bench", lambda *a, **k: _result(ratio))
+    out = io.StringIO()
+    argv = ["bench", "--scenarios", "1000", *(["--check"] if check else [])]
+    assert main(argv, stdout=out) == status
+    text = out.getvalue()
+    if ratio < 0.2:
+        assert "(goal >= 20 %: NOT MET)" in text
+        assert "Verdict: 1 of 3 goals not met (batch_vs_copy)" in text
+    else:
+        assert "Verdict: every goal met" in text
+    out = io.StringIO()
+    assert main([*argv, "--json"], stdout=out) == status
+    data = json.loads(out.getvalue())
+    assert data["met"] is (ratio >= 0.2)
+    assert data["goals"][0] == {
+        "name": "batch_vs_copy",
+        "measured": pytest.approx(100 * ratio),
+        "target": 20.0,
+        "unit": "%",
+        "at_least": True,
+        "met": ratio >= 0.2,
+    }
+
+
+def test_runs_small_and_warms_up():
+    result = run_bench(2000, repeats=2, reference=False)
+    assert result.evaluate_rate > 0
+    assert result.copy_rate > 0
+    assert result.evaluate_ratio > 0
+    assert math.isnan(result.reference_time)
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (
+            ["--scenarios", "100000000000"],
+            "Invalid scenarios 100,000,000,000: must be <= 16,777,216 scenarios (the documented "
+            "limit).",
+        ),
+        (["--scenarios", "10"], "Invalid scenarios 10: must be a whole number >= 1000."),
+        (["--repeats", "0"], "Invalid repeats 0: must be a whole number >= 1."),
+        (["--scenarios", "many"], "Invalid scenarios 'many': must be a whole number."),
+    ],
+)
+def test_limits_before_any_allocation(capsys, argv, message):
+    assert main(["bench", *argv], stdout=io.StringIO()) == 2
+    assert capsys.readouterr().err == f"escs: error: {message}\n"
