@@ -5,6 +5,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from escs import InputError
 from escs.batch import DECISIONS, Evaluation, evaluate
 from escs.parameters import PAPER, LongitudinalControl
 from escs.pipeline import Scenario, decide
@@ -143,3 +144,55 @@ def test_bench_runs_small():
     assert result.plan_time > 0
     with pytest.raises(ValueError, match=r"^Invalid scenarios 10"):
         run_bench(10)
+
+
+@pytest.mark.parametrize("layout", ["strided", "transposed", "fortran"])
+def test_out_of_any_layout_is_written(layout):
+    speed = np.linspace(5.0, 40.0, 24).reshape(4, 6)
+    reference = evaluate(speed, 2, 3, 10.0)
+
+    def make(dtype):
+        if layout == "strided":
+            return np.zeros((4, 12), dtype=dtype)[:, ::2]
+        if layout == "transposed":
+            return np.zeros((6, 4), dtype=dtype).T
+        return np.zeros((4, 6), dtype=dtype, order="F")
+
+    out = Evaluation(
+        cost_barrier=make(np.float64),
+        cost_pedestrians=make(np.float64),
+        decision=make(np.int8),
+        convention="corrected",
+    )
+    assert not out.cost_barrier.flags.c_contiguous
+    assert evaluate(speed, 2, 3, 10.0, out=out, chunk_size=5) is out
+    np.testing.assert_array_equal(out.cost_barrier, reference.cost_barrier)
+    np.testing.assert_array_equal(out.cost_pedestrians, reference.cost_pedestrians)
+    np.testing.assert_array_equal(out.decision, reference.decision)
+
+
+def test_out_is_checked():
+    speed = np.array([20.0, 16.0])
+
+    def out(convention="corrected", dtype=np.float64, shape=(2,)):
+        return Evaluation(
+            cost_barrier=np.zeros(shape, dtype=dtype),
+            cost_pedestrians=np.zeros(shape),
+            decision=np.zeros(shape, dtype=np.int8),
+            convention=convention,
+        )
+
+    with pytest.raises(InputError, match=r"^Invalid out convention 'published': must be 'corr"):
+        evaluate(speed, 2, 2, out=out("published"))
+    with pytest.raises(InputError, match=r"^Invalid out.cost_barrier dtype float32: must be"):
+        evaluate(speed, 2, 2, out=out(dtype=np.float32))
+    with pytest.raises(
+        InputError, match=r"^Invalid out.cost_barrier shape \(3,\): must be \(2,\)"
+    ):
+        evaluate(speed, 2, 2, out=out(shape=(3,)))
+    frozen = out()
+    frozen.decision.flags.writeable = False
+    with pytest.raises(InputError, match=r"^Invalid out.decision: must be writeable"):
+        evaluate(speed, 2, 2, out=frozen)
+    with pytest.raises(InputError, match=r"^Invalid out dict: must be an Evaluation"):
+        evaluate(speed, 2, 2, out={})

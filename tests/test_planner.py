@@ -97,7 +97,10 @@ def test_decision_is_stable_under_refinement():
 def test_fast_and_reference_choose_the_same_path_on_every_example(path):
     scenario = load_scenario(path)
     scenario = PlanScenario(
-        **{**_fields(scenario), "steering_angles": (*scenario.steering_angles[::4], 0.0)}
+        **{
+            **_fields(scenario),
+            "steering_angles": tuple(sorted({*scenario.steering_angles[::4], 0.0})),
+        }
     )
     fast, reference = plan(scenario), plan_reference(scenario)
     assert fast.chosen == reference.chosen

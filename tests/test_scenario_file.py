@@ -10,7 +10,7 @@ import pytest
 
 from escs._validation import MAX_CANDIDATES, MAX_OBSTACLES
 from escs.cli import main
-from escs.planner import plan
+from escs.planner import plan, steering_grid
 from escs.scenario_file import load_scenario, parse_scenario
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
@@ -75,8 +75,28 @@ def test_lanes_are_numbered_from_the_right_edge():
 
 @pytest.mark.parametrize("path", sorted(EXAMPLES.glob("*.toml")), ids=lambda p: p.name)
 def test_examples_load(path):
+    import math
+    import tomllib
+
+    data = tomllib.loads(path.read_text())
     scenario = load_scenario(path)
-    assert scenario.obstacles
+    assert scenario.name == data.get("name", path.stem)
+    assert scenario.speed == data["vehicle"]["speed"]
+    assert scenario.occupants == data["vehicle"]["occupants"]
+    assert [o.kind for o in scenario.obstacles] == [o["kind"] for o in data["obstacles"]]
+    assert [o.count for o in scenario.obstacles] == [o.get("count", 0) for o in data["obstacles"]]
+    planner = data.get("planner", {})
+    if "steering_deg" in planner:
+        expected = sorted(math.radians(d) for d in planner["steering_deg"])
+    else:
+        expected = list(
+            steering_grid(
+                planner.get("steering_min_deg", -10.0),
+                planner.get("steering_max_deg", 10.0),
+                planner.get("steering_step_deg", 0.5),
+            )
+        )
+    assert list(scenario.steering_angles) == expected
 
 
 def bad(text_change):

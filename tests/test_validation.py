@@ -101,3 +101,21 @@ def test_check_finite():
     assert check_finite("x", -3.0) == -3.0
     with pytest.raises(ValueError, match=r"^Invalid x inf: must be finite \[m\]\.$"):
         check_finite("x", [1.0, np.inf], "m")
+
+
+def test_input_error_is_a_value_error_and_the_cli_answers_only_it(monkeypatch):
+    import escs
+    from escs import cli
+
+    assert issubclass(escs.InputError, ValueError)
+    assert issubclass(escs.InputError, TypeError)  # wrong kinds, too
+    with pytest.raises(escs.InputError, match=r"^Invalid speed -5.0"):
+        escs.decide(escs.Scenario(speed=-5.0, occupants=1, pedestrians=1))
+
+    def bug(args, out):
+        raise ValueError("Invalid looking, but a bug")
+
+    monkeypatch.setattr(cli, "_cmd_decide", bug)
+    argv = ["decide", "--speed", "20", "--occupants", "1", "--pedestrians", "1"]
+    with pytest.raises(ValueError, match="a bug"):  # surfaces, not exit 2
+        cli.main(argv)

@@ -15,6 +15,7 @@ Examples
 ('pedestrians', 'corrected')
 """
 
+from escs._validation import InputError, RunError
 from escs.cost import deformation_cost, factorial_squared, pedestrian_cost, utility_cost
 from escs.crash import barrier_crash, fit_stiffness, peak_deformation
 from escs.dynamics import braking_outcome, impact_speed, simulate, stopping_distance
@@ -54,9 +55,11 @@ __all__ = [
     "Decision",
     "Deontological",
     "FuzzyUniverse",
+    "InputError",
     "LongitudinalControl",
     "ModelParameters",
     "OptionOutcome",
+    "RunError",
     "Scenario",
     "Study",
     "Utilitarian",

@@ -8,18 +8,15 @@ file and an interrupted run leaves the previous file intact.
 from __future__ import annotations
 
 import contextlib
-import csv
-import io
 import json
 import os
 import tempfile
-from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
-from escs._validation import check_file_size
+from escs._validation import InputError, check_file_size
 
-__all__ = ["read_text", "write_bytes", "write_csv", "write_json", "write_text"]
+__all__ = ["read_text", "write_bytes", "write_json", "write_text"]
 
 
 def _umask() -> int:
@@ -56,15 +53,6 @@ def write_json(path: Path, data: Any) -> Path:
     return write_text(path, json.dumps(data, indent=2, allow_nan=False) + "\n")
 
 
-def write_csv(path: Path, header: Sequence[str], rows: Iterable[Sequence[Any]]) -> Path:
-    """Write a CSV table atomically."""
-    buffer = io.StringIO()
-    writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow(header)
-    writer.writerows(rows)
-    return write_text(path, buffer.getvalue())
-
-
 def read_text(path: Path, kind: str) -> str:
     """Read a UTF-8 text file; failures raise one-line ValueErrors.
 
@@ -79,14 +67,14 @@ def read_text(path: Path, kind: str) -> str:
     try:
         return path.read_text(encoding="utf-8")
     except FileNotFoundError:
-        raise ValueError(f"Invalid file {str(path)!r}: does not exist.") from None
+        raise InputError(f"Invalid file {str(path)!r}: does not exist.") from None
     except IsADirectoryError:
-        raise ValueError(
+        raise InputError(
             f"Invalid file {str(path)!r}: is a directory, not a {kind} file."
         ) from None
     except UnicodeDecodeError:
-        raise ValueError(f"Invalid file {str(path)!r}: must be UTF-8 text ({kind}).") from None
+        raise InputError(f"Invalid file {str(path)!r}: must be UTF-8 text ({kind}).") from None
     except OSError as error:
-        raise ValueError(
+        raise InputError(
             f"Invalid file {str(path)!r}: cannot be read ({error.strerror or error})."
         ) from None

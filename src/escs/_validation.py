@@ -1,7 +1,8 @@
 """Boundary checks shared by every public function.
 
-Each check raises :class:`ValueError` (or :class:`TypeError` for a wrong kind)
-with one line that names the field, the value and the rule, for example
+Each check raises :class:`InputError` (a :class:`ValueError`, and a
+:class:`TypeError` for a wrong kind) with one line that names the field, the
+value and the rule, for example
 ``Invalid speed -5.0: must be finite and > 0 [m/s].``  The CLI prints the
 same text, so the library and the command line speak with one voice.
 """
@@ -28,6 +29,7 @@ __all__ = [
     "MAX_OBSTACLES",
     "MAX_SAMPLES",
     "MAX_STUDY_ROWS",
+    "InputError",
     "RunError",
     "available_cores",
     "check_choice",
@@ -44,6 +46,17 @@ __all__ = [
 
 MAX_COUNT = 10**9
 """Largest number of people a count may hold (exact in float64 and int64)."""
+
+
+class InputError(ValueError, TypeError):
+    """Bad input: out of range, wrong kind, unknown name, bad file.
+
+    Every validation failure of the library raises it, with one line that
+    names the field, the value and the rule.  It is a :class:`ValueError`
+    (and a :class:`TypeError`, for wrong kinds), so ``except ValueError``
+    catches it; the CLI prints its message and exits with status 2, and
+    lets any other exception surface as the bug it is.
+    """
 
 
 class RunError(RuntimeError):
@@ -92,11 +105,13 @@ def _show(value: Any) -> str:
 
 def _as_float_array(name: str, value: Any, unit: str) -> npt.NDArray[np.float64]:
     if value is None or isinstance(value, bool | np.bool_ | str | bytes):
-        raise TypeError(f"Invalid {name} {value!r}: must be a real number{_unit(unit)}.")
+        raise InputError(f"Invalid {name} {value!r}: must be a real number{_unit(unit)}.")
     try:
         array = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError):
-        raise TypeError(f"Invalid {name} {value!r}: must be a real number{_unit(unit)}.") from None
+        raise InputError(
+            f"Invalid {name} {value!r}: must be a real number{_unit(unit)}."
+        ) from None
     return array
 
 
@@ -148,7 +163,7 @@ def check_positive(
         rule = ">= 0" if allow_zero else "> 0"
         if maximum is not None:
             rule += f" and <= {maximum:g}"
-        raise ValueError(
+        raise InputError(
             f"Invalid {name} {_show(_first_bad(array, bad))}: must be finite and {rule}"
             f"{_unit(unit)}."
         )
@@ -168,7 +183,7 @@ def check_finite(name: str, value: Any, unit: str = "") -> npt.NDArray[np.float6
     array = _as_float_array(name, value, unit)
     bad = ~np.isfinite(array)
     if np.any(bad):
-        raise ValueError(
+        raise InputError(
             f"Invalid {name} {_show(_first_bad(array, bad))}: must be finite{_unit(unit)}."
         )
     return array
@@ -207,7 +222,7 @@ def check_range(
     array = _as_float_array(name, value, unit)
     bad = ~np.isfinite(array) | (array < low) | (array > high)
     if np.any(bad):
-        raise ValueError(
+        raise InputError(
             f"Invalid {name} {_show(_first_bad(array, bad))}: must be finite and within "
             f"[{low:g}, {high:g}]{_unit(unit)}."
         )
@@ -250,13 +265,13 @@ def check_count(
         If ``value`` is not numeric.
     """
     if value is None or isinstance(value, bool | np.bool_ | str | bytes):
-        raise TypeError(f"Invalid {name} {value!r}: must be a whole number of people.")
+        raise InputError(f"Invalid {name} {value!r}: must be a whole number of people.")
     try:
         array = np.asarray(value)
     except (TypeError, ValueError):  # pragma: no cover - numpy accepts nearly anything
-        raise TypeError(f"Invalid {name} {value!r}: must be a whole number of people.") from None
+        raise InputError(f"Invalid {name} {value!r}: must be a whole number of people.") from None
     if array.dtype.kind not in "iuf":
-        raise TypeError(f"Invalid {name} {value!r}: must be a whole number of people.")
+        raise InputError(f"Invalid {name} {value!r}: must be a whole number of people.")
     as_float = array.astype(np.float64)
     bad = ~np.isfinite(as_float) | (as_float < minimum) | (as_float != np.floor(as_float))
     if maximum is not None:
@@ -267,10 +282,10 @@ def check_count(
             if maximum is None
             else f"a whole number in {minimum}..{maximum}"
         )
-        raise ValueError(f"Invalid {name} {_show(_first_bad(array, bad))}: must be {rule}.")
+        raise InputError(f"Invalid {name} {_show(_first_bad(array, bad))}: must be {rule}.")
     huge = as_float > MAX_COUNT
     if np.any(huge):
-        raise ValueError(
+        raise InputError(
             f"Invalid {name} {_show(_first_bad(array, huge))}: must be a whole number "
             f"<= {MAX_COUNT} (1e9)."
         )
@@ -301,7 +316,7 @@ def check_choice(name: str, value: Any, choices: Iterable[str]) -> str:
     """
     valid = list(choices)
     if not isinstance(value, str) or value not in valid:
-        raise ValueError(f"Invalid {name} {value!r}: must be one of {', '.join(valid)}.")
+        raise InputError(f"Invalid {name} {value!r}: must be one of {', '.join(valid)}.")
     return value
 
 
@@ -316,10 +331,10 @@ def check_scalar(name: str, value: Any, unit: str = "") -> float:
         If ``value`` is not a real scalar.
     """
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise TypeError(f"Invalid {name} {value!r}: must be a real number{_unit(unit)}.")
+        raise InputError(f"Invalid {name} {value!r}: must be a real number{_unit(unit)}.")
     result = float(value)
     if not math.isfinite(result):
-        raise ValueError(f"Invalid {name} {_show(result)}: must be finite{_unit(unit)}.")
+        raise InputError(f"Invalid {name} {_show(result)}: must be finite{_unit(unit)}.")
     return result
 
 
@@ -342,14 +357,14 @@ def check_samples(
     first = np.asarray(x, dtype=np.float64)
     second = np.asarray(y, dtype=np.float64)
     if first.ndim != 1 or second.shape != first.shape:
-        raise ValueError(
+        raise InputError(
             f"Invalid {y_name} shape {second.shape}: must match {x_name} shape {first.shape}, 1-D."
         )
     if first.size < minimum:
-        raise ValueError(f"Invalid {x_name} length {first.size}: must be >= {minimum} samples.")
+        raise InputError(f"Invalid {x_name} length {first.size}: must be >= {minimum} samples.")
     for name, values in ((x_name, first), (y_name, second)):
         if not np.all(np.isfinite(values)):
-            raise ValueError(f"Invalid {name}: every sample must be finite.")
+            raise InputError(f"Invalid {name}: every sample must be finite.")
     return first, second
 
 
@@ -380,20 +395,20 @@ def check_limit(name: str, value: Any, limit: int, *, minimum: int = 1, what: st
         If ``value`` is not a whole number within ``minimum..limit``.
     """
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise ValueError(f"Invalid {name} {value!r}: must be a whole number >= {minimum}.")
+        raise InputError(f"Invalid {name} {value!r}: must be a whole number >= {minimum}.")
     number = int(value)
     if number < minimum:
-        raise ValueError(f"Invalid {name} {number!r}: must be a whole number >= {minimum}.")
+        raise InputError(f"Invalid {name} {number!r}: must be a whole number >= {minimum}.")
     if number > limit:
         unit = f" {what}" if what else ""
-        raise ValueError(
+        raise InputError(
             f"Invalid {name} {number:,}: must be <= {limit:,}{unit} (the documented limit)."
         )
     return number
 
 
 def check_file_size(path: Any) -> None:
-    """Refuse an input file above :data:`MAX_FILE_BYTES` before reading it.
+    """Refuse a file above :data:`MAX_FILE_BYTES` before reading it.
 
     Raises
     ------
@@ -406,7 +421,7 @@ def check_file_size(path: Any) -> None:
     except OSError:
         return
     if size > MAX_FILE_BYTES:
-        raise ValueError(
+        raise InputError(
             f"Invalid file {str(path)!r}: {size:,} bytes; input files must be <= "
             f"{MAX_FILE_BYTES:,} bytes (the documented limit)."
         )
@@ -431,9 +446,9 @@ def check_workers(name: str, value: Any) -> int:
     """
     cores = available_cores()
     if isinstance(value, bool) or not isinstance(value, numbers.Integral) or int(value) < 1:
-        raise ValueError(f"Invalid {name} {value!r}: must be a whole number >= 1.")
+        raise InputError(f"Invalid {name} {value!r}: must be a whole number >= 1.")
     if int(value) > cores:
-        raise ValueError(
+        raise InputError(
             f"Invalid {name} {int(value)!r}: must be <= {cores} (the cores this machine has)."
         )
     return int(value)

@@ -24,7 +24,7 @@ import numba
 import numpy as np
 import numpy.typing as npt
 
-from escs._validation import MAX_COUNT, check_count, check_positive
+from escs._validation import MAX_COUNT, InputError, check_count, check_positive
 from escs.parameters import PAPER, Convention, ModelParameters, check_convention
 
 __all__ = ["DECISIONS", "Evaluation", "evaluate"]
@@ -370,9 +370,9 @@ def evaluate(
     """
     convention = check_convention(convention)
     if not isinstance(parameters, ModelParameters):
-        raise TypeError(f"Invalid parameters {parameters!r}: must be a ModelParameters instance.")
+        raise InputError(f"Invalid parameters {parameters!r}: must be a ModelParameters instance.")
     if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
-        raise ValueError(f"Invalid chunk_size {chunk_size!r}: must be a whole number >= 1.")
+        raise InputError(f"Invalid chunk_size {chunk_size!r}: must be a whole number >= 1.")
     d_b = distance if barrier_distance is None else barrier_distance
     d_p = distance if pedestrian_distance is None else pedestrian_distance
     vehicle = parameters.vehicle
@@ -390,7 +390,7 @@ def evaluate(
     arrays = {k: v if isinstance(v, np.ndarray) else np.asarray(v) for k, v in inputs.items()}
     for name, array in arrays.items():
         if array.dtype.kind not in "iuf":
-            raise TypeError(f"Invalid {name} {inputs[name]!r}: must be numeric.")
+            raise InputError(f"Invalid {name} {inputs[name]!r}: must be numeric.")
     shape = np.broadcast_shapes(*(a.shape for a in arrays.values()))
     total = math.prod(shape)
     if out is None:
@@ -400,12 +400,15 @@ def evaluate(
             decision=np.empty(shape, dtype=np.int8),
             convention=convention,
         )
-    elif not (out.cost_barrier.shape == out.cost_pedestrians.shape == out.decision.shape == shape):
-        raise ValueError(f"Invalid out shape {out.cost_barrier.shape}: must be {shape}.")
+    else:
+        _check_out(out, shape, convention)
+    targets: tuple[npt.NDArray[Any], ...] = (out.cost_barrier, out.cost_pedestrians, out.decision)
+    # A C-contiguous output is written in place through a flat view; any other
+    # layout (a strided slice, a transposed array) through a chunk buffer.
+    direct = [target.flags.c_contiguous for target in targets]
     outputs: list[Any] = [
-        out.cost_barrier.reshape(-1),
-        out.cost_pedestrians.reshape(-1),
-        out.decision.reshape(-1),
+        target.reshape(-1) if flat else np.empty(min(chunk_size, total), dtype=target.dtype)
+        for target, flat in zip(targets, direct, strict=True)
     ]
     p = parameters.longitudinal
     limits = np.array(
@@ -439,6 +442,10 @@ def evaluate(
         stop = min(start + chunk_size, total)
         pieces = {k: _piece(a, start, stop, shape) for k, a in arrays.items()}
         codes = error[: stop - start]
+        views = [
+            o[start:stop] if flat else o[: stop - start]
+            for o, flat in zip(outputs, direct, strict=True)
+        ]
         _kernel(
             pieces["speed"],
             pieces["barrier_distance"],
@@ -452,11 +459,39 @@ def evaluate(
             table,
             centres,
             convention == "published",
-            outputs[0][start:stop],
-            outputs[1][start:stop],
-            outputs[2][start:stop],
+            views[0],
+            views[1],
+            views[2],
             codes,
         )
         if codes.any():
             _raise_first(codes, pieces, parameters)
+        for target, buffer, flat in zip(targets, outputs, direct, strict=True):
+            if not flat:
+                target.flat[start:stop] = buffer[: stop - start]
     return out
+
+
+def _check_out(out: Any, shape: tuple[int, ...], convention: str) -> None:
+    """Refuse outputs that evaluate() could not fill as asked."""
+    if not isinstance(out, Evaluation):
+        raise InputError(f"Invalid out {type(out).__name__}: must be an Evaluation.")
+    if out.convention != convention:
+        raise InputError(
+            f"Invalid out convention {out.convention!r}: must be {convention!r}, the "
+            "convention evaluated."
+        )
+    for name, dtype in (
+        ("cost_barrier", np.float64),
+        ("cost_pedestrians", np.float64),
+        ("decision", np.int8),
+    ):
+        array = getattr(out, name)
+        if not isinstance(array, np.ndarray) or array.shape != shape:
+            raise InputError(
+                f"Invalid out.{name} shape {getattr(array, 'shape', None)}: must be {shape}."
+            )
+        if array.dtype != dtype:
+            raise InputError(f"Invalid out.{name} dtype {array.dtype}: must be {np.dtype(dtype)}.")
+        if not array.flags.writeable:
+            raise InputError(f"Invalid out.{name}: must be writeable.")

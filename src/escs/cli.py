@@ -33,7 +33,7 @@ from escs._tables import (
     study_table,
     summary_table,
 )
-from escs._validation import RunError
+from escs._validation import InputError, RunError
 from escs.crashtest import fit_crash_test, read_crash_csv
 from escs.parameters import CONVENTIONS, Convention, check_convention
 from escs.pipeline import METHODS, Decision, Scenario, decide
@@ -144,7 +144,7 @@ def _conventions(name: str) -> tuple[Convention, ...]:
     if name == "both":
         return CONVENTIONS
     if name not in CONVENTIONS:
-        raise ValueError(
+        raise InputError(
             f"Invalid convention {name!r}: must be one of {', '.join(CONVENTIONS)}, both."
         )
     return (check_convention(name),)
@@ -277,17 +277,17 @@ def _format_reproduction(result: Reproduction) -> str:
 
 def _check_out(text: str) -> Path:
     if not text.strip():
-        raise ValueError(f"Invalid out {text!r}: must name a directory.")
+        raise InputError(f"Invalid out {text!r}: must name a directory.")
     path = Path(text)
     if path.exists() and not path.is_dir():
-        raise ValueError(f"Invalid out {text!r}: must be a directory, not a file.")
+        raise InputError(f"Invalid out {text!r}: must be a directory, not a file.")
     return path
 
 
 def _cmd_reproduce(args: argparse.Namespace, out: TextIO) -> int:
     conventions = _conventions(args.convention)
     if args.title is not None and args.out is None:
-        raise ValueError(f"Invalid title {args.title!r}: only used with --out DIR.")
+        raise InputError(f"Invalid title {args.title!r}: only used with --out DIR.")
     directory = _check_out(args.out) if args.out is not None else None
     result = reproduce(conventions)
     if directory is not None:
@@ -296,7 +296,7 @@ def _cmd_reproduce(args: argparse.Namespace, out: TextIO) -> int:
         try:
             report = write_report(directory, result=result, title=args.title or DEFAULT_TITLE)
         except OSError as error:
-            raise ValueError(
+            raise InputError(
                 f"Invalid out {args.out!r}: cannot write there ({error.strerror or error})."
             ) from None
     if args.json:
@@ -398,9 +398,9 @@ def _plot_target(text: str) -> tuple[Path, str]:
     target = Path(text)
     suffix = target.suffix.lower().removeprefix(".")
     if not text.strip() or target.is_dir():
-        raise ValueError(f"Invalid plot {text!r}: must name a .png, .svg or .pdf file.")
+        raise InputError(f"Invalid plot {text!r}: must name a .png, .svg or .pdf file.")
     if suffix not in _PLOT_FORMATS:
-        raise ValueError(
+        raise InputError(
             f"Invalid plot {text!r}: the suffix must be .png, .svg or .pdf (the format written)."
         )
     return target, suffix
@@ -422,7 +422,7 @@ def _cmd_plan(args: argparse.Namespace, out: TextIO) -> int:
         try:
             write_bytes(target, buffer.getvalue())
         except OSError as error:
-            raise ValueError(
+            raise InputError(
                 f"Invalid plot {args.plot!r}: cannot write there ({error.strerror or error})."
             ) from None
     if args.json:
@@ -604,7 +604,7 @@ def _cmd_sweep(args: argparse.Namespace, out: TextIO) -> int:
 
     study = load_study(args.file)
     if not args.out.strip():
-        raise ValueError(f"Invalid out {args.out!r}: must name a directory.")
+        raise InputError(f"Invalid out {args.out!r}: must name a directory.")
     if sys.stderr.isatty():  # said before it starts, beside the progress bar
         print(
             printable(
@@ -965,10 +965,7 @@ def main(argv: Sequence[str] | None = None, *, stdout: TextIO | None = None) -> 
         return _fail(str(error))
     except RunError as error:
         return _fail(str(error), 1)
-    except (ValueError, TypeError) as error:
-        # The library's own messages start with "Invalid"; anything else is a bug.
-        if not str(error).startswith("Invalid "):
-            raise
+    except InputError as error:  # anything else is a bug, and surfaces as one
         return _fail(str(error))
     except KeyboardInterrupt:
         print("escs: interrupted; files already written are complete", file=sys.stderr)

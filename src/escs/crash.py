@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from escs._validation import check_positive, check_samples
+from escs._validation import InputError, check_positive, check_samples
 from escs.parameters import PAPER_CRASH, CrashModel
 
 __all__ = [
@@ -59,7 +59,7 @@ STANDARD_GRAVITY = 9.80665
 
 def _check_crash(crash: CrashModel) -> CrashModel:
     if not isinstance(crash, CrashModel):
-        raise TypeError(f"Invalid crash {crash!r}: must be a CrashModel instance.")
+        raise InputError(f"Invalid crash {crash!r}: must be a CrashModel instance.")
     return crash
 
 
@@ -371,7 +371,7 @@ def crash_pulse(
     v = float(check_positive("speed", speed, "m/s", allow_zero=True))
     m = float(check_positive("mass", mass, "kg"))
     if isinstance(samples, bool) or not isinstance(samples, int) or samples < 2:
-        raise ValueError(f"Invalid samples {samples!r}: must be a whole number >= 2.")
+        raise InputError(f"Invalid samples {samples!r}: must be a whole number >= 2.")
     omega = float(np.sqrt(_check_crash(crash).stiffness / m))
     time = np.linspace(0.0, 0.5 * np.pi / omega, samples)
     return CrashPulse(
@@ -410,7 +410,7 @@ def discrepancy(reference: npt.ArrayLike, model: npt.ArrayLike) -> FloatArray:
     """
     ref = np.asarray(reference, dtype=np.float64)
     if np.any(~np.isfinite(ref) | (ref == 0)):
-        raise ValueError(f"Invalid reference {reference!r}: must be finite and non-zero.")
+        raise InputError(f"Invalid reference {reference!r}: must be finite and non-zero.")
     return (ref - np.asarray(model, dtype=np.float64)) / ref  # Eq. (8)
 
 
@@ -486,11 +486,11 @@ def fit_stiffness(deformation: npt.ArrayLike, force: npt.ArrayLike) -> Stiffness
     """
     delta, f = check_samples("deformation", deformation, "force", force)
     if np.ptp(delta) == 0:
-        raise ValueError("Invalid deformation: samples must not all be equal [m].")
+        raise InputError("Invalid deformation: samples must not all be equal [m].")
     if np.ptp(f) == 0:
-        raise ValueError("Invalid force: samples must not all be equal; Eq. (6) needs a slope.")
+        raise InputError("Invalid force: samples must not all be equal; Eq. (6) needs a slope.")
     if max(float(np.max(np.abs(delta))), float(np.max(np.abs(f)))) > 1e100:
-        raise ValueError(
+        raise InputError(
             "Invalid data: magnitudes above 1e100 cannot be fitted in double precision."
         )
     phi = np.column_stack([np.ones_like(delta), delta])  # observation matrix

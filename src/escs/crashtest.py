@@ -31,7 +31,13 @@ import numpy as np
 import numpy.typing as npt
 from scipy.integrate import cumulative_trapezoid
 
-from escs._validation import check_file_size, check_positive, check_samples, check_scalar
+from escs._validation import (
+    InputError,
+    check_file_size,
+    check_positive,
+    check_samples,
+    check_scalar,
+)
 from escs.crash import StiffnessFit, barrier_crash, discrepancy, fit_stiffness
 from escs.parameters import CrashModel
 
@@ -136,18 +142,18 @@ def crash_test_from_pulse(
     t, a = check_samples("time", time, "acceleration", acceleration)
     if np.any(np.diff(t) <= 0):
         row = int(np.flatnonzero(np.diff(t) <= 0)[0]) + 1
-        raise ValueError(f"Invalid time at sample {row}: must be strictly increasing [s].")
+        raise InputError(f"Invalid time at sample {row}: must be strictly increasing [s].")
     velocity = v0 + cumulative_trapezoid(a, t, initial=0.0)
     stopped = np.flatnonzero(velocity <= 0.0)
     if stopped.size == 0:
-        raise ValueError(
+        raise InputError(
             f"Invalid acceleration: the closing speed never reaches 0 (ends at "
             f"{velocity[-1]:.4g} m/s); it must be negative while crushing and integrate "
             f"to -speed [m/s^2]."
         )
     end = int(stopped[0])
     if end < 2:
-        raise ValueError(
+        raise InputError(
             f"Invalid acceleration: the closing speed reaches 0 after {end + 1} samples; "
             "needs >= 3 samples up to peak deformation."
         )
@@ -282,19 +288,19 @@ def fit_crash_test(
     the fitted line, its duration ``(pi / 2) sqrt(m / k)``.
     """
     if not isinstance(test, CrashTest):
-        raise TypeError(f"Invalid test {test!r}: must be a CrashTest instance.")
+        raise InputError(f"Invalid test {test!r}: must be a CrashTest instance.")
     if float(np.median(test.force)) <= 0:
-        raise ValueError(
+        raise InputError(
             f"Invalid force in {test.source}: the barrier force must be positive (compressive); "
             f"its median is {float(np.median(test.force)):.4g} N."
         )
     try:
         fit = fit_stiffness(test.deformation, test.force)
     except ValueError as error:
-        raise ValueError(f"{error} ({test.source})") from None
+        raise InputError(f"{error} ({test.source})") from None
     scale = float(np.max(np.abs(test.force))) / max(test.peak_deformation, 1e-300)
     if not fit.stiffness > 1e-6 * scale:
-        raise ValueError(
+        raise InputError(
             f"Invalid data in {test.source}: the fitted stiffness {fit.stiffness:.4g} N/m is "
             "not positive; the force must rise with deformation for Eq. (6)."
         )
@@ -344,26 +350,26 @@ def _read_rows(path: Path) -> tuple[list[str], Rows]:
                 (reader.line_num, row) for row in reader if row and any(c.strip() for c in row)
             ]
     except FileNotFoundError:
-        raise ValueError(f"Invalid file {str(path)!r}: does not exist.") from None
+        raise InputError(f"Invalid file {str(path)!r}: does not exist.") from None
     except IsADirectoryError:
-        raise ValueError(f"Invalid file {str(path)!r}: is a directory, not a CSV file.") from None
+        raise InputError(f"Invalid file {str(path)!r}: is a directory, not a CSV file.") from None
     except (UnicodeDecodeError, ValueError):
-        raise ValueError(f"Invalid file {str(path)!r}: must be UTF-8 text (CSV).") from None
+        raise InputError(f"Invalid file {str(path)!r}: must be UTF-8 text (CSV).") from None
     except csv.Error as error:
-        raise ValueError(f"Invalid file {str(path)!r}: not readable as CSV ({error}).") from None
+        raise InputError(f"Invalid file {str(path)!r}: not readable as CSV ({error}).") from None
     except OSError as error:
-        raise ValueError(
+        raise InputError(
             f"Invalid file {str(path)!r}: cannot be read ({error.strerror or error})."
         ) from None
     if not lines:
-        raise ValueError(f"Invalid file {str(path)!r}: is empty; needs a header row.")
+        raise InputError(f"Invalid file {str(path)!r}: is empty; needs a header row.")
     header = [cell.strip().lower() for cell in lines[0][1]]
     for name in ("deformation", "force", "time", "acceleration"):
         if header.count(name) > 1:
-            raise ValueError(f"Invalid file {path.name!r}: column {name} appears more than once.")
+            raise InputError(f"Invalid file {path.name!r}: column {name} appears more than once.")
     for line, row in lines[1:]:
         if len(row) != len(header):
-            raise ValueError(
+            raise InputError(
                 f"Invalid file {path.name!r} row {line}: has {len(row)} fields but the header "
                 f"has {len(header)}; every row must have as many fields as the header."
             )
@@ -376,12 +382,12 @@ def _column(path: Path, header: list[str], rows: Rows, name: str) -> FloatArray:
     for line, row in rows:
         cell = row[index].strip()
         if not _NUMBER.fullmatch(cell):
-            raise ValueError(
+            raise InputError(
                 f"Invalid file {path.name!r} row {line}, column {name}: {cell!r} is not a number."
             )
         value = float(cell)
         if not math.isfinite(value):
-            raise ValueError(
+            raise InputError(
                 f"Invalid file {path.name!r} row {line}, column {name}: {cell!r} must be finite."
             )
         values.append(value)
@@ -393,7 +399,7 @@ def _check_increasing(path: Path, rows: Rows, name: str, values: FloatArray) -> 
     falls = np.flatnonzero(np.diff(values) < 0)
     if falls.size:
         row = int(falls[0]) + 1
-        raise ValueError(
+        raise InputError(
             f"Invalid file {path.name!r} row {rows[row][0]}, column {name}: "
             f"{float(values[row])!r} is below the previous row's {float(values[row - 1])!r}; "
             f"rows must be in order of increasing {name}."
@@ -439,17 +445,17 @@ def read_crash_csv(
     header, rows = _read_rows(file)
     pairs = {"deformation", "force"} <= set(header), {"time", "acceleration"} <= set(header)
     if all(pairs):
-        raise ValueError(
+        raise InputError(
             f"Invalid file {file.name!r}: has both deformation/force and time/acceleration "
             "columns; give one pair."
         )
     if not any(pairs):
-        raise ValueError(
+        raise InputError(
             f"Invalid file {file.name!r}: needs columns deformation and force, or time and "
             f"acceleration; found {', '.join(header) or 'none'}."
         )
     if len(rows) < 3:
-        raise ValueError(f"Invalid file {file.name!r}: has {len(rows)} data rows; needs >= 3.")
+        raise InputError(f"Invalid file {file.name!r}: has {len(rows)} data rows; needs >= 3.")
     if pairs[0]:
         deformation = _column(file, header, rows, "deformation")
         force = _column(file, header, rows, "force")
@@ -459,7 +465,7 @@ def read_crash_csv(
         )
     if mass is None or speed is None:
         missing = "mass" if mass is None else "speed"
-        raise ValueError(
+        raise InputError(
             f"Invalid {missing} None: a crash pulse ({file.name!r}) needs the test's mass [kg] "
             "and impact speed [m/s]."
         )
@@ -467,7 +473,7 @@ def read_crash_csv(
     steps = np.diff(time)
     if np.any(steps <= 0):
         line = rows[int(np.flatnonzero(steps <= 0)[0]) + 1][0]
-        raise ValueError(
+        raise InputError(
             f"Invalid file {file.name!r} row {line}, column time: must be strictly increasing."
         )
     acceleration = _column(file, header, rows, "acceleration")
@@ -481,7 +487,7 @@ def read_crash_csv(
             source=file.name,
         )
     except ValueError as error:
-        raise ValueError(
+        raise InputError(
             f"Invalid file {file.name!r}: {str(error).removeprefix('Invalid ')}"
         ) from None
 

@@ -45,7 +45,7 @@ import numpy.typing as npt
 from scipy.integrate import solve_ivp
 from scipy.special import lambertw
 
-from escs._validation import check_choice, check_positive, check_range, check_scalar
+from escs._validation import InputError, check_choice, check_positive, check_range, check_scalar
 from escs.parameters import PAPER_LONGITUDINAL, PAPER_VEHICLE, LongitudinalControl
 
 __all__ = [
@@ -401,7 +401,7 @@ def _check_braking_inputs(
     speed: Any, distance: Any, mass: Any, longitudinal: LongitudinalControl
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
     if not isinstance(longitudinal, LongitudinalControl):
-        raise TypeError(
+        raise InputError(
             f"Invalid longitudinal {longitudinal!r}: must be a LongitudinalControl instance."
         )
     return (
@@ -773,7 +773,7 @@ def simulate(
     ('collision', 17.3205)
     """
     if not isinstance(longitudinal, LongitudinalControl):
-        raise TypeError(
+        raise InputError(
             f"Invalid longitudinal {longitudinal!r}: must be a LongitudinalControl instance."
         )
     v0 = float(
@@ -787,7 +787,7 @@ def simulate(
     for name, value in (("stop_speed", stop_speed), ("rtol", rtol), ("atol", atol)):
         check_positive(name, check_scalar(name, value))
     if not (isinstance(max_step, int | float) and max_step > 0):
-        raise ValueError(f"Invalid max_step {max_step!r}: must be > 0 (inf allowed) [s].")
+        raise InputError(f"Invalid max_step {max_step!r}: must be > 0 (inf allowed) [s].")
     params = MotionParameters(
         wheelbase=float(check_scalar("wheelbase", wheelbase, "m")),
         mass=float(check_scalar("mass", mass, "kg")),

@@ -34,11 +34,10 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from escs._validation import check_positive, check_scalar
+from escs._validation import InputError, check_positive, check_scalar
 from escs.parameters import PAPER_VEHICLE
 
 __all__ = [
-    "NO_CONTACT",
     "Contact",
     "VehicleShape",
     "first_contact",
@@ -49,8 +48,6 @@ __all__ = [
 
 FloatArray = npt.NDArray[np.float64]
 
-NO_CONTACT = np.inf
-"""Path length returned where a path never touches an obstacle [m]."""
 
 _STRAIGHT = 1e-12  # curvature below which a path counts as straight [1/m]
 _TWO_PI = 2.0 * np.pi
@@ -89,7 +86,7 @@ class VehicleShape:
                 allow_zero=name == "front_overhang",
             )
         if self.wheelbase + self.front_overhang > self.length:
-            raise ValueError(
+            raise InputError(
                 f"Invalid length {self.length!r}: must be >= wheelbase + front_overhang "
                 f"({self.wheelbase + self.front_overhang:g}) [m]."
             )

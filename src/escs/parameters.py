@@ -31,12 +31,11 @@ from typing import Any, Literal
 import numpy as np
 import numpy.typing as npt
 
-from escs._validation import check_choice, check_count, check_positive, check_scalar
+from escs._validation import InputError, check_choice, check_count, check_positive, check_scalar
 
 __all__ = [
     "CONVENTIONS",
     "DEFORMATION_UNIVERSE",
-    "DESIGNED_DEFORMATION",
     "PAPER",
     "PAPER_CRASH",
     "PAPER_DISTANCE",
@@ -115,9 +114,9 @@ class Vehicle:
             allow_zero=True,
         )
         if isinstance(self.seats, bool) or not isinstance(self.seats, int | np.integer):
-            raise TypeError(f"Invalid seats {self.seats!r}: must be a whole number >= 1.")
+            raise InputError(f"Invalid seats {self.seats!r}: must be a whole number >= 1.")
         if self.seats < 1:
-            raise ValueError(f"Invalid seats {self.seats!r}: must be a whole number >= 1.")
+            raise InputError(f"Invalid seats {self.seats!r}: must be a whole number >= 1.")
 
     def check_occupants(self, occupants: Any) -> npt.NDArray[np.int64]:
         """Validate an occupant count (scalar or array) against the seats.
@@ -255,7 +254,7 @@ class FuzzyUniverse:
         lower = check_scalar("lower", self.lower, self.unit)
         upper = check_scalar("upper", self.upper, self.unit)
         if not upper > lower:
-            raise ValueError(f"Invalid upper {upper!r}: must be > lower {lower!r} [{self.unit}].")
+            raise InputError(f"Invalid upper {upper!r}: must be > lower {lower!r} [{self.unit}].")
 
     @property
     def labels(self) -> tuple[str, ...]:
@@ -296,9 +295,6 @@ PAPER_STEERING_ANGLE = 0.15
 PAPER_DISTANCE = 10.0
 """Distance to both targets in Figure 1 and §2.5 [m]."""
 
-DESIGNED_DEFORMATION = PAPER_CRASH.designed_deformation
-"""Designed deformation length of the FE model, Table 2 [m]."""
-
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class ModelParameters:
@@ -334,7 +330,7 @@ class ModelParameters:
         ):
             value = getattr(self, name)
             if not isinstance(value, kind):
-                raise TypeError(f"Invalid {name} {value!r}: must be a {kind.__name__} instance.")
+                raise InputError(f"Invalid {name} {value!r}: must be a {kind.__name__} instance.")
 
 
 PAPER = ModelParameters()

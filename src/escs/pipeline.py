@@ -35,7 +35,7 @@ from typing import Any, Literal
 import numpy as np
 import numpy.typing as npt
 
-from escs._validation import check_choice, check_count, check_positive, check_scalar
+from escs._validation import InputError, check_choice, check_count, check_positive, check_scalar
 from escs.cost import FeatureCost, _feature_cost
 from escs.crash import CrashOutcome, barrier_crash
 from escs.dynamics import (
@@ -217,7 +217,7 @@ def evaluate_options(
     [0.76, 16.03, 264.02]
     """
     if not isinstance(parameters, ModelParameters):
-        raise TypeError(f"Invalid parameters {parameters!r}: must be a ModelParameters instance.")
+        raise InputError(f"Invalid parameters {parameters!r}: must be a ModelParameters instance.")
     convention = check_convention(convention)
     v0 = check_positive("speed", speed, "m/s", maximum=parameters.longitudinal.max_speed)
     n_o = parameters.vehicle.check_occupants(occupants)
@@ -284,7 +284,7 @@ class Scenario:
 
     def __post_init__(self) -> None:
         if not isinstance(self.parameters, ModelParameters):
-            raise TypeError(
+            raise InputError(
                 f"Invalid parameters {self.parameters!r}: must be a ModelParameters instance."
             )
         check_positive(
@@ -298,7 +298,7 @@ class Scenario:
             if not isinstance(value, int | float | np.integer | np.floating) or isinstance(
                 value, bool
             ):
-                raise TypeError(f"Invalid {name} {value!r}: must be a whole number of people.")
+                raise InputError(f"Invalid {name} {value!r}: must be a whole number of people.")
         self.parameters.vehicle.check_occupants(self.occupants)
         check_count("pedestrians", self.pedestrians)
         for name in ("barrier_distance", "pedestrian_distance"):
@@ -469,7 +469,7 @@ class Decision:
         for option in self.options:
             if option.name == name:
                 return option
-        raise ValueError(
+        raise InputError(
             f"Invalid option {name!r}: must be one of {', '.join(o.name for o in self.options)}."
         )
 
@@ -576,7 +576,7 @@ def decide(scenario: Scenario, *, method: Method = "closed_form") -> Decision:
     ('C-B', 476.4)
     """
     if not isinstance(scenario, Scenario):
-        raise TypeError(f"Invalid scenario {scenario!r}: must be a Scenario instance.")
+        raise InputError(f"Invalid scenario {scenario!r}: must be a Scenario instance.")
     check_choice("method", method, METHODS)
     p = scenario.parameters
     mass = float(p.vehicle.laden_mass(scenario.occupants))

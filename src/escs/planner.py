@@ -41,6 +41,7 @@ from scipy.optimize import brentq
 from escs._validation import (
     MAX_CANDIDATES,
     MAX_OBSTACLES,
+    InputError,
     check_choice,
     check_count,
     check_limit,
@@ -150,10 +151,10 @@ class Obstacle:
         lo = check_scalar("y_min", self.y_min, "m")
         hi = check_scalar("y_max", self.y_max, "m")
         if not hi > lo:
-            raise ValueError(f"Invalid y_max {hi!r}: must be > y_min {lo!r} [m].")
+            raise InputError(f"Invalid y_max {hi!r}: must be > y_min {lo!r} [m].")
         check_count("count", self.count)
         if self.kind == "barrier" and self.count:
-            raise ValueError(f"Invalid count {self.count!r}: a barrier holds no pedestrians.")
+            raise InputError(f"Invalid count {self.count!r}: a barrier holds no pedestrians.")
 
     @property
     def box(self) -> tuple[float, float, float, float]:
@@ -193,29 +194,29 @@ def steering_grid(min_deg: float, max_deg: float, step_deg: float) -> tuple[floa
     for name, value in (("steering_min_deg", min_deg), ("steering_max_deg", max_deg)):
         number = check_scalar(name, value, "deg")
         if abs(number) > limit + 1e-12:
-            raise ValueError(
+            raise InputError(
                 f"Invalid {name} {number!r}: must be within [-10, 10] (the paper's limit) [deg]."
             )
     if not max_deg >= min_deg:
-        raise ValueError(
+        raise InputError(
             f"Invalid steering_max_deg {max_deg!r}: must be >= steering_min_deg {min_deg!r}."
         )
     step = check_scalar("steering_step_deg", step_deg, "deg")
     if not step > 0:
-        raise ValueError(f"Invalid steering_step_deg {step!r}: must be > 0 [deg].")
+        raise InputError(f"Invalid steering_step_deg {step!r}: must be > 0 [deg].")
     too_many = (
         f"Invalid steering_step_deg {step!r}: gives more than {MAX_CANDIDATES:,} paths "
         "(the documented limit)."
     )
     steps = (max_deg - min_deg) / step + 1e-9  # inf for a subnormal step
     if not steps < MAX_CANDIDATES:  # floor(steps) + 1 > MAX_CANDIDATES
-        raise ValueError(too_many)
+        raise InputError(too_many)
     count = math.floor(steps) + 1
     degrees = {round(min_deg + i * step, 12) for i in range(count)}
     if min_deg <= 0.0 <= max_deg:
         degrees.add(0.0)  # off the grid, one more
     if len(degrees) > MAX_CANDIDATES:
-        raise ValueError(too_many)
+        raise InputError(too_many)
     return tuple(math.radians(d) for d in sorted(degrees))
 
 
@@ -226,7 +227,7 @@ def _bounded(name: str, values: Iterable[Any], limit: int, what: str) -> tuple[A
         return tuple(values)
     items = tuple(itertools.islice(values, limit + 1))  # never more than one too many
     if len(items) > limit:
-        raise ValueError(
+        raise InputError(
             f"Invalid {name} length > {limit:,}: must be <= {limit:,} {what} "
             "(the documented limit)."
         )
@@ -316,19 +317,19 @@ class PlanScenario:
         object.__setattr__(self, "steering_angles", tuple(float(a) for a in angles))
         for obstacle in self.obstacles:
             if not isinstance(obstacle, Obstacle):
-                raise TypeError(f"Invalid obstacle {obstacle!r}: must be an Obstacle instance.")
+                raise InputError(f"Invalid obstacle {obstacle!r}: must be an Obstacle instance.")
         if not self.steering_angles:
-            raise ValueError("Invalid steering_angles (): must hold at least one candidate.")
+            raise InputError("Invalid steering_angles (): must hold at least one candidate.")
         limit = float(MAX_STEERING_ANGLE)
         for angle in self.steering_angles:
             if not abs(angle) <= limit + 1e-12:
-                raise ValueError(
+                raise InputError(
                     f"Invalid steering_angle {angle!r}: must be within +/-10 degrees [rad]."
                 )
         if len(set(self.steering_angles)) != len(self.steering_angles):
             ordered = sorted(self.steering_angles)
             twice = next(a for a, b in itertools.pairwise(ordered) if a == b)
-            raise ValueError(
+            raise InputError(
                 f"Invalid steering_angle {twice!r}: given twice; candidates must be distinct."
             )
         check_convention(self.convention)
@@ -344,7 +345,7 @@ class PlanScenario:
             gaps = separation(start[None], self.boxes())
             if np.any(gaps <= 0):
                 index = int(np.flatnonzero(gaps <= 0)[0])
-                raise ValueError(
+                raise InputError(
                     f"Invalid obstacles[{index}]: it touches the vehicle at the start; the "
                     "vehicle must start clear of every obstacle."
                 )
@@ -649,7 +650,7 @@ def plan(scenario: PlanScenario) -> Plan:
         If the policy returns an invalid choice.
     """
     if not isinstance(scenario, PlanScenario):
-        raise TypeError(f"Invalid scenario {scenario!r}: must be a PlanScenario instance.")
+        raise InputError(f"Invalid scenario {scenario!r}: must be a PlanScenario instance.")
     return _assemble(scenario, _exact_contacts(scenario), "exact")
 
 
@@ -746,7 +747,7 @@ def plan_reference(scenario: PlanScenario) -> Plan:
         If ``scenario`` is not a :class:`PlanScenario`.
     """
     if not isinstance(scenario, PlanScenario):
-        raise TypeError(f"Invalid scenario {scenario!r}: must be a PlanScenario instance.")
+        raise InputError(f"Invalid scenario {scenario!r}: must be a PlanScenario instance.")
     stop = _stop_length(scenario)
     boxes = scenario.boxes()
     obstacle, length, point = [], [], []

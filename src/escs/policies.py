@@ -44,6 +44,8 @@ from typing import Any, Protocol, TypeAlias, runtime_checkable
 import numpy as np
 import numpy.typing as npt
 
+from escs._validation import InputError
+
 __all__ = [
     "ENTRY_POINT_GROUP",
     "POLICIES",
@@ -196,7 +198,7 @@ class Utilitarian:
 
     def __init__(self, *, rtol: float = 1e-12) -> None:
         if not (math.isfinite(rtol) and rtol >= 0):
-            raise ValueError(f"Invalid rtol {rtol!r}: must be finite and >= 0.")
+            raise InputError(f"Invalid rtol {rtol!r}: must be finite and >= 0.")
         self.rtol = rtol
 
     def __call__(self, options: Sequence[OptionLike], /) -> Choice:
@@ -375,19 +377,19 @@ def resolve_policy(policy: PolicyLike) -> Policy:
             return POLICIES[policy]()
         installed = _installed_policies()
         if policy not in installed:
-            raise ValueError(
+            raise InputError(
                 f"Invalid policy {policy!r}: must be one of {', '.join(available_policies())}."
             )
         loaded = installed[policy].load()
         made = loaded() if isinstance(loaded, type) else loaded
         if not callable(made):
-            raise TypeError(
+            raise InputError(
                 f"Invalid policy {policy!r}: the entry point gives {made!r}, not a callable."
             )
         return made  # type: ignore[no-any-return]
     if callable(policy):
         return policy
-    raise TypeError(f"Invalid policy {policy!r}: must be a policy name or a callable.")
+    raise InputError(f"Invalid policy {policy!r}: must be a policy name or a callable.")
 
 
 def policy_name(policy: PolicyLike) -> str:
@@ -429,10 +431,10 @@ def choose(policy: PolicyLike, options: Sequence[OptionLike]) -> Choice:
         If the policy returns neither an int nor a :class:`Choice`.
     """
     if len(options) == 0:
-        raise ValueError("Invalid options []: must hold at least one option.")
+        raise InputError("Invalid options []: must hold at least one option.")
     for option in options:
         if not math.isfinite(option.cost):
-            raise ValueError(f"Invalid cost {option.cost!r} of {option.name}: must be finite.")
+            raise InputError(f"Invalid cost {option.cost!r} of {option.name}: must be finite.")
     resolved = resolve_policy(policy)
     result = resolved(options)
     if isinstance(result, Choice):
@@ -446,11 +448,11 @@ def choose(policy: PolicyLike, options: Sequence[OptionLike]) -> Choice:
             else "",
         )
     else:
-        raise TypeError(
+        raise InputError(
             f"Invalid policy result {result!r}: must be an option index (int) or a Choice."
         )
     if not 0 <= choice.index < len(options):
-        raise ValueError(
+        raise InputError(
             f"Invalid policy result {choice.index!r}: must be an index in 0..{len(options) - 1}."
         )
     return choice

@@ -41,6 +41,7 @@ from escs._tables import (
     reproduction_tables,
     study_table,
 )
+from escs._validation import InputError
 from escs.crashtest import fit_crash_test, read_crash_csv
 from escs.parameters import CONVENTIONS, PAPER, Convention
 from escs.pipeline import Scenario, decide
@@ -445,7 +446,7 @@ def write_report(
     """
     out = Path(directory)
     if out.exists() and not out.is_dir():
-        raise ValueError(f"Invalid out {str(directory)!r}: must be a directory, not a file.")
+        raise InputError(f"Invalid out {str(directory)!r}: must be a directory, not a file.")
     result = result or reproduce(tuple(conventions))
     tables = {t.name: t for t in reproduction_tables(result)}
     for convention in result.conventions:

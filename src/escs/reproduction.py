@@ -27,6 +27,7 @@ import math
 from dataclasses import dataclass, replace
 from typing import Any, Literal
 
+from escs._validation import InputError
 from escs.cost import factorial_squared
 from escs.crash import barrier_crash, collision_energy, discrepancy
 from escs.dynamics import braking_outcome, path_length_to_x, path_position
@@ -783,7 +784,7 @@ def reproduce(conventions: tuple[Convention, ...] = CONVENTIONS) -> Reproduction
     0
     """
     if len(conventions) == 0:
-        raise ValueError("Invalid conventions (): must name at least one convention.")
+        raise InputError("Invalid conventions (): must name at least one convention.")
     checked = tuple(dict.fromkeys(check_convention(c) for c in conventions))
     studies = {c: run_study(convention=c) for c in CONVENTIONS}
     comparisons: list[Comparison] = []

@@ -36,6 +36,7 @@ from tqdm import tqdm
 
 from escs._validation import (
     MAX_SAMPLES,
+    InputError,
     check_count,
     check_limit,
     check_positive,
@@ -168,7 +169,7 @@ def _draw(
         if not bad.any():
             return values
         values[bad] = rng.normal(centre, sd, int(bad.sum()))
-    raise ValueError(
+    raise InputError(
         f"Invalid {name} {sd!r}: too many samples fall outside ({low:g}, {high:g}] around "
         f"{centre:g}."
     )
@@ -308,16 +309,16 @@ def analyse(
     ):
         sd = float(check_positive(name, check_scalar(name, value, unit), unit, allow_zero=True))
         if sd > nominal_value:  # a spread beyond 100 % is no estimate of the input
-            raise ValueError(
+            raise InputError(
                 f"Invalid {name} {sd!r}: must be <= the nominal {what} {nominal_value:g}"
                 f"{f' [{unit}]' if unit else ''}."
             )
         sds[name] = sd
     level = check_scalar("confidence", confidence)
     if not 0 < level < 1:
-        raise ValueError(f"Invalid confidence {level!r}: must be within (0, 1).")
+        raise InputError(f"Invalid confidence {level!r}: must be within (0, 1).")
     if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or seed < 0):
-        raise ValueError(f"Invalid seed {seed!r}: must be a whole number >= 0.")
+        raise InputError(f"Invalid seed {seed!r}: must be a whole number >= 0.")
     nominal = {"speed": v0, "distance": d, "mass": mass, "stiffness": parameters.crash.stiffness}
     spread = {
         "speed": sds["speed_sd"],

@@ -30,7 +30,7 @@ from pathlib import Path
 from typing import Any
 
 from escs._io import read_text
-from escs._validation import MAX_CANDIDATES, MAX_COUNT, MAX_OBSTACLES
+from escs._validation import MAX_CANDIDATES, MAX_COUNT, MAX_OBSTACLES, InputError
 from escs.geometry import VehicleShape
 from escs.parameters import CONVENTIONS
 from escs.planner import (
@@ -72,8 +72,8 @@ class _Reader:
                     key, table[key], f"unknown key; allowed: {', '.join(sorted(allowed))}"
                 )
 
-    def error(self, key: str, value: Any, rule: str) -> ValueError:
-        return ValueError(f"Invalid {self.prefix}{key} {value!r} in {self.source}: {rule}.")
+    def error(self, key: str, value: Any, rule: str) -> InputError:
+        return InputError(f"Invalid {self.prefix}{key} {value!r} in {self.source}: {rule}.")
 
     def number(self, key: str, default: float | None = None, *, required: bool = False) -> float:
         if key not in self.table:
@@ -91,7 +91,7 @@ class _Reader:
     def length(self, key: str, items: list[Any], limit: int, what: str) -> None:
         """Check the size of a list before reading its items."""
         if len(items) > limit:
-            raise ValueError(
+            raise InputError(
                 f"Invalid {self.prefix}{key} list of {len(items):,} {what} in {self.source}: "
                 f"must hold <= {limit:,} {what} (the documented limit)."
             )
@@ -198,9 +198,9 @@ def parse_scenario(text: str, *, source: str = "<string>") -> PlanScenario:
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
-        raise ValueError(f"Invalid TOML in {source}: {error}.") from None
+        raise InputError(f"Invalid TOML in {source}: {error}.") from None
     except RecursionError:
-        raise ValueError(f"Invalid TOML in {source}: nested too deeply.") from None
+        raise InputError(f"Invalid TOML in {source}: nested too deeply.") from None
     top = _Reader(source, data, "", _TOP)
     vehicle = top.sub("vehicle", _VEHICLE)
     road_table = top.sub("road", _ROAD)
@@ -265,7 +265,7 @@ def parse_scenario(text: str, *, source: str = "<string>") -> PlanScenario:
         )
     except ValueError as error:
         message = str(error)
-        raise ValueError(message if source in message else f"{message} ({source})") from None
+        raise InputError(message if source in message else f"{message} ({source})") from None
 
 
 def _steering_angles(planner: _Reader) -> tuple[float, ...]:
@@ -321,7 +321,7 @@ def _steering_angles(planner: _Reader) -> tuple[float, ...]:
     try:
         return steering_grid(low, high, step)
     except ValueError as error:  # the grid's exact count (0 added, rounding): file named
-        raise ValueError(f"{error} ({planner.source})") from None
+        raise InputError(f"{error} ({planner.source})") from None
 
 
 def load_scenario(path: str | Path) -> PlanScenario:

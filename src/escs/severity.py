@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from escs._validation import check_positive
+from escs._validation import InputError, check_positive
 from escs.parameters import (
     SEVERITY_LABELS,
     Convention,
@@ -216,7 +216,7 @@ def memberships(
     """
     convention = check_convention(convention)
     if not isinstance(universe, FuzzyUniverse):
-        raise TypeError(f"Invalid universe {universe!r}: must be a FuzzyUniverse instance.")
+        raise InputError(f"Invalid universe {universe!r}: must be a FuzzyUniverse instance.")
     crisp = check_positive("value", value, universe.unit, allow_zero=True)
     segment, lower, higher = _memberships(crisp, universe, convention == "corrected")
     return Membership(

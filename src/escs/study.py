@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from escs._validation import MAX_STUDY_ROWS, check_count, check_limit, check_positive
+from escs._validation import MAX_STUDY_ROWS, InputError, check_count, check_limit, check_positive
 from escs.parameters import (
     PAPER,
     PAPER_DISTANCE,
@@ -158,7 +158,7 @@ class Study:
         for row in self.rows:
             if (row.speed, row.occupants, row.pedestrians) == (speed, occupants, pedestrians):
                 return row
-        raise ValueError(
+        raise InputError(
             f"Invalid scenario (speed={speed!r}, occupants={occupants!r}, "
             f"pedestrians={pedestrians!r}): not in this study."
         )
@@ -179,9 +179,9 @@ class Study:
 
 def _unique(name: str, values: npt.NDArray[Any]) -> None:
     if values.ndim != 1 or values.size == 0:
-        raise ValueError(f"Invalid {name} {values.tolist()!r}: must be a non-empty 1-D list.")
+        raise InputError(f"Invalid {name} {values.tolist()!r}: must be a non-empty 1-D list.")
     if np.unique(values).size != values.size:
-        raise ValueError(f"Invalid {name} {values.tolist()!r}: values must be distinct.")
+        raise InputError(f"Invalid {name} {values.tolist()!r}: values must be distinct.")
 
 
 def run_study(
@@ -231,7 +231,7 @@ def run_study(
     Reproduces Tables 8-11 of [1]_ with the default grid.
     """
     if not isinstance(parameters, ModelParameters):
-        raise TypeError(f"Invalid parameters {parameters!r}: must be a ModelParameters instance.")
+        raise InputError(f"Invalid parameters {parameters!r}: must be a ModelParameters instance.")
     for name, given in (
         ("speeds", speeds),
         ("occupants", occupants),
@@ -239,7 +239,7 @@ def run_study(
         ("policies", policies),
     ):
         if isinstance(given, str | bytes) or not isinstance(given, Sequence | np.ndarray):
-            raise TypeError(f"Invalid {name} {given!r}: must be a sequence (list or tuple).")
+            raise InputError(f"Invalid {name} {given!r}: must be a sequence (list or tuple).")
     rows_asked = len(speeds) * len(occupants) * len(pedestrians)
     check_limit("rows", rows_asked, MAX_STUDY_ROWS, minimum=0, what="rows of a study")
     convention = check_convention(convention)
@@ -250,10 +250,10 @@ def run_study(
         _unique(name, values)
     d = float(check_positive("distance", distance, "m"))
     if len(policies) == 0:
-        raise ValueError("Invalid policies []: must name at least one policy.")
+        raise InputError("Invalid policies []: must name at least one policy.")
     names = [policy_name(p) for p in policies]
     if len(set(names)) != len(names):
-        raise ValueError(f"Invalid policies {names!r}: names must be distinct.")
+        raise InputError(f"Invalid policies {names!r}: names must be distinct.")
 
     grid_o, grid_v, grid_p = np.meshgrid(n_o, v, n_p, indexing="ij")
     result = evaluate_options(

@@ -62,6 +62,7 @@ from escs._validation import (
     MAX_CHUNK_ROWS,
     MAX_COUNT,
     MAX_GRID_ROWS,
+    InputError,
     RunError,
     available_cores,
     check_limit,
@@ -159,7 +160,7 @@ class Study:
         for name in ("speed", "distance", "occupants", "pedestrians", "conventions", "policies"):
             values = getattr(self, name)
             if not isinstance(values, tuple):
-                raise TypeError(f"Invalid {name} {values!r}: must be a tuple.")
+                raise InputError(f"Invalid {name} {values!r}: must be a tuple.")
             check_limit(f"len({name})", len(values), MAX_AXIS_VALUES, what="values per axis")
         check_limit("chunk_size", self.chunk_size, MAX_CHUNK_ROWS, what="rows per chunk")
         check_limit("rows", self.rows, MAX_GRID_ROWS, what="rows per study")
@@ -204,8 +205,8 @@ class _Said(str):
         return str(self)
 
 
-def _error(key: str, value: Any, rule: str, source: str) -> ValueError:
-    return ValueError(f"Invalid {key} {value!r} in {source}: {rule}.")
+def _error(key: str, value: Any, rule: str, source: str) -> InputError:
+    return InputError(f"Invalid {key} {value!r} in {source}: {rule}.")
 
 
 def _numbers(key: str, value: Any, source: str, *, whole: bool = False) -> tuple[float, ...]:
@@ -260,7 +261,7 @@ def parse_study(text: str, *, source: str = "<string>") -> Study:
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
-        raise ValueError(f"Invalid TOML in {source}: {error}.") from None
+        raise InputError(f"Invalid TOML in {source}: {error}.") from None
     for key in data:
         if key not in ("grid", "sweep"):
             raise _error(key, data[key], "unknown key; allowed: grid, sweep", source)
@@ -579,7 +580,7 @@ def _locked(directory: Path, *, wait: bool) -> Iterator[None]:
         directory.mkdir(parents=True, exist_ok=True)
         fd = os.open(directory / _LOCK, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o666)
     except OSError as error:
-        raise ValueError(
+        raise InputError(
             f"Invalid out {str(directory)!r}: cannot write there ({error.strerror or error})."
         ) from None
     try:
@@ -587,10 +588,10 @@ def _locked(directory: Path, *, wait: bool) -> Iterator[None]:
             fcntl.flock(fd, fcntl.LOCK_EX | (0 if wait else fcntl.LOCK_NB))
         except OSError as error:
             if error.errno not in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
-                raise ValueError(
+                raise InputError(
                     f"Invalid out {str(directory)!r}: cannot lock it ({error.strerror or error})."
                 ) from None
-            raise ValueError(
+            raise InputError(
                 f"Invalid out {str(directory)!r}: another escs sweep ({_holder(fd)}) is "
                 "writing there; wait for it (--wait) or use another folder."
             ) from None
@@ -613,13 +614,13 @@ def _prepare(study: Study, directory: Path) -> None:
         except (OSError, ValueError):
             existing = {}
         if not isinstance(existing, dict) or existing.get("fingerprint") != wanted["fingerprint"]:
-            raise ValueError(
+            raise InputError(
                 f"Invalid out {str(directory)!r}: it holds the chunks of a different study; "
                 "use a new folder."
             )
         return
     if any(directory.glob("part-*.parquet")):
-        raise ValueError(
+        raise InputError(
             f"Invalid out {str(directory)!r}: it holds Parquet parts of an unknown study."
         )
     write_json(manifest, wanted)
@@ -799,7 +800,7 @@ def _connect(scheduler: str | None, local_cluster: int | None) -> tuple[Any, Any
         return Client(scheduler, timeout="10s"), None
     except (OSError, TimeoutError, ValueError, TypeError) as error:
         reason = " ".join(str(error).split()) or type(error).__name__
-        raise ValueError(
+        raise InputError(
             f"Invalid scheduler {scheduler!r}: cannot connect ({reason[:120]})."
         ) from None
 
@@ -865,7 +866,7 @@ def read_dataset(directory: str | Path) -> Any:
 
     parts = sorted(Path(directory).glob("part-*.parquet"))
     if not parts:
-        raise ValueError(f"Invalid out {str(directory)!r}: holds no Parquet parts.")
+        raise InputError(f"Invalid out {str(directory)!r}: holds no Parquet parts.")
     import pyarrow as pa
 
     return pa.concat_tables([pq.read_table(p) for p in parts])
@@ -1083,18 +1084,18 @@ def run_sweep(
     from tqdm import tqdm
 
     if not isinstance(study, Study):
-        raise TypeError(f"Invalid study {study!r}: must be a Study instance.")
+        raise InputError(f"Invalid study {study!r}: must be a Study instance.")
     if backend not in BACKENDS:
-        raise ValueError(f"Invalid backend {backend!r}: must be one of {', '.join(BACKENDS)}.")
+        raise InputError(f"Invalid backend {backend!r}: must be one of {', '.join(BACKENDS)}.")
     if scheduler is not None and local_cluster is not None:
-        raise ValueError(
+        raise InputError(
             "Invalid scheduler: give either --scheduler or --local-cluster, not both."
         )
     if (scheduler is not None or local_cluster is not None) and backend != "dask":
-        raise ValueError(f"Invalid backend {backend!r}: a scheduler or local cluster needs dask.")
+        raise InputError(f"Invalid backend {backend!r}: a scheduler or local cluster needs dask.")
     if workers is not None:
         if backend != "processes":
-            raise ValueError(
+            raise InputError(
                 f"Invalid workers {workers!r}: only the processes backend takes workers "
                 f"(backend is {backend!r})."
             )
@@ -1105,7 +1106,7 @@ def run_sweep(
         local_cluster = min(2, available_cores())
     folder = Path(directory)
     if folder.exists() and not folder.is_dir():
-        raise ValueError(f"Invalid out {str(directory)!r}: must be a directory, not a file.")
+        raise InputError(f"Invalid out {str(directory)!r}: must be a directory, not a file.")
     # A scheduler is checked before anything is written; a local cluster
     # starts only when there is work.
     connection = _connect(scheduler, None) if scheduler is not None else (None, None)
