@@ -640,3 +640,60 @@ def test_work_that_cannot_finish_is_one_line_and_status_1(tmp_path, capsys, monk
     err = capsys.readouterr().err
     assert err.startswith("escs: error: sweep stopped: a worker process died 3 times")
     assert err.count("\n") == 1
+
+
+@pytest.fixture
+def without(monkeypatch):
+    """Pretend that some optional modules are not installed."""
+    import importlib.util
+
+    real = importlib.util.find_spec
+
+    def hide(*names):
+        monkeypatch.setattr(
+            importlib.util, "find_spec", lambda name, *a: None if name in names else real(name, *a)
+        )
+
+    return hide
+
+
+@pytest.mark.parametrize(
+    ("argv", "module", "extra"),
+    [
+        (["plan", str(ROOT_EXAMPLES / "gap.toml"), "--plot", "p.png"], "matplotlib", "report"),
+        (["reproduce", "--out", "rep"], "jinja2", "report"),
+        (["sweep", "s.toml", "--out", "o"], "pyarrow", "sweep"),
+        (["sweep", "s.toml", "--out", "o", "--backend", "dask"], "distributed", "sweep"),
+    ],
+)
+def test_a_missing_extra_is_named(tmp_path, capsys, monkeypatch, without, argv, module, extra):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "s.toml").write_text("[grid]\nspeed = [20.0]\n")
+    without(module)
+    assert run(*argv)[0] == 2
+    err = capsys.readouterr().err
+    assert err.startswith("escs: error: Invalid ")
+    assert err.endswith(
+        f"needs {module}, which is not installed; install the extra: pip install "
+        f'"ethical-steering[{extra}]".\n'
+    )
+    assert list(tmp_path.iterdir()) == [tmp_path / "s.toml"]  # nothing written
+
+
+def test_the_core_runs_without_the_extras(tmp_path):
+    code = (
+        "import sys\n"
+        "for m in ('matplotlib', 'jinja2', 'pyarrow', 'dask', 'distributed'):\n"
+        "    sys.modules[m] = None\n"
+        "from escs.cli import main\n"
+        "for argv in (['decide', '--speed', '20', '--occupants', '2', '--pedestrians', '2'],\n"
+        "             ['reproduce'], ['study'], ['plan', sys.argv[1]]):\n"
+        "    assert main(argv) == 0, argv\n"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", code, str(ROOT_EXAMPLES / "gap.toml")],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr

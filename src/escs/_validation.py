@@ -41,6 +41,7 @@ __all__ = [
     "check_range",
     "check_samples",
     "check_workers",
+    "require",
 ]
 
 
@@ -452,3 +453,39 @@ def check_workers(name: str, value: Any) -> int:
             f"Invalid {name} {int(value)!r}: must be <= {cores} (the cores this machine has)."
         )
     return int(value)
+
+
+EXTRAS = {
+    "matplotlib": "report",
+    "jinja2": "report",
+    "pyarrow": "sweep",
+    "distributed": "sweep",
+    "dask": "sweep",
+}
+"""Optional dependencies and the extra of ``ethical-steering`` that installs each."""
+
+
+def require(module: str, field: str, value: Any) -> None:
+    """Check that an optional dependency is installed, naming its extra.
+
+    Parameters
+    ----------
+    module : str
+        The module to import (a key of :data:`EXTRAS`).
+    field, value : str, object
+        What asked for it, for the message (e.g. ``"plot"``, ``"a.png"``).
+
+    Raises
+    ------
+    InputError
+        If the module cannot be imported; the message names the extra to
+        install, e.g. ``pip install "ethical-steering[report]"``.
+    """
+    import importlib.util
+
+    if importlib.util.find_spec(module) is None:
+        extra = EXTRAS[module]
+        raise InputError(
+            f"Invalid {field} {value!r}: needs {module}, which is not installed; install the "
+            f'extra: pip install "ethical-steering[{extra}]".'
+        )

@@ -14,6 +14,7 @@ Examples
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import io
 import json
 import math
@@ -33,7 +34,7 @@ from escs._tables import (
     study_table,
     summary_table,
 )
-from escs._validation import InputError, RunError
+from escs._validation import InputError, RunError, require
 from escs.crashtest import fit_crash_test, read_crash_csv
 from escs.parameters import CONVENTIONS, Convention, check_convention
 from escs.pipeline import METHODS, Decision, Scenario, decide
@@ -289,6 +290,9 @@ def _cmd_reproduce(args: argparse.Namespace, out: TextIO) -> int:
     if args.title is not None and args.out is None:
         raise InputError(f"Invalid title {args.title!r}: only used with --out DIR.")
     directory = _check_out(args.out) if args.out is not None else None
+    if directory is not None:
+        for module in ("matplotlib", "jinja2"):
+            require(module, "out", args.out)
     result = reproduce(conventions)
     if directory is not None:
         from escs.report import DEFAULT_TITLE, write_report  # matplotlib only when asked
@@ -403,6 +407,7 @@ def _plot_target(text: str) -> tuple[Path, str]:
         raise InputError(
             f"Invalid plot {text!r}: the suffix must be .png, .svg or .pdf (the format written)."
         )
+    require("matplotlib", "plot", text)
     return target, suffix
 
 
@@ -623,7 +628,8 @@ def _cmd_sweep(args: argparse.Namespace, out: TextIO) -> int:
         wait=args.wait,
     )
     figure_path = None
-    if len(study.speed) > 1 and len(study.pedestrians) > 1:
+    drawable = importlib.util.find_spec("matplotlib") is not None
+    if len(study.speed) > 1 and len(study.pedestrians) > 1 and drawable:
         from escs._io import write_bytes
         from escs.plots import sweep_map
 
@@ -661,6 +667,10 @@ def _cmd_sweep(args: argparse.Namespace, out: TextIO) -> int:
         )
     if figure_path is not None:
         notes.append(f"Decision map: {figure_path}")
+    elif not drawable:
+        notes.append(
+            'No decision map: it needs matplotlib (pip install "ethical-steering[report]")'
+        )
     table = Table(
         "sweep",
         f"Sweep: {result.rows:,} rows in {result.chunks} chunks ({result.computed} computed now, "

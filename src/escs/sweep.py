@@ -67,6 +67,7 @@ from escs._validation import (
     available_cores,
     check_limit,
     check_workers,
+    require,
 )
 from escs.batch import DECISIONS, evaluate
 from escs.parameters import CONVENTIONS, Convention
@@ -499,6 +500,7 @@ def check_part(study: Study, index: int, directory: str | Path) -> str | None:
         A short reason (e.g. ``"unreadable (Parquet magic bytes not found)"``),
         or None for a sound part.
     """
+    require("pyarrow", "directory", str(directory))
     import pyarrow as pa
     import pyarrow.compute as pc
     import pyarrow.parquet as pq
@@ -862,6 +864,7 @@ def _run_chunks(
 
 def read_dataset(directory: str | Path) -> Any:
     """Read a sweep's Parquet dataset as one pyarrow Table."""
+    require("pyarrow", "directory", str(directory))
     import pyarrow.parquet as pq
 
     parts = sorted(Path(directory).glob("part-*.parquet"))
@@ -874,6 +877,7 @@ def read_dataset(directory: str | Path) -> Any:
 
 def _steering_parts(study: Study, directory: str | Path) -> Iterator[tuple[int, Any]]:
     """Each chunk's first row, and which rows chose the pedestrians."""
+    require("pyarrow", "directory", str(directory))
     import pyarrow.compute as pc
     import pyarrow.parquet as pq
 
@@ -1085,6 +1089,9 @@ def run_sweep(
 
     if not isinstance(study, Study):
         raise InputError(f"Invalid study {study!r}: must be a Study instance.")
+    require("pyarrow", "out", str(directory))
+    if backend == "dask":
+        require("distributed", "backend", backend)
     if backend not in BACKENDS:
         raise InputError(f"Invalid backend {backend!r}: must be one of {', '.join(BACKENDS)}.")
     if scheduler is not None and local_cluster is not None:
