@@ -466,7 +466,7 @@ EXTRAS = {
 
 
 def require(module: str, field: str, value: Any) -> None:
-    """Check that an optional dependency is installed, naming its extra.
+    """Check that an optional dependency is there; name its extra.
 
     Parameters
     ----------
