@@ -29,7 +29,6 @@ from typing import Any
 
 import numpy as np
 import numpy.typing as npt
-from scipy.integrate import cumulative_trapezoid
 
 from escs._validation import (
     InputError,
@@ -138,6 +137,8 @@ def crash_test_from_pulse(
         non-finite value, the time is not strictly increasing, or the
         closing speed never reaches 0.
     """
+    from scipy.integrate import cumulative_trapezoid  # loaded when first needed
+
     m, v0 = _check_mass_speed(mass, speed)
     t, a = check_samples("time", time, "acceleration", acceleration)
     if np.any(np.diff(t) <= 0):

@@ -42,7 +42,6 @@ from typing import Any, Literal
 
 import numpy as np
 import numpy.typing as npt
-from scipy.integrate import solve_ivp
 from scipy.special import lambertw
 
 from escs._validation import InputError, check_choice, check_positive, check_range, check_scalar
@@ -772,6 +771,8 @@ def simulate(
     >>> result.event, round(result.impact_speed, 4)
     ('collision', 17.3205)
     """
+    from scipy.integrate import solve_ivp  # loaded when first needed
+
     if not isinstance(longitudinal, LongitudinalControl):
         raise InputError(
             f"Invalid longitudinal {longitudinal!r}: must be a LongitudinalControl instance."

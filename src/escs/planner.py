@@ -35,8 +35,6 @@ from typing import Any, Literal
 
 import numpy as np
 import numpy.typing as npt
-from scipy.integrate import solve_ivp
-from scipy.optimize import brentq
 
 from escs._validation import (
     MAX_CANDIDATES,
@@ -664,6 +662,9 @@ def _reference_contact(
     it, and the first sign change is located with Brent's method on the
     dense output.  Independent of :mod:`escs.geometry`'s closed form.
     """
+    from scipy.integrate import solve_ivp  # loaded when first needed
+    from scipy.optimize import brentq
+
     shape = scenario.shape
     params = MotionParameters(
         wheelbase=shape.wheelbase,
