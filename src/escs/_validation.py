@@ -69,6 +69,11 @@ class RunError(RuntimeError):
     """
 
 
+# Shown, pickled and documented as ``escs.InputError`` and ``escs.RunError``,
+# the names users import.
+InputError.__module__ = RunError.__module__ = "escs"
+
+
 # Limits on every count that sizes memory or time, checked before any work
 # starts; the library and the CLI share them (docs/limits.md lists them).
 MAX_CANDIDATES = 10_001

@@ -20,7 +20,7 @@ Examples
 >>> replace(PAPER_VEHICLE, wheelbase=-1.0)
 Traceback (most recent call last):
 ...
-ValueError: Invalid wheelbase -1.0: must be finite and > 0 [m].
+escs.InputError: Invalid wheelbase -1.0: must be finite and > 0 [m].
 """
 
 from __future__ import annotations

@@ -269,7 +269,7 @@ class Scenario:
     >>> Scenario(speed=-5.0, occupants=1, pedestrians=1)
     Traceback (most recent call last):
     ...
-    ValueError: Invalid speed -5.0: must be finite and > 0 and <= 47.8 [m/s].
+    escs.InputError: Invalid speed -5.0: must be finite and > 0 and <= 47.8 [m/s].
     """
 
     speed: float

@@ -794,7 +794,7 @@ def _connect(scheduler: str | None, local_cluster: int | None) -> tuple[Any, Any
                 n_workers=local_cluster or 2,
                 threads_per_worker=1,
                 processes=True,
-                dashboard_address=None,
+                dashboard_address=":0",  # a free port: never clashes, never warns
                 silence_logs=logging.CRITICAL,  # failures reach us as task errors
             )
         return Client(cluster), cluster
