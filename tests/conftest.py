@@ -64,3 +64,20 @@ def browser() -> Iterator[Any]:
             yield chromium
         finally:
             chromium.close()
+
+
+HOSTILE_TITLE = "<script>alert('x')</script> & co"
+"""The report's title in tests: it must come out escaped."""
+
+
+@pytest.fixture(scope="session")
+def paper_report(tmp_path_factory: pytest.TempPathFactory) -> Any:
+    """The whole report, written once per test session by ``escs reproduce --out``."""
+    import io
+
+    from escs.cli import main
+
+    out = tmp_path_factory.mktemp("report")
+    status = main(["reproduce", "--out", str(out), "--title", HOSTILE_TITLE], stdout=io.StringIO())
+    assert status == 0
+    return out

@@ -12,8 +12,6 @@ from urllib.parse import unquote, urlsplit
 
 import pytest
 
-from escs.report import write_report
-
 LAYOUTS = [
     pytest.param((1180, "screen"), id="screen-1180"),
     pytest.param((794, "screen"), id="screen-794"),
@@ -88,8 +86,8 @@ CELLS = """([table, prefix]) => {
 
 
 @pytest.fixture(scope="module")
-def report(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    return write_report(tmp_path_factory.mktemp("report-browser")).html
+def report(paper_report: Path) -> Path:
+    return paper_report / "report.html"
 
 
 @pytest.fixture(scope="module", params=LAYOUTS)
