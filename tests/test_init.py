@@ -23,12 +23,12 @@ def test_import_loads_nothing_heavy():
     assert not {"numpy", "scipy", "numba", "matplotlib", "pyarrow"} & loaded
 
 
-def test_a_decision_needs_no_integrator_and_no_compiler():
+def test_a_decision_needs_neither_scipy_nor_a_compiler():
     loaded = _modules_after(
         "import escs\nescs.decide(escs.Scenario(speed=20.0, occupants=2, pedestrians=2))"
     )
     assert "numpy" in loaded
-    assert not {"scipy.integrate", "numba", "matplotlib"} & loaded
+    assert not {"scipy", "numba", "matplotlib"} & loaded  # the paper's braking: no Lambert W
 
 
 @pytest.mark.parametrize("name", sorted(set(escs.__all__) - {"__version__"}))

@@ -42,7 +42,6 @@ from typing import Any, Literal
 
 import numpy as np
 import numpy.typing as npt
-from scipy.special import lambertw
 
 from escs._validation import InputError, check_choice, check_positive, check_range, check_scalar
 from escs.parameters import PAPER_LONGITUDINAL, PAPER_VEHICLE, LongitudinalControl
@@ -293,6 +292,8 @@ def _affine_speed_after(r: _Regimes, high: FloatArray, distance: FloatArray) -> 
     least = (force + drag * r.linear_below) / mass
     guess = np.sqrt(np.maximum(high**2 - 2.0 * least * distance, 0.0))
     if drag > 0:
+        from scipy.special import lambertw  # only this regime needs it (0.3 s to load)
+
         z_high = (force + drag * high) / force
         argument = -z_high * np.exp(-z_high + distance * drag**2 / (mass * force))
         with np.errstate(invalid="ignore"):
