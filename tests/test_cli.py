@@ -697,3 +697,30 @@ def test_the_core_runs_without_the_extras(tmp_path):
         timeout=300,
     )
     assert done.returncode == 0, done.stderr
+
+
+def test_ctrl_c_while_the_command_line_loads_is_one_line(monkeypatch, capsys):
+    from escs import _entry
+
+    class Loading:
+        def __getattr__(self, name):
+            raise KeyboardInterrupt
+
+    monkeypatch.setitem(sys.modules, "escs.cli", Loading())
+    assert _entry.run() == 130
+    assert capsys.readouterr().err == "escs: interrupted; files already written are complete\n"
+
+
+def test_invisible_and_line_breaking_characters_are_escaped():
+    from escs.cli import printable
+
+    assert printable("a\u2028b\u200bc\u061cd\ufeffe") == "a\\u2028b\\u200bc\\u061cd\\ufeffe"
+
+
+def test_a_fifo_is_not_a_scenario_file(tmp_path, capsys):
+    import os
+
+    fifo = tmp_path / "fifo.toml"
+    os.mkfifo(fifo)
+    assert run("plan", str(fifo))[0] == 2
+    assert "must be a regular file (not a device, pipe or socket)." in capsys.readouterr().err

@@ -8,7 +8,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from escs._validation import MAX_CANDIDATES, MAX_OBSTACLES
+from escs._validation import MAX_CANDIDATES, MAX_OBSTACLES, InputError
 from escs.planner import (
     Obstacle,
     PlanScenario,
@@ -410,3 +410,31 @@ def test_one_candidate_plan_reads_well(policy, reason):
         assert (result.chosen, result.reason) == (0, reason)
         assert result.decision.contact_kind == "barrier"
         assert result.to_dict()["reason"] == reason
+
+
+def test_candidates_times_obstacles_is_bounded_before_any_work():
+    from escs._validation import MAX_PAIRS
+
+    obstacles = tuple(
+        Obstacle(kind="barrier", x=20.0 + i, y_min=5.0, y_max=6.0) for i in range(1000)
+    )
+    angles = steering_grid(-10.0, 10.0, 0.05)  # 401 candidates
+    with pytest.raises(InputError, match=r"^Invalid candidates x obstacles 401,000: must be <= "):
+        PlanScenario(speed=20.0, occupants=1, obstacles=obstacles, steering_angles=angles)
+    assert MAX_PAIRS < 401 * 1000
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "match"),
+    [
+        ("x", 1e308, r"^Invalid x 1e\+308: must be finite and within \[-10000, 10000\] \[m\]\.$"),
+        ("depth", 1e308, r"^Invalid depth 1e\+308: must be finite and > 0 and <= 10000 \[m\]\.$"),
+        ("y_min", -1e9, r"^Invalid y_min -1000000000.0: must be finite and within"),
+    ],
+)
+def test_obstacles_stay_in_a_world_of_10_km(field, value, match):
+    fields = {"kind": "barrier", "x": 10.0, "y_min": 0.0, "y_max": 1.0, field: value}
+    with pytest.raises(InputError, match=match):
+        Obstacle(**fields)
+    with pytest.raises(InputError, match=r"^Invalid lane_width 1e\+308"):
+        Road(lane_width=1e308)

@@ -668,3 +668,117 @@ def test_unwritable_out_is_one_line(tmp_path, capsys, monkeypatch, out):
     err = capsys.readouterr().err
     assert err.startswith(f"escs: error: Invalid out {out!r}: cannot write there (")
     assert err.count("\n") == 1
+
+
+# --- issue 8 review: locks, strays, unwritable folders, special files, nesting ---
+
+
+def _cli_sweep(tmp_path, text=SMALL, out="out", *options):
+    path = tmp_path / "s.toml"
+    path.write_text(text)
+    return main(["sweep", str(path), "--out", str(tmp_path / out), *options], stdout=io.StringIO())
+
+
+def test_a_lock_file_that_is_a_link_is_refused(tmp_path, capsys):
+    victim = tmp_path / "victim.txt"
+    victim.write_text("precious")
+    (tmp_path / "out").mkdir()
+    (tmp_path / "out" / ".escs-sweep.lock").symlink_to(victim)
+    assert _cli_sweep(tmp_path) == 2
+    assert "its .escs-sweep.lock is a symbolic link" in capsys.readouterr().err
+    assert victim.read_text() == "precious"
+    (tmp_path / "out" / ".escs-sweep.lock").unlink()
+    (tmp_path / "out" / ".escs-sweep.lock").mkdir()
+    assert _cli_sweep(tmp_path) == 2
+    assert "is not a regular file; remove it." in capsys.readouterr().err
+
+
+def test_stray_and_odd_parts(tmp_path, capsys):
+    assert _cli_sweep(tmp_path) == 0
+    out = tmp_path / "out"
+    (out / "part-000099.parquet").write_bytes((out / "part-000000.parquet").read_bytes())
+    text = io.StringIO()
+    path = tmp_path / "s.toml"
+    assert main(["sweep", str(path), "--out", str(out)], stdout=text) == 0
+    assert "Repaired part-000099.parquet: not a chunk of this study; removed" in text.getvalue()
+    assert read_dataset(out).num_rows == load_study(path).rows
+    (out / "part-000001.parquet").unlink()
+    (out / "part-000001.parquet").mkdir()
+    assert _cli_sweep(tmp_path) == 2
+    assert "its part-000001.parquet is a directory, not a part" in capsys.readouterr().err
+
+
+def test_a_flipped_byte_is_caught_by_the_checksums(study, tmp_path):
+    run_sweep(study, tmp_path, progress=False)
+    part = tmp_path / "part-000001.parquet"
+    data = bytearray(part.read_bytes())
+    data[len(data) // 3] ^= 0x10  # inside the first column's data pages
+    part.write_bytes(bytes(data))
+    assert check_part(study, 1, tmp_path) is not None
+
+
+def test_an_unwritable_file_in_the_folder_is_one_line(tmp_path, capsys):
+    (tmp_path / "out").mkdir()
+    (tmp_path / "out" / "_summary.json").mkdir()
+    assert _cli_sweep(tmp_path) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"escs: error: Invalid out {str(tmp_path / 'out')!r}: cannot write")
+    assert err.count("\n") == 1
+
+
+def test_a_record_that_is_not_ours_is_named(tmp_path, capsys):
+    (tmp_path / "out").mkdir()
+    (tmp_path / "out" / "_study.json").write_text("[1, 2]")
+    assert _cli_sweep(tmp_path) == 2
+    assert "its _study.json is not a study record written by escs sweep" in (
+        capsys.readouterr().err
+    )
+
+
+@pytest.mark.parametrize("name", ["/dev/zero", "/dev/null"])
+def test_devices_are_not_study_files(capsys, name):
+    assert main(["sweep", name, "--out", "unused"], stdout=io.StringIO()) == 2
+    assert capsys.readouterr().err == (
+        f"escs: error: Invalid file {name!r}: must be a regular file (not a device, pipe or "
+        "socket).\n"
+    )
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "[grid]\nspeed = " + "[" * 5000 + "]" * 5000 + "\n",
+        "[" + ".".join(["z"] * 20_000) + "]\n",
+        "[grid]\nspeed = [20.0]\nx = " + "{a = " * 3000 + "1" + "}" * 3000 + "\n",
+    ],
+)
+def test_deep_nesting_is_one_line(tmp_path, capsys, text):
+    assert _cli_sweep(tmp_path, text) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("escs: error: Invalid ")
+    assert err.count("\n") == 1
+
+
+def test_too_many_chunks_are_refused(tmp_path, capsys):
+    text = STUDY.replace("num = 41", "num = 10000").replace("chunk_size = 700", "chunk_size = 1")
+    assert _cli_sweep(tmp_path, text) == 2
+    assert capsys.readouterr().err == (
+        "escs: error: Invalid sweep.chunk_size 1 in s.toml: gives 1,800,000 chunks; must give "
+        "<= 100,000 (one file each).\n"
+    )
+
+
+def test_either_scheduler_or_local_cluster(tmp_path, capsys):
+    options = ("--backend", "dask", "--scheduler", "tcp://h:1", "--local-cluster", "2")
+    assert _cli_sweep(tmp_path, SMALL, "out", *options) == 2
+    assert capsys.readouterr().err == (
+        "escs: error: Invalid local_cluster: give either --scheduler or --local-cluster, not "
+        "both.\n"
+    )
+
+
+def test_a_huge_unknown_value_is_cut_in_the_message(tmp_path, capsys):
+    assert _cli_sweep(tmp_path, SMALL + "\n[extra]\nx = '" + "y" * 100_000 + "'\n") == 2
+    err = capsys.readouterr().err
+    assert len(err) < 300
+    assert "(100,009 characters)" in err

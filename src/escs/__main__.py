@@ -1,7 +1,5 @@
 """Run the command line as ``python -m escs``."""
 
-import sys
+from escs._entry import console
 
-from escs.cli import main
-
-sys.exit(main())
+console()

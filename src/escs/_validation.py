@@ -22,11 +22,13 @@ __all__ = [
     "MAX_AXIS_VALUES",
     "MAX_BENCH_SCENARIOS",
     "MAX_CANDIDATES",
+    "MAX_CHUNKS",
     "MAX_CHUNK_ROWS",
     "MAX_COUNT",
     "MAX_FILE_BYTES",
     "MAX_GRID_ROWS",
     "MAX_OBSTACLES",
+    "MAX_PAIRS",
     "MAX_SAMPLES",
     "MAX_STUDY_ROWS",
     "InputError",
@@ -42,6 +44,7 @@ __all__ = [
     "check_samples",
     "check_workers",
     "require",
+    "shown",
 ]
 
 
@@ -80,10 +83,14 @@ MAX_CANDIDATES = 10_001
 """Most candidate paths (steering angles) of one plan."""
 MAX_OBSTACLES = 10_000
 """Most obstacles of one planning scenario."""
+MAX_PAIRS = 250_000
+"""Most candidate-obstacle pairs of one plan (about 0.5 GB and a few seconds)."""
 MAX_STUDY_ROWS = 100_000
 """Most rows of one ``escs study`` (held and printed whole; ``escs sweep`` streams)."""
 MAX_GRID_ROWS = 10**9
 """Most rows of one sweep (about 10 GB of Parquet; minutes per core)."""
+MAX_CHUNKS = 100_000
+"""Most chunks (Parquet files) of one sweep."""
 MAX_AXIS_VALUES = 100_000
 """Most values along one axis of a sweep's grid."""
 MAX_CHUNK_ROWS = 2_000_000
@@ -414,21 +421,32 @@ def check_limit(name: str, value: Any, limit: int, *, minimum: int = 1, what: st
 
 
 def check_file_size(path: Any) -> None:
-    """Refuse a file above :data:`MAX_FILE_BYTES` before reading it.
+    """Refuse a file above :data:`MAX_FILE_BYTES`, or not a file.
+
+    Devices, pipes and sockets are refused too: their size says nothing of
+    what reading them would take (``/dev/zero`` never ends).
 
     Raises
     ------
-    ValueError
-        If the file is larger than the limit (a missing file is left to the
-        reader, which names it).
+    InputError
+        If the file is not a regular file or is larger than the limit (a
+        missing file is left to the reader, which names it).
     """
+    import stat
+
     try:
-        size = os.stat(path).st_size
+        status = os.stat(path)
     except OSError:
         return
-    if size > MAX_FILE_BYTES:
+    if stat.S_ISDIR(status.st_mode):
+        return  # the reader names it a directory
+    if not stat.S_ISREG(status.st_mode):
         raise InputError(
-            f"Invalid file {str(path)!r}: {size:,} bytes; input files must be <= "
+            f"Invalid file {str(path)!r}: must be a regular file (not a device, pipe or socket)."
+        )
+    if status.st_size > MAX_FILE_BYTES:
+        raise InputError(
+            f"Invalid file {str(path)!r}: {status.st_size:,} bytes; input files must be <= "
             f"{MAX_FILE_BYTES:,} bytes (the documented limit)."
         )
 
@@ -494,3 +512,15 @@ def require(module: str, field: str, value: Any) -> None:
             f"Invalid {field} {value!r}: needs {module}, which is not installed; install the "
             f'extra: pip install "ethical-steering[{extra}]".'
         )
+
+
+def shown(value: Any, most: int = 80) -> str:
+    """A value's repr for a message, cut to ``most`` characters.
+
+    Examples
+    --------
+    >>> print(shown("x" * 100, most=20))
+    'xxxxxxxxxxxxx... (102 characters)
+    """
+    text = repr(value)
+    return text if len(text) <= most else f"{text[: most - 6]}... ({len(text):,} characters)"

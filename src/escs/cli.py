@@ -48,7 +48,10 @@ from escs.study import PAPER_OCCUPANTS, PAPER_PEDESTRIANS, PAPER_SPEEDS, run_stu
 __all__ = ["main", "printable"]
 
 
-_CONTROL = re.compile("[\x00-\x08\x0b-\x1f\x7f-\x9f\u200e\u200f\u202a-\u202e\u2066-\u2069]")
+_CONTROL = re.compile(
+    "[\x00-\x08\x0b-\x1f\x7f-\x9f\u061c\u200b-\u200f\u2028\u2029\u202a-\u202e\u2066-\u2069\ufeff]"
+)
+"""C0 and C1 controls (newline and tab kept), zero-width and bidi marks, line separators."""
 
 
 def printable(text: str) -> str:
@@ -107,6 +110,13 @@ class _Parser(argparse.ArgumentParser):
         head, sep, tail = message.partition(": ")
         if sep and head.startswith("argument ") and tail.startswith("Invalid "):
             message = tail
+        elif sep and head.startswith("argument ") and tail.startswith("not allowed with"):
+            # "argument --local-cluster: not allowed with argument --scheduler"
+            field = head.removeprefix("argument ").split("/")[0].lstrip("-").replace("-", "_")
+            other = tail.removeprefix("not allowed with argument ").split("/")[0]
+            message = (
+                f"Invalid {field}: give either {other} or --{field.replace('_', '-')}, not both."
+            )
         raise UsageError(message)
 
 
@@ -978,7 +988,9 @@ def main(argv: Sequence[str] | None = None, *, stdout: TextIO | None = None) -> 
     except InputError as error:  # anything else is a bug, and surfaces as one
         return _fail(str(error))
     except KeyboardInterrupt:
-        print("escs: interrupted; files already written are complete", file=sys.stderr)
+        from escs._entry import INTERRUPTED
+
+        print(INTERRUPTED, file=sys.stderr)
         return 130
     except BrokenPipeError:  # pragma: no cover - e.g. `escs reproduce | head`
         return 0

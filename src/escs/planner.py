@@ -39,11 +39,13 @@ import numpy.typing as npt
 from escs._validation import (
     MAX_CANDIDATES,
     MAX_OBSTACLES,
+    MAX_PAIRS,
     InputError,
     check_choice,
     check_count,
     check_limit,
     check_positive,
+    check_range,
     check_scalar,
 )
 from escs.cost import _feature_cost
@@ -59,6 +61,9 @@ from escs.geometry import VehicleShape, first_contact, separation, vehicle_corne
 from escs.parameters import PAPER, Convention, ModelParameters, check_convention
 from escs.policies import PolicyLike, choose, policy_name, resolve_policy
 from escs.risk import occupant_fatality_risk, pedestrian_fatality_risk
+
+WORLD = 10_000.0
+"""Largest distance of an obstacle's edge from the vehicle's start, per axis [m]."""
 
 __all__ = [
     "DISTANCE_MODES",
@@ -100,8 +105,10 @@ class Road:
     lane_width: float = 3.5
 
     def __post_init__(self) -> None:
-        check_count("lanes", self.lanes, minimum=1)
-        check_positive("lane_width", check_scalar("lane_width", self.lane_width, "m"), "m")
+        check_count("lanes", self.lanes, minimum=1, maximum=100)
+        check_positive(
+            "lane_width", check_scalar("lane_width", self.lane_width, "m"), "m", maximum=100.0
+        )
 
     def lane_bounds(self, lane: int, vehicle_lane: int) -> tuple[float, float]:
         """Lateral extent of a lane [m]."""
@@ -144,10 +151,14 @@ class Obstacle:
 
     def __post_init__(self) -> None:
         check_choice("kind", self.kind, OBSTACLE_KINDS)
-        check_scalar("x", self.x, "m")
-        check_positive("depth", check_scalar("depth", self.depth, "m"), "m")
-        lo = check_scalar("y_min", self.y_min, "m")
-        hi = check_scalar("y_max", self.y_max, "m")
+        check_range("x", check_scalar("x", self.x, "m"), -WORLD, WORLD, "m")
+        check_positive("depth", check_scalar("depth", self.depth, "m"), "m", maximum=WORLD)
+        lo = float(
+            check_range("y_min", check_scalar("y_min", self.y_min, "m"), -WORLD, WORLD, "m")
+        )
+        hi = float(
+            check_range("y_max", check_scalar("y_max", self.y_max, "m"), -WORLD, WORLD, "m")
+        )
         if not hi > lo:
             raise InputError(f"Invalid y_max {hi!r}: must be > y_min {lo!r} [m].")
         check_count("count", self.count)
@@ -311,6 +322,13 @@ class PlanScenario:
         # Sizes first, before any work per element.
         obstacles = _bounded("obstacles", self.obstacles, MAX_OBSTACLES, "obstacles")
         angles = _bounded("steering_angles", self.steering_angles, MAX_CANDIDATES, "candidates")
+        check_limit(
+            "candidates x obstacles",
+            len(angles) * len(obstacles),
+            MAX_PAIRS,
+            minimum=0,
+            what="pairs per plan",
+        )
         object.__setattr__(self, "obstacles", obstacles)
         object.__setattr__(self, "steering_angles", tuple(float(a) for a in angles))
         for obstacle in self.obstacles:

@@ -196,6 +196,13 @@ def parse_scenario(text: str, *, source: str = "<string>") -> PlanScenario:
         key, the value (a list's length) and the rule.
     """
     try:
+        return _parse_scenario(text, source)
+    except RecursionError:  # a value nested too deeply to walk or to show
+        raise InputError(f"Invalid TOML in {source}: nested too deeply.") from None
+
+
+def _parse_scenario(text: str, source: str) -> PlanScenario:
+    try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise InputError(f"Invalid TOML in {source}: {error}.") from None

@@ -41,6 +41,7 @@ import multiprocessing
 import os
 import signal
 import socket
+import stat
 import sys
 import threading
 import time
@@ -60,7 +61,9 @@ from escs._io import read_text, write_json
 from escs._validation import (
     MAX_AXIS_VALUES,
     MAX_CHUNK_ROWS,
+    MAX_CHUNKS,
     MAX_COUNT,
+    MAX_FILE_BYTES,
     MAX_GRID_ROWS,
     InputError,
     RunError,
@@ -68,6 +71,7 @@ from escs._validation import (
     check_limit,
     check_workers,
     require,
+    shown,
 )
 from escs.batch import DECISIONS, evaluate
 from escs.parameters import CONVENTIONS, Convention
@@ -165,6 +169,7 @@ class Study:
             check_limit(f"len({name})", len(values), MAX_AXIS_VALUES, what="values per axis")
         check_limit("chunk_size", self.chunk_size, MAX_CHUNK_ROWS, what="rows per chunk")
         check_limit("rows", self.rows, MAX_GRID_ROWS, what="rows per study")
+        check_limit("chunks", self.chunks, MAX_CHUNKS, what="chunks (files) per study")
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -207,7 +212,7 @@ class _Said(str):
 
 
 def _error(key: str, value: Any, rule: str, source: str) -> InputError:
-    return InputError(f"Invalid {key} {value!r} in {source}: {rule}.")
+    return InputError(f"Invalid {key} {shown(value)} in {source}: {rule}.")
 
 
 def _numbers(key: str, value: Any, source: str, *, whole: bool = False) -> tuple[float, ...]:
@@ -260,9 +265,18 @@ def parse_study(text: str, *, source: str = "<string>") -> Study:
         type or out of range; the message names the key and the rule.
     """
     try:
+        return _parse_study(text, source)
+    except RecursionError:  # a value nested too deeply to walk or to show
+        raise InputError(f"Invalid TOML in {source}: nested too deeply.") from None
+
+
+def _parse_study(text: str, source: str) -> Study:
+    try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise InputError(f"Invalid TOML in {source}: {error}.") from None
+    except RecursionError:
+        raise InputError(f"Invalid TOML in {source}: nested too deeply.") from None
     for key in data:
         if key not in ("grid", "sweep"):
             raise _error(key, data[key], "unknown key; allowed: grid, sweep", source)
@@ -328,6 +342,14 @@ def parse_study(text: str, *, source: str = "<string>") -> Study:
             "grid",
             _Said(f"({rows:,} rows)"),
             f"must give <= {MAX_GRID_ROWS:,} rows per study",
+            source,
+        )
+    if math.ceil(rows / chunk) > MAX_CHUNKS:
+        raise _error(
+            "sweep.chunk_size",
+            chunk,
+            f"gives {math.ceil(rows / chunk):,} chunks; must give <= {MAX_CHUNKS:,} (one file "
+            "each)",
             source,
         )
     return Study(
@@ -470,7 +492,7 @@ def write_chunk(study: Study, index: int, directory: str) -> str:
         return target.name
     temporary = folder / f".{target.name}.{os.getpid()}-{uuid.uuid4().hex[:8]}.tmp"
     try:
-        pq.write_table(_chunk_table(study, index), temporary)
+        pq.write_table(_chunk_table(study, index), temporary, write_page_checksum=True)
         os.replace(temporary, target)
     finally:
         with contextlib.suppress(FileNotFoundError):
@@ -506,7 +528,7 @@ def check_part(study: Study, index: int, directory: str | Path) -> str | None:
     import pyarrow.parquet as pq
 
     try:
-        table = pq.read_table(_part(Path(directory), index))
+        table = pq.read_table(_part(Path(directory), index), page_checksum_verification=True)
     except (OSError, ValueError, pa.ArrowException) as error:
         first = (str(error).strip().splitlines() or [type(error).__name__])[0]
         return f"unreadable ({first[:100]})"
@@ -580,11 +602,27 @@ def _locked(directory: Path, *, wait: bool) -> Iterator[None]:
     """Hold an exclusive lock on the dataset folder until exit."""
     try:
         directory.mkdir(parents=True, exist_ok=True)
-        fd = os.open(directory / _LOCK, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o666)
+        fd = os.open(
+            directory / _LOCK, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC | os.O_NOFOLLOW, 0o666
+        )
     except OSError as error:
+        if error.errno == errno.ELOOP:
+            raise InputError(
+                f"Invalid out {str(directory)!r}: its {_LOCK} is a symbolic link; a sweep "
+                "locks only a file of its own."
+            ) from None
+        if error.errno == errno.EISDIR:
+            raise InputError(
+                f"Invalid out {str(directory)!r}: its {_LOCK} is not a regular file; remove it."
+            ) from None
         raise InputError(
             f"Invalid out {str(directory)!r}: cannot write there ({error.strerror or error})."
         ) from None
+    if not stat.S_ISREG(os.fstat(fd).st_mode):
+        os.close(fd)
+        raise InputError(
+            f"Invalid out {str(directory)!r}: its {_LOCK} is not a regular file; remove it."
+        )
     try:
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | (0 if wait else fcntl.LOCK_NB))
@@ -606,16 +644,35 @@ def _locked(directory: Path, *, wait: bool) -> Iterator[None]:
         os.close(fd)  # releases the lock
 
 
+@contextlib.contextmanager
+def _unwritable_is_input(directory: Path) -> Iterator[None]:
+    """A folder the run cannot write to is bad input (exit 2), not a crash."""
+    try:
+        yield
+    except OSError as error:
+        reason = error.strerror or str(error).splitlines()[0][:100]
+        name = Path(error.filename).name if error.filename else ""
+        raise InputError(
+            f"Invalid out {str(directory)!r}: cannot write there ({reason}"
+            f"{f': {name}' if name else ''})."
+        ) from None
+
+
 def _prepare(study: Study, directory: Path) -> None:
     """Under the lock: the folder holds this study or none."""
     manifest = directory / _MANIFEST
     wanted = {"fingerprint": study.fingerprint(), "study": asdict(study)}
-    if manifest.exists():
-        try:
-            existing = json.loads(manifest.read_text(encoding="utf-8"))
-        except (OSError, ValueError):
-            existing = {}
-        if not isinstance(existing, dict) or existing.get("fingerprint") != wanted["fingerprint"]:
+    if manifest.exists() or manifest.is_symlink():
+        existing: Any = None
+        if manifest.is_file() and manifest.stat().st_size <= MAX_FILE_BYTES:
+            with contextlib.suppress(OSError, ValueError):
+                existing = json.loads(manifest.read_text(encoding="utf-8"))
+        if not isinstance(existing, dict) or "fingerprint" not in existing:
+            raise InputError(
+                f"Invalid out {str(directory)!r}: its {_MANIFEST} is not a study record "
+                "written by escs sweep; use a new folder."
+            )
+        if existing.get("fingerprint") != wanted["fingerprint"]:
             raise InputError(
                 f"Invalid out {str(directory)!r}: it holds the chunks of a different study; "
                 "use a new folder."
@@ -634,8 +691,23 @@ def _survey(study: Study, directory: Path) -> tuple[list[int], dict[str, str]]:
         with contextlib.suppress(OSError):
             stale.unlink()
     todo, repaired = [], {}
+    expected = {_part(directory, index).name for index in range(study.chunks)}
+    for stray in sorted(directory.glob("part-*.parquet")):
+        if stray.name not in expected and (stray.is_file() or stray.is_symlink()):
+            stray.unlink()  # our folder (its record says so), our naming: not our chunk
+            repaired[stray.name] = "not a chunk of this study; removed"
     for index in range(study.chunks):
         path = _part(directory, index)
+        if path.is_symlink() or (path.exists() and not path.is_file()):
+            if path.is_dir():
+                raise InputError(
+                    f"Invalid out {str(directory)!r}: its {path.name} is a directory, not a "
+                    "part; remove it."
+                )
+            path.unlink()
+            repaired[path.name] = "not a regular file; computed again"
+            todo.append(index)
+            continue
         if not path.exists():
             todo.append(index)
             continue
@@ -789,7 +861,10 @@ def _connect(scheduler: str | None, local_cluster: int | None) -> tuple[Any, Any
         # through a pipe).  The server imports nothing heavy: forking it is
         # safe although the batch kernel runs OpenMP threads.
         _start_helpers(fork_server=True)
-        with dask.config.set({"distributed.worker.multiprocessing-method": "forkserver"}):
+        with (
+            _interrupts_held(),  # a Ctrl-C now arrives once the cluster is whole
+            dask.config.set({"distributed.worker.multiprocessing-method": "forkserver"}),
+        ):
             cluster = LocalCluster(
                 n_workers=local_cluster or 2,
                 threads_per_worker=1,
@@ -1118,7 +1193,7 @@ def run_sweep(
     # starts only when there is work.
     connection = _connect(scheduler, None) if scheduler is not None else (None, None)
     try:
-        with _locked(folder, wait=wait):
+        with _locked(folder, wait=wait), _unwritable_is_input(folder):
             _prepare(study, folder)
             todo, repaired = _survey(study, folder)
             if backend == "dask" and scheduler is None and todo:
