@@ -81,7 +81,9 @@ def test_decide_does_not_integrate_by_default(monkeypatch):
     def fail(*args, **kwargs):
         raise AssertionError("solve_ivp called")
 
-    monkeypatch.setattr(dynamics, "solve_ivp", fail)
+    import scipy.integrate
+
+    monkeypatch.setattr(scipy.integrate, "solve_ivp", fail)  # simulate imports it when called
     assert example().decision == "pedestrians"
     with pytest.raises(AssertionError, match="solve_ivp called"):
         decide(Scenario(speed=20.0, occupants=2, pedestrians=2), method="simulation")
