@@ -348,10 +348,11 @@ def test_plan_scenario_accepts_the_limits():
     angles = tuple(np.linspace(-0.17, 0.17, MAX_CANDIDATES))
     assert len(PlanScenario(**{**base, "steering_angles": angles}).steering_angles) == 10_001
     walls = tuple(
-        Obstacle(kind="barrier", x=10.0 + i, depth=0.5, y_min=-1.0, y_max=1.0)
+        Obstacle(kind="barrier", x=10.0 + 0.9 * i, depth=0.5, y_min=-1.0, y_max=1.0)
         for i in range(MAX_OBSTACLES)
     )
-    assert len(PlanScenario(**{**base, "obstacles": walls}).obstacles) == 10_000
+    one_path = {"obstacles": walls, "steering_angles": (0.0,)}  # 10,000 pairs <= MAX_PAIRS
+    assert len(PlanScenario(**{**base, **one_path}).obstacles) == 10_000
 
 
 @pytest.mark.parametrize(

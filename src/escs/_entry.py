@@ -1,4 +1,4 @@
-"""The ``escs`` command's entry point: Ctrl-C is one line from the start.
+"""The ``escs`` entry point: Ctrl-C is one line from the start.
 
 The command line imports NumPy and the model before :func:`escs.cli.main`
 can answer a Ctrl-C; this light module answers one that comes during those

@@ -646,7 +646,7 @@ def _locked(directory: Path, *, wait: bool) -> Iterator[None]:
 
 @contextlib.contextmanager
 def _unwritable_is_input(directory: Path) -> Iterator[None]:
-    """A folder the run cannot write to is bad input (exit 2), not a crash."""
+    """An unwritable folder is bad input (exit 2), not a crash."""
     try:
         yield
     except OSError as error:
