@@ -447,7 +447,7 @@ def test_damaged_parts_are_recomputed_and_named(study, local, tmp_path):
     }
     assert result.repaired["part-000005.parquet"].startswith("unreadable (")
     assert result.repaired["part-000007.parquet"] == (
-        "column speed does not hold its chunk's grid values"
+        "column speed does not hold its chunk's grid values; computed again"
     )
     assert read_dataset(tmp_path).equals(local)
     assert run_sweep(study, tmp_path, progress=False).repaired == {}

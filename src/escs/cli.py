@@ -667,9 +667,7 @@ def _cmd_sweep(args: argparse.Namespace, out: TextIO) -> int:
         (key, shares["barrier"], shares["pedestrians"], result.summary["flips_along_speed"][key])
         for key, shares in result.summary["shares"].items()
     ]
-    notes = [
-        f"Repaired {name}: {reason}; computed again" for name, reason in result.repaired.items()
-    ]
+    notes = [f"Repaired {name}: {reason}" for name, reason in result.repaired.items()]
     if result.retries:
         notes.append(
             f"A worker process died; its chunks were computed again ({result.retries} "

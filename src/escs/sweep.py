@@ -570,7 +570,8 @@ class SweepResult:
     summary : dict
         Decision shares and flip counts (also written to ``_summary.json``).
     repaired : dict of str to str
-        Damaged part files found and computed again: file name to reason.
+        Damaged part files found (computed again) and stray ones (removed):
+        file name to what was wrong and what was done.
     retries : int
         Times a process pool or Dask worker died and its chunks were run again.
     """
@@ -714,7 +715,7 @@ def _survey(study: Study, directory: Path) -> tuple[list[int], dict[str, str]]:
         reason = check_part(study, index, directory)
         if reason is not None:
             path.unlink()
-            repaired[path.name] = reason
+            repaired[path.name] = f"{reason}; computed again"
             todo.append(index)
     return todo, repaired
 
