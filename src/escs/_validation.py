@@ -522,5 +522,5 @@ def shown(value: Any, most: int = 80) -> str:
     >>> print(shown("x" * 100, most=20))
     'xxxxxxxxxxxxx... (102 characters)
     """
-    text = repr(value)
+    text = _show(value)
     return text if len(text) <= most else f"{text[: most - 6]}... ({len(text):,} characters)"

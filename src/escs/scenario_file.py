@@ -30,7 +30,7 @@ from pathlib import Path
 from typing import Any
 
 from escs._io import read_text
-from escs._validation import MAX_CANDIDATES, MAX_COUNT, MAX_OBSTACLES, InputError
+from escs._validation import MAX_CANDIDATES, MAX_COUNT, MAX_OBSTACLES, InputError, shown
 from escs.geometry import VehicleShape
 from escs.parameters import CONVENTIONS
 from escs.planner import (
@@ -73,7 +73,7 @@ class _Reader:
                 )
 
     def error(self, key: str, value: Any, rule: str) -> InputError:
-        return InputError(f"Invalid {self.prefix}{key} {value!r} in {self.source}: {rule}.")
+        return InputError(f"Invalid {self.prefix}{key} {shown(value)} in {self.source}: {rule}.")
 
     def number(self, key: str, default: float | None = None, *, required: bool = False) -> float:
         if key not in self.table:
