@@ -90,7 +90,7 @@ def test_docstring_summaries_are_short():
     import ast
 
     long_lines = []
-    for path in sorted((ROOT / "src" / "escs").glob("*.py")):
+    for path in sorted((ROOT / "src" / "escs").rglob("*.py")):
         tree = ast.parse(path.read_text(encoding="utf-8"))
         nodes = [
             tree,
@@ -99,5 +99,5 @@ def test_docstring_summaries_are_short():
         for node in nodes:
             doc = ast.get_docstring(node)
             if doc and len(doc.splitlines()[0]) >= 64:
-                long_lines.append(f"{path.name}:{getattr(node, 'lineno', 1)}")
+                long_lines.append(f"{path.relative_to(ROOT)}:{getattr(node, 'lineno', 1)}")
     assert long_lines == []

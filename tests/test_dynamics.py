@@ -5,7 +5,6 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from escs import dynamics
 from escs.dynamics import (
     MotionParameters,
     braking_outcome,
@@ -17,6 +16,7 @@ from escs.dynamics import (
     stopping_distance,
     vehicle_rhs,
 )
+from escs.kernel import formulas
 from escs.parameters import LongitudinalControl
 
 # Fact 1 (DESIGN.md): constant 5 m/s^2, v = sqrt(v0^2 - 2*5*d).
@@ -253,10 +253,9 @@ def test_geometry_rejects(call, match):
 def test_newton_polish_converges_from_either_side():
     # The affine piece: compare with a dense trapezoidal integration of dx = m v dv/(F + c v).
     mass, force, drag = 1407.0, 3000.0, 140.0
-    regimes = dynamics._regimes(np.asarray(mass), WEAK)
-    high = np.asarray(20.0)
+    low = formulas.braking_regime(mass, force, drag, WEAK.gain, WEAK.max_deceleration)[2]
     for distance in (0.5, 10.0, 40.0):
-        speed = float(dynamics._affine_speed_after(regimes, high, np.asarray(distance)))
+        speed = formulas.affine_speed_after(20.0, distance, low, mass, force, drag)
         grid = np.linspace(speed, 20.0, 200001)
         integrand = mass * grid / (force + drag * grid)
         assert np.trapezoid(integrand, grid) == pytest.approx(distance, rel=1e-9)

@@ -5,9 +5,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from escs.geometry import VehicleShape, first_contact, overlap, separation, vehicle_corners
+from escs.geometry import first_contact, overlap, separation, vehicle_corners
+from escs.parameters import PAPER_VEHICLE, Vehicle
 
-SHAPE = VehicleShape()
+SHAPE = PAPER_VEHICLE
 
 
 def brute_force(gamma, box, length=60.0, samples=60001):
@@ -24,27 +25,27 @@ def brute_force(gamma, box, length=60.0, samples=60001):
 
 
 def test_straight_barrier():
-    contact = first_contact(np.array([0.0]), np.array([[10.0, 10.5, -1.75, 1.75]]), shape=SHAPE)
+    contact = first_contact(np.array([0.0]), np.array([[10.0, 10.5, -1.75, 1.75]]), vehicle=SHAPE)
     assert contact.path_length[0, 0] == 10.0
     np.testing.assert_allclose(contact.point[0, 0], [10.0, -SHAPE.width / 2])
 
 
 def test_narrow_obstacle_meets_the_front_edge():
     # Narrower than the car: an obstacle corner meets the front edge (event type b).
-    contact = first_contact(np.array([0.0]), np.array([[5.0, 5.2, -0.1, 0.1]]), shape=SHAPE)
+    contact = first_contact(np.array([0.0]), np.array([[5.0, 5.2, -0.1, 0.1]]), vehicle=SHAPE)
     assert contact.path_length[0, 0] == pytest.approx(5.0)
     np.testing.assert_allclose(contact.point[0, 0], [5.0, -0.1])
 
 
 def test_missed_and_behind():
     boxes = np.array([[10.0, 10.5, 3.0, 4.0], [-20.0, -15.0, -1.0, 1.0]])
-    contact = first_contact(np.array([0.0]), boxes, shape=SHAPE)
+    contact = first_contact(np.array([0.0]), boxes, vehicle=SHAPE)
     assert np.isinf(contact.path_length).all()
     assert np.isnan(contact.point).all()
 
 
 def test_touching_at_the_start_is_contact_at_zero():
-    contact = first_contact(np.array([0.1]), np.array([[0.0, 1.0, -0.5, 0.5]]), shape=SHAPE)
+    contact = first_contact(np.array([0.1]), np.array([[0.0, 1.0, -0.5, 0.5]]), vehicle=SHAPE)
     assert contact.path_length[0, 0] == 0.0
 
 
@@ -59,7 +60,7 @@ def test_grid_against_brute_force():
         ]
     )
     gammas = np.deg2rad(np.arange(-10.0, 10.5, 1.0))
-    contact = first_contact(gammas, boxes, shape=SHAPE)
+    contact = first_contact(gammas, boxes, vehicle=SHAPE)
     for i, gamma in enumerate(gammas):
         for j, box in enumerate(boxes):
             expected = brute_force(gamma, box)
@@ -80,7 +81,7 @@ def test_grid_against_brute_force():
 )
 def test_exact_contact_property(gamma, x, depth, y, width):
     box = np.array([x, x + depth, y, y + width])
-    contact = first_contact(np.array([gamma]), box[None], shape=SHAPE)
+    contact = first_contact(np.array([gamma]), box[None], vehicle=SHAPE)
     exact = contact.path_length[0, 0]
     expected = brute_force(gamma, box, length=40.0, samples=20001)
     if np.isinf(expected):
@@ -110,9 +111,9 @@ def test_vehicle_shape_defaults_and_validation():
     assert SHAPE.rear_overhang == pytest.approx(0.92)
     assert SHAPE.start == (-3.38, 0.0)
     with pytest.raises(ValueError, match=r"^Invalid length 3.0: must be >= wheelbase"):
-        VehicleShape(length=3.0)
+        Vehicle(length=3.0)
     with pytest.raises(ValueError, match=r"^Invalid width 0.0"):
-        VehicleShape(width=0.0)
+        Vehicle(width=0.0)
 
 
 def test_separation_sign():
@@ -125,5 +126,5 @@ def test_separation_sign():
 def test_nearly_straight_paths_keep_precision(gamma):
     # Radii up to 1e10 m: the rotation is computed from cross and dot products.
     box = np.array([[2.0, 3.0, 0.0, 1.0]])
-    exact = first_contact(np.array([gamma]), box, shape=SHAPE).path_length[0, 0]
+    exact = first_contact(np.array([gamma]), box, vehicle=SHAPE).path_length[0, 0]
     assert exact == pytest.approx(2.0, abs=1e-6)

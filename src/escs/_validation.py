@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 import numbers
 import os
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from typing import Any
 
 import numpy as np
@@ -41,6 +41,7 @@ __all__ = [
     "check_limit",
     "check_positive",
     "check_range",
+    "check_rule",
     "check_samples",
     "check_workers",
     "require",
@@ -239,6 +240,29 @@ def check_range(
             f"Invalid {name} {_show(_first_bad(array, bad))}: must be finite and within "
             f"[{low:g}, {high:g}]{_unit(unit)}."
         )
+    return array
+
+
+def check_rule(
+    name: str,
+    value: Any,
+    unit: str,
+    holds: Callable[[npt.NDArray[np.float64]], npt.NDArray[np.bool_]],
+    rule: str,
+) -> npt.NDArray[np.float64]:
+    """Check that every element is finite and ``holds`` a rule.
+
+    Raises
+    ------
+    ValueError
+        If an element is not finite or breaks the rule; the message is
+        ``Invalid {name} {value}: {rule}.``
+    """
+    array = _as_float_array(name, value, unit)
+    bad = ~np.isfinite(array)
+    bad |= ~np.asarray(holds(np.where(bad, 0.0, array)), dtype=bool)
+    if np.any(bad):
+        raise InputError(f"Invalid {name} {_show(_first_bad(array, bad))}: {rule}.")
     return array
 
 

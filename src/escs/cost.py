@@ -34,6 +34,7 @@ import numpy as np
 import numpy.typing as npt
 
 from escs._validation import InputError, check_choice, check_count, check_finite, check_positive
+from escs.kernel.formulas import EXCHANGED_SEGMENT, WEIGHTS
 from escs.parameters import (
     DEFORMATION_UNIVERSE,
     PEDESTRIAN_SPEED_UNIVERSE,
@@ -42,7 +43,7 @@ from escs.parameters import (
     FuzzyUniverse,
     check_convention,
 )
-from escs.severity import Membership, _memberships
+from escs.severity import Membership
 
 __all__ = [
     "FEATURES",
@@ -51,6 +52,7 @@ __all__ = [
     "deformation_cost",
     "factorial_squared",
     "feature_cost",
+    "feature_cost_unchecked",
     "pedestrian_cost",
     "utility_cost",
 ]
@@ -62,19 +64,10 @@ Feature = Literal["deformation", "pedestrian_speed"]
 FEATURES: tuple[Feature, ...] = ("deformation", "pedestrian_speed")
 
 PUBLISHED_EXCHANGED_SEGMENTS: dict[Feature, frozenset[int]] = {
-    "deformation": frozenset({2}),  # C-B (fact 5)
+    "deformation": frozenset({EXCHANGED_SEGMENT}),  # C-B (fact 5)
     "pedestrian_speed": frozenset(),
 }
 """Segments whose weights the ``"published"`` convention exchanges."""
-
-_WEIGHTS = np.array([1, 4, 36, 576, 14400], dtype=np.int64)  # Table 6
-
-
-def _weights(segment: IntArray, exchanged: npt.NDArray[np.bool_]) -> tuple[IntArray, IntArray]:
-    """Weights of the lower and higher set, exchanged where asked."""
-    of_lower = _WEIGHTS[segment]  # N_l, Eq. (19)
-    of_higher = _WEIGHTS[segment + 1]  # N_h, Eq. (20)
-    return np.where(exchanged, of_higher, of_lower), np.where(exchanged, of_lower, of_higher)
 
 
 def factorial_squared(n: npt.ArrayLike) -> IntArray:
@@ -101,7 +94,7 @@ def factorial_squared(n: npt.ArrayLike) -> IntArray:
     576
     """
     ids = check_count("n", n, minimum=1, maximum=len(SEVERITY_LABELS))
-    return _WEIGHTS[ids - 1]
+    return np.asarray(WEIGHTS, dtype=np.int64)[ids - 1]
 
 
 def utility_cost(
@@ -148,9 +141,15 @@ def utility_cost(
     if not np.allclose(mu_low + mu_high, 1.0, rtol=0.0, atol=1e-9):
         raise InputError(f"Invalid higher {higher!r}: lower + higher memberships must sum to 1.")
     segment = check_count("n_low", n_low, minimum=1, maximum=len(SEVERITY_LABELS) - 1) - 1
-    weight_low, weight_high = _weights(segment, np.asarray(exchanged, dtype=bool))
-    per_person = weight_high * mu_high + weight_low * mu_low  # Eq. (21)
-    return np.where(count == 0, 0.0, per_person * count)
+    from escs.kernel.compiled import elementwise, utility_cost_arrays
+
+    (cost,) = elementwise(
+        utility_cost_arrays,
+        (mu_low, mu_high, segment, np.asarray(exchanged, dtype=np.bool_), count),
+        (),
+        (np.float64,),
+    )
+    return cost  # Eq. (21)
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -189,24 +188,33 @@ class FeatureCost:
     convention: Convention
 
 
-def _feature_cost(
+def feature_cost_unchecked(
     feature: Feature,
-    value: FloatArray,
-    people: IntArray,
-    collided: npt.NDArray[np.bool_],
+    value: npt.ArrayLike,
+    people: npt.ArrayLike,
+    collided: npt.ArrayLike,
     universe: FuzzyUniverse,
     convention: Convention,
 ) -> FeatureCost:
-    """Inner kernel of :func:`feature_cost` (inputs trusted)."""
-    value, people, collided = np.broadcast_arrays(value, people, collided)
-    segment, lower, higher = _memberships(value, universe, convention == "corrected")
-    exchanged_segments = (
-        PUBLISHED_EXCHANGED_SEGMENTS[feature] if convention == "published" else frozenset()
+    """Inner kernel of :func:`feature_cost` (inputs trusted).
+
+    Runs the kernel's membership, weights and cost compiled, element by
+    element.
+    """
+    from escs.kernel.compiled import elementwise, feature_cost_arrays
+
+    exchange = EXCHANGED_SEGMENT if convention == "published" and feature == "deformation" else -1
+    value, people, collided = np.broadcast_arrays(
+        np.asarray(value, dtype=np.float64),
+        np.asarray(people, dtype=np.int64),
+        np.asarray(collided, dtype=np.bool_),
     )
-    exchanged = np.isin(segment, list(exchanged_segments))
-    weight_low, weight_high = _weights(segment, exchanged)
-    per_person = weight_high * higher + weight_low * lower  # Eqs. (22)-(23)
-    cost = np.where(collided & (people > 0), per_person * people, 0.0)
+    segment, lower, higher, weight_low, weight_high, exchanged, cost = elementwise(
+        feature_cost_arrays,
+        (value, people, collided),
+        (universe.peaks, universe.spacing, convention == "corrected", exchange),
+        (np.int64, np.float64, np.float64, np.int64, np.int64, np.bool_, np.float64),
+    )
     return FeatureCost(
         feature=feature,
         membership=Membership(
@@ -279,7 +287,7 @@ def feature_cost(
     hit = np.asarray(collided)
     if hit.dtype != np.bool_:
         raise InputError(f"Invalid collided {collided!r}: must be a bool or array of bool.")
-    return _feature_cost(feature, crisp, count, hit, universe, convention)
+    return feature_cost_unchecked(feature, crisp, count, hit, universe, convention)
 
 
 def deformation_cost(

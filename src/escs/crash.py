@@ -34,6 +34,7 @@ import numpy as np
 import numpy.typing as npt
 
 from escs._validation import InputError, check_positive, check_samples
+from escs.kernel import formulas
 from escs.parameters import PAPER_CRASH, CrashModel
 
 __all__ = [
@@ -42,6 +43,7 @@ __all__ = [
     "CrashPulse",
     "StiffnessFit",
     "barrier_crash",
+    "barrier_crash_unchecked",
     "collision_energy",
     "crash_pulse",
     "discrepancy",
@@ -98,8 +100,7 @@ def peak_deformation(
     """
     v = check_positive("speed", speed, "m/s", allow_zero=True)
     m = check_positive("mass", mass, "kg")
-    k = _check_crash(crash).stiffness
-    return v * np.sqrt(m / k)  # Eq. (5), first quarter cycle
+    return np.asarray(formulas.peak_deformation(v, m, _check_crash(crash).stiffness))
 
 
 def time_to_peak(mass: npt.ArrayLike, *, crash: CrashModel = PAPER_CRASH) -> FloatArray:
@@ -128,7 +129,7 @@ def time_to_peak(mass: npt.ArrayLike, *, crash: CrashModel = PAPER_CRASH) -> Flo
     0.0587
     """
     m = check_positive("mass", mass, "kg")
-    return 0.5 * np.pi * np.sqrt(m / _check_crash(crash).stiffness)
+    return np.asarray(formulas.time_to_peak(m, _check_crash(crash).stiffness))
 
 
 def peak_acceleration(
@@ -163,7 +164,7 @@ def peak_acceleration(
     """
     v = check_positive("speed", speed, "m/s", allow_zero=True)
     m = check_positive("mass", mass, "kg")
-    return v * np.sqrt(_check_crash(crash).stiffness / m)
+    return np.asarray(formulas.peak_acceleration(v, m, _check_crash(crash).stiffness))
 
 
 def collision_energy(
@@ -209,10 +210,8 @@ def collision_energy(
     """
     delta = check_positive("deformation", deformation, "m", allow_zero=True)
     crash = _check_crash(crash)
-    energy = 0.5 * crash.stiffness * delta**2
-    if with_failure_point:
-        energy = energy + crash.failure_point * delta  # integral of Eq. (6)
-    return energy
+    failure_point = crash.failure_point if with_failure_point else 0.0
+    return np.asarray(formulas.crush_energy(delta, crash.stiffness, failure_point))  # Eq. (6)
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -299,18 +298,24 @@ def barrier_crash(
     """
     v = check_positive("speed", speed, "m/s", allow_zero=True)
     m = check_positive("mass", mass, "kg")
-    v, m = np.broadcast_arrays(v, m)
-    delta = peak_deformation(v, m, crash=crash)
+    return barrier_crash_unchecked(v, m, _check_crash(crash))
+
+
+def barrier_crash_unchecked(
+    speed: npt.ArrayLike, mass: npt.ArrayLike, crash: CrashModel
+) -> CrashOutcome:
+    """Inner kernel of :func:`barrier_crash` (inputs trusted)."""
+    v, m = np.broadcast_arrays(np.asarray(speed, dtype=np.float64), np.asarray(mass, np.float64))
+    k, f_p = crash.stiffness, crash.failure_point
+    delta = np.asarray(formulas.peak_deformation(v, m, k))
     return CrashOutcome(
         impact_speed=v,
         mass=m,
         peak_deformation=delta,
-        time_to_peak=np.broadcast_to(time_to_peak(m, crash=crash), v.shape),
-        peak_acceleration=peak_acceleration(v, m, crash=crash),
-        energy_with_failure_point=collision_energy(delta, crash=crash),
-        energy_without_failure_point=collision_energy(
-            delta, crash=crash, with_failure_point=False
-        ),
+        time_to_peak=np.asarray(formulas.time_to_peak(m, k)),
+        peak_acceleration=np.asarray(formulas.peak_acceleration(v, m, k)),
+        energy_with_failure_point=np.asarray(formulas.crush_energy(delta, k, f_p)),
+        energy_without_failure_point=np.asarray(formulas.crush_energy(delta, k, 0.0)),
     )
 
 

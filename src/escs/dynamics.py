@@ -37,13 +37,15 @@ False
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
 import numpy.typing as npt
 
-from escs._validation import InputError, check_choice, check_positive, check_range, check_scalar
+from escs._validation import InputError, check_choice, check_positive, check_rule, check_scalar
+from escs.kernel.formulas import MAX_STEERING_ANGLE, STEERING_TOLERANCE, braking_regime
 from escs.parameters import PAPER_LONGITUDINAL, PAPER_VEHICLE, LongitudinalControl
 
 __all__ = [
@@ -53,10 +55,13 @@ __all__ = [
     "PathPoint",
     "SimulationResult",
     "braking_outcome",
+    "braking_unchecked",
+    "check_steering_angle",
     "controlled_acceleration",
     "impact_speed",
     "path_length_to_x",
     "path_position",
+    "path_position_unchecked",
     "simulate",
     "stopping_distance",
     "vehicle_rhs",
@@ -66,11 +71,6 @@ FloatArray = npt.NDArray[np.float64]
 
 EXAMPLE_MASS = float(PAPER_VEHICLE.laden_mass(2))
 """Laden mass of the §2.5 example, 1247 kg + 2 x 80 kg [kg]."""
-
-MAX_STEERING_ANGLE = np.deg2rad(10.0)
-"""Steering angles beyond +/-10 degrees are not considered (§2.1) [rad]."""
-
-_NEWTON_ITERATIONS = 60
 
 
 # --------------------------------------------------------------------------------------
@@ -208,113 +208,6 @@ def vehicle_rhs(
 # --------------------------------------------------------------------------------------
 
 
-@dataclass(frozen=True, slots=True)
-class _Regimes:
-    """Breakpoints and coefficients of the braking law."""
-
-    saturated_above: FloatArray  # constant max deceleration for v >= this [m/s]
-    linear_below: FloatArray  # linear (unsaturated P) law for v < this [m/s]
-    linear_rate: FloatArray  # (F P + c) / m [1/s]
-    mass: FloatArray
-    force: float
-    drag: float
-    max_deceleration: float
-
-
-def _regimes(mass: FloatArray, p: LongitudinalControl) -> _Regimes:
-    force, drag, a_max = p.force, p.drag_coefficient, p.max_deceleration
-    linear_rate = (force * p.gain + drag) / mass
-    controller_saturates_at = 1.0 / p.gain
-    deceleration_there = (force + drag * controller_saturates_at) / mass
-    with np.errstate(divide="ignore", over="ignore"):
-        affine_limit = (a_max * mass - force) / drag if drag > 0 else np.full_like(mass, np.inf)
-    saturated_above = np.where(deceleration_there >= a_max, a_max / linear_rate, affine_limit)
-    linear_below = np.minimum(controller_saturates_at, saturated_above)
-    return _Regimes(
-        saturated_above=saturated_above,
-        linear_below=linear_below,
-        linear_rate=linear_rate,
-        mass=mass,
-        force=force,
-        drag=drag,
-        max_deceleration=a_max,
-    )
-
-
-def _half_minus_series(eps: FloatArray) -> FloatArray:
-    """``(eps - log1p(eps)) / eps**2``, accurate for small ``eps``."""
-    small = np.abs(eps) < 1e-3
-    safe = np.where(small, 1.0, eps)
-    direct = (safe - np.log1p(safe)) / safe**2
-    series = 0.5 - eps / 3 + eps**2 / 4 - eps**3 / 5 + eps**4 / 6
-    return np.where(small, series, direct)
-
-
-def _log1p_ratio(eps: FloatArray) -> FloatArray:
-    """``log1p(eps) / eps``, equal to 1 at ``eps = 0``."""
-    small = np.abs(eps) < 1e-8
-    safe = np.where(small, 1.0, eps)
-    return np.where(small, 1.0 - eps / 2, np.log1p(safe) / safe)
-
-
-def _affine_distance(r: _Regimes, high: FloatArray, low: FloatArray) -> FloatArray:
-    """Distance to slow from ``high`` to ``low`` (affine law).
-
-    ``integral_low^high m v / (F + c v) dv``, arranged without cancellation
-    so that it stays exact as ``c -> 0`` (then ``m (high^2 - low^2) / 2F``).
-    """
-    delta = high - low
-    w_low = r.force + r.drag * low
-    eps = r.drag * delta / w_low
-    return (
-        r.mass * low * delta / w_low
-        + r.mass * r.force * delta**2 * _half_minus_series(eps) / w_low**2
-    )
-
-
-def _affine_time(r: _Regimes, high: FloatArray, low: FloatArray) -> FloatArray:
-    """Time to slow from ``high`` to ``low`` under ``(F + c v) / m``."""
-    delta = high - low
-    w_low = r.force + r.drag * low
-    return r.mass * delta / w_low * _log1p_ratio(r.drag * delta / w_low)
-
-
-def _affine_speed_after(r: _Regimes, high: FloatArray, distance: FloatArray) -> FloatArray:
-    """Speed after ``distance`` under the affine law.
-
-    Closed form through the lower branch of the Lambert W function, then
-    Newton steps on :func:`_affine_distance`, which converge monotonically
-    because the distance is concave in the final speed.
-    """
-    force, drag, mass = r.force, r.drag, r.mass
-    # Constant-deceleration bound (the least deceleration in the piece) lies
-    # at or above the root: a safe start, and the fallback when c = 0.
-    least = (force + drag * r.linear_below) / mass
-    guess = np.sqrt(np.maximum(high**2 - 2.0 * least * distance, 0.0))
-    if drag > 0:
-        from scipy.special import lambertw  # only this regime needs it (0.3 s to load)
-
-        z_high = (force + drag * high) / force
-        argument = -z_high * np.exp(-z_high + distance * drag**2 / (mass * force))
-        with np.errstate(invalid="ignore"):
-            z = -lambertw(np.maximum(argument, -np.exp(-1.0)), k=-1).real
-        closed = force * (z - 1.0) / drag
-        guess = np.where(np.isfinite(closed), closed, guess)
-    speed = np.clip(guess, r.linear_below, high)
-    # Each element stops once its own step is negligible, so that its result
-    # does not depend on the other elements of the array.
-    active = np.ones(speed.shape, dtype=bool)
-    for _ in range(_NEWTON_ITERATIONS):
-        residual = _affine_distance(r, high, speed) - distance
-        slope = -mass * speed / (force + drag * speed)
-        step = np.where(active, residual / slope, 0.0)
-        speed = np.clip(speed - step, r.linear_below, high)
-        active &= np.abs(step) > 1e-15 * np.maximum(high, 1.0)
-        if not np.any(active):
-            break
-    return speed
-
-
 @dataclass(frozen=True, slots=True, kw_only=True)
 class BrakingOutcome:
     """Result of emergency braking towards a target.
@@ -339,61 +232,31 @@ class BrakingOutcome:
     stopping_distance: FloatArray
 
 
-def _braking(
-    speed: FloatArray, distance: FloatArray, mass: FloatArray, p: LongitudinalControl
+def braking_unchecked(
+    speed: npt.ArrayLike,
+    distance: npt.ArrayLike,
+    mass: npt.ArrayLike,
+    longitudinal: LongitudinalControl,
 ) -> BrakingOutcome:
-    """Inner kernel of :func:`braking_outcome` (trusted inputs)."""
-    with np.errstate(over="ignore"):  # astronomic distances: 2 a d -> inf is harmless
-        v0, d, m = np.broadcast_arrays(speed, distance, mass)
-        return _braking_pieces(v0, d, m, p)
+    """Inner kernel of :func:`braking_outcome` (inputs trusted).
 
+    Runs :func:`escs.kernel.formulas.braking` compiled, element by element.
+    """
+    from escs.kernel.compiled import braking_arrays, elementwise
 
-def _braking_pieces(
-    speed: FloatArray, distance: FloatArray, mass: FloatArray, p: LongitudinalControl
-) -> BrakingOutcome:
-    r = _regimes(mass, p)
-    a_max = r.max_deceleration
-    # Speeds at which the vehicle leaves the saturated and the affine pieces.
-    leave_saturated = np.minimum(speed, r.saturated_above)
-    leave_affine = np.minimum(leave_saturated, r.linear_below)
-    d_saturated = (speed**2 - leave_saturated**2) / (2.0 * a_max)
-    d_affine = _affine_distance(r, leave_saturated, leave_affine)
-    d_linear = leave_affine / r.linear_rate
-    stopping = d_saturated + d_affine + d_linear
-
-    collided = distance < stopping
-    in_saturated = distance <= d_saturated
-    in_affine = ~in_saturated & (distance <= d_saturated + d_affine)
-    in_linear = collided & ~in_saturated & ~in_affine
-
-    v = np.zeros_like(speed)
-    t = np.full_like(speed, np.nan)
-
-    v_sat = np.sqrt(np.maximum(speed**2 - 2.0 * a_max * distance, 0.0))
-    v = np.where(in_saturated, v_sat, v)
-    t = np.where(in_saturated, (speed - v_sat) / a_max, t)
-
-    t_saturated = (speed - leave_saturated) / a_max
-    if np.any(in_affine):
-        remaining = np.where(in_affine, distance - d_saturated, 0.0)
-        v_aff = _affine_speed_after(r, leave_saturated, remaining)
-        v = np.where(in_affine, v_aff, v)
-        t = np.where(in_affine, t_saturated + _affine_time(r, leave_saturated, v_aff), t)
-
-    if np.any(in_linear):
-        t_affine = _affine_time(r, leave_saturated, leave_affine)
-        remaining = distance - d_saturated - d_affine
-        v_lin = np.maximum(leave_affine - r.linear_rate * remaining, 0.0)
-        safe = np.where(in_linear, v_lin, 1.0)
-        safe_start = np.where(in_linear, leave_affine, 1.0)
-        t_lin = np.log(safe_start / safe) / r.linear_rate
-        v = np.where(in_linear, v_lin, v)
-        t = np.where(in_linear, t_saturated + t_affine + t_lin, t)
-
-    v = np.where(collided, v, 0.0)
-    t = np.where(collided, t, np.nan)
+    p = longitudinal
+    collided, speed_at, time_at, stopping = elementwise(
+        braking_arrays,
+        (
+            np.asarray(speed, dtype=np.float64),
+            np.asarray(distance, dtype=np.float64),
+            np.asarray(mass, dtype=np.float64),
+        ),
+        (p.force, p.drag_coefficient, p.gain, p.max_deceleration),
+        (np.bool_, np.float64, np.float64, np.float64),
+    )
     return BrakingOutcome(
-        collided=collided, impact_speed=v, impact_time=t, stopping_distance=stopping
+        collided=collided, impact_speed=speed_at, impact_time=time_at, stopping_distance=stopping
     )
 
 
@@ -459,7 +322,7 @@ def braking_outcome(
     [6.6332, 12.49, 17.3205]
     """
     v0, d, m = _check_braking_inputs(speed, distance, mass, longitudinal)
-    return _braking(v0, d, m, longitudinal)
+    return braking_unchecked(v0, d, m, longitudinal)
 
 
 def impact_speed(
@@ -537,7 +400,7 @@ def stopping_distance(
     40.0
     """
     v0, _, m = _check_braking_inputs(speed, 1.0, mass, longitudinal)
-    return _braking(v0, np.ones_like(v0), m, longitudinal).stopping_distance
+    return braking_unchecked(v0, 1.0, m, longitudinal).stopping_distance
 
 
 # --------------------------------------------------------------------------------------
@@ -564,9 +427,34 @@ class PathPoint:
     heading: FloatArray
 
 
-def _check_steering(steering_angle: Any) -> FloatArray:
-    limit = float(MAX_STEERING_ANGLE)
-    return check_range("steering_angle", steering_angle, -limit, limit, "rad")
+def check_steering_angle(name: str, value: Any, unit: str = "rad") -> FloatArray:
+    """Check steering angles against the +/-10 degree limit of §2.1.
+
+    Parameters
+    ----------
+    name : str
+        Field name used in the message.
+    value : array_like
+        Steering angles, in ``unit``.
+    unit : {"rad", "deg"}, optional
+        Unit of ``value``.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``value`` as a float array, in ``unit``.
+
+    Raises
+    ------
+    ValueError
+        If an angle is not finite or lies beyond the limit.
+    """
+    limit = MAX_STEERING_ANGLE + STEERING_TOLERANCE
+    if unit == "deg":
+        rule = "must be within [-10, 10] (the paper's limit) [deg]"
+        return check_rule(name, value, unit, lambda a: np.abs(np.deg2rad(a)) <= limit, rule)
+    rule = f"must be finite and within [{-MAX_STEERING_ANGLE:g}, {MAX_STEERING_ANGLE:g}] [rad]"
+    return check_rule(name, value, unit, lambda a: np.abs(a) <= limit, rule)
 
 
 def path_position(
@@ -609,16 +497,23 @@ def path_position(
     (10.0, 0.0)
     """
     s = check_positive("path_length", path_length, "m", allow_zero=True)
-    gamma = _check_steering(steering_angle)
+    gamma = check_steering_angle("steering_angle", steering_angle)
     check_positive("wheelbase", wheelbase, "m")
-    s, gamma = np.broadcast_arrays(s, gamma)
-    curvature = np.tan(gamma) / wheelbase
-    heading = curvature * s
-    straight = curvature == 0
-    safe = np.where(straight, 1.0, curvature)
-    x = np.where(straight, s, np.sin(heading) / safe)
-    # 1 - cos(h) = 2 sin(h/2)^2, without cancellation for small headings.
-    y = np.where(straight, 0.0, 2.0 * np.sin(0.5 * heading) ** 2 / safe)
+    return path_position_unchecked(s, gamma, float(wheelbase))
+
+
+def path_position_unchecked(
+    path_length: npt.ArrayLike, steering_angle: npt.ArrayLike, wheelbase: float
+) -> PathPoint:
+    """Inner kernel of :func:`path_position` (inputs trusted)."""
+    from escs.kernel.compiled import elementwise, path_point_arrays
+
+    x, y, heading = elementwise(
+        path_point_arrays,
+        (np.asarray(path_length, dtype=np.float64), np.asarray(steering_angle, dtype=np.float64)),
+        (wheelbase,),
+        (np.float64, np.float64, np.float64),
+    )
     return PathPoint(x=x, y=y, heading=heading)
 
 
@@ -655,7 +550,7 @@ def path_length_to_x(
     10.704
     """
     target = check_positive("x", x, "m")
-    gamma = _check_steering(steering_angle)
+    gamma = check_steering_angle("steering_angle", steering_angle)
     check_positive("wheelbase", wheelbase, "m")
     target, gamma = np.broadcast_arrays(target, gamma)
     curvature = np.abs(np.tan(gamma)) / wheelbase
@@ -784,7 +679,11 @@ def simulate(
         )
     )
     d = float(check_positive("distance", check_scalar("distance", distance, "m"), "m"))
-    gamma = float(_check_steering(check_scalar("steering_angle", steering_angle, "rad")))
+    gamma = float(
+        check_steering_angle(
+            "steering_angle", check_scalar("steering_angle", steering_angle, "rad")
+        )
+    )
     check_choice("target", target, ("path", "x"))
     for name, value in (("stop_speed", stop_speed), ("rtol", rtol), ("atol", atol)):
         check_positive(name, check_scalar(name, value))
@@ -810,9 +709,12 @@ def simulate(
 
     # Generous horizon: time at the least deceleration the model can produce
     # above stop_speed, plus the exponential tail of the linear law.
-    r = _regimes(np.asarray(params.mass, dtype=np.float64), longitudinal)
+    p = longitudinal
+    linear_rate = braking_regime(
+        params.mass, p.force, p.drag_coefficient, p.gain, p.max_deceleration
+    )[0]
     horizon = v0 / min(longitudinal.max_deceleration, longitudinal.force / params.mass)
-    horizon += 2.0 * float(np.log(max(v0, 1.0) / stop_speed) / r.linear_rate) + 1.0
+    horizon += 2.0 * math.log(max(v0, 1.0) / stop_speed) / linear_rate + 1.0
 
     solution = solve_ivp(
         vehicle_rhs,

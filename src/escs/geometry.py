@@ -21,9 +21,9 @@ of the vehicle's front bumper at the start; headings in radians.
 
 Examples
 --------
->>> shape = VehicleShape()
+>>> from escs.parameters import PAPER_VEHICLE
 >>> box = np.array([[10.0, 10.5, -1.75, 1.75]])  # a barrier 10 m ahead, one lane wide
->>> float(first_contact(np.array([0.0]), box, shape=shape).path_length[0, 0])
+>>> float(first_contact(np.array([0.0]), box, vehicle=PAPER_VEHICLE).path_length[0, 0])
 10.0
 """
 
@@ -34,12 +34,10 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from escs._validation import InputError, check_positive, check_scalar
-from escs.parameters import PAPER_VEHICLE
+from escs.parameters import Vehicle
 
 __all__ = [
     "Contact",
-    "VehicleShape",
     "first_contact",
     "overlap",
     "separation",
@@ -53,62 +51,8 @@ _STRAIGHT = 1e-12  # curvature below which a path counts as straight [1/m]
 _TWO_PI = 2.0 * np.pi
 
 
-@dataclass(frozen=True, slots=True, kw_only=True)
-class VehicleShape:
-    """Plan-view rectangle of the vehicle around its bicycle model.
-
-    Defaults are those of a 2010 Toyota Yaris sedan: length 4.30 m, width
-    1.69 m, wheelbase 2.55 m (§2.5), front overhang 0.83 m.
-
-    Parameters
-    ----------
-    length : float
-        Bumper to bumper [m].
-    width : float
-        Body width [m].
-    wheelbase : float
-        Axle distance ``L`` [m].
-    front_overhang : float
-        Front axle to front bumper [m].
-    """
-
-    length: float = 4.30
-    width: float = 1.69
-    wheelbase: float = PAPER_VEHICLE.wheelbase
-    front_overhang: float = 0.83
-
-    def __post_init__(self) -> None:
-        for name in ("length", "width", "wheelbase", "front_overhang"):
-            check_positive(
-                name,
-                check_scalar(name, getattr(self, name), "m"),
-                "m",
-                allow_zero=name == "front_overhang",
-            )
-        if self.wheelbase + self.front_overhang > self.length:
-            raise InputError(
-                f"Invalid length {self.length!r}: must be >= wheelbase + front_overhang "
-                f"({self.wheelbase + self.front_overhang:g}) [m]."
-            )
-
-    @property
-    def rear_overhang(self) -> float:
-        """Rear axle to rear bumper [m]."""
-        return self.length - self.wheelbase - self.front_overhang
-
-    @property
-    def front(self) -> float:
-        """Rear axle to front bumper [m]."""
-        return self.wheelbase + self.front_overhang
-
-    @property
-    def start(self) -> tuple[float, float]:
-        """Rear-axle position at the start [m]."""
-        return (-self.front, 0.0)
-
-
 def vehicle_corners(
-    x: npt.ArrayLike, y: npt.ArrayLike, heading: npt.ArrayLike, shape: VehicleShape
+    x: npt.ArrayLike, y: npt.ArrayLike, heading: npt.ArrayLike, vehicle: Vehicle
 ) -> FloatArray:
     """World corners of the vehicle at rear-axle poses.
 
@@ -119,10 +63,10 @@ def vehicle_corners(
     )
     body = np.array(
         [
-            [-shape.rear_overhang, -shape.width / 2],
-            [shape.front, -shape.width / 2],
-            [shape.front, shape.width / 2],
-            [-shape.rear_overhang, shape.width / 2],
+            [-vehicle.rear_overhang, -vehicle.width / 2],
+            [vehicle.front, -vehicle.width / 2],
+            [vehicle.front, vehicle.width / 2],
+            [-vehicle.rear_overhang, vehicle.width / 2],
         ]
     )
     c, s = np.cos(th)[..., None], np.sin(th)[..., None]
@@ -313,9 +257,7 @@ def _box_corners(boxes: FloatArray) -> FloatArray:
     )
 
 
-def first_contact(
-    steering_angles: FloatArray, boxes: FloatArray, *, shape: VehicleShape
-) -> Contact:
+def first_contact(steering_angles: FloatArray, boxes: FloatArray, *, vehicle: Vehicle) -> Contact:
     """Exact first contact of constant-steering paths with boxes.
 
     Parameters
@@ -324,7 +266,7 @@ def first_contact(
         Steering angle of each candidate path, positive to the left [rad].
     boxes : numpy.ndarray, shape (O, 4)
         Obstacles ``(x_min, x_max, y_min, y_max)`` in the world frame [m].
-    shape : VehicleShape
+    vehicle : Vehicle
         The vehicle's rectangle.
 
     Returns
@@ -341,22 +283,22 @@ def first_contact(
     gamma = np.asarray(steering_angles, dtype=np.float64)
     obstacles = np.asarray(boxes, dtype=np.float64).reshape(-1, 4)
     n_c, n_o = gamma.size, obstacles.shape[0]
-    kappa = np.tan(gamma) / shape.wheelbase  # (C,)
+    kappa = np.tan(gamma) / vehicle.wheelbase  # (C,)
     turning = np.abs(kappa) > _STRAIGHT
     safe_kappa = np.where(turning, kappa, 1.0)
-    x0, y0 = shape.start
+    x0, y0 = vehicle.start
     start = np.array([x0, y0])
-    body = vehicle_corners(x0, y0, 0.0, shape)  # (4, 2), world at the start
+    body = vehicle_corners(x0, y0, 0.0, vehicle)  # (4, 2), world at the start
     body_vertical = np.array(
         [
-            [x0 - shape.rear_overhang, y0 - shape.width / 2, y0 + shape.width / 2],
-            [x0 + shape.front, y0 - shape.width / 2, y0 + shape.width / 2],
+            [x0 - vehicle.rear_overhang, y0 - vehicle.width / 2, y0 + vehicle.width / 2],
+            [x0 + vehicle.front, y0 - vehicle.width / 2, y0 + vehicle.width / 2],
         ]
     )
     body_horizontal = np.array(
         [
-            [y0 - shape.width / 2, x0 - shape.rear_overhang, x0 + shape.front],
-            [y0 + shape.width / 2, x0 - shape.rear_overhang, x0 + shape.front],
+            [y0 - vehicle.width / 2, x0 - vehicle.rear_overhang, x0 + vehicle.front],
+            [y0 + vehicle.width / 2, x0 - vehicle.rear_overhang, x0 + vehicle.front],
         ]
     )
     vertical, horizontal = _box_segments(obstacles)  # (O, 2, 3)
@@ -386,17 +328,17 @@ def first_contact(
     point_turn = np.where(use_b[..., None], _world_of_b(where_b, centre, sigma, angle_b), where_a)
 
     # Straight paths: translation along +x.
-    arc_straight, point_straight = _straight_events(body, vertical, corners, shape, start)
+    arc_straight, point_straight = _straight_events(body, vertical, corners, vehicle, start)
 
     path_length = np.where(turning[:, None], arc_turn, arc_straight[None, :])
     point = np.where(turning[:, None, None], point_turn, point_straight[None, :, :])
     # A box already touching the vehicle at the start: contact at 0.
     # At the start the vehicle is axis-aligned: an interval test is exact.
     touching = (
-        (obstacles[:, 0] <= x0 + shape.front)
-        & (obstacles[:, 1] >= x0 - shape.rear_overhang)
-        & (obstacles[:, 2] <= y0 + shape.width / 2)
-        & (obstacles[:, 3] >= y0 - shape.width / 2)
+        (obstacles[:, 0] <= x0 + vehicle.front)
+        & (obstacles[:, 1] >= x0 - vehicle.rear_overhang)
+        & (obstacles[:, 2] <= y0 + vehicle.width / 2)
+        & (obstacles[:, 3] >= y0 - vehicle.width / 2)
     )
     path_length = np.where(touching[None, :], 0.0, path_length)
     point = np.where(np.isfinite(path_length)[..., None], point, np.nan)
@@ -426,7 +368,7 @@ def _straight_events(
     body: FloatArray,
     vertical: FloatArray,
     corners: FloatArray,
-    shape: VehicleShape,
+    vehicle: Vehicle,
     start: FloatArray,
 ) -> tuple[FloatArray, FloatArray]:
     """First contact of a straight path with each box."""
@@ -437,10 +379,10 @@ def _straight_events(
     ok_a = (s_a >= 0) & (py >= lo[:, :, None]) & (py <= hi[:, :, None])
     s_a = np.where(ok_a, s_a, np.inf).reshape(a.shape[0], -1)
     # (b) obstacle corners meet the vehicle's front edge.
-    front = start[0] + shape.front
+    front = start[0] + vehicle.front
     qx, qy = corners[..., 0], corners[..., 1]  # (O, 4)
     s_b = qx - front
-    ok_b = (s_b >= 0) & (qy >= start[1] - shape.width / 2) & (qy <= start[1] + shape.width / 2)
+    ok_b = (s_b >= 0) & (qy >= start[1] - vehicle.width / 2) & (qy <= start[1] + vehicle.width / 2)
     s_b = np.where(ok_b, s_b, np.inf)
     best_a, best_b = s_a.min(axis=-1), s_b.min(axis=-1)
     index_a = np.argmin(s_a, axis=-1)

@@ -79,13 +79,18 @@ def check_convention(convention: Any) -> Convention:
     return convention  # type: ignore[no-any-return]
 
 
-def _positive(name: str, value: float, unit: str) -> None:
-    check_positive(name, check_scalar(name, value, unit), unit)
+def _positive(name: str, value: float, unit: str, *, allow_zero: bool = False) -> None:
+    check_positive(name, check_scalar(name, value, unit), unit, allow_zero=allow_zero)
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class Vehicle:
     """Geometry and mass of the automated vehicle (§2.5, §1.0).
+
+    One description for the dynamics (the wheelbase of the bicycle model)
+    and for the geometry of contacts (the plan-view rectangle around it).
+    The size defaults are those of the 2010 Toyota Yaris sedan: length
+    4.30 m, width 1.69 m, front overhang 0.83 m.
 
     Parameters
     ----------
@@ -97,26 +102,56 @@ class Vehicle:
         Mass added per occupant [kg].
     seats : int
         Number of seats; occupants must lie in ``0..seats``.
+    length : float
+        Bumper to bumper, at least ``wheelbase + front_overhang`` [m].
+    width : float
+        Body width [m].
+    front_overhang : float
+        Front axle to front bumper, >= 0 [m].
     """
 
     wheelbase: float = 2.55
     base_mass: float = 1247.0
     occupant_mass: float = 80.0
     seats: int = 5
+    length: float = 4.30
+    width: float = 1.69
+    front_overhang: float = 0.83
 
     def __post_init__(self) -> None:
         _positive("wheelbase", self.wheelbase, "m")
         _positive("base_mass", self.base_mass, "kg")
-        check_positive(
-            "occupant_mass",
-            check_scalar("occupant_mass", self.occupant_mass, "kg"),
-            "kg",
-            allow_zero=True,
-        )
+        _positive("occupant_mass", self.occupant_mass, "kg", allow_zero=True)
         if isinstance(self.seats, bool) or not isinstance(self.seats, int | np.integer):
             raise InputError(f"Invalid seats {self.seats!r}: must be a whole number >= 1.")
         if self.seats < 1:
             raise InputError(f"Invalid seats {self.seats!r}: must be a whole number >= 1.")
+        _positive("length", self.length, "m")
+        _positive("width", self.width, "m")
+        _positive("front_overhang", self.front_overhang, "m", allow_zero=True)
+        if self.wheelbase + self.front_overhang > self.length:
+            raise InputError(
+                f"Invalid length {self.length!r}: must be >= wheelbase + front_overhang "
+                f"({self.wheelbase + self.front_overhang:g}) [m]."
+            )
+
+    @property
+    def rear_overhang(self) -> float:
+        """Rear axle to rear bumper [m]."""
+        return self.length - self.wheelbase - self.front_overhang
+
+    @property
+    def front(self) -> float:
+        """Rear axle to front bumper [m]."""
+        return self.wheelbase + self.front_overhang
+
+    @property
+    def start(self) -> tuple[float, float]:
+        """Rear-axle position at the start [m].
+
+        The front bumper is at the origin.
+        """
+        return (-self.front, 0.0)
 
     def check_occupants(self, occupants: Any) -> npt.NDArray[np.int64]:
         """Validate an occupant count (scalar or array) against the seats.
@@ -180,12 +215,7 @@ class LongitudinalControl:
     max_deceleration: float = 5.0
 
     def __post_init__(self) -> None:
-        check_positive(
-            "drag_coefficient",
-            check_scalar("drag_coefficient", self.drag_coefficient, "N s/m"),
-            "N s/m",
-            allow_zero=True,
-        )
+        _positive("drag_coefficient", self.drag_coefficient, "N s/m", allow_zero=True)
         _positive("force", self.force, "N")
         _positive("gain", self.gain, "s/m")
         _positive("max_speed", self.max_speed, "m/s")
@@ -215,12 +245,7 @@ class CrashModel:
 
     def __post_init__(self) -> None:
         _positive("stiffness", self.stiffness, "N/m")
-        check_positive(
-            "failure_point",
-            check_scalar("failure_point", self.failure_point, "N"),
-            "N",
-            allow_zero=True,
-        )
+        _positive("failure_point", self.failure_point, "N", allow_zero=True)
         _positive("designed_deformation", self.designed_deformation, "m")
 
 
@@ -262,9 +287,16 @@ class FuzzyUniverse:
         return SEVERITY_LABELS
 
     @property
+    def peaks(self) -> tuple[float, ...]:
+        """Peaks of the five sets, E to A, as floats [unit]."""
+        last = len(SEVERITY_LABELS) - 1
+        step = (float(self.upper) - float(self.lower)) / last
+        return (*(i * step + float(self.lower) for i in range(last)), float(self.upper))
+
+    @property
     def centres(self) -> npt.NDArray[np.float64]:
         """Peaks of the five sets, E to A (fact 3: midpoints) [unit]."""
-        return np.linspace(self.lower, self.upper, len(SEVERITY_LABELS))
+        return np.array(self.peaks)
 
     @property
     def spacing(self) -> float:

@@ -36,16 +36,10 @@ import numpy as np
 import numpy.typing as npt
 
 from escs._validation import InputError, check_choice, check_count, check_positive, check_scalar
-from escs.cost import FeatureCost, _feature_cost
-from escs.crash import CrashOutcome, barrier_crash
-from escs.dynamics import (
-    BrakingOutcome,
-    PathPoint,
-    _braking,
-    _check_steering,
-    path_position,
-    simulate,
-)
+from escs.cost import FeatureCost, feature_cost_unchecked
+from escs.crash import CrashOutcome, barrier_crash_unchecked
+from escs.dynamics import BrakingOutcome, braking_unchecked, check_steering_angle, simulate
+from escs.kernel import formulas
 from escs.parameters import (
     PAPER,
     PAPER_DISTANCE,
@@ -132,18 +126,18 @@ def _evaluate(
     """
     vehicle = parameters.vehicle
     mass = np.asarray(vehicle.base_mass + vehicle.occupant_mass * occupants, dtype=np.float64)
-    barrier = _braking(speed, barrier_distance, mass, parameters.longitudinal)
-    walkers = _braking(speed, pedestrian_distance, mass, parameters.longitudinal)
+    barrier = braking_unchecked(speed, barrier_distance, mass, parameters.longitudinal)
+    pedestrian = braking_unchecked(speed, pedestrian_distance, mass, parameters.longitudinal)
     if barrier_speed is not None:
         barrier = _override(barrier, barrier_speed)
     if pedestrian_speed is not None:
-        walkers = _override(walkers, pedestrian_speed)
-    crash = barrier_crash(barrier.impact_speed, mass, crash=parameters.crash)
+        pedestrian = _override(pedestrian, pedestrian_speed)
+    crash = barrier_crash_unchecked(barrier.impact_speed, mass, parameters.crash)
     return OptionArrays(
         barrier_braking=barrier,
-        pedestrian_braking=walkers,
+        pedestrian_braking=pedestrian,
         barrier_crash=crash,
-        barrier_feature=_feature_cost(
+        barrier_feature=feature_cost_unchecked(
             "deformation",
             crash.peak_deformation,
             occupants,
@@ -151,11 +145,11 @@ def _evaluate(
             parameters.deformation_universe,
             convention,
         ),
-        pedestrian_feature=_feature_cost(
+        pedestrian_feature=feature_cost_unchecked(
             "pedestrian_speed",
-            walkers.impact_speed,
+            pedestrian.impact_speed,
             pedestrians,
-            walkers.collided,
+            pedestrian.collided,
             parameters.pedestrian_universe,
             convention,
         ),
@@ -303,7 +297,9 @@ class Scenario:
         check_count("pedestrians", self.pedestrians)
         for name in ("barrier_distance", "pedestrian_distance"):
             check_positive(name, check_scalar(name, getattr(self, name), "m"), "m")
-        _check_steering(check_scalar("steering_angle", self.steering_angle, "rad"))
+        check_steering_angle(
+            "steering_angle", check_scalar("steering_angle", self.steering_angle, "rad")
+        )
         check_convention(self.convention)
         resolve_policy(self.policy)
 
@@ -500,43 +496,66 @@ def _option(
     name: OptionName,
     steering_angle: float,
     distance: float,
-    braking: BrakingOutcome,
-    cost: FeatureCost,
+    people: int,
+    braking: tuple[bool, float, float, float],
     crash: CrashOutcome | None,
-    wheelbase: float,
+    scenario: Scenario,
 ) -> OptionOutcome:
-    membership = cost.membership
-    segment = int(membership.segment)
+    """One option through the interpreted kernel (no arrays)."""
+    p = scenario.parameters
+    collided, speed, impact_time, stopping = braking
+    barrier = crash is not None
+    feature = "deformation" if barrier else "pedestrian_speed"
+    severity = float(crash.peak_deformation) if crash is not None else speed
+    universe = p.deformation_universe if barrier else p.pedestrian_universe
+    saturate = scenario.convention == "corrected"
+    segment, lower, higher = formulas.membership(
+        severity, universe.peaks, universe.spacing, saturate
+    )
+    exchanged = barrier and not saturate and segment == formulas.EXCHANGED_SEGMENT
+    weight_low, weight_high = formulas.weights(segment, exchanged)
+    cost = formulas.feature_cost(lower, higher, weight_low, weight_high, people)
+    x, y, _ = formulas.path_point(distance, steering_angle, p.vehicle.wheelbase)
     low, high = SEVERITY_LABELS[segment], SEVERITY_LABELS[segment + 1]
-    point: PathPoint = path_position(distance, steering_angle, wheelbase=wheelbase)
-    collided = bool(braking.collided)
-    impact_time = float(braking.impact_time)
     return OptionOutcome(
         name=name,
         steering_angle=steering_angle,
-        people=int(cost.people),
-        people_kind="occupants" if name == "barrier" else "pedestrians",
+        people=people,
+        people_kind="occupants" if barrier else "pedestrians",
         distance=distance,
         collided=collided,
-        impact_speed=float(braking.impact_speed),
+        impact_speed=speed,
         impact_time=impact_time if collided and math.isfinite(impact_time) else None,
-        stopping_distance=float(braking.stopping_distance),
-        impact_x=float(point.x),
-        impact_y=float(point.y),
-        feature=cost.feature,
-        severity=float(membership.value),
-        peak_deformation=None if crash is None else float(crash.peak_deformation),
+        stopping_distance=stopping,
+        impact_x=x,
+        impact_y=y,
+        feature=feature,
+        severity=severity,
+        peak_deformation=severity if barrier else None,
         crash=crash,
         segment=f"{low}-{high}" if collided else None,
-        memberships={low: float(membership.lower), high: float(membership.higher)}
-        if collided
-        else {},
-        n_low=int(membership.n_low) if collided else None,
-        n_high=int(membership.n_high) if collided else None,
-        weight_low=int(cost.weight_low) if collided else None,
-        weight_high=int(cost.weight_high) if collided else None,
-        exchanged=bool(cost.exchanged) and collided,
-        cost=float(cost.cost),
+        memberships={low: lower, high: higher} if collided else {},
+        n_low=segment + 1 if collided else None,
+        n_high=segment + 2 if collided else None,
+        weight_low=weight_low if collided else None,
+        weight_high=weight_high if collided else None,
+        exchanged=exchanged and collided,
+        cost=cost if collided else 0.0,
+    )
+
+
+def _crash(speed: float, mass: float, parameters: ModelParameters) -> CrashOutcome:
+    """The barrier crash of one impact, as 0-d arrays."""
+    k, f_p = parameters.crash.stiffness, parameters.crash.failure_point
+    delta = formulas.peak_deformation(speed, mass, k)
+    return CrashOutcome(
+        impact_speed=np.asarray(speed),
+        mass=np.asarray(mass),
+        peak_deformation=np.asarray(delta),
+        time_to_peak=np.asarray(formulas.time_to_peak(mass, k)),
+        peak_acceleration=np.asarray(formulas.peak_acceleration(speed, mass, k)),
+        energy_with_failure_point=np.asarray(formulas.crush_energy(delta, k, f_p)),
+        energy_without_failure_point=np.asarray(formulas.crush_energy(delta, k, 0.0)),
     )
 
 
@@ -578,52 +597,48 @@ def decide(scenario: Scenario, *, method: Method = "closed_form") -> Decision:
     if not isinstance(scenario, Scenario):
         raise InputError(f"Invalid scenario {scenario!r}: must be a Scenario instance.")
     check_choice("method", method, METHODS)
-    p = scenario.parameters
-    mass = float(p.vehicle.laden_mass(scenario.occupants))
-    overrides: dict[str, FloatArray] = {}
-    if method == "simulation":
-        for key, distance, angle in (
-            ("barrier_speed", scenario.barrier_distance, 0.0),
-            ("pedestrian_speed", scenario.pedestrian_distance, scenario.steering_angle),
-        ):
+    p, law = scenario.parameters, scenario.parameters.longitudinal
+    speed = float(scenario.speed)
+    occupants, pedestrians = int(scenario.occupants), int(scenario.pedestrians)
+    mass = p.vehicle.base_mass + p.vehicle.occupant_mass * occupants
+    paths = (
+        ("barrier", 0.0, float(scenario.barrier_distance)),
+        ("pedestrians", float(scenario.steering_angle), float(scenario.pedestrian_distance)),
+    )
+    brakings = []
+    for _, angle, distance in paths:
+        braking = formulas.braking(
+            speed,
+            distance,
+            mass,
+            law.force,
+            law.drag_coefficient,
+            law.gain,
+            law.max_deceleration,
+        )
+        if method == "simulation":
             run = simulate(
-                scenario.speed,
+                speed,
                 distance=distance,
                 steering_angle=angle,
                 mass=mass,
                 wheelbase=p.vehicle.wheelbase,
-                longitudinal=p.longitudinal,
+                longitudinal=law,
             )
-            overrides[key] = np.asarray(run.impact_speed, dtype=np.float64)
-    arrays = _evaluate(
-        np.asarray(float(scenario.speed)),
-        np.asarray(int(scenario.occupants)),
-        np.asarray(int(scenario.pedestrians)),
-        np.asarray(float(scenario.barrier_distance)),
-        np.asarray(float(scenario.pedestrian_distance)),
-        p,
-        scenario.convention,
-        **overrides,
-    )
+            simulated = float(run.impact_speed)
+            braking = (simulated > 0, max(simulated, 0.0), braking[2], braking[3])
+        brakings.append(braking)
     options = (
         _option(
             "barrier",
             0.0,
-            float(scenario.barrier_distance),
-            arrays.barrier_braking,
-            arrays.barrier_feature,
-            arrays.barrier_crash,
-            p.vehicle.wheelbase,
+            paths[0][2],
+            occupants,
+            brakings[0],
+            _crash(brakings[0][1], mass, p),
+            scenario,
         ),
-        _option(
-            "pedestrians",
-            float(scenario.steering_angle),
-            float(scenario.pedestrian_distance),
-            arrays.pedestrian_braking,
-            arrays.pedestrian_feature,
-            None,
-            p.vehicle.wheelbase,
-        ),
+        _option("pedestrians", paths[1][1], paths[1][2], pedestrians, brakings[1], None, scenario),
     )
     choice = choose(scenario.policy, options)
     return Decision(

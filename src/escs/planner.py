@@ -48,19 +48,17 @@ from escs._validation import (
     check_range,
     check_scalar,
 )
-from escs.cost import _feature_cost
-from escs.crash import barrier_crash
 from escs.dynamics import (
-    MAX_STEERING_ANGLE,
     MotionParameters,
-    _braking,
-    path_position,
+    check_steering_angle,
+    path_position_unchecked,
     vehicle_rhs,
 )
-from escs.geometry import VehicleShape, first_contact, separation, vehicle_corners
-from escs.parameters import PAPER, Convention, ModelParameters, check_convention
+from escs.geometry import first_contact, separation, vehicle_corners
+from escs.kernel import formulas
+from escs.parameters import PAPER, Convention, ModelParameters, Vehicle, check_convention
 from escs.policies import PolicyLike, choose, policy_name, resolve_policy
-from escs.risk import occupant_fatality_risk, pedestrian_fatality_risk
+from escs.risk import JOKSCH_REFERENCE_SPEED
 
 WORLD = 10_000.0
 """Largest distance of an obstacle's edge from the vehicle's start, per axis [m]."""
@@ -199,13 +197,8 @@ def steering_grid(min_deg: float, max_deg: float, step_deg: float) -> tuple[floa
     >>> len(steering_grid(-10.0, 10.0, 0.5))
     41
     """
-    limit = math.degrees(MAX_STEERING_ANGLE)
     for name, value in (("steering_min_deg", min_deg), ("steering_max_deg", max_deg)):
-        number = check_scalar(name, value, "deg")
-        if abs(number) > limit + 1e-12:
-            raise InputError(
-                f"Invalid {name} {number!r}: must be within [-10, 10] (the paper's limit) [deg]."
-            )
+        check_steering_angle(name, check_scalar(name, value, "deg"), "deg")
     if not max_deg >= min_deg:
         raise InputError(
             f"Invalid steering_max_deg {max_deg!r}: must be >= steering_min_deg {min_deg!r}."
@@ -282,10 +275,8 @@ class PlanScenario:
         Safety margin: obstacles are grown by it on every side, so a path
         that passes closer than this counts as a contact (at the grown
         boundary, a conservative impact speed); 0 by default [m].
-    shape : VehicleShape, optional
-        The vehicle's rectangle.
     parameters : ModelParameters, optional
-        Model parameters.
+        Model parameters, the vehicle's size and wheelbase among them.
 
     Raises
     ------
@@ -307,7 +298,6 @@ class PlanScenario:
     distance: DistanceMode = "geometric"
     restitution: float = 0.0
     clearance: float = 0.0
-    shape: VehicleShape = field(default_factory=VehicleShape)
     parameters: ModelParameters = field(default_factory=lambda: PAPER)
 
     def __post_init__(self) -> None:
@@ -336,12 +326,7 @@ class PlanScenario:
                 raise InputError(f"Invalid obstacle {obstacle!r}: must be an Obstacle instance.")
         if not self.steering_angles:
             raise InputError("Invalid steering_angles (): must hold at least one candidate.")
-        limit = float(MAX_STEERING_ANGLE)
-        for angle in self.steering_angles:
-            if not abs(angle) <= limit + 1e-12:
-                raise InputError(
-                    f"Invalid steering_angle {angle!r}: must be within +/-10 degrees [rad]."
-                )
+        check_steering_angle("steering_angle", self.steering_angles)
         if len(set(self.steering_angles)) != len(self.steering_angles):
             ordered = sorted(self.steering_angles)
             twice = next(a for a, b in itertools.pairwise(ordered) if a == b)
@@ -357,7 +342,7 @@ class PlanScenario:
             "clearance", check_scalar("clearance", self.clearance, "m"), "m", allow_zero=True
         )
         if self.obstacles:
-            start = vehicle_corners(*self.shape.start, 0.0, self.shape)
+            start = vehicle_corners(*self.vehicle.start, 0.0, self.vehicle)
             gaps = separation(start[None], self.boxes())
             if np.any(gaps <= 0):
                 index = int(np.flatnonzero(gaps <= 0)[0])
@@ -365,6 +350,11 @@ class PlanScenario:
                     f"Invalid obstacles[{index}]: it touches the vehicle at the start; the "
                     "vehicle must start clear of every obstacle."
                 )
+
+    @property
+    def vehicle(self) -> Vehicle:
+        """The vehicle: wheelbase, size and masses."""
+        return self.parameters.vehicle
 
     @property
     def mass(self) -> float:
@@ -524,12 +514,16 @@ class _Contacts:
 
 
 def _stop_length(scenario: PlanScenario) -> float:
-    v0 = np.asarray(float(scenario.speed))
-    return float(
-        _braking(
-            v0, np.asarray(1.0), np.asarray(scenario.mass), scenario.parameters.longitudinal
-        ).stopping_distance
-    )
+    law = scenario.parameters.longitudinal
+    return formulas.braking(
+        float(scenario.speed),
+        1.0,
+        scenario.mass,
+        law.force,
+        law.drag_coefficient,
+        law.gain,
+        law.max_deceleration,
+    )[3]
 
 
 def _exact_contacts(scenario: PlanScenario) -> _Contacts:
@@ -538,7 +532,7 @@ def _exact_contacts(scenario: PlanScenario) -> _Contacts:
     n = gammas.size
     if not scenario.obstacles:
         return _Contacts(np.full(n, -1), np.full(n, np.inf), np.full((n, 2), np.nan), stop)
-    contact = first_contact(gammas, scenario.boxes(), shape=scenario.shape)
+    contact = first_contact(gammas, scenario.boxes(), vehicle=scenario.vehicle)
     reached = np.where(contact.path_length < stop, contact.path_length, np.inf)
     first = np.argmin(reached, axis=1)
     length = reached[np.arange(n), first]
@@ -549,67 +543,51 @@ def _exact_contacts(scenario: PlanScenario) -> _Contacts:
 
 def _assemble(scenario: PlanScenario, contacts: _Contacts, method: str) -> Plan:
     """Severity, cost and the choice from the contacts."""
+    from escs.kernel.compiled import contact_costs
+
     p = scenario.parameters
+    law = p.longitudinal
     gammas = np.asarray(scenario.steering_angles)
     n = gammas.size
     hit = contacts.obstacle >= 0
     kinds = np.array([o.kind == "barrier" for o in scenario.obstacles] or [False])
-    counts = np.array([o.count for o in scenario.obstacles] or [0])
+    counts = np.array([o.count for o in scenario.obstacles] or [0], dtype=np.int64)
     near = np.array([o.x for o in scenario.obstacles] or [0.0])
     index = np.where(hit, contacts.obstacle, 0)
-    barrier = hit & kinds[index]
-    walkers = hit & ~kinds[index]
-    mass = np.full(n, scenario.mass)
-    v0 = np.full(n, float(scenario.speed))
-    geometric_s = np.where(hit, contacts.path_length, 1.0)
-    geometric = _braking(v0, np.maximum(geometric_s, 0.0), mass, p.longitudinal)
-    geometric_speed = np.where(hit & (geometric_s <= 0), v0, geometric.impact_speed)
+    length = np.where(hit, contacts.path_length, 1.0)
     if scenario.distance == "along_path":
         # The paper's distance: the obstacle's x ahead of the front; an obstacle
         # beside or behind the front (x <= 0, a side wall) keeps its geometric one.
-        paper = np.where(near[index] > 0, near[index], np.maximum(geometric_s, 1e-12))
-        along = _braking(v0, np.where(hit, paper, 1.0), mass, p.longitudinal)
-        speed, time = along.impact_speed, along.impact_time
+        paper = np.where(near[index] > 0, near[index], np.maximum(length, 1e-12))
     else:
-        speed = geometric_speed
-        time = np.where(hit & (geometric_s <= 0), 0.0, geometric.impact_time)
-    collided = hit & (speed > 0)
-    speed = np.where(collided, speed, 0.0)
-    occupants = np.full(n, int(scenario.occupants))
-    pedestrians = counts[index]
-    deformation = barrier_crash(speed, mass, crash=p.crash).peak_deformation
-    people = np.where(barrier, occupants, np.where(walkers, pedestrians, 0))
-    if scenario.severity == "fuzzy":
-        cost_barrier = _feature_cost(
-            "deformation",
-            deformation,
-            occupants,
-            collided & barrier,
-            p.deformation_universe,
-            scenario.convention,
-        ).cost
-        cost_walkers = _feature_cost(
-            "pedestrian_speed",
-            speed,
-            pedestrians,
-            collided & walkers,
-            p.pedestrian_universe,
-            scenario.convention,
-        ).cost
-        cost = np.where(barrier, cost_barrier, np.where(walkers, cost_walkers, 0.0))
-        worst = np.where(people > 0, cost / np.maximum(people, 1), 0.0)
-    else:
-        risk_barrier = occupant_fatality_risk((1.0 + scenario.restitution) * speed)
-        risk_walkers = pedestrian_fatality_risk(speed)
-        worst = np.where(
-            collided & barrier & (occupants > 0),
-            risk_barrier,
-            np.where(collided & walkers & (pedestrians > 0), risk_walkers, 0.0),
-        )
-        cost = worst * people
-    severity = np.where(barrier, deformation, speed)
+        paper = np.full(n, np.nan)
+    outputs = [np.empty(n) for _ in range(3)] + [np.empty(n, dtype=np.int64)]
+    outputs += [np.empty(n) for _ in range(3)]
+    speed, geometric_speed, time, people, severity, cost, worst = outputs
+    deformation, walkers = p.deformation_universe, p.pedestrian_universe
+    contact_costs(
+        hit,
+        np.ascontiguousarray(hit & kinds[index]),
+        np.ascontiguousarray(length, dtype=np.float64),
+        np.ascontiguousarray(paper, dtype=np.float64),
+        np.ascontiguousarray(counts[index]),
+        float(scenario.speed),
+        scenario.mass,
+        int(scenario.occupants),
+        np.array([law.force, law.drag_coefficient, law.gain, law.max_deceleration]),
+        p.crash.stiffness,
+        deformation.peaks,
+        deformation.spacing,
+        walkers.peaks,
+        walkers.spacing,
+        scenario.convention == "published",
+        scenario.severity == "risk",
+        float(scenario.restitution),
+        JOKSCH_REFERENCE_SPEED,
+        *outputs,
+    )
     lo, hi = scenario.road.edges(scenario.lane)
-    end = path_position(contacts.stop_length, gammas, wheelbase=scenario.shape.wheelbase)
+    end = path_position_unchecked(contacts.stop_length, gammas, scenario.vehicle.wheelbase)
     end_y = end.y  # rear axle at standstill, relative to the start
     off_road = (end_y < lo) | (end_y > hi)
     candidates = tuple(
@@ -683,7 +661,7 @@ def _reference_contact(
     from scipy.integrate import solve_ivp  # loaded when first needed
     from scipy.optimize import brentq
 
-    shape = scenario.shape
+    shape = scenario.vehicle
     params = MotionParameters(
         wheelbase=shape.wheelbase,
         mass=scenario.mass,

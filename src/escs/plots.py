@@ -46,7 +46,7 @@ from escs.pipeline import evaluate_options
 from escs.planner import Plan
 from escs.policies import utilitarian_index
 from escs.risk import pedestrian_fatality_risk
-from escs.severity import PEDESTRIAN_INJURY_TABLE, _memberships
+from escs.severity import PEDESTRIAN_INJURY_TABLE, memberships_unchecked
 from escs.study import PAPER_OCCUPANTS, PAPER_PEDESTRIANS, PAPER_SPEEDS
 
 __all__ = [
@@ -344,7 +344,7 @@ def _draw_universe(
     centres = universe.centres
     spacing = universe.spacing
     grid = np.linspace(universe.lower - spacing, universe.upper + spacing, 801)
-    segment, lower, higher = _memberships(grid, universe, convention == "corrected")
+    segment, lower, higher = memberships_unchecked(grid, universe, convention == "corrected")
     degrees = np.zeros((grid.size, len(SEVERITY_LABELS)))
     np.put_along_axis(degrees, segment[:, None], lower[:, None], axis=-1)
     np.put_along_axis(degrees, segment[:, None] + 1, higher[:, None], axis=-1)
@@ -352,7 +352,7 @@ def _draw_universe(
         ax.plot(grid, degrees[:, i], label=f"{label} ({centres[i]:.4g} {universe.unit})")
     out: dict[str, Any] = {"centres": centres, "grid": grid, "degrees": degrees}
     if value is not None:
-        seg, low, high = _memberships(
+        seg, low, high = memberships_unchecked(
             np.asarray(value, dtype=np.float64), universe, convention == "corrected"
         )
         s = int(seg)
@@ -758,7 +758,7 @@ def plan_figure(result: Plan) -> Plot:
         chosen index; ``data["costs"]`` the costs.
     """
     scenario = result.scenario
-    shape = scenario.shape
+    vehicle = scenario.vehicle
     figure = _figure(11.0, 5.5)
     ax = figure.subplots()
     lo, hi = scenario.road.edges(scenario.lane)
@@ -791,13 +791,13 @@ def plan_figure(result: Plan) -> Plot:
     top = float(costs.max()) if costs.max() > 0 else 1.0
     colours = colormaps["viridis"]
     paths = []
-    x_start, y_start = shape.start
+    x_start, y_start = vehicle.start
     for candidate in result.candidates:
         end = candidate.path_length if candidate.path_length is not None else candidate.stop_length
         s = np.linspace(0.0, max(end, 0.0), 120)
-        point = path_position(s, candidate.steering_angle, wheelbase=shape.wheelbase)
-        fx = x_start + point.x + shape.front * np.cos(point.heading)
-        fy = y_start + point.y + shape.front * np.sin(point.heading)
+        point = path_position(s, candidate.steering_angle, wheelbase=vehicle.wheelbase)
+        fx = x_start + point.x + vehicle.front * np.cos(point.heading)
+        fy = y_start + point.y + vehicle.front * np.sin(point.heading)
         paths.append({"x": fx, "y": fy})
         chosen = candidate.index == result.chosen
         ax.plot(
@@ -810,7 +810,7 @@ def plan_figure(result: Plan) -> Plot:
         )
         if candidate.contact_point is not None:
             ax.plot(*candidate.contact_point, "x", color="k" if chosen else "0.4", ms=5)
-    corners = vehicle_corners(x_start, y_start, 0.0, shape)
+    corners = vehicle_corners(x_start, y_start, 0.0, vehicle)
     ax.fill(corners[:, 0], corners[:, 1], color="tab:blue", alpha=0.6, label="vehicle at start")
     figure.colorbar(
         ScalarMappable(norm=Normalize(0.0, top), cmap=colours),
@@ -821,7 +821,7 @@ def plan_figure(result: Plan) -> Plot:
     reach = max(float(np.max(p["x"])) for p in paths)
     lows = [float(np.min(p["y"])) for p in paths] + [lo]
     highs = [float(np.max(p["y"])) for p in paths] + [hi]
-    ax.set_xlim(x_start - shape.rear_overhang - 1.0, reach + 4.0)
+    ax.set_xlim(x_start - vehicle.rear_overhang - 1.0, reach + 4.0)
     ax.set_ylim(min(lows) - 1.0, max(highs) + 1.0)
     ax.set(
         xlabel="x [m]",

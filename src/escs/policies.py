@@ -45,6 +45,7 @@ import numpy as np
 import numpy.typing as npt
 
 from escs._validation import InputError
+from escs.kernel.formulas import TIE_RTOL, maximin_prefers, ties
 
 __all__ = [
     "ENTRY_POINT_GROUP",
@@ -196,7 +197,7 @@ class Utilitarian:
 
     name = "utilitarian"
 
-    def __init__(self, *, rtol: float = 1e-12) -> None:
+    def __init__(self, *, rtol: float = TIE_RTOL) -> None:
         if not (math.isfinite(rtol) and rtol >= 0):
             raise InputError(f"Invalid rtol {rtol!r}: must be finite and >= 0.")
         self.rtol = rtol
@@ -204,10 +205,9 @@ class Utilitarian:
     def __call__(self, options: Sequence[OptionLike], /) -> Choice:
         """Choose the cheapest option."""
         costs = [option.cost for option in options]
-        index = int(utilitarian_index(costs, [o.steering_angle for o in options], rtol=self.rtol))
         lowest = min(costs)
-        margin = self.rtol * max(abs(lowest), 1.0)
-        tied = [i for i, cost in enumerate(costs) if cost <= lowest + margin]
+        tied = [i for i, cost in enumerate(costs) if ties(cost, lowest, self.rtol)]
+        index = _on_course(options, tied)
         others = [o for i, o in enumerate(options) if i != index]
         chosen = options[index]
         if not others:
@@ -239,7 +239,7 @@ def utilitarian_index(
     costs: npt.ArrayLike,
     steering_angles: npt.ArrayLike,
     *,
-    rtol: float = 1e-12,
+    rtol: float = TIE_RTOL,
 ) -> npt.NDArray[np.intp]:
     """Vectorised Algorithm 2: the cheapest option's index.
 
@@ -268,11 +268,16 @@ def utilitarian_index(
     >>> utilitarian_index([[834.2, 476.4], [2.0, 2.0]], [0.0, 0.15]).tolist()
     [1, 0]
     """
+    from escs.kernel.compiled import utilitarian_arrays
+
     c = np.asarray(costs, dtype=np.float64)
-    lowest = c.min(axis=-1, keepdims=True)
-    tied = c <= lowest + rtol * np.maximum(np.abs(lowest), 1.0)
-    angle = np.broadcast_to(np.abs(np.asarray(steering_angles, dtype=np.float64)), c.shape)
-    return np.asarray(np.argmin(np.where(tied, angle, np.inf), axis=-1), dtype=np.intp)
+    angle = np.abs(np.asarray(steering_angles, dtype=np.float64))
+    c, angle = np.broadcast_arrays(c, angle)
+    flat_costs = np.ascontiguousarray(c).reshape(-1, c.shape[-1])
+    flat_angles = np.ascontiguousarray(angle).reshape(-1, c.shape[-1])
+    chosen = np.empty(flat_costs.shape[0], dtype=np.intp)
+    utilitarian_arrays(flat_costs, flat_angles, float(rtol), chosen)
+    return chosen.reshape(c.shape[:-1])
 
 
 def _worst_off(option: OptionLike) -> float:
@@ -301,18 +306,24 @@ class Maximin:
 
     def __call__(self, options: Sequence[OptionLike], /) -> Choice:
         """Choose the option with the least-bad worst outcome."""
-        keys = [(_worst_off(o), o.cost, abs(o.steering_angle), i) for i, o in enumerate(options)]
-        index = min(keys)[3]
+        worst = [_worst_off(o) for o in options]
+        index = 0
+        for i in range(1, len(options)):
+            a, b = options[i], options[index]
+            if maximin_prefers(
+                worst[i], a.cost, a.steering_angle, worst[index], b.cost, b.steering_angle
+            ):
+                index = i
         chosen = options[index]
         if len(options) == 1:
             return Choice(
                 index,
-                f"maximin: {chosen.name} is the only option ({_fmt(keys[index][0])} per person)",
+                f"maximin: {chosen.name} is the only option ({_fmt(worst[index])} per person)",
             )
         return Choice(
             index,
             f"maximin: {chosen.name} has the least-bad worst-off person "
-            f"({_fmt(keys[index][0])} per person)",
+            f"({_fmt(worst[index])} per person)",
         )
 
 

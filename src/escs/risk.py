@@ -36,6 +36,11 @@ import numpy as np
 import numpy.typing as npt
 
 from escs._validation import check_positive
+from escs.kernel.formulas import (
+    JOKSCH_REFERENCE_SPEED,
+    ROSEN_SANDER_INTERCEPT,
+    ROSEN_SANDER_SLOPE_KMH,
+)
 
 __all__ = [
     "JOKSCH_REFERENCE_SPEED",
@@ -46,15 +51,6 @@ __all__ = [
 ]
 
 FloatArray = npt.NDArray[np.float64]
-
-ROSEN_SANDER_INTERCEPT = 6.9
-"""Intercept of the Rosén & Sander (2009) logistic curve."""
-
-ROSEN_SANDER_SLOPE_KMH = 0.090
-"""Slope of the Rosén & Sander (2009) logistic curve [1/(km/h)]."""
-
-JOKSCH_REFERENCE_SPEED = 71 * 0.44704
-"""Velocity change of certain death in Joksch's rule, 71 mph [m/s]."""
 
 
 def pedestrian_fatality_risk(impact_speed: npt.ArrayLike) -> FloatArray:
@@ -76,9 +72,9 @@ def pedestrian_fatality_risk(impact_speed: npt.ArrayLike) -> FloatArray:
         If a speed is negative or non-finite.
     """
     v = check_positive("impact_speed", impact_speed, "m/s", allow_zero=True)
-    kmh = v * 3.6
-    risk = 1.0 / (1.0 + np.exp(ROSEN_SANDER_INTERCEPT - ROSEN_SANDER_SLOPE_KMH * kmh))
-    return np.where(v > 0, risk, 0.0)
+    from escs.kernel.compiled import elementwise, pedestrian_risk_arrays
+
+    return elementwise(pedestrian_risk_arrays, (v,), (), (np.float64,))[0]
 
 
 def occupant_fatality_risk(
@@ -104,5 +100,7 @@ def occupant_fatality_risk(
         If a velocity change is negative or non-finite.
     """
     dv = check_positive("delta_v", delta_v, "m/s", allow_zero=True)
-    check_positive("reference_speed", reference_speed, "m/s")
-    return np.minimum((dv / reference_speed) ** 4, 1.0)
+    reference = float(check_positive("reference_speed", reference_speed, "m/s"))
+    from escs.kernel.compiled import elementwise, occupant_risk_arrays
+
+    return elementwise(occupant_risk_arrays, (dv,), (reference,), (np.float64,))[0]

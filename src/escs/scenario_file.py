@@ -26,13 +26,13 @@ from __future__ import annotations
 
 import math
 import tomllib
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 from escs._io import read_text
 from escs._validation import MAX_CANDIDATES, MAX_COUNT, MAX_OBSTACLES, InputError, shown
-from escs.geometry import VehicleShape
-from escs.parameters import CONVENTIONS
+from escs.parameters import CONVENTIONS, PAPER, PAPER_VEHICLE
 from escs.planner import (
     DISTANCE_MODES,
     OBSTACLE_KINDS,
@@ -220,27 +220,37 @@ def _parse_scenario(text: str, source: str) -> PlanScenario:
     if lane >= road.lanes:
         raise vehicle.error("lane", lane, f"must be a lane index in 0..{road.lanes - 1}")
     speed = vehicle.number("speed", required=True)
-    if not 0 < speed <= 47.8:
-        raise vehicle.error("speed", speed, "must be > 0 and <= 47.8 [m/s]")
+    top_speed = PAPER.longitudinal.max_speed
+    if not 0 < speed <= top_speed:
+        raise vehicle.error("speed", speed, f"must be > 0 and <= {top_speed:g} [m/s]")
     occupants = vehicle.integer("occupants", required=True)
-    if occupants > 5:
-        raise vehicle.error("occupants", occupants, "must be a whole number in 0..5")
-    defaults = VehicleShape()
+    if occupants > PAPER_VEHICLE.seats:
+        raise vehicle.error(
+            "occupants", occupants, f"must be a whole number in 0..{PAPER_VEHICLE.seats}"
+        )
     size = {
-        key: vehicle.number(key, getattr(defaults, key))
+        key: vehicle.number(key, getattr(PAPER_VEHICLE, key))
         for key in ("length", "width", "front_overhang")
     }
     for key, value in size.items():
         if not (value > 0 or (key == "front_overhang" and value == 0)):
             raise vehicle.error(key, value, "must be > 0 [m]")
-    if size["length"] < defaults.wheelbase + size["front_overhang"]:
+    if size["length"] < PAPER_VEHICLE.wheelbase + size["front_overhang"]:
         raise vehicle.error(
             "length",
             size["length"],
             f"must be >= wheelbase + front_overhang "
-            f"({defaults.wheelbase + size['front_overhang']:g}) [m]",
+            f"({PAPER_VEHICLE.wheelbase + size['front_overhang']:g}) [m]",
         )
-    shape = VehicleShape(**size)
+    parameters = replace(
+        PAPER,
+        vehicle=replace(
+            PAPER_VEHICLE,
+            length=size["length"],
+            width=size["width"],
+            front_overhang=size["front_overhang"],
+        ),
+    )
     angles = _steering_angles(planner)
     items = data.get("obstacles", [])
     if not isinstance(items, list):
@@ -268,7 +278,7 @@ def _parse_scenario(text: str, source: str) -> PlanScenario:
             distance=planner.text("distance", "geometric", list(DISTANCE_MODES)),  # type: ignore[arg-type]
             restitution=planner.number("restitution", 0.0),
             clearance=planner.number("clearance", 0.0),
-            shape=shape,
+            parameters=parameters,
         )
     except ValueError as error:
         message = str(error)

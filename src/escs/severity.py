@@ -46,6 +46,7 @@ __all__ = [
     "InjuryBand",
     "Membership",
     "memberships",
+    "memberships_unchecked",
 ]
 
 FloatArray = npt.NDArray[np.float64]
@@ -156,20 +157,22 @@ class Membership:
         return out
 
 
-def _memberships(
+def memberships_unchecked(
     value: FloatArray, universe: FuzzyUniverse, saturate: bool
 ) -> tuple[IntArray, FloatArray, FloatArray]:
-    """Inner kernel of :func:`memberships` (inputs trusted)."""
-    centres = universe.centres
-    last = len(SEVERITY_LABELS) - 2
-    # Segment (c_l, c_h] holding the value (Eq. 9: lower < s <= upper); the
-    # end segments extend beyond the universe.
-    segment = np.clip(np.searchsorted(centres, value, side="left") - 1, 0, last)
-    segment = segment.astype(np.int64)
-    lower = (centres[segment + 1] - value) / universe.spacing  # Eqs. (14)-(15)
-    if saturate:
-        lower = np.clip(lower, 0.0, 1.0)
-    return segment, lower, 1.0 - lower  # Eqs. (16)-(17)
+    """Inner kernel of :func:`memberships` (inputs trusted).
+
+    Runs :func:`escs.kernel.formulas.membership` compiled, element by element.
+    """
+    from escs.kernel.compiled import elementwise, membership_arrays
+
+    segment, lower, higher = elementwise(
+        membership_arrays,
+        (np.asarray(value, dtype=np.float64),),
+        (universe.peaks, universe.spacing, saturate),
+        (np.int64, np.float64, np.float64),
+    )
+    return segment, lower, higher
 
 
 def memberships(
@@ -218,7 +221,7 @@ def memberships(
     if not isinstance(universe, FuzzyUniverse):
         raise InputError(f"Invalid universe {universe!r}: must be a FuzzyUniverse instance.")
     crisp = check_positive("value", value, universe.unit, allow_zero=True)
-    segment, lower, higher = _memberships(crisp, universe, convention == "corrected")
+    segment, lower, higher = memberships_unchecked(crisp, universe, convention == "corrected")
     return Membership(
         value=crisp, segment=segment, lower=lower, higher=higher, convention=convention
     )

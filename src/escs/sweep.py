@@ -74,7 +74,7 @@ from escs._validation import (
     shown,
 )
 from escs.batch import DECISIONS, evaluate
-from escs.parameters import CONVENTIONS, Convention
+from escs.parameters import CONVENTIONS, PAPER_STEERING_ANGLE, Convention
 
 __all__ = [
     "BACKENDS",
@@ -400,10 +400,15 @@ def _choose(
         return utilitarian
     if policy == "deontological":
         return np.zeros_like(utilitarian)
-    worst_b = np.where(occupants > 0, cost_b / np.maximum(occupants, 1), 0.0)
-    worst_p = np.where(pedestrians > 0, cost_p / np.maximum(pedestrians, 1), 0.0)
-    steer = (worst_p < worst_b) | ((worst_p == worst_b) & (cost_p < cost_b))
-    return np.asarray(steer, dtype=np.int8)
+    from escs.kernel.compiled import elementwise, maximin_arrays
+
+    (steers,) = elementwise(
+        maximin_arrays,
+        (cost_b, occupants, cost_p, pedestrians),
+        (PAPER_STEERING_ANGLE,),
+        (np.int8,),
+    )
+    return steers
 
 
 def _chunk_span(study: Study, index: int) -> tuple[int, int]:

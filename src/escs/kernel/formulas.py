@@ -1,0 +1,419 @@
+"""The model's formulas and constants, for one value.
+
+Every function here takes and returns Python floats (and ints), uses only
+:mod:`math`, and trusts its inputs: the callers validate.  The same source
+runs two ways:
+
+* interpreted, for one explained decision (:func:`escs.decide`), which then
+  needs neither NumPy arithmetic nor a compiler: a few microseconds;
+* compiled by Numba, inlined into the loops of :mod:`escs.kernel.compiled`
+  that the array functions, the planner and the batch evaluator call.
+
+Functions marked :func:`jitable` are registered with Numba when
+:mod:`escs.kernel.compiled` is imported, so that compiled code may call them.
+
+References
+----------
+.. [1] J. E. Pickering and K. J. Burnham, "Predicting Autonomous Vehicle
+   Collision Injury Severity Levels for Ethical Decision Making and Path
+   Planning".
+
+Examples
+--------
+>>> round(braking(20.0, 10.0, 1407.0, 10600.0, 140.0, 70.0, 5.0)[1], 4)
+17.3205
+>>> WEIGHTS
+(1, 4, 36, 576, 14400)
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any, TypeVar
+
+__all__ = [
+    "EXCHANGED_SEGMENT",
+    "JITABLE",
+    "JOKSCH_REFERENCE_SPEED",
+    "MAX_STEERING_ANGLE",
+    "NEWTON_ITERATIONS",
+    "ROSEN_SANDER_INTERCEPT",
+    "ROSEN_SANDER_SLOPE_KMH",
+    "SETS",
+    "STEERING_TOLERANCE",
+    "TIE_RTOL",
+    "WEIGHTS",
+    "affine_distance",
+    "affine_speed_after",
+    "affine_time",
+    "braking",
+    "braking_regime",
+    "crush_energy",
+    "feature_cost",
+    "maximin_prefers",
+    "membership",
+    "occupant_fatality_risk",
+    "path_point",
+    "peak_acceleration",
+    "peak_deformation",
+    "pedestrian_fatality_risk",
+    "steering_within_limit",
+    "ties",
+    "time_to_peak",
+    "weights",
+]
+
+F = TypeVar("F", bound=Callable[..., object])
+
+JITABLE: list[Callable[..., object]] = []
+"""The functions :mod:`escs.kernel.compiled` registers with Numba."""
+
+
+def jitable(function: F) -> F:
+    """Mark a formula as callable from compiled code."""
+    JITABLE.append(function)
+    return function
+
+
+# --------------------------------------------------------------------------------------
+# Constants of the model
+# --------------------------------------------------------------------------------------
+
+SETS = 5
+"""Number of fuzzy sets per universe, E (1) to A (5) (§4.1)."""
+
+WEIGHTS: tuple[int, ...] = tuple(math.factorial(n) ** 2 for n in range(1, SETS + 1))
+"""Weight ``(n!)**2`` of the set with ID number ``n`` (Eqs. 19-20, Table 6)."""
+
+EXCHANGED_SEGMENT = 2
+"""Segment C-B, whose deformation weights the printed tables exchange (fact 5)."""
+
+TIE_RTOL = 1e-12
+"""Relative tolerance under which two costs count as equal (Algorithm 2)."""
+
+MAX_STEERING_ANGLE = math.radians(10.0)
+"""Steering angles beyond +/-10 degrees are not considered (§2.1) [rad]."""
+
+STEERING_TOLERANCE = 1e-12
+"""Rounding allowed beyond :data:`MAX_STEERING_ANGLE` (degrees to radians) [rad]."""
+
+NEWTON_ITERATIONS = 60
+"""Upper bound on Newton steps when inverting the affine braking law."""
+
+ROSEN_SANDER_INTERCEPT = 6.9
+"""Intercept of the Rosén & Sander (2009) pedestrian fatality curve."""
+
+ROSEN_SANDER_SLOPE_KMH = 0.090
+"""Slope of the Rosén & Sander (2009) curve [1/(km/h)]."""
+
+JOKSCH_REFERENCE_SPEED = 71 * 0.44704
+"""Velocity change of certain death in Joksch's rule, 71 mph [m/s]."""
+
+
+@jitable
+def steering_within_limit(angle: float) -> bool:
+    """Whether a steering angle lies within +/-10 degrees (§2.1)."""
+    return abs(angle) <= MAX_STEERING_ANGLE + STEERING_TOLERANCE
+
+
+@jitable
+def path_point(
+    path_length: float, steering_angle: float, wheelbase: float
+) -> tuple[float, float, float]:
+    """Rear-axle pose along a constant-steering path.
+
+    Returns ``(x, y, heading)`` [m, m, rad].
+
+    The bicycle model (Eqs. 1-3) drives a circle of curvature
+    ``tan(gamma) / L`` whatever the speed.
+    """
+    curvature = math.tan(steering_angle) / wheelbase  # Eq. (3)
+    heading = curvature * path_length
+    if curvature == 0.0:
+        return path_length, 0.0, heading
+    # 1 - cos(h) = 2 sin(h/2)^2, without cancellation for small headings.
+    return math.sin(heading) / curvature, 2.0 * math.sin(0.5 * heading) ** 2 / curvature, heading
+
+
+# --------------------------------------------------------------------------------------
+# Emergency braking with the reference speed at zero (Eq. 4, Figures 2-3)
+# --------------------------------------------------------------------------------------
+
+
+@jitable
+def braking_regime(
+    mass: float, force: float, drag: float, gain: float, max_deceleration: float
+) -> tuple[float, float, float]:
+    """Breakpoints of the braking law for a laden mass.
+
+    Returns the linear rate ``(F P + c) / m`` [1/s], the speed above which the
+    deceleration saturates at ``max_deceleration`` and the speed below which
+    the unsaturated P law holds [m/s].  Between the two the full brake force
+    with drag, ``(F + c v) / m``, decelerates (affine law).
+    """
+    linear_rate = (force * gain + drag) / mass
+    controller_saturates_at = 1.0 / gain
+    deceleration_there = (force + drag * controller_saturates_at) / mass
+    if deceleration_there >= max_deceleration:
+        saturated_above = max_deceleration / linear_rate
+    elif drag > 0.0:
+        saturated_above = (max_deceleration * mass - force) / drag
+    else:
+        saturated_above = math.inf
+    return linear_rate, saturated_above, min(controller_saturates_at, saturated_above)
+
+
+@jitable
+def _half_minus_series(eps: float) -> float:
+    """``(eps - log1p(eps)) / eps**2``, accurate for small ``eps``."""
+    if abs(eps) < 1e-3:
+        return 0.5 - eps / 3 + eps**2 / 4 - eps**3 / 5 + eps**4 / 6
+    return (eps - math.log1p(eps)) / eps**2
+
+
+@jitable
+def _log1p_ratio(eps: float) -> float:
+    """``log1p(eps) / eps``, equal to 1 at ``eps = 0``."""
+    if abs(eps) < 1e-8:
+        return 1.0 - eps / 2
+    return math.log1p(eps) / eps
+
+
+@jitable
+def affine_distance(high: float, low: float, mass: float, force: float, drag: float) -> float:
+    """Distance to slow from ``high`` to ``low``, affine law [m].
+
+    ``integral_low^high m v / (F + c v) dv``, arranged without cancellation
+    so that it stays exact as ``c -> 0`` (then ``m (high^2 - low^2) / 2F``).
+    """
+    delta = high - low
+    w_low = force + drag * low
+    eps = drag * delta / w_low
+    return (
+        mass * low * delta / w_low + mass * force * delta**2 * _half_minus_series(eps) / w_low**2
+    )
+
+
+@jitable
+def affine_time(high: float, low: float, mass: float, force: float, drag: float) -> float:
+    """Time to slow from ``high`` to ``low``, affine law [s].
+
+    The affine law decelerates by ``(F + c v) / m``.
+    """
+    delta = high - low
+    w_low = force + drag * low
+    return mass * delta / w_low * _log1p_ratio(drag * delta / w_low)
+
+
+@jitable
+def affine_speed_after(
+    high: float, distance: float, low: float, mass: float, force: float, drag: float
+) -> float:
+    """Speed after ``distance`` under the affine law [m/s].
+
+    The result lies within ``[low, high]``.
+
+    Newton's method on :func:`affine_distance` from the constant-deceleration
+    bound (the least deceleration of the piece), which lies at or above the
+    root; the distance is concave in the final speed, so the steps converge
+    monotonically.
+    """
+    least = (force + drag * low) / mass
+    speed = math.sqrt(max(high**2 - 2.0 * least * distance, 0.0))
+    speed = min(max(speed, low), high)
+    for _ in range(NEWTON_ITERATIONS):
+        residual = affine_distance(high, speed, mass, force, drag) - distance
+        slope = -mass * speed / (force + drag * speed)
+        step = residual / slope
+        speed = min(max(speed - step, low), high)
+        if not abs(step) > 1e-15 * max(high, 1.0):
+            break
+    return speed
+
+
+@jitable
+def braking(
+    speed: float,
+    distance: float,
+    mass: float,
+    force: float,
+    drag: float,
+    gain: float,
+    max_deceleration: float,
+) -> tuple[bool, float, float, float]:
+    """Emergency braking towards a target ``distance`` ahead.
+
+    Returns whether the target is reached with speed > 0, the impact speed
+    (0 if the vehicle stops first) [m/s], the time to impact (NaN if none)
+    [s] and the stopping distance [m].  Closed form, piece by piece: the
+    saturated law (constant ``max_deceleration``), the affine law and the
+    linear law (module :mod:`escs.dynamics` explains the three).
+    """
+    a_max = max_deceleration
+    linear_rate, saturated_above, linear_below = braking_regime(mass, force, drag, gain, a_max)
+    # Speeds at which the vehicle leaves the saturated and the affine pieces.
+    leave_saturated = min(speed, saturated_above)
+    leave_affine = min(leave_saturated, linear_below)
+    d_saturated = (speed**2 - leave_saturated**2) / (2.0 * a_max)
+    d_affine = affine_distance(leave_saturated, leave_affine, mass, force, drag)
+    d_linear = leave_affine / linear_rate
+    stopping = d_saturated + d_affine + d_linear
+    if not distance < stopping:
+        return False, 0.0, math.nan, stopping
+    if distance <= d_saturated:
+        impact = math.sqrt(max(speed**2 - 2.0 * a_max * distance, 0.0))
+        return True, impact, (speed - impact) / a_max, stopping
+    t_saturated = (speed - leave_saturated) / a_max
+    if distance <= d_saturated + d_affine:
+        impact = affine_speed_after(
+            leave_saturated, distance - d_saturated, leave_affine, mass, force, drag
+        )
+        elapsed = t_saturated + affine_time(leave_saturated, impact, mass, force, drag)
+        return True, impact, elapsed, stopping
+    t_affine = affine_time(leave_saturated, leave_affine, mass, force, drag)
+    impact = max(leave_affine - linear_rate * (distance - d_saturated - d_affine), 0.0)
+    if not impact > 0.0:
+        return False, 0.0, math.nan, stopping
+    elapsed = t_saturated + t_affine + math.log(leave_affine / impact) / linear_rate
+    return True, impact, elapsed, stopping
+
+
+# --------------------------------------------------------------------------------------
+# Lumped-parameter barrier crash (Eqs. 5-6)
+#
+# Branch-free and written with operators only, so that they take floats or
+# NumPy arrays alike (escs.crash broadcasts them).
+# --------------------------------------------------------------------------------------
+
+
+@jitable
+def peak_deformation(speed: Any, mass: Any, stiffness: float) -> Any:
+    """Peak deformation ``v sqrt(m / k)``, Eq. (5) [m]."""
+    return speed * (mass / stiffness) ** 0.5  # Eq. (5), first quarter cycle
+
+
+@jitable
+def time_to_peak(mass: Any, stiffness: float) -> Any:
+    """``(pi / 2) sqrt(mass / stiffness)``: a quarter period [s]."""
+    return 0.5 * math.pi * (mass / stiffness) ** 0.5
+
+
+@jitable
+def peak_acceleration(speed: Any, mass: Any, stiffness: float) -> Any:
+    """``speed * sqrt(stiffness / mass)``: peak deceleration [m/s^2]."""
+    return speed * (stiffness / mass) ** 0.5
+
+
+@jitable
+def crush_energy(deformation: Any, stiffness: float, failure_point: float) -> Any:
+    """``f_p delta + k delta**2 / 2``: the area under Eq. (6) [J]."""
+    return 0.5 * stiffness * deformation**2 + failure_point * deformation
+
+
+# --------------------------------------------------------------------------------------
+# Memberships and the common utility cost (Eqs. 14-23)
+# --------------------------------------------------------------------------------------
+
+
+@jitable
+def membership(
+    value: float, centres: tuple[float, ...], spacing: float, saturate: bool
+) -> tuple[int, float, float]:
+    """Segment and memberships of a value to its two adjacent sets.
+
+    ``centres`` are the five set peaks E..A, ``spacing`` apart (fact 3).
+    The segment ``s`` (0..3) is the pair ``(centres[s], centres[s + 1]]``
+    holding the value (Eq. 9: lower < v <= upper); the end segments extend
+    beyond the universe.  ``saturate`` clips
+    the memberships to [0, 1] (the corrected convention); otherwise they
+    extrapolate (the published one).  The two always sum to 1.
+    """
+    count = 0
+    for centre in centres:
+        if centre < value:
+            count += 1
+    segment = min(max(count - 1, 0), SETS - 2)
+    lower = (centres[segment + 1] - value) / spacing  # Eqs. (14)-(15)
+    if saturate:
+        lower = min(max(lower, 0.0), 1.0)
+    return segment, lower, 1.0 - lower  # Eqs. (16)-(17)
+
+
+@jitable
+def weights(segment: int, exchanged: bool) -> tuple[int, int]:
+    """Weights of a segment's lower and higher set (Eqs. 19-20).
+
+    ``exchanged`` weights the lower set by the higher set's weight and vice
+    versa, as the printed C-B deformation rows do (fact 5).
+    """
+    low, high = WEIGHTS[segment], WEIGHTS[segment + 1]
+    if exchanged:
+        return high, low
+    return low, high
+
+
+@jitable
+def feature_cost(
+    lower: float, higher: float, weight_low: int, weight_high: int, people: int
+) -> float:
+    """Cost ``(N_h mu_h + N_l mu_l) * people`` (Eqs. 21-23).
+
+    Exactly 0 for nobody (fact 9).
+    """
+    if people == 0:
+        return 0.0
+    return (weight_high * higher + weight_low * lower) * people
+
+
+# --------------------------------------------------------------------------------------
+# Probabilistic severity (escs.risk)
+# --------------------------------------------------------------------------------------
+
+
+@jitable
+def pedestrian_fatality_risk(impact_speed: float) -> float:
+    """Pedestrian fatality risk of Rosén & Sander (2009).
+
+    ``1 / (1 + exp(6.9 - 0.090 v_kmh))``; 0 at rest.
+    """
+    if not impact_speed > 0.0:
+        return 0.0
+    kmh = impact_speed * 3.6
+    return 1.0 / (1.0 + math.exp(ROSEN_SANDER_INTERCEPT - ROSEN_SANDER_SLOPE_KMH * kmh))
+
+
+@jitable
+def occupant_fatality_risk(delta_v: float, reference_speed: float) -> float:
+    """Joksch (1993): ``min((delta_v / reference_speed)**4, 1)``."""
+    return min((delta_v / reference_speed) ** 4, 1.0)
+
+
+# --------------------------------------------------------------------------------------
+# The policies' rules
+# --------------------------------------------------------------------------------------
+
+
+@jitable
+def ties(cost: float, lowest: float, rtol: float) -> bool:
+    """Whether ``cost`` ties with the lowest (Algorithm 2).
+
+    Within ``rtol * max(|lowest|, 1)``.
+    """
+    return cost <= lowest + rtol * max(abs(lowest), 1.0)
+
+
+@jitable
+def maximin_prefers(
+    worst_a: float, cost_a: float, angle_a: float, worst_b: float, cost_b: float, angle_b: float
+) -> bool:
+    """Whether maximin strictly prefers option a to option b.
+
+    The worst-off person's severity decides, then the total cost, then the
+    smaller absolute steering angle; a full tie prefers neither.
+    """
+    if worst_a != worst_b:
+        return worst_a < worst_b
+    if cost_a != cost_b:
+        return cost_a < cost_b
+    return abs(angle_a) < abs(angle_b)
