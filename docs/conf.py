@@ -106,7 +106,23 @@ def _module_references(app, what, name, obj, options, lines):
         lines.extend(["", "References", "----------", *references])
 
 
+def _every_public_name_listed(app):
+    """Warn (an error under ``-W``) about a name of ``escs.__all__`` that api.rst omits."""
+    import re
+    from pathlib import Path
+
+    from sphinx.util import logging
+
+    text = (Path(app.srcdir) / "api.rst").read_text(encoding="utf-8")
+    listed = set(re.findall(r"^ {3}(\w+)$", text, flags=re.M))
+    for name in sorted(set(escs.__all__) - listed):
+        logging.getLogger(__name__).warning(
+            "escs.%s is public (escs.__all__) but not in docs/api.rst", name
+        )
+
+
 def setup(app):
-    """Register the two look-ups before numpydoc reads the docstrings."""
+    """Register the look-ups before numpydoc reads the docstrings, and the check."""
     app.connect("autodoc-process-docstring", _attribute_docstring, priority=100)
     app.connect("autodoc-process-docstring", _module_references, priority=100)
+    app.connect("builder-inited", _every_public_name_listed)
