@@ -25,6 +25,7 @@ extensions = [
 
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
 root_doc = "index"
+highlight_language = "text"  # a bare code fence is a synopsis or output, not Python
 exclude_patterns = ["_build"]
 templates_path = ["_templates"]
 
