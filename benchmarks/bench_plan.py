@@ -13,7 +13,7 @@ from __future__ import annotations
 import statistics
 import time
 
-from escs.planner import figure_1_scenario, plan, plan_reference
+from escs.planning.planner import figure_1_scenario, plan, plan_reference
 
 
 def main() -> None:

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from escs._io import write_csv
-from escs.crashtest import synthetic_pulse
+from escs.analysis.crashtest import synthetic_pulse
 
 MASS, SPEED = 1247.0, 15.6464
 OUT = Path(__file__).resolve().parents[1] / "src" / "escs" / "data"

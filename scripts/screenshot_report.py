@@ -1,6 +1,6 @@
 """Screenshot the top of the report: docs/images/report.png.
 
-Writes a fresh report (``escs.report.write_report``) to ``out`` in a
+Writes a fresh report (``escs.viz.report.write_report``) to ``out`` in a
 temporary folder, or takes an existing one, opens it in Debian's Chromium through Playwright
 (no browser is downloaded) at the report's full width of 1180 px, and saves
 the part of the page from ``--start`` to the bottom of ``--end``, at most
@@ -23,7 +23,7 @@ from pathlib import Path
 
 from playwright.sync_api import sync_playwright
 
-from escs.report import write_report
+from escs.viz.report import write_report
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))

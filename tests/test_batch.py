@@ -6,9 +6,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from escs import InputError
-from escs.batch import DECISIONS, Evaluation, evaluate
+from escs.decision.batch import DECISIONS, Evaluation, evaluate
+from escs.decision.pipeline import Scenario, decide
 from escs.parameters import PAPER, LongitudinalControl
-from escs.pipeline import Scenario, decide
 
 WEAK = PAPER.__class__(longitudinal=LongitudinalControl(force=3000.0, gain=0.5))
 
@@ -44,14 +44,12 @@ def test_equals_scalar_decide(speed, occupants, pedestrians, distance, conventio
         parameters=parameters,
     )
     barrier, walkers = scalar.option("barrier").cost, scalar.option("pedestrians").cost
-    if weak:  # the affine braking piece: Newton from another start, equal to rounding
-        assert batch.cost_barrier[0] == pytest.approx(barrier, rel=1e-12, abs=1e-12)
-        assert batch.cost_pedestrians[0] == pytest.approx(walkers, rel=1e-12, abs=1e-12)
-        if abs(barrier - walkers) > 1e-9 * max(abs(barrier), 1.0):
-            assert DECISIONS[batch.decision[0]] == scalar.decision
-    else:
-        assert batch.cost_barrier[0] == barrier
-        assert batch.cost_pedestrians[0] == walkers
+    # One kernel, run interpreted (decide) and compiled (evaluate): the compiler
+    # may fuse a multiply and an add, so the two agree to a few units in the
+    # last place; the weak case also inverts the affine braking piece by Newton.
+    assert batch.cost_barrier[0] == pytest.approx(barrier, rel=1e-12, abs=1e-12)
+    assert batch.cost_pedestrians[0] == pytest.approx(walkers, rel=1e-12, abs=1e-12)
+    if abs(barrier - walkers) > 1e-9 * max(abs(barrier), 1.0):
         assert DECISIONS[batch.decision[0]] == scalar.decision
 
 
@@ -136,7 +134,7 @@ def test_rejects(kwargs, error, match):
 
 
 def test_bench_runs_small():
-    from escs.bench import run_bench
+    from escs.analysis.bench import run_bench
 
     result = run_bench(2000, repeats=1, reference=False)
     assert result.evaluate_rate > 0

@@ -6,43 +6,43 @@ import math
 
 import pytest
 
-from escs import bench
-from escs.bench import BenchResult, Goal, run_bench
+from escs.analysis import bench
+from escs.analysis.bench import BenchResult, Goal, run_bench
 from escs.cli import main
 
 
-def _result(ratio: float, plan_time: float = 1e-3) -> BenchResult:
+def _result(ratio: float, plan_time: float = 1e-4, reference_time: float = 1.0) -> BenchResult:
     return BenchResult(
         scenarios=1000,
         evaluate_rate=ratio * 1e8,
         copy_rate=1e8,
         evaluate_ratio=ratio,
         plan_time=plan_time,
-        reference_time=1.0,
+        reference_time=reference_time,
+        plan_1001_time=1e-3,
+        same_choice=None if math.isnan(reference_time) else True,
+        decide_time=2e-5,
+        import_ratio=0.5,
+        process_time=0.2,
     )
+
+
+NAMES = ["batch_vs_copy", "plan_41", "plan_1001", "decide", "import_vs_numpy", "decide_process"]
 
 
 def test_goals_and_verdicts():
-    met = _result(0.3)
-    assert [g.name for g in met.goals] == ["batch_vs_copy", "plan_41", "plan_vs_reference"]
+    met = _result(0.7)
+    assert [g.name for g in met.goals] == [*NAMES, "plan_vs_reference", "plan_same_choice"]
     assert met.met
     missed = _result(0.1, plan_time=3e-3)
-    assert [g.met for g in missed.goals] == [False, False, True]
+    assert [g.met for g in missed.goals] == [False, False, True, True, True, True, True, True]
     assert not missed.met
     assert Goal(name="x", measured=2.0, target=2.0, unit="ms", at_least=False).met
-    no_reference = BenchResult(
-        scenarios=1000,
-        evaluate_rate=1.0,
-        copy_rate=1.0,
-        evaluate_ratio=1.0,
-        plan_time=1e-3,
-        reference_time=math.nan,
-    )
-    assert [g.name for g in no_reference.goals] == ["batch_vs_copy", "plan_41"]
+    assert [g.name for g in _result(0.7, reference_time=math.nan).goals] == NAMES
 
 
 @pytest.mark.parametrize(
-    ("ratio", "check", "status"), [(0.3, True, 0), (0.1, True, 1), (0.1, False, 0)]
+    ("ratio", "check", "status"), [(0.7, True, 0), (0.1, True, 1), (0.1, False, 0)]
 )
 def test_check_turns_a_missed_goal_into_status_1(monkeypatch, ratio, check, status):
     monkeypatch.setattr(bench, "run_bench", lambda *a, **k: _result(ratio))
@@ -50,22 +50,22 @@ def test_check_turns_a_missed_goal_into_status_1(monkeypatch, ratio, check, stat
     argv = ["bench", "--scenarios", "1000", *(["--check"] if check else [])]
     assert main(argv, stdout=out) == status
     text = out.getvalue()
-    if ratio < 0.2:
-        assert "(goal >= 20 %: NOT MET)" in text
-        assert "Verdict: 1 of 3 goals not met (batch_vs_copy)" in text
+    if ratio < 0.6:
+        assert "batch_vs_copy             10 %  >=     60 %   NOT MET" in text
+        assert "Verdict: 1 of 8 goals not met (batch_vs_copy)" in text
     else:
         assert "Verdict: every goal met" in text
     out = io.StringIO()
     assert main([*argv, "--json"], stdout=out) == status
     data = json.loads(out.getvalue())
-    assert data["met"] is (ratio >= 0.2)
+    assert data["met"] is (ratio >= 0.6)
     assert data["goals"][0] == {
         "name": "batch_vs_copy",
         "measured": pytest.approx(100 * ratio),
-        "target": 20.0,
+        "target": 60.0,
         "unit": "%",
         "at_least": True,
-        "met": ratio >= 0.2,
+        "met": ratio >= 0.6,
     }
 
 

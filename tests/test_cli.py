@@ -625,7 +625,7 @@ def test_oversized_input_files_are_refused_unread(tmp_path, capsys):
 
 
 def test_work_that_cannot_finish_is_one_line_and_status_1(tmp_path, capsys, monkeypatch):
-    from escs import sweep
+    from escs.analysis import sweep
 
     def dies(*args, **kwargs):
         raise sweep.SweepError(

@@ -5,15 +5,15 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from escs.cost import (
+from escs.model.cost import (
     deformation_cost,
     factorial_squared,
     feature_cost,
     pedestrian_cost,
     utility_cost,
 )
-from escs.crash import peak_deformation
-from escs.published import TABLE_7
+from escs.model.crash import peak_deformation
+from escs.paper.published import TABLE_7
 
 SPEED_20 = np.sqrt(300.0)  # impact speed from 20 m/s over 10 m
 DELTA_20 = {n: float(peak_deformation(SPEED_20, 1247.0 + 80.0 * n)) for n in (1, 2)}

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from escs.crash import (
+from escs.model.crash import (
     STANDARD_GRAVITY,
     barrier_crash,
     collision_energy,
@@ -14,8 +14,8 @@ from escs.crash import (
     peak_deformation,
     time_to_peak,
 )
+from escs.paper.published import TABLE_2_FE, TABLE_4
 from escs.parameters import CrashModel
-from escs.published import TABLE_2_FE, TABLE_4
 
 FE_SPEED, FE_MASS = TABLE_2_FE["impact_speed"], TABLE_2_FE["mass"]  # Table 2: 15.6464 m/s, 1247 kg
 LPM = {row.quantity: row for row in TABLE_4}  # Table 4, p. 9 of the paper

@@ -8,7 +8,7 @@ from importlib import resources
 import numpy as np
 import pytest
 
-from escs.crashtest import (
+from escs.analysis.crashtest import (
     CrashTest,
     LpmComparison,
     crash_test_from_pulse,

@@ -6,7 +6,7 @@ from pathlib import Path
 import pytest
 
 import escs
-from escs.published import FACTS
+from escs.paper.published import FACTS
 
 ROOT = Path(__file__).resolve().parents[1]
 

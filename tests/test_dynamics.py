@@ -5,7 +5,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from escs.dynamics import (
+from escs.kernel import formulas
+from escs.model.dynamics import (
     MotionParameters,
     braking_outcome,
     controlled_acceleration,
@@ -16,7 +17,6 @@ from escs.dynamics import (
     stopping_distance,
     vehicle_rhs,
 )
-from escs.kernel import formulas
 from escs.parameters import LongitudinalControl
 
 # Fact 1 (DESIGN.md): constant 5 m/s^2, v = sqrt(v0^2 - 2*5*d).

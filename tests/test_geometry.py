@@ -5,8 +5,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from escs.geometry import first_contact, overlap, separation, vehicle_corners
 from escs.parameters import PAPER_VEHICLE, Vehicle
+from escs.planning.geometry import first_contact, overlap, separation, vehicle_corners
 
 SHAPE = PAPER_VEHICLE
 

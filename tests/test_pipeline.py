@@ -9,9 +9,9 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import escs
-from escs import dynamics
+from escs.decision.pipeline import Scenario, decide, evaluate_options
+from escs.model import dynamics
 from escs.parameters import PAPER, LongitudinalControl, ModelParameters
-from escs.pipeline import Scenario, decide, evaluate_options
 
 
 def example(convention="corrected", **changes):

@@ -9,7 +9,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from escs._validation import MAX_CANDIDATES, MAX_OBSTACLES, InputError
-from escs.planner import (
+from escs.analysis.study import run_study
+from escs.planning.planner import (
     Obstacle,
     PlanScenario,
     Road,
@@ -18,8 +19,7 @@ from escs.planner import (
     plan_reference,
     steering_grid,
 )
-from escs.scenario_file import load_scenario
-from escs.study import run_study
+from escs.planning.scenario_file import load_scenario
 
 EXAMPLES = sorted((Path(__file__).resolve().parents[1] / "examples").glob("*.toml"))
 PAPER_PATHS = (0.0, 0.15)
@@ -46,7 +46,7 @@ def test_figure_1_reproduces_the_paper_decisions(speed, occupants):
         assert straight.cost == pytest.approx(row.cost_barrier, rel=1e-12, abs=1e-12)
         assert steered.cost == pytest.approx(row.cost_pedestrians, rel=1e-12, abs=1e-12)
         expected = row.decisions["utilitarian"]
-        assert result.decision.contact_kind == (
+        assert result.chosen_candidate.contact_kind == (
             "barrier" if expected == "barrier" else "pedestrians"
         )
         # The geometric impact on the steered path is reported beside the paper's.
@@ -65,9 +65,9 @@ def test_geometric_impact_speed_of_the_steered_path():
 def test_gap_is_found_at_cost_zero():
     scenario = load_scenario(EXAMPLES[[p.name for p in EXAMPLES].index("gap.toml")])
     result = plan(scenario)
-    assert result.decision.outcome == "stops"
-    assert result.decision.cost == 0.0
-    assert 0.0 < result.decision.steering_angle < 0.15
+    assert result.chosen_candidate.outcome == "stops"
+    assert result.chosen_candidate.cost == 0.0
+    assert 0.0 < result.chosen_candidate.steering_angle < 0.15
     # Neither of the paper's two paths finds it.
     paper = plan(PlanScenario(**{**_fields(scenario), "steering_angles": PAPER_PATHS}))
     assert all(c.outcome == "contact" for c in paper.candidates)
@@ -79,14 +79,14 @@ def _fields(scenario):
 
 def test_decision_is_stable_under_refinement():
     scenario = load_scenario(EXAMPLES[[p.name for p in EXAMPLES].index("gap.toml")])
-    coarse = plan(scenario).decision
+    coarse = plan(scenario).chosen_candidate
     for step in (0.25, 0.1):
         fine = plan(
             PlanScenario(**{**_fields(scenario), "steering_angles": steering_grid(-10, 10, step)})
         )
-        assert fine.decision.outcome == coarse.outcome
-        assert fine.decision.cost == 0.0
-        assert fine.decision.steering_angle == pytest.approx(coarse.steering_angle)
+        assert fine.chosen_candidate.outcome == coarse.outcome
+        assert fine.chosen_candidate.cost == 0.0
+        assert fine.chosen_candidate.steering_angle == pytest.approx(coarse.steering_angle)
     # The reference planner's integrator resolution does not change its answer either.
     few = PlanScenario(**{**_fields(scenario), "steering_angles": steering_grid(-4, 6, 1.0)})
     reference = plan_reference(few)
@@ -160,12 +160,12 @@ def test_fast_and_reference_agree_on_random_scenarios(
 def test_policies_on_a_plan():
     base = figure_1_scenario(20.0, 2, 2, steering_angles=steering_grid(-2, 10, 1.0))
     deontological = plan(PlanScenario(**{**_fields(base), "policy": "deontological"}))
-    assert deontological.decision.steering_angle == 0.0
+    assert deontological.chosen_candidate.steering_angle == 0.0
     maximin = plan(PlanScenario(**{**_fields(base), "policy": "maximin"}))
     worst = min(c.worst_off for c in maximin.candidates)
-    assert maximin.decision.worst_off == worst
+    assert maximin.chosen_candidate.worst_off == worst
     custom = plan(PlanScenario(**{**_fields(base), "policy": lambda options: len(options) - 1}))
-    assert custom.decision.steering_angle == pytest.approx(np.radians(10.0))
+    assert custom.chosen_candidate.steering_angle == pytest.approx(np.radians(10.0))
 
 
 def test_risk_model_gives_expected_fatalities():
@@ -266,10 +266,10 @@ def test_plan_rejects_other_objects():
 
 
 def test_clearance_counts_near_misses_as_contacts():
-    from escs.scenario_file import load_scenario as load
+    from escs.planning.scenario_file import load_scenario as load
 
     scenario = load(EXAMPLES[[p.name for p in EXAMPLES].index("gap.toml")])
-    tight = plan(scenario).decision
+    tight = plan(scenario).chosen_candidate
     assert tight.outcome == "stops"
     careful = plan(
         PlanScenario(
@@ -281,8 +281,8 @@ def test_clearance_counts_near_misses_as_contacts():
         )
     )
     assert (
-        careful.decision.outcome == "contact"
-        or careful.decision.steering_angle != pytest.approx(tight.steering_angle)
+        careful.chosen_candidate.outcome == "contact"
+        or careful.chosen_candidate.steering_angle != pytest.approx(tight.steering_angle)
     )
     grown = plan(PlanScenario(**{**_fields(scenario), "clearance": 0.3}))
     plain = plan(scenario)
@@ -299,7 +299,7 @@ def test_reference_finds_short_contacts():
         steering_angles=(0.1479,),
         obstacles=(Obstacle(kind="barrier", x=4.4345, depth=4.2866, y_min=0.3438, y_max=0.6292),),
     )
-    exact, reference = plan(scenario).decision, plan_reference(scenario).decision
+    exact, reference = plan(scenario).chosen_candidate, plan_reference(scenario).chosen_candidate
     assert exact.path_length == pytest.approx(4.378, abs=1e-3)
     assert reference.path_length == pytest.approx(exact.path_length, abs=1e-6)
 
@@ -309,7 +309,7 @@ def test_along_path_keeps_the_geometric_distance_for_side_walls():
     scenario = PlanScenario(
         speed=12.0, occupants=1, obstacles=(wall,), steering_angles=(-0.17,), distance="along_path"
     )
-    hit = plan(scenario).decision
+    hit = plan(scenario).chosen_candidate
     assert hit.outcome == "contact"
     assert hit.impact_speed == pytest.approx(hit.geometric_impact_speed)
     assert hit.impact_speed < 12.0
@@ -409,7 +409,7 @@ def test_one_candidate_plan_reads_well(policy, reason):
     scenario = figure_1_scenario(20.0, 2, 2, steering_angles=(0.0,), policy=policy)
     for result in (plan(scenario), plan_reference(scenario)):
         assert (result.chosen, result.reason) == (0, reason)
-        assert result.decision.contact_kind == "barrier"
+        assert result.chosen_candidate.contact_kind == "barrier"
         assert result.to_dict()["reason"] == reason
 
 

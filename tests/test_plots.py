@@ -6,7 +6,10 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.patches import Rectangle
 from matplotlib.text import Annotation
 
-from escs.plots import (
+from escs.analysis.study import run_study
+from escs.model.severity import PEDESTRIAN_INJURY_TABLE
+from escs.paper.published import EQ24_MEMBERSHIPS, TABLES_8_TO_10
+from escs.viz.plots import (
     cost_curves,
     crash_response,
     decision_map,
@@ -15,9 +18,6 @@ from escs.plots import (
     paper_figures,
     trajectories,
 )
-from escs.published import EQ24_MEMBERSHIPS, TABLES_8_TO_10
-from escs.severity import PEDESTRIAN_INJURY_TABLE
-from escs.study import run_study
 
 
 def test_figure_4_impact_at_17_32_after_10_m():
@@ -165,8 +165,8 @@ def test_rejects(call, match):
 
 
 def test_plan_figure():
-    from escs.planner import figure_1_scenario, plan
-    from escs.plots import plan_figure
+    from escs.planning.planner import figure_1_scenario, plan
+    from escs.viz.plots import plan_figure
 
     result = plan(figure_1_scenario(steering_angles=(0.0, 0.05, 0.15)))
     drawn = plan_figure(result)

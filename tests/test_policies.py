@@ -2,7 +2,7 @@
 
 import pytest
 
-from escs.policies import (
+from escs.decision.policies import (
     POLICIES,
     Choice,
     Deontological,
@@ -167,7 +167,7 @@ def test_numpy_integer_results_are_accepted():
 def test_vectorised_utilitarian_agrees_with_the_class():
     import numpy as np
 
-    from escs.policies import utilitarian_index
+    from escs.decision.policies import utilitarian_index
 
     rng = np.random.default_rng(3)
     costs = rng.integers(0, 4, size=(200, 3)).astype(float)
@@ -183,7 +183,7 @@ def test_vectorised_utilitarian_agrees_with_the_class():
 def test_installed_policy_by_name(monkeypatch):
     from importlib.metadata import EntryPoint
 
-    import escs.policies as policies
+    import escs.decision.policies as policies
 
     point = EntryPoint(
         name="fewest-people", value="plugin_policy:FewestPeople", group=policies.ENTRY_POINT_GROUP
@@ -196,11 +196,11 @@ def test_installed_policy_by_name(monkeypatch):
     assert "fewest-people" in policies.available_policies()
     options = [OptionView("a", 0.0, 3, 1.0), OptionView("b", 0.1, 1, 9.0)]
     assert choose("fewest-people", options).index == 1
-    from escs.planner import figure_1_scenario, plan
+    from escs.planning.planner import figure_1_scenario, plan
 
     result = plan(
         figure_1_scenario(20.0, 2, 5, steering_angles=(0.0, 0.15), policy="fewest-people")
     )
-    assert result.decision.contact_kind == "barrier"  # 2 occupants < 5 pedestrians
+    assert result.chosen_candidate.contact_kind == "barrier"  # 2 occupants < 5 pedestrians
     with pytest.raises(ValueError, match=r"must be one of deontological, fewest-people, maximin"):
         resolve_policy("nobody")

@@ -6,10 +6,10 @@ from html.parser import HTMLParser
 
 import pytest
 
-from escs import report as report_module
 from escs._io import write_text
 from escs.cli import main
-from escs.report import write_report
+from escs.viz import report as report_module
+from escs.viz.report import write_report
 
 FIGURES = [
     "figure-04-trajectories",
@@ -44,7 +44,7 @@ class Resources(HTMLParser):
 @pytest.fixture
 def stub(monkeypatch):
     """File handling on a small stub: one small figure, not the paper's ten."""
-    from escs import plots
+    from escs.viz import plots
 
     def one_figure(*args, **kwargs):
         small = plots.decision_map(

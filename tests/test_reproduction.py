@@ -1,6 +1,6 @@
 """Every printed value of the paper (Tables 4, 7-11, §2.5, §4.5, Eq. 24), under `published`.
 
-Fixtures are the paper's own tables (escs.published, copied row by row from
+Fixtures are the paper's own tables (escs.paper.published, copied row by row from
 Tables 2-11 of Pickering & Burnham).  Tolerances come from DESIGN.md: the
 16 and 20 m/s rows within 0.2 %, the 12 m/s occupant rows within 0.3 % (the
 paper's simulation located the impact a few millimetres off, fact 12).
@@ -10,8 +10,7 @@ from dataclasses import replace
 
 import pytest
 
-from escs.published import FACTS, TABLE_7, TABLE_11, TABLES_8_TO_10
-from escs.reproduction import (
+from escs.analysis.reproduction import (
     compare_crash_model,
     compare_example,
     compare_table_11,
@@ -19,7 +18,8 @@ from escs.reproduction import (
     decision_rows,
     reproduce,
 )
-from escs.study import run_study
+from escs.analysis.study import run_study
+from escs.paper.published import FACTS, TABLE_7, TABLE_11, TABLES_8_TO_10
 
 PUBLISHED = run_study(convention="published")
 CORRECTED = run_study(convention="corrected")
@@ -153,7 +153,7 @@ def test_reproduce_rejects():
 
 
 def test_a_fact_tag_alone_explains_nothing():
-    from escs.reproduction import Comparison, Explanation
+    from escs.analysis.reproduction import Comparison, Explanation
 
     far_off = Comparison(
         source="Table 9",

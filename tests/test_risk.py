@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from escs.risk import occupant_fatality_risk, pedestrian_fatality_risk
+from escs.model.risk import occupant_fatality_risk, pedestrian_fatality_risk
 
 
 def test_rosen_sander_ratios_from_their_abstract():

@@ -5,8 +5,8 @@ import json
 
 import pytest
 
+from escs.analysis.robustness import analyse
 from escs.cli import main
-from escs.robustness import analyse
 
 
 def test_certain_inputs_give_certain_decisions():

@@ -10,8 +10,8 @@ import pytest
 
 from escs._validation import MAX_CANDIDATES, MAX_OBSTACLES
 from escs.cli import main
-from escs.planner import plan, steering_grid
-from escs.scenario_file import load_scenario, parse_scenario
+from escs.planning.planner import plan, steering_grid
+from escs.planning.scenario_file import load_scenario, parse_scenario
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 

@@ -5,9 +5,9 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from escs.model.severity import PEDESTRIAN_INJURY_TABLE, memberships
+from escs.paper.published import EQ24_MEMBERSHIPS
 from escs.parameters import DEFORMATION_UNIVERSE, PEDESTRIAN_SPEED_UNIVERSE
-from escs.published import EQ24_MEMBERSHIPS
-from escs.severity import PEDESTRIAN_INJURY_TABLE, memberships
 
 DELTA_EXAMPLE = np.sqrt(300.0) * np.sqrt(1407.0 / 894.3e3)  # §4.5, 0.6870 m
 SPEED_EXAMPLE = np.sqrt(300.0)  # §2.5, 17.3205 m/s

@@ -2,7 +2,7 @@
 
 import pytest
 
-from escs.study import run_study
+from escs.analysis.study import run_study
 
 
 def test_paper_grid_order_and_size():

@@ -12,18 +12,18 @@ import time
 import numpy as np
 import pytest
 
-from escs.batch import evaluate
-from escs.cli import main
-from escs.sweep import (
-    Study,
+from escs.analysis.sweep import (
+    SweepGrid,
     check_part,
     decision_map_of,
-    load_study,
-    parse_study,
+    load_grid,
+    parse_grid,
     read_dataset,
     run_sweep,
     steering_grid_of,
 )
+from escs.cli import main
+from escs.decision.batch import evaluate
 
 STUDY = """
 [grid]
@@ -40,7 +40,7 @@ chunk_size = 700
 
 @pytest.fixture(scope="module")
 def study():
-    return parse_study(STUDY)
+    return parse_grid(STUDY)
 
 
 @pytest.fixture(scope="module")
@@ -119,7 +119,7 @@ def test_killed_process_then_rerun_gives_every_row_once(tmp_path, local):
     process.wait()
     done = len(list(out.glob("part-*.parquet")))
     assert done >= 3
-    study = load_study(path)
+    study = load_grid(path)
     assert done < study.chunks  # really interrupted
     result = run_sweep(study, out, progress=False)
     assert result.computed == study.chunks - done
@@ -152,7 +152,7 @@ def test_cli_summary_and_map(tmp_path):
 
 
 def test_a_folder_holds_one_study(study, tmp_path):
-    run_sweep(parse_study(STUDY.replace("num = 41", "num = 3")), tmp_path, progress=False)
+    run_sweep(parse_grid(STUDY.replace("num = 41", "num = 3")), tmp_path, progress=False)
     with pytest.raises(ValueError, match=r"holds the chunks of a different study"):
         run_sweep(study, tmp_path, progress=False)
 
@@ -327,9 +327,9 @@ def _reference_summary(study, directory):
 
 @pytest.mark.parametrize("chunk_size", [700, 41, 1, 100_000])
 def test_streamed_summary_equals_the_whole_grid(tmp_path, chunk_size):
-    study = parse_study(STUDY.replace("chunk_size = 700", f"chunk_size = {chunk_size}"))
+    study = parse_grid(STUDY.replace("chunk_size = 700", f"chunk_size = {chunk_size}"))
     if chunk_size == 1:
-        study = parse_study(SMALL.replace("chunk_size = 700", "chunk_size = 1"))
+        study = parse_grid(SMALL.replace("chunk_size = 700", "chunk_size = 1"))
     result = run_sweep(study, tmp_path, progress=False)
     shares, counts, flips = _reference_summary(study, tmp_path)
     assert result.summary["shares"] == shares
@@ -424,7 +424,7 @@ def test_two_studies_started_together_never_mix(tmp_path):
     message = next(err for status, err in outcomes if status == 2)
     assert message.count("\n") == 1
     assert "another escs sweep" in message or "holds the chunks of a different study" in message
-    study = load_study(won)
+    study = load_grid(won)
     assert json.loads((out / "_study.json").read_text())["fingerprint"] == study.fingerprint()
     table = read_dataset(out)
     assert table.num_rows == study.rows
@@ -514,7 +514,7 @@ def test_a_killed_pool_worker_is_retried(tmp_path):
     out, err = process.communicate(timeout=300)
     assert process.returncode == 0, err
     assert "A worker process died; its chunks were computed again (1 retry)" in out
-    study = load_study(path)
+    study = load_grid(path)
     assert read_dataset(tmp_path / "out").num_rows == study.rows
     assert all(check_part(study, i, tmp_path / "out") is None for i in range(study.chunks))
 
@@ -646,16 +646,16 @@ def test_study_limits_hold_in_the_library():
     with pytest.raises(
         ValueError, match=r"^Invalid rows 10,000,000,000: must be <= 1,000,000,000"
     ):
-        Study(
+        SweepGrid(
             speed=tuple(range(1, 100_001)),
             distance=tuple(range(1, 100_001)),
             occupants=(0,),
             pedestrians=(0,),
         )
     with pytest.raises(ValueError, match=r"^Invalid chunk_size 0: must be a whole number >= 1"):
-        Study(speed=(10.0,), chunk_size=0)
+        SweepGrid(speed=(10.0,), chunk_size=0)
     with pytest.raises(ValueError, match=r"^Invalid len\(speed\) 0: must be a whole number >= 1"):
-        Study(speed=())
+        SweepGrid(speed=())
 
 
 @pytest.mark.parametrize("out", ["/proc/sweep", "afile/sub"])
@@ -701,7 +701,7 @@ def test_stray_and_odd_parts(tmp_path, capsys):
     path = tmp_path / "s.toml"
     assert main(["sweep", str(path), "--out", str(out)], stdout=text) == 0
     assert "Repaired part-000099.parquet: not a chunk of this study; removed" in text.getvalue()
-    assert read_dataset(out).num_rows == load_study(path).rows
+    assert read_dataset(out).num_rows == load_grid(path).rows
     (out / "part-000001.parquet").unlink()
     (out / "part-000001.parquet").mkdir()
     assert _cli_sweep(tmp_path) == 2

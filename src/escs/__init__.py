@@ -24,17 +24,17 @@ __version__ = "0.1.0"
 _EXPORTS = {
     "InputError": "escs._validation",
     "RunError": "escs._validation",
-    "deformation_cost": "escs.cost",
-    "factorial_squared": "escs.cost",
-    "pedestrian_cost": "escs.cost",
-    "utility_cost": "escs.cost",
-    "barrier_crash": "escs.crash",
-    "fit_stiffness": "escs.crash",
-    "peak_deformation": "escs.crash",
-    "braking_outcome": "escs.dynamics",
-    "impact_speed": "escs.dynamics",
-    "simulate": "escs.dynamics",
-    "stopping_distance": "escs.dynamics",
+    "deformation_cost": "escs.model.cost",
+    "factorial_squared": "escs.model.cost",
+    "pedestrian_cost": "escs.model.cost",
+    "utility_cost": "escs.model.cost",
+    "barrier_crash": "escs.model.crash",
+    "fit_stiffness": "escs.model.crash",
+    "peak_deformation": "escs.model.crash",
+    "braking_outcome": "escs.model.dynamics",
+    "impact_speed": "escs.model.dynamics",
+    "simulate": "escs.model.dynamics",
+    "stopping_distance": "escs.model.dynamics",
     "CONVENTIONS": "escs.parameters",
     "PAPER": "escs.parameters",
     "CrashModel": "escs.parameters",
@@ -42,28 +42,63 @@ _EXPORTS = {
     "LongitudinalControl": "escs.parameters",
     "ModelParameters": "escs.parameters",
     "Vehicle": "escs.parameters",
-    "Decision": "escs.pipeline",
-    "OptionOutcome": "escs.pipeline",
-    "Scenario": "escs.pipeline",
-    "decide": "escs.pipeline",
-    "evaluate_options": "escs.pipeline",
-    "POLICIES": "escs.policies",
-    "Choice": "escs.policies",
-    "Deontological": "escs.policies",
-    "Utilitarian": "escs.policies",
-    "reproduce": "escs.reproduction",
-    "memberships": "escs.severity",
-    "Study": "escs.study",
-    "run_study": "escs.study",
-    "evaluate": "escs.batch",
+    "Decision": "escs.decision.pipeline",
+    "OptionOutcome": "escs.decision.pipeline",
+    "Scenario": "escs.decision.pipeline",
+    "decide": "escs.decision.pipeline",
+    "evaluate_options": "escs.decision.pipeline",
+    "POLICIES": "escs.decision.policies",
+    "Choice": "escs.decision.policies",
+    "Deontological": "escs.decision.policies",
+    "Utilitarian": "escs.decision.policies",
+    "reproduce": "escs.analysis.reproduction",
+    "memberships": "escs.model.severity",
+    "Study": "escs.analysis.study",
+    "run_study": "escs.analysis.study",
+    "evaluate": "escs.decision.batch",
+    "Maximin": "escs.decision.policies",
+    "Evaluation": "escs.decision.batch",
+    "plan": "escs.planning.planner",
+    "plan_reference": "escs.planning.planner",
+    "Plan": "escs.planning.planner",
+    "PlanScenario": "escs.planning.planner",
+    "Candidate": "escs.planning.planner",
+    "Obstacle": "escs.planning.planner",
+    "Road": "escs.planning.planner",
+    "steering_grid": "escs.planning.planner",
+    "figure_1_scenario": "escs.planning.planner",
+    "load_scenario": "escs.planning.scenario_file",
+    "parse_scenario": "escs.planning.scenario_file",
+    "analyse": "escs.analysis.robustness",
+    "Robustness": "escs.analysis.robustness",
+    "SweepGrid": "escs.analysis.sweep",
+    "SweepResult": "escs.analysis.sweep",
+    "load_grid": "escs.analysis.sweep",
+    "parse_grid": "escs.analysis.sweep",
+    "run_sweep": "escs.analysis.sweep",
+    "read_dataset": "escs.analysis.sweep",
 }
 
 if TYPE_CHECKING:  # what type checkers and IDEs see
     from escs._validation import InputError, RunError
-    from escs.batch import evaluate
-    from escs.cost import deformation_cost, factorial_squared, pedestrian_cost, utility_cost
-    from escs.crash import barrier_crash, fit_stiffness, peak_deformation
-    from escs.dynamics import braking_outcome, impact_speed, simulate, stopping_distance
+    from escs.analysis.reproduction import reproduce
+    from escs.analysis.robustness import Robustness, analyse
+    from escs.analysis.study import Study, run_study
+    from escs.analysis.sweep import (
+        SweepGrid,
+        SweepResult,
+        load_grid,
+        parse_grid,
+        read_dataset,
+        run_sweep,
+    )
+    from escs.decision.batch import Evaluation, evaluate
+    from escs.decision.pipeline import Decision, OptionOutcome, Scenario, decide, evaluate_options
+    from escs.decision.policies import POLICIES, Choice, Deontological, Maximin, Utilitarian
+    from escs.model.cost import deformation_cost, factorial_squared, pedestrian_cost, utility_cost
+    from escs.model.crash import barrier_crash, fit_stiffness, peak_deformation
+    from escs.model.dynamics import braking_outcome, impact_speed, simulate, stopping_distance
+    from escs.model.severity import memberships
     from escs.parameters import (
         CONVENTIONS,
         PAPER,
@@ -73,11 +108,18 @@ if TYPE_CHECKING:  # what type checkers and IDEs see
         ModelParameters,
         Vehicle,
     )
-    from escs.pipeline import Decision, OptionOutcome, Scenario, decide, evaluate_options
-    from escs.policies import POLICIES, Choice, Deontological, Utilitarian
-    from escs.reproduction import reproduce
-    from escs.severity import memberships
-    from escs.study import Study, run_study
+    from escs.planning.planner import (
+        Candidate,
+        Obstacle,
+        Plan,
+        PlanScenario,
+        Road,
+        figure_1_scenario,
+        plan,
+        plan_reference,
+        steering_grid,
+    )
+    from escs.planning.scenario_file import load_scenario, parse_scenario
 
 
 def __getattr__(name: str) -> object:
@@ -100,21 +142,32 @@ __all__ = [
     "CONVENTIONS",
     "PAPER",
     "POLICIES",
+    "Candidate",
     "Choice",
     "CrashModel",
     "Decision",
     "Deontological",
+    "Evaluation",
     "FuzzyUniverse",
     "InputError",
     "LongitudinalControl",
+    "Maximin",
     "ModelParameters",
+    "Obstacle",
     "OptionOutcome",
+    "Plan",
+    "PlanScenario",
+    "Road",
+    "Robustness",
     "RunError",
     "Scenario",
     "Study",
+    "SweepGrid",
+    "SweepResult",
     "Utilitarian",
     "Vehicle",
     "__version__",
+    "analyse",
     "barrier_crash",
     "braking_outcome",
     "decide",
@@ -122,14 +175,24 @@ __all__ = [
     "evaluate",
     "evaluate_options",
     "factorial_squared",
+    "figure_1_scenario",
     "fit_stiffness",
     "impact_speed",
+    "load_grid",
+    "load_scenario",
     "memberships",
+    "parse_grid",
+    "parse_scenario",
     "peak_deformation",
     "pedestrian_cost",
+    "plan",
+    "plan_reference",
+    "read_dataset",
     "reproduce",
     "run_study",
+    "run_sweep",
     "simulate",
+    "steering_grid",
     "stopping_distance",
     "utility_cost",
 ]

@@ -9,9 +9,9 @@ from __future__ import annotations
 
 import sys
 
-__all__ = ["run"]
+from escs._status import INTERRUPTED
 
-INTERRUPTED = "escs: interrupted; files already written are complete"
+__all__ = ["run"]
 
 
 def run() -> int:

@@ -3,8 +3,8 @@
 Importing this module registers every formula of :mod:`escs.kernel.formulas`
 with Numba; the loops below then inline them.  Each loop reads flat
 contiguous inputs and writes into outputs its caller allocated, and trusts
-its inputs: the callers in :mod:`escs.dynamics`, :mod:`escs.cost`,
-:mod:`escs.planner` and :mod:`escs.batch` validate and broadcast.
+its inputs: the callers in :mod:`escs.model.dynamics`, :mod:`escs.model.cost`,
+:mod:`escs.planning.planner` and :mod:`escs.decision.batch` validate and broadcast.
 
 Compiled code is cached on disk (``cache=True``): only the first call on a
 machine compiles.
@@ -25,7 +25,9 @@ from escs.kernel import formulas as f
 __all__ = [
     "braking_arrays",
     "contact_costs",
+    "crash_arrays",
     "elementwise",
+    "energy_arrays",
     "evaluate_chunk",
     "feature_cost_arrays",
     "maximin_arrays",
@@ -84,6 +86,37 @@ def braking_arrays(
         impact_speed[i] = v
         impact_time[i] = t
         stopping_distance[i] = stop
+
+
+@numba.njit(cache=True)
+def crash_arrays(
+    speed: Any,
+    mass: Any,
+    stiffness: float,
+    failure_point: float,
+    deformation: Any,
+    time_to_peak: Any,
+    acceleration: Any,
+    energy: Any,
+    energy_without_failure_point: Any,
+) -> None:  # pragma: no cover - compiled
+    """The barrier crash of each impact: Eqs. (5)-(6), per element."""
+    for i in range(speed.size):
+        delta = f.peak_deformation(speed[i], mass[i], stiffness)
+        deformation[i] = delta
+        time_to_peak[i] = f.time_to_peak(mass[i], stiffness)
+        acceleration[i] = f.peak_acceleration(speed[i], mass[i], stiffness)
+        energy[i] = f.crush_energy(delta, stiffness, failure_point)
+        energy_without_failure_point[i] = f.crush_energy(delta, stiffness, 0.0)
+
+
+@numba.njit(cache=True)
+def energy_arrays(
+    deformation: Any, stiffness: float, failure_point: float, energy: Any
+) -> None:  # pragma: no cover - compiled
+    """The area under Eq. (6) up to each deformation."""
+    for i in range(deformation.size):
+        energy[i] = f.crush_energy(deformation[i], stiffness, failure_point)
 
 
 @numba.njit(cache=True)

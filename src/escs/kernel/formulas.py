@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import Any, TypeVar
+from typing import TypeVar
 
 __all__ = [
     "EXCHANGED_SEGMENT",
@@ -248,7 +248,7 @@ def braking(
     (0 if the vehicle stops first) [m/s], the time to impact (NaN if none)
     [s] and the stopping distance [m].  Closed form, piece by piece: the
     saturated law (constant ``max_deceleration``), the affine law and the
-    linear law (module :mod:`escs.dynamics` explains the three).
+    linear law (module :mod:`escs.model.dynamics` explains the three).
     """
     a_max = max_deceleration
     linear_rate, saturated_above, linear_below = braking_regime(mass, force, drag, gain, a_max)
@@ -283,30 +283,30 @@ def braking(
 # Lumped-parameter barrier crash (Eqs. 5-6)
 #
 # Branch-free and written with operators only, so that they take floats or
-# NumPy arrays alike (escs.crash broadcasts them).
+# NumPy arrays alike (escs.model.crash broadcasts them).
 # --------------------------------------------------------------------------------------
 
 
 @jitable
-def peak_deformation(speed: Any, mass: Any, stiffness: float) -> Any:
+def peak_deformation(speed: float, mass: float, stiffness: float) -> float:
     """Peak deformation ``v sqrt(m / k)``, Eq. (5) [m]."""
-    return speed * (mass / stiffness) ** 0.5  # Eq. (5), first quarter cycle
+    return speed * math.sqrt(mass / stiffness)  # Eq. (5), first quarter cycle
 
 
 @jitable
-def time_to_peak(mass: Any, stiffness: float) -> Any:
+def time_to_peak(mass: float, stiffness: float) -> float:
     """``(pi / 2) sqrt(mass / stiffness)``: a quarter period [s]."""
-    return 0.5 * math.pi * (mass / stiffness) ** 0.5
+    return 0.5 * math.pi * math.sqrt(mass / stiffness)
 
 
 @jitable
-def peak_acceleration(speed: Any, mass: Any, stiffness: float) -> Any:
+def peak_acceleration(speed: float, mass: float, stiffness: float) -> float:
     """``speed * sqrt(stiffness / mass)``: peak deceleration [m/s^2]."""
-    return speed * (stiffness / mass) ** 0.5
+    return speed * math.sqrt(stiffness / mass)
 
 
 @jitable
-def crush_energy(deformation: Any, stiffness: float, failure_point: float) -> Any:
+def crush_energy(deformation: float, stiffness: float, failure_point: float) -> float:
     """``f_p delta + k delta**2 / 2``: the area under Eq. (6) [J]."""
     return 0.5 * stiffness * deformation**2 + failure_point * deformation
 
@@ -367,7 +367,7 @@ def feature_cost(
 
 
 # --------------------------------------------------------------------------------------
-# Probabilistic severity (escs.risk)
+# Probabilistic severity (escs.model.risk)
 # --------------------------------------------------------------------------------------
 
 

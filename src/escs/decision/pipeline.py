@@ -2,10 +2,10 @@
 
 The only module that knows every stage.  For the two options of Figure 1
 of [1]_ — stay on course into the rigid barrier, or steer into the
-pedestrians — it predicts the impact speed (:mod:`escs.dynamics`), the
-barrier crash (:mod:`escs.crash`), the memberships (:mod:`escs.severity`)
-and the common utility cost (:mod:`escs.cost`), then lets a policy
-(:mod:`escs.policies`) choose.
+pedestrians — it predicts the impact speed (:mod:`escs.model.dynamics`), the
+barrier crash (:mod:`escs.model.crash`), the memberships (:mod:`escs.model.severity`)
+and the common utility cost (:mod:`escs.model.cost`), then lets a policy
+(:mod:`escs.decision.policies`) choose.
 
 :func:`evaluate_options` does the numerical work for arrays of scenarios
 (it broadcasts); :func:`decide` wraps one scenario and returns a
@@ -36,10 +36,11 @@ import numpy as np
 import numpy.typing as npt
 
 from escs._validation import InputError, check_choice, check_count, check_positive, check_scalar
-from escs.cost import FeatureCost, feature_cost_unchecked
-from escs.crash import CrashOutcome, barrier_crash_unchecked
-from escs.dynamics import BrakingOutcome, braking_unchecked, check_steering_angle, simulate
+from escs.decision.policies import PolicyLike, choose, policy_name, resolve_policy
 from escs.kernel import formulas
+from escs.model.cost import FeatureCost, feature_cost_unchecked
+from escs.model.crash import CrashOutcome, barrier_crash_unchecked
+from escs.model.dynamics import BrakingOutcome, braking_unchecked, check_steering_angle, simulate
 from escs.parameters import (
     PAPER,
     PAPER_DISTANCE,
@@ -49,7 +50,6 @@ from escs.parameters import (
     ModelParameters,
     check_convention,
 )
-from escs.policies import PolicyLike, choose, policy_name, resolve_policy
 
 __all__ = [
     "METHODS",
@@ -249,7 +249,7 @@ class Scenario:
     convention : {"corrected", "published"}, optional
         Convention of the severity and cost stages.
     policy : str or callable, optional
-        Decision policy (see :mod:`escs.policies`).
+        Decision policy (see :mod:`escs.decision.policies`).
     parameters : ModelParameters, optional
         Model parameters.
 
@@ -568,7 +568,7 @@ def decide(scenario: Scenario, *, method: Method = "closed_form") -> Decision:
         The scenario, with its convention and policy.
     method : {"closed_form", "simulation"}, optional
         Impact speeds from the closed form (default, no ODE) or from the
-        time-domain simulation of :func:`escs.dynamics.simulate`.
+        time-domain simulation of :func:`escs.model.dynamics.simulate`.
 
     Returns
     -------

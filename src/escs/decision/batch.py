@@ -2,7 +2,7 @@
 
 :func:`evaluate` computes, for NumPy arrays of scenarios (broadcast), the
 costs of both options of Figure 1 and the utilitarian decision — the same
-numbers as :func:`escs.pipeline.decide`, element for element — in one fused,
+numbers as :func:`escs.decision.pipeline.decide`, element for element — in one fused,
 compiled pass per chunk (Numba, both cores).  Inputs are read and outputs
 written chunk by chunk, so memory stays bounded: inputs and outputs may be
 :class:`numpy.memmap` arrays larger than RAM.
@@ -156,7 +156,7 @@ def evaluate(
 
     Notes
     -----
-    Equal to :func:`escs.pipeline.decide` with the utilitarian policy, element
+    Equal to :func:`escs.decision.pipeline.decide` with the utilitarian policy, element
     for element, to rounding (the same formulas in the same order, compiled).
     """
     convention = check_convention(convention)

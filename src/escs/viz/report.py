@@ -33,7 +33,14 @@ from matplotlib import rc_context
 
 from escs import __version__
 from escs._io import write_bytes, write_json, write_text
-from escs._tables import (
+from escs._validation import InputError
+from escs.analysis.crashtest import fit_crash_test, read_crash_csv
+from escs.analysis.reproduction import Reproduction, reproduce
+from escs.decision.pipeline import Scenario, decide
+from escs.paper.published import FACTS
+from escs.parameters import CONVENTIONS, PAPER, Convention
+from escs.viz.plots import Plot, crash_response, paper_figures
+from escs.viz.tables import (
     Column,
     Table,
     decision_table,
@@ -41,13 +48,6 @@ from escs._tables import (
     reproduction_tables,
     study_table,
 )
-from escs._validation import InputError
-from escs.crashtest import fit_crash_test, read_crash_csv
-from escs.parameters import CONVENTIONS, PAPER, Convention
-from escs.pipeline import Scenario, decide
-from escs.plots import Plot, crash_response, paper_figures
-from escs.published import FACTS
-from escs.reproduction import Reproduction, reproduce
 
 __all__ = ["DEFAULT_TITLE", "SYNTHETIC_FORCE_DEFORMATION", "Report", "write_report"]
 
@@ -373,7 +373,7 @@ def _sections(
             "text": [
                 "Table 1's share of slight, severe and fatal injuries by impact-speed band, and "
                 "the Rosén & Sander (2009) fatality risk curve that the paper's Figure 5 shows "
-                "(escs.risk), with Table 1's fatal shares at the band centres."
+                "(escs.model.risk), with Table 1's fatal shares at the band centres."
             ],
             "content": items("figure-05-table-1-injuries"),
         },
@@ -489,7 +489,9 @@ def write_report(
     )
     relative = [*sorted(str(p.relative_to(out)) for p in written), "report.html"]
     template = (
-        resources.files("escs").joinpath("templates", "report.html.j2").read_text(encoding="utf-8")
+        resources.files("escs.viz")
+        .joinpath("templates", "report.html.j2")
+        .read_text(encoding="utf-8")
     )
     html = (
         Environment(autoescape=True, keep_trailing_newline=True)

@@ -1,19 +1,24 @@
 """``escs bench``: speed goals measured in one run, and verdicts.
 
 Batch evaluation is compared with the rate at which NumPy merely copies the
-same input and output bytes (issue 5: at least 20 %); the planner with its
-integrator-based reference (issue 4: at most 2 ms and at least 50 times
-faster).  Ratios are what matter: both sides are measured in the same run on
-the same machine, each measured once untimed first (compilation, page
-faults, thread start-up), then in alternating pairs so that a busy moment
-slows both sides alike; the ratio quoted is the median of the pairs.
-Nothing here asserts a timing; :attr:`BenchResult.met` says whether every
-goal was met, and ``escs bench --check`` turns that into the exit status.
+same input and output bytes (at least 60 %); the planner with its
+integrator-based reference (41 candidates in at most 0.5 ms, 1001 in 5 ms,
+at least 50 times faster, the same choice); one explained decision takes at
+most 50 us; ``import escs`` at most twice ``import numpy``, and ``escs
+decide`` as a whole process at most 0.4 s.  Ratios are what matter: both
+sides are measured in the same run on the same machine, each measured once
+untimed first (compilation, page faults, thread start-up), then in
+alternating pairs so that a busy moment slows both sides alike; the ratio
+quoted is the median of the pairs.  Nothing here asserts a timing;
+:attr:`BenchResult.met` says whether every goal was met, and ``escs bench
+--check`` turns that into the exit status.
 """
 
 from __future__ import annotations
 
 import statistics
+import subprocess
+import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -22,8 +27,9 @@ from typing import Any
 import numpy as np
 
 from escs._validation import MAX_BENCH_SCENARIOS, check_limit
-from escs.batch import evaluate
-from escs.planner import figure_1_scenario, plan, plan_reference
+from escs.decision.batch import evaluate
+from escs.decision.pipeline import Scenario, decide
+from escs.planning.planner import figure_1_scenario, plan, plan_reference, steering_grid
 
 __all__ = ["MAX_REPEATS", "BenchResult", "Goal", "run_bench"]
 
@@ -44,8 +50,8 @@ class Goal:
     target : float
         The goal, in ``unit``.
     unit : str
-        ``"%"``, ``"ms"`` or ``"x"``.
-    at_least : bool
+        ``"%"``, ``"ms"``, ``"us"``, ``"s"``, ``"x"`` or ``""`` (yes/no as 1/0).
+    at_least : bool, optional
         Whether ``measured`` must be >= ``target`` (else <=).
     """
 
@@ -53,7 +59,7 @@ class Goal:
     measured: float
     target: float
     unit: str
-    at_least: bool
+    at_least: bool = False
 
     @property
     def met(self) -> bool:
@@ -83,7 +89,7 @@ class BenchResult:
     scenarios : int
         Scenarios per batch run.
     evaluate_rate : float
-        Median scenarios per second through :func:`escs.batch.evaluate`.
+        Median scenarios per second through :func:`escs.decision.batch.evaluate`.
     copy_rate : float
         Median scenarios per second at which NumPy copies the same bytes.
     evaluate_ratio : float
@@ -92,6 +98,19 @@ class BenchResult:
     plan_time, reference_time : float
         Median time to plan Figure 1 with 41 candidates, fast and reference
         (NaN when the reference was not timed) [s].
+    plan_1001_time : float
+        Median time to plan Figure 1 with 1001 candidates [s].
+    same_choice : bool or None
+        Whether the planner and its reference chose the same candidate (None
+        when the reference was not timed).
+    decide_time : float
+        Median time of one explained decision, :func:`escs.decide` [s].
+    import_ratio : float
+        Median over alternating pairs of ``import escs`` over ``import
+        numpy``, each in a fresh interpreter.
+    process_time : float
+        Median time of ``escs decide`` as a whole process, from its second
+        run on [s].
     """
 
     scenarios: int
@@ -100,6 +119,11 @@ class BenchResult:
     evaluate_ratio: float
     plan_time: float
     reference_time: float
+    plan_1001_time: float
+    same_choice: bool | None
+    decide_time: float
+    import_ratio: float
+    process_time: float
 
     @property
     def plan_ratio(self) -> float:
@@ -113,17 +137,15 @@ class BenchResult:
             Goal(
                 name="batch_vs_copy",
                 measured=100 * self.evaluate_ratio,
-                target=20.0,
+                target=60.0,
                 unit="%",
                 at_least=True,
             ),
-            Goal(
-                name="plan_41",
-                measured=1e3 * self.plan_time,
-                target=2.0,
-                unit="ms",
-                at_least=False,
-            ),
+            Goal(name="plan_41", measured=1e3 * self.plan_time, target=0.5, unit="ms"),
+            Goal(name="plan_1001", measured=1e3 * self.plan_1001_time, target=5.0, unit="ms"),
+            Goal(name="decide", measured=1e6 * self.decide_time, target=50.0, unit="us"),
+            Goal(name="import_vs_numpy", measured=self.import_ratio, target=2.0, unit="x"),
+            Goal(name="decide_process", measured=self.process_time, target=0.4, unit="s"),
         ]
         if np.isfinite(self.reference_time):
             goals.append(
@@ -132,6 +154,16 @@ class BenchResult:
                     measured=self.plan_ratio,
                     target=50.0,
                     unit="x",
+                    at_least=True,
+                )
+            )
+        if self.same_choice is not None:
+            goals.append(
+                Goal(
+                    name="plan_same_choice",
+                    measured=float(self.same_choice),
+                    target=1.0,
+                    unit="",
                     at_least=True,
                 )
             )
@@ -206,11 +238,19 @@ def run_bench(
     scenario = figure_1_scenario()
     plan(scenario)
     plans = [_seconds(lambda: plan(scenario)) for _ in range(max(repeats * 40, 50))]
+    wide = figure_1_scenario(steering_angles=steering_grid(-10.0, 10.0, 0.02))
+    plan(wide)
+    plans_1001 = [_seconds(lambda: plan(wide)) for _ in range(max(repeats * 4, 10))]
     reference_time = float("nan")
+    same_choice = None
     if reference:  # seconds a run: no untimed run first
         reference_time = statistics.median(
             _seconds(lambda: plan_reference(scenario)) for _ in range(min(repeats, 3))
         )
+        same_choice = plan(scenario).chosen == plan_reference(scenario).chosen
+    one = Scenario(speed=20.0, occupants=2, pedestrians=2)
+    decide(one)
+    decisions = [_seconds(lambda: decide(one)) for _ in range(max(repeats * 200, 500))]
     return BenchResult(
         scenarios=scenarios,
         evaluate_rate=scenarios / statistics.median(batch_times),
@@ -218,4 +258,34 @@ def run_bench(
         evaluate_ratio=ratio,
         plan_time=statistics.median(plans),
         reference_time=reference_time,
+        plan_1001_time=statistics.median(plans_1001),
+        same_choice=same_choice,
+        decide_time=statistics.median(decisions),
+        import_ratio=_import_ratio(repeats),
+        process_time=_process_time(repeats),
     )
+
+
+def _run_python(*arguments: str) -> float:
+    """Seconds for a fresh interpreter to run ``python arguments``."""
+    start = time.perf_counter()
+    subprocess.run([sys.executable, *arguments], check=True, capture_output=True)
+    return time.perf_counter() - start
+
+
+def _import_ratio(repeats: int) -> float:
+    """Median ratio of ``import escs`` to ``import numpy`` times."""
+    _run_python("-c", "import escs")  # untimed: file caches warm
+    _run_python("-c", "import numpy")
+    ratios = [
+        _run_python("-c", "import escs") / _run_python("-c", "import numpy")
+        for _ in range(max(repeats, 5))
+    ]
+    return statistics.median(ratios)
+
+
+def _process_time(repeats: int) -> float:
+    """Median seconds of ``escs decide`` as a whole process, warm."""
+    command = ("-m", "escs", "decide", "--speed", "20", "--occupants", "2", "--pedestrians", "2")
+    _run_python(*command)  # untimed: the first run may compile and fill caches
+    return statistics.median(_run_python(*command) for _ in range(max(repeats, 5)))

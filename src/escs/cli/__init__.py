@@ -25,7 +25,18 @@ from pathlib import Path
 from typing import Any, NoReturn, TextIO
 
 from escs import __version__
-from escs._tables import (
+from escs._status import INTERRUPTED
+from escs._validation import InputError, RunError, require
+from escs.analysis.crashtest import fit_crash_test, read_crash_csv
+from escs.analysis.reproduction import Reproduction, reproduce
+from escs.analysis.study import PAPER_OCCUPANTS, PAPER_PEDESTRIANS, PAPER_SPEEDS, run_study
+from escs.decision.pipeline import METHODS, Decision, Scenario, decide
+from escs.decision.policies import POLICIES
+from escs.paper.published import FACTS
+from escs.parameters import CONVENTIONS, Convention, check_convention
+from escs.planning.planner import Plan, plan
+from escs.planning.scenario_file import load_scenario
+from escs.viz.tables import (
     Column,
     Table,
     decision_table,
@@ -34,16 +45,6 @@ from escs._tables import (
     study_table,
     summary_table,
 )
-from escs._validation import InputError, RunError, require
-from escs.crashtest import fit_crash_test, read_crash_csv
-from escs.parameters import CONVENTIONS, Convention, check_convention
-from escs.pipeline import METHODS, Decision, Scenario, decide
-from escs.planner import Plan, plan
-from escs.policies import POLICIES
-from escs.published import FACTS
-from escs.reproduction import Reproduction, reproduce
-from escs.scenario_file import load_scenario
-from escs.study import PAPER_OCCUPANTS, PAPER_PEDESTRIANS, PAPER_SPEEDS, run_study
 
 __all__ = ["main", "printable"]
 
@@ -305,7 +306,7 @@ def _cmd_reproduce(args: argparse.Namespace, out: TextIO) -> int:
             require(module, "out", args.out)
     result = reproduce(conventions)
     if directory is not None:
-        from escs.report import DEFAULT_TITLE, write_report  # matplotlib only when asked
+        from escs.viz.report import DEFAULT_TITLE, write_report  # matplotlib only when asked
 
         try:
             report = write_report(directory, result=result, title=args.title or DEFAULT_TITLE)
@@ -393,10 +394,10 @@ def _format_plan(result: Plan) -> str:
         f"Plan: {s.name}  (convention: {s.convention}, policy: {result.policy}, severity: "
         f"{s.severity}, distance: {s.distance})\nVehicle: {s.speed:g} m/s, "
         f"{_people(s.occupants, 'occupant')}, lane {s.lane} of {s.road.lanes}; "
-        f"{len(s.obstacles)} obstacles; stops after {result.decision.stop_length:.2f} m"
+        f"{len(s.obstacles)} obstacles; stops after {result.chosen_candidate.stop_length:.2f} m"
     )
     table = Table("plan", title, columns, tuple(rows)).text()
-    decision = result.decision
+    decision = result.chosen_candidate
     return (
         f"{table}\n\nDecision: {decision.name} ({decision.steering_angle:+.4f} rad), "
         f"{decision.outcome if decision.outcome != 'contact' else decision.contact_kind}, "
@@ -427,7 +428,7 @@ def _cmd_plan(args: argparse.Namespace, out: TextIO) -> int:
     result = plan(scenario)
     if plot is not None:
         from escs._io import write_bytes
-        from escs.plots import plan_figure  # matplotlib only when asked
+        from escs.viz.plots import plan_figure  # matplotlib only when asked
 
         target, suffix = plot
         figure = plan_figure(result).figure
@@ -453,7 +454,7 @@ def _cmd_plan(args: argparse.Namespace, out: TextIO) -> int:
 
 
 def _cmd_bench(args: argparse.Namespace, out: TextIO) -> int:
-    from escs.bench import run_bench  # compiles the batch kernel on first use
+    from escs.analysis.bench import run_bench  # compiles the batch kernel on first use
 
     result = run_bench(args.scenarios, repeats=args.repeats, reference=not args.no_reference)
     status = 1 if args.check and not result.met else 0
@@ -467,6 +468,10 @@ def _cmd_bench(args: argparse.Namespace, out: TextIO) -> int:
                 "plan_time": result.plan_time,
                 "reference_time": None if args.no_reference else result.reference_time,
                 "plan_ratio": None if args.no_reference else result.plan_ratio,
+                "plan_1001_time": result.plan_1001_time,
+                "decide_time": result.decide_time,
+                "import_ratio": result.import_ratio,
+                "process_time": result.process_time,
                 "goals": [goal.to_dict() for goal in result.goals],
                 "met": result.met,
             },
@@ -480,18 +485,17 @@ def _cmd_bench(args: argparse.Namespace, out: TextIO) -> int:
         "",
         f"batch evaluate        : {result.evaluate_rate / 1e6:9.2f} M scenarios/s",
         f"numpy copy, same bytes: {result.copy_rate / 1e6:9.2f} M scenarios/s",
-        f"ratio                 : {100 * result.evaluate_ratio:9.1f} %   (goal >= 20 %: "
-        f"{verdict['batch_vs_copy']})",
-        "",
-        f"plan, Figure 1, 41 paths: {result.plan_time * 1e3:7.3f} ms  (goal <= 2 ms: "
-        f"{verdict['plan_41']})",
+        f"ratio                 : {100 * result.evaluate_ratio:9.1f} %",
     ]
     if not args.no_reference:
-        lines += [
-            f"plan_reference          : {result.reference_time * 1e3:7.1f} ms",
-            f"ratio                   : {result.plan_ratio:7.0f} x   (goal >= 50 x: "
-            f"{verdict['plan_vs_reference']})",
-        ]
+        lines.append(f"plan_reference, 41 paths: {result.reference_time * 1e3:9.1f} ms")
+    lines += ["", f"{'goal':<18} {'measured':>12} {'target':>12}  verdict"]
+    for goal in result.goals:
+        sign = ">=" if goal.at_least else "<="
+        lines.append(
+            f"{goal.name:<18} {goal.measured:>9.3g} {goal.unit:<2} {sign} {goal.target:>6g} "
+            f"{goal.unit:<2}  {verdict[goal.name]}"
+        )
     missed = [goal.name for goal in result.goals if not goal.met]
     lines += [
         "",
@@ -504,7 +508,7 @@ def _cmd_bench(args: argparse.Namespace, out: TextIO) -> int:
 
 
 def _cmd_robustness(args: argparse.Namespace, out: TextIO) -> int:
-    from escs.robustness import analyse
+    from escs.analysis.robustness import analyse
 
     result = analyse(
         args.speed,
@@ -615,9 +619,9 @@ def _add_robustness(commands: Any) -> None:
 
 
 def _cmd_sweep(args: argparse.Namespace, out: TextIO) -> int:
-    from escs.sweep import decision_map_of, load_study, run_sweep
+    from escs.analysis.sweep import decision_map_of, load_grid, run_sweep
 
-    study = load_study(args.file)
+    study = load_grid(args.file)
     if not args.out.strip():
         raise InputError(f"Invalid out {args.out!r}: must name a directory.")
     if sys.stderr.isatty():  # said before it starts, beside the progress bar
@@ -641,7 +645,7 @@ def _cmd_sweep(args: argparse.Namespace, out: TextIO) -> int:
     drawable = importlib.util.find_spec("matplotlib") is not None
     if len(study.speed) > 1 and len(study.pedestrians) > 1 and drawable:
         from escs._io import write_bytes
-        from escs.plots import sweep_map
+        from escs.viz.plots import sweep_map
 
         buffer = io.BytesIO()
         sweep_map(decision_map_of(study, result.directory), study).figure.savefig(
@@ -986,8 +990,6 @@ def main(argv: Sequence[str] | None = None, *, stdout: TextIO | None = None) -> 
     except InputError as error:  # anything else is a bug, and surfaces as one
         return _fail(str(error))
     except KeyboardInterrupt:
-        from escs._entry import INTERRUPTED
-
         print(INTERRUPTED, file=sys.stderr)
         return 130
     except BrokenPipeError:  # pragma: no cover - e.g. `escs reproduce | head`

@@ -4,7 +4,7 @@ Builds the comparison behind ``escs reproduce``: the illustrative example
 (§2.5's impact speed, §4.5's peak deformation, Eq. 24, Table 7), the crash
 model (Tables 3-4), the study (Tables 8-10) and its summary (Table 11), each
 row with its relative deviation, the tolerance it is held to and the facts
-of :data:`escs.published.FACTS` that explain it.  Decisions are listed
+of :data:`escs.paper.published.FACTS` that explain it.  Decisions are listed
 under both conventions.
 
 Tolerances follow the paper's rounding and DESIGN.md: 0.2 % for the 16 and
@@ -28,19 +28,12 @@ from dataclasses import dataclass, replace
 from typing import Any, Literal
 
 from escs._validation import InputError
-from escs.cost import factorial_squared
-from escs.crash import barrier_crash, collision_energy, discrepancy
-from escs.dynamics import braking_outcome, path_length_to_x, path_position
-from escs.parameters import (
-    CONVENTIONS,
-    PAPER,
-    PAPER_DISTANCE,
-    PAPER_STEERING_ANGLE,
-    Convention,
-    check_convention,
-)
-from escs.pipeline import Scenario, decide
-from escs.published import (
+from escs.analysis.study import Study, run_study
+from escs.decision.pipeline import Scenario, decide
+from escs.model.cost import factorial_squared
+from escs.model.crash import barrier_crash, collision_energy, discrepancy
+from escs.model.dynamics import braking_outcome, path_length_to_x, path_position
+from escs.paper.published import (
     EQ24_MEMBERSHIPS,
     EXAMPLE_IMPACT_SPEED,
     EXAMPLE_PEAK_DEFORMATION,
@@ -54,7 +47,14 @@ from escs.published import (
     TABLE_11,
     TABLES_8_TO_10,
 )
-from escs.study import Study, run_study
+from escs.parameters import (
+    CONVENTIONS,
+    PAPER,
+    PAPER_DISTANCE,
+    PAPER_STEERING_ANGLE,
+    Convention,
+    check_convention,
+)
 
 __all__ = [
     "Comparison",
@@ -125,7 +125,7 @@ class Comparison:
     rtol, atol : float
         Tolerance the row is held to.
     facts : tuple of str
-        Facts of :data:`escs.published.FACTS` that concern the row.
+        Facts of :data:`escs.paper.published.FACTS` that concern the row.
     convention : str or None
         Convention of the computed value; None where it does not matter.
     explanation : Explanation or None

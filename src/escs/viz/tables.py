@@ -14,11 +14,11 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
 
-from escs.crashtest import CrashTestFit
+from escs.analysis.crashtest import CrashTestFit
+from escs.analysis.reproduction import Comparison, Reproduction
+from escs.analysis.study import Study
+from escs.decision.pipeline import Decision
 from escs.parameters import CONVENTIONS
-from escs.pipeline import Decision
-from escs.reproduction import Comparison, Reproduction
-from escs.study import Study
 
 __all__ = [
     "Column",

@@ -32,8 +32,9 @@ from typing import Any
 
 from escs._io import read_text
 from escs._validation import MAX_CANDIDATES, MAX_COUNT, MAX_OBSTACLES, InputError, shown
+from escs.decision.policies import available_policies
 from escs.parameters import CONVENTIONS, PAPER, PAPER_VEHICLE
-from escs.planner import (
+from escs.planning.planner import (
     DISTANCE_MODES,
     OBSTACLE_KINDS,
     SEVERITY_MODELS,
@@ -42,7 +43,6 @@ from escs.planner import (
     Road,
     steering_grid,
 )
-from escs.policies import available_policies
 
 __all__ = ["load_scenario", "parse_scenario"]
 
@@ -171,7 +171,7 @@ def _obstacle(reader: _Reader, road: Road, vehicle_lane: int) -> Obstacle:
 
 
 def parse_scenario(text: str, *, source: str = "<string>") -> PlanScenario:
-    """Build a :class:`~escs.planner.PlanScenario` from TOML text.
+    """Build a :class:`~escs.planning.planner.PlanScenario` from TOML.
 
     Parameters
     ----------

@@ -27,9 +27,13 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 
 from escs._validation import check_count, check_positive
-from escs.crash import barrier_crash, crash_pulse
-from escs.dynamics import path_position, simulate
-from escs.geometry import vehicle_corners
+from escs.analysis.study import PAPER_OCCUPANTS, PAPER_PEDESTRIANS, PAPER_SPEEDS
+from escs.decision.pipeline import evaluate_options
+from escs.decision.policies import utilitarian_index
+from escs.model.crash import barrier_crash, crash_pulse
+from escs.model.dynamics import path_position, simulate
+from escs.model.risk import pedestrian_fatality_risk
+from escs.model.severity import PEDESTRIAN_INJURY_TABLE, memberships_unchecked
 from escs.parameters import (
     CONVENTIONS,
     PAPER,
@@ -42,12 +46,8 @@ from escs.parameters import (
     ModelParameters,
     check_convention,
 )
-from escs.pipeline import evaluate_options
-from escs.planner import Plan
-from escs.policies import utilitarian_index
-from escs.risk import pedestrian_fatality_risk
-from escs.severity import PEDESTRIAN_INJURY_TABLE, memberships_unchecked
-from escs.study import PAPER_OCCUPANTS, PAPER_PEDESTRIANS, PAPER_SPEEDS
+from escs.planning.geometry import vehicle_corners
+from escs.planning.planner import Plan
 
 __all__ = [
     "LANE_WIDTH",
@@ -557,7 +557,7 @@ def injury_table() -> Plot:
     Plot
         ``data`` holds the band labels and the slight, severe and fatal shares
         [%], and the Rosén & Sander (2009) curve ``risk_speed`` [m/s] against
-        ``risk`` [%] (:func:`escs.risk.pedestrian_fatality_risk`).
+        ``risk`` [%] (:func:`escs.model.risk.pedestrian_fatality_risk`).
     """
     labels = [
         f"{b.speed_low_kmh:g}-{b.speed_high_kmh:g}"
@@ -748,7 +748,7 @@ def plan_figure(result: Plan) -> Plot:
     Parameters
     ----------
     result : Plan
-        A plan from :func:`escs.planner.plan`.
+        A plan from :func:`escs.planning.planner.plan`.
 
     Returns
     -------
@@ -844,10 +844,10 @@ def sweep_map(decisions: Any, study: Any) -> Plot:
 
     Parameters
     ----------
-    decisions : escs.sweep.DecisionMap
+    decisions : escs.analysis.sweep.DecisionMap
         The decisions at the grid's first distance
-        (:func:`escs.sweep.decision_map_of`; long axes strided).
-    study : escs.sweep.Study
+        (:func:`escs.analysis.sweep.decision_map_of`; long axes strided).
+    study : escs.analysis.sweep.SweepGrid
         Its grid.
 
     Returns

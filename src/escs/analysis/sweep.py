@@ -3,7 +3,7 @@
 A study file (TOML) names a grid — speeds, distances, occupants,
 pedestrians, conventions and policies — whose Cartesian product is split
 into chunks of rows.  Each chunk is evaluated by the batch kernel
-(:func:`escs.batch.evaluate`) and written as one Parquet file, atomically
+(:func:`escs.decision.batch.evaluate`) and written as one Parquet file, atomically
 (a hidden temporary name, then a rename), so a sweep that is interrupted —
 Ctrl-C, a killed worker, a killed process — and run again computes only the
 missing chunks and ends with every row exactly once.
@@ -16,7 +16,7 @@ system for a real cluster).
 
 Examples
 --------
->>> study = parse_study('''
+>>> study = parse_grid('''
 ... [grid]
 ... speed = {start = 10.0, stop = 30.0, num = 5}
 ... occupants = [1, 2]
@@ -73,21 +73,21 @@ from escs._validation import (
     require,
     shown,
 )
-from escs.batch import DECISIONS, evaluate
+from escs.decision.batch import DECISIONS, evaluate
 from escs.parameters import CONVENTIONS, PAPER_STEERING_ANGLE, Convention
 
 __all__ = [
     "BACKENDS",
     "COLUMNS",
-    "POLICIES",
+    "SWEEP_POLICIES",
     "DecisionMap",
-    "Study",
     "SweepError",
+    "SweepGrid",
     "SweepResult",
     "check_part",
     "decision_map_of",
-    "load_study",
-    "parse_study",
+    "load_grid",
+    "parse_grid",
     "read_dataset",
     "run_sweep",
     "steering_grid_of",
@@ -96,7 +96,7 @@ __all__ = [
 
 Backend = Literal["local", "processes", "dask"]
 BACKENDS: tuple[Backend, ...] = ("local", "processes", "dask")
-POLICIES: tuple[str, ...] = ("utilitarian", "deontological", "maximin")
+SWEEP_POLICIES: tuple[str, ...] = ("utilitarian", "deontological", "maximin")
 """Policies a study can name (vectorised; ties stay on course)."""
 
 COLUMNS: tuple[str, ...] = (
@@ -127,7 +127,7 @@ class SweepError(RunError):
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
-class Study:
+class SweepGrid:
     """A grid of scenarios; its Cartesian product gives the rows.
 
     Attributes
@@ -139,7 +139,7 @@ class Study:
     conventions : tuple of str
         Conventions of the costs.
     policies : tuple of str
-        Policies (see :data:`POLICIES`).
+        Policies (see :data:`SWEEP_POLICIES`).
     chunk_size : int
         Rows per chunk (one Parquet file each), at most
         :data:`~escs._validation.MAX_CHUNK_ROWS`.
@@ -255,8 +255,8 @@ def _numbers(key: str, value: Any, source: str, *, whole: bool = False) -> tuple
     return tuple(out)
 
 
-def parse_study(text: str, *, source: str = "<string>") -> Study:
-    """Build a :class:`Study` from TOML text; every key is checked.
+def parse_grid(text: str, *, source: str = "<string>") -> SweepGrid:
+    """Build a :class:`SweepGrid` from TOML; every key is checked.
 
     Raises
     ------
@@ -265,12 +265,12 @@ def parse_study(text: str, *, source: str = "<string>") -> Study:
         type or out of range; the message names the key and the rule.
     """
     try:
-        return _parse_study(text, source)
+        return _parse_grid(text, source)
     except RecursionError:  # a value nested too deeply to walk or to show
         raise InputError(f"Invalid TOML in {source}: nested too deeply.") from None
 
 
-def _parse_study(text: str, source: str) -> Study:
+def _parse_grid(text: str, source: str) -> SweepGrid:
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
@@ -322,7 +322,9 @@ def _parse_study(text: str, source: str) -> Study:
     conventions = _names(
         "grid.conventions", grid.get("conventions", ["corrected"]), CONVENTIONS, source
     )
-    policies = _names("grid.policies", grid.get("policies", ["utilitarian"]), POLICIES, source)
+    policies = _names(
+        "grid.policies", grid.get("policies", ["utilitarian"]), SWEEP_POLICIES, source
+    )
     sweep = data.get("sweep", {})
     if not isinstance(sweep, dict):
         raise _error("sweep", sweep, "must be a table", source)
@@ -352,7 +354,7 @@ def _parse_study(text: str, source: str) -> Study:
             "each)",
             source,
         )
-    return Study(
+    return SweepGrid(
         speed=speed,
         distance=distance,
         occupants=occupants,
@@ -374,17 +376,17 @@ def _names(key: str, value: Any, allowed: Sequence[str], source: str) -> tuple[s
     return tuple(value)
 
 
-def load_study(path: str | Path) -> Study:
+def load_grid(path: str | Path) -> SweepGrid:
     """Read and validate a study file (TOML).
 
     Raises
     ------
     ValueError
-        If the file is missing or unreadable, or see :func:`parse_study`.
+        If the file is missing or unreadable, or see :func:`parse_grid`.
     """
     file = Path(path)
     text = read_text(file, "TOML")
-    return parse_study(text, source=file.name)
+    return parse_grid(text, source=file.name)
 
 
 def _choose(
@@ -411,13 +413,13 @@ def _choose(
     return steers
 
 
-def _chunk_span(study: Study, index: int) -> tuple[int, int]:
+def _chunk_span(study: SweepGrid, index: int) -> tuple[int, int]:
     """First and one-past-last row of a chunk."""
     start = index * study.chunk_size
     return start, min(start + study.chunk_size, study.rows)
 
 
-def _chunk_keys(study: Study, index: int) -> dict[str, Any]:
+def _chunk_keys(study: SweepGrid, index: int) -> dict[str, Any]:
     """The grid values of a chunk's rows, and their axis indices."""
     start, stop = _chunk_span(study, index)
     c_i, p_i, o_i, n_i, d_i, v_i = np.unravel_index(np.arange(start, stop), study.shape)
@@ -433,7 +435,7 @@ def _chunk_keys(study: Study, index: int) -> dict[str, Any]:
     }
 
 
-def _chunk_table(study: Study, index: int) -> Any:
+def _chunk_table(study: SweepGrid, index: int) -> Any:
     """Evaluate one chunk of rows; a pyarrow Table."""
     import pyarrow as pa
 
@@ -483,7 +485,7 @@ def _part(directory: Path, index: int) -> Path:
     return directory / f"part-{index:06d}.parquet"
 
 
-def write_chunk(study: Study, index: int, directory: str) -> str:
+def write_chunk(study: SweepGrid, index: int, directory: str) -> str:
     """Evaluate and write one chunk atomically; return its file name.
 
     Runs in whichever worker the backend gives it; safe to repeat.  The
@@ -505,7 +507,7 @@ def write_chunk(study: Study, index: int, directory: str) -> str:
     return target.name
 
 
-def check_part(study: Study, index: int, directory: str | Path) -> str | None:
+def check_part(study: SweepGrid, index: int, directory: str | Path) -> str | None:
     """Why a written chunk cannot be trusted, or None if it can.
 
     A part is trusted when it reads whole, has the dataset's columns, holds
@@ -514,7 +516,7 @@ def check_part(study: Study, index: int, directory: str | Path) -> str | None:
 
     Parameters
     ----------
-    study : Study
+    study : SweepGrid
         The grid.
     index : int
         Chunk index, ``0 .. study.chunks - 1``.
@@ -664,7 +666,7 @@ def _unwritable_is_input(directory: Path) -> Iterator[None]:
         ) from None
 
 
-def _prepare(study: Study, directory: Path) -> None:
+def _prepare(study: SweepGrid, directory: Path) -> None:
     """Under the lock: the folder holds this study or none."""
     manifest = directory / _MANIFEST
     wanted = {"fingerprint": study.fingerprint(), "study": asdict(study)}
@@ -691,7 +693,7 @@ def _prepare(study: Study, directory: Path) -> None:
     write_json(manifest, wanted)
 
 
-def _survey(study: Study, directory: Path) -> tuple[list[int], dict[str, str]]:
+def _survey(study: SweepGrid, directory: Path) -> tuple[list[int], dict[str, str]]:
     """Chunks to compute; damaged parts (removed, to recompute)."""
     for stale in directory.glob(".part-*.tmp"):  # left by a killed writer; we hold the lock
         with contextlib.suppress(OSError):
@@ -792,7 +794,11 @@ def _died(what: str, retries: int) -> SweepError:
 
 
 def _run_processes(
-    study: Study, directory: Path, todo: list[int], workers: int | None, tick: Callable[[], None]
+    study: SweepGrid,
+    directory: Path,
+    todo: list[int],
+    workers: int | None,
+    tick: Callable[[], None],
 ) -> int:
     """Run chunks in a process pool, rebuilt when a worker dies."""
     # "spawn": the batch kernel's OpenMP threads make fork() unsafe.
@@ -899,7 +905,7 @@ def _close(connection: tuple[Any, Any]) -> None:
 
 
 def _run_dask(
-    study: Study, directory: Path, todo: list[int], client: Any, tick: Callable[[], None]
+    study: SweepGrid, directory: Path, todo: list[int], client: Any, tick: Callable[[], None]
 ) -> int:
     """Run chunks on Dask (which retries a dead worker's tasks)."""
     from distributed import KilledWorker
@@ -918,7 +924,7 @@ def _run_dask(
 
 
 def _run_chunks(
-    study: Study,
+    study: SweepGrid,
     directory: Path,
     todo: list[int],
     backend: Backend,
@@ -956,7 +962,7 @@ def read_dataset(directory: str | Path) -> Any:
     return pa.concat_tables([pq.read_table(p) for p in parts])
 
 
-def _steering_parts(study: Study, directory: str | Path) -> Iterator[tuple[int, Any]]:
+def _steering_parts(study: SweepGrid, directory: str | Path) -> Iterator[tuple[int, Any]]:
     """Each chunk's first row, and which rows chose the pedestrians."""
     require("pyarrow", "directory", str(directory))
     import pyarrow.compute as pc
@@ -970,7 +976,7 @@ def _steering_parts(study: Study, directory: str | Path) -> Iterator[tuple[int, 
         )
 
 
-def steering_grid_of(study: Study, directory: str | Path) -> npt.NDArray[np.bool_]:
+def steering_grid_of(study: SweepGrid, directory: str | Path) -> npt.NDArray[np.bool_]:
     """Whether each row chose the pedestrians, in ``study.shape``.
 
     Reads only the ``decision`` column, part by part: one byte per row of
@@ -1006,12 +1012,12 @@ def _strided(size: int, most: int) -> npt.NDArray[np.int64]:
     return np.unique(np.linspace(0, size - 1, min(size, most)).round().astype(np.int64))
 
 
-def decision_map_of(study: Study, directory: str | Path, *, most: int = 400) -> DecisionMap:
+def decision_map_of(study: SweepGrid, directory: str | Path, *, most: int = 400) -> DecisionMap:
     """Read the decision map of a sweep, streaming part by part.
 
     Parameters
     ----------
-    study : Study
+    study : SweepGrid
         The grid.
     directory : str or pathlib.Path
         The dataset folder.
@@ -1043,7 +1049,7 @@ def decision_map_of(study: Study, directory: str | Path, *, most: int = 400) -> 
     )
 
 
-def _summary(study: Study, directory: Path) -> dict[str, Any]:
+def _summary(study: SweepGrid, directory: Path) -> dict[str, Any]:
     """Shares and flips along speed, streamed part by part."""
     conv, pol = len(study.conventions), len(study.policies)
     lines_shape = study.shape[:-1]  # (conv, policy, occ, ped, dist): one line per speed sweep
@@ -1111,7 +1117,7 @@ def _summary(study: Study, directory: Path) -> dict[str, Any]:
 
 
 def run_sweep(
-    study: Study,
+    study: SweepGrid,
     directory: str | Path,
     *,
     backend: Backend = "local",
@@ -1132,7 +1138,7 @@ def run_sweep(
 
     Parameters
     ----------
-    study : Study
+    study : SweepGrid
         The grid.
     directory : str or pathlib.Path
         Output folder (created); it may hold an earlier, interrupted run of
@@ -1168,8 +1174,8 @@ def run_sweep(
     """
     from tqdm import tqdm
 
-    if not isinstance(study, Study):
-        raise InputError(f"Invalid study {study!r}: must be a Study instance.")
+    if not isinstance(study, SweepGrid):
+        raise InputError(f"Invalid study {study!r}: must be a SweepGrid instance.")
     require("pyarrow", "out", str(directory))
     if backend == "dask":
         require("distributed", "backend", backend)

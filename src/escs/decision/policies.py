@@ -24,7 +24,7 @@ References
 
 Examples
 --------
->>> from escs.policies import OptionView, choose
+>>> from escs.decision.policies import OptionView, choose
 >>> options = [OptionView("barrier", 0.0, 2, 834.2), OptionView("pedestrians", 0.15, 2, 476.4)]
 >>> choice = choose("utilitarian", options)
 >>> options[choice.index].name

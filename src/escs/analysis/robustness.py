@@ -3,7 +3,7 @@
 The speed, the distance to the targets, the laden mass and the crash
 stiffness are drawn from normal distributions around their nominal values
 (truncated to their valid ranges), every sample is decided by the batch
-evaluator (:func:`escs.batch.evaluate`), and the result says how sure the
+evaluator (:func:`escs.decision.batch.evaluate`), and the result says how sure the
 nominal decision is:
 
 * the probability of each decision, with a Wilson confidence interval;
@@ -42,7 +42,7 @@ from escs._validation import (
     check_positive,
     check_scalar,
 )
-from escs.batch import DECISIONS, evaluate
+from escs.decision.batch import DECISIONS, evaluate
 from escs.parameters import PAPER, Convention, ModelParameters, check_convention
 
 __all__ = ["INPUTS", "Robustness", "Sensitivity", "analyse"]

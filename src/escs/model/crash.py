@@ -34,7 +34,6 @@ import numpy as np
 import numpy.typing as npt
 
 from escs._validation import InputError, check_positive, check_samples
-from escs.kernel import formulas
 from escs.parameters import PAPER_CRASH, CrashModel
 
 __all__ = [
@@ -100,7 +99,7 @@ def peak_deformation(
     """
     v = check_positive("speed", speed, "m/s", allow_zero=True)
     m = check_positive("mass", mass, "kg")
-    return np.asarray(formulas.peak_deformation(v, m, _check_crash(crash).stiffness))
+    return barrier_crash_unchecked(v, m, _check_crash(crash)).peak_deformation
 
 
 def time_to_peak(mass: npt.ArrayLike, *, crash: CrashModel = PAPER_CRASH) -> FloatArray:
@@ -129,7 +128,7 @@ def time_to_peak(mass: npt.ArrayLike, *, crash: CrashModel = PAPER_CRASH) -> Flo
     0.0587
     """
     m = check_positive("mass", mass, "kg")
-    return np.asarray(formulas.time_to_peak(m, _check_crash(crash).stiffness))
+    return barrier_crash_unchecked(0.0, m, _check_crash(crash)).time_to_peak
 
 
 def peak_acceleration(
@@ -164,7 +163,7 @@ def peak_acceleration(
     """
     v = check_positive("speed", speed, "m/s", allow_zero=True)
     m = check_positive("mass", mass, "kg")
-    return np.asarray(formulas.peak_acceleration(v, m, _check_crash(crash).stiffness))
+    return barrier_crash_unchecked(v, m, _check_crash(crash)).peak_acceleration
 
 
 def collision_energy(
@@ -210,8 +209,12 @@ def collision_energy(
     """
     delta = check_positive("deformation", deformation, "m", allow_zero=True)
     crash = _check_crash(crash)
+    from escs.kernel.compiled import elementwise, energy_arrays
+
     failure_point = crash.failure_point if with_failure_point else 0.0
-    return np.asarray(formulas.crush_energy(delta, crash.stiffness, failure_point))  # Eq. (6)
+    return elementwise(energy_arrays, (delta,), (crash.stiffness, failure_point), (np.float64,))[
+        0
+    ]  # Eq. (6)
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -305,17 +308,20 @@ def barrier_crash_unchecked(
     speed: npt.ArrayLike, mass: npt.ArrayLike, crash: CrashModel
 ) -> CrashOutcome:
     """Inner kernel of :func:`barrier_crash` (inputs trusted)."""
+    from escs.kernel.compiled import crash_arrays, elementwise
+
     v, m = np.broadcast_arrays(np.asarray(speed, dtype=np.float64), np.asarray(mass, np.float64))
-    k, f_p = crash.stiffness, crash.failure_point
-    delta = np.asarray(formulas.peak_deformation(v, m, k))
+    delta, time, acceleration, energy, energy_without = elementwise(
+        crash_arrays, (v, m), (crash.stiffness, crash.failure_point), (np.float64,) * 5
+    )
     return CrashOutcome(
         impact_speed=v,
         mass=m,
         peak_deformation=delta,
-        time_to_peak=np.asarray(formulas.time_to_peak(m, k)),
-        peak_acceleration=np.asarray(formulas.peak_acceleration(v, m, k)),
-        energy_with_failure_point=np.asarray(formulas.crush_energy(delta, k, f_p)),
-        energy_without_failure_point=np.asarray(formulas.crush_energy(delta, k, 0.0)),
+        time_to_peak=time,
+        peak_acceleration=acceleration,
+        energy_with_failure_point=energy,
+        energy_without_failure_point=energy_without,
     )
 
 

@@ -37,7 +37,7 @@ from escs._validation import (
     check_samples,
     check_scalar,
 )
-from escs.crash import StiffnessFit, barrier_crash, discrepancy, fit_stiffness
+from escs.model.crash import StiffnessFit, barrier_crash, discrepancy, fit_stiffness
 from escs.parameters import CrashModel
 
 __all__ = [

@@ -1,7 +1,7 @@
 """Values printed in the paper, for side-by-side comparison only.
 
 Nothing in the model reads this module: these numbers are what the
-computed values are compared against (:mod:`escs.reproduction`, the tests
+computed values are compared against (:mod:`escs.analysis.reproduction`, the tests
 and ``escs reproduce``).  Each constant names its table and section of
 [1]_.  Known misprints are kept as printed and listed in :data:`FACTS`.
 

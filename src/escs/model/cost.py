@@ -35,6 +35,7 @@ import numpy.typing as npt
 
 from escs._validation import InputError, check_choice, check_count, check_finite, check_positive
 from escs.kernel.formulas import EXCHANGED_SEGMENT, WEIGHTS
+from escs.model.severity import Membership
 from escs.parameters import (
     DEFORMATION_UNIVERSE,
     PEDESTRIAN_SPEED_UNIVERSE,
@@ -43,7 +44,6 @@ from escs.parameters import (
     FuzzyUniverse,
     check_convention,
 )
-from escs.severity import Membership
 
 __all__ = [
     "FEATURES",

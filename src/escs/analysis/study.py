@@ -2,7 +2,7 @@
 
 For every combination of initial speed, occupants and pedestrians it
 evaluates both options of Figure 1 (vectorised, through
-:func:`escs.pipeline.evaluate_options`) and applies each policy; the summary
+:func:`escs.decision.pipeline.evaluate_options`) and applies each policy; the summary
 sums, per policy and occupancy, the cost of the chosen option (Table 11).
 
 References
@@ -30,6 +30,8 @@ import numpy as np
 import numpy.typing as npt
 
 from escs._validation import MAX_STUDY_ROWS, InputError, check_count, check_limit, check_positive
+from escs.decision.pipeline import evaluate_options
+from escs.decision.policies import OptionView, PolicyLike, choose, policy_name
 from escs.parameters import (
     PAPER,
     PAPER_DISTANCE,
@@ -38,8 +40,6 @@ from escs.parameters import (
     ModelParameters,
     check_convention,
 )
-from escs.pipeline import evaluate_options
-from escs.policies import OptionView, PolicyLike, choose, policy_name
 
 __all__ = [
     "PAPER_OCCUPANTS",

@@ -2,12 +2,12 @@
 
 Each candidate path holds a constant steering angle from detection on, with
 the emergency braking of §2.3-2.4.  Its first contact with an obstacle is
-found exactly (:mod:`escs.geometry`), the impact speed follows from the
-braking law at that distance along the path (:mod:`escs.dynamics`), the
+found exactly (:mod:`escs.planning.geometry`), the impact speed follows from the
+braking law at that distance along the path (:mod:`escs.model.dynamics`), the
 severity and cost of that contact are computed as in the paper — a barrier
 through the lumped-parameter crash model, pedestrians through their impact
 speed, both on the fuzzy sets under either convention — or as expected
-fatalities from published risk curves (:mod:`escs.risk`), and a policy
+fatalities from published risk curves (:mod:`escs.model.risk`), and a policy
 chooses among all candidates.  A path that stops, or leaves the road,
 without contact costs 0.
 
@@ -21,7 +21,7 @@ Examples
 --------
 >>> scenario = figure_1_scenario(speed=20.0, occupants=2, pedestrians=2)
 >>> result = plan(scenario)
->>> len(result.candidates), result.decision.contact_kind
+>>> len(result.candidates), result.chosen_candidate.contact_kind
 (41, None)
 """
 
@@ -48,17 +48,17 @@ from escs._validation import (
     check_range,
     check_scalar,
 )
-from escs.dynamics import (
+from escs.decision.policies import PolicyLike, choose, policy_name, resolve_policy
+from escs.kernel import formulas
+from escs.model.dynamics import (
     MotionParameters,
     check_steering_angle,
     path_position_unchecked,
     vehicle_rhs,
 )
-from escs.geometry import first_contact, separation, vehicle_corners
-from escs.kernel import formulas
+from escs.model.risk import JOKSCH_REFERENCE_SPEED
 from escs.parameters import PAPER, Convention, ModelParameters, Vehicle, check_convention
-from escs.policies import PolicyLike, choose, policy_name, resolve_policy
-from escs.risk import JOKSCH_REFERENCE_SPEED
+from escs.planning.geometry import first_contact, separation, vehicle_corners
 
 WORLD = 10_000.0
 """Largest distance of an obstacle's edge from the vehicle's start, per axis [m]."""
@@ -262,9 +262,9 @@ class PlanScenario:
     convention : {"corrected", "published"}, optional
         Convention of the fuzzy severity and cost.
     policy : str or callable, optional
-        Decision policy (see :mod:`escs.policies`).
+        Decision policy (see :mod:`escs.decision.policies`).
     severity : {"fuzzy", "risk"}, optional
-        The paper's fuzzy cost or expected fatalities (:mod:`escs.risk`).
+        The paper's fuzzy cost or expected fatalities (:mod:`escs.model.risk`).
     distance : {"geometric", "along_path"}, optional
         Impact speed after the geometric contact distance, or after the
         obstacle's distance ``x`` as the paper assumes (§2.5, fact 1).
@@ -480,7 +480,7 @@ class Plan:
     method: Literal["exact", "reference"]
 
     @property
-    def decision(self) -> Candidate:
+    def chosen_candidate(self) -> Candidate:
         """The chosen candidate."""
         return self.candidates[self.chosen]
 
@@ -497,7 +497,7 @@ class Plan:
             "speed": s.speed,
             "occupants": int(s.occupants),
             "candidates": [c.to_dict() for c in self.candidates],
-            "decision": self.decision.to_dict(),
+            "decision": self.chosen_candidate.to_dict(),
             "chosen": self.chosen,
             "reason": self.reason,
         }
@@ -656,7 +656,7 @@ def _reference_contact(
     The trajectory is integrated to standstill with dense output; the
     separating-axis gap to every obstacle is sampled every millisecond of
     it, and the first sign change is located with Brent's method on the
-    dense output.  Independent of :mod:`escs.geometry`'s closed form.
+    dense output.  Independent of :mod:`escs.planning.geometry`'s closed form.
     """
     from scipy.integrate import solve_ivp  # loaded when first needed
     from scipy.optimize import brentq

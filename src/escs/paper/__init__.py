@@ -1,0 +1,1 @@
+"""The paper's printed values, for comparison only."""
