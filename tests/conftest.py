@@ -1,9 +1,20 @@
 """Shared test settings and fixtures.
 
-Hypothesis runs without deadlines (timings vary on CI).  Browser tests use
-Debian's Chromium (``/usr/bin/chromium``) through Playwright; no tool
-downloads a browser.  On CI (``CI=true``) a missing browser is an error;
-elsewhere those tests skip with a message that says how to enable them.
+Hypothesis runs without deadlines (timings vary on CI).  Its profiles:
+``default`` draws new examples on every run; ``ci`` (chosen when ``CI`` is
+set) draws the same examples on every run, so that a CI failure is
+reproduced with ``pytest --hypothesis-profile=ci``; ``thorough`` draws ten
+times as many for a long run by hand (``pytest --hypothesis-profile=thorough``).
+A test that fixes its own ``max_examples`` (the slow ones) keeps it.
+
+The tests run in several processes (pytest-xdist).  Every test that uses the
+session-wide ``paper_report`` runs on one worker, so the report is built
+once per run.
+
+Browser tests use Debian's Chromium (``/usr/bin/chromium``) through
+Playwright; no tool downloads a browser.  On CI (``CI=true``) a missing
+browser is an error; elsewhere those tests skip with a message that says how
+to enable them.
 """
 
 from __future__ import annotations
@@ -17,8 +28,19 @@ import pytest
 from hypothesis import settings
 
 settings.register_profile("default", deadline=None, max_examples=100)
-settings.register_profile("ci", deadline=None, max_examples=200, print_blob=True)
+settings.register_profile(
+    "ci", deadline=None, max_examples=200, derandomize=True, database=None, print_blob=True
+)
+settings.register_profile("thorough", deadline=None, max_examples=1000)
 settings.load_profile("ci" if os.environ.get("CI") else "default")
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """Run every test that needs the whole report on one worker."""
+    for item in items:
+        if "paper_report" in getattr(item, "fixturenames", ()):
+            item.add_marker(pytest.mark.xdist_group("paper_report"))
+
 
 CHROMIUM_ARGS = [
     "--headless",
