@@ -129,22 +129,26 @@ obstacle = st.builds(
 )
 
 
+# The reference integrates every candidate to standstill (about 0.15 s each), so each
+# example draws a few steering angles anywhere in the range rather than a fixed grid of 9:
+# as many scenarios, more distinct angles, a quarter of the integrations.
 @settings(max_examples=25, suppress_health_check=[HealthCheck.too_slow])
 @given(
     speed=st.floats(8.0, 30.0),
     occupants=st.integers(0, 3),
     obstacles=st.lists(obstacle, min_size=1, max_size=4),
+    steering=st.lists(st.floats(-0.1745, 0.1745), min_size=1, max_size=3, unique=True),
     convention=st.sampled_from(["corrected", "published"]),
     severity=st.sampled_from(["fuzzy", "risk"]),
 )
 def test_fast_and_reference_agree_on_random_scenarios(
-    speed, occupants, obstacles, convention, severity
+    speed, occupants, obstacles, steering, convention, severity
 ):
     scenario = PlanScenario(
         speed=speed,
         occupants=occupants,
         obstacles=tuple(obstacles),
-        steering_angles=steering_grid(-10, 10, 2.5),
+        steering_angles=tuple(steering),
         road=Road(lanes=3),
         convention=convention,
         severity=severity,
