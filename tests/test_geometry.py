@@ -11,7 +11,11 @@ SHAPE = VehicleShape()
 
 
 def brute_force(gamma, box, length=60.0, samples=60001):
-    """First overlapping sample along the path (2 mm resolution by default)."""
+    """First overlapping sample along the path (1 mm resolution by default).
+
+    ``box`` is one box ``(4,)`` or several ``(n, 4)``: one path, sampled once,
+    against each of them (a float, or an array of ``n``).
+    """
     s = np.linspace(0.0, length, samples)
     kappa = np.tan(gamma) / SHAPE.wheelbase
     x0, y0 = SHAPE.start
@@ -19,8 +23,10 @@ def brute_force(gamma, box, length=60.0, samples=60001):
         x, y, th = x0 + s, np.full_like(s, y0), np.zeros_like(s)
     else:
         x, y, th = x0 + np.sin(kappa * s) / kappa, y0 + (1 - np.cos(kappa * s)) / kappa, kappa * s
-    hits = overlap(vehicle_corners(x, y, th, SHAPE), np.broadcast_to(box, (samples, 4)))
-    return float(s[np.argmax(hits)]) if hits.any() else np.inf
+    boxes = np.atleast_2d(box)
+    hits = overlap(vehicle_corners(x, y, th, SHAPE)[:, None], boxes[None, :])  # (samples, n)
+    first = np.where(hits.any(axis=0), s[np.argmax(hits, axis=0)], np.inf)
+    return float(first[0]) if np.ndim(box) == 1 else first
 
 
 def test_straight_barrier():
@@ -61,8 +67,7 @@ def test_grid_against_brute_force():
     gammas = np.deg2rad(np.arange(-10.0, 10.5, 1.0))
     contact = first_contact(gammas, boxes, shape=SHAPE)
     for i, gamma in enumerate(gammas):
-        for j, box in enumerate(boxes):
-            expected = brute_force(gamma, box)
+        for j, expected in enumerate(brute_force(gamma, boxes)):
             if np.isinf(expected):
                 assert np.isinf(contact.path_length[i, j]), (i, j)
             else:
