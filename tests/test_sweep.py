@@ -296,6 +296,9 @@ def test_evaluate_at_the_top_level():
 # --------------------------------------------------------------------------------------
 
 SMALL = STUDY.replace("num = 41", "num = 5")
+NO_MAP = SMALL.replace("pedestrians = [0, 1, 2, 3, 4]", "pedestrians = [2]").replace(
+    "chunk_size = 700", "chunk_size = 140"
+)  # 180 rows in 2 chunks; one pedestrian count, so `escs sweep` draws no decision map
 
 
 def _reference_summary(study, directory):
@@ -328,10 +331,13 @@ def _reference_summary(study, directory):
 @pytest.mark.parametrize("chunk_size", [700, 41, 1, 100_000])
 def test_streamed_summary_equals_the_whole_grid(tmp_path, chunk_size):
     study = parse_study(STUDY.replace("chunk_size = 700", f"chunk_size = {chunk_size}"))
-    if chunk_size == 1:
-        study = parse_study(SMALL.replace("chunk_size = 700", "chunk_size = 1"))
+    if chunk_size == 1:  # one file per row: 360 rows, every flip between two chunks
+        small = SMALL.replace("occupants = [0, 1, 2]", "occupants = [0, 2]")
+        small = small.replace("pedestrians = [0, 1, 2, 3, 4]", "pedestrians = [0, 2, 4]")
+        study = parse_study(small.replace("chunk_size = 700", "chunk_size = 1"))
     result = run_sweep(study, tmp_path, progress=False)
     shares, counts, flips = _reference_summary(study, tmp_path)
+    assert flips  # the grid has flips to find
     assert result.summary["shares"] == shares
     assert result.summary["flips_along_speed"] == counts
     assert result.summary["flips"] == flips
@@ -404,8 +410,8 @@ def test_wait_waits_for_the_holder(study, tmp_path):
 
 def test_two_studies_started_together_never_mix(tmp_path):
     first, second = tmp_path / "a.toml", tmp_path / "b.toml"
-    first.write_text(SMALL)
-    second.write_text(SMALL.replace("distance = [10.0, 12.5]", "distance = [10.0, 15.0]"))
+    first.write_text(NO_MAP)
+    second.write_text(NO_MAP.replace("distance = [10.0, 12.5]", "distance = [10.0, 15.0]"))
     out = tmp_path / "c"
     runs = [
         subprocess.Popen(
@@ -467,7 +473,7 @@ def test_check_part_reasons(study, tmp_path):
 
 def test_cli_says_what_it_repaired(tmp_path):
     path = tmp_path / "s.toml"
-    path.write_text(SMALL)
+    path.write_text(NO_MAP)
     out = tmp_path / "out"
     assert main(["sweep", str(path), "--out", str(out)], stdout=io.StringIO()) == 0
     os.truncate(out / "part-000000.parquet", 100)
@@ -501,7 +507,9 @@ def _sweep_process(path, out, *options, session=False):
     )
 
 
-LONG = STUDY.replace("num = 41", "num = 2000").replace("chunk_size = 700", "chunk_size = 20000")
+LONG = NO_MAP.replace("num = 5", "num = 10000").replace(
+    "chunk_size = 140", "chunk_size = 20000"
+)  # 360,000 rows in 18 chunks: still running when the first part is written
 
 
 def test_a_killed_pool_worker_is_retried(tmp_path):
@@ -694,7 +702,7 @@ def test_a_lock_file_that_is_a_link_is_refused(tmp_path, capsys):
 
 
 def test_stray_and_odd_parts(tmp_path, capsys):
-    assert _cli_sweep(tmp_path) == 0
+    assert _cli_sweep(tmp_path, NO_MAP) == 0
     out = tmp_path / "out"
     (out / "part-000099.parquet").write_bytes((out / "part-000000.parquet").read_bytes())
     text = io.StringIO()
@@ -704,7 +712,7 @@ def test_stray_and_odd_parts(tmp_path, capsys):
     assert read_dataset(out).num_rows == load_study(path).rows
     (out / "part-000001.parquet").unlink()
     (out / "part-000001.parquet").mkdir()
-    assert _cli_sweep(tmp_path) == 2
+    assert _cli_sweep(tmp_path, NO_MAP) == 2
     assert "its part-000001.parquet is a directory, not a part" in capsys.readouterr().err
 
 
