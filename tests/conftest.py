@@ -92,6 +92,20 @@ HOSTILE_TITLE = "<script>alert('x')</script> & co"
 """The report's title in tests: it must come out escaped."""
 
 
+@pytest.fixture
+def report_stub(monkeypatch: pytest.MonkeyPatch) -> None:
+    """File handling on a small stub: one small figure, not the paper's ten."""
+    from escs import plots, report
+
+    def one_figure(*args: Any, **kwargs: Any) -> tuple[plots.Plot]:
+        small = plots.decision_map(
+            speeds=[10.0, 20.0], pedestrians=(0, 1), occupants=(2,), conventions=("corrected",)
+        )  # one panel
+        return (small,)
+
+    monkeypatch.setattr(report, "paper_figures", one_figure)
+
+
 @pytest.fixture(scope="session")
 def paper_report(tmp_path_factory: pytest.TempPathFactory) -> Any:
     """The whole report, written once per test session by ``escs reproduce --out``."""

@@ -334,7 +334,7 @@ def test_astronomic_distance_stops_without_warnings(distance):
     assert data["options"][1]["impact_position"]["y"] >= 0
 
 
-def test_reproduce_out_bad_paths(tmp_path, capsys):
+def test_reproduce_out_bad_paths(report_stub, tmp_path, capsys):
     status, _ = run("reproduce", "--out", "")
     assert status == 2
     assert capsys.readouterr().err == "escs: error: Invalid out '': must name a directory.\n"

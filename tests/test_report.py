@@ -42,20 +42,6 @@ class Resources(HTMLParser):
 
 
 @pytest.fixture
-def stub(monkeypatch):
-    """File handling on a small stub: one small figure, not the paper's ten."""
-    from escs import plots
-
-    def one_figure(*args, **kwargs):
-        small = plots.decision_map(
-            speeds=[10.0, 20.0], pedestrians=(0, 1), conventions=("corrected",)
-        )
-        return (small,)
-
-    monkeypatch.setattr(report_module, "paper_figures", one_figure)
-
-
-@pytest.fixture
 def written(paper_report):
     return paper_report
 
@@ -154,7 +140,7 @@ def test_manifest_lists_every_file(written):
     assert on_disk == set(manifest["files"]) | {"manifest.json"}
 
 
-def test_rerun_replaces_cleanly_and_keeps_foreign_files(stub, tmp_path):
+def test_rerun_replaces_cleanly_and_keeps_foreign_files(report_stub, tmp_path):
     write_report(tmp_path)
     stale = tmp_path / "figures" / "figure-99-old.png"
     stale.write_bytes(b"old")
@@ -170,7 +156,7 @@ def test_rerun_replaces_cleanly_and_keeps_foreign_files(stub, tmp_path):
     assert not list(tmp_path.rglob("*.tmp"))
 
 
-def test_failed_write_keeps_the_previous_report(stub, tmp_path, monkeypatch):
+def test_failed_write_keeps_the_previous_report(report_stub, tmp_path, monkeypatch):
     write_text(tmp_path / "report.html", "previous report")
 
     def fail(*args, **kwargs):
@@ -195,7 +181,7 @@ def test_write_report_rejects_a_file(tmp_path):
         write_report(target)
 
 
-def test_a_foreign_manifest_deletes_nothing(stub, tmp_path):
+def test_a_foreign_manifest_deletes_nothing(report_stub, tmp_path):
     precious = tmp_path / "important.txt"
     precious.write_text("mine")
     (tmp_path / "figures").mkdir()
@@ -211,7 +197,7 @@ def test_a_foreign_manifest_deletes_nothing(stub, tmp_path):
     assert manifest["generator"] == "escs reproduce --out"
 
 
-def test_svg_output_is_reproducible(stub, tmp_path):
+def test_svg_output_is_reproducible(report_stub, tmp_path):
     write_report(tmp_path / "a")
     write_report(tmp_path / "b")
     for name in ("figure-07-fit-synthetic.svg", "decision-map.svg"):
