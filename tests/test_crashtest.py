@@ -267,7 +267,7 @@ def test_json_has_no_nan():
         "discrepancy": None,
     }
     assert data["comparison"][:3] == fit.to_dict()["comparison"][:3]
-    json.dumps(data, allow_nan=False)  # raises on a NaN or an infinity
+    assert json.loads(json.dumps(data, allow_nan=False)) == data  # no NaN, no infinity
 
 
 @pytest.mark.parametrize(
