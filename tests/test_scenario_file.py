@@ -85,6 +85,11 @@ def test_examples_load(path):
     assert scenario.occupants == data["vehicle"]["occupants"]
     assert [o.kind for o in scenario.obstacles] == [o["kind"] for o in data["obstacles"]]
     assert [o.count for o in scenario.obstacles] == [o.get("count", 0) for o in data["obstacles"]]
+    assert [o.x for o in scenario.obstacles] == [o["x"] for o in data["obstacles"]]
+    for obstacle, given in zip(scenario.obstacles, data["obstacles"], strict=True):
+        for key in ("depth", "y_min", "y_max"):  # as written, where the file gives them
+            if key in given:
+                assert getattr(obstacle, key) == given[key], key
     planner = data.get("planner", {})
     if "steering_deg" in planner:
         expected = sorted(math.radians(d) for d in planner["steering_deg"])
