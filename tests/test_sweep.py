@@ -508,8 +508,8 @@ def _sweep_process(path, out, *options, session=False):
 
 
 LONG = NO_MAP.replace("num = 5", "num = 10000").replace(
-    "chunk_size = 140", "chunk_size = 20000"
-)  # 360,000 rows in 18 chunks: still running when the first part is written
+    "chunk_size = 140", "chunk_size = 1000"
+)  # 360,000 rows in 360 chunks: still running, for seconds, when the first part is written
 
 
 def test_a_killed_pool_worker_is_retried(tmp_path):

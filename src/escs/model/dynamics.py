@@ -12,8 +12,9 @@ Two ways to the impact speed are offered and tested against each other:
   piecewise one of three laws: the saturation ``a_max`` (constant), the full
   brake force with drag ``(F + c v) / m`` (affine) and the unsaturated P
   controller ``(F P + c) v / m`` (linear).  Distance and time across each
-  piece are closed-form; inverting the affine piece for the speed uses the
-  Lambert W function, polished by Newton's method to machine precision.
+  piece are closed-form; the affine piece is inverted for the speed by
+  Newton's method to machine precision.  The law is written once, in
+  :func:`escs.kernel.formulas.braking`.
 * :func:`simulate` — a time-domain integration with :func:`scipy.integrate.solve_ivp`
   that stops at the collision event and returns the trajectory.
 
