@@ -497,9 +497,17 @@ def _wait_for_parts(out, count=1, timeout=180):
         time.sleep(0.02)
 
 
+# Ctrl-C as a terminal delivers it, even where this test runs with SIGINT ignored (a
+# background job of a non-interactive shell), which the child would inherit.
+_WITH_SIGINT = (
+    "import runpy, signal, sys; signal.signal(signal.SIGINT, signal.default_int_handler); "
+    "sys.argv[0] = 'escs'; runpy.run_module('escs', run_name='__main__')"
+)
+
+
 def _sweep_process(path, out, *options, session=False):
     return subprocess.Popen(
-        [sys.executable, "-m", "escs", "sweep", str(path), "--out", str(out), *options],
+        [sys.executable, "-c", _WITH_SIGINT, "sweep", str(path), "--out", str(out), *options],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
