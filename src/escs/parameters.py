@@ -32,6 +32,7 @@ import numpy as np
 import numpy.typing as npt
 
 from escs._validation import InputError, check_choice, check_count, check_positive, check_scalar
+from escs.kernel.formulas import laden_mass
 
 __all__ = [
     "CONVENTIONS",
@@ -182,7 +183,7 @@ class Vehicle:
             If ``occupants`` is outside ``0..seats`` or fractional.
         """
         count = self.check_occupants(occupants)
-        return np.asarray(self.base_mass + self.occupant_mass * count, dtype=np.float64)
+        return np.asarray(laden_mass(self.base_mass, self.occupant_mass, count), dtype=np.float64)
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)

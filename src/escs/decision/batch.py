@@ -16,15 +16,26 @@ Examples
 
 from __future__ import annotations
 
+import functools
 import math
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from typing import Any
 
+import numba
 import numpy as np
 import numpy.typing as npt
 
 from escs._validation import MAX_COUNT, InputError, check_count, check_positive
-from escs.kernel.compiled import evaluate_chunk
+from escs.kernel.compiled import (
+    BatchLimits,
+    BrakingLaw,
+    LadenVehicle,
+    Universe,
+    evaluate_block,
+    regime_table,
+)
 from escs.parameters import PAPER, Convention, ModelParameters, check_convention
 
 __all__ = ["DECISIONS", "Evaluation", "evaluate"]
@@ -202,12 +213,15 @@ def evaluate(
         for target, flat in zip(targets, direct, strict=True)
     ]
     p = parameters.longitudinal
-    limits = np.array([p.max_speed, vehicle.seats, MAX_COUNT], dtype=np.float64)
-    laden = np.array(
-        [vehicle.base_mass, vehicle.occupant_mass, parameters.crash.stiffness], dtype=np.float64
-    )
-    law = np.array([p.force, p.drag_coefficient, p.gain, p.max_deceleration], dtype=np.float64)
+    limits = BatchLimits(p.max_speed, float(vehicle.seats), float(MAX_COUNT))
+    law = BrakingLaw(p.force, p.drag_coefficient, p.gain, p.max_deceleration)
+    laden = LadenVehicle(vehicle.base_mass, vehicle.occupant_mass, parameters.crash.stiffness)
+    table = regime_table(law, laden, vehicle.seats)
     deformation, speeds = parameters.deformation_universe, parameters.pedestrian_universe
+    universes = (
+        Universe(deformation.peaks, deformation.spacing),  # type: ignore[arg-type]
+        Universe(speeds.peaks, speeds.spacing),  # type: ignore[arg-type]
+    )
     empty = np.empty(0)
     error = np.empty(min(chunk_size, max(total, 1)), dtype=np.int8)
     for start in range(0, total, chunk_size):
@@ -218,7 +232,7 @@ def evaluate(
             o[start:stop] if flat else o[: stop - start]
             for o, flat in zip(outputs, direct, strict=True)
         ]
-        evaluate_chunk(
+        arguments = (
             pieces["speed"],
             pieces["barrier_distance"],
             pieces["pedestrian_distance"],
@@ -227,24 +241,48 @@ def evaluate(
             pieces["pedestrians"],
             pieces.get("stiffness", empty),
             limits,
-            laden,
             law,
-            deformation.peaks,
-            deformation.spacing,
-            speeds.peaks,
-            speeds.spacing,
+            laden,
+            table,
+            *universes,
             convention == "published",
-            views[0],
-            views[1],
-            views[2],
+            *views,
             codes,
         )
+        _in_blocks(stop - start, functools.partial(_block, arguments))
         if codes.any():
             _raise_first(codes, pieces, parameters)
         for target, buffer, flat in zip(targets, outputs, direct, strict=True):
             if not flat:
                 target.flat[start:stop] = buffer[: stop - start]
     return out
+
+
+_BLOCK = 1 << 15  # scenarios a thread takes at a time: about 0.3 ms of work
+_pool: ThreadPoolExecutor | None = None
+
+
+def _in_blocks(size: int, run: Callable[[int, int], None]) -> None:
+    """Run ``run(start, stop)`` over ``0..size`` in blocks, threaded.
+
+    Threads take the next block as they finish one, so that a core another
+    process keeps busy slows only its own thread's share; the compiled block
+    kernel releases the GIL.
+    """
+    global _pool
+    threads = min(numba.get_num_threads(), -(-size // _BLOCK))
+    if threads <= 1:
+        run(0, size)
+        return
+    if _pool is None or _pool._max_workers < threads:
+        _pool = ThreadPoolExecutor(max_workers=threads, thread_name_prefix="escs-batch")
+    blocks = [(lo, min(lo + _BLOCK, size)) for lo in range(0, size, _BLOCK)]
+    for future in [_pool.submit(run, lo, hi) for lo, hi in blocks]:
+        future.result()
+
+
+def _block(arguments: tuple[Any, ...], start: int, stop: int) -> None:
+    evaluate_block(start, stop, *arguments)
 
 
 def _check_out(out: Any, shape: tuple[int, ...], convention: str) -> None:

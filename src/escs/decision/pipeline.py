@@ -125,7 +125,9 @@ def _evaluate(
     speeds (the simulation method).
     """
     vehicle = parameters.vehicle
-    mass = np.asarray(vehicle.base_mass + vehicle.occupant_mass * occupants, dtype=np.float64)
+    mass = np.asarray(
+        formulas.laden_mass(vehicle.base_mass, vehicle.occupant_mass, occupants), dtype=np.float64
+    )
     barrier = braking_unchecked(speed, barrier_distance, mass, parameters.longitudinal)
     pedestrian = braking_unchecked(speed, pedestrian_distance, mass, parameters.longitudinal)
     if barrier_speed is not None:
@@ -547,7 +549,7 @@ def _option(
 def _crash(speed: float, mass: float, parameters: ModelParameters) -> CrashOutcome:
     """The barrier crash of one impact, as 0-d arrays."""
     k, f_p = parameters.crash.stiffness, parameters.crash.failure_point
-    delta = formulas.peak_deformation(speed, mass, k)
+    delta = formulas.peak_deformation(speed, formulas.deformation_per_speed(mass, k))
     return CrashOutcome(
         impact_speed=np.asarray(speed),
         mass=np.asarray(mass),
@@ -600,7 +602,7 @@ def decide(scenario: Scenario, *, method: Method = "closed_form") -> Decision:
     p, law = scenario.parameters, scenario.parameters.longitudinal
     speed = float(scenario.speed)
     occupants, pedestrians = int(scenario.occupants), int(scenario.pedestrians)
-    mass = p.vehicle.base_mass + p.vehicle.occupant_mass * occupants
+    mass = formulas.laden_mass(p.vehicle.base_mass, p.vehicle.occupant_mass, occupants)
     paths = (
         ("barrier", 0.0, float(scenario.barrier_distance)),
         ("pedestrians", float(scenario.steering_angle), float(scenario.pedestrian_distance)),

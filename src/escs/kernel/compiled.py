@@ -13,7 +13,7 @@ machine compiles.
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, NamedTuple
 
 import numba
 import numpy as np
@@ -23,18 +23,24 @@ from numba.extending import register_jitable
 from escs.kernel import formulas as f
 
 __all__ = [
+    "BatchLimits",
+    "BrakingLaw",
+    "LadenVehicle",
+    "Universe",
     "braking_arrays",
     "contact_costs",
     "crash_arrays",
     "elementwise",
     "energy_arrays",
-    "evaluate_chunk",
+    "evaluate_block",
     "feature_cost_arrays",
     "maximin_arrays",
     "membership_arrays",
     "occupant_risk_arrays",
     "path_point_arrays",
     "pedestrian_risk_arrays",
+    "regime_table",
+    "rotation_events",
     "utilitarian_arrays",
     "utility_cost_arrays",
 ]
@@ -102,7 +108,7 @@ def crash_arrays(
 ) -> None:  # pragma: no cover - compiled
     """The barrier crash of each impact: Eqs. (5)-(6), per element."""
     for i in range(speed.size):
-        delta = f.peak_deformation(speed[i], mass[i], stiffness)
+        delta = f.peak_deformation(speed[i], f.deformation_per_speed(mass[i], stiffness))
         deformation[i] = delta
         time_to_peak[i] = f.time_to_peak(mass[i], stiffness)
         acceleration[i] = f.peak_acceleration(speed[i], mass[i], stiffness)
@@ -126,6 +132,63 @@ def path_point_arrays(
     """:func:`~escs.kernel.formulas.path_point` element by element."""
     for i in range(path_length.size):
         x[i], y[i], heading[i] = f.path_point(path_length[i], steering_angle[i], wheelbase)
+
+
+@numba.njit(cache=True)
+def rotation_events(
+    points: Any,
+    centre: Any,
+    direction: Any,
+    vertical: Any,
+    horizontal: Any,
+    angle: Any,
+    where: Any,
+) -> None:  # pragma: no cover - compiled
+    """Smallest rotation at which points cross fixed segments.
+
+    ``points`` (C, O, P, 2) rotate about ``centre[c]`` (C, 2), counter-clockwise
+    where ``direction[c]`` is +1, clockwise where -1.  Segments are ``x = a``
+    for ``lo <= y <= hi`` (``vertical``, (1 or C, O, V, 3) as (a, lo, hi)) and
+    ``y = b`` for ``lo <= x <= hi`` (``horizontal``).  Writes the smallest
+    rotation angle >= 0 of any crossing per (c, o) into ``angle`` (``inf`` if
+    none) [rad] and the moving point's position there into ``where`` [m].
+    Each crossing is a circle-line intersection; the rotation to it is taken
+    from the cross and dot products, accurate even for the huge radii of
+    nearly straight paths.  Candidates are visited in a fixed order (vertical
+    then horizontal, the upper root first), the first of equal angles kept.
+    """
+    two_pi = 2.0 * math.pi
+    for c in range(points.shape[0]):
+        cx, cy, sigma = centre[c, 0], centre[c, 1], direction[c]
+        cv = c if vertical.shape[0] > 1 else 0
+        ch = c if horizontal.shape[0] > 1 else 0
+        for o in range(points.shape[1]):
+            best, best_x, best_y = math.inf, math.nan, math.nan
+            for axis in range(2):
+                segments = vertical[cv, o] if axis == 0 else horizontal[ch, o]
+                for root in (1.0, -1.0):
+                    for p in range(points.shape[2]):
+                        dx, dy = points[c, o, p, 0] - cx, points[c, o, p, 1] - cy
+                        r = math.hypot(dx, dy)
+                        for k in range(segments.shape[0]):
+                            line, lo, hi = segments[k, 0], segments[k, 1], segments[k, 2]
+                            offset = line - (cx if axis == 0 else cy)
+                            if not (abs(offset) <= r and r > 0.0):
+                                continue
+                            half = root * math.sqrt(max((r - offset) * (r + offset), 0.0))
+                            ex, ey = (offset, half) if axis == 0 else (half, offset)
+                            along = cy + ey if axis == 0 else cx + ex
+                            if not (along >= lo and along <= hi):
+                                continue
+                            psi = (
+                                sigma * math.atan2(dx * ey - dy * ex, dx * ex + dy * ey)
+                            ) % two_pi
+                            if psi < best:
+                                best = psi
+                                best_x, best_y = (line, along) if axis == 0 else (along, line)
+            angle[c, o] = best
+            where[c, o, 0] = best_x
+            where[c, o, 1] = best_y
 
 
 @numba.njit(cache=True)
@@ -230,6 +293,8 @@ def contact_costs(
     with ``risk``, expected fatalities.
     """
     force, drag, gain, a_max = braking_law[0], braking_law[1], braking_law[2], braking_law[3]
+    rate, saturated, linear, tail = f.braking_regime(mass, force, drag, gain, a_max)
+    per_speed = f.deformation_per_speed(mass, stiffness)
     exchange = f.EXCHANGED_SEGMENT if published else -1
     for i in range(hit.size):
         impact_speed[i], geometric_speed[i], impact_time[i] = 0.0, 0.0, math.nan
@@ -237,18 +302,21 @@ def contact_costs(
         if not hit[i]:
             continue
         s = path_length[i]
-        _, v, t, _ = f.braking(speed, max(s, 0.0), mass, force, drag, gain, a_max)
+        _, v, t = f.impact(
+            speed, max(s, 0.0), mass, force, drag, a_max, rate, saturated, linear, tail
+        )
         if s <= 0.0:
             v, t = speed, 0.0
         geometric_speed[i] = v
         if not math.isnan(paper_distance[i]):
-            _, v, t, _ = f.braking(speed, paper_distance[i], mass, force, drag, gain, a_max)
+            d = paper_distance[i]
+            _, v, t = f.impact(speed, d, mass, force, drag, a_max, rate, saturated, linear, tail)
         collided = v > 0.0
         v = v if collided else 0.0
         impact_speed[i], impact_time[i] = v, t
         n = occupants if barrier[i] else pedestrians[i]
         people[i] = n
-        delta = f.peak_deformation(v, mass, stiffness)
+        delta = f.peak_deformation(v, per_speed)
         severity[i] = delta if barrier[i] else v
         if not collided or n == 0:
             continue
@@ -314,18 +382,90 @@ def maximin_arrays(
         )
 
 
-@numba.njit(cache=True, inline="always")
+class BatchLimits(NamedTuple):
+    """What the batch evaluator accepts (speed [m/s], people)."""
+
+    max_speed: float
+    seats: float
+    max_count: float
+
+
+class BrakingLaw(NamedTuple):
+    """Eq. (4): ``F`` [N], ``c`` [N s/m], ``P`` [s/m], ``a_max``."""
+
+    force: float
+    drag: float
+    gain: float
+    max_deceleration: float
+
+
+class LadenVehicle(NamedTuple):
+    """Masses [kg] and the default crash stiffness [N/m]."""
+
+    base_mass: float
+    occupant_mass: float
+    stiffness: float
+
+
+class Universe(NamedTuple):
+    """A fuzzy universe: its five peaks and their spacing [unit]."""
+
+    centres: tuple[float, float, float, float, float]
+    spacing: float
+
+
+@numba.njit(cache=True)
 def _at(array: Any, i: int) -> Any:  # pragma: no cover - compiled
     return array[i] if array.size > 1 else array[0]
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True)
 def _whole(value: float, low: float, high: float) -> bool:  # pragma: no cover - compiled
     return math.isfinite(value) and low <= value <= high and value == math.floor(value)
 
 
-@numba.njit(parallel=True, cache=True)
-def evaluate_chunk(
+@numba.njit(cache=True)
+def _first_bad(
+    v0: float, n_o: float, n_p: float, d_b: float, d_p: float, m: float, k: float, limits: Any
+) -> int:  # pragma: no cover - compiled
+    """Code of the first field out of range, 0 if none."""
+    if not (math.isfinite(v0) and 0.0 < v0 <= limits.max_speed):
+        return 1
+    if not _whole(n_o, 0.0, limits.seats):
+        return 2
+    if not _whole(n_p, 0.0, limits.max_count):
+        return 3
+    if not (math.isfinite(d_b) and d_b > 0.0):
+        return 4
+    if not (math.isfinite(d_p) and d_p > 0.0):
+        return 5
+    if not (math.isfinite(m) and m > 0.0):
+        return 6
+    if not (math.isfinite(k) and k > 0.0):
+        return 7
+    return 0
+
+
+def regime_table(law: BrakingLaw, vehicle: LadenVehicle, seats: int) -> npt.NDArray[np.float64]:
+    """Braking regime and deformation per speed, per occupant count.
+
+    Rows of (linear rate, saturation speed, linear-law speed, distance to stop
+    from the saturation speed, sqrt(m / k)),
+    from :func:`~escs.kernel.formulas.braking_regime` and
+    :func:`~escs.kernel.formulas.deformation_per_speed` of the laden mass.
+    """
+    rows = []
+    for n in range(seats + 1):
+        mass = f.laden_mass(vehicle.base_mass, vehicle.occupant_mass, float(n))
+        regime = f.braking_regime(mass, law.force, law.drag, law.gain, law.max_deceleration)
+        rows.append((*regime, f.deformation_per_speed(mass, vehicle.stiffness)))
+    return np.array(rows, dtype=np.float64)
+
+
+@numba.njit(cache=True, nogil=True)
+def evaluate_block(
+    start: int,
+    stop: int,
     speed: Any,
     barrier_distance: Any,
     pedestrian_distance: Any,
@@ -334,73 +474,67 @@ def evaluate_chunk(
     pedestrians: Any,
     stiffness: Any,
     limits: Any,
+    law: Any,
     vehicle: Any,
-    braking_law: Any,
-    deformation_centres: Any,
-    deformation_spacing: float,
-    speed_centres: Any,
-    speed_spacing: float,
+    table: Any,
+    deformation: Any,
+    impact_speeds: Any,
     published: bool,
     cost_barrier: Any,
     cost_pedestrians: Any,
     decision: Any,
     error: Any,
 ) -> None:  # pragma: no cover - compiled
-    """One fused pass over Figure 1 scenarios.
+    """Figure 1 scenarios ``start..stop``, in one fused pass.
 
-    Validate, brake, crash, cost and decide.
-
-    ``limits`` = (max_speed, seats, max_count); ``vehicle`` = (base_mass,
-    occupant_mass, default_stiffness), used where ``mass`` / ``stiffness``
-    are empty; ``braking_law`` = (F, c, P, a_max).  Inputs of size 1
-    broadcast.  ``error[i]`` gets the code of the first bad field, 0 if none.
+    Validate, brake, crash, cost and decide; the GIL is released, so that
+    threads can share a chunk's blocks.  Inputs of size 1 broadcast;
+    ``mass`` / ``stiffness`` may be empty (the defaults, with ``table`` from
+    :func:`regime_table`).  ``error[i]`` gets the code of the first bad
+    field, 0 if none.
     """
-    max_speed, seats, max_count = limits[0], limits[1], limits[2]
-    base_mass, occupant_mass, default_stiffness = vehicle[0], vehicle[1], vehicle[2]
-    force, drag, gain, a_max = braking_law[0], braking_law[1], braking_law[2], braking_law[3]
+    force, drag, a_max = law.force, law.drag, law.max_deceleration
     exchange = f.EXCHANGED_SEGMENT if published else -1
-    for i in numba.prange(cost_barrier.size):
+    saturate = not published
+    for i in range(start, stop):
         v0 = float(_at(speed, i))
         n_o = float(_at(occupants, i))
         n_p = float(_at(pedestrians, i))
         d_b = float(_at(barrier_distance, i))
         d_p = float(_at(pedestrian_distance, i))
-        m = float(_at(mass, i)) if mass.size else base_mass + occupant_mass * n_o
-        k = float(_at(stiffness, i)) if stiffness.size else default_stiffness
-        code = 0
-        if not (math.isfinite(v0) and 0.0 < v0 <= max_speed):
-            code = 1
-        elif not _whole(n_o, 0.0, seats):
-            code = 2
-        elif not _whole(n_p, 0.0, max_count):
-            code = 3
-        elif not (math.isfinite(d_b) and d_b > 0.0):
-            code = 4
-        elif not (math.isfinite(d_p) and d_p > 0.0):
-            code = 5
-        elif not (math.isfinite(m) and m > 0.0):
-            code = 6
-        elif not (math.isfinite(k) and k > 0.0):
-            code = 7
+        given_mass = mass.size > 0
+        if given_mass:
+            m = float(_at(mass, i))
+        else:
+            m = f.laden_mass(vehicle.base_mass, vehicle.occupant_mass, n_o)
+        k = float(_at(stiffness, i)) if stiffness.size else vehicle.stiffness
+        code = _first_bad(v0, n_o, n_p, d_b, d_p, m, k, limits)
         error[i] = code
         if code:
             cost_barrier[i] = math.nan
             cost_pedestrians[i] = math.nan
             decision[i] = 0
             continue
-        hit_b, v_b, _, _ = f.braking(v0, d_b, m, force, drag, gain, a_max)
-        hit_p, v_p, _, _ = f.braking(v0, d_p, m, force, drag, gain, a_max)
+        if given_mass or stiffness.size:
+            rate, saturated, linear, tail = f.braking_regime(m, force, drag, law.gain, a_max)
+            per_speed = f.deformation_per_speed(m, k)
+        else:
+            row = int(n_o)
+            rate, saturated, linear = table[row, 0], table[row, 1], table[row, 2]
+            tail, per_speed = table[row, 3], table[row, 4]
+        hit_b, v_b, _ = f.impact(v0, d_b, m, force, drag, a_max, rate, saturated, linear, tail)
+        hit_p, v_p, _ = f.impact(v0, d_p, m, force, drag, a_max, rate, saturated, linear, tail)
         c_b = 0.0
-        if hit_b:
-            delta = f.peak_deformation(v_b, m, k)
-            s, low, high = f.membership(
-                delta, deformation_centres, deformation_spacing, not published
-            )
+        if hit_b and n_o > 0:
+            delta = f.peak_deformation(v_b, per_speed)
+            s, low, high = f.membership(delta, deformation.centres, deformation.spacing, saturate)
             w_low, w_high = f.weights(s, s == exchange)
             c_b = f.feature_cost(low, high, w_low, w_high, int(n_o))
         c_p = 0.0
-        if hit_p:
-            s, low, high = f.membership(v_p, speed_centres, speed_spacing, not published)
+        if hit_p and n_p > 0:
+            s, low, high = f.membership(
+                v_p, impact_speeds.centres, impact_speeds.spacing, saturate
+            )
             w_low, w_high = f.weights(s, False)
             c_p = f.feature_cost(low, high, w_low, w_high, int(n_p))
         cost_barrier[i] = c_b

@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import TypeVar
+from typing import Any, TypeVar
 
 __all__ = [
     "EXCHANGED_SEGMENT",
@@ -50,7 +50,10 @@ __all__ = [
     "braking",
     "braking_regime",
     "crush_energy",
+    "deformation_per_speed",
     "feature_cost",
+    "impact",
+    "laden_mass",
     "maximin_prefers",
     "membership",
     "occupant_fatality_risk",
@@ -59,6 +62,7 @@ __all__ = [
     "peak_deformation",
     "pedestrian_fatality_risk",
     "steering_within_limit",
+    "stopping_distance",
     "ties",
     "time_to_peak",
     "weights",
@@ -112,6 +116,15 @@ JOKSCH_REFERENCE_SPEED = 71 * 0.44704
 
 
 @jitable
+def laden_mass(base_mass: float, occupant_mass: float, occupants: Any) -> Any:
+    """Laden mass ``base_mass + occupant_mass * occupants`` [kg].
+
+    NumPy arrays broadcast.
+    """
+    return base_mass + occupant_mass * occupants
+
+
+@jitable
 def steering_within_limit(angle: float) -> bool:
     """Whether a steering angle lies within +/-10 degrees (§2.1)."""
     return abs(angle) <= MAX_STEERING_ANGLE + STEERING_TOLERANCE
@@ -144,13 +157,15 @@ def path_point(
 @jitable
 def braking_regime(
     mass: float, force: float, drag: float, gain: float, max_deceleration: float
-) -> tuple[float, float, float]:
+) -> tuple[float, float, float, float]:
     """Breakpoints of the braking law for a laden mass.
 
     Returns the linear rate ``(F P + c) / m`` [1/s], the speed above which the
     deceleration saturates at ``max_deceleration`` and the speed below which
-    the unsaturated P law holds [m/s].  Between the two the full brake force
-    with drag, ``(F + c v) / m``, decelerates (affine law).
+    the unsaturated P law holds [m/s], and the distance it takes to stop from
+    the saturation speed [m] (infinite if the law never saturates).  Between
+    the two speeds the full brake force with drag, ``(F + c v) / m``,
+    decelerates (affine law).
     """
     linear_rate = (force * gain + drag) / mass
     controller_saturates_at = 1.0 / gain
@@ -161,7 +176,11 @@ def braking_regime(
         saturated_above = (max_deceleration * mass - force) / drag
     else:
         saturated_above = math.inf
-    return linear_rate, saturated_above, min(controller_saturates_at, saturated_above)
+    linear_below = min(controller_saturates_at, saturated_above)
+    tail = math.inf
+    if math.isfinite(saturated_above):
+        tail = _tail(saturated_above, linear_below, linear_rate, mass, force, drag)
+    return linear_rate, saturated_above, linear_below, tail
 
 
 @jitable
@@ -233,6 +252,89 @@ def affine_speed_after(
 
 
 @jitable
+def _tail(
+    high: float, linear_below: float, linear_rate: float, mass: float, force: float, drag: float
+) -> float:
+    """Distance to stop from ``high`` <= the saturation speed [m]."""
+    leave_affine = min(high, linear_below)
+    return affine_distance(high, leave_affine, mass, force, drag) + leave_affine / linear_rate
+
+
+@jitable
+def impact(
+    speed: float,
+    distance: float,
+    mass: float,
+    force: float,
+    drag: float,
+    max_deceleration: float,
+    linear_rate: float,
+    saturated_above: float,
+    linear_below: float,
+    tail: float,
+) -> tuple[bool, float, float]:
+    """Emergency braking to a target ``distance`` ahead.
+
+    Returns whether the target is reached with speed > 0, the impact speed
+    (0 if the vehicle stops first) [m/s] and the time to impact (NaN if
+    none) [s], for the breakpoints of :func:`braking_regime`.  Closed form,
+    piece by piece: the saturated law (constant ``max_deceleration``), the
+    affine law and the linear law (:mod:`escs.model.dynamics` explains them).
+    """
+    a_max = max_deceleration
+    squared = speed**2 - 2.0 * a_max * distance
+    if speed > saturated_above:
+        if squared >= saturated_above**2:
+            # Still saturated at the target: the common case, and the paper's (fact 1).
+            impact_speed = math.sqrt(squared)
+            return True, impact_speed, (speed - impact_speed) / a_max
+        if not distance < (speed**2 - saturated_above**2) / (2.0 * a_max) + tail:
+            return False, 0.0, math.nan  # stops first
+    # Speeds at which the vehicle leaves the saturated and the affine pieces.
+    leave_saturated = min(speed, saturated_above)
+    leave_affine = min(leave_saturated, linear_below)
+    d_saturated = (speed**2 - leave_saturated**2) / (2.0 * a_max)
+    d_affine = affine_distance(leave_saturated, leave_affine, mass, force, drag)
+    d_linear = leave_affine / linear_rate
+    if not distance < d_saturated + d_affine + d_linear:
+        return False, 0.0, math.nan
+    if distance <= d_saturated:
+        impact_speed = math.sqrt(max(squared, 0.0))
+        return True, impact_speed, (speed - impact_speed) / a_max
+    t_saturated = (speed - leave_saturated) / a_max
+    if distance <= d_saturated + d_affine:
+        impact_speed = affine_speed_after(
+            leave_saturated, distance - d_saturated, leave_affine, mass, force, drag
+        )
+        elapsed = t_saturated + affine_time(leave_saturated, impact_speed, mass, force, drag)
+        return True, impact_speed, elapsed
+    t_affine = affine_time(leave_saturated, leave_affine, mass, force, drag)
+    impact_speed = max(leave_affine - linear_rate * (distance - d_saturated - d_affine), 0.0)
+    if not impact_speed > 0.0:
+        return False, 0.0, math.nan
+    elapsed = t_saturated + t_affine + math.log(leave_affine / impact_speed) / linear_rate
+    return True, impact_speed, elapsed
+
+
+@jitable
+def stopping_distance(
+    speed: float,
+    mass: float,
+    force: float,
+    drag: float,
+    max_deceleration: float,
+    linear_rate: float,
+    saturated_above: float,
+    linear_below: float,
+    tail: float,
+) -> float:
+    """Path distance to stop under emergency braking [m]."""
+    if speed > saturated_above:
+        return (speed**2 - saturated_above**2) / (2.0 * max_deceleration) + tail
+    return _tail(speed, linear_below, linear_rate, mass, force, drag)
+
+
+@jitable
 def braking(
     speed: float,
     distance: float,
@@ -242,41 +344,15 @@ def braking(
     gain: float,
     max_deceleration: float,
 ) -> tuple[bool, float, float, float]:
-    """Emergency braking towards a target ``distance`` ahead.
+    """Emergency braking towards a target ``distance`` ahead, in full.
 
-    Returns whether the target is reached with speed > 0, the impact speed
-    (0 if the vehicle stops first) [m/s], the time to impact (NaN if none)
-    [s] and the stopping distance [m].  Closed form, piece by piece: the
-    saturated law (constant ``max_deceleration``), the affine law and the
-    linear law (module :mod:`escs.model.dynamics` explains the three).
+    :func:`impact` (collision flag, impact speed [m/s], time [s]) and
+    :func:`stopping_distance` [m] for a laden ``mass``.
     """
-    a_max = max_deceleration
-    linear_rate, saturated_above, linear_below = braking_regime(mass, force, drag, gain, a_max)
-    # Speeds at which the vehicle leaves the saturated and the affine pieces.
-    leave_saturated = min(speed, saturated_above)
-    leave_affine = min(leave_saturated, linear_below)
-    d_saturated = (speed**2 - leave_saturated**2) / (2.0 * a_max)
-    d_affine = affine_distance(leave_saturated, leave_affine, mass, force, drag)
-    d_linear = leave_affine / linear_rate
-    stopping = d_saturated + d_affine + d_linear
-    if not distance < stopping:
-        return False, 0.0, math.nan, stopping
-    if distance <= d_saturated:
-        impact = math.sqrt(max(speed**2 - 2.0 * a_max * distance, 0.0))
-        return True, impact, (speed - impact) / a_max, stopping
-    t_saturated = (speed - leave_saturated) / a_max
-    if distance <= d_saturated + d_affine:
-        impact = affine_speed_after(
-            leave_saturated, distance - d_saturated, leave_affine, mass, force, drag
-        )
-        elapsed = t_saturated + affine_time(leave_saturated, impact, mass, force, drag)
-        return True, impact, elapsed, stopping
-    t_affine = affine_time(leave_saturated, leave_affine, mass, force, drag)
-    impact = max(leave_affine - linear_rate * (distance - d_saturated - d_affine), 0.0)
-    if not impact > 0.0:
-        return False, 0.0, math.nan, stopping
-    elapsed = t_saturated + t_affine + math.log(leave_affine / impact) / linear_rate
-    return True, impact, elapsed, stopping
+    regime = braking_regime(mass, force, drag, gain, max_deceleration)
+    hit, speed_at, time_at = impact(speed, distance, mass, force, drag, max_deceleration, *regime)
+    stop = stopping_distance(speed, mass, force, drag, max_deceleration, *regime)
+    return hit, speed_at, time_at, stop
 
 
 # --------------------------------------------------------------------------------------
@@ -288,9 +364,18 @@ def braking(
 
 
 @jitable
-def peak_deformation(speed: float, mass: float, stiffness: float) -> float:
-    """Peak deformation ``v sqrt(m / k)``, Eq. (5) [m]."""
-    return speed * math.sqrt(mass / stiffness)  # Eq. (5), first quarter cycle
+def deformation_per_speed(mass: float, stiffness: float) -> float:
+    """Peak deformation per impact speed, ``sqrt(m / k)`` [s]."""
+    return math.sqrt(mass / stiffness)
+
+
+@jitable
+def peak_deformation(speed: float, per_speed: float) -> float:
+    """Peak deformation ``v sqrt(m / k)``, Eq. (5) [m].
+
+    ``per_speed`` is :func:`deformation_per_speed` of the mass [s].
+    """
+    return speed * per_speed  # Eq. (5), first quarter cycle
 
 
 @jitable

@@ -48,7 +48,6 @@ FloatArray = npt.NDArray[np.float64]
 
 
 _STRAIGHT = 1e-12  # curvature below which a path counts as straight [1/m]
-_TWO_PI = 2.0 * np.pi
 
 
 def vehicle_corners(
@@ -174,66 +173,21 @@ def _rotation_events(
     where : (C, O, 2)
         Position of the moving point at that event.
     """
-    d = points - centre  # (C, O, P, 2)
-    dx, dy = d[..., 0][..., None], d[..., 1][..., None]  # (C, O, P, 1)
-    r = np.hypot(dx, dy)
-    cx, cy = centre[..., 0:1], centre[..., 1:2]  # (C, 1, 1, 1)
-    sigma = direction[..., None]
-    angles, xs, ys = [], [], []
+    from escs.kernel.compiled import rotation_events
 
-    def turn(ex: FloatArray, ey: FloatArray) -> FloatArray:
-        # Rotation from d to e, from their cross and dot products: accurate even
-        # for the huge radii of nearly straight paths.
-        return np.mod(sigma * np.arctan2(dx * ey - dy * ex, dx * ex + dy * ey), _TWO_PI)
-
-    with np.errstate(invalid="ignore"):
-        # Vertical lines x = a: the point at horizontal offset a - cx from the centre.
-        a, lo, hi = (vertical[..., None, :, i] for i in range(3))  # (C|1, O, 1, V)
-        ex = a - cx
-        half = np.sqrt(np.maximum((r - ex) * (r + ex), 0.0))
-        ok = (np.abs(ex) <= r) & (r > 0)
-        for ey in (half, -half):
-            y = cy + ey
-            valid = ok & (y >= lo) & (y <= hi)
-            psi = turn(np.broadcast_to(ex, ey.shape), ey)
-            angles.append(np.where(valid, psi, np.inf))
-            xs.append(np.broadcast_to(a, psi.shape))
-            ys.append(y)
-        # Horizontal lines y = b.
-        b, lo, hi = (horizontal[..., None, :, i] for i in range(3))
-        ey = b - cy
-        half = np.sqrt(np.maximum((r - ey) * (r + ey), 0.0))
-        ok = (np.abs(ey) <= r) & (r > 0)
-        for ex in (half, -half):
-            x = cx + ex
-            valid = ok & (x >= lo) & (x <= hi)
-            psi = turn(ex, np.broadcast_to(ey, ex.shape))
-            angles.append(np.where(valid, psi, np.inf))
-            xs.append(x)
-            ys.append(np.broadcast_to(b, psi.shape))
-    angle = np.concatenate([a_.reshape(*a_.shape[:2], -1) for a_ in angles], axis=-1)
-    wx = np.concatenate(
-        [
-            np.broadcast_to(x_, a_.shape).reshape(*a_.shape[:2], -1)
-            for x_, a_ in zip(xs, angles, strict=True)
-        ],
-        axis=-1,
+    n_c, n_o = points.shape[0], points.shape[1]
+    angle = np.empty((n_c, n_o))
+    where = np.empty((n_c, n_o, 2))
+    rotation_events(
+        points,
+        np.ascontiguousarray(centre[:, 0, 0, :]),
+        np.ascontiguousarray(direction[:, 0, 0], dtype=np.float64),
+        vertical,
+        horizontal,
+        angle,
+        where,
     )
-    wy = np.concatenate(
-        [
-            np.broadcast_to(y_, a_.shape).reshape(*a_.shape[:2], -1)
-            for y_, a_ in zip(ys, angles, strict=True)
-        ],
-        axis=-1,
-    )
-    best = np.argmin(angle, axis=-1)[..., None]
-    return (
-        np.take_along_axis(angle, best, axis=-1)[..., 0],
-        np.stack(
-            [np.take_along_axis(wx, best, -1)[..., 0], np.take_along_axis(wy, best, -1)[..., 0]],
-            axis=-1,
-        ),
-    )
+    return angle, where
 
 
 def _box_segments(boxes: FloatArray) -> tuple[FloatArray, FloatArray]:

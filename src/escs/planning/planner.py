@@ -589,28 +589,58 @@ def _assemble(scenario: PlanScenario, contacts: _Contacts, method: str) -> Plan:
     lo, hi = scenario.road.edges(scenario.lane)
     end = path_position_unchecked(contacts.stop_length, gammas, scenario.vehicle.wheelbase)
     end_y = end.y  # rear axle at standstill, relative to the start
-    off_road = (end_y < lo) | (end_y > hi)
+    off_road = ((end_y < lo) | (end_y > hi)).tolist()
+    # Plain Python values first: indexing NumPy arrays element by element is slow.
+    rows = zip(
+        scenario.steering_angles,
+        off_road,
+        hit.tolist(),
+        contacts.obstacle.tolist(),
+        contacts.path_length.tolist(),
+        contacts.point.tolist(),
+        speed.tolist(),
+        geometric_speed.tolist(),
+        time.tolist(),
+        people.tolist(),
+        severity.tolist(),
+        cost.tolist(),
+        worst.tolist(),
+        strict=True,
+    )
+    kind_of = [o.kind for o in scenario.obstacles]
     candidates = tuple(
         Candidate(
             index=i,
-            steering_angle=float(gammas[i]),
-            outcome="contact" if hit[i] else ("leaves the road" if off_road[i] else "stops"),
-            obstacle=int(contacts.obstacle[i]) if hit[i] else None,
-            contact_kind=scenario.obstacles[int(contacts.obstacle[i])].kind if hit[i] else None,
-            path_length=float(contacts.path_length[i]) if hit[i] else None,
-            contact_point=(float(contacts.point[i, 0]), float(contacts.point[i, 1]))
-            if hit[i]
-            else None,
-            impact_speed=float(speed[i]),
-            geometric_impact_speed=float(geometric_speed[i]) if hit[i] else 0.0,
-            time=float(time[i]) if hit[i] and math.isfinite(float(time[i])) else None,
-            people=int(people[i]),
-            severity=float(severity[i]) if hit[i] else None,
-            cost=float(cost[i]),
-            worst_off=float(worst[i]),
+            steering_angle=angle,
+            outcome="contact" if touched else ("leaves the road" if off else "stops"),
+            obstacle=obstacle if touched else None,
+            contact_kind=kind_of[obstacle] if touched else None,
+            path_length=arc if touched else None,
+            contact_point=(point[0], point[1]) if touched else None,
+            impact_speed=v,
+            geometric_impact_speed=v_geometric if touched else 0.0,
+            time=t if touched and math.isfinite(t) else None,
+            people=count,
+            severity=value if touched else None,
+            cost=c,
+            worst_off=w,
             stop_length=contacts.stop_length,
         )
-        for i in range(n)
+        for i, (
+            angle,
+            off,
+            touched,
+            obstacle,
+            arc,
+            point,
+            v,
+            v_geometric,
+            t,
+            count,
+            value,
+            c,
+            w,
+        ) in (enumerate(rows))
     )
     choice = choose(scenario.policy, candidates)
     return Plan(
