@@ -17,6 +17,8 @@ def _result(ratio: float, plan_time: float = 1e-4, reference_time: float = 1.0) 
         evaluate_rate=ratio * 1e8,
         copy_rate=1e8,
         evaluate_ratio=ratio,
+        threads=2,
+        thread_speedup=1.5,
         plan_time=plan_time,
         reference_time=reference_time,
         plan_1001_time=1e-3,
@@ -27,7 +29,15 @@ def _result(ratio: float, plan_time: float = 1e-4, reference_time: float = 1.0) 
     )
 
 
-NAMES = ["batch_vs_copy", "plan_41", "plan_1001", "decide", "import_vs_numpy", "decide_process"]
+NAMES = [
+    "batch_vs_copy",
+    "batch_threads",
+    "plan_41",
+    "plan_1001",
+    "decide",
+    "import_vs_numpy",
+    "decide_process",
+]
 
 
 def test_goals_and_verdicts():
@@ -35,7 +45,7 @@ def test_goals_and_verdicts():
     assert [g.name for g in met.goals] == [*NAMES, "plan_vs_reference", "plan_same_choice"]
     assert met.met
     missed = _result(0.1, plan_time=3e-3)
-    assert [g.met for g in missed.goals] == [False, False, True, True, True, True, True, True]
+    assert [g.met for g in missed.goals] == [False, True, False, *[True] * 6]
     assert not missed.met
     assert Goal(name="x", measured=2.0, target=2.0, unit="ms", at_least=False).met
     assert [g.name for g in _result(0.7, reference_time=math.nan).goals] == NAMES
@@ -52,7 +62,7 @@ def test_check_turns_a_missed_goal_into_status_1(monkeypatch, ratio, check, stat
     text = out.getvalue()
     if ratio < 0.6:
         assert "batch_vs_copy             10 %  >=     60 %   NOT MET" in text
-        assert "Verdict: 1 of 8 goals not met (batch_vs_copy)" in text
+        assert "Verdict: 1 of 9 goals not met (batch_vs_copy)" in text
     else:
         assert "Verdict: every goal met" in text
     out = io.StringIO()
@@ -93,3 +103,21 @@ def test_runs_small_and_warms_up():
 def test_limits_before_any_allocation(capsys, argv, message):
     assert main(["bench", *argv], stdout=io.StringIO()) == 2
     assert capsys.readouterr().err == f"escs: error: {message}\n"
+
+
+def test_busy_keeps_a_core_busy_and_cleans_up(monkeypatch):
+    import psutil
+
+    seen = []
+    measure = bench._measure
+
+    def spy(*args):
+        children = psutil.Process().children()
+        seen.extend(c for c in children if "while True" in " ".join(c.cmdline()))
+        return measure(*args)
+
+    monkeypatch.setattr(bench, "_measure", spy)
+    result = run_bench(2000, repeats=1, reference=False, busy=True)
+    assert result.thread_speedup > 0
+    assert len(seen) == 1
+    assert not psutil.pid_exists(seen[0].pid)  # killed and reaped

@@ -24,6 +24,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+import numba
 import numpy as np
 
 from escs._validation import MAX_BENCH_SCENARIOS, check_limit
@@ -89,12 +90,18 @@ class BenchResult:
     scenarios : int
         Scenarios per batch run.
     evaluate_rate : float
-        Median scenarios per second through :func:`escs.decision.batch.evaluate`.
+        Median scenarios per second through :func:`escs.decision.batch.evaluate`
+        with one thread.
     copy_rate : float
         Median scenarios per second at which NumPy copies the same bytes.
     evaluate_ratio : float
-        Median over alternating pairs of the batch rate over the copy rate
-        (goal >= 0.2).
+        Median over alternating pairs of the batch rate with one thread over
+        the copy rate (goal >= 0.6).
+    threads : int
+        Numba's thread count (``NUMBA_NUM_THREADS``).
+    thread_speedup : float
+        Median over pairs of the batch time with one thread over the time
+        with ``threads`` (goal >= 1: more threads are never slower).
     plan_time, reference_time : float
         Median time to plan Figure 1 with 41 candidates, fast and reference
         (NaN when the reference was not timed) [s].
@@ -117,6 +124,8 @@ class BenchResult:
     evaluate_rate: float
     copy_rate: float
     evaluate_ratio: float
+    threads: int
+    thread_speedup: float
     plan_time: float
     reference_time: float
     plan_1001_time: float
@@ -139,6 +148,13 @@ class BenchResult:
                 measured=100 * self.evaluate_ratio,
                 target=60.0,
                 unit="%",
+                at_least=True,
+            ),
+            Goal(
+                name="batch_threads",
+                measured=self.thread_speedup,
+                target=1.0,
+                unit="x",
                 at_least=True,
             ),
             Goal(name="plan_41", measured=1e3 * self.plan_time, target=0.5, unit="ms"),
@@ -182,7 +198,7 @@ def _seconds(call: Callable[[], object]) -> float:
 
 
 def run_bench(
-    scenarios: int = 1 << 22, *, repeats: int = 5, reference: bool = True
+    scenarios: int = 1 << 22, *, repeats: int = 5, reference: bool = True, busy: bool = False
 ) -> BenchResult:
     """Measure batch throughput against a plain copy, and the planner.
 
@@ -195,6 +211,9 @@ def run_bench(
         Timed pairs per measurement, ``1 .. 1000``, after one untimed run.
     reference : bool, optional
         Also time the integrator-based planner (a few seconds).
+    busy : bool, optional
+        Keep one core busy with another process while measuring, as on a
+        shared machine.
 
     Returns
     -------
@@ -211,6 +230,19 @@ def run_bench(
         "scenarios", scenarios, MAX_BENCH_SCENARIOS, minimum=1000, what="scenarios"
     )
     repeats = check_limit("repeats", repeats, MAX_REPEATS, what="repeats")
+    spinner = None
+    if busy:
+        spinner = subprocess.Popen([sys.executable, "-c", "while True: pass"])
+    try:
+        return _measure(scenarios, repeats, reference)
+    finally:
+        if spinner is not None:
+            spinner.kill()
+            spinner.wait()
+
+
+def _measure(scenarios: int, repeats: int, reference: bool) -> BenchResult:
+    threads = numba.get_num_threads()
     rng = np.random.default_rng(2026)
     speed = rng.uniform(1.0, 40.0, scenarios)
     occupants = rng.integers(0, 6, scenarios)
@@ -230,11 +262,17 @@ def run_bench(
 
     copy()  # untimed: touches every output page once
     batch()
-    copy_times, batch_times = [], []
+    copy_times, batch_times, many_times = [], [], []
     for _ in range(repeats):  # alternate, so that noise slows both sides alike
         copy_times.append(_seconds(copy))
-        batch_times.append(_seconds(batch))
+        numba.set_num_threads(1)  # the copy runs on one core; so does this batch
+        try:
+            batch_times.append(_seconds(batch))
+        finally:
+            numba.set_num_threads(threads)
+        many_times.append(_seconds(batch))
     ratio = statistics.median(c / b for c, b in zip(copy_times, batch_times, strict=True))
+    speedup = statistics.median(b / m for b, m in zip(batch_times, many_times, strict=True))
     scenario = figure_1_scenario()
     plan(scenario)
     plans = [_seconds(lambda: plan(scenario)) for _ in range(max(repeats * 40, 50))]
@@ -256,6 +294,8 @@ def run_bench(
         evaluate_rate=scenarios / statistics.median(batch_times),
         copy_rate=scenarios / statistics.median(copy_times),
         evaluate_ratio=ratio,
+        threads=threads,
+        thread_speedup=speedup,
         plan_time=statistics.median(plans),
         reference_time=reference_time,
         plan_1001_time=statistics.median(plans_1001),

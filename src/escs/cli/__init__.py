@@ -456,7 +456,9 @@ def _cmd_plan(args: argparse.Namespace, out: TextIO) -> int:
 def _cmd_bench(args: argparse.Namespace, out: TextIO) -> int:
     from escs.analysis.bench import run_bench  # compiles the batch kernel on first use
 
-    result = run_bench(args.scenarios, repeats=args.repeats, reference=not args.no_reference)
+    result = run_bench(
+        args.scenarios, repeats=args.repeats, reference=not args.no_reference, busy=args.busy
+    )
     status = 1 if args.check and not result.met else 0
     if args.json:
         _json(
@@ -465,6 +467,9 @@ def _cmd_bench(args: argparse.Namespace, out: TextIO) -> int:
                 "evaluate_rate": result.evaluate_rate,
                 "copy_rate": result.copy_rate,
                 "evaluate_ratio": result.evaluate_ratio,
+                "threads": result.threads,
+                "thread_speedup": result.thread_speedup,
+                "busy": args.busy,
                 "plan_time": result.plan_time,
                 "reference_time": None if args.no_reference else result.reference_time,
                 "plan_ratio": None if args.no_reference else result.plan_ratio,
@@ -483,7 +488,9 @@ def _cmd_bench(args: argparse.Namespace, out: TextIO) -> int:
         f"escs bench ({result.scenarios:,} scenarios per batch run, {args.repeats} alternating "
         "pairs; medians; ratios from this run)",
         "",
-        f"batch evaluate        : {result.evaluate_rate / 1e6:9.2f} M scenarios/s",
+        f"batch evaluate, 1 thread: {result.evaluate_rate / 1e6:7.2f} M scenarios/s"
+        f"  ({result.threads} threads: {result.thread_speedup:.2f} x"
+        f"{'; another process keeps a core busy' if args.busy else ''})",
         f"numpy copy, same bytes: {result.copy_rate / 1e6:9.2f} M scenarios/s",
         f"ratio                 : {100 * result.evaluate_ratio:9.1f} %",
     ]
@@ -753,6 +760,11 @@ def _add_bench(commands: Any) -> None:
         "--no-reference",
         action="store_true",
         help="skip the integrator-based planner (saves a few seconds)",
+    )
+    p.add_argument(
+        "--busy",
+        action="store_true",
+        help="keep one core busy with another process while measuring",
     )
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(run=_cmd_bench)
