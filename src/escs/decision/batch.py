@@ -124,7 +124,7 @@ def evaluate(
     stiffness: npt.ArrayLike | None = None,
     convention: Convention = "corrected",
     parameters: ModelParameters = PAPER,
-    chunk_size: int = 1 << 18,
+    chunk_size: int = 1 << 22,
     out: Evaluation | None = None,
 ) -> Evaluation:
     """Costs of both options and the utilitarian decision, for arrays.
@@ -150,7 +150,11 @@ def evaluate(
     parameters : ModelParameters, optional
         Model parameters.
     chunk_size : int, optional
-        Scenarios per chunk, which bounds the memory used besides the outputs.
+        Scenarios per chunk, which bounds the memory used besides the outputs:
+        about 8 bytes a scenario for each input that must be broadcast and for
+        each output that is not C-contiguous (32 MB each at the default
+        4,194,304).  Threads share a chunk's blocks and wait for each other at
+        its end, so larger chunks use a busy machine better.
     out : Evaluation, optional
         Preallocated outputs of the broadcast shape (e.g. memory-mapped files).
 
