@@ -722,7 +722,9 @@ def test_a_flipped_byte_is_caught_by_the_checksums(study, tmp_path):
     data = bytearray(part.read_bytes())
     data[len(data) // 3] ^= 0x10  # inside the first column's data pages
     part.write_bytes(bytes(data))
-    assert check_part(study, 1, tmp_path) is not None
+    reason = check_part(study, 1, tmp_path)
+    assert reason.startswith("unreadable (")
+    assert "checksum" in reason  # the page checksum, not a later check of the values
 
 
 def test_an_unwritable_file_in_the_folder_is_one_line(tmp_path, capsys):
