@@ -135,17 +135,6 @@ def test_rejects(kwargs, error, match):
         evaluate(**arguments)
 
 
-def test_bench_runs_small():
-    from escs.bench import run_bench
-
-    result = run_bench(2000, repeats=1, reference=False)
-    assert result.evaluate_rate > 0
-    assert result.copy_rate > 0
-    assert result.plan_time > 0
-    with pytest.raises(ValueError, match=r"^Invalid scenarios 10"):
-        run_bench(10)
-
-
 @pytest.mark.parametrize("layout", ["strided", "transposed", "fortran"])
 def test_out_of_any_layout_is_written(layout):
     speed = np.linspace(5.0, 40.0, 24).reshape(4, 6)

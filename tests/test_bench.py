@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from escs import bench
+from escs import bench, evaluate
 from escs.bench import BenchResult, Goal, run_bench
 from escs.cli import main
 
@@ -69,12 +69,28 @@ def test_check_turns_a_missed_goal_into_status_1(monkeypatch, ratio, check, stat
     }
 
 
-def test_runs_small_and_warms_up():
+def test_runs_small_and_warms_up(monkeypatch):
+    batches = []
+
+    def counted(speed, *args, **kwargs):
+        batches.append(len(speed))
+        return evaluate(speed, *args, **kwargs)
+
+    monkeypatch.setattr(bench, "evaluate", counted)
     result = run_bench(2000, repeats=2, reference=False)
+    assert len(batches) > 2  # the two timed runs and at least one untimed run first
+    assert set(batches) == {2000}
+    assert result.scenarios == 2000
     assert result.evaluate_rate > 0
     assert result.copy_rate > 0
     assert result.evaluate_ratio > 0
+    assert result.plan_time > 0
     assert math.isnan(result.reference_time)
+
+
+def test_run_bench_rejects_a_small_batch():
+    with pytest.raises(ValueError, match=r"^Invalid scenarios 10: must be a whole number >= 1000"):
+        run_bench(10)
 
 
 @pytest.mark.parametrize(
