@@ -555,7 +555,13 @@ def test_ctrl_c_is_one_line_and_130_on_every_backend(tmp_path, options):
 
     path = tmp_path / "s.toml"
     path.write_text(LONG)
-    process = _sweep_process(path, tmp_path / "out", *options, session=True)
+    # A terminal's foreground job takes Ctrl-C; but pytest started in the background (`&`
+    # in a script, nohup) ignores SIGINT, and a child would inherit that and finish.
+    ignored = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        process = _sweep_process(path, tmp_path / "out", *options, session=True)
+    finally:
+        signal.signal(signal.SIGINT, ignored)
     _wait_for_parts(tmp_path / "out")
     family = _children(process.pid)
     os.killpg(process.pid, signal.SIGINT)  # as a terminal's Ctrl-C: the whole group
