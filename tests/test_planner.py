@@ -5,10 +5,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from escs._validation import MAX_CANDIDATES, MAX_OBSTACLES, InputError
+from escs.geometry import separation, vehicle_corners
 from escs.planner import (
     Obstacle,
     PlanScenario,
@@ -111,6 +112,27 @@ def test_fast_and_reference_choose_the_same_path_on_every_example(path):
         assert a.cost == pytest.approx(b.cost, rel=1e-6, abs=1e-9)
 
 
+def _contact_duration(scenario, candidate, step=5e-5):
+    """How long a candidate's exact first contact lasts [s].
+
+    The gap is sampled every ``step`` along the path past the contact; the
+    overlap ends at the first sample where the vehicle is clear again.
+    """
+    shape = scenario.shape
+    kappa = np.tan(candidate.steering_angle) / shape.wheelbase
+    x0, y0 = shape.start
+    s = candidate.path_length + step * np.arange(1, 4001)  # 0.2 m past the contact
+    if abs(kappa) < 1e-12:
+        x, y = x0 + s, np.full_like(s, y0)
+    else:
+        x, y = x0 + np.sin(kappa * s) / kappa, y0 + (1 - np.cos(kappa * s)) / kappa
+    box = np.broadcast_to(scenario.boxes()[candidate.obstacle], (s.size, 4))
+    touching = separation(vehicle_corners(x, y, kappa * s, shape), box) <= 0.0
+    if touching.all() or candidate.geometric_impact_speed == 0.0:
+        return np.inf
+    return float(s[np.argmin(touching)] - candidate.path_length) / candidate.geometric_impact_speed
+
+
 obstacle = st.builds(
     lambda kind, x, depth, y, width, count: Obstacle(
         kind=kind,
@@ -131,7 +153,9 @@ obstacle = st.builds(
 
 # The reference integrates every candidate to standstill (about 0.15 s each), so each
 # example draws a few steering angles anywhere in the range rather than a fixed grid of 9:
-# as many scenarios, more distinct angles, a quarter of the integrations.
+# as many scenarios, more distinct angles, a quarter of the integrations.  The reference
+# samples the gap every millisecond, so it is compared only where every exact contact
+# lasts longer than that (see the xfail below).
 @settings(max_examples=25, suppress_health_check=[HealthCheck.too_slow])
 @given(
     speed=st.floats(8.0, 30.0),
@@ -153,12 +177,47 @@ def test_fast_and_reference_agree_on_random_scenarios(
         convention=convention,
         severity=severity,
     )
-    fast, reference = plan(scenario), plan_reference(scenario)
+    fast = plan(scenario)
+    assume(
+        all(
+            _contact_duration(scenario, c) > 2e-3
+            for c in fast.candidates
+            if c.outcome == "contact"
+        )
+    )
+    reference = plan_reference(scenario)
     for a, b in zip(fast.candidates, reference.candidates, strict=True):
         assert a.obstacle == b.obstacle
         if a.path_length is not None:
             assert a.path_length == pytest.approx(b.path_length, abs=1e-5)
     assert fast.chosen == reference.chosen
+
+
+# Found by the property above: the corner of a narrow barrier clipped for 2 mm of path at
+# 5 m/s, 0.4 ms, between two of the reference's samples.
+GRAZE = PlanScenario(
+    speed=8.0,
+    occupants=0,
+    obstacles=(Obstacle(kind="barrier", x=4.0, depth=1.0, y_min=0.0, y_max=0.39453125),),
+    steering_angles=(0.14767742913456883,),
+)
+
+
+def test_a_contact_shorter_than_a_millisecond_is_found_exactly():
+    exact = plan(GRAZE).decision
+    assert (exact.outcome, exact.obstacle) == ("contact", 0)
+    assert exact.path_length == pytest.approx(3.9308, abs=1e-4)
+    assert 0.0 < _contact_duration(GRAZE, exact) < 1e-3
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="plan_reference samples the gap every 1 ms and misses a 0.4 ms contact",
+)
+def test_reference_finds_contacts_shorter_than_its_sampling():
+    exact, reference = plan(GRAZE).decision, plan_reference(GRAZE).decision
+    assert reference.obstacle == exact.obstacle
+    assert reference.path_length == pytest.approx(exact.path_length, abs=1e-6)
 
 
 def test_policies_on_a_plan():
