@@ -288,3 +288,15 @@ def test_small_headings_keep_precision():
     y = float(path_position(1e-3, 1e-6).y)
     curvature = np.tan(1e-6) / 2.55
     assert y == pytest.approx(0.5 * curvature * 1e-6, rel=1e-9)
+
+
+def test_a_vanishing_drag_does_not_overflow_the_interpreted_kernel():
+    # Found by hypothesis: c = 9e-163 N s/m puts the saturation speed near 1e165 m/s,
+    # where squaring in Python raises OverflowError; the kernel multiplies instead.
+    _, saturated, _, tail = formulas.braking_regime(800.0, 1000.0, 9.1e-163, 1.0, 5.0)
+    assert saturated > 1e160
+    assert tail == np.inf
+    law = LongitudinalControl(force=1000.0, gain=1.0, drag_coefficient=9.1e-163)
+    closed = braking_outcome(1.0, 0.5, mass=800.0, longitudinal=law)
+    run = simulate(1.0, distance=0.5, mass=800.0, longitudinal=law)
+    assert run.impact_speed == pytest.approx(float(closed.impact_speed), rel=1e-6)

@@ -497,17 +497,9 @@ def _wait_for_parts(out, count=1, timeout=180):
         time.sleep(0.02)
 
 
-# Ctrl-C as a terminal delivers it, even where this test runs with SIGINT ignored (a
-# background job of a non-interactive shell), which the child would inherit.
-_WITH_SIGINT = (
-    "import runpy, signal, sys; signal.signal(signal.SIGINT, signal.default_int_handler); "
-    "sys.argv[0] = 'escs'; runpy.run_module('escs', run_name='__main__')"
-)
-
-
 def _sweep_process(path, out, *options, session=False):
     return subprocess.Popen(
-        [sys.executable, "-c", _WITH_SIGINT, "sweep", str(path), "--out", str(out), *options],
+        [sys.executable, "-m", "escs", "sweep", str(path), "--out", str(out), *options],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
@@ -563,7 +555,13 @@ def test_ctrl_c_is_one_line_and_130_on_every_backend(tmp_path, options):
 
     path = tmp_path / "s.toml"
     path.write_text(LONG)
-    process = _sweep_process(path, tmp_path / "out", *options, session=True)
+    # A terminal's foreground job takes Ctrl-C; but pytest started in the background (`&`
+    # in a script, nohup) ignores SIGINT, and a child would inherit that and finish.
+    ignored = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        process = _sweep_process(path, tmp_path / "out", *options, session=True)
+    finally:
+        signal.signal(signal.SIGINT, ignored)
     _wait_for_parts(tmp_path / "out")
     family = _children(process.pid)
     os.killpg(process.pid, signal.SIGINT)  # as a terminal's Ctrl-C: the whole group
@@ -730,7 +728,9 @@ def test_a_flipped_byte_is_caught_by_the_checksums(study, tmp_path):
     data = bytearray(part.read_bytes())
     data[len(data) // 3] ^= 0x10  # inside the first column's data pages
     part.write_bytes(bytes(data))
-    assert check_part(study, 1, tmp_path) is not None
+    reason = check_part(study, 1, tmp_path)
+    assert reason.startswith("unreadable (")
+    assert "checksum" in reason  # the page checksum, not a later check of the values
 
 
 def test_an_unwritable_file_in_the_folder_is_one_line(tmp_path, capsys):

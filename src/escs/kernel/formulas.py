@@ -188,7 +188,7 @@ def _half_minus_series(eps: float) -> float:
     """``(eps - log1p(eps)) / eps**2``, accurate for small ``eps``."""
     if abs(eps) < 1e-3:
         return 0.5 - eps / 3 + eps**2 / 4 - eps**3 / 5 + eps**4 / 6
-    return (eps - math.log1p(eps)) / eps**2
+    return (eps - math.log1p(eps)) / (eps * eps)
 
 
 @jitable
@@ -209,9 +209,9 @@ def affine_distance(high: float, low: float, mass: float, force: float, drag: fl
     delta = high - low
     w_low = force + drag * low
     eps = drag * delta / w_low
-    return (
-        mass * low * delta / w_low + mass * force * delta**2 * _half_minus_series(eps) / w_low**2
-    )
+    return mass * low * delta / w_low + mass * force * (delta * delta) * _half_minus_series(
+        eps
+    ) / (w_low * w_low)
 
 
 @jitable
