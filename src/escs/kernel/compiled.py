@@ -12,7 +12,10 @@ machine compiles.
 
 from __future__ import annotations
 
+import hashlib
 import math
+import os
+from pathlib import Path
 from typing import Any, NamedTuple
 
 import numba
@@ -47,6 +50,37 @@ __all__ = [
 
 for _formula in f.JITABLE:
     register_jitable(_formula)
+
+
+def _drop_stale_cache() -> None:
+    """Drop the loops cached beside this file if the formulas changed.
+
+    Numba keys its on-disk cache on the file that defines a loop, not on the
+    files it calls; a loop cached before an edit of ``formulas.py`` would keep
+    the old formula.  A hash of ``formulas.py`` beside the cache says which
+    formulas it was compiled from.  Best effort: a read-only install has no
+    cache here to go stale.
+    """
+    cache = Path(__file__).with_name("__pycache__")
+    stamp = hashlib.sha256(Path(f.__file__).read_bytes()).hexdigest()
+    marker = cache / "formulas.sha256"
+    try:
+        if marker.read_text(encoding="ascii") == stamp:
+            return
+    except OSError:
+        pass
+    try:
+        for stale in cache.glob("compiled.*.nb[ic]"):
+            stale.unlink(missing_ok=True)
+        cache.mkdir(exist_ok=True)
+        partial = marker.with_name(f"{marker.name}.{os.getpid()}.tmp")
+        partial.write_text(stamp, encoding="ascii")
+        partial.replace(marker)
+    except OSError:
+        pass
+
+
+_drop_stale_cache()
 
 
 def elementwise(
