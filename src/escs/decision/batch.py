@@ -83,33 +83,29 @@ def _piece(array: Any, start: int, stop: int, shape: tuple[int, ...]) -> Any:
     return np.ascontiguousarray(np.broadcast_to(array, shape).flat[start:stop])
 
 
-_FIELDS = {
-    1: "speed",
-    2: "occupants",
-    3: "pedestrians",
-    4: "barrier_distance",
-    5: "pedestrian_distance",
-    6: "mass",
-    7: "stiffness",
-}
+_FIELDS = (
+    ("barrier_distance", "m"),
+    ("pedestrian_distance", "m"),
+    ("mass", "kg"),
+    ("stiffness", "N/m"),
+)
+"""Fields checked after speed, occupants and pedestrians, in this order."""
 
 
-def _raise_first(codes: Any, pieces: dict[str, Any], parameters: ModelParameters) -> None:
-    """Raise the boundary check's message for the first bad element."""
-    index = int(np.flatnonzero(codes)[0])
-    name = _FIELDS[int(codes[index])]
-    piece = pieces[name]
-    value = piece[index] if piece.size > 1 else piece[0]
-    if name == "speed":
-        check_positive("speed", value, "m/s", maximum=parameters.longitudinal.max_speed)
-    elif name == "occupants":
-        parameters.vehicle.check_occupants(value)
-    elif name == "pedestrians":
-        check_count("pedestrians", value)
-    else:
-        unit = {"mass": "kg", "stiffness": "N/m"}.get(name, "m")
-        check_positive(name, value, unit)
-    raise AssertionError(f"unreachable: {name} {value!r}")  # pragma: no cover
+def _raise_first(index: int, pieces: dict[str, Any], parameters: ModelParameters) -> None:
+    """Raise the boundary check's message for the scenario at ``index``."""
+
+    def at(name: str) -> Any:
+        piece = pieces[name]
+        return piece[index] if piece.size > 1 else piece[0]
+
+    check_positive("speed", at("speed"), "m/s", maximum=parameters.longitudinal.max_speed)
+    parameters.vehicle.check_occupants(at("occupants"))
+    check_count("pedestrians", at("pedestrians"))
+    for name, unit in _FIELDS:
+        if name in pieces:
+            check_positive(name, at(name), unit)
+    raise AssertionError(f"unreachable: scenario {index}")  # pragma: no cover
 
 
 def evaluate(
@@ -227,11 +223,15 @@ def evaluate(
         Universe(speeds.peaks, speeds.spacing),  # type: ignore[arg-type]
     )
     empty = np.empty(0)
-    error = np.empty(min(chunk_size, max(total, 1)), dtype=np.int8)
-    for start in range(0, total, chunk_size):
-        stop = min(start + chunk_size, total)
+    # Inputs read in place and outputs written in place need no chunks: one pass,
+    # so that threads never wait for each other at a chunk's end.
+    in_place = all(
+        a.size == 1 or (a.shape == shape and a.flags.c_contiguous) for a in arrays.values()
+    )
+    step = max(total, 1) if in_place and all(direct) else chunk_size
+    for start in range(0, total, step):
+        stop = min(start + step, total)
         pieces = {k: _piece(a, start, stop, shape) for k, a in arrays.items()}
-        codes = error[: stop - start]
         views = [
             o[start:stop] if flat else o[: stop - start]
             for o, flat in zip(outputs, direct, strict=True)
@@ -251,11 +251,10 @@ def evaluate(
             *universes,
             convention == "published",
             *views,
-            codes,
         )
-        _in_blocks(stop - start, functools.partial(_block, arguments))
-        if codes.any():
-            _raise_first(codes, pieces, parameters)
+        bad = [i for i in _in_blocks(stop - start, functools.partial(_block, arguments)) if i >= 0]
+        if bad:
+            _raise_first(min(bad), pieces, parameters)
         for target, buffer, flat in zip(targets, outputs, direct, strict=True):
             if not flat:
                 target.flat[start:stop] = buffer[: stop - start]
@@ -264,29 +263,29 @@ def evaluate(
 
 _BLOCK = 1 << 15  # scenarios a thread takes at a time: about 0.3 ms of work
 _pool: ThreadPoolExecutor | None = None
+_pool_threads = 0
 
 
-def _in_blocks(size: int, run: Callable[[int, int], None]) -> None:
+def _in_blocks(size: int, run: Callable[[int, int], int]) -> list[int]:
     """Run ``run(start, stop)`` over ``0..size`` in blocks, threaded.
 
     Threads take the next block as they finish one, so that a core another
     process keeps busy slows only its own thread's share; the compiled block
     kernel releases the GIL.
     """
-    global _pool
+    global _pool, _pool_threads
     threads = min(numba.get_num_threads(), -(-size // _BLOCK))
     if threads <= 1:
-        run(0, size)
-        return
-    if _pool is None or _pool._max_workers < threads:
+        return [run(0, size)]
+    if _pool is None or _pool_threads < threads:  # grown on demand, never shrunk
         _pool = ThreadPoolExecutor(max_workers=threads, thread_name_prefix="escs-batch")
+        _pool_threads = threads
     blocks = [(lo, min(lo + _BLOCK, size)) for lo in range(0, size, _BLOCK)]
-    for future in [_pool.submit(run, lo, hi) for lo, hi in blocks]:
-        future.result()
+    return [future.result() for future in [_pool.submit(run, lo, hi) for lo, hi in blocks]]
 
 
-def _block(arguments: tuple[Any, ...], start: int, stop: int) -> None:
-    evaluate_block(start, stop, *arguments)
+def _block(arguments: tuple[Any, ...], start: int, stop: int) -> int:
+    return int(evaluate_block(start, stop, *arguments))
 
 
 def _check_out(out: Any, shape: tuple[int, ...], convention: str) -> None:

@@ -517,19 +517,19 @@ def evaluate_block(
     cost_barrier: Any,
     cost_pedestrians: Any,
     decision: Any,
-    error: Any,
-) -> None:  # pragma: no cover - compiled
+) -> int:  # pragma: no cover - compiled
     """Figure 1 scenarios ``start..stop``, in one fused pass.
 
     Validate, brake, crash, cost and decide; the GIL is released, so that
     threads can share a chunk's blocks.  Inputs of size 1 broadcast;
     ``mass`` / ``stiffness`` may be empty (the defaults, with ``table`` from
-    :func:`regime_table`).  ``error[i]`` gets the code of the first bad
-    field, 0 if none.
+    :func:`regime_table`).  Returns the index of the first scenario with a
+    field out of range (its costs are NaN), or -1.
     """
     force, drag, a_max = law.force, law.drag, law.max_deceleration
     exchange = f.EXCHANGED_SEGMENT if published else -1
     saturate = not published
+    first_bad = -1
     for i in range(start, stop):
         v0 = float(_at(speed, i))
         n_o = float(_at(occupants, i))
@@ -542,9 +542,8 @@ def evaluate_block(
         else:
             m = f.laden_mass(vehicle.base_mass, vehicle.occupant_mass, n_o)
         k = float(_at(stiffness, i)) if stiffness.size else vehicle.stiffness
-        code = _first_bad(v0, n_o, n_p, d_b, d_p, m, k, limits)
-        error[i] = code
-        if code:
+        if _first_bad(v0, n_o, n_p, d_b, d_p, m, k, limits):
+            first_bad = i if first_bad < 0 else first_bad
             cost_barrier[i] = math.nan
             cost_pedestrians[i] = math.nan
             decision[i] = 0
@@ -575,3 +574,4 @@ def evaluate_block(
         cost_pedestrians[i] = c_p
         # Algorithm 2 between the two: steer only if staying is strictly dearer.
         decision[i] = 0 if f.ties(c_b, min(c_b, c_p), f.TIE_RTOL) else 1
+    return first_bad
