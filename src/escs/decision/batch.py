@@ -93,7 +93,7 @@ _FIELDS = (
 
 
 def _raise_first(index: int, pieces: dict[str, Any], parameters: ModelParameters) -> None:
-    """Raise the boundary check's message for the scenario at ``index``."""
+    """Raise the boundary check's message for scenario ``index``."""
 
     def at(name: str) -> Any:
         piece = pieces[name]
@@ -146,11 +146,10 @@ def evaluate(
     parameters : ModelParameters, optional
         Model parameters.
     chunk_size : int, optional
-        Scenarios per chunk, which bounds the memory used besides the outputs:
-        about 8 bytes a scenario for each input that must be broadcast and for
-        each output that is not C-contiguous (32 MB each at the default
-        4,194,304).  Threads share a chunk's blocks and wait for each other at
-        its end, so larger chunks use a busy machine better.
+        Scenarios per chunk where inputs must be broadcast or outputs are not
+        C-contiguous, which bounds the memory of their buffers: about 8 bytes
+        a scenario each (32 MB at the default 4,194,304).  Inputs and outputs
+        used in place need no chunks and are evaluated in one pass.
     out : Evaluation, optional
         Preallocated outputs of the broadcast shape (e.g. memory-mapped files).
 

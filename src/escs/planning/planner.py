@@ -359,7 +359,8 @@ class PlanScenario:
     @property
     def mass(self) -> float:
         """Laden mass [kg]."""
-        return float(self.parameters.vehicle.laden_mass(self.occupants))
+        vehicle = self.parameters.vehicle  # occupants were checked on construction
+        return float(formulas.laden_mass(vehicle.base_mass, vehicle.occupant_mass, self.occupants))
 
     def boxes(self) -> FloatArray:
         """Obstacle boxes, grown by the clearance [m]."""
