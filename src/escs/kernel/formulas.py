@@ -125,8 +125,11 @@ def laden_mass(base_mass: float, occupant_mass: float, occupants: Any) -> Any:
 
 
 @jitable
-def steering_within_limit(angle: float) -> bool:
-    """Whether a steering angle lies within +/-10 degrees (§2.1)."""
+def steering_within_limit(angle: Any) -> Any:
+    """Whether a steering angle lies within +/-10 degrees (§2.1) [rad].
+
+    NumPy arrays broadcast (one bool per angle).
+    """
     return abs(angle) <= MAX_STEERING_ANGLE + STEERING_TOLERANCE
 
 

@@ -46,7 +46,7 @@ import numpy as np
 import numpy.typing as npt
 
 from escs._validation import InputError, check_choice, check_positive, check_rule, check_scalar
-from escs.kernel.formulas import MAX_STEERING_ANGLE, STEERING_TOLERANCE, braking_regime
+from escs.kernel.formulas import MAX_STEERING_ANGLE, braking_regime, steering_within_limit
 from escs.parameters import PAPER_LONGITUDINAL, PAPER_VEHICLE, LongitudinalControl
 
 __all__ = [
@@ -450,12 +450,11 @@ def check_steering_angle(name: str, value: Any, unit: str = "rad") -> FloatArray
     ValueError
         If an angle is not finite or lies beyond the limit.
     """
-    limit = MAX_STEERING_ANGLE + STEERING_TOLERANCE
     if unit == "deg":
         rule = "must be within [-10, 10] (the paper's limit) [deg]"
-        return check_rule(name, value, unit, lambda a: np.abs(np.deg2rad(a)) <= limit, rule)
+        return check_rule(name, value, unit, lambda a: steering_within_limit(np.deg2rad(a)), rule)
     rule = f"must be finite and within [{-MAX_STEERING_ANGLE:g}, {MAX_STEERING_ANGLE:g}] [rad]"
-    return check_rule(name, value, unit, lambda a: np.abs(a) <= limit, rule)
+    return check_rule(name, value, unit, steering_within_limit, rule)
 
 
 def path_position(
