@@ -1,7 +1,7 @@
 """The kernel's formulas compiled into loops over arrays (Numba).
 
 Importing this module registers every formula of :mod:`escs.kernel.formulas`
-with Numba; the loops below then inline them.  Each loop reads flat
+with Numba; the loops below then call them.  Each loop reads flat
 contiguous inputs and writes into outputs its caller allocated, and trusts
 its inputs: the callers in :mod:`escs.model.dynamics`, :mod:`escs.model.cost`,
 :mod:`escs.planning.planner` and :mod:`escs.decision.batch` validate and broadcast.

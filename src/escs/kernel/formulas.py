@@ -126,7 +126,7 @@ def laden_mass(base_mass: float, occupant_mass: float, occupants: Any) -> Any:
 
 @jitable
 def steering_within_limit(angle: Any) -> Any:
-    """Whether a steering angle lies within +/-10 degrees (§2.1) [rad].
+    """Whether a steering angle is within +/-10 degrees (§2.1).
 
     NumPy arrays broadcast (one bool per angle).
     """
