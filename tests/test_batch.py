@@ -183,3 +183,27 @@ def test_out_is_checked():
         evaluate(speed, 2, 2, out=frozen)
     with pytest.raises(InputError, match=r"^Invalid out dict: must be an Evaluation"):
         evaluate(speed, 2, 2, out={})
+
+
+def test_evaluate_in_a_forked_child():
+    # The thread pool is not inherited by a fork()ed child; a child starts its own.
+    import os
+    import time
+
+    speed = np.full(200_000, 20.0)
+    expected = evaluate(speed, 2, 2).cost_barrier
+    pid = os.fork()
+    if pid == 0:  # pragma: no cover - the child
+        ok = np.array_equal(evaluate(speed, 2, 2).cost_barrier, expected)
+        os._exit(0 if ok else 1)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        done, status = os.waitpid(pid, os.WNOHANG)
+        if done:
+            break
+        time.sleep(0.05)
+    else:  # pragma: no cover - the hang this test is about
+        os.kill(pid, 9)
+        os.waitpid(pid, 0)
+        pytest.fail("evaluate hung in a forked child")
+    assert os.waitstatus_to_exitcode(status) == 0

@@ -1,5 +1,6 @@
 """Decision policies (§4.4, Algorithms 1-2)."""
 
+import numpy as np
 import pytest
 
 from escs.decision.policies import (
@@ -204,3 +205,19 @@ def test_installed_policy_by_name(monkeypatch):
     assert result.chosen_candidate.contact_kind == "barrier"  # 2 occupants < 5 pedestrians
     with pytest.raises(ValueError, match=r"must be one of deontological, fewest-people, maximin"):
         resolve_policy("nobody")
+
+
+def test_utilitarian_index_without_a_tie_takes_the_first_option():
+    from escs.decision.policies import utilitarian_index
+
+    # NaN or -inf costs tie with nothing; the first option, as argmin would, never -1.
+    assert utilitarian_index([[np.nan, 1.0], [-np.inf, 1.0]], [0.0, 0.1]).tolist() == [0, 0]
+
+
+def test_utilitarian_index_broadcasts_angles_to_the_costs_only():
+    from escs.decision.policies import utilitarian_index
+
+    with pytest.raises(ValueError, match="broadcast"):
+        utilitarian_index([[3.0, 1.0]], [[0.0, 0.1], [0.0, 0.2]])
+    with pytest.raises(ValueError, match=r"^Invalid costs .*: must hold at least one option\.$"):
+        utilitarian_index(np.empty((2, 0)), [])

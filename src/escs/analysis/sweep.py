@@ -801,7 +801,7 @@ def _run_processes(
     tick: Callable[[], None],
 ) -> int:
     """Run chunks in a process pool, rebuilt when a worker dies."""
-    # "spawn": the batch kernel's OpenMP threads make fork() unsafe.
+    # "spawn": a fresh interpreter per worker, whatever threads this process runs.
     context = multiprocessing.get_context("spawn")
     _start_helpers(fork_server=False)
     pending = set(todo)

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import functools
 import math
+import os
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
@@ -263,6 +264,15 @@ def evaluate(
 _BLOCK = 1 << 15  # scenarios a thread takes at a time: about 0.3 ms of work
 _pool: ThreadPoolExecutor | None = None
 _pool_threads = 0
+
+
+def _forget_pool() -> None:
+    """A forked child has the pool but none of its threads: start afresh."""
+    global _pool, _pool_threads
+    _pool, _pool_threads = None, 0
+
+
+os.register_at_fork(after_in_child=_forget_pool)
 
 
 def _in_blocks(size: int, run: Callable[[int, int], int]) -> list[int]:

@@ -44,7 +44,7 @@ from typing import Any, Protocol, TypeAlias, runtime_checkable
 import numpy as np
 import numpy.typing as npt
 
-from escs._validation import InputError
+from escs._validation import InputError, shown
 from escs.kernel.formulas import TIE_RTOL, maximin_prefers, ties
 
 __all__ = [
@@ -271,8 +271,9 @@ def utilitarian_index(
     from escs.kernel.compiled import utilitarian_arrays
 
     c = np.asarray(costs, dtype=np.float64)
-    angle = np.abs(np.asarray(steering_angles, dtype=np.float64))
-    c, angle = np.broadcast_arrays(c, angle)
+    if c.ndim == 0 or c.shape[-1] == 0:
+        raise InputError(f"Invalid costs {shown(costs)}: must hold at least one option.")
+    angle = np.broadcast_to(np.abs(np.asarray(steering_angles, dtype=np.float64)), c.shape)
     flat_costs = np.ascontiguousarray(c).reshape(-1, c.shape[-1])
     flat_angles = np.ascontiguousarray(angle).reshape(-1, c.shape[-1])
     chosen = np.empty(flat_costs.shape[0], dtype=np.intp)

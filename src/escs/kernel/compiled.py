@@ -392,7 +392,7 @@ def utilitarian_arrays(
                 best < 0 or steering_angles[row, k] < steering_angles[row, best]
             ):
                 best = k
-        chosen[row] = best
+        chosen[row] = max(best, 0)  # no option ties (NaN costs): the first, as argmin
 
 
 @numba.njit(cache=True)
