@@ -267,7 +267,7 @@ _pool_threads = 0
 
 
 def _forget_pool() -> None:
-    """A forked child has the pool but none of its threads: start afresh."""
+    """Start afresh in a forked child (the pool, not its threads)."""
     global _pool, _pool_threads
     _pool, _pool_threads = None, 0
 
