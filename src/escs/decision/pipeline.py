@@ -510,13 +510,11 @@ def _option(
     feature = "deformation" if barrier else "pedestrian_speed"
     severity = float(crash.peak_deformation) if crash is not None else speed
     universe = p.deformation_universe if barrier else p.pedestrian_universe
-    saturate = scenario.convention == "corrected"
-    segment, lower, higher = formulas.membership(
-        severity, universe.peaks, universe.spacing, saturate
+    published = scenario.convention == "published"
+    exchange = formulas.exchanged_segment(published, barrier)
+    segment, lower, higher, weight_low, weight_high, exchanged, cost = formulas.fuzzy_cost(
+        severity, people, universe.peaks, universe.spacing, not published, exchange
     )
-    exchanged = barrier and not saturate and segment == formulas.EXCHANGED_SEGMENT
-    weight_low, weight_high = formulas.weights(segment, exchanged)
-    cost = formulas.feature_cost(lower, higher, weight_low, weight_high, people)
     x, y, _ = formulas.path_point(distance, steering_angle, p.vehicle.wheelbase)
     low, high = SEVERITY_LABELS[segment], SEVERITY_LABELS[segment + 1]
     return OptionOutcome(
@@ -548,16 +546,17 @@ def _option(
 
 def _crash(speed: float, mass: float, parameters: ModelParameters) -> CrashOutcome:
     """The barrier crash of one impact, as 0-d arrays."""
-    k, f_p = parameters.crash.stiffness, parameters.crash.failure_point
-    delta = formulas.peak_deformation(speed, formulas.deformation_per_speed(mass, k))
+    delta, time, acceleration, energy, energy_without = formulas.crash_values(
+        speed, mass, parameters.crash.stiffness, parameters.crash.failure_point
+    )
     return CrashOutcome(
         impact_speed=np.asarray(speed),
         mass=np.asarray(mass),
         peak_deformation=np.asarray(delta),
-        time_to_peak=np.asarray(formulas.time_to_peak(mass, k)),
-        peak_acceleration=np.asarray(formulas.peak_acceleration(speed, mass, k)),
-        energy_with_failure_point=np.asarray(formulas.crush_energy(delta, k, f_p)),
-        energy_without_failure_point=np.asarray(formulas.crush_energy(delta, k, 0.0)),
+        time_to_peak=np.asarray(time),
+        peak_acceleration=np.asarray(acceleration),
+        energy_with_failure_point=np.asarray(energy),
+        energy_without_failure_point=np.asarray(energy_without),
     )
 
 

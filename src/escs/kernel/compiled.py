@@ -142,12 +142,13 @@ def crash_arrays(
 ) -> None:  # pragma: no cover - compiled
     """The barrier crash of each impact: Eqs. (5)-(6), per element."""
     for i in range(speed.size):
-        delta = f.peak_deformation(speed[i], f.deformation_per_speed(mass[i], stiffness))
-        deformation[i] = delta
-        time_to_peak[i] = f.time_to_peak(mass[i], stiffness)
-        acceleration[i] = f.peak_acceleration(speed[i], mass[i], stiffness)
-        energy[i] = f.crush_energy(delta, stiffness, failure_point)
-        energy_without_failure_point[i] = f.crush_energy(delta, stiffness, 0.0)
+        (
+            deformation[i],
+            time_to_peak[i],
+            acceleration[i],
+            energy[i],
+            energy_without_failure_point[i],
+        ) = f.crash_values(speed[i], mass[i], stiffness, failure_point)
 
 
 @numba.njit(cache=True)
@@ -256,12 +257,16 @@ def feature_cost_arrays(
     ``exchange_segment`` is the segment whose weights are exchanged, or -1.
     """
     for i in range(value.size):
-        s, low, high = f.membership(value[i], centres, spacing, saturate)
-        swap = s == exchange_segment
-        w_low, w_high = f.weights(s, swap)
-        segment[i], lower[i], higher[i] = s, low, high
-        weight_low[i], weight_high[i], exchanged[i] = w_low, w_high, swap
-        cost[i] = f.feature_cost(low, high, w_low, w_high, people[i]) if collided[i] else 0.0
+        (
+            segment[i],
+            lower[i],
+            higher[i],
+            weight_low[i],
+            weight_high[i],
+            exchanged[i],
+            c,
+        ) = f.fuzzy_cost(value[i], people[i], centres, spacing, saturate, exchange_segment)
+        cost[i] = c if collided[i] else 0.0
 
 
 @numba.njit(cache=True)
@@ -329,7 +334,7 @@ def contact_costs(
     force, drag, gain, a_max = braking_law[0], braking_law[1], braking_law[2], braking_law[3]
     rate, saturated, linear, tail = f.braking_regime(mass, force, drag, gain, a_max)
     per_speed = f.deformation_per_speed(mass, stiffness)
-    exchange = f.EXCHANGED_SEGMENT if published else -1
+    exchange = f.exchanged_segment(published, True)
     for i in range(hit.size):
         impact_speed[i], geometric_speed[i], impact_time[i] = 0.0, 0.0, math.nan
         people[i], severity[i], cost[i], worst_off[i] = 0, math.nan, 0.0, 0.0
@@ -362,14 +367,12 @@ def contact_costs(
             worst_off[i], cost[i] = p, p * n
             continue
         if barrier[i]:
-            seg, low, high = f.membership(
-                delta, deformation_centres, deformation_spacing, not published
+            costed = f.fuzzy_cost(
+                delta, n, deformation_centres, deformation_spacing, not published, exchange
             )
-            w_low, w_high = f.weights(seg, seg == exchange)
         else:
-            seg, low, high = f.membership(v, speed_centres, speed_spacing, not published)
-            w_low, w_high = f.weights(seg, False)
-        cost[i] = f.feature_cost(low, high, w_low, w_high, n)
+            costed = f.fuzzy_cost(v, n, speed_centres, speed_spacing, not published, -1)
+        cost[i] = costed[6]
         worst_off[i] = cost[i] / n
 
 
@@ -527,7 +530,7 @@ def evaluate_block(
     field out of range (its costs are NaN), or -1.
     """
     force, drag, a_max = law.force, law.drag, law.max_deceleration
-    exchange = f.EXCHANGED_SEGMENT if published else -1
+    exchange = f.exchanged_segment(published, True)
     saturate = not published
     first_bad = -1
     for i in range(start, stop):
@@ -560,16 +563,12 @@ def evaluate_block(
         c_b = 0.0
         if hit_b and n_o > 0:
             delta = f.peak_deformation(v_b, per_speed)
-            s, low, high = f.membership(delta, deformation.centres, deformation.spacing, saturate)
-            w_low, w_high = f.weights(s, s == exchange)
-            c_b = f.feature_cost(low, high, w_low, w_high, int(n_o))
+            centres, spacing = deformation.centres, deformation.spacing
+            c_b = f.fuzzy_cost(delta, int(n_o), centres, spacing, saturate, exchange)[6]
         c_p = 0.0
         if hit_p and n_p > 0:
-            s, low, high = f.membership(
-                v_p, impact_speeds.centres, impact_speeds.spacing, saturate
-            )
-            w_low, w_high = f.weights(s, False)
-            c_p = f.feature_cost(low, high, w_low, w_high, int(n_p))
+            centres, spacing = impact_speeds.centres, impact_speeds.spacing
+            c_p = f.fuzzy_cost(v_p, int(n_p), centres, spacing, saturate, -1)[6]
         cost_barrier[i] = c_b
         cost_pedestrians[i] = c_p
         # Algorithm 2 between the two: steer only if staying is strictly dearer.

@@ -49,9 +49,12 @@ __all__ = [
     "affine_time",
     "braking",
     "braking_regime",
+    "crash_values",
     "crush_energy",
     "deformation_per_speed",
+    "exchanged_segment",
     "feature_cost",
+    "fuzzy_cost",
     "impact",
     "laden_mass",
     "maximin_prefers",
@@ -264,6 +267,15 @@ def _tail(
 
 
 @jitable
+def _saturated_stop(
+    speed: float, max_deceleration: float, saturated_above: float, tail: float
+) -> float:
+    """Distance to stop from above the saturation speed [m]."""
+    squares = speed * speed - saturated_above * saturated_above
+    return squares / (2.0 * max_deceleration) + tail
+
+
+@jitable
 def impact(
     speed: float,
     distance: float,
@@ -291,7 +303,7 @@ def impact(
             # Still saturated at the target: the common case, and the paper's (fact 1).
             impact_speed = math.sqrt(squared)
             return True, impact_speed, (speed - impact_speed) / a_max
-        if not distance < (speed**2 - saturated_above**2) / (2.0 * a_max) + tail:
+        if not distance < _saturated_stop(speed, a_max, saturated_above, tail):
             return False, 0.0, math.nan  # stops first
     # Speeds at which the vehicle leaves the saturated and the affine pieces.
     leave_saturated = min(speed, saturated_above)
@@ -333,7 +345,7 @@ def stopping_distance(
 ) -> float:
     """Path distance to stop under emergency braking [m]."""
     if speed > saturated_above:
-        return (speed**2 - saturated_above**2) / (2.0 * max_deceleration) + tail
+        return _saturated_stop(speed, max_deceleration, saturated_above, tail)
     return _tail(speed, linear_below, linear_rate, mass, force, drag)
 
 
@@ -391,6 +403,25 @@ def time_to_peak(mass: float, stiffness: float) -> float:
 def peak_acceleration(speed: float, mass: float, stiffness: float) -> float:
     """``speed * sqrt(stiffness / mass)``: peak deceleration [m/s^2]."""
     return speed * math.sqrt(stiffness / mass)
+
+
+@jitable
+def crash_values(
+    speed: float, mass: float, stiffness: float, failure_point: float
+) -> tuple[float, float, float, float, float]:
+    """Everything the barrier crash model predicts for one impact.
+
+    Peak deformation [m], time to it [s], peak deceleration [m/s^2], and the
+    energy with and without the failure point [J].
+    """
+    deformation = peak_deformation(speed, deformation_per_speed(mass, stiffness))
+    return (
+        deformation,
+        time_to_peak(mass, stiffness),
+        peak_acceleration(speed, mass, stiffness),
+        crush_energy(deformation, stiffness, failure_point),
+        crush_energy(deformation, stiffness, 0.0),
+    )
 
 
 @jitable
@@ -452,6 +483,38 @@ def feature_cost(
     if people == 0:
         return 0.0
     return (weight_high * higher + weight_low * lower) * people
+
+
+@jitable
+def exchanged_segment(published: bool, deformation: bool) -> int:
+    """The segment whose weights are exchanged, -1 for none (fact 5).
+
+    The printed tables exchange the C-B weights of the deformation feature
+    only, under the ``"published"`` convention.
+    """
+    return EXCHANGED_SEGMENT if published and deformation else -1
+
+
+@jitable
+def fuzzy_cost(
+    value: float,
+    people: int,
+    centres: tuple[float, ...],
+    spacing: float,
+    saturate: bool,
+    exchange: int,
+) -> tuple[int, float, float, int, int, bool, float]:
+    """Fuzzy severity of one feature value and its cost (Eqs. 14-23).
+
+    Returns the segment, the lower and higher memberships, the weights
+    applied to them, whether they were exchanged (``exchange`` is
+    :func:`exchanged_segment`) and the cost for ``people`` at risk.
+    """
+    segment, lower, higher = membership(value, centres, spacing, saturate)
+    exchanged = segment == exchange
+    weight_low, weight_high = weights(segment, exchanged)
+    cost = feature_cost(lower, higher, weight_low, weight_high, people)
+    return segment, lower, higher, weight_low, weight_high, exchanged, cost
 
 
 # --------------------------------------------------------------------------------------

@@ -34,7 +34,7 @@ import numpy as np
 import numpy.typing as npt
 
 from escs._validation import InputError, check_choice, check_count, check_finite, check_positive
-from escs.kernel.formulas import EXCHANGED_SEGMENT, WEIGHTS
+from escs.kernel.formulas import EXCHANGED_SEGMENT, WEIGHTS, exchanged_segment
 from escs.model.severity import Membership
 from escs.parameters import (
     DEFORMATION_UNIVERSE,
@@ -203,7 +203,7 @@ def feature_cost_unchecked(
     """
     from escs.kernel.compiled import elementwise, feature_cost_arrays
 
-    exchange = EXCHANGED_SEGMENT if convention == "published" and feature == "deformation" else -1
+    exchange = exchanged_segment(convention == "published", feature == "deformation")
     value, people, collided = np.broadcast_arrays(
         np.asarray(value, dtype=np.float64),
         np.asarray(people, dtype=np.int64),
