@@ -294,7 +294,7 @@ def test_first_bad_scenario_in_a_long_batch():
         evaluate(speed, occupants, 2)
 
 
-def test_threads_cover_every_block_once(monkeypatch):
+def test_threads_leave_no_scenario_out(monkeypatch):
     import threading
     import time
 
@@ -304,20 +304,113 @@ def test_threads_cover_every_block_once(monkeypatch):
 
     if numba.get_num_threads() < 2:  # pragma: no cover - one core
         pytest.skip("one thread")
-    monkeypatch.setattr(batch, "_BLOCK", 10)
-    blocks: list[tuple[int, int]] = []
+    monkeypatch.setattr(batch, "_LEAST_SHARE", 100)
+    monkeypatch.setattr(batch, "_LEAST_TAKEN", 10)
+    done = np.zeros(1001, dtype=int)
+    doer = np.full(1001, -1)
     lock = threading.Lock()
 
-    def run(lo, hi):
-        if lo == 0:
-            time.sleep(0.05)  # a slow first share: the other thread takes it over
-        with lock:
-            blocks.append((lo, hi))
-        return lo
+    def run(bounds, own):  # as evaluate_block does, ten scenarios a stride
+        lo = start = int(bounds[own, 0])
+        while (hi := min(lo + 10, int(bounds[own, 1]))) > lo:
+            if lo == 0:
+                time.sleep(0.05)  # a slow first stride: the other thread takes its share over
+            with lock:
+                done[lo:hi] += 1
+                doer[lo:hi] = threading.get_ident()
+            bounds[own, 0] = lo = hi
+        return start
 
     found = batch._in_blocks(1001, run)
-    blocks.sort()
-    assert [lo for lo, _ in blocks] == [0, *(hi for _, hi in blocks[:-1])]  # no gap, no overlap
-    assert blocks[-1][1] == 1001
-    assert all(0 < hi - lo <= 10 for lo, hi in blocks)
-    assert sorted(found) == [lo for lo, _ in blocks]
+    assert done.min() == 1  # none left out
+    assert done.max() <= 2  # a stride done twice at most
+    assert doer[500] != doer[0]  # the end of the slow share was taken over
+    assert 0 in found
+    assert len(found) > 2
+
+
+@pytest.mark.parametrize("given", [True, False], ids=["one-by-one", "vectorised"])
+def test_the_kernel_reads_a_lowered_back(monkeypatch, given):
+    import threading
+    import time
+
+    from escs.decision import batch
+
+    size = 1 << 22
+    mass = {"mass": np.full(size, 1540.0)} if given else {}
+    expected = evaluate(20.0, 2, 2, **({"mass": 1540.0} if given else {}))
+    captured = []
+    monkeypatch.setattr(batch, "_in_blocks", lambda size, run: captured.append(run) or [])
+    result = evaluate(np.full(size, 20.0), np.full(size, 2), np.full(size, 2), **mass)
+    bounds = np.array([[0, size]], dtype=np.int64)
+
+    def lower() -> None:  # once the kernel is under way, take its second half
+        while bounds[0, 0] == 0:
+            time.sleep(0)  # lets the kernel start at once
+        bounds[0, 1] = size // 2
+
+    thief = threading.Thread(target=lower)
+    thief.start()
+    assert captured[0](bounds, 0) == -1
+    thief.join()
+    assert size // 2 <= bounds[0, 0] < size  # stopped at the lowered back
+    assert result.cost_barrier[size // 2 - 1] == expected.cost_barrier
+    assert result.cost_pedestrians[0] == expected.cost_pedestrians
+
+
+def test_threads_run_on_cpus_of_their_own_until_one_is_done(monkeypatch):
+    import os
+    import time
+
+    import numba
+
+    from escs.decision import batch
+
+    caller = os.sched_getaffinity(0)
+    if numba.get_num_threads() < 2 or len(caller) < 2:  # pragma: no cover - one core
+        pytest.skip("one core")
+    monkeypatch.setattr(batch, "_LEAST_SHARE", 100)
+    monkeypatch.setattr(batch, "_LEAST_TAKEN", 10)
+    numba.set_num_threads(2)
+    seen: dict[int, set[int]] = {}
+    freed: list[set[int]] = []
+
+    def run(bounds, own):
+        start = int(bounds[own, 0])
+        seen.setdefault(own, os.sched_getaffinity(0))
+        if start == 0:  # wait, doing nothing, until the other has taken the rest and is done
+            deadline = time.monotonic() + 10.0
+            while os.sched_getaffinity(0) != caller and time.monotonic() < deadline:
+                time.sleep(0.001)
+            freed.append(os.sched_getaffinity(0))
+        bounds[own, 0] = bounds[own, 1]
+        return start
+
+    try:
+        batch._in_blocks(1000, run)
+    finally:
+        numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    assert os.sched_getaffinity(0) == caller  # the caller's CPUs are left as they were
+    assert seen[0].isdisjoint(seen[1])
+    assert seen[0] | seen[1] == caller
+    assert freed == [caller]  # the one left may run anywhere once the other is done
+
+
+def test_more_threads_than_cpus_run_anywhere():
+    import os
+
+    import numba
+
+    from escs.decision import batch
+
+    if numba.get_num_threads() < 2:  # pragma: no cover - one core
+        pytest.skip("one thread")
+    caller = os.sched_getaffinity(0)
+    one = {min(caller)}
+    os.sched_setaffinity(0, one)
+    try:
+        assert batch._cpu_groups(2) == [one, one]
+        result = evaluate(np.full(1 << 19, 20.0), 2, 2)
+    finally:
+        os.sched_setaffinity(0, caller)
+    np.testing.assert_array_equal(result.decision, evaluate(20.0, 2, 2).decision)

@@ -16,8 +16,10 @@ Examples
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import math
+import mmap
 import os
 import threading
 from collections.abc import Callable
@@ -200,6 +202,7 @@ def evaluate(
             raise InputError(f"Invalid {name} {inputs[name]!r}: must be numeric.")
     shape = np.broadcast_shapes(*(a.shape for a in arrays.values()))
     total = math.prod(shape)
+    fresh_out = out is None
     if out is None:
         out = Evaluation(
             cost_barrier=np.empty(shape),
@@ -217,6 +220,10 @@ def evaluate(
         target.reshape(-1) if flat else np.empty(min(chunk_size, total), dtype=target.dtype)
         for target, flat in zip(targets, direct, strict=True)
     ]
+    if numba.get_num_threads() > 1 and total > _LEAST_SHARE:  # threaded: see _touch
+        for output, flat in zip(outputs, direct, strict=True):
+            if fresh_out or not flat:
+                _touch(output)
     p = parameters.longitudinal
     limits = BatchLimits(p.max_speed, float(vehicle.seats), float(MAX_COUNT))
     law = BrakingLaw(p.force, p.drag_coefficient, p.gain, p.max_deceleration)
@@ -267,8 +274,8 @@ def evaluate(
     return out
 
 
-_BLOCK = 1 << 17  # scenarios a thread takes at a time: about 1 ms of work
-_LAST_BLOCK = 1 << 14  # the least it takes over from another's share
+_LEAST_SHARE = 1 << 17  # scenarios worth a thread of their own: about 1 ms of work
+_LEAST_TAKEN = 1 << 13  # the least a thread takes over from another's range
 _pool: ThreadPoolExecutor | None = None
 _pool_threads = 0
 
@@ -282,50 +289,105 @@ def _forget_pool() -> None:
 os.register_at_fork(after_in_child=_forget_pool)
 
 
-def _in_blocks(size: int, run: Callable[[int, int], int]) -> list[int]:
-    """Run ``run(start, stop)`` over ``0..size`` in blocks, threaded.
+def _in_blocks(size: int, run: Callable[[npt.NDArray[np.int64], int], int]) -> list[int]:
+    """Run ``run(bounds, own)`` over ``0..size``, threaded.
 
+    ``bounds`` holds each thread's range, front and back, one row a thread;
+    ``run`` does row ``own`` from its front, moving the front on as it goes
+    and reading the back afresh, without the GIL (:func:`evaluate_block`).
     Each thread starts on a contiguous share of its own, so that threads
-    rarely wait for the same fresh output page; one that finishes takes
-    blocks from the end of the largest share left, so that a core another
-    process keeps busy slows only its own thread.  The compiled block kernel
-    releases the GIL.  Returns ``run``'s results, in no particular order.
+    rarely wait for the same fresh output page.  One that finishes takes
+    over the second half of the largest range left, by lowering its back:
+    a core another process keeps busy slows only its own thread, and the
+    threads need the GIL only to start and to take over.  Each thread runs
+    on CPUs of its own (:func:`_cpu_groups`) until one runs out of work:
+    then the others may run anywhere, so that one left beside a busy
+    process can move to the CPU just freed.  Returns ``run``'s results, in
+    no particular order.
     """
     global _pool, _pool_threads
-    threads = min(numba.get_num_threads(), -(-size // _BLOCK))
+    threads = min(numba.get_num_threads(), -(-size // _LEAST_SHARE))
     if threads <= 1:
-        return [run(0, size)]
+        return [run(np.array([[0, size]], dtype=np.int64), 0)]
     if _pool is None or _pool_threads < threads:  # grown on demand, never shrunk
         _pool = ThreadPoolExecutor(max_workers=threads, thread_name_prefix="escs-batch")
         _pool_threads = threads
     share = -(-size // threads)
-    fronts = [min(k * share, size) for k in range(threads)]
-    backs = [min(k * share + share, size) for k in range(threads)]
+    starts = np.minimum(np.arange(threads + 1) * share, size)
+    bounds = np.column_stack([starts[:-1], starts[1:]]).astype(np.int64)
     claim = threading.Lock()
+    groups = _cpu_groups(threads)
+    working: dict[int, int] = {}  # each thread at work: its native id
 
     def work(own: int) -> list[int]:
-        found: list[int] = []
+        if groups is not None:
+            _bind(groups[own])
+        with claim:
+            working[own] = threading.get_native_id()
+        found = [run(bounds, own)]
         while True:
-            with claim:
-                if fronts[own] < backs[own]:
-                    lo = fronts[own]
-                    hi = fronts[own] = min(lo + _BLOCK, backs[own])
-                else:  # take over the end of the largest share left, half of it at most
-                    other = max(range(threads), key=lambda k: backs[k] - fronts[k])
-                    left = backs[other] - fronts[other]
-                    if left <= 0:
-                        return found
-                    hi = backs[other]
-                    take = min(_BLOCK, max(left // 2, _LAST_BLOCK))
-                    lo = backs[other] = max(hi - take, fronts[other])
-            found.append(run(lo, hi))
+            with claim:  # only thieves write backs, one at a time
+                left = bounds[:, 1] - bounds[:, 0]
+                other = int(np.argmax(left))
+                if left[other] <= _LEAST_TAKEN:
+                    del working[own]
+                    if groups is not None:  # the others may move to the CPUs it leaves
+                        for native in working.values():
+                            _bind(set().union(*groups), native)
+                    return found
+                back = int(bounds[other, 1])
+                front = back - int(left[other]) // 2
+                bounds[own] = front, back
+                bounds[other, 1] = front
+            found.append(run(bounds, own))
 
     futures = [_pool.submit(work, own) for own in range(threads)]
     return [index for future in futures for index in future.result()]
 
 
-def _block(arguments: tuple[Any, ...], start: int, stop: int) -> int:
-    return int(evaluate_block(start, stop, *arguments))
+def _cpu_groups(threads: int) -> list[set[int]] | None:
+    """Disjoint sets of the caller's CPUs, one a thread, covering all.
+
+    Left to itself, the scheduler may stack two threads on the core another
+    process leaves free and never move one to the busy core: two threads
+    then share one core, slower than one thread alone.  Threads on disjoint
+    CPUs share no core among themselves; the one beside a busy process runs
+    at its share, and the other takes its range over.  Where threads
+    outnumber the CPUs, each may run on all of them.  ``None`` where CPU
+    affinity is unknown (not Linux).
+    """
+    try:
+        cpus = sorted(os.sched_getaffinity(0))
+    except (AttributeError, OSError):  # pragma: no cover - not Linux
+        return None
+    if len(cpus) < threads:
+        return [set(cpus)] * threads
+    return [set(cpus[k::threads]) for k in range(threads)]
+
+
+def _bind(cpus: set[int], thread: int = 0) -> None:
+    """Run a thread (native id; 0 the calling one) on ``cpus`` only.
+
+    Where the system refuses (a CPU taken away, a thread just ended), the
+    thread runs on as it was: binding only helps, it is never needed.
+    """
+    with contextlib.suppress(OSError):
+        os.sched_setaffinity(thread, cpus)  # a thread's, not the process's
+
+
+def _touch(fresh: npt.NDArray[Any]) -> None:
+    """Fault a fresh array's pages in from the calling thread.
+
+    One write a page: the kernel zeroes each page on its first touch either
+    way.  Measured with fresh outputs, two threads faulting their pages in
+    at once (huge pages, 2 MB at a time) now and then stalled each other
+    for milliseconds, and two threads came out slower than one.
+    """
+    fresh.reshape(-1)[:: max(mmap.PAGESIZE // fresh.itemsize, 1)] = 0
+
+
+def _block(arguments: tuple[Any, ...], bounds: npt.NDArray[np.int64], own: int) -> int:
+    return int(evaluate_block(bounds, own, *arguments))
 
 
 def _check_out(out: Any, shape: tuple[int, ...], convention: str) -> None:

@@ -886,8 +886,8 @@ def _at(array: Any, i: int) -> float:  # pragma: no cover - compiled
 
 @numba.njit(cache=True, nogil=True)
 def evaluate_block(
-    start: int,
-    stop: int,
+    bounds: Any,
+    own: int,
     speed: Any,
     barrier_distance: Any,
     pedestrian_distance: Any,
@@ -907,9 +907,14 @@ def evaluate_block(
     cost_pedestrians: Any,
     decision: Any,
 ) -> int:  # pragma: no cover - compiled
-    """Figure 1 scenarios ``start..stop``, validated and costed.
+    """Figure 1 scenarios ``bounds[own, 0]..bounds[own, 1]``, costed.
 
-    The GIL is released, so that threads can share a chunk's blocks.  Inputs
+    ``bounds`` holds each thread's range, front and back (int64, one row a
+    thread).  The range is done in strides of 2,048 scenarios; after each,
+    the front is moved on, and the back read afresh: another thread may
+    lower it to take the end over.  A stride begun before it was lowered is
+    finished, so a few scenarios may be done twice, with identical results,
+    but none is left out.  The GIL is released throughout.  Inputs
     of size 1 broadcast; ``pedestrian_distance`` None is the barrier
     distance; ``mass`` / ``stiffness`` may be empty (the defaults, with
     ``table`` from :func:`regime_table` and ``regimes`` its
@@ -925,14 +930,18 @@ def evaluate_block(
     d_p_all = barrier_distance if pedestrian_distance is None else pedestrian_distance
     full = speed.size > 1 and barrier_distance.size > 1 and d_p_all.size > 1
     full = full and occupants.size > 1 and pedestrians.size > 1
-    size = 0 if given or full else max(min(_STRIDE, stop - start), 0)
+    lo = bounds[own, 0]
+    stride = max(min(_STRIDE, bounds[own, 1] - lo), 0)
+    size = 0 if given or full else stride
     v0s, d_bs, d_ps = np.empty(size), np.empty(size), np.empty(size)
     n_os, n_ps = np.empty(size), np.empty(size)
-    rest = np.ones(max(min(_STRIDE, stop - start), 0), dtype=np.bool_)
+    rest = np.ones(stride, dtype=np.bool_)
     first_bad = -1
-    for lo in range(start, stop, _STRIDE):
-        hi = min(lo + _STRIDE, stop)
+    while True:
+        hi = min(lo + _STRIDE, bounds[own, 1])  # the back, as another thread may have left it
         n = hi - lo
+        if n <= 0:
+            break
         c_b, c_p, choice = cost_barrier[lo:hi], cost_pedestrians[lo:hi], decision[lo:hi]
         marked = given  # every scenario in full, below
         if given:
@@ -1010,4 +1019,6 @@ def evaluate_block(
             )
             if bad and first_bad < 0:
                 first_bad = i
+        bounds[own, 0] = hi
+        lo = hi
     return first_bad
