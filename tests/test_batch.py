@@ -1,5 +1,7 @@
 """Batch evaluation: equal to the scalar pipeline, chunked, validated."""
 
+import os
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -294,6 +296,13 @@ def test_first_bad_scenario_in_a_long_batch():
         evaluate(speed, occupants, 2)
 
 
+def _two_threads(monkeypatch) -> None:
+    """Numba's thread count 2 for this test, then as it was."""
+    import numba
+
+    monkeypatch.setattr(numba, "get_num_threads", lambda: 2)
+
+
 def test_threads_leave_no_scenario_out(monkeypatch):
     import threading
     import time
@@ -302,10 +311,11 @@ def test_threads_leave_no_scenario_out(monkeypatch):
 
     from escs.decision import batch
 
-    if numba.get_num_threads() < 2:  # pragma: no cover - one core
+    if numba.config.NUMBA_NUM_THREADS < 2:  # pragma: no cover - one core
         pytest.skip("one thread")
     monkeypatch.setattr(batch, "_LEAST_SHARE", 100)
     monkeypatch.setattr(batch, "_LEAST_TAKEN", 10)
+    _two_threads(monkeypatch)
     done = np.zeros(1001, dtype=int)
     doer = np.full(1001, -1)
     lock = threading.Lock()
@@ -324,24 +334,26 @@ def test_threads_leave_no_scenario_out(monkeypatch):
     found = batch._in_blocks(1001, run)
     assert done.min() == 1  # none left out
     assert done.max() <= 2  # a stride done twice at most
-    assert doer[500] != doer[0]  # the end of the slow share was taken over
+    assert doer[500] != doer[0]  # the end of the slow first share (0..500) was taken over
     assert 0 in found
     assert len(found) > 2
 
 
-@pytest.mark.parametrize("given", [True, False], ids=["one-by-one", "vectorised"])
-def test_the_kernel_reads_a_lowered_back(monkeypatch, given):
+@pytest.mark.parametrize("path", ["one-by-one", "vectorised", "broadcast"])
+def test_the_kernel_reads_a_lowered_back(monkeypatch, path):
     import threading
     import time
 
     from escs.decision import batch
 
     size = 1 << 22
+    given = path == "one-by-one"
     mass = {"mass": np.full(size, 1540.0)} if given else {}
+    occupants = 2 if path == "broadcast" else np.full(size, 2)  # scratch copies
     expected = evaluate(20.0, 2, 2, **({"mass": 1540.0} if given else {}))
     captured = []
     monkeypatch.setattr(batch, "_in_blocks", lambda size, run: captured.append(run) or [])
-    result = evaluate(np.full(size, 20.0), np.full(size, 2), np.full(size, 2), **mass)
+    result = evaluate(np.full(size, 20.0), occupants, np.full(size, 2), **mass)
     bounds = np.array([[0, size]], dtype=np.int64)
 
     def lower() -> None:  # once the kernel is under way, take its second half
@@ -359,7 +371,6 @@ def test_the_kernel_reads_a_lowered_back(monkeypatch, given):
 
 
 def test_threads_run_on_cpus_of_their_own_until_one_is_done(monkeypatch):
-    import os
     import time
 
     import numba
@@ -367,11 +378,11 @@ def test_threads_run_on_cpus_of_their_own_until_one_is_done(monkeypatch):
     from escs.decision import batch
 
     caller = os.sched_getaffinity(0)
-    if numba.get_num_threads() < 2 or len(caller) < 2:  # pragma: no cover - one core
+    if numba.config.NUMBA_NUM_THREADS < 2 or len(caller) < 2:  # pragma: no cover - one core
         pytest.skip("one core")
     monkeypatch.setattr(batch, "_LEAST_SHARE", 100)
     monkeypatch.setattr(batch, "_LEAST_TAKEN", 10)
-    numba.set_num_threads(2)
+    _two_threads(monkeypatch)
     seen: dict[int, set[int]] = {}
     freed: list[set[int]] = []
 
@@ -386,10 +397,7 @@ def test_threads_run_on_cpus_of_their_own_until_one_is_done(monkeypatch):
         bounds[own, 0] = bounds[own, 1]
         return start
 
-    try:
-        batch._in_blocks(1000, run)
-    finally:
-        numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    batch._in_blocks(1000, run)
     assert os.sched_getaffinity(0) == caller  # the caller's CPUs are left as they were
     assert seen[0].isdisjoint(seen[1])
     assert seen[0] | seen[1] == caller
@@ -414,3 +422,77 @@ def test_more_threads_than_cpus_run_anywhere():
     finally:
         os.sched_setaffinity(0, caller)
     np.testing.assert_array_equal(result.decision, evaluate(20.0, 2, 2).decision)
+
+
+def test_cpu_sets_keep_hyperthreads_together():
+    from escs.decision import batch
+
+    assert batch._cpu_list("0-3,8,10-11\n") == {0, 1, 2, 3, 8, 10, 11}
+    cores = tuple(frozenset(core) for core in ({0, 4}, {1, 5}, {2, 6}, {3, 7}))
+    assert batch._split(cores, 2) == [{0, 4, 2, 6}, {1, 5, 3, 7}]
+    assert batch._split(cores, 3) == [{0, 4, 3, 7}, {1, 5}, {2, 6}]
+    assert batch._split(cores[:2], 3) == [{0, 5}, {4}, {1}]  # more threads than cores
+    found = batch._cores(frozenset(os.sched_getaffinity(0)))  # this machine's own topology
+    assert set().union(*found) == os.sched_getaffinity(0)
+    assert sum(map(len, found)) == len(os.sched_getaffinity(0))  # disjoint
+
+
+def test_concurrent_calls_run_unpinned(monkeypatch):
+    import threading
+
+    from escs.decision import batch
+
+    caller = os.sched_getaffinity(0)
+    assert batch._cpu_groups(2, apart=False) == [caller, caller]
+    monkeypatch.setattr(batch, "_LEAST_SHARE", 100)
+    _two_threads(monkeypatch)
+    apart: list[bool] = []
+    groups = batch._cpu_groups
+    monkeypatch.setattr(
+        batch, "_cpu_groups", lambda threads, apart=True: apart_of(groups, threads, apart)
+    )
+
+    def apart_of(groups, threads, flag):
+        apart.append(flag)
+        return groups(threads, apart=flag)
+
+    started, other_done = threading.Event(), threading.Event()
+
+    def slow(bounds, own):  # the first call's first share waits until the second call is done
+        if own == 0:
+            started.set()
+            assert other_done.wait(10.0)
+        bounds[own, 0] = bounds[own, 1]
+        return -1
+
+    def quick(bounds, own):
+        bounds[own, 0] = bounds[own, 1]
+        return -1
+
+    first = threading.Thread(target=batch._in_blocks, args=(1000, slow))
+    first.start()
+    assert started.wait(10.0)
+    batch._in_blocks(1000, quick)
+    other_done.set()
+    first.join()
+    assert apart == [True, False]  # the second call, while the first ran, pinned nothing
+    assert batch._calls == 0
+
+
+def test_concurrent_calls_give_the_same_numbers():
+    import threading
+
+    speed = np.linspace(1.0, 40.0, 1 << 19)
+    expected = evaluate(speed, 2, 3)
+    results: list[Evaluation] = []
+    callers = [
+        threading.Thread(target=lambda: results.append(evaluate(speed, 2, 3))) for _ in "ab"
+    ]
+    for thread in callers:
+        thread.start()
+    for thread in callers:
+        thread.join()
+    assert len(results) == 2
+    for result in results:
+        np.testing.assert_array_equal(result.cost_barrier, expected.cost_barrier)
+        np.testing.assert_array_equal(result.decision, expected.decision)

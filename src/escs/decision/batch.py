@@ -21,9 +21,10 @@ import functools
 import math
 import mmap
 import os
+import pathlib
 import threading
 from collections.abc import Callable
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ThreadPoolExecutor, wait
 from dataclasses import dataclass
 from typing import Any
 
@@ -278,6 +279,8 @@ _LEAST_SHARE = 1 << 17  # scenarios worth a thread of their own: about 1 ms of w
 _LEAST_TAKEN = 1 << 13  # the least a thread takes over from another's range
 _pool: ThreadPoolExecutor | None = None
 _pool_threads = 0
+_calls = 0  # calls of _in_blocks in flight, from any thread
+_calls_lock = threading.Lock()
 
 
 def _forget_pool() -> None:
@@ -305,7 +308,7 @@ def _in_blocks(size: int, run: Callable[[npt.NDArray[np.int64], int], int]) -> l
     process can move to the CPU just freed.  Returns ``run``'s results, in
     no particular order.
     """
-    global _pool, _pool_threads
+    global _pool, _pool_threads, _calls
     threads = min(numba.get_num_threads(), -(-size // _LEAST_SHARE))
     if threads <= 1:
         return [run(np.array([[0, size]], dtype=np.int64), 0)]
@@ -316,53 +319,110 @@ def _in_blocks(size: int, run: Callable[[npt.NDArray[np.int64], int], int]) -> l
     starts = np.minimum(np.arange(threads + 1) * share, size)
     bounds = np.column_stack([starts[:-1], starts[1:]]).astype(np.int64)
     claim = threading.Lock()
-    groups = _cpu_groups(threads)
-    working: dict[int, int] = {}  # each thread at work: its native id
+    with _calls_lock:
+        _calls += 1
+        alone = _calls == 1
+    try:
+        # Pinned apart only while no other call shares the pool (each would pin from
+        # the first group on), and only until one thread runs out of work.
+        groups = _cpu_groups(threads, apart=alone)
+        everywhere = set().union(*groups) if groups is not None else set()
+        working: dict[int, int] = {}  # each thread at work: its native id
+        released = False
 
-    def work(own: int) -> list[int]:
-        if groups is not None:
-            _bind(groups[own])
-        with claim:
-            working[own] = threading.get_native_id()
-        found = [run(bounds, own)]
-        while True:
-            with claim:  # only thieves write backs, one at a time
-                left = bounds[:, 1] - bounds[:, 0]
-                other = int(np.argmax(left))
-                if left[other] <= _LEAST_TAKEN:
-                    del working[own]
-                    if groups is not None:  # the others may move to the CPUs it leaves
-                        for native in working.values():
-                            _bind(set().union(*groups), native)
-                    return found
-                back = int(bounds[other, 1])
-                front = back - int(left[other]) // 2
-                bounds[own] = front, back
-                bounds[other, 1] = front
-            found.append(run(bounds, own))
+        def work(own: int) -> list[int]:
+            nonlocal released
+            with claim:
+                working[own] = threading.get_native_id()
+                if groups is not None:
+                    _bind(everywhere if released else groups[own])
+            found = [run(bounds, own)]
+            while True:
+                with claim:  # only thieves write backs, one at a time
+                    left = bounds[:, 1] - bounds[:, 0]
+                    other = int(np.argmax(left))
+                    if left[other] <= _LEAST_TAKEN:
+                        del working[own]
+                        if groups is not None and not released:  # to the CPUs it leaves
+                            released = True
+                            for native in working.values():
+                                _bind(everywhere, native)
+                        return found
+                    back = int(bounds[other, 1])
+                    front = back - int(left[other]) // 2
+                    bounds[own] = front, back
+                    bounds[other, 1] = front
+                found.append(run(bounds, own))
 
-    futures = [_pool.submit(work, own) for own in range(threads)]
-    return [index for future in futures for index in future.result()]
+        futures = [_pool.submit(work, own) for own in range(threads)]
+        wait(futures)  # every thread done writing before any error is raised
+        return [index for future in futures for index in future.result()]
+    finally:
+        with _calls_lock:
+            _calls -= 1
 
 
-def _cpu_groups(threads: int) -> list[set[int]] | None:
-    """Disjoint sets of the caller's CPUs, one a thread, covering all.
+def _cpu_groups(threads: int, *, apart: bool = True) -> list[set[int]] | None:
+    """The caller's CPUs each thread may run on: apart where it helps.
 
     Left to itself, the scheduler may stack two threads on the core another
     process leaves free and never move one to the busy core: two threads
     then share one core, slower than one thread alone.  Threads on disjoint
-    CPUs share no core among themselves; the one beside a busy process runs
-    at its share, and the other takes its range over.  Where threads
-    outnumber the CPUs, each may run on all of them.  ``None`` where CPU
-    affinity is unknown (not Linux).
+    cores share none among themselves; the one beside a busy process runs
+    at its share, and the other takes its range over.  The sets are
+    disjoint and cover the caller's CPUs; hyperthreads of one core stay in
+    one set while there are at least as many cores as threads.  Where
+    threads outnumber the CPUs, or ``apart`` is false, each thread may run
+    on all of them.  ``None`` where CPU affinity is unknown (not Linux).
     """
     try:
-        cpus = sorted(os.sched_getaffinity(0))
+        cpus = frozenset(os.sched_getaffinity(0))
     except (AttributeError, OSError):  # pragma: no cover - not Linux
         return None
-    if len(cpus) < threads:
+    if not apart or len(cpus) < threads:
         return [set(cpus)] * threads
-    return [set(cpus[k::threads]) for k in range(threads)]
+    return _split(_cores(cpus), threads)
+
+
+def _split(cores: tuple[frozenset[int], ...], threads: int) -> list[set[int]]:
+    """Cores (sets of sibling CPUs) dealt out to ``threads`` sets."""
+    if len(cores) >= threads:
+        return [set().union(*cores[k::threads]) for k in range(threads)]
+    order = [cpu for core in cores for cpu in sorted(core)]  # every thread a CPU of its own
+    return [set(order[k::threads]) for k in range(threads)]
+
+
+@functools.cache
+def _cores(cpus: frozenset[int]) -> tuple[frozenset[int], ...]:
+    """``cpus`` by physical core, from the kernel's topology files.
+
+    Disjoint, and ordered by their first CPU, whatever the files say; a CPU
+    whose files cannot be read is a core of its own.
+    """
+    cores: list[frozenset[int]] = []
+    seen: set[int] = set()
+    for cpu in sorted(cpus):
+        if cpu in seen:
+            continue
+        siblings = {cpu}
+        topology = f"/sys/devices/system/cpu/cpu{cpu}/topology/"
+        for name in ("core_cpus_list", "thread_siblings_list"):
+            with contextlib.suppress(OSError, ValueError):
+                siblings |= _cpu_list(pathlib.Path(topology + name).read_text()) & cpus
+                break
+        core = frozenset(siblings - seen)
+        seen |= core
+        cores.append(core)
+    return tuple(cores)
+
+
+def _cpu_list(text: str) -> frozenset[int]:
+    """A kernel CPU list such as ``"0-3,8,10-11"``."""
+    cpus: set[int] = set()
+    for part in text.strip().split(","):
+        first, _, last = part.partition("-")
+        cpus.update(range(int(first), int(last or first) + 1))
+    return frozenset(cpus)
 
 
 def _bind(cpus: set[int], thread: int = 0) -> None:
