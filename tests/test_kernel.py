@@ -28,20 +28,20 @@ def test_compiled_loops_run_the_interpreted_formulas():
 
 
 def test_a_stale_compiled_cache_is_dropped(tmp_path, monkeypatch):
-    # Numba keys its cache on compiled.py only; a changed formulas.py must not run old code.
+    # Numba keys its cache on a loop's own file; a changed kernel file must not run old code.
     cache = tmp_path / "__pycache__"
     cache.mkdir()
     stale = cache / "compiled.evaluate_block-1.py311.nbi"
     stale.write_bytes(b"old")
     other = cache / "formulas.cpython-311.pyc"
     other.write_bytes(b"kept")
-    (cache / "formulas.sha256").write_text("not the formulas' hash", encoding="ascii")
+    (cache / "kernel.sha256").write_text("not the kernel's hash", encoding="ascii")
     monkeypatch.setattr(compiled, "__file__", str(tmp_path / "compiled.py"))
     compiled._drop_stale_cache()
     assert not stale.exists()
     assert other.exists()
-    stamp = (cache / "formulas.sha256").read_text(encoding="ascii")
+    stamp = (cache / "kernel.sha256").read_text(encoding="ascii")
     stale.write_bytes(b"current")
     compiled._drop_stale_cache()  # the hash matches now: the cache stays
     assert stale.exists()
-    assert (cache / "formulas.sha256").read_text(encoding="ascii") == stamp
+    assert (cache / "kernel.sha256").read_text(encoding="ascii") == stamp

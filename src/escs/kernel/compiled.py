@@ -58,17 +58,20 @@ for _formula in f.JITABLE:
 
 
 def _drop_stale_cache() -> None:
-    """Drop the loops cached beside this file if the formulas changed.
+    """Drop the loops cached in the kernel if any kernel file changed.
 
     Numba keys its on-disk cache on the file that defines a loop, not on the
-    files it calls; a loop cached before an edit of ``formulas.py`` would keep
-    the old formula.  A hash of ``formulas.py`` beside the cache says which
-    formulas it was compiled from.  Best effort: a read-only install has no
-    cache here to go stale.
+    files it calls: a loop of ``contact.py`` cached before an edit of
+    ``compiled.py`` or ``formulas.py`` would keep the old code.  A hash of
+    every kernel file beside the cache says which code it was compiled
+    from.  Best effort: a read-only install has no cache here to go stale.
     """
     cache = Path(__file__).with_name("__pycache__")
-    stamp = hashlib.sha256(Path(f.__file__).read_bytes()).hexdigest()
-    marker = cache / "formulas.sha256"
+    digest = hashlib.sha256()
+    for source in sorted(Path(f.__file__).parent.glob("*.py")):
+        digest.update(source.name.encode() + b"\0" + source.read_bytes())
+    stamp = digest.hexdigest()
+    marker = cache / "kernel.sha256"
     try:
         if marker.read_text(encoding="ascii") == stamp:
             return
