@@ -527,6 +527,21 @@ def test_a_killed_pool_worker_is_retried(tmp_path):
     assert all(check_part(study, i, tmp_path / "out") is None for i in range(study.chunks))
 
 
+def test_a_killed_dask_worker_is_counted(tmp_path):
+    path = tmp_path / "s.toml"
+    path.write_text(LONG)
+    process = _sweep_process(path, tmp_path / "out", "--backend", "dask", "--local-cluster", "2")
+    _wait_for_parts(tmp_path / "out")
+    server = next(c for c in _children(process.pid) if "forkserver" in " ".join(c.cmdline()))
+    server.children()[0].kill()  # a worker: its nanny starts another
+    out, err = process.communicate(timeout=300)
+    assert process.returncode == 0, err
+    assert "A worker process died; its chunks were computed again (1 retry)" in out
+    study = load_grid(path)
+    assert read_dataset(tmp_path / "out").num_rows == study.rows
+    assert all(check_part(study, i, tmp_path / "out") is None for i in range(study.chunks))
+
+
 def test_workers_die_with_their_killed_parent(tmp_path):
     import psutil
 

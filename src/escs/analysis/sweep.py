@@ -871,7 +871,7 @@ def _connect(scheduler: str | None, local_cluster: int | None) -> tuple[Any, Any
         # inherit that (restarted workers too), so that only this process
         # answers Ctrl-C; they end with this process (Dask watches the parent
         # through a pipe).  The server imports nothing heavy: forking it is
-        # safe although the batch kernel runs OpenMP threads.
+        # safe although the batch evaluator runs threads.
         _start_helpers(fork_server=True)
         with (
             _interrupts_held(),  # a Ctrl-C now arrives once the cluster is whole
@@ -907,7 +907,11 @@ def _close(connection: tuple[Any, Any]) -> None:
 def _run_dask(
     study: SweepGrid, directory: Path, todo: list[int], client: Any, tick: Callable[[], None]
 ) -> int:
-    """Run chunks on Dask (which retries a dead worker's tasks)."""
+    """Run chunks on Dask (which retries a dead worker's tasks).
+
+    Returns how many times a worker died while it ran chunks of this run,
+    or held their results, from the scheduler's log.
+    """
     from distributed import KilledWorker
     from distributed import as_completed as dask_completed
 
@@ -920,7 +924,15 @@ def _run_dask(
             tick()
     except KilledWorker:
         raise _died("a Dask worker running one chunk", _RETRIES) from None
-    return 0
+    keys = {task.key for task in tasks}
+    return sum(
+        1
+        for _, event in client.get_events("all")
+        if isinstance(event, dict)
+        and event.get("action") == "remove-worker"
+        and not event.get("expected")
+        and keys & {*event.get("processing-tasks", ()), *event.get("lost-computed-tasks", ())}
+    )
 
 
 def _run_chunks(
