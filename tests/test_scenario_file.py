@@ -405,3 +405,20 @@ def test_non_finite_speed_through_the_command_line(tmp_path, capsys):
     assert capsys.readouterr().err == (
         "escs: error: Invalid vehicle.speed inf in x.toml: must be finite.\n"
     )
+
+
+DEEP = "a = " + "[" * 5000 + "]" * 5000  # past Python's recursion limit when parsed
+
+
+def test_toml_nested_too_deeply_is_one_line_everywhere(tmp_path, capsys):
+    from escs.analysis.sweep import parse_grid
+    from escs.planning.scenario_file import parse_options
+
+    for parse in (parse_scenario, parse_options, parse_grid):
+        with pytest.raises(ValueError, match=r"^Invalid TOML in d\.toml: nested too deeply\.$"):
+            parse(DEEP, source="d.toml")
+    config = tmp_path / "deep.toml"
+    config.write_text(DEEP)
+    example = Path(__file__).parents[1] / "examples" / "crossing.toml"
+    assert main(["plan", str(example), "--config", str(config)], stdout=io.StringIO()) == 2
+    assert capsys.readouterr().err == "escs: error: Invalid TOML in deep.toml: nested too deeply.\n"

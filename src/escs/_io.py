@@ -12,8 +12,10 @@ import json
 import math
 import os
 import tempfile
+import tomllib
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 from escs._validation import InputError, check_file_size
 
@@ -90,3 +92,23 @@ def read_text(path: Path, kind: str) -> str:
         raise InputError(
             f"Invalid file {str(path)!r}: cannot be read ({error.strerror or error})."
         ) from None
+
+
+_Read = TypeVar("_Read")
+
+
+def read_toml(text: str, source: str, read: Callable[[dict[str, Any]], _Read]) -> _Read:
+    """``read`` the table of a TOML text; failures raise one-line ValueErrors.
+
+    A malformed text, and a value nested too deeply to parse, walk or show
+    (Python's recursion limit), are an :class:`~escs.InputError` naming
+    ``source``; ``read`` raises its own for the keys and values.
+    """
+    try:
+        try:
+            data = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as error:
+            raise InputError(f"Invalid TOML in {source}: {error}.") from None
+        return read(data)
+    except RecursionError:
+        raise InputError(f"Invalid TOML in {source}: nested too deeply.") from None

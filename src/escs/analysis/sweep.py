@@ -33,6 +33,7 @@ import ctypes
 import datetime
 import errno
 import fcntl
+import functools
 import hashlib
 import json
 import logging
@@ -45,7 +46,6 @@ import stat
 import sys
 import threading
 import time
-import tomllib
 import uuid
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -57,7 +57,7 @@ from typing import Any, Literal
 import numpy as np
 import numpy.typing as npt
 
-from escs._io import read_text, write_json
+from escs._io import read_text, read_toml, write_json
 from escs._validation import (
     MAX_AXIS_VALUES,
     MAX_CHUNK_ROWS,
@@ -264,19 +264,10 @@ def parse_grid(text: str, *, source: str = "<string>") -> SweepGrid:
         If the TOML is malformed, a key is unknown, or a value is of the wrong
         type or out of range; the message names the key and the rule.
     """
-    try:
-        return _parse_grid(text, source)
-    except RecursionError:  # a value nested too deeply to walk or to show
-        raise InputError(f"Invalid TOML in {source}: nested too deeply.") from None
+    return read_toml(text, source, functools.partial(_grid_of, source=source))
 
 
-def _parse_grid(text: str, source: str) -> SweepGrid:
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as error:
-        raise InputError(f"Invalid TOML in {source}: {error}.") from None
-    except RecursionError:
-        raise InputError(f"Invalid TOML in {source}: nested too deeply.") from None
+def _grid_of(data: dict[str, Any], source: str) -> SweepGrid:
     for key in data:
         if key not in ("grid", "sweep"):
             raise _error(key, data[key], "unknown key; allowed: grid, sweep", source)

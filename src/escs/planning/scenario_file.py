@@ -24,14 +24,14 @@ Examples
 
 from __future__ import annotations
 
+import functools
 import math
-import tomllib
 from collections.abc import Mapping
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
-from escs._io import read_text
+from escs._io import read_text, read_toml
 from escs._validation import MAX_CANDIDATES, MAX_COUNT, MAX_OBSTACLES, InputError, shown
 from escs.decision.policies import available_policies
 from escs.parameters import CONVENTIONS, PAPER, PAPER_VEHICLE, ROAD_USERS
@@ -309,19 +309,10 @@ def parse_scenario(text: str, *, source: str = "<string>") -> PlanScenario:
         :data:`~escs._validation.MAX_OBSTACLES`); the message names the
         key, the value (a list's length) and the rule.
     """
-    try:
-        return _parse_scenario(text, source)
-    except RecursionError:  # a value nested too deeply to walk or to show
-        raise InputError(f"Invalid TOML in {source}: nested too deeply.") from None
+    return read_toml(text, source, functools.partial(_scenario_of, source=source))
 
 
-def _parse_scenario(text: str, source: str) -> PlanScenario:
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as error:
-        raise InputError(f"Invalid TOML in {source}: {error}.") from None
-    except RecursionError:
-        raise InputError(f"Invalid TOML in {source}: nested too deeply.") from None
+def _scenario_of(data: dict[str, Any], source: str) -> PlanScenario:
     top = _Reader(source, data, "", _TOP)
     vehicle = top.sub("vehicle", _VEHICLE)
     road_table = top.sub("road", _ROAD)
@@ -548,10 +539,10 @@ def parse_options(text: str, *, source: str = "<string>") -> dict[str, Any]:
         If the TOML is malformed or a key is unknown, of the wrong type or out
         of range; the message names the file, the key, the value and the rule.
     """
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as error:
-        raise InputError(f"Invalid TOML in {source}: {error}.") from None
+    return read_toml(text, source, functools.partial(_options_of, source=source))
+
+
+def _options_of(data: dict[str, Any], source: str) -> dict[str, Any]:
     top = _Reader(source, data, "", _OPTIONS_TOP)
     return _given_options(
         data, top, top.sub("vehicle", _OPTIONS_VEHICLE), top.sub("planner", _PLANNER)
