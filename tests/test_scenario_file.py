@@ -421,4 +421,6 @@ def test_toml_nested_too_deeply_is_one_line_everywhere(tmp_path, capsys):
     config.write_text(DEEP)
     example = Path(__file__).parents[1] / "examples" / "crossing.toml"
     assert main(["plan", str(example), "--config", str(config)], stdout=io.StringIO()) == 2
-    assert capsys.readouterr().err == "escs: error: Invalid TOML in deep.toml: nested too deeply.\n"
+    assert (
+        capsys.readouterr().err == "escs: error: Invalid TOML in deep.toml: nested too deeply.\n"
+    )

@@ -98,7 +98,7 @@ _Read = TypeVar("_Read")
 
 
 def read_toml(text: str, source: str, read: Callable[[dict[str, Any]], _Read]) -> _Read:
-    """``read`` the table of a TOML text; failures raise one-line ValueErrors.
+    """``read`` a TOML text's table; failures are one-line errors.
 
     A malformed text, and a value nested too deeply to parse, walk or show
     (Python's recursion limit), are an :class:`~escs.InputError` naming
