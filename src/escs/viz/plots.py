@@ -762,6 +762,25 @@ def _draw_path(
     )
 
 
+def _user_colour(user: Any) -> str:
+    """Grey if rigid, red if vulnerable, else blue."""
+    return "0.25" if user.rigid else ("tab:red" if user.vulnerable else "tab:blue")
+
+
+def _cost_scale(figure: Any, ax: Any, result: Plan) -> tuple[npt.NDArray[np.float64], float, Any]:
+    """The candidates' costs, their scale's top, its colour bar."""
+    costs = np.array([c.cost for c in result.candidates])
+    top = float(costs.max()) if costs.max() > 0 else 1.0
+    colours = colormaps["viridis"]
+    figure.colorbar(
+        ScalarMappable(norm=Normalize(0.0, top), cmap=colours),
+        ax=ax,
+        shrink=0.8,
+        label=_COST_LABELS[result.scenario.severity],
+    )
+    return costs, top, colours
+
+
 def plan_figure(result: Plan) -> Plot:
     """The road, the obstacles and every path coloured by cost.
 
@@ -797,8 +816,7 @@ def plan_figure(result: Plan) -> Plot:
                 ls="-" if edge else "--",
             )
     for i, obstacle in enumerate(scenario.obstacles):
-        user = obstacle.road_user
-        colour = "0.25" if user.rigid else ("tab:red" if user.vulnerable else "tab:blue")
+        colour = _user_colour(obstacle.road_user)
         outline = obstacle.world_outline()
         ax.add_patch(Polygon(outline, closed=True, color=colour, alpha=0.85))
         moving = obstacle.speed or obstacle.trajectory is not None
@@ -814,9 +832,7 @@ def plan_figure(result: Plan) -> Plot:
             xytext=(0, 2),
             textcoords="offset points",
         )
-    costs = np.array([c.cost for c in result.candidates])
-    top = float(costs.max()) if costs.max() > 0 else 1.0
-    colours = colormaps["viridis"]
+    costs, top, colours = _cost_scale(figure, ax, result)
     paths = []
     x_start, y_start = vehicle.start
     for candidate in result.candidates:
@@ -832,12 +848,6 @@ def plan_figure(result: Plan) -> Plot:
             ax.plot(*candidate.contact_point, "x", color="k" if chosen else "0.4", ms=5)
     corners = vehicle_corners(x_start, y_start, 0.0, vehicle)
     ax.fill(corners[:, 0], corners[:, 1], color="tab:blue", alpha=0.6, label="vehicle at start")
-    figure.colorbar(
-        ScalarMappable(norm=Normalize(0.0, top), cmap=colours),
-        ax=ax,
-        shrink=0.8,
-        label=_COST_LABELS[scenario.severity],
-    )
     reach = max(float(np.max(p["x"])) for p in paths)
     edges = list(road.edges(scenario.lane)) if road is not None else []
     shapes = [o.world_outline() for o in scenario.obstacles]
@@ -887,7 +897,6 @@ def commonroad_figure(road: Any, result: Plan) -> Plot:
     for lanelet in road.lanelets:
         ax.add_patch(Polygon(lanelet, closed=True, facecolor="0.92", edgecolor="0.7", lw=0.5))
     for obstacle in scenario.obstacles:
-        user = obstacle.road_user
         outline = obstacle.world_outline()
         if obstacle.trajectory is not None and obstacle.trajectory[0][0] > 0:
             continue  # not there yet at the start
@@ -895,13 +904,11 @@ def commonroad_figure(road: Any, result: Plan) -> Plot:
         if obstacle.kind == "road_boundary":
             ax.plot(x, y, color="0.2", lw=1.0)
             continue
-        colour = "0.25" if user.rigid else ("tab:red" if user.vulnerable else "tab:blue")
+        colour = _user_colour(obstacle.road_user)
         ax.add_patch(Polygon(np.stack([x, y], -1), closed=True, color=colour, alpha=0.8))
         if obstacle.label is not None:
             ax.annotate(str(obstacle.label), (float(x.mean()), float(y.mean())), fontsize=6)
-    costs = np.array([c.cost for c in result.candidates])
-    top = float(costs.max()) if costs.max() > 0 else 1.0
-    colours = colormaps["viridis"]
+    costs, top, colours = _cost_scale(figure, ax, result)
     paths = []
     for candidate, path in zip(result.candidates, motions(road, result), strict=True):
         times = np.asarray(path["time"])
@@ -917,12 +924,6 @@ def commonroad_figure(road: Any, result: Plan) -> Plot:
     corners = vehicle_corners(*vehicle.start, 0.0, vehicle)
     wx, wy = road.to_world(corners[:, 0], corners[:, 1])
     ax.fill(wx, wy, color="tab:green", alpha=0.8, label="vehicle at start")
-    figure.colorbar(
-        ScalarMappable(norm=Normalize(0.0, top), cmap=colours),
-        ax=ax,
-        shrink=0.8,
-        label=_COST_LABELS[scenario.severity],
-    )
     xs = np.concatenate([p["x"] for p in paths] + [wx])
     ys = np.concatenate([p["y"] for p in paths] + [wy])
     margin = 15.0
