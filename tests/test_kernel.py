@@ -45,3 +45,33 @@ def test_a_stale_compiled_cache_is_dropped(tmp_path, monkeypatch):
     compiled._drop_stale_cache()  # the hash matches now: the cache stays
     assert stale.exists()
     assert (cache / "kernel.sha256").read_text(encoding="ascii") == stamp
+
+
+def test_compiled_loops_get_no_broadcast_views(monkeypatch):
+    # Numba reads a view's writeable flag when it first compiles for it; a view from
+    # np.broadcast_arrays warns then (an error under pytest), whichever test comes first.
+    import warnings
+
+    from escs.model.cost import deformation_cost
+    from escs.model.crash import barrier_crash
+    from escs.model.dynamics import path_position
+
+    run = compiled.elementwise
+    checked: list[bool] = []
+
+    def strict(loop, inputs, parameters, dtypes):
+        def looked_at(*arrays):
+            with warnings.catch_warnings():
+                warnings.simplefilter("error")
+                checked.extend(a.flags.writeable for a in arrays if isinstance(a, np.ndarray))
+            return loop(*arrays)
+
+        return run(looked_at, inputs, parameters, dtypes)
+
+    monkeypatch.setattr(compiled, "elementwise", strict)
+    barrier_crash([10.0], 1400.0)  # one of the shape, one broadcast to it
+    deformation_cost([0.7], 2)
+    path_position([1.0], 0.1)
+    path_position(np.ones(3), [0.0, 0.05, 0.1])
+    assert len(checked) > 0
+    assert all(checked)

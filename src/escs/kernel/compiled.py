@@ -103,10 +103,16 @@ def elementwise(
     copies of the inputs broadcast together, and returns outputs of
     ``dtypes`` in the broadcast shape.
     """
-    arrays = np.broadcast_arrays(*inputs)
-    shape = arrays[0].shape
-    flat = [np.ascontiguousarray(a).reshape(-1) for a in arrays]
-    outputs: list[npt.NDArray[Any]] = [np.empty(flat[0].size, dtype=d) for d in dtypes]
+    shape = np.broadcast_shapes(*(a.shape for a in inputs))
+    # Inputs of the full shape are read in place, others copied broadcast: a view from
+    # np.broadcast_arrays warns when Numba first types it (so callers pass their own).
+    flat = [
+        a.reshape(-1)
+        if a.shape == shape and a.flags.c_contiguous
+        else np.array(np.broadcast_to(a, shape), order="C").reshape(-1)
+        for a in inputs
+    ]
+    outputs: list[npt.NDArray[Any]] = [np.empty(math.prod(shape), dtype=d) for d in dtypes]
     loop(*flat, *parameters, *outputs)
     return tuple(out.reshape(shape) for out in outputs)
 

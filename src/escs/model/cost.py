@@ -204,14 +204,15 @@ def feature_cost_unchecked(
     from escs.kernel.compiled import elementwise, feature_cost_arrays
 
     exchange = exchanged_segment(convention == "published", feature == "deformation")
-    value, people, collided = np.broadcast_arrays(
+    inputs = (
         np.asarray(value, dtype=np.float64),
         np.asarray(people, dtype=np.int64),
         np.asarray(collided, dtype=np.bool_),
     )
+    value, people, collided = np.broadcast_arrays(*inputs)
     segment, lower, higher, weight_low, weight_high, exchanged, cost = elementwise(
         feature_cost_arrays,
-        (value, people, collided),
+        inputs,
         (universe.peaks, universe.spacing, convention == "corrected", exchange),
         (np.int64, np.float64, np.float64, np.int64, np.int64, np.bool_, np.float64),
     )

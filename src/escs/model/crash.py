@@ -311,10 +311,11 @@ def barrier_crash_unchecked(
     """Inner kernel of :func:`barrier_crash` (inputs trusted)."""
     from escs.kernel.compiled import crash_arrays, elementwise
 
-    v, m = np.broadcast_arrays(np.asarray(speed, dtype=np.float64), np.asarray(mass, np.float64))
+    inputs = np.asarray(speed, dtype=np.float64), np.asarray(mass, np.float64)
     delta, time, acceleration, energy, energy_without = elementwise(
-        crash_arrays, (v, m), (crash.stiffness, crash.failure_point), (np.float64,) * 5
+        crash_arrays, inputs, (crash.stiffness, crash.failure_point), (np.float64,) * 5
     )
+    v, m = np.broadcast_arrays(*inputs)
     return CrashOutcome(
         impact_speed=v,
         mass=m,
