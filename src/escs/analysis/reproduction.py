@@ -450,6 +450,18 @@ def _row_facts(speed: float, people: int, occupant_side: bool, misprint: bool) -
     return tuple(facts)
 
 
+def _studies(
+    convention: Convention, study: Study | None, published: Study | None
+) -> tuple[Convention, Study, Study]:
+    """The convention checked, its study, and the published one."""
+    convention = check_convention(convention)
+    study = study or run_study(convention=convention)
+    published = published or (
+        study if convention == "published" else run_study(convention="published")
+    )
+    return convention, study, published
+
+
 def compare_tables_8_to_10(
     convention: Convention = "published",
     *,
@@ -472,11 +484,7 @@ def compare_tables_8_to_10(
     list of Comparison
         90 rows: pedestrians' and occupants' cost of each scenario.
     """
-    convention = check_convention(convention)
-    study = study or run_study(convention=convention)
-    published = published or (
-        study if convention == "published" else run_study(convention="published")
-    )
+    convention, study, published = _studies(convention, study, published)
     one_pedestrian = {
         (r.table, r.speed): r.cost_pedestrians for r in TABLES_8_TO_10 if r.pedestrians == 1
     }
@@ -551,11 +559,7 @@ def compare_table_11(
     list of Comparison
         Six rows: two policies by three occupancies.
     """
-    convention = check_convention(convention)
-    study = study or run_study(convention=convention)
-    published = published or (
-        study if convention == "published" else run_study(convention="published")
-    )
+    convention, study, published = _studies(convention, study, published)
     summary, reference = study.summary(), published.summary()
     rows = []
     for policy, sums in TABLE_11.items():
