@@ -753,7 +753,8 @@ def test_an_unwritable_file_in_the_folder_is_one_line(tmp_path, capsys):
     (tmp_path / "out" / "_summary.json").mkdir()
     assert _cli_sweep(tmp_path) == 2
     err = capsys.readouterr().err
-    assert err.startswith(f"escs: error: Invalid out {str(tmp_path / 'out')!r}: cannot write")
+    summary = str(tmp_path / "out" / "_summary.json")
+    assert err.startswith(f"escs: error: Invalid out {summary!r}: is a directory; escs writes")
     assert err.count("\n") == 1
 
 

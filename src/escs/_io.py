@@ -1,54 +1,243 @@
-"""Atomic file writing for the outer layer (CLI, report).
+"""Safe, atomic file writing for the outer layer (CLI, report, sweeps).
 
 A file is written to a temporary name in its target folder and renamed
 over the target only once complete, so a reader never sees a half-written
 file and an interrupted run leaves the previous file intact.
+
+Nothing is ever written through anything that is not ours: the folders
+between the folder a command owns (``root``) and the file are opened one
+by one without following links, and a target that exists must be a regular
+file with one link.  A symbolic link, a device, a FIFO, a socket, a folder
+or a hard link at the target is refused with one line and left untouched.
 """
 
 from __future__ import annotations
 
 import contextlib
+import errno
 import json
 import math
 import os
-import tempfile
+import secrets
+import stat
 import tomllib
-from collections.abc import Callable
+from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 from typing import Any, TypeVar
 
 from escs._validation import InputError, check_file_size
 
-__all__ = ["json_ready", "read_text", "write_bytes", "write_json", "write_text"]
+__all__ = [
+    "check_targets",
+    "json_ready",
+    "read_text",
+    "remove_own",
+    "write_bytes",
+    "write_json",
+    "write_text",
+]
+
+_DIRECTORY = os.O_RDONLY | os.O_DIRECTORY | os.O_CLOEXEC
+_NEW_FILE = os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW | os.O_CLOEXEC
 
 
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
+def _kind(mode: int) -> str:
+    """What a non-regular file is, for messages."""
+    for test, name in (
+        (stat.S_ISLNK, "a symbolic link"),
+        (stat.S_ISDIR, "a directory"),
+        (stat.S_ISCHR, "a character device"),
+        (stat.S_ISBLK, "a block device"),
+        (stat.S_ISFIFO, "a FIFO"),
+        (stat.S_ISSOCK, "a socket"),
+    ):
+        if test(mode):
+            return name
+    return "not a regular file"
 
 
-def write_text(path: Path, text: str) -> Path:
-    """Write ``text`` to ``path`` atomically (UTF-8); return the path."""
-    return write_bytes(path, text.encode("utf-8"))
-
-
-def write_bytes(path: Path, data: bytes) -> Path:
-    """Write ``data`` to ``path`` atomically; return the path."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+def _parts(path: Path, root: Path | None) -> tuple[Path, tuple[str, ...]]:
+    """The owned folder and the folder names from it to ``path``'s parent."""
+    if root is None:
+        return path.parent, ()
     try:
-        with os.fdopen(handle, "wb") as stream:
-            stream.write(data)
-            stream.flush()
-            os.fsync(stream.fileno())
-        os.chmod(temporary, 0o666 & ~_umask())  # mkstemp creates 0600; use the umask
-        os.replace(temporary, path)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(temporary)
-        raise
+        relative = path.parent.relative_to(root)
+    except ValueError:
+        raise InputError(f"Invalid path {str(path)!r}: must lie inside {str(root)!r}.") from None
+    if ".." in relative.parts:
+        raise InputError(f"Invalid path {str(path)!r}: must lie inside {str(root)!r}.")
+    return root, relative.parts
+
+
+@contextlib.contextmanager
+def _folder(path: Path, root: Path | None, *, field: str, create: bool) -> Iterator[int | None]:
+    """A descriptor of ``path``'s folder, reached without following links.
+
+    The owned folder ``root`` (``path``'s parent if None) is the user's to
+    name and may itself be a link; every folder below it must be a real one.
+    Yields None when ``create`` is false and a folder is missing.
+    """
+    top, names = _parts(path, root)
+    try:
+        if create:
+            top.mkdir(parents=True, exist_ok=True)
+        fd = os.open(top, _DIRECTORY)
+    except FileNotFoundError:
+        if create:
+            raise
+        yield None
+        return
+    except (NotADirectoryError, FileExistsError):
+        raise InputError(f"Invalid {field} {str(top)!r}: must be a directory.") from None
+    try:
+        here = top
+        for name in names:
+            here = here / name
+            if create:
+                with contextlib.suppress(FileExistsError):
+                    os.mkdir(name, 0o777, dir_fd=fd)
+            try:
+                inner = os.open(name, _DIRECTORY | os.O_NOFOLLOW, dir_fd=fd)
+            except FileNotFoundError:
+                if create:
+                    raise
+                yield None
+                return
+            except OSError as error:
+                if error.errno not in (errno.ELOOP, errno.ENOTDIR):
+                    raise
+                mode = os.stat(name, dir_fd=fd, follow_symlinks=False).st_mode
+                raise InputError(
+                    f"Invalid {field} {str(here)!r}: is {_kind(mode)}, not a folder of its own; "
+                    "escs never writes through one (remove it)."
+                ) from None
+            os.close(fd)
+            fd = inner
+        yield fd
+    finally:
+        os.close(fd)
+
+
+def _check_target(fd: int, name: str, shown_path: Path, field: str) -> None:
+    """Refuse a target that exists and is not a regular file with one link."""
+    try:
+        info = os.stat(name, dir_fd=fd, follow_symlinks=False)
+    except FileNotFoundError:
+        return
+    if not stat.S_ISREG(info.st_mode):
+        what = _kind(info.st_mode)
+    elif info.st_nlink != 1:
+        what = f"a file with {info.st_nlink} hard links"
+    else:
+        return
+    raise InputError(
+        f"Invalid {field} {str(shown_path)!r}: is {what}; escs writes only regular files of "
+        "its own and never replaces or writes through anything else."
+    )
+
+
+def check_targets(
+    root: Path, names: Iterable[str], *, folders: Iterable[str] = (), field: str = "out"
+) -> None:
+    """Refuse, before any work, what :func:`write_bytes` would refuse.
+
+    Parameters
+    ----------
+    root : pathlib.Path
+        The folder a command owns.
+    names : iterable of str
+        Paths relative to ``root`` that the command will write.
+    folders : iterable of str, optional
+        Folders relative to ``root`` that it will write into.
+    field : str, optional
+        The field to name in messages.
+
+    Raises
+    ------
+    escs.InputError
+        If a folder on the way is a link or not a folder, or a target
+        exists and is not a regular file with one link.
+    """
+    if root.exists() and not root.is_dir():
+        raise InputError(f"Invalid {field} {str(root)!r}: must be a directory, not a file.")
+    for name in names:
+        path = root / name
+        with _folder(path, root, field=field, create=False) as fd:
+            if fd is not None:
+                _check_target(fd, path.name, path, field)
+    for folder in folders:
+        with _folder(root / folder / "-", root, field=field, create=False):
+            pass
+
+
+def write_text(path: Path, text: str, *, root: Path | None = None, field: str = "out") -> Path:
+    """Write ``text`` to ``path`` atomically (UTF-8); return the path."""
+    return write_bytes(path, text.encode("utf-8"), root=root, field=field)
+
+
+def write_bytes(path: Path, data: bytes, *, root: Path | None = None, field: str = "out") -> Path:
+    """Write ``data`` to ``path`` atomically; return the path.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The file to write.
+    data : bytes
+        Its new content.
+    root : pathlib.Path, optional
+        The folder the command owns (``path``'s parent by default); the
+        folders between it and ``path`` are created if missing and must be
+        real folders, never links.
+    field : str, optional
+        The field to name in messages.
+
+    Raises
+    ------
+    escs.InputError
+        If ``path`` exists and is not a regular file with one link, or a
+        folder on the way is a link.
+    OSError
+        If the folder cannot be written (a full disk, no permission).
+    """
+    path = Path(path)
+    with _folder(path, root, field=field, create=True) as fd:
+        assert fd is not None  # created
+        _check_target(fd, path.name, path, field)
+        temporary = f".{path.name}.{secrets.token_hex(6)}.tmp"
+        handle = os.open(temporary, _NEW_FILE, 0o666, dir_fd=fd)  # the umask applies
+        try:
+            with os.fdopen(handle, "wb") as stream:
+                stream.write(data)
+                stream.flush()
+                os.fsync(stream.fileno())
+            _check_target(fd, path.name, path, field)  # again: it may have changed meanwhile
+            os.replace(temporary, path.name, src_dir_fd=fd, dst_dir_fd=fd)
+        except BaseException:
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(temporary, dir_fd=fd)
+            raise
     return path
+
+
+def remove_own(root: Path, name: str) -> bool:
+    """Remove ``root / name`` if it is a regular file reached without links.
+
+    For files a command wrote itself in the folder it owns (a report's stale
+    figures): a link on the way or at the name, or anything but a regular
+    file with one link, is left alone.  Returns whether a file was removed.
+    """
+    path = root / name
+    try:
+        with _folder(path, root, field="out", create=False) as fd:
+            if fd is None:
+                return False
+            info = os.stat(path.name, dir_fd=fd, follow_symlinks=False)
+            if not stat.S_ISREG(info.st_mode) or info.st_nlink != 1:
+                return False
+            os.unlink(path.name, dir_fd=fd)
+            return True
+    except (OSError, InputError):
+        return False
 
 
 def json_ready(value: Any) -> Any:
@@ -62,9 +251,10 @@ def json_ready(value: Any) -> Any:
     return value
 
 
-def write_json(path: Path, data: Any) -> Path:
+def write_json(path: Path, data: Any, *, root: Path | None = None, field: str = "out") -> Path:
     """Write ``data`` as indented JSON (no NaN allowed) atomically."""
-    return write_text(path, json.dumps(data, indent=2, allow_nan=False) + "\n")
+    text = json.dumps(data, indent=2, allow_nan=False) + "\n"
+    return write_text(path, text, root=root, field=field)
 
 
 def read_text(path: Path, kind: str) -> str:

@@ -521,15 +521,24 @@ def check_part(study: SweepGrid, index: int, directory: str | Path) -> str | Non
         or None for a sound part.
     """
     require("pyarrow", "directory", str(directory))
-    import pyarrow as pa
-    import pyarrow.compute as pc
     import pyarrow.parquet as pq
 
-    try:
-        table = pq.read_table(_part(Path(directory), index), page_checksum_verification=True)
-    except (OSError, ValueError, pa.ArrowException) as error:
+    try:  # any failure while checking, of any kind, means a damaged part
+        return _part_fault(
+            study,
+            index,
+            pq.read_table(_part(Path(directory), index), page_checksum_verification=True),
+        )
+    except Exception as error:
         first = (str(error).strip().splitlines() or [type(error).__name__])[0]
         return f"unreadable ({first[:100]})"
+
+
+def _part_fault(study: SweepGrid, index: int, table: Any) -> str | None:
+    """What is wrong with a part's table, or None."""
+    import pyarrow as pa
+    import pyarrow.compute as pc
+
     if table.column_names != list(COLUMNS):
         return "columns differ from the dataset's"
     start, stop = _chunk_span(study, index)
@@ -596,32 +605,49 @@ def _holder(fd: int) -> str:
     return "a process that has not said who it is yet"
 
 
-@contextlib.contextmanager
-def _locked(directory: Path, *, wait: bool) -> Iterator[None]:
-    """Hold an exclusive lock on the dataset folder until exit."""
+def _open_lock(directory: Path) -> tuple[int, bool]:
+    """The lock file's descriptor, and whether this call created it.
+
+    The lock is created fresh (``O_EXCL``) when missing; one that exists must
+    be a regular file with one link, reached without following a link, so the
+    holder record never lands in another file.
+    """
+    path = directory / _LOCK
+    flags = os.O_RDWR | os.O_CLOEXEC | os.O_NOFOLLOW
     try:
         directory.mkdir(parents=True, exist_ok=True)
-        fd = os.open(
-            directory / _LOCK, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC | os.O_NOFOLLOW, 0o666
-        )
+        try:
+            return os.open(path, flags | os.O_CREAT | os.O_EXCL, 0o666), True
+        except FileExistsError:
+            fd = os.open(path, flags | os.O_NONBLOCK)  # a FIFO must not block the open
     except OSError as error:
         if error.errno == errno.ELOOP:
             raise InputError(
                 f"Invalid out {str(directory)!r}: its {_LOCK} is a symbolic link; a sweep "
                 "locks only a file of its own."
             ) from None
-        if error.errno == errno.EISDIR:
+        if error.errno in (errno.EISDIR, errno.ENXIO, errno.ENODEV):
             raise InputError(
                 f"Invalid out {str(directory)!r}: its {_LOCK} is not a regular file; remove it."
             ) from None
         raise InputError(
             f"Invalid out {str(directory)!r}: cannot write there ({error.strerror or error})."
         ) from None
-    if not stat.S_ISREG(os.fstat(fd).st_mode):
+    info = os.fstat(fd)
+    if not stat.S_ISREG(info.st_mode) or info.st_nlink != 1:
         os.close(fd)
+        what = "not a regular file" if not stat.S_ISREG(info.st_mode) else "a hard link"
         raise InputError(
-            f"Invalid out {str(directory)!r}: its {_LOCK} is not a regular file; remove it."
+            f"Invalid out {str(directory)!r}: its {_LOCK} is {what}; a sweep locks only a "
+            "file of its own (remove it)."
         )
+    return fd, False
+
+
+@contextlib.contextmanager
+def _locked(directory: Path, *, wait: bool) -> Iterator[None]:
+    """Hold an exclusive lock on the dataset folder until exit."""
+    fd, created = _open_lock(directory)
     try:
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | (0 if wait else fcntl.LOCK_NB))
@@ -636,8 +662,17 @@ def _locked(directory: Path, *, wait: bool) -> Iterator[None]:
             ) from None
         since = datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds")
         note = json.dumps({"pid": os.getpid(), "host": socket.gethostname(), "since": since})
-        os.ftruncate(fd, 0)
-        os.pwrite(fd, note.encode("utf-8"), 0)
+        try:
+            os.ftruncate(fd, 0)
+            os.pwrite(fd, note.encode("utf-8"), 0)
+        except OSError as error:
+            if created:  # ours and empty: leave nothing behind
+                with contextlib.suppress(OSError):
+                    os.unlink(directory / _LOCK)
+            raise InputError(
+                f"Invalid out {str(directory)!r}: cannot write its {_LOCK} "
+                f"({error.strerror or error})."
+            ) from None
         yield
     finally:
         os.close(fd)  # releases the lock
@@ -692,9 +727,15 @@ def _survey(study: SweepGrid, directory: Path) -> tuple[list[int], dict[str, str
     todo, repaired = [], {}
     expected = {_part(directory, index).name for index in range(study.chunks)}
     for stray in sorted(directory.glob("part-*.parquet")):
-        if stray.name not in expected and (stray.is_file() or stray.is_symlink()):
-            stray.unlink()  # our folder (its record says so), our naming: not our chunk
-            repaired[stray.name] = "not a chunk of this study; removed"
+        if stray.name in expected:
+            continue
+        if not (stray.is_symlink() or stray.is_file()):  # a folder, FIFO or device: not ours
+            raise InputError(
+                f"Invalid out {str(directory)!r}: its {stray.name} is not a regular file and "
+                "not a chunk of this study; remove it."
+            )
+        stray.unlink()  # our folder (its record says so), our naming: not our chunk
+        repaired[stray.name] = "not a chunk of this study; removed"
     for index in range(study.chunks):
         path = _part(directory, index)
         if path.is_symlink() or (path.exists() and not path.is_file()):

@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any, NoReturn, TextIO
 
 from escs import __version__
-from escs._io import json_ready
+from escs._io import check_targets, json_ready
 from escs._status import INTERRUPTED
 from escs._validation import InputError, RunError, require
 from escs.analysis.crashtest import fit_crash_test, read_crash_csv
@@ -449,6 +449,7 @@ def _plot_target(text: str) -> tuple[Path, str]:
             f"Invalid plot {text!r}: the suffix must be .png, .svg or .pdf (the format written)."
         )
     require("matplotlib", "plot", text)
+    check_targets(target.parent, [target.name], field="plot")
     return target, suffix
 
 
@@ -470,7 +471,7 @@ def _save_figure(figure: Any, target: Path, suffix: str, given: str) -> None:
     metadata = {"Date": None} if suffix == "svg" else None  # the same bytes on every run
     figure.savefig(buffer, format=suffix, dpi=120, metadata=metadata)
     try:
-        write_bytes(target, buffer.getvalue())
+        write_bytes(target, buffer.getvalue(), field="plot")
     except OSError as error:
         raise InputError(
             f"Invalid plot {given!r}: cannot write there ({error.strerror or error})."
@@ -479,6 +480,9 @@ def _save_figure(figure: Any, target: Path, suffix: str, given: str) -> None:
 
 def _cmd_plan(args: argparse.Namespace, out: TextIO) -> int:
     plot = _plot_target(args.plot) if args.plot is not None else None
+    if args.write_solution is not None:
+        solution = Path(args.write_solution)
+        check_targets(solution.parent, [solution.name], field="write-solution")
     commonroad = Path(args.file).suffix.lower() == ".xml"
     options = _plan_options(args, 0.25 if commonroad else 0.5)
     road = None

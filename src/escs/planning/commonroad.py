@@ -637,7 +637,7 @@ def write_solution(road: RoadScenario, result: Plan, path: str | Path) -> Path:
         ],
     )
     target = Path(path)
-    write_text(target, CommonRoadSolutionWriter(solution).dump())
+    write_text(target, CommonRoadSolutionWriter(solution).dump(), field="write-solution")
     return target
 
 

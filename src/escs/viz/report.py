@@ -18,7 +18,6 @@ files hold each table as the CLI computes it.
 from __future__ import annotations
 
 import base64
-import contextlib
 import io
 import json
 import re
@@ -32,8 +31,7 @@ from jinja2 import Environment
 from matplotlib import rc_context
 
 from escs import __version__
-from escs._io import write_bytes, write_json, write_text
-from escs._validation import InputError
+from escs._io import check_targets, remove_own, write_bytes, write_json, write_text
 from escs.analysis.crashtest import fit_crash_test, read_crash_csv
 from escs.analysis.reproduction import Reproduction, reproduce
 from escs.decision.pipeline import Scenario, decide
@@ -57,6 +55,8 @@ SYNTHETIC_FORCE_DEFORMATION = "synthetic-barrier-force-deformation.csv"
 """Shipped synthetic test data (see ``escs/data/README.md``); not a measurement."""
 
 _MANIFEST = "manifest.json"
+_REPORT_FILES = ("report.html", "reproduction.json", _MANIFEST)
+"""The report's files outside its two folders (``figures``, ``tables``)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -394,11 +394,11 @@ def _remove_stale(directory: Path, keep: set[str]) -> None:
     ``reproduction.json``) are removed; anything else in the folder stays.
     """
     manifest = directory / _MANIFEST
-    if not manifest.is_file():
+    if manifest.is_symlink() or not manifest.is_file():
         return
     try:
         data = json.loads(manifest.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
+    except (OSError, ValueError, RecursionError):
         return
     if not isinstance(data, dict) or data.get("generator") != _GENERATOR:
         return
@@ -408,8 +408,7 @@ def _remove_stale(directory: Path, keep: set[str]) -> None:
     for name in previous:
         if not isinstance(name, str) or name in keep or not _OWN_FILES.fullmatch(name):
             continue
-        with contextlib.suppress(OSError):
-            (directory / name).unlink()
+        remove_own(directory, name)  # never through a link, never outside the folder
 
 
 def write_report(
@@ -445,8 +444,9 @@ def write_report(
         If the folder cannot be written.
     """
     out = Path(directory)
-    if out.exists() and not out.is_dir():
-        raise InputError(f"Invalid out {str(directory)!r}: must be a directory, not a file.")
+    check_targets(
+        out, _REPORT_FILES, folders=("figures", "tables")
+    )  # before any work: links, devices, FIFOs refused
     result = result or reproduce(tuple(conventions))
     tables = {t.name: t for t in reproduction_tables(result)}
     for convention in result.conventions:
@@ -466,12 +466,12 @@ def write_report(
     for name, plot in plots.items():
         png = _png(plot)
         images[name] = base64.b64encode(png).decode("ascii")
-        written.append(write_bytes(out / "figures" / f"{name}.png", png))
-        written.append(write_bytes(out / "figures" / f"{name}.svg", _svg(plot)))
+        written.append(write_bytes(out / "figures" / f"{name}.png", png, root=out))
+        written.append(write_bytes(out / "figures" / f"{name}.svg", _svg(plot), root=out))
     for name, table in tables.items():
-        written.append(write_text(out / "tables" / f"{name}.csv", table.csv()))
-        written.append(write_json(out / "tables" / f"{name}.json", table.to_dict()))
-    written.append(write_json(out / "reproduction.json", result.to_dict()))
+        written.append(write_text(out / "tables" / f"{name}.csv", table.csv(), root=out))
+        written.append(write_json(out / "tables" / f"{name}.json", table.to_dict(), root=out))
+    written.append(write_json(out / "reproduction.json", result.to_dict(), root=out))
 
     sections = _sections(result, plots, tables)
     for section in sections:
@@ -507,11 +507,12 @@ def write_report(
             files=relative,
         )
     )
-    html_path = write_text(out / "report.html", html)
+    html_path = write_text(out / "report.html", html, root=out)
     written.append(html_path)
     keep = set(relative) | {_MANIFEST}
     _remove_stale(out, keep)
-    write_json(out / _MANIFEST, {"generator": _GENERATOR, "escs": __version__, "files": relative})
+    record = {"generator": _GENERATOR, "escs": __version__, "files": relative}
+    write_json(out / _MANIFEST, record, root=out)
     return Report(
         directory=out,
         html=html_path,

@@ -1,0 +1,295 @@
+"""Nothing outside our own files is ever touched (issue 17), tested as root as CI runs.
+
+Every writer refuses a target that exists and is not a regular file with one link (a
+symbolic link, a device, a FIFO, a hard link), and never writes through a linked folder.
+"""
+
+import errno
+import io
+import json
+import os
+import stat
+from pathlib import Path
+
+import pytest
+
+from escs._io import check_targets, remove_own, write_bytes, write_text
+from escs._validation import InputError
+from escs.cli import main
+
+CROSSING = Path(__file__).resolve().parents[1] / "examples" / "commonroad"
+COMMONROAD = sorted(CROSSING.glob("*.xml"))[0]
+
+
+def _device(path: Path) -> Path:
+    """A character device like /dev/null (1, 3), made where a test owns the folder."""
+    os.mknod(path, stat.S_IFCHR | 0o666, os.makedev(1, 3))
+    return path
+
+
+def _odd_targets(tmp_path: Path) -> dict[str, tuple[Path, str]]:
+    """One of each kind of target no writer may replace, with what the message says."""
+    victim = tmp_path / "victim.txt"
+    victim.write_text("precious")
+    link = tmp_path / "link.out"
+    link.symlink_to(victim)
+    fifo = tmp_path / "fifo.out"
+    os.mkfifo(fifo)
+    hard = tmp_path / "hard.out"
+    os.link(victim, hard)
+    folder = tmp_path / "folder.out"
+    folder.mkdir()
+    targets = {
+        "symlink": (link, "a symbolic link"),
+        "fifo": (fifo, "a FIFO"),
+        "hard link": (hard, "a file with 2 hard links"),
+        "directory": (folder, "a directory"),
+    }
+    if os.geteuid() == 0:  # mknod needs root; CI runs as root
+        targets["device"] = (_device(tmp_path / "null.out"), "a character device")
+    return targets
+
+
+def _unchanged(tmp_path: Path, target: Path, kind: str) -> None:
+    assert (tmp_path / "victim.txt").read_text() == "precious"
+    mode = os.lstat(target).st_mode
+    expected = {
+        "symlink": stat.S_ISLNK,
+        "fifo": stat.S_ISFIFO,
+        "hard link": stat.S_ISREG,
+        "directory": stat.S_ISDIR,
+        "device": stat.S_ISCHR,
+    }[kind]
+    assert expected(mode)
+    assert not list(tmp_path.glob(".*.tmp"))
+
+
+@pytest.mark.parametrize("kind", ["symlink", "fifo", "hard link", "directory", "device"])
+def test_write_bytes_refuses_what_is_not_a_regular_file_of_its_own(tmp_path, kind):
+    targets = _odd_targets(tmp_path)
+    if kind not in targets:
+        pytest.skip("making a device needs root")
+    target, what = targets[kind]
+    with pytest.raises(InputError, match=rf"^Invalid out '.*': is {what}; escs writes only"):
+        write_bytes(target, b"new")
+    _unchanged(tmp_path, target, kind)
+    with pytest.raises(InputError, match=rf"is {what}"):
+        check_targets(tmp_path, [target.name])
+
+
+def test_write_bytes_replaces_a_regular_file_with_the_umask(tmp_path):
+    target = tmp_path / "a" / "b.txt"
+    write_text(target, "old")
+    previous = os.umask(0o027)
+    try:
+        write_text(target, "new", root=tmp_path)
+    finally:
+        os.umask(previous)
+    assert target.read_text() == "new"
+    assert stat.S_IMODE(target.stat().st_mode) == 0o640
+    assert sorted(p.name for p in target.parent.iterdir()) == ["b.txt"]
+
+
+def test_no_write_through_a_linked_folder(tmp_path):
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "figures").symlink_to(elsewhere)
+    with pytest.raises(InputError, match=r"figures': is a symbolic link, not a folder of its own"):
+        write_bytes(out / "figures" / "a.png", b"x", root=out)
+    with pytest.raises(InputError, match=r"is a symbolic link, not a folder of its own"):
+        check_targets(out, [], folders=["figures"])
+    with pytest.raises(InputError, match=r"must lie inside"):
+        write_bytes(tmp_path / "x.png", b"x", root=out)
+    assert list(elsewhere.iterdir()) == []
+
+
+def test_remove_own_removes_only_regular_files_inside(tmp_path):
+    outside = tmp_path / "outside.png"
+    outside.write_text("keep")
+    out = tmp_path / "out"
+    (out / "figures").mkdir(parents=True)
+    (out / "figures" / "link.png").symlink_to(outside)
+    os.link(outside, out / "figures" / "hard.png")
+    (out / "figures" / "mine.png").write_text("stale")
+    assert not remove_own(out, "figures/link.png")
+    assert not remove_own(out, "figures/hard.png")
+    assert not remove_own(out, "figures/missing.png")
+    assert remove_own(out, "figures/mine.png")
+    assert outside.read_text() == "keep"
+    assert sorted(p.name for p in (out / "figures").iterdir()) == ["hard.png", "link.png"]
+
+
+# --- the commands -----------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("kind", ["symlink", "fifo", "hard link", "device"])
+def test_write_solution_and_plot_never_replace_odd_files(tmp_path, capsys, kind):
+    targets = _odd_targets(tmp_path)
+    if kind not in targets:
+        pytest.skip("making a device needs root")
+    target, what = targets[kind]
+    argv = ["plan", str(COMMONROAD), "--write-solution", str(target)]
+    assert main(argv, stdout=io.StringIO()) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"escs: error: Invalid write-solution {str(target)!r}: is {what}")
+    assert err.count("\n") == 1
+    _unchanged(tmp_path, target, kind)
+    plot = target.with_name(target.name + ".png")
+    target.rename(plot)
+    assert main(["plan", str(COMMONROAD), "--plot", str(plot)], stdout=io.StringIO()) == 2
+    assert capsys.readouterr().err.startswith(
+        f"escs: error: Invalid plot {str(plot)!r}: is {what}"
+    )
+    plot.rename(target)
+    _unchanged(tmp_path, target, kind)
+
+
+def test_reproduce_refuses_linked_report_folders_before_any_work(tmp_path, capsys):
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    for name in ("a.png", "b.csv"):
+        (elsewhere / name).write_text("theirs")
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "figures").symlink_to(elsewhere)
+    (out / "tables").symlink_to(elsewhere)
+    (out / "manifest.json").write_text(
+        json.dumps(
+            {"generator": "escs reproduce --out", "files": ["figures/a.png", "tables/b.csv"]}
+        )
+    )
+    assert main(["reproduce", "--out", str(out)], stdout=io.StringIO()) == 2
+    err = capsys.readouterr().err
+    assert "figures': is a symbolic link, not a folder of its own" in err
+    assert err.count("\n") == 1
+    assert sorted(p.name for p in elsewhere.iterdir()) == ["a.png", "b.csv"]
+    assert all((elsewhere / n).read_text() == "theirs" for n in ("a.png", "b.csv"))
+    assert sorted(p.name for p in out.iterdir()) == ["figures", "manifest.json", "tables"]
+
+
+def test_a_stale_report_file_that_links_out_is_left_alone(report_stub, tmp_path):
+    from escs.viz.report import write_report
+
+    outside = tmp_path / "outside.png"
+    outside.write_text("theirs")
+    out = tmp_path / "out"
+    write_report(out)
+    (out / "figures" / "figure-99-old.png").symlink_to(outside)
+    manifest = json.loads((out / "manifest.json").read_text())
+    manifest["files"].append("figures/figure-99-old.png")
+    (out / "manifest.json").write_text(json.dumps(manifest))
+    write_report(out)
+    assert outside.read_text() == "theirs"
+    assert (out / "figures" / "figure-99-old.png").is_symlink()
+
+
+@pytest.mark.parametrize("name", ["report.html", "manifest.json", "reproduction.json"])
+def test_reproduce_refuses_an_odd_report_file_before_any_work(tmp_path, capsys, name):
+    out = tmp_path / "out"
+    out.mkdir()
+    os.mkfifo(out / name)
+    assert main(["reproduce", "--out", str(out)], stdout=io.StringIO()) == 2
+    assert f"{name}': is a FIFO" in capsys.readouterr().err
+    assert sorted(p.name for p in out.iterdir()) == [name]
+
+
+# --- the sweep's lock and parts ---------------------------------------------------------
+
+SMALL = """
+[grid]
+speed = [10.0, 20.0]
+distance = [10.0]
+occupants = [1]
+pedestrians = [2]
+conventions = ["corrected"]
+policies = ["utilitarian"]
+[sweep]
+chunk_size = 2
+"""  # one pedestrian count: no decision map
+
+
+def _sweep(tmp_path: Path, out: Path) -> int:
+    study = tmp_path / "s.toml"
+    study.write_text(SMALL)
+    return main(["sweep", str(study), "--out", str(out)], stdout=io.StringIO())
+
+
+def test_a_hard_linked_lock_is_refused_and_its_target_kept(tmp_path, capsys):
+    victim = tmp_path / "victim.txt"
+    victim.write_text("precious")
+    out = tmp_path / "out"
+    out.mkdir()
+    os.link(victim, out / ".escs-sweep.lock")
+    assert _sweep(tmp_path, out) == 2
+    assert "its .escs-sweep.lock is a hard link" in capsys.readouterr().err
+    assert victim.read_text() == "precious"
+
+
+def test_a_fifo_lock_is_refused_without_blocking(tmp_path, capsys):
+    out = tmp_path / "out"
+    out.mkdir()
+    os.mkfifo(out / ".escs-sweep.lock")
+    assert _sweep(tmp_path, out) == 2
+    assert "its .escs-sweep.lock is not a regular file" in capsys.readouterr().err
+
+
+def test_a_full_disk_at_the_lock_is_one_line_and_leaves_no_lock(tmp_path, capsys, monkeypatch):
+    from escs.analysis import sweep
+
+    def full(*args, **kwargs):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(sweep.os, "pwrite", full)
+    out = tmp_path / "out"
+    assert _sweep(tmp_path, out) == 2
+    err = capsys.readouterr().err
+    assert "cannot write its .escs-sweep.lock (No space left on device)" in err
+    assert err.count("\n") == 1
+    assert not (out / ".escs-sweep.lock").exists()
+
+
+@pytest.mark.parametrize("kind", ["directory", "fifo"])
+def test_a_stray_entry_that_is_not_a_file_is_one_line(tmp_path, capsys, kind):
+    out = tmp_path / "out"
+    assert _sweep(tmp_path, out) == 0
+    stray = out / "part-999998.parquet"
+    stray.mkdir() if kind == "directory" else os.mkfifo(stray)
+    assert _sweep(tmp_path, out) == 2
+    assert "its part-999998.parquet is not a regular file" in capsys.readouterr().err
+    assert stray.exists()
+
+
+def test_any_single_bit_flip_of_a_part_is_a_repair(tmp_path):
+    from escs.analysis.sweep import check_part, parse_grid
+
+    out = tmp_path / "out"
+    assert _sweep(tmp_path, out) == 0
+    study = parse_grid(SMALL)
+    part = out / "part-000000.parquet"
+    original = part.read_bytes()
+    step = max(1, len(original) * 8 // 600)  # ~600 of the file's bits, evenly spread
+    for bit in range(0, len(original) * 8, step):
+        damaged = bytearray(original)
+        damaged[bit // 8] ^= 1 << (bit % 8)
+        part.write_bytes(bytes(damaged))
+        reason = check_part(study, 0, out)  # never raises
+        assert reason is None or isinstance(reason, str)
+    part.write_bytes(original)
+    assert check_part(study, 0, out) is None
+
+
+def test_an_exception_of_any_kind_while_checking_means_damaged(tmp_path, monkeypatch):
+    import pyarrow.parquet as pq
+
+    from escs.analysis.sweep import check_part, parse_grid
+
+    out = tmp_path / "out"
+    assert _sweep(tmp_path, out) == 0
+
+    def broken(*args, **kwargs):
+        raise UnicodeDecodeError("utf-8", b"\xff", 0, 1, "invalid start byte")
+
+    monkeypatch.setattr(pq, "read_table", broken)
+    assert check_part(parse_grid(SMALL), 0, out).startswith("unreadable (")
