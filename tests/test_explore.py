@@ -32,7 +32,9 @@ def server():
     with socket.socket() as probe:
         probe.bind(("127.0.0.1", 0))
         port = probe.getsockname()[1]
-    config = uvicorn.Config(create_app(), host="127.0.0.1", port=port, log_level="warning")
+    config = uvicorn.Config(
+        create_app(port=port), host="127.0.0.1", port=port, log_level="warning"
+    )
     running = uvicorn.Server(config)
     thread = threading.Thread(target=running.run, daemon=True)
     thread.start()
@@ -112,6 +114,193 @@ def test_plan_and_map_answers(server):
     assert status == 200
     flat = escs.evaluate([16.0], 2, [3])
     assert data["decision"][6][3] == int(flat.decision[0])
+
+
+# --- only its own page (issue 17) ------------------------------------------------------------
+
+
+def _raw(server, method, path, headers, body=b""):
+    import http.client
+
+    host, port = server.removeprefix("http://").split(":")
+    connection = http.client.HTTPConnection(host, int(port), timeout=30)
+    connection.putrequest(method, path, skip_host=True, skip_accept_encoding=True)
+    for name, value in headers.items():
+        connection.putheader(name, value)
+    connection.putheader("Content-Length", str(len(body)))
+    connection.endheaders(body)
+    response = connection.getresponse()
+    status, text = response.status, response.read()
+    connection.close()
+    return status, json.loads(text) if text.startswith(b"{") else text
+
+
+@pytest.mark.parametrize("host", ["evil.example", "evil.example:{port}", "127.0.0.1:1", ""])
+def test_a_foreign_host_is_refused_so_dns_rebinding_reads_nothing(server, host):
+    port = server.rsplit(":", 1)[1]
+    for method, path in (("GET", "/"), ("GET", "/api/examples"), ("POST", "/api/decide")):
+        headers = {"Host": host.format(port=port), "Content-Type": "application/json"}
+        status, data = _raw(server, method, path, headers, b"{}")
+        assert status == 421
+        assert data["error"].startswith("Invalid Host ")
+        assert "this explorer answers only" in data["error"]
+
+
+@pytest.mark.parametrize(
+    ("headers", "status", "start"),
+    [
+        ({"Origin": "http://evil.example"}, 403, "Invalid Origin 'http://evil.example'"),
+        ({"Origin": "null"}, 403, "Invalid Origin 'null'"),
+        ({"Origin": "http://127.0.0.1:1"}, 403, "Invalid Origin"),
+        ({"Sec-Fetch-Site": "cross-site"}, 403, "Invalid Sec-Fetch-Site 'cross-site'"),
+        ({"Content-Type": "text/plain"}, 415, "Invalid Content-Type 'text/plain'"),
+        ({"Content-Type": "application/x-www-form-urlencoded"}, 415, "Invalid Content-Type"),
+        ({"Content-Type": "multipart/form-data; boundary=x"}, 415, "Invalid Content-Type"),
+    ],
+)
+def test_costly_requests_come_only_from_the_page(server, headers, status, start):
+    host = server.removeprefix("http://")
+    sent = {"Host": host, "Content-Type": "application/json", **headers}
+    body = json.dumps({"example": "gap.toml"}).encode()
+    for path in ("/api/plan", "/api/decide", "/api/map"):
+        answer, data = _raw(server, "POST", path, sent, body)
+        assert answer == status
+        assert data["error"].startswith(start)
+
+
+def test_the_page_itself_and_plain_clients_are_answered(server):
+    host = server.removeprefix("http://")
+    same = {"Host": host, "Origin": server, "Content-Type": "application/json; charset=utf-8"}
+    assert _raw(server, "POST", "/api/decide", same, b"{}")[0] == 200
+    plain = {"Host": host, "Content-Type": "application/json"}
+    assert _raw(server, "POST", "/api/decide", plain, b"{}")[0] == 200
+    assert (
+        _raw(server, "POST", "/api/decide", {**plain, "Sec-Fetch-Site": "same-origin"})[0] == 200
+    )
+    assert _raw(server, "GET", "/", {"Host": f"localhost:{host.split(':')[1]}"})[0] == 200
+
+
+def test_a_long_plan_holds_up_no_other_page(server):
+    """10,001 paths among 24 moving cars: other pages answer before the plan is done."""
+    base = (ROOT / "examples" / "crossing.toml").read_text().split("[[obstacles]]")[0]
+    movers = "\n".join(
+        f'[[obstacles]]\nkind = "car"\nposition = [{22.0 + 2 * k}, {9.0 + 0.3 * k}]\n'
+        f"heading_deg = {-90.0 + 3 * k}\nspeed = {6.0 + 0.2 * k}"
+        for k in range(24)
+    )
+    request = {"toml": base + movers, "steering_step_deg": 0.002}
+    finished = {}
+
+    def long_plan():
+        finished["status"] = _post(f"{server}/api/plan", request)[0]
+        finished["at"] = time.perf_counter()
+
+    thread = threading.Thread(target=long_plan)
+    thread.start()
+    answered = []
+    while thread.is_alive():
+        with urllib.request.urlopen(f"{server}/api/examples", timeout=60) as response:
+            assert response.status == 200
+        answered.append(time.perf_counter())
+        time.sleep(0.02)
+    thread.join()
+    assert finished["status"] == 200
+    assert any(at < finished["at"] for at in answered[1:])  # answered during the plan
+
+
+def test_slow_headers_and_bodies_are_cut_off(monkeypatch):
+    """A client that sends part of its headers or body is closed or told 408."""
+    import uvicorn
+
+    from escs.explore import app as explore_app
+
+    monkeypatch.setattr(explore_app, "HEADER_SECONDS", 0.5)
+    monkeypatch.setattr(explore_app, "BODY_SECONDS", 0.5)
+    listener = explore_app._listen("127.0.0.1", 0)
+    port = listener.getsockname()[1]
+    config = uvicorn.Config(
+        create_app(port=port), http=explore_app._protocol(), log_level="critical", lifespan="off"
+    )
+    running = uvicorn.Server(config)
+    thread = threading.Thread(target=running.run, kwargs={"sockets": [listener]}, daemon=True)
+    thread.start()
+    deadline = time.monotonic() + 20
+    while not running.started:
+        assert time.monotonic() < deadline
+        time.sleep(0.02)
+    try:
+        with socket.create_connection(("127.0.0.1", port), timeout=10) as slow:
+            slow.sendall(b"GET / HTTP/1.1\r\nHo")
+            assert slow.recv(100) == b""  # closed, not answered
+        with socket.create_connection(("127.0.0.1", port), timeout=10) as slow:
+            slow.sendall(
+                f"POST /api/decide HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\n"
+                "Content-Type: application/json\r\nContent-Length: 50\r\n\r\n{".encode()
+            )
+            answer = b""
+            while b"}" not in answer and (part := slow.recv(4096)):
+                answer += part
+        assert answer.startswith(b"HTTP/1.1 408")
+        assert b"its body took over 0.5 s" in answer
+    finally:
+        running.should_exit = True
+        thread.join(timeout=10)
+        listener.close()
+
+
+def test_serve_refuses_a_port_in_use_and_a_bad_host_in_one_line(capsys):
+    from escs.cli import main
+
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        assert main(["explore", "--no-browser", "--port", str(port)]) == 2
+        err = capsys.readouterr()
+        assert err.err == (
+            f"escs: error: Invalid port {port}: already in use on 127.0.0.1; give another "
+            "with --port.\n"
+        )
+        assert "serving" not in err.out
+    assert main(["explore", "--no-browser", "--port", "8050.5"]) == 2
+    assert "Invalid port 8050.5: must be a whole number" in capsys.readouterr().err
+    assert main(["explore", "--no-browser", "--host", "no-such-host.invalid"]) == 2
+    assert "Invalid host 'no-such-host.invalid': not an address" in capsys.readouterr().err
+
+
+def test_serving_beyond_loopback_warns_and_ctrl_c_is_130(tmp_path):
+    import signal
+    import subprocess
+    import sys
+
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    process = subprocess.Popen(
+        [sys.executable, "-m", "escs", "explore", "--no-browser", "--host", "0.0.0.0",
+         "--port", str(port)],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    try:
+        first = process.stdout.readline()
+        assert "WARNING: serving on 0.0.0.0" in first
+        assert "every machine that can reach this one may use the explorer" in first
+        deadline = time.monotonic() + 30
+        while True:
+            try:
+                with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=5) as response:
+                    assert response.status == 200
+                break
+            except urllib.error.URLError:
+                assert time.monotonic() < deadline
+                time.sleep(0.1)
+        process.send_signal(signal.SIGINT)
+        _, err = process.communicate(timeout=30)
+    finally:
+        process.kill()
+    assert process.returncode == 130
+    assert "Traceback" not in err
+    assert err.strip().splitlines()[-1].startswith("escs: interrupted")
 
 
 # --- in Chromium --------------------------------------------------------------------------

@@ -868,15 +868,16 @@ def _add_sweep(commands: Any) -> None:
 def _cmd_explore(args: argparse.Namespace, out: TextIO) -> int:
     require("starlette", "command", "explore")
     require("uvicorn", "command", "explore")
-    if not 1 <= args.port <= 65535:
-        raise InputError(f"Invalid port {args.port!r}: must be a whole number in 1..65535.")
+    port = args.port
+    if not isinstance(port, int) or not 1 <= port <= 65535:
+        raise InputError(f"Invalid port {port!r}: must be a whole number in 1..65535.")
     from escs.explore import serve
 
     def say(text: str) -> None:
         out.write(text + "\n")
         out.flush()
 
-    serve(args.host, int(args.port), browser=not args.no_browser, say=say)
+    serve(args.host, port, browser=not args.no_browser, say=say)
     return 0
 
 

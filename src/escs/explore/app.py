@@ -26,21 +26,41 @@ A request that is not valid gets status 400 and ``{"error": message}``, the
 command line's one line; a body over :data:`MAX_UPLOAD_BYTES` gets 413.
 Nothing from a request is executed, and nothing is written but a CommonRoad
 upload, to a temporary folder removed after reading.
+
+The explorer answers only its own page.  A request whose ``Host`` is not an
+address it serves gets 421 (so DNS rebinding reads nothing); a ``POST`` from
+another origin (``Origin`` or ``Sec-Fetch-Site``), or of a ``Content-Type``
+other than the JSON its page sends (a cross-site form or a ``text/plain``
+request needs no preflight), gets 403 or 415 before its body is read.
+Headers must arrive within :data:`HEADER_SECONDS` and a body within
+:data:`BODY_SECONDS`.  The compiled contact search releases the GIL, so a
+long plan holds up no other page, and at most one plan per core runs at
+once (others wait up to :data:`BUSY_SECONDS`, then get 503).
 """
 
 from __future__ import annotations
 
+import asyncio
+import contextlib
+import errno
+import ipaddress
 import json
+import logging
 import math
+import os
+import socket
 import tempfile
+import threading
 import webbrowser
+from collections.abc import Awaitable, Callable, MutableMapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from starlette.applications import Starlette
 from starlette.concurrency import run_in_threadpool
-from starlette.requests import Request
+from starlette.datastructures import Headers
+from starlette.requests import ClientDisconnect, Request
 from starlette.responses import FileResponse, JSONResponse, Response
 from starlette.routing import Mount, Route
 from starlette.staticfiles import StaticFiles
@@ -60,10 +80,30 @@ from escs.planning.planner import (
 )
 from escs.planning.scenario_file import parse_scenario, plan_options, with_options
 
-__all__ = ["EXAMPLES", "MAX_UPLOAD_BYTES", "create_app", "serve"]
+__all__ = [
+    "BODY_SECONDS",
+    "BUSY_SECONDS",
+    "EXAMPLES",
+    "HEADER_SECONDS",
+    "MAX_UPLOAD_BYTES",
+    "create_app",
+    "serve",
+]
 
 MAX_UPLOAD_BYTES = 4 << 20
 """Largest request body (an uploaded scenario) [bytes]."""
+
+HEADER_SECONDS = 10.0
+"""Time a client has to send a request's headers [s]; then the connection closes."""
+
+BODY_SECONDS = 30.0
+"""Time a client has to send a request's body [s]; then it gets 408."""
+
+BUSY_SECONDS = 30.0
+"""Time a plan waits for a free core [s]; then it gets 503."""
+
+_LOG = logging.getLogger("escs.explore")
+_PLANS = threading.BoundedSemaphore(max(1, len(os.sched_getaffinity(0))))
 
 STATIC = Path(__file__).with_name("static")
 
@@ -88,10 +128,14 @@ async def _body(request: Request) -> dict[str, Any]:
     if declared is not None and declared.isdigit() and int(declared) > MAX_UPLOAD_BYTES:
         raise _TooLarge(int(declared))
     data = bytearray()
-    async for part in request.stream():
-        data += part
-        if len(data) > MAX_UPLOAD_BYTES:
-            raise _TooLarge(len(data))
+    try:
+        async with asyncio.timeout(BODY_SECONDS):
+            async for part in request.stream():
+                data += part
+                if len(data) > MAX_UPLOAD_BYTES:
+                    raise _TooLarge(len(data))
+    except TimeoutError:
+        raise _Refused(408, f"Invalid request: its body took over {BODY_SECONDS:g} s.") from None
     try:
         value = json.loads(data or b"{}")
     except (ValueError, UnicodeDecodeError):
@@ -101,6 +145,14 @@ async def _body(request: Request) -> dict[str, Any]:
     if not isinstance(value, dict):
         raise InputError(f"Invalid request {shown(value)}: must be a JSON object.")
     return value
+
+
+class _Refused(Exception):
+    """A request answered with ``status`` and one line, before any work."""
+
+    def __init__(self, status: int, message: str) -> None:
+        super().__init__(message)
+        self.status = status
 
 
 class _TooLarge(Exception):
@@ -297,43 +349,243 @@ def map_json(data: dict[str, Any]) -> dict[str, Any]:
     }
 
 
+def _one_line(text: str, most: int = 300) -> str:
+    """The first line of ``text``, cut to ``most`` characters."""
+    first = (text.splitlines() or [""])[0]
+    return first if len(first) <= most else first[: most - 3] + "..."
+
+
+def _planned(handler: Callable[[dict[str, Any]], Any]) -> Callable[[dict[str, Any]], Any]:
+    """``handler`` run while holding one of the cores the plans share."""
+
+    def run(data: dict[str, Any]) -> Any:
+        if not _PLANS.acquire(timeout=BUSY_SECONDS):
+            raise _Refused(
+                503, f"Busy: every core is planning for over {BUSY_SECONDS:g} s; try again."
+            )
+        try:
+            return handler(data)
+        finally:
+            _PLANS.release()
+
+    return run
+
+
 def _answer(handler: Any) -> Any:
     async def endpoint(request: Request) -> Response:
         try:
             data = await _body(request) if request.method == "POST" else {}
-            # In a worker thread: one long plan does not hold up the other pages.
+            # In a worker thread: the compiled search releases the GIL, so one long plan
+            # does not hold up the other pages.
             answer = await run_in_threadpool(handler, data)
             return JSONResponse(json_ready(answer))
+        except ClientDisconnect:
+            client = request.client.host if request.client else "a client"
+            _LOG.warning(
+                "%s disconnected before its request to %s was read", client, request.url.path
+            )
+            return Response(status_code=400)
+        except _Refused as error:
+            return JSONResponse({"error": _one_line(str(error))}, status_code=error.status)
         except _TooLarge as error:
             return JSONResponse({"error": str(error)}, status_code=413)
         except InputError as error:
-            return JSONResponse({"error": str(error).splitlines()[0]}, status_code=400)
+            return JSONResponse({"error": _one_line(str(error))}, status_code=400)
         except (TypeError, ValueError, OverflowError) as error:
             # A value of a type or size the checks above let through: still the
             # user's input, so a one-line 400, never a traceback.
-            text = str(error).splitlines()[0] if str(error) else type(error).__name__
+            text = _one_line(str(error)) if str(error) else type(error).__name__
             return JSONResponse({"error": f"Invalid request: {text}."}, status_code=400)
 
     return endpoint
+
+
+_Scope = MutableMapping[str, Any]
+_Receive = Callable[[], Awaitable[MutableMapping[str, Any]]]
+_Send = Callable[[MutableMapping[str, Any]], Awaitable[None]]
+
+
+class _OwnPageOnly:
+    """ASGI middleware: answer only requests for, and from, the explorer's own page.
+
+    ``Host`` must be one of ``hosts`` (DNS rebinding gets 421); a request that
+    changes state or costs work (``POST``) must come from the page itself: a
+    foreign or ``null`` ``Origin`` or a cross-site ``Sec-Fetch-Site`` gets 403,
+    and a body that is not ``application/json`` (which a cross-site page cannot
+    send without a preflight that this server never grants) gets 415.
+    """
+
+    def __init__(self, app: Any, hosts: frozenset[str]) -> None:
+        self.app = app
+        self.hosts = hosts
+
+    async def __call__(self, scope: _Scope, receive: _Receive, send: _Send) -> None:
+        if scope["type"] == "http":
+            refusal = self._refusal(scope)
+            if refusal is not None:
+                status, message = refusal
+                await JSONResponse({"error": message}, status_code=status)(scope, receive, send)
+                return
+        await self.app(scope, receive, send)
+
+    def _refusal(self, scope: _Scope) -> tuple[int, str] | None:
+        headers = Headers(scope=scope)
+        host = headers.get("host", "").lower()
+        if host not in self.hosts:
+            return 421, (
+                f"Invalid Host {shown(host, 60)}: this explorer answers only "
+                f"{', '.join(sorted(self.hosts))}."
+            )
+        if scope["method"] in ("GET", "HEAD"):
+            return None
+        origin = headers.get("origin")
+        if origin is not None and origin.lower() != f"http://{host}":
+            return 403, (
+                f"Invalid Origin {shown(origin, 60)}: requests come only from the explorer's "
+                f"own page, http://{host}."
+            )
+        site = headers.get("sec-fetch-site")
+        if site is not None and site not in ("same-origin", "none"):
+            return 403, (
+                f"Invalid Sec-Fetch-Site {shown(site, 40)}: requests come only from the "
+                "explorer's own page."
+            )
+        kind = headers.get("content-type", "").split(";")[0].strip().lower()
+        if kind != "application/json":
+            return 415, (
+                f"Invalid Content-Type {shown(kind, 60)}: must be application/json, as the "
+                "explorer's page sends."
+            )
+        return None
+
+
+_LOOPBACK_NAMES = ("127.0.0.1", "localhost", "[::1]")
+
+
+def _is_loopback(host: str) -> bool:
+    if host == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(host.strip("[]")).is_loopback
+    except ValueError:
+        return False
+
+
+def _wildcard(host: str) -> bool:
+    return host in ("0.0.0.0", "::", "")
+
+
+def _allowed_hosts(host: str, port: int) -> frozenset[str]:
+    """The ``Host`` headers a browser sends for this explorer's page."""
+    names = {host.lower()} if not _wildcard(host) else set()
+    if _wildcard(host) or _is_loopback(host):
+        names |= set(_LOOPBACK_NAMES)
+    if _wildcard(host):  # every address of this machine: its names and theirs
+        for name in {socket.gethostname(), socket.getfqdn()}:
+            names.add(name.lower())
+            with contextlib.suppress(OSError):
+                names |= {str(info[4][0]) for info in socket.getaddrinfo(name, None)}
+    bracketed = {f"[{n}]" if ":" in n and not n.startswith("[") else n for n in names}
+    return frozenset(f"{name}:{port}" for name in bracketed)
 
 
 async def _index(request: Request) -> Response:
     return FileResponse(STATIC / "index.html", media_type="text/html")
 
 
-def create_app() -> Starlette:
-    """The explorer's application (see the module's routes)."""
-    return Starlette(
+def create_app(*, host: str = "127.0.0.1", port: int = 8050) -> Any:
+    """The explorer's application (see the module's routes).
+
+    Parameters
+    ----------
+    host : str, optional
+        The address it is served on; requests for any other ``Host`` are
+        refused.
+    port : int, optional
+        The port it is served on.
+    """
+    app = Starlette(
         routes=[
             Route("/", _index),
             Route("/api/decide", _answer(decide_json), methods=["POST"]),
             Route("/api/examples", _answer(lambda _: {"examples": list(_examples())})),
             Route("/api/policies", _answer(lambda _: {"policies": available_policies()})),
-            Route("/api/plan", _answer(plan_json), methods=["POST"]),
+            Route("/api/plan", _answer(_planned(plan_json)), methods=["POST"]),
             Route("/api/map", _answer(map_json), methods=["POST"]),
             Mount("/static", StaticFiles(directory=STATIC), name="static"),
         ]
     )
+    return _OwnPageOnly(app, _allowed_hosts(host, port))
+
+
+def _listen(host: str, port: int) -> socket.socket:
+    """A socket bound to ``host:port``, or a one-line error saying why not."""
+    try:
+        infos = socket.getaddrinfo(host, port, type=socket.SOCK_STREAM, flags=socket.AI_PASSIVE)
+    except (OSError, UnicodeError) as error:
+        raise InputError(
+            f"Invalid host {shown(host, 60)}: not an address of this machine "
+            f"({getattr(error, 'strerror', None) or error})."
+        ) from None
+    family, kind, proto, _, address = infos[0]
+    listener = socket.socket(family, kind, proto)
+    try:
+        listener.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        listener.bind(address)
+        listener.listen(128)
+    except OSError as error:
+        listener.close()
+        if error.errno == errno.EADDRINUSE:
+            raise InputError(
+                f"Invalid port {port}: already in use on {host}; give another with --port."
+            ) from None
+        raise InputError(
+            f"Invalid host {shown(host, 60)}: cannot serve there ({error.strerror or error})."
+        ) from None
+    listener.set_inheritable(True)
+    return listener
+
+
+def _protocol() -> type:
+    """The HTTP/1.1 protocol of uvicorn, with a time limit on every request's headers."""
+    from uvicorn.protocols.http.h11_impl import H11Protocol
+
+    class Protocol(H11Protocol):
+        _headers_due: asyncio.TimerHandle | None = None
+
+        def connection_made(self, transport: Any) -> None:
+            super().connection_made(transport)
+            self._await_headers()
+
+        def _await_headers(self) -> None:
+            if self._headers_due is None:
+                self._headers_due = self.loop.call_later(HEADER_SECONDS, self._too_slow)
+
+        def _too_slow(self) -> None:
+            self._headers_due = None
+            _LOG.warning(
+                "%s sent no whole request within %g s; closed", self.client, HEADER_SECONDS
+            )
+            self.transport.close()
+
+        def data_received(self, data: bytes) -> None:
+            idle = self.cycle is None or self.cycle.response_complete
+            if idle:
+                self._await_headers()
+            super().data_received(data)
+            if self.cycle is not None and not self.cycle.response_complete:
+                self._cancel_headers()
+
+        def connection_lost(self, exc: Exception | None) -> None:
+            self._cancel_headers()
+            super().connection_lost(exc)
+
+        def _cancel_headers(self) -> None:
+            if self._headers_due is not None:
+                self._headers_due.cancel()
+                self._headers_due = None
+
+    return Protocol
 
 
 def serve(
@@ -352,16 +604,53 @@ def serve(
         Open the page in the default browser.
     say : callable, optional
         Where the address is announced.
+
+    Raises
+    ------
+    escs.InputError
+        If the port is in use or the host is not an address of this machine;
+        before anything is announced.
+    KeyboardInterrupt
+        When stopped by Ctrl-C (the command line exits 130).
     """
     import uvicorn
 
-    url = f"http://{'127.0.0.1' if host in ('0.0.0.0', '::') else host}:{port}/"
-    scope = (
-        "this machine only (loopback)"
-        if host in ("127.0.0.1", "localhost", "::1")
-        else (f"every machine that reaches {host}")
+    if isinstance(port, bool) or not isinstance(port, int) or not 1 <= port <= 65535:
+        raise InputError(f"Invalid port {shown(port)}: must be a whole number in 1..65535.")
+    listener = _listen(host, port)
+    shown_host = "127.0.0.1" if _wildcard(host) else (f"[{host}]" if ":" in host else host)
+    url = f"http://{shown_host}:{port}/"
+    if _is_loopback(host):
+        say(f"escs explore: serving on {url} for this machine only (loopback); Ctrl-C stops it.")
+    else:
+        say(
+            f"escs explore: WARNING: serving on {host}:{port}, beyond loopback: every machine "
+            "that can reach this one may use the explorer (it has no log-in) and make it "
+            "plan; serve on 127.0.0.1 unless you mean it."
+        )
+        say(f"escs explore: serving on {url}; Ctrl-C stops it.")
+    config = uvicorn.Config(
+        create_app(host=host, port=port),
+        http=_protocol(),
+        log_level="warning",
+        timeout_keep_alive=5,
+        timeout_graceful_shutdown=5,
+        lifespan="off",
     )
-    say(f"escs explore: serving on {url} for {scope}; Ctrl-C stops it.")
+    server = uvicorn.Server(config)
     if browser:
         webbrowser.open(url)
-    uvicorn.run(create_app(), host=host, port=port, log_level="warning")
+    interrupted: list[int] = []
+    handle_exit = server.handle_exit
+
+    def on_signal(sig: int, frame: Any) -> None:
+        interrupted.append(sig)
+        handle_exit(sig, frame)
+
+    server.handle_exit = on_signal  # type: ignore[method-assign]
+    try:
+        server.run(sockets=[listener])
+    finally:
+        listener.close()
+    if interrupted:
+        raise KeyboardInterrupt

@@ -117,7 +117,7 @@ def elementwise(
     return tuple(out.reshape(shape) for out in outputs)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def braking_arrays(
     speed: Any,
     distance: Any,
@@ -142,7 +142,7 @@ def braking_arrays(
         stopping_distance[i] = stop
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def crash_arrays(
     speed: Any,
     mass: Any,
@@ -165,7 +165,7 @@ def crash_arrays(
         ) = f.crash_values(speed[i], mass[i], stiffness, failure_point)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def energy_arrays(
     deformation: Any, stiffness: float, failure_point: float, energy: Any
 ) -> None:  # pragma: no cover - compiled
@@ -174,7 +174,7 @@ def energy_arrays(
         energy[i] = f.crush_energy(deformation[i], stiffness, failure_point)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def path_point_arrays(
     path_length: Any, steering_angle: Any, wheelbase: float, x: Any, y: Any, heading: Any
 ) -> None:  # pragma: no cover - compiled
@@ -183,7 +183,7 @@ def path_point_arrays(
         x[i], y[i], heading[i] = f.path_point(path_length[i], steering_angle[i], wheelbase)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _rotation_event(
     points: Any, cx: float, cy: float, sigma: float, vertical: Any, horizontal: Any
 ) -> tuple[float, float, float]:  # pragma: no cover - compiled
@@ -225,7 +225,7 @@ def _rotation_event(
     return best, best_x, best_y
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _box_edges(
     x0: float, x1: float, y0: float, y1: float, vertical: Any, horizontal: Any
 ) -> None:  # pragma: no cover - compiled
@@ -236,7 +236,7 @@ def _box_edges(
     horizontal[1, 0], horizontal[1, 1], horizontal[1, 2] = y1, x0, x1
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _straight(
     body: Any, corners: Any, box_v: Any, x_front: float, y_right: float, y_left: float
 ) -> tuple[float, float, float]:  # pragma: no cover - compiled
@@ -258,7 +258,7 @@ def _straight(
     return best_a, ax, ay
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def box_contacts(
     steering: Any,
     wheelbase: float,
@@ -324,7 +324,7 @@ def box_contacts(
             point[c, o, 1] = py if math.isfinite(arc) else math.nan
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def membership_arrays(
     value: Any, centres: Any, spacing: float, saturate: bool, segment: Any, lower: Any, higher: Any
 ) -> None:  # pragma: no cover - compiled
@@ -333,7 +333,7 @@ def membership_arrays(
         segment[i], lower[i], higher[i] = f.membership(value[i], centres, spacing, saturate)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def feature_cost_arrays(
     value: Any,
     people: Any,
@@ -367,7 +367,7 @@ def feature_cost_arrays(
         cost[i] = c if collided[i] else 0.0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def utility_cost_arrays(
     lower: Any, higher: Any, segment: Any, exchanged: Any, people: Any, cost: Any
 ) -> None:  # pragma: no cover - compiled
@@ -377,14 +377,14 @@ def utility_cost_arrays(
         cost[i] = f.feature_cost(lower[i], higher[i], w_low, w_high, people[i])
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def pedestrian_risk_arrays(speed: Any, risk: Any) -> None:  # pragma: no cover - compiled
     """Pedestrian fatality risk, per element."""
     for i in range(speed.size):
         risk[i] = f.pedestrian_fatality_risk(speed[i])
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def occupant_risk_arrays(
     delta_v: Any, reference_speed: float, risk: Any
 ) -> None:  # pragma: no cover - compiled
@@ -393,7 +393,7 @@ def occupant_risk_arrays(
         risk[i] = f.occupant_fatality_risk(delta_v[i], reference_speed)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def braking_at_times(
     speed: float, times: Any, law: Any, distance: Any, speed_at: Any
 ) -> None:  # pragma: no cover - compiled
@@ -408,7 +408,7 @@ def braking_at_times(
         )
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def friction_arrays(
     speed: float,
     steering: Any,
@@ -426,14 +426,14 @@ def friction_arrays(
         demand[i] = f.start_friction(speed, steering[i], wheelbase, mass, force, drag, gain, a_max)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def impact_area_arrays(angle: Any, area: Any) -> None:  # pragma: no cover - compiled
     """Impact area (0 front, 1 side, 2 rear) of each angle; 0 for NaN."""
     for i in range(angle.size):
         area[i] = f.impact_area(angle[i]) if math.isfinite(angle[i]) else 0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _people_cost(
     value: float,
     delta_v: float,
@@ -461,7 +461,7 @@ def _people_cost(
     return f.fuzzy_cost(value, people, centres, spacing, not published, exchange)[6]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def contact_costs(
     hit: Any,
     path_length: Any,
@@ -584,7 +584,7 @@ def contact_costs(
         cost[i], worst_off[i] = total, worst
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def utilitarian_arrays(
     costs: Any, steering_angles: Any, rtol: float, chosen: Any
 ) -> None:  # pragma: no cover - compiled
@@ -606,7 +606,7 @@ def utilitarian_arrays(
         chosen[row] = max(best, 0)  # no option ties (NaN costs): the first, as argmin
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def maximin_arrays(
     cost_stay: Any,
     people_stay: Any,
@@ -659,23 +659,23 @@ class Universe(NamedTuple):
     spacing: float
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _whole(value: float, low: float, high: float) -> bool:  # pragma: no cover - compiled
     return math.isfinite(value) & (low <= value) & (value <= high) & (value == math.floor(value))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _positive(value: float) -> bool:  # pragma: no cover - compiled
     return math.isfinite(value) & (value > 0.0)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _speed(value: float, limits: Any) -> bool:  # pragma: no cover - compiled
     within: bool = value <= limits.max_speed
     return _positive(value) & within
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _first_bad(
     v0: float, n_o: float, n_p: float, d_b: float, d_p: float, m: float, k: float, limits: Any
 ) -> int:  # pragma: no cover - compiled
@@ -697,7 +697,7 @@ def _first_bad(
     return 0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _in_range(
     v0: float, n_o: float, n_p: float, d_b: float, d_p: float, m: float, k: float, limits: Any
 ) -> bool:  # pragma: no cover - compiled
@@ -737,7 +737,7 @@ def regime_table(law: BrakingLaw, vehicle: LadenVehicle, seats: int) -> npt.NDAr
     return np.array(rows, dtype=np.float64)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _pick(values: Any, index: int) -> Any:  # pragma: no cover - compiled
     """``values[index]`` (index in range), by selection.
 

@@ -35,7 +35,7 @@ MAX_STEPS = 200_000
 """Steps of the advancement after which a pair counts as touching (never seen)."""
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _sat(
     a: Any, size_a: int, b: Any, size_b: int
 ) -> tuple[float, float, float, int]:  # pragma: no cover - compiled
@@ -66,7 +66,7 @@ def _sat(
     return best, best_x, best_y, owner
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _support(
     a: Any, size_a: int, b: Any, size_b: int, ux: float, uy: float, owner: int
 ) -> tuple[float, float]:  # pragma: no cover - compiled
@@ -86,7 +86,7 @@ def _support(
     return b[k_best, 0], b[k_best, 1]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def contact_axes(
     corners: Any, outlines: Any, sizes: Any, normal: Any, point: Any
 ) -> None:  # pragma: no cover - compiled
@@ -103,7 +103,7 @@ def contact_axes(
         point[i, 0], point[i, 1] = _support(corners[i], 4, outlines[i], sizes[i], ux, uy, owner)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def box_normals(
     steering: Any,
     arc: Any,
@@ -134,14 +134,14 @@ def box_normals(
         normal[i, 0], normal[i, 1] = ux, uy
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def polygon_gaps(corners: Any, outlines: Any, sizes: Any, gaps: Any) -> None:  # pragma: no cover
     """Separating-axis gap of 4 corners to each polygon [m]."""
     for b in range(outlines.shape[0]):
         gaps[b] = _sat(corners, 4, outlines[b], sizes[b])[0]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _ego_pose(
     time: float, steering: float, wheelbase: float, start: Any, law: Any
 ) -> tuple[float, float, float, float]:  # pragma: no cover - compiled
@@ -154,7 +154,7 @@ def _ego_pose(
     return start[0] + c * x - s * y, start[1] + s * x + c * y, start[2] + h, speed
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _place(
     local: Any, size: int, x: float, y: float, heading: float, out: Any
 ) -> None:  # pragma: no cover - compiled
@@ -164,7 +164,7 @@ def _place(
         out[k, 1] = y + s * local[k, 0] + c * local[k, 1]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _body_pose(
     knots: Any, count: int, time: float
 ) -> tuple[bool, float, float, float, float, float, float]:  # pragma: no cover - compiled
@@ -201,7 +201,7 @@ def _body_pose(
     )
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _gap_at(
     time: float,
     steering: float,
@@ -227,7 +227,7 @@ def _gap_at(
     return True, gap, ux, uy, owner, speed
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def moving_contacts(
     steering: Any,
     wheelbase: float,
