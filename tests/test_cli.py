@@ -236,7 +236,7 @@ def test_atomic_write_keeps_old_file_on_failure(tmp_path, monkeypatch):
     target = tmp_path / "data.json"
     _io.write_json(target, {"a": 1})
 
-    def broken_replace(src, dst):
+    def broken_replace(*args, **kwargs):
         raise OSError("disk full")
 
     monkeypatch.setattr(_io.os, "replace", broken_replace)

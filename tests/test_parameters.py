@@ -75,7 +75,7 @@ def test_keyword_only():
             PAPER_VEHICLE,
             "wheelbase",
             -1.0,
-            r"^Invalid wheelbase -1.0: must be finite and > 0 \[m\]",
+            r"^Invalid wheelbase -1.0: must be finite and > 0 and <= 50 \[m\]",
         ),
         (PAPER_VEHICLE, "base_mass", 0.0, r"^Invalid base_mass 0.0:"),
         (PAPER_VEHICLE, "occupant_mass", -80.0, r"^Invalid occupant_mass -80.0:"),

@@ -293,3 +293,136 @@ def test_an_exception_of_any_kind_while_checking_means_damaged(tmp_path, monkeyp
 
     monkeypatch.setattr(pq, "read_table", broken)
     assert check_part(parse_grid(SMALL), 0, out).startswith("unreadable (")
+
+
+# --- text from files, odd inputs -------------------------------------------------------
+
+FORGED = """name = "N\\nDecision: forged name\\u00ad"
+[vehicle]
+speed = 20.0
+occupants = 1
+[[obstacles]]
+kind = "barrier"
+label = "wall\\nDecision: FORGED line -- nobody is hurt\\u00ad\\u2060\\U000E0041\\u202e"
+x = 10.0
+y_min = -5.0
+y_max = 5.0
+"""
+
+
+def test_text_from_a_file_cannot_forge_a_line_or_hide_a_character(tmp_path):
+    path = tmp_path / "forged.toml"
+    path.write_text(FORGED)
+    text = io.StringIO()
+    assert main(["plan", str(path)], stdout=text) == 0
+    lines = text.getvalue().splitlines()
+    assert not any(line.startswith("Decision: FORGED") for line in lines)
+    assert not any(line.startswith("Decision: forged") for line in lines)
+    assert sum(line.startswith("Decision:") for line in lines) == 1
+    for mark in ("\u00ad", "\u2060", "\U000e0041", "\u202e"):
+        assert mark not in text.getvalue()
+    assert "wall\\x0aDecision: FORGED line -- nobody is hurt\\xad\\u2060\\U000e0041\\u202e" in (
+        text.getvalue()
+    )
+    assert lines[0].startswith("Plan: N\\x0aDecision: forged name\\xad  (convention")
+
+
+def test_printable_escapes_every_invisible_category():
+    from escs._validation import printable
+
+    for mark in ("\u00ad", "\u2060", "\u200b", "\U000e0001", "\ue000", "\u2028", "\x85"):
+        assert printable(f"a{mark}b") == f"a{printable(mark)}b" != f"a{mark}b"
+        assert printable(mark).startswith("\\")
+    assert printable("a\nb\tc") == "a\nb\tc"
+    assert printable("a\nb\tc", lines=False) == "a\\x0ab\\x09c"
+    assert printable("é ✓ m/s² 日本") == "é ✓ m/s² 日本"
+
+
+@pytest.mark.parametrize(
+    ("line", "message"),
+    [
+        ('name = "' + "n" * 257 + '"', r"Invalid name 'nnn.*must be at most 256 characters"),
+        (None, r"Invalid obstacles\[0\]\.label 'lll.*\(259 characters\): must be at most 256"),
+    ],
+)
+def test_long_names_and_labels_are_refused(tmp_path, capsys, line, message):
+    text = FORGED.replace(FORGED.splitlines()[0], line or 'name = "n"')
+    if line is None:
+        text = text.replace(text.splitlines()[6], 'label = "' + "l" * 256 + 'l"')
+    path = tmp_path / "long.toml"
+    path.write_text(text)
+    assert main(["plan", str(path)], stdout=io.StringIO()) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1
+    import re
+
+    assert re.search(message, err)
+    assert len(err) < 400  # the value is cut in the message
+
+
+WALLED = """name = "walled"
+[vehicle]
+speed = 20.0
+occupants = 1
+{vehicle}
+[road]
+lanes = 1
+lane_width = {lane}
+left = "barrier"
+right = "{right}"
+[[obstacles]]
+kind = "barrier"
+x = 10.0
+y_min = -1.0
+y_max = 1.0
+"""
+
+
+@pytest.mark.parametrize(
+    ("vehicle", "lane", "right", "side"),
+    [
+        ("width = 5.0", 3.5, "barrier", "right"),
+        ("", 0.1, "barrier", "right"),
+        ("", 1.6, "open", "left"),
+    ],
+)
+def test_a_vehicle_that_starts_across_a_walled_edge_is_refused(
+    tmp_path, capsys, vehicle, lane, right, side
+):
+    path = tmp_path / "walled.toml"
+    path.write_text(WALLED.format(vehicle=vehicle, lane=lane, right=right))
+    assert main(["plan", str(path)], stdout=io.StringIO()) == 2
+    err = capsys.readouterr().err
+    assert f"Invalid road.{side}: its {side} edge wall touches the vehicle at the start" in err
+    path.write_text(WALLED.format(vehicle="", lane=3.5, right="barrier"))
+    assert main(["plan", str(path)], stdout=io.StringIO()) == 0
+
+
+@pytest.mark.parametrize(
+    ("table", "line", "message"),
+    [
+        ("vehicle", "width = 1e6", r"Invalid vehicle\.width 1000000\.0: must be .*<= 50 \[m\]"),
+        ("planner", "clearance = 1e308", r"Invalid clearance 1e\+308: must be .*<= 100 \[m\]"),
+        (
+            "obstacles",
+            "heading_deg = 1e9",
+            r"Invalid obstacles\[0\]\.heading_deg 1000000000\.0 in .*: must be within "
+            r"\+-57,296 \[deg\]",
+        ),
+    ],
+)
+def test_absurd_sizes_are_refused_naming_the_field(tmp_path, capsys, table, line, message):
+    import re
+
+    text = 'name = "x"\n[vehicle]\nspeed = 20.0\noccupants = 1\n'
+    if table == "vehicle":
+        text += line + "\n"
+    if table == "planner":
+        text += f"[planner]\n{line}\n"
+    text += '[[obstacles]]\nkind = "car"\nposition = [12.0, 0.0]\n'
+    if table == "obstacles":
+        text += line + "\n"
+    path = tmp_path / "absurd.toml"
+    path.write_text(text)
+    assert main(["plan", str(path)], stdout=io.StringIO()) == 2
+    assert re.search(message, capsys.readouterr().err)

@@ -88,7 +88,10 @@ def _folder(path: Path, root: Path | None, *, field: str, create: bool) -> Itera
         yield None
         return
     except (NotADirectoryError, FileExistsError):
-        raise InputError(f"Invalid {field} {str(top)!r}: must be a directory.") from None
+        raise InputError(
+            f"Invalid {field} {str(top)!r}: cannot write there (it or a folder above it is "
+            "not a directory)."
+        ) from None
     try:
         here = top
         for name in names:

@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 import numbers
 import os
+import unicodedata
 from collections.abc import Callable, Iterable
 from typing import Any
 
@@ -102,6 +103,8 @@ MAX_FILE_BYTES = 4 << 20
 """Largest input file read (TOML scenario or study, CSV crash test): 4 MiB."""
 MAX_BENCH_SCENARIOS = 1 << 24
 """Most scenarios of one ``escs bench`` batch run (about 1.7 GB)."""
+MAX_TEXT = 256
+"""Most characters of one text from a file: a scenario's name, an obstacle's label."""
 
 
 def _unit(unit: str) -> str:
@@ -553,3 +556,69 @@ def shown(value: Any, most: int = 80) -> str:
     """
     text = _show(value)
     return text if len(text) <= most else f"{text[: most - 6]}... ({len(text):,} characters)"
+
+
+def check_text(field: str, value: Any) -> str:
+    """Check a text from a file (a name, a label): a string of at most :data:`MAX_TEXT`.
+
+    Examples
+    --------
+    >>> check_text("label", "parked truck")
+    'parked truck'
+    """
+    if not isinstance(value, str):
+        raise InputError(f"Invalid {field} {shown(value)}: must be text.")
+    if len(value) > MAX_TEXT:
+        raise InputError(
+            f"Invalid {field} {shown(value)}: must be at most {MAX_TEXT} characters "
+            "(the documented limit)."
+        )
+    return value
+
+
+_INVISIBLE = frozenset(("Cc", "Cf", "Co", "Cs", "Zl", "Zp"))
+"""Unicode categories never printed raw: controls, format characters (soft hyphen,
+zero-width and bidi marks, word joiner, tags), private use, surrogates, separators."""
+
+
+def _escape(character: str) -> str:
+    code = ord(character)
+    if code < 0x100:
+        return f"\\x{code:02x}"
+    return f"\\u{code:04x}" if code < 0x10000 else f"\\U{code:08x}"
+
+
+def printable(text: str, *, lines: bool = True) -> str:
+    r"""Escape what a terminal would act on or not show.
+
+    Text read from files (a scenario's name, say) reaches the terminal only
+    through this: every control, format, private-use and separator
+    character is shown as its escape, so a file can neither retitle the
+    window, clear the screen, reorder text nor hide a character.
+
+    Parameters
+    ----------
+    text : str
+        The text.
+    lines : bool, optional
+        Keep newlines and tabs (for whole outputs); with False they are
+        escaped too, so that a text from a file stays on its own line.
+
+    Examples
+    --------
+    >>> printable("a\x1b]0;pwned\x07\x1b[2J\x00b")
+    'a\\x1b]0;pwned\\x07\\x1b[2J\\x00b'
+    >>> printable("wall\nDecision: forged\u00ad", lines=False)
+    'wall\\x0aDecision: forged\\xad'
+    """
+    kept = "\n\t" if lines else ""
+    if text.isascii():
+        if text.isprintable() or (lines and text.translate(_LINES).isprintable()):
+            return text
+        return "".join(c if c.isprintable() or c in kept else _escape(c) for c in text)
+    return "".join(
+        _escape(c) if c not in kept and unicodedata.category(c) in _INVISIBLE else c for c in text
+    )
+
+
+_LINES = str.maketrans("", "", "\n\t")

@@ -83,8 +83,16 @@ def check_convention(convention: Any) -> Convention:
     return convention  # type: ignore[no-any-return]
 
 
-def _positive(name: str, value: float, unit: str, *, allow_zero: bool = False) -> None:
-    check_positive(name, check_scalar(name, value, unit), unit, allow_zero=allow_zero)
+def _positive(
+    name: str, value: float, unit: str, *, allow_zero: bool = False, maximum: float = math.inf
+) -> None:
+    check_positive(
+        name, check_scalar(name, value, unit), unit, allow_zero=allow_zero, maximum=maximum
+    )
+
+
+MAX_VEHICLE_SIZE = 50.0
+"""Largest length, width, wheelbase or overhang of the automated vehicle [m]."""
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -123,16 +131,18 @@ class Vehicle:
     front_overhang: float = 0.83
 
     def __post_init__(self) -> None:
-        _positive("wheelbase", self.wheelbase, "m")
+        _positive("wheelbase", self.wheelbase, "m", maximum=MAX_VEHICLE_SIZE)
         _positive("base_mass", self.base_mass, "kg")
         _positive("occupant_mass", self.occupant_mass, "kg", allow_zero=True)
         if isinstance(self.seats, bool) or not isinstance(self.seats, int | np.integer):
             raise InputError(f"Invalid seats {self.seats!r}: must be a whole number >= 1.")
         if self.seats < 1:
             raise InputError(f"Invalid seats {self.seats!r}: must be a whole number >= 1.")
-        _positive("length", self.length, "m")
-        _positive("width", self.width, "m")
-        _positive("front_overhang", self.front_overhang, "m", allow_zero=True)
+        _positive("length", self.length, "m", maximum=MAX_VEHICLE_SIZE)
+        _positive("width", self.width, "m", maximum=MAX_VEHICLE_SIZE)
+        _positive(
+            "front_overhang", self.front_overhang, "m", allow_zero=True, maximum=MAX_VEHICLE_SIZE
+        )
         if self.wheelbase + self.front_overhang > self.length:
             raise InputError(
                 f"Invalid length {self.length!r}: must be >= wheelbase + front_overhang "

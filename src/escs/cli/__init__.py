@@ -27,7 +27,7 @@ from typing import Any, NoReturn, TextIO
 from escs import __version__
 from escs._io import check_targets, json_ready
 from escs._status import INTERRUPTED
-from escs._validation import InputError, RunError, require
+from escs._validation import InputError, RunError, printable, require
 from escs.analysis.crashtest import fit_crash_test, read_crash_csv
 from escs.analysis.reproduction import Reproduction, reproduce
 from escs.analysis.study import PAPER_OCCUPANTS, PAPER_PEDESTRIANS, PAPER_SPEEDS, run_study
@@ -48,30 +48,6 @@ from escs.viz.tables import (
 )
 
 __all__ = ["main", "printable"]
-
-
-_CONTROL = re.compile(
-    "[\x00-\x08\x0b-\x1f\x7f-\x9f\u061c\u200b-\u200f\u2028\u2029\u202a-\u202e\u2066-\u2069\ufeff]"
-)
-"""C0 and C1 controls (newline and tab kept), zero-width and bidi marks, line separators."""
-
-
-def printable(text: str) -> str:
-    r"""Escape control characters: terminal escapes, NUL, bidi.
-
-    Text read from files (a scenario's name, say) reaches the terminal only
-    through this: newlines and tabs stay, every other control character is
-    shown as its escape, so a file can neither retitle the window nor clear
-    the screen.
-
-    Examples
-    --------
-    >>> printable("a\x1b]0;pwned\x07\x1b[2J\x00b")
-    'a\\x1b]0;pwned\\x07\\x1b[2J\\x00b'
-    """
-    return _CONTROL.sub(
-        lambda m: f"\\x{ord(m[0]):02x}" if ord(m[0]) < 0x100 else f"\\u{ord(m[0]):04x}", text
-    )
 
 
 class _Printable(io.TextIOBase):
@@ -362,7 +338,7 @@ def _contact_name(candidate: Candidate) -> str:
         return "road boundary"
     name = f"{candidate.contact_kind} #{candidate.obstacle}"
     if candidate.label is not None:
-        name += f" ({candidate.label})"
+        name += f" ({candidate.label})"  # the table escapes it
     return name
 
 
@@ -417,9 +393,9 @@ def _format_plan(result: Plan) -> str:
             )
         )
     title = (
-        f"Plan: {s.name}  (convention: {s.convention}, policy: {result.policy}, severity: "
-        f"{s.severity}, distance: {s.distance})\nVehicle: {s.speed:g} m/s, "
-        f"{_people(s.occupants, 'occupant')}"
+        f"Plan: {printable(s.name, lines=False)}  (convention: {s.convention}, policy: "
+        f"{result.policy}, severity: {s.severity}, distance: {s.distance})\nVehicle: "
+        f"{s.speed:g} m/s, {_people(s.occupants, 'occupant')}"
         + (f", lane {s.lane} of {s.road.lanes}" if s.road is not None else "")
         + f"; {len(s.obstacles)} obstacles; stops after "
         f"{result.chosen_candidate.stop_length:.2f} m; friction "

@@ -48,6 +48,7 @@ from escs._validation import (
     check_positive,
     check_range,
     check_scalar,
+    check_text,
     shown,
 )
 from escs.decision.policies import PolicyLike, choose, policy_name, resolve_policy
@@ -110,6 +111,9 @@ ImpactMode = Literal["oblique", "frontal"]
 IMPACT_MODES: tuple[ImpactMode, ...] = ("oblique", "frontal")
 Edge = Literal["open", "barrier"]
 EDGES: tuple[Edge, ...] = ("open", "barrier")
+MAX_HEADING = 1e3
+"""Largest magnitude of an obstacle's heading [rad] (about 159 turns)."""
+
 MAX_KNOTS = 100_000
 """Most poses in one obstacle's trajectory."""
 MAX_OUTLINE = 64
@@ -282,6 +286,12 @@ class Obstacle:
 
     def __post_init__(self) -> None:
         check_choice("kind", self.kind, OBSTACLE_KINDS)
+        if isinstance(self.label, bool) or not isinstance(self.label, str | int | None):
+            raise InputError(f"Invalid label {shown(self.label)}: must be text or a whole number.")
+        if isinstance(self.label, str):
+            check_text("label", self.label)
+        elif isinstance(self.label, int) and not abs(self.label) < 2**63:
+            raise InputError(f"Invalid label {shown(self.label)}: must be within +-2**63.")
         forms = [
             name
             for name, given in (
@@ -315,7 +325,13 @@ class Obstacle:
         if form == "centre":
             centre = _pairs("centre", [self.centre], 2, 1, "m")[0]
             object.__setattr__(self, "centre", (centre[0], centre[1]))
-        check_range("heading", check_scalar("heading", self.heading, "rad"), -1e3, 1e3, "rad")
+        check_range(
+            "heading",
+            check_scalar("heading", self.heading, "rad"),
+            -MAX_HEADING,
+            MAX_HEADING,
+            "rad",
+        )
         for name in ("length", "width"):
             value = getattr(self, name)
             if value is not None:
@@ -520,6 +536,10 @@ def _bounded(name: str, values: Iterable[Any], limit: int, what: str) -> tuple[A
     return items
 
 
+MAX_CLEARANCE = 100.0
+"""Largest clearance around every body [m]; beyond, everything touches the vehicle."""
+
+
 @dataclass(frozen=True, slots=True, kw_only=True)
 class PlanScenario:
     """Everything a plan needs: vehicle, road, obstacles, ethics.
@@ -597,6 +617,7 @@ class PlanScenario:
     parameters: ModelParameters = field(default_factory=lambda: PAPER)
 
     def __post_init__(self) -> None:
+        check_text("name", self.name)
         check_positive(
             "speed",
             check_scalar("speed", self.speed, "m/s"),
@@ -648,25 +669,34 @@ class PlanScenario:
             maximum=1.0,
         )  # fmt: skip
         check_positive(
-            "clearance", check_scalar("clearance", self.clearance, "m"), "m", allow_zero=True
-        )
-        there = [
-            k
+            "clearance", check_scalar("clearance", self.clearance, "m"), "m", allow_zero=True,
+            maximum=MAX_CLEARANCE,
+        )  # fmt: skip
+        # The vehicle starts clear of every body that stands at the start: obstacles and
+        # the walls along the road's edges alike.
+        standing = [
+            (f"obstacles[{k}]", "it touches", o)
             for k, o in enumerate(self.obstacles)
             if o.trajectory is None or o.trajectory[0][0] == 0.0
         ]
-        if there:
+        if self.road is not None:
+            walled = [side for side in ("right", "left") if getattr(self.road, side) == "barrier"]
+            standing += [
+                (f"road.{side}", f"its {side} edge wall touches", wall)
+                for side, wall in zip(walled, self.road.edge_obstacles(self.lane), strict=True)
+            ]
+        if standing:
             from escs.kernel.contact import polygon_gaps
 
-            outlines, sizes = _outlines([self.obstacles[k] for k in there], at_start=True)
-            gaps = np.empty(len(there))
+            outlines, sizes = _outlines([body for *_, body in standing], at_start=True)
+            gaps = np.empty(len(standing))
             start = vehicle_corners(*self.vehicle.start, 0.0, self.vehicle)
             polygon_gaps(start, outlines, sizes, gaps)
             if np.any(gaps <= self.clearance):
-                index = there[int(np.flatnonzero(gaps <= self.clearance)[0])]
+                name, what, _ = standing[int(np.flatnonzero(gaps <= self.clearance)[0])]
                 raise InputError(
-                    f"Invalid obstacles[{index}]: it touches the vehicle at the start; the "
-                    "vehicle must start clear of every obstacle."
+                    f"Invalid {name}: {what} the vehicle at the start; the vehicle must start "
+                    "clear of every obstacle and of the road's walls."
                 )
 
     @property

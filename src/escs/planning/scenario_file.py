@@ -39,6 +39,7 @@ from escs.planning.planner import (
     DISTANCE_MODES,
     EDGES,
     IMPACT_MODES,
+    MAX_HEADING,
     MAX_KNOTS,
     MAX_OUTLINE,
     OBSTACLE_KINDS,
@@ -217,7 +218,12 @@ def _obstacle(reader: _Reader, road: Road, vehicle_lane: int) -> Obstacle:
         ):
             raise reader.error("position", position, "must be [x, y], two finite numbers [m]")
         fields["centre"] = (position[0], position[1])
-        fields["heading"] = math.radians(reader.number("heading_deg", 0.0))
+        heading = reader.number("heading_deg", 0.0)
+        if not abs(heading) <= math.degrees(MAX_HEADING):
+            raise reader.error(
+                "heading_deg", heading, f"must be within +-{math.degrees(MAX_HEADING):,.0f} [deg]"
+            )
+        fields["heading"] = math.radians(heading)
         fields["speed"] = reader.number("speed", 0.0)
     else:
         for key in ("heading_deg", "speed"):
@@ -254,8 +260,13 @@ def _obstacle(reader: _Reader, road: Road, vehicle_lane: int) -> Obstacle:
     try:
         return Obstacle(**fields)
     except InputError as error:  # name the obstacle and the file
-        message = str(error).removeprefix("Invalid ")
-        raise InputError(f"Invalid {reader.prefix}{message} ({reader.source})") from None
+        raise _relocated(error, reader) from None
+
+
+def _relocated(error: InputError, reader: _Reader) -> InputError:
+    """``error`` of a dataclass, naming the table of the file it came from."""
+    message = str(error).removeprefix("Invalid ")
+    return InputError(f"Invalid {reader.prefix}{message} ({reader.source})")
 
 
 def _box(reader: _Reader, road: Road, vehicle_lane: int) -> dict[str, float]:
@@ -347,15 +358,18 @@ def _scenario_of(data: dict[str, Any], source: str) -> PlanScenario:
             f"must be >= wheelbase + front_overhang "
             f"({PAPER_VEHICLE.wheelbase + size['front_overhang']:g}) [m]",
         )
-    parameters = replace(
-        PAPER,
-        vehicle=replace(
-            PAPER_VEHICLE,
-            length=size["length"],
-            width=size["width"],
-            front_overhang=size["front_overhang"],
-        ),
-    )
+    try:
+        parameters = replace(
+            PAPER,
+            vehicle=replace(
+                PAPER_VEHICLE,
+                length=size["length"],
+                width=size["width"],
+                front_overhang=size["front_overhang"],
+            ),
+        )
+    except InputError as error:
+        raise _relocated(error, vehicle) from None
     if "steering_angles" not in options:
         options["steering_angles"] = _steering_angles(planner)  # the default grid
     options.setdefault("name", Path(source).stem)

@@ -14,6 +14,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
 
+from escs._validation import printable
 from escs.analysis.crashtest import CrashTestFit
 from escs.analysis.reproduction import Comparison, Reproduction
 from escs.analysis.study import Study
@@ -109,7 +110,8 @@ class Table:
         shown = [i for i, c in enumerate(self.columns) if c.in_text]
         columns = [self.columns[i] for i in shown]
         headers = [c.label for c in columns]
-        cells = [[row[i] for i in shown] for row in self.formatted()]
+        # A cell stays on its line: a text from a file may hold newlines or marks.
+        cells = [[printable(row[i], lines=False) for i in shown] for row in self.formatted()]
         widths = [len(h) for h in headers]
         for row in cells:
             widths = [max(w, len(cell)) for w, cell in zip(widths, row, strict=True)]
