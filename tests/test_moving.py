@@ -410,3 +410,65 @@ def test_bad_obstacles(fields, message):
 def test_bad_scenario_scalars(field, value):
     with pytest.raises(InputError, match=f"^Invalid {field}"):
         _scenario([], **{field: value})
+
+
+# --- grazing walls: long strides beside a wall, never a missed contact (issue 17) -------
+
+
+def _grazing_walls(gaps):
+    """Thin walls along the straight path, ``gap`` beside the vehicle's sides [m]."""
+    half = VEHICLE.width / 2
+    walls = []
+    for k, gap in enumerate(gaps):
+        side = 1.0 if k % 2 else -1.0
+        walls.append(
+            Obstacle(
+                kind="barrier",
+                centre=(VEHICLE.start[0] + 30.0 + 3.0 * k, side * (half + gap + 0.005)),
+                length=50.0,
+                width=0.01,
+            )  # given by its centre: the stepping search, not the closed form of boxes
+        )
+    return walls
+
+
+@pytest.mark.parametrize("gaps", [(1e-4, 1e-3), (1e-2, 3e-2, 1e-4)])
+def test_walls_beside_the_path_never_hide_a_contact(gaps):
+    walls = _grazing_walls(gaps)
+    angles = tuple(np.radians([-0.3, -0.05, 0.0, 0.01, 0.05, 0.3]))
+    result = plan(_scenario(walls, angles=angles))
+    for candidate in result.candidates:
+        firsts = [_brute_first(result.scenario, candidate.steering_angle, w) for w in walls]
+        earliest = min(firsts)
+        if math.isinf(earliest):
+            assert candidate.outcome != "contact" or candidate.time is not None
+            continue
+        assert candidate.outcome == "contact"
+        assert candidate.time <= earliest + 1e-6
+        assert firsts[candidate.obstacle] <= candidate.time + 1e-4 + 1e-6
+
+
+def test_the_straight_path_beside_a_wall_stops_without_contact():
+    walls = _grazing_walls([1e-4] * 40)
+    result = plan(_scenario(walls, angles=(0.0,)))
+    assert result.candidates[0].outcome == "stops"  # the stepping cap once made it a contact
+
+
+def test_a_search_over_its_step_budget_is_refused_in_one_line(monkeypatch):
+    from escs.kernel import contact
+
+    monkeypatch.setattr(contact, "MAX_STEPS", 50)
+    with pytest.raises(InputError, match=r"contact search needs more than 50 steps"):
+        plan(_scenario(_grazing_walls([1e-2] * 3)))
+
+
+def test_a_body_turning_faster_than_the_limit_at_any_point_is_refused():
+    with pytest.raises(InputError, match=r"trajectory\[2\]: a point of the body .* turning"):
+        Obstacle(
+            kind="car",
+            trajectory=(
+                (0.0, -200.0, 0.0, 0.0),
+                (1.0, -200.0, 0.0, 0.0),
+                (1.0 + 1e-6, -200, 0, 3),
+            ),
+        )

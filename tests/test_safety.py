@@ -426,3 +426,12 @@ def test_absurd_sizes_are_refused_naming_the_field(tmp_path, capsys, table, line
     path.write_text(text)
     assert main(["plan", str(path)], stdout=io.StringIO()) == 2
     assert re.search(message, capsys.readouterr().err)
+
+
+def test_all_trajectories_of_a_plan_are_bounded_before_the_search():
+    from escs import Obstacle, PlanScenario
+
+    poses = tuple((0.01 * i, 100.0, 20.0, 0.0) for i in range(100_000))
+    car = Obstacle(kind="car", trajectory=poses)
+    with pytest.raises(InputError, match=r"trajectory poses 1,100,000: must be <= 1,000,000"):
+        PlanScenario(speed=20.0, occupants=1, obstacles=(car,) * 11, steering_angles=(0.0,))

@@ -1,4 +1,4 @@
-"""Safe, atomic file writing for the outer layer (CLI, report, sweeps).
+"""Safe, atomic file writing for the CLI, the report and sweeps.
 
 A file is written to a temporary name in its target folder and renamed
 over the target only once complete, so a reader never sees a half-written
@@ -57,7 +57,7 @@ def _kind(mode: int) -> str:
 
 
 def _parts(path: Path, root: Path | None) -> tuple[Path, tuple[str, ...]]:
-    """The owned folder and the folder names from it to ``path``'s parent."""
+    """The owned folder, and the folders from it to ``path``."""
     if root is None:
         return path.parent, ()
     try:
@@ -71,7 +71,7 @@ def _parts(path: Path, root: Path | None) -> tuple[Path, tuple[str, ...]]:
 
 @contextlib.contextmanager
 def _folder(path: Path, root: Path | None, *, field: str, create: bool) -> Iterator[int | None]:
-    """A descriptor of ``path``'s folder, reached without following links.
+    """``path``'s folder as a descriptor, reached without links.
 
     The owned folder ``root`` (``path``'s parent if None) is the user's to
     name and may itself be a link; every folder below it must be a real one.
@@ -122,7 +122,7 @@ def _folder(path: Path, root: Path | None, *, field: str, create: bool) -> Itera
 
 
 def _check_target(fd: int, name: str, shown_path: Path, field: str) -> None:
-    """Refuse a target that exists and is not a regular file with one link."""
+    """Refuse a target that is not a regular file with one link."""
     try:
         info = os.stat(name, dir_fd=fd, follow_symlinks=False)
     except FileNotFoundError:
@@ -223,7 +223,7 @@ def write_bytes(path: Path, data: bytes, *, root: Path | None = None, field: str
 
 
 def remove_own(root: Path, name: str) -> bool:
-    """Remove ``root / name`` if it is a regular file reached without links.
+    """Remove ``root / name``: a regular file, reached without links.
 
     For files a command wrote itself in the folder it owns (a report's stale
     figures): a link on the way or at the name, or anything but a regular

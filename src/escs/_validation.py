@@ -111,23 +111,27 @@ def _unit(unit: str) -> str:
     return f" [{unit}]" if unit else ""
 
 
-def _show(value: Any) -> str:
-    """Render an offending value compactly for a message."""
+def _show(value: Any, most: int = 80) -> str:
+    """An offending value for a message, cut to ``most`` characters."""
     if isinstance(value, np.floating):
-        return repr(float(value))
+        value = float(value)
     if isinstance(value, np.integer):
-        return repr(int(value))
-    return repr(value)
+        value = int(value)
+    try:
+        text = repr(value)
+    except ValueError:  # an integer past Python's digit limit for str()
+        return f"<a whole number of about {int(value).bit_length() * 0.30103:,.0f} digits>"
+    return text if len(text) <= most else f"{text[: most - 6]}... ({len(text):,} characters)"
 
 
 def _as_float_array(name: str, value: Any, unit: str) -> npt.NDArray[np.float64]:
     if value is None or isinstance(value, bool | np.bool_ | str | bytes):
-        raise InputError(f"Invalid {name} {value!r}: must be a real number{_unit(unit)}.")
+        raise InputError(f"Invalid {name} {_show(value)}: must be a real number{_unit(unit)}.")
     try:
         array = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError):
         raise InputError(
-            f"Invalid {name} {value!r}: must be a real number{_unit(unit)}."
+            f"Invalid {name} {_show(value)}: must be a real number{_unit(unit)}."
         ) from None
     return array
 
@@ -305,13 +309,15 @@ def check_count(
         If ``value`` is not numeric.
     """
     if value is None or isinstance(value, bool | np.bool_ | str | bytes):
-        raise InputError(f"Invalid {name} {value!r}: must be a whole number of people.")
+        raise InputError(f"Invalid {name} {_show(value)}: must be a whole number of people.")
     try:
         array = np.asarray(value)
     except (TypeError, ValueError):  # pragma: no cover - numpy accepts nearly anything
-        raise InputError(f"Invalid {name} {value!r}: must be a whole number of people.") from None
+        raise InputError(
+            f"Invalid {name} {_show(value)}: must be a whole number of people."
+        ) from None
     if array.dtype.kind not in "iuf":
-        raise InputError(f"Invalid {name} {value!r}: must be a whole number of people.")
+        raise InputError(f"Invalid {name} {_show(value)}: must be a whole number of people.")
     as_float = array.astype(np.float64)
     bad = ~np.isfinite(as_float) | (as_float < minimum) | (as_float != np.floor(as_float))
     if maximum is not None:
@@ -356,7 +362,7 @@ def check_choice(name: str, value: Any, choices: Iterable[str]) -> str:
     """
     valid = list(choices)
     if not isinstance(value, str) or value not in valid:
-        raise InputError(f"Invalid {name} {value!r}: must be one of {', '.join(valid)}.")
+        raise InputError(f"Invalid {name} {_show(value)}: must be one of {', '.join(valid)}.")
     return value
 
 
@@ -371,7 +377,7 @@ def check_scalar(name: str, value: Any, unit: str = "") -> float:
         If ``value`` is not a real scalar.
     """
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise InputError(f"Invalid {name} {value!r}: must be a real number{_unit(unit)}.")
+        raise InputError(f"Invalid {name} {_show(value)}: must be a real number{_unit(unit)}.")
     result = float(value)
     if not math.isfinite(result):
         raise InputError(f"Invalid {name} {_show(result)}: must be finite{_unit(unit)}.")
@@ -435,10 +441,10 @@ def check_limit(name: str, value: Any, limit: int, *, minimum: int = 1, what: st
         If ``value`` is not a whole number within ``minimum..limit``.
     """
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise InputError(f"Invalid {name} {value!r}: must be a whole number >= {minimum}.")
+        raise InputError(f"Invalid {name} {_show(value)}: must be a whole number >= {minimum}.")
     number = int(value)
     if number < minimum:
-        raise InputError(f"Invalid {name} {number!r}: must be a whole number >= {minimum}.")
+        raise InputError(f"Invalid {name} {_show(number)}: must be a whole number >= {minimum}.")
     if number > limit:
         unit = f" {what}" if what else ""
         raise InputError(
@@ -497,10 +503,10 @@ def check_workers(name: str, value: Any) -> int:
     """
     cores = available_cores()
     if isinstance(value, bool) or not isinstance(value, numbers.Integral) or int(value) < 1:
-        raise InputError(f"Invalid {name} {value!r}: must be a whole number >= 1.")
+        raise InputError(f"Invalid {name} {_show(value)}: must be a whole number >= 1.")
     if int(value) > cores:
         raise InputError(
-            f"Invalid {name} {int(value)!r}: must be <= {cores} (the cores this machine has)."
+            f"Invalid {name} {_show(int(value))}: must be <= {cores} (the cores this machine has)."
         )
     return int(value)
 
@@ -541,7 +547,7 @@ def require(module: str, field: str, value: Any) -> None:
     if importlib.util.find_spec(module) is None:
         extra = EXTRAS[module]
         raise InputError(
-            f"Invalid {field} {value!r}: needs {module}, which is not installed; install the "
+            f"Invalid {field} {_show(value)}: needs {module}, which is not installed; install the "
             f'extra: pip install "ethical-steering[{extra}]".'
         )
 
@@ -554,12 +560,13 @@ def shown(value: Any, most: int = 80) -> str:
     >>> print(shown("x" * 100, most=20))
     'xxxxxxxxxxxxx... (102 characters)
     """
-    text = _show(value)
-    return text if len(text) <= most else f"{text[: most - 6]}... ({len(text):,} characters)"
+    return _show(value, most)
 
 
 def check_text(field: str, value: Any) -> str:
-    """Check a text from a file (a name, a label): a string of at most :data:`MAX_TEXT`.
+    """Check a text from a file: a name or a label, not too long.
+
+    A string of at most :data:`MAX_TEXT` characters.
 
     Examples
     --------
@@ -567,10 +574,10 @@ def check_text(field: str, value: Any) -> str:
     'parked truck'
     """
     if not isinstance(value, str):
-        raise InputError(f"Invalid {field} {shown(value)}: must be text.")
+        raise InputError(f"Invalid {field} {_show(value)}: must be text.")
     if len(value) > MAX_TEXT:
         raise InputError(
-            f"Invalid {field} {shown(value)}: must be at most {MAX_TEXT} characters "
+            f"Invalid {field} {_show(value)}: must be at most {MAX_TEXT} characters "
             "(the documented limit)."
         )
     return value

@@ -20,7 +20,7 @@ Examples
 >>> replace(PAPER_VEHICLE, wheelbase=-1.0)
 Traceback (most recent call last):
 ...
-escs.InputError: Invalid wheelbase -1.0: must be finite and > 0 [m].
+escs.InputError: Invalid wheelbase -1.0: must be finite and > 0 and <= 50 [m].
 """
 
 from __future__ import annotations
@@ -32,7 +32,14 @@ from typing import Any, Literal
 import numpy as np
 import numpy.typing as npt
 
-from escs._validation import InputError, check_choice, check_count, check_positive, check_scalar
+from escs._validation import (
+    InputError,
+    check_choice,
+    check_count,
+    check_positive,
+    check_scalar,
+    shown,
+)
 from escs.kernel.formulas import laden_mass
 
 __all__ = [
@@ -84,7 +91,7 @@ def check_convention(convention: Any) -> Convention:
 
 
 def _positive(
-    name: str, value: float, unit: str, *, allow_zero: bool = False, maximum: float = math.inf
+    name: str, value: float, unit: str, *, allow_zero: bool = False, maximum: float | None = None
 ) -> None:
     check_positive(
         name, check_scalar(name, value, unit), unit, allow_zero=allow_zero, maximum=maximum
@@ -135,9 +142,9 @@ class Vehicle:
         _positive("base_mass", self.base_mass, "kg")
         _positive("occupant_mass", self.occupant_mass, "kg", allow_zero=True)
         if isinstance(self.seats, bool) or not isinstance(self.seats, int | np.integer):
-            raise InputError(f"Invalid seats {self.seats!r}: must be a whole number >= 1.")
+            raise InputError(f"Invalid seats {shown(self.seats)}: must be a whole number >= 1.")
         if self.seats < 1:
-            raise InputError(f"Invalid seats {self.seats!r}: must be a whole number >= 1.")
+            raise InputError(f"Invalid seats {shown(self.seats)}: must be a whole number >= 1.")
         _positive("length", self.length, "m", maximum=MAX_VEHICLE_SIZE)
         _positive("width", self.width, "m", maximum=MAX_VEHICLE_SIZE)
         _positive(
@@ -145,7 +152,7 @@ class Vehicle:
         )
         if self.wheelbase + self.front_overhang > self.length:
             raise InputError(
-                f"Invalid length {self.length!r}: must be >= wheelbase + front_overhang "
+                f"Invalid length {shown(self.length)}: must be >= wheelbase + front_overhang "
                 f"({self.wheelbase + self.front_overhang:g}) [m]."
             )
 
@@ -298,7 +305,9 @@ class FuzzyUniverse:
         lower = check_scalar("lower", self.lower, self.unit)
         upper = check_scalar("upper", self.upper, self.unit)
         if not upper > lower:
-            raise InputError(f"Invalid upper {upper!r}: must be > lower {lower!r} [{self.unit}].")
+            raise InputError(
+                f"Invalid upper {shown(upper)}: must be > lower {shown(lower)} [{self.unit}]."
+            )
 
     @property
     def labels(self) -> tuple[str, ...]:
@@ -381,7 +390,9 @@ class ModelParameters:
         ):
             value = getattr(self, name)
             if not isinstance(value, kind):
-                raise InputError(f"Invalid {name} {value!r}: must be a {kind.__name__} instance.")
+                raise InputError(
+                    f"Invalid {name} {shown(value)}: must be a {kind.__name__} instance."
+                )
 
 
 PAPER = ModelParameters()

@@ -37,6 +37,7 @@ from escs._validation import (
     check_positive,
     check_samples,
     check_scalar,
+    shown,
 )
 from escs.model.crash import StiffnessFit, barrier_crash, discrepancy, fit_stiffness
 from escs.parameters import CrashModel
@@ -279,7 +280,7 @@ def fit_crash_test(
     the fitted line, its duration ``(pi / 2) sqrt(m / k)``.
     """
     if not isinstance(test, CrashTest):
-        raise InputError(f"Invalid test {test!r}: must be a CrashTest instance.")
+        raise InputError(f"Invalid test {shown(test)}: must be a CrashTest instance.")
     if float(np.median(test.force)) <= 0:
         raise InputError(
             f"Invalid force in {test.source}: the barrier force must be positive (compressive); "
@@ -361,7 +362,8 @@ def _read_rows(path: Path) -> tuple[list[str], Rows]:
     for line, row in lines[1:]:
         if len(row) != len(header):
             raise InputError(
-                f"Invalid file {path.name!r} row {line}: has {len(row)} fields but the header "
+                f"Invalid file {path.name!r} row {line}: has {len(row)} fields but the "
+                f"header "
                 f"has {len(header)}; every row must have as many fields as the header."
             )
     return header, lines[1:]
@@ -374,12 +376,14 @@ def _column(path: Path, header: list[str], rows: Rows, name: str) -> FloatArray:
         cell = row[index].strip()
         if not _NUMBER.fullmatch(cell):
             raise InputError(
-                f"Invalid file {path.name!r} row {line}, column {name}: {cell!r} is not a number."
+                f"Invalid file {path.name!r} row {line}, column {name}: {shown(cell)} is "
+                f"not a number."
             )
         value = float(cell)
         if not math.isfinite(value):
             raise InputError(
-                f"Invalid file {path.name!r} row {line}, column {name}: {cell!r} must be finite."
+                f"Invalid file {path.name!r} row {line}, column {name}: {shown(cell)} must "
+                f"be finite."
             )
         values.append(value)
     return np.asarray(values, dtype=np.float64)
@@ -457,7 +461,8 @@ def read_crash_csv(
     if mass is None or speed is None:
         missing = "mass" if mass is None else "speed"
         raise InputError(
-            f"Invalid {missing} None: a crash pulse ({file.name!r}) needs the test's mass [kg] "
+            f"Invalid {missing} None: a crash pulse ({file.name!r}) needs the test's mass "
+            f"[kg] "
             "and impact speed [m/s]."
         )
     time = _column(file, header, rows, "time")

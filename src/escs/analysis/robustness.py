@@ -41,6 +41,7 @@ from escs._validation import (
     check_limit,
     check_positive,
     check_scalar,
+    shown,
 )
 from escs.decision.batch import DECISIONS, evaluate
 from escs.parameters import PAPER, Convention, ModelParameters, check_convention
@@ -170,7 +171,7 @@ def _draw(
             return values
         values[bad] = rng.normal(centre, sd, int(bad.sum()))
     raise InputError(
-        f"Invalid {name} {sd!r}: too many samples fall outside ({low:g}, {high:g}] around "
+        f"Invalid {name} {shown(sd)}: too many samples fall outside ({low:g}, {high:g}] around "
         f"{centre:g}."
     )
 
@@ -310,15 +311,15 @@ def analyse(
         sd = float(check_positive(name, check_scalar(name, value, unit), unit, allow_zero=True))
         if sd > nominal_value:  # a spread beyond 100 % is no estimate of the input
             raise InputError(
-                f"Invalid {name} {sd!r}: must be <= the nominal {what} {nominal_value:g}"
+                f"Invalid {name} {shown(sd)}: must be <= the nominal {what} {nominal_value:g}"
                 f"{f' [{unit}]' if unit else ''}."
             )
         sds[name] = sd
     level = check_scalar("confidence", confidence)
     if not 0 < level < 1:
-        raise InputError(f"Invalid confidence {level!r}: must be within (0, 1).")
+        raise InputError(f"Invalid confidence {shown(level)}: must be within (0, 1).")
     if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or seed < 0):
-        raise InputError(f"Invalid seed {seed!r}: must be a whole number >= 0.")
+        raise InputError(f"Invalid seed {shown(seed)}: must be a whole number >= 0.")
     nominal = {"speed": v0, "distance": d, "mass": mass, "stiffness": parameters.crash.stiffness}
     spread = {
         "speed": sds["speed_sd"],

@@ -29,7 +29,14 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from escs._validation import MAX_STUDY_ROWS, InputError, check_count, check_limit, check_positive
+from escs._validation import (
+    MAX_STUDY_ROWS,
+    InputError,
+    check_count,
+    check_limit,
+    check_positive,
+    shown,
+)
 from escs.decision.pipeline import evaluate_options
 from escs.decision.policies import OptionView, PolicyLike, choose, policy_name
 from escs.parameters import (
@@ -159,7 +166,7 @@ class Study:
             if (row.speed, row.occupants, row.pedestrians) == (speed, occupants, pedestrians):
                 return row
         raise InputError(
-            f"Invalid scenario (speed={speed!r}, occupants={occupants!r}, "
+            f"Invalid scenario (speed={shown(speed)}, occupants={shown(occupants)}, "
             f"pedestrians={pedestrians!r}): not in this study."
         )
 
@@ -179,9 +186,9 @@ class Study:
 
 def _unique(name: str, values: npt.NDArray[Any]) -> None:
     if values.ndim != 1 or values.size == 0:
-        raise InputError(f"Invalid {name} {values.tolist()!r}: must be a non-empty 1-D list.")
+        raise InputError(f"Invalid {name} {shown(values.tolist())}: must be a non-empty 1-D list.")
     if np.unique(values).size != values.size:
-        raise InputError(f"Invalid {name} {values.tolist()!r}: values must be distinct.")
+        raise InputError(f"Invalid {name} {shown(values.tolist())}: values must be distinct.")
 
 
 def run_study(
@@ -231,7 +238,9 @@ def run_study(
     Reproduces Tables 8-11 of [1]_ with the default grid.
     """
     if not isinstance(parameters, ModelParameters):
-        raise InputError(f"Invalid parameters {parameters!r}: must be a ModelParameters instance.")
+        raise InputError(
+            f"Invalid parameters {shown(parameters)}: must be a ModelParameters instance."
+        )
     for name, given in (
         ("speeds", speeds),
         ("occupants", occupants),
@@ -239,7 +248,7 @@ def run_study(
         ("policies", policies),
     ):
         if isinstance(given, str | bytes) or not isinstance(given, Sequence | np.ndarray):
-            raise InputError(f"Invalid {name} {given!r}: must be a sequence (list or tuple).")
+            raise InputError(f"Invalid {name} {shown(given)}: must be a sequence (list or tuple).")
     rows_asked = len(speeds) * len(occupants) * len(pedestrians)
     check_limit("rows", rows_asked, MAX_STUDY_ROWS, minimum=0, what="rows of a study")
     convention = check_convention(convention)
@@ -253,7 +262,7 @@ def run_study(
         raise InputError("Invalid policies []: must name at least one policy.")
     names = [policy_name(p) for p in policies]
     if len(set(names)) != len(names):
-        raise InputError(f"Invalid policies {names!r}: names must be distinct.")
+        raise InputError(f"Invalid policies {shown(names)}: names must be distinct.")
 
     grid_o, grid_v, grid_p = np.meshgrid(n_o, v, n_p, indexing="ij")
     result = evaluate_options(

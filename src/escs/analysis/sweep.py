@@ -165,7 +165,7 @@ class SweepGrid:
         for name in ("speed", "distance", "occupants", "pedestrians", "conventions", "policies"):
             values = getattr(self, name)
             if not isinstance(values, tuple):
-                raise InputError(f"Invalid {name} {values!r}: must be a tuple.")
+                raise InputError(f"Invalid {name} {shown(values)}: must be a tuple.")
             check_limit(f"len({name})", len(values), MAX_AXIS_VALUES, what="values per axis")
         check_limit("chunk_size", self.chunk_size, MAX_CHUNK_ROWS, what="rows per chunk")
         check_limit("rows", self.rows, MAX_GRID_ROWS, what="rows per study")
@@ -922,7 +922,7 @@ def _connect(scheduler: str | None, local_cluster: int | None) -> tuple[Any, Any
     except (OSError, TimeoutError, ValueError, TypeError) as error:
         reason = " ".join(str(error).split()) or type(error).__name__
         raise InputError(
-            f"Invalid scheduler {scheduler!r}: cannot connect ({reason[:120]})."
+            f"Invalid scheduler {shown(scheduler)}: cannot connect ({reason[:120]})."
         ) from None
 
 
@@ -1219,22 +1219,26 @@ def run_sweep(
     from tqdm import tqdm
 
     if not isinstance(study, SweepGrid):
-        raise InputError(f"Invalid study {study!r}: must be a SweepGrid instance.")
+        raise InputError(f"Invalid study {shown(study)}: must be a SweepGrid instance.")
     require("pyarrow", "out", str(directory))
     if backend == "dask":
         require("distributed", "backend", backend)
     if backend not in BACKENDS:
-        raise InputError(f"Invalid backend {backend!r}: must be one of {', '.join(BACKENDS)}.")
+        raise InputError(
+            f"Invalid backend {shown(backend)}: must be one of {', '.join(BACKENDS)}."
+        )
     if scheduler is not None and local_cluster is not None:
         raise InputError(
             "Invalid scheduler: give either --scheduler or --local-cluster, not both."
         )
     if (scheduler is not None or local_cluster is not None) and backend != "dask":
-        raise InputError(f"Invalid backend {backend!r}: a scheduler or local cluster needs dask.")
+        raise InputError(
+            f"Invalid backend {shown(backend)}: a scheduler or local cluster needs dask."
+        )
     if workers is not None:
         if backend != "processes":
             raise InputError(
-                f"Invalid workers {workers!r}: only the processes backend takes workers "
+                f"Invalid workers {shown(workers)}: only the processes backend takes workers "
                 f"(backend is {backend!r})."
             )
         workers = check_workers("workers", workers)

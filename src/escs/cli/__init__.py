@@ -27,7 +27,7 @@ from typing import Any, NoReturn, TextIO
 from escs import __version__
 from escs._io import check_targets, json_ready
 from escs._status import INTERRUPTED
-from escs._validation import InputError, RunError, printable, require
+from escs._validation import InputError, RunError, printable, require, shown
 from escs.analysis.crashtest import fit_crash_test, read_crash_csv
 from escs.analysis.reproduction import Reproduction, reproduce
 from escs.analysis.study import PAPER_OCCUPANTS, PAPER_PEDESTRIANS, PAPER_SPEEDS, run_study
@@ -107,7 +107,7 @@ def _number(field: str, unit: str) -> Callable[[str], float]:
     def parse(text: str) -> float:
         if not _NUMBER.fullmatch(text.strip()):
             raise argparse.ArgumentTypeError(
-                f"Invalid {field} {text!r}: must be a real number [{unit}]."
+                f"Invalid {field} {shown(text)}: must be a real number [{unit}]."
             )
         return float(text)
 
@@ -118,7 +118,7 @@ def _count(field: str, noun: str = "") -> Callable[[str], int | float]:
     def parse(text: str) -> int | float:
         if not _NUMBER.fullmatch(text.strip()):
             raise argparse.ArgumentTypeError(
-                f"Invalid {field} {text!r}: must be a whole number{noun}."
+                f"Invalid {field} {shown(text)}: must be a whole number{noun}."
             )
         try:
             return int(text)
@@ -134,7 +134,7 @@ def _conventions(name: str) -> tuple[Convention, ...]:
         return CONVENTIONS
     if name not in CONVENTIONS:
         raise InputError(
-            f"Invalid convention {name!r}: must be one of {', '.join(CONVENTIONS)}, both."
+            f"Invalid convention {shown(name)}: must be one of {', '.join(CONVENTIONS)}, both."
         )
     return (check_convention(name),)
 
@@ -285,7 +285,7 @@ def _check_out(text: str) -> Path:
 def _cmd_reproduce(args: argparse.Namespace, out: TextIO) -> int:
     conventions = _conventions(args.convention)
     if args.title is not None and args.out is None:
-        raise InputError(f"Invalid title {args.title!r}: only used with --out DIR.")
+        raise InputError(f"Invalid title {shown(args.title)}: only used with --out DIR.")
     directory = _check_out(args.out) if args.out is not None else None
     if directory is not None:
         for module in ("matplotlib", "jinja2"):
@@ -482,7 +482,7 @@ def _cmd_plan(args: argparse.Namespace, out: TextIO) -> int:
         ):
             if value is not None:
                 raise InputError(
-                    f"Invalid {flag} {value!r}: it goes with a CommonRoad scenario (.xml), "
+                    f"Invalid {flag} {shown(value)}: it goes with a CommonRoad scenario (.xml), "
                     f"not {Path(args.file).name}."
                 )
         scenario = with_options(load_scenario(args.file), options)
@@ -846,7 +846,7 @@ def _cmd_explore(args: argparse.Namespace, out: TextIO) -> int:
     require("uvicorn", "command", "explore")
     port = args.port
     if not isinstance(port, int) or not 1 <= port <= 65535:
-        raise InputError(f"Invalid port {port!r}: must be a whole number in 1..65535.")
+        raise InputError(f"Invalid port {shown(port)}: must be a whole number in 1..65535.")
     from escs.explore import serve
 
     def say(text: str) -> None:

@@ -32,7 +32,7 @@ import numba
 import numpy as np
 import numpy.typing as npt
 
-from escs._validation import MAX_COUNT, InputError, check_count, check_positive
+from escs._validation import MAX_COUNT, InputError, check_count, check_positive, shown
 from escs.kernel.compiled import (
     BatchLimits,
     BrakingLaw,
@@ -177,9 +177,11 @@ def evaluate(
     """
     convention = check_convention(convention)
     if not isinstance(parameters, ModelParameters):
-        raise InputError(f"Invalid parameters {parameters!r}: must be a ModelParameters instance.")
+        raise InputError(
+            f"Invalid parameters {shown(parameters)}: must be a ModelParameters instance."
+        )
     if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
-        raise InputError(f"Invalid chunk_size {chunk_size!r}: must be a whole number >= 1.")
+        raise InputError(f"Invalid chunk_size {shown(chunk_size)}: must be a whole number >= 1.")
     d_b = distance if barrier_distance is None else barrier_distance
     d_p = distance if pedestrian_distance is None else pedestrian_distance
     vehicle = parameters.vehicle
@@ -200,7 +202,7 @@ def evaluate(
     arrays = {k: v if isinstance(v, np.ndarray) else np.asarray(v) for k, v in inputs.items()}
     for name, array in arrays.items():
         if array.dtype.kind not in "iuf":
-            raise InputError(f"Invalid {name} {inputs[name]!r}: must be numeric.")
+            raise InputError(f"Invalid {name} {shown(inputs[name])}: must be numeric.")
     shape = np.broadcast_shapes(*(a.shape for a in arrays.values()))
     total = math.prod(shape)
     fresh_out = out is None
@@ -456,7 +458,7 @@ def _check_out(out: Any, shape: tuple[int, ...], convention: str) -> None:
         raise InputError(f"Invalid out {type(out).__name__}: must be an Evaluation.")
     if out.convention != convention:
         raise InputError(
-            f"Invalid out convention {out.convention!r}: must be {convention!r}, the "
+            f"Invalid out convention {shown(out.convention)}: must be {shown(convention)}, the "
             "convention evaluated."
         )
     for name, dtype in (

@@ -35,7 +35,14 @@ from typing import Any, Literal
 import numpy as np
 import numpy.typing as npt
 
-from escs._validation import InputError, check_choice, check_count, check_positive, check_scalar
+from escs._validation import (
+    InputError,
+    check_choice,
+    check_count,
+    check_positive,
+    check_scalar,
+    shown,
+)
 from escs.decision.policies import PolicyLike, choose, policy_name, resolve_policy
 from escs.kernel import formulas
 from escs.model.cost import FeatureCost, feature_cost_unchecked
@@ -213,7 +220,9 @@ def evaluate_options(
     [0.76, 16.03, 264.02]
     """
     if not isinstance(parameters, ModelParameters):
-        raise InputError(f"Invalid parameters {parameters!r}: must be a ModelParameters instance.")
+        raise InputError(
+            f"Invalid parameters {shown(parameters)}: must be a ModelParameters instance."
+        )
     convention = check_convention(convention)
     v0 = check_positive("speed", speed, "m/s", maximum=parameters.longitudinal.max_speed)
     n_o = parameters.vehicle.check_occupants(occupants)
@@ -281,7 +290,7 @@ class Scenario:
     def __post_init__(self) -> None:
         if not isinstance(self.parameters, ModelParameters):
             raise InputError(
-                f"Invalid parameters {self.parameters!r}: must be a ModelParameters instance."
+                f"Invalid parameters {shown(self.parameters)}: must be a ModelParameters instance."
             )
         check_positive(
             "speed",
@@ -294,7 +303,9 @@ class Scenario:
             if not isinstance(value, int | float | np.integer | np.floating) or isinstance(
                 value, bool
             ):
-                raise InputError(f"Invalid {name} {value!r}: must be a whole number of people.")
+                raise InputError(
+                    f"Invalid {name} {shown(value)}: must be a whole number of people."
+                )
         self.parameters.vehicle.check_occupants(self.occupants)
         check_count("pedestrians", self.pedestrians)
         for name in ("barrier_distance", "pedestrian_distance"):
@@ -473,7 +484,8 @@ class Decision:
             if option.name == name:
                 return option
         raise InputError(
-            f"Invalid option {name!r}: must be one of {', '.join(o.name for o in self.options)}."
+            f"Invalid option {shown(name)}: must be one of "
+            f"{', '.join(o.name for o in self.options)}."
         )
 
     def to_dict(self) -> dict[str, Any]:
@@ -613,7 +625,7 @@ def decide(scenario: Scenario, *, method: Method = "closed_form") -> Decision:
     ('C-B', 476.4)
     """
     if not isinstance(scenario, Scenario):
-        raise InputError(f"Invalid scenario {scenario!r}: must be a Scenario instance.")
+        raise InputError(f"Invalid scenario {shown(scenario)}: must be a Scenario instance.")
     check_choice("method", method, METHODS)
     p, law = scenario.parameters, scenario.parameters.longitudinal
     speed = float(scenario.speed)

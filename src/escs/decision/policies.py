@@ -199,7 +199,7 @@ class Utilitarian:
 
     def __init__(self, *, rtol: float = TIE_RTOL) -> None:
         if not (math.isfinite(rtol) and rtol >= 0):
-            raise InputError(f"Invalid rtol {rtol!r}: must be finite and >= 0.")
+            raise InputError(f"Invalid rtol {shown(rtol)}: must be finite and >= 0.")
         self.rtol = rtol
 
     def __call__(self, options: Sequence[OptionLike], /) -> Choice:
@@ -390,18 +390,20 @@ def resolve_policy(policy: PolicyLike) -> Policy:
         installed = _installed_policies()
         if policy not in installed:
             raise InputError(
-                f"Invalid policy {policy!r}: must be one of {', '.join(available_policies())}."
+                f"Invalid policy {shown(policy)}: must be one of "
+                f"{', '.join(available_policies())}."
             )
         loaded = installed[policy].load()
         made = loaded() if isinstance(loaded, type) else loaded
         if not callable(made):
             raise InputError(
-                f"Invalid policy {policy!r}: the entry point gives {made!r}, not a callable."
+                f"Invalid policy {shown(policy)}: the entry point gives {shown(made)}, not a "
+                f"callable."
             )
         return made  # type: ignore[no-any-return]
     if callable(policy):
         return policy
-    raise InputError(f"Invalid policy {policy!r}: must be a policy name or a callable.")
+    raise InputError(f"Invalid policy {shown(policy)}: must be a policy name or a callable.")
 
 
 def policy_name(policy: PolicyLike) -> str:
@@ -446,7 +448,9 @@ def choose(policy: PolicyLike, options: Sequence[OptionLike]) -> Choice:
         raise InputError("Invalid options []: must hold at least one option.")
     for option in options:
         if not math.isfinite(option.cost):
-            raise InputError(f"Invalid cost {option.cost!r} of {option.name}: must be finite.")
+            raise InputError(
+                f"Invalid cost {shown(option.cost)} of {option.name}: must be finite."
+            )
     resolved = resolve_policy(policy)
     result = resolved(options)
     if isinstance(result, Choice):
@@ -461,10 +465,11 @@ def choose(policy: PolicyLike, options: Sequence[OptionLike]) -> Choice:
         )
     else:
         raise InputError(
-            f"Invalid policy result {result!r}: must be an option index (int) or a Choice."
+            f"Invalid policy result {shown(result)}: must be an option index (int) or a Choice."
         )
     if not 0 <= choice.index < len(options):
         raise InputError(
-            f"Invalid policy result {choice.index!r}: must be an index in 0..{len(options) - 1}."
+            f"Invalid policy result {shown(choice.index)}: must be an index in "
+            f"0..{len(options) - 1}."
         )
     return choice

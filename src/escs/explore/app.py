@@ -148,7 +148,7 @@ async def _body(request: Request) -> dict[str, Any]:
 
 
 class _Refused(Exception):
-    """A request answered with ``status`` and one line, before any work."""
+    """A request answered with ``status`` and one line, unworked."""
 
     def __init__(self, status: int, message: str) -> None:
         super().__init__(message)
@@ -406,7 +406,7 @@ _Send = Callable[[MutableMapping[str, Any]], Awaitable[None]]
 
 
 class _OwnPageOnly:
-    """ASGI middleware: answer only requests for, and from, the explorer's own page.
+    """ASGI middleware: answer only for and from the page itself.
 
     ``Host`` must be one of ``hosts`` (DNS rebinding gets 421); a request that
     changes state or costs work (``POST``) must come from the page itself: a
@@ -519,7 +519,7 @@ def create_app(*, host: str = "127.0.0.1", port: int = 8050) -> Any:
 
 
 def _listen(host: str, port: int) -> socket.socket:
-    """A socket bound to ``host:port``, or a one-line error saying why not."""
+    """A socket bound to ``host:port``, or one line saying why not."""
     try:
         infos = socket.getaddrinfo(host, port, type=socket.SOCK_STREAM, flags=socket.AI_PASSIVE)
     except (OSError, UnicodeError) as error:
@@ -547,7 +547,7 @@ def _listen(host: str, port: int) -> socket.socket:
 
 
 def _protocol() -> type:
-    """The HTTP/1.1 protocol of uvicorn, with a time limit on every request's headers."""
+    """Uvicorn's HTTP/1.1, with a time limit on every request's headers."""
     from uvicorn.protocols.http.h11_impl import H11Protocol
 
     class Protocol(H11Protocol):

@@ -10,8 +10,17 @@ lower bound on their distance, and no point of either moves faster than a
 bound ``V``, so no contact can happen within ``g / V``; the search steps by
 that, and refines a gap that turns negative by bisection to
 :data:`~escs.kernel.formulas.CONTACT_TIME_TOLERANCE`.  It never steps over a
-contact, however short; a pass closer than ``V`` times the tolerance counts
-as a contact.
+contact, however short; a pass closer than the closing-rate bound times the
+tolerance counts as a contact.
+
+The step is the longer of two safe ones: ``g / V``, and the time the
+separation along the axis of the gap can take to close at the speed the two
+bodies can approach along it: the vehicle's rear axle along its heading
+projected on the axis (the heading turns by at most the path's curvature
+times the distance driven), its rotation about the rear axle and the body's
+point speed.  A path that runs beside a wall so steps in long strides
+instead of gap-sized ones (conservative advancement with a directional
+bound, as in Mirtich's and Zhang et al.'s continuous collision detection).
 
 World frame of the caller; headings in radians; polygons counter-clockwise.
 """
@@ -31,8 +40,8 @@ __all__ = ["MAX_STEPS", "box_normals", "contact_axes", "moving_contacts", "polyg
 
 del _compiled
 
-MAX_STEPS = 200_000
-"""Steps of the advancement after which a pair counts as touching (never seen)."""
+MAX_STEPS = 20_000_000
+"""Most steps of the advancement in one call, over all its pairs (a few seconds)."""
 
 
 @numba.njit(cache=True, nogil=True)
@@ -215,16 +224,47 @@ def _gap_at(
     count: int,
     ego: Any,
     other: Any,
-) -> tuple[bool, float, float, float, int, float]:  # pragma: no cover - compiled
-    """Presence, gap, axis, face owner and speed at ``time``."""
+) -> tuple[bool, float, float, float, int, float, float]:  # pragma: no cover - compiled
+    """Presence, gap, axis, face owner, speed and heading at ``time``."""
     present, bx, by, bh, _, _, _ = _body_pose(knots, count, time)
     if not present:
-        return False, math.inf, 1.0, 0.0, 0, 0.0
+        return False, math.inf, 1.0, 0.0, 0, 0.0, 0.0
     x, y, h, speed = _ego_pose(time, steering, wheelbase, start, law)
     _place(body, 4, x, y, h, ego)
     _place(outline, size, bx, by, bh, other)
     gap, ux, uy, owner = _sat(ego, 4, other, size)
-    return True, gap, ux, uy, owner, speed
+    return True, gap, ux, uy, owner, speed, h
+
+
+@numba.njit(cache=True, nogil=True)
+def _safe_step(
+    gap: float,
+    speed: float,
+    heading: float,
+    ux: float,
+    uy: float,
+    curvature: float,
+    reach: float,
+    body_speed: float,
+) -> tuple[float, float]:  # pragma: no cover - compiled
+    """The longest step that cannot close ``gap``; the closing rate.
+
+    The separation along the axis ``(ux, uy)`` closes at most at
+    ``b + 2 a t`` after ``t``: ``b`` the rear axle's speed along the axis, its
+    rotation and the body's speed, ``a`` the turn of the heading towards the
+    axis (curvature times speed squared over two); the step solves
+    ``a t**2 + b t = gap``, and is never shorter than ``gap`` over the
+    largest speed of any point.
+    """
+    turn = abs(curvature)
+    along = abs(math.cos(heading) * ux + math.sin(heading) * uy)
+    rate = speed * (along + turn * reach) + body_speed
+    a = 0.5 * speed * speed * turn
+    root = rate + math.sqrt(rate * rate + 4.0 * a * gap)
+    directional = 2.0 * gap / root if root > 0.0 else math.inf
+    largest = speed * (1.0 + turn * reach) + body_speed
+    plain = gap / largest if largest > 0.0 else math.inf
+    return max(directional, plain), rate
 
 
 @numba.njit(cache=True, nogil=True)
@@ -239,10 +279,11 @@ def moving_contacts(
     outlines: Any,
     sizes: Any,
     knots: Any,
-    counts: Any,
+    offsets: Any,
     speed_bound: Any,
     clearance: float,
     tolerance: float,
+    budget: Any,
     time: Any,
     point: Any,
     normal: Any,
@@ -267,15 +308,20 @@ def moving_contacts(
         Time after which nothing counts (the vehicle stopped) [s].
     outlines, sizes : (B, P, 2), (B,)
         Each body's polygon about its reference point, counter-clockwise.
-    knots, counts : (B, K, 4), (B,)
-        Each body's poses ``(t, x, y, heading)`` at increasing times; one
-        knot stands still for ever, more are the body's recording.
+    knots, offsets : (K, 4), (B + 1,)
+        Every body's poses ``(t, x, y, heading)`` at increasing times, one
+        after another: body ``b``'s are rows ``offsets[b]:offsets[b + 1]``
+        (never padded); one knot stands still for ever, more are the body's
+        recording.
     speed_bound : (B,)
         No point of the body moves faster [m/s].
     clearance : float
         A pass closer than this counts as a contact [m].
     tolerance : float
         Resolution in time [s].
+    budget : (1,) int64
+        Steps left; lowered by every step.  Below zero, the search stopped
+        early and the outputs are incomplete (the caller refuses the plan).
     time, point, normal, heading, velocity : outputs
         (C, B): time of first contact, ``inf`` if none [s]; (C, B, 2): the
         touching vertex [m] and the unit normal of the contacted face, from
@@ -286,9 +332,11 @@ def moving_contacts(
     other = outlines[0].copy()
     for c in range(steering.shape[0]):
         gamma = steering[c]
-        spin = abs(math.tan(gamma) / wheelbase) * reach
+        curvature = math.tan(gamma) / wheelbase
         for b in range(outlines.shape[0]):
-            size, count = sizes[b], counts[b]
+            size = sizes[b]
+            poses = knots[offsets[b] : offsets[b + 1]]
+            count = poses.shape[0]
             time[c, b] = math.inf
             point[c, b, 0], point[c, b, 1] = math.nan, math.nan
             normal[c, b, 0], normal[c, b, 1] = math.nan, math.nan
@@ -297,16 +345,19 @@ def moving_contacts(
             t, last = 0.0, -1.0  # last: latest time known apart, -1 if none
             axis_x, axis_y, axis_owner = 1.0, 0.0, 0
             hit = False
-            for _ in range(MAX_STEPS):
+            while True:
                 if t > horizon:
                     break
-                present, gap, ux, uy, owner, speed = _gap_at(
-                    t, gamma, wheelbase, body, start, law, outlines[b], size, knots[b], count,
+                budget[0] -= 1
+                if budget[0] < 0:
+                    return  # the caller refuses the plan: over MAX_STEPS
+                present, gap, ux, uy, owner, speed, h = _gap_at(
+                    t, gamma, wheelbase, body, start, law, outlines[b], size, poses, count,
                     ego, other,
                 )  # fmt: skip
                 if not present:
-                    if count > 1 and t < knots[b, 0, 0]:
-                        t, last = knots[b, 0, 0], -1.0  # it appears later
+                    if count > 1 and t < poses[0, 0]:
+                        t, last = poses[0, 0], -1.0  # it appears later
                         continue
                     break  # its recording ended
                 gap -= clearance
@@ -315,9 +366,9 @@ def moving_contacts(
                         axis_x, axis_y, axis_owner = ux, uy, owner  # touching when it appears
                     while t - last > tolerance and last >= 0.0:
                         mid = 0.5 * (last + t)
-                        _, g_mid, mx, my, m_owner, _ = _gap_at(
+                        _, g_mid, mx, my, m_owner, _, _ = _gap_at(
                             mid, gamma, wheelbase, body, start, law, outlines[b], size,
-                            knots[b], count, ego, other,
+                            poses, count, ego, other,
                         )  # fmt: skip
                         if g_mid <= clearance:
                             t = mid
@@ -326,19 +377,17 @@ def moving_contacts(
                     hit = True
                     break
                 axis_x, axis_y, axis_owner = ux, uy, owner
-                bound = speed * (1.0 + spin) + speed_bound[b]
-                if gap <= bound * tolerance:
+                step, rate = _safe_step(gap, speed, h, ux, uy, curvature, reach, speed_bound[b])
+                if gap <= rate * tolerance:
                     hit = True  # within the resolution of touching
                     break
                 last = t
-                t += gap / bound
-            else:
-                hit = True  # conservative: never seen, see MAX_STEPS
+                t += step
             if not hit:
                 continue
             x, y, h, _ = _ego_pose(t, gamma, wheelbase, start, law)
             _place(body, 4, x, y, h, ego)
-            _, bx, by, bh, vx, vy, yaw = _body_pose(knots[b], count, t)
+            _, bx, by, bh, vx, vy, yaw = _body_pose(poses, count, t)
             _place(outlines[b], size, bx, by, bh, other)
             px, py = _support(ego, 4, other, size, axis_x, axis_y, axis_owner)
             time[c, b] = t

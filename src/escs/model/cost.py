@@ -33,7 +33,14 @@ from typing import Literal
 import numpy as np
 import numpy.typing as npt
 
-from escs._validation import InputError, check_choice, check_count, check_finite, check_positive
+from escs._validation import (
+    InputError,
+    check_choice,
+    check_count,
+    check_finite,
+    check_positive,
+    shown,
+)
 from escs.kernel.formulas import EXCHANGED_SEGMENT, WEIGHTS, exchanged_segment
 from escs.model.severity import Membership
 from escs.parameters import (
@@ -139,7 +146,9 @@ def utility_cost(
     mu_low = check_finite("lower", lower)
     mu_high = check_finite("higher", higher)
     if not np.allclose(mu_low + mu_high, 1.0, rtol=0.0, atol=1e-9):
-        raise InputError(f"Invalid higher {higher!r}: lower + higher memberships must sum to 1.")
+        raise InputError(
+            f"Invalid higher {shown(higher)}: lower + higher memberships must sum to 1."
+        )
     segment = check_count("n_low", n_low, minimum=1, maximum=len(SEVERITY_LABELS) - 1) - 1
     from escs.kernel.compiled import elementwise, utility_cost_arrays
 
@@ -282,12 +291,12 @@ def feature_cost(
     if universe is None:
         universe = DEFORMATION_UNIVERSE if feature == "deformation" else PEDESTRIAN_SPEED_UNIVERSE
     if not isinstance(universe, FuzzyUniverse):
-        raise InputError(f"Invalid universe {universe!r}: must be a FuzzyUniverse instance.")
+        raise InputError(f"Invalid universe {shown(universe)}: must be a FuzzyUniverse instance.")
     crisp = check_positive("value", value, universe.unit, allow_zero=True)
     count = check_count("people", people)
     hit = np.asarray(collided)
     if hit.dtype != np.bool_:
-        raise InputError(f"Invalid collided {collided!r}: must be a bool or array of bool.")
+        raise InputError(f"Invalid collided {shown(collided)}: must be a bool or array of bool.")
     return feature_cost_unchecked(feature, crisp, count, hit, universe, convention)
 
 

@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from escs._validation import InputError, check_positive, check_samples
+from escs._validation import InputError, check_positive, check_samples, shown
 from escs.kernel import formulas
 from escs.parameters import PAPER_CRASH, CrashModel
 
@@ -61,7 +61,7 @@ STANDARD_GRAVITY = formulas.STANDARD_GRAVITY
 
 def _check_crash(crash: CrashModel) -> CrashModel:
     if not isinstance(crash, CrashModel):
-        raise InputError(f"Invalid crash {crash!r}: must be a CrashModel instance.")
+        raise InputError(f"Invalid crash {shown(crash)}: must be a CrashModel instance.")
     return crash
 
 
@@ -384,7 +384,7 @@ def crash_pulse(
     v = float(check_positive("speed", speed, "m/s", allow_zero=True))
     m = float(check_positive("mass", mass, "kg"))
     if isinstance(samples, bool) or not isinstance(samples, int) or samples < 2:
-        raise InputError(f"Invalid samples {samples!r}: must be a whole number >= 2.")
+        raise InputError(f"Invalid samples {shown(samples)}: must be a whole number >= 2.")
     omega = float(np.sqrt(_check_crash(crash).stiffness / m))
     time = np.linspace(0.0, 0.5 * np.pi / omega, samples)
     return CrashPulse(
@@ -423,7 +423,7 @@ def discrepancy(reference: npt.ArrayLike, model: npt.ArrayLike) -> FloatArray:
     """
     ref = np.asarray(reference, dtype=np.float64)
     if np.any(~np.isfinite(ref) | (ref == 0)):
-        raise InputError(f"Invalid reference {reference!r}: must be finite and non-zero.")
+        raise InputError(f"Invalid reference {shown(reference)}: must be finite and non-zero.")
     return (ref - np.asarray(model, dtype=np.float64)) / ref  # Eq. (8)
 
 

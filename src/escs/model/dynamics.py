@@ -45,7 +45,14 @@ from typing import Any, Literal
 import numpy as np
 import numpy.typing as npt
 
-from escs._validation import InputError, check_choice, check_positive, check_rule, check_scalar
+from escs._validation import (
+    InputError,
+    check_choice,
+    check_positive,
+    check_rule,
+    check_scalar,
+    shown,
+)
 from escs.kernel.formulas import MAX_STEERING_ANGLE, braking_regime, steering_within_limit
 from escs.parameters import PAPER_LONGITUDINAL, PAPER_VEHICLE, LongitudinalControl
 
@@ -266,7 +273,7 @@ def _check_braking_inputs(
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
     if not isinstance(longitudinal, LongitudinalControl):
         raise InputError(
-            f"Invalid longitudinal {longitudinal!r}: must be a LongitudinalControl instance."
+            f"Invalid longitudinal {shown(longitudinal)}: must be a LongitudinalControl instance."
         )
     return (
         check_positive("speed", speed, "m/s", maximum=longitudinal.max_speed),
@@ -671,7 +678,7 @@ def simulate(
 
     if not isinstance(longitudinal, LongitudinalControl):
         raise InputError(
-            f"Invalid longitudinal {longitudinal!r}: must be a LongitudinalControl instance."
+            f"Invalid longitudinal {shown(longitudinal)}: must be a LongitudinalControl instance."
         )
     v0 = float(
         check_positive(
@@ -688,7 +695,7 @@ def simulate(
     for name, value in (("stop_speed", stop_speed), ("rtol", rtol), ("atol", atol)):
         check_positive(name, check_scalar(name, value))
     if not (isinstance(max_step, int | float) and max_step > 0):
-        raise InputError(f"Invalid max_step {max_step!r}: must be > 0 (inf allowed) [s].")
+        raise InputError(f"Invalid max_step {shown(max_step)}: must be > 0 (inf allowed) [s].")
     params = MotionParameters(
         wheelbase=float(check_scalar("wheelbase", wheelbase, "m")),
         mass=float(check_scalar("mass", mass, "kg")),

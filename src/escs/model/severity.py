@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from escs._validation import InputError, check_positive
+from escs._validation import InputError, check_positive, shown
 from escs.parameters import (
     SEVERITY_LABELS,
     Convention,
@@ -219,7 +219,7 @@ def memberships(
     """
     convention = check_convention(convention)
     if not isinstance(universe, FuzzyUniverse):
-        raise InputError(f"Invalid universe {universe!r}: must be a FuzzyUniverse instance.")
+        raise InputError(f"Invalid universe {shown(universe)}: must be a FuzzyUniverse instance.")
     crisp = check_positive("value", value, universe.unit, allow_zero=True)
     segment, lower, higher = memberships_unchecked(crisp, universe, convention == "corrected")
     return Membership(

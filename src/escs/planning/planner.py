@@ -116,6 +116,8 @@ MAX_HEADING = 1e3
 
 MAX_KNOTS = 100_000
 """Most poses in one obstacle's trajectory."""
+MAX_TOTAL_KNOTS = 1_000_000
+"""Most poses of all the obstacles' trajectories of one plan (32 MB for the search)."""
 MAX_OUTLINE = 64
 """Most vertices of one obstacle's outline."""
 MAX_BODY_SPEED = 1000.0
@@ -181,8 +183,33 @@ def _pairs(
 ) -> tuple[tuple[float, ...], ...]:
     """Rows of ``width`` finite numbers, at most ``limit`` of them."""
     try:
+        count = len(value)
+    except TypeError:
+        count = -1
+    if count > limit:  # the size first, before any work per row
+        check_limit(f"{name} length", count, limit, minimum=1, what="rows")
+    try:
+        rows = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError, OverflowError):
+        rows = None
+    if rows is None or rows.ndim != 2 or rows.shape[1] != width:
+        _pairs_slowly(name, value, width, limit)  # finds the row to name
+        raise InputError(
+            f"Invalid {name} {shown(value)}: must be a list of {width} numbers per row."
+        )
+    check_limit(f"{name} length", len(rows), limit, minimum=1, what="rows")
+    bad = ~(np.abs(rows) <= WORLD)  # NaN too
+    if bad.any():
+        k, j = (int(i) for i in np.argwhere(bad)[0])
+        check_range(f"{name}[{k}]", float(rows[k, j]), -WORLD, WORLD, unit)
+    return tuple(map(tuple, rows.tolist()))
+
+
+def _pairs_slowly(name: str, value: Any, width: int, limit: int) -> None:
+    """Raise for the first row that is not ``width`` numbers."""
+    try:
         rows = tuple(tuple(float(v) for v in row) for row in value)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise InputError(
             f"Invalid {name} {shown(value)}: must be a list of {width} numbers per row."
         ) from None
@@ -190,9 +217,6 @@ def _pairs(
     for k, row in enumerate(rows):
         if len(row) != width:
             raise InputError(f"Invalid {name}[{k}] {shown(list(row))}: must hold {width} numbers.")
-        for v in row:
-            check_range(f"{name}[{k}]", v, -WORLD, WORLD, unit)
-    return rows
 
 
 def _convex_hull(points: Sequence[tuple[float, float]]) -> list[tuple[float, float]]:
@@ -321,7 +345,7 @@ class Obstacle:
                 check_range("y_max", check_scalar("y_max", self.y_max, "m"), -WORLD, WORLD, "m")
             )
             if not hi > lo:
-                raise InputError(f"Invalid y_max {hi!r}: must be > y_min {lo!r} [m].")
+                raise InputError(f"Invalid y_max {shown(hi)}: must be > y_min {shown(lo)} [m].")
         if form == "centre":
             centre = _pairs("centre", [self.centre], 2, 1, "m")[0]
             object.__setattr__(self, "centre", (centre[0], centre[1]))
@@ -342,33 +366,37 @@ class Obstacle:
         )  # fmt: skip
         if self.speed and form != "centre":
             raise InputError(
-                f"Invalid speed {self.speed!r}: only an obstacle given by its centre moves at "
+                f"Invalid speed {shown(self.speed)}: only an obstacle given by its centre moves "
+                f"at "
                 "a constant speed."
             )
         if form == "trajectory":
             poses = _pairs("trajectory", self.trajectory, 4, MAX_KNOTS, "s, m, m, rad")
-            times = [pose[0] for pose in poses]
-            for k in range(1, len(times)):
-                if not times[k] > times[k - 1]:
-                    raise InputError(
-                        f"Invalid trajectory[{k}] time {times[k]!r}: times must increase "
-                        f"(the one before is {times[k - 1]!r}) [s]."
-                    )
-            if times[0] < 0:
-                raise InputError(f"Invalid trajectory[0] time {times[0]!r}: must be >= 0 [s].")
             if len(poses) < 2:
                 raise InputError(
                     f"Invalid trajectory {shown([list(p) for p in poses])}: needs two poses at "
                     "least (a body that stands still is given by its centre)."
                 )
-            for k in range(1, len(poses)):
-                span = poses[k][0] - poses[k - 1][0]
-                pace = math.hypot(poses[k][1] - poses[k - 1][1], poses[k][2] - poses[k - 1][2])
-                if not pace <= MAX_BODY_SPEED * span:
-                    raise InputError(
-                        f"Invalid trajectory[{k}]: moves {pace:g} m in {span:g} s, faster than "
-                        f"{MAX_BODY_SPEED:g} m/s."
-                    )
+            table = np.asarray(poses)
+            times = table[:, 0]
+            if times[0] < 0:
+                raise InputError(
+                    f"Invalid trajectory[0] time {shown(times[0])}: must be >= 0 [s]."
+                )
+            spans = np.diff(times)
+            if not (spans > 0).all():
+                k = int(np.flatnonzero(~(spans > 0))[0]) + 1
+                raise InputError(
+                    f"Invalid trajectory[{k}] time {shown(times[k])}: times must increase "
+                    f"(the one before is {shown(times[k - 1])}) [s]."
+                )
+            paces = np.hypot(np.diff(table[:, 1]), np.diff(table[:, 2]))
+            if not (paces <= MAX_BODY_SPEED * spans).all():
+                k = int(np.flatnonzero(~(paces <= MAX_BODY_SPEED * spans))[0])
+                raise InputError(
+                    f"Invalid trajectory[{k + 1}]: moves {paces[k]:g} m in {spans[k]:g} s, "
+                    f"faster than {MAX_BODY_SPEED:g} m/s."
+                )
             object.__setattr__(self, "trajectory", poses)
         if self.outline is not None:
             if self.length is not None or self.width is not None:
@@ -389,12 +417,25 @@ class Obstacle:
                 check_positive(name, check_scalar(name, value, unit), unit)
                 if self.road_user.rigid:
                     raise InputError(
-                        f"Invalid {name} {value!r}: a {self.kind} is rigid, it has no {name}."
+                        f"Invalid {name} {shown(value)}: a {self.kind} is rigid, it has no {name}."
                     )
         if self.count is not None:
             check_count("count", self.count)
         if self.road_user.rigid and not self.road_user.vulnerable and self.count:
-            raise InputError(f"Invalid count {self.count!r}: a {self.kind} holds no people.")
+            raise InputError(f"Invalid count {shown(self.count)}: a {self.kind} holds no people.")
+        if self.trajectory is not None:  # no point of it, turning too, faster than the limit
+            outline = self.local_outline()
+            radius = float(np.hypot(outline[:, 0], outline[:, 1]).max())
+            motion = np.asarray(self.trajectory)
+            motion[:, 3] = np.unwrap(motion[:, 3])
+            speeds = _point_speeds(motion, radius)
+            if not (speeds <= MAX_BODY_SPEED).all():
+                k = int(np.flatnonzero(~(speeds <= MAX_BODY_SPEED))[0])
+                raise InputError(
+                    f"Invalid trajectory[{k + 1}]: a point of the body {radius:.3g} m from its "
+                    f"reference moves at {speeds[k]:.4g} m/s, turning, faster than "
+                    f"{MAX_BODY_SPEED:g} m/s."
+                )
 
     @property
     def road_user(self) -> RoadUserClass:
@@ -501,13 +542,14 @@ def steering_grid(min_deg: float, max_deg: float, step_deg: float) -> tuple[floa
         check_steering_angle(name, check_scalar(name, value, "deg"), "deg")
     if not max_deg >= min_deg:
         raise InputError(
-            f"Invalid steering_max_deg {max_deg!r}: must be >= steering_min_deg {min_deg!r}."
+            f"Invalid steering_max_deg {shown(max_deg)}: must be >= steering_min_deg "
+            f"{shown(min_deg)}."
         )
     step = check_scalar("steering_step_deg", step_deg, "deg")
     if not step > 0:
-        raise InputError(f"Invalid steering_step_deg {step!r}: must be > 0 [deg].")
+        raise InputError(f"Invalid steering_step_deg {shown(step)}: must be > 0 [deg].")
     too_many = (
-        f"Invalid steering_step_deg {step!r}: gives more than {MAX_CANDIDATES:,} paths "
+        f"Invalid steering_step_deg {shown(step)}: gives more than {MAX_CANDIDATES:,} paths "
         "(the documented limit)."
     )
     steps = (max_deg - min_deg) / step + 1e-9  # inf for a subnormal step
@@ -624,10 +666,19 @@ class PlanScenario:
             "m/s",
             maximum=self.parameters.longitudinal.max_speed,
         )
+        occupants: Any = self.occupants
+        if isinstance(occupants, list | tuple | dict | set) or (
+            isinstance(occupants, np.ndarray) and occupants.ndim
+        ):  # one vehicle: one count, never a list
+            raise InputError(
+                f"Invalid occupants {shown(self.occupants)}: must be a whole number of people."
+            )
         self.parameters.vehicle.check_occupants(self.occupants)
         if self.road is not None:
             if not isinstance(self.road, Road):
-                raise InputError(f"Invalid road {self.road!r}: must be a Road instance or None.")
+                raise InputError(
+                    f"Invalid road {shown(self.road)}: must be a Road instance or None."
+                )
             check_count("lane", self.lane, maximum=self.road.lanes - 1)
         # Sizes first, before any work per element.
         obstacles = _bounded("obstacles", self.obstacles, MAX_OBSTACLES, "obstacles")
@@ -639,11 +690,21 @@ class PlanScenario:
             minimum=0,
             what="pairs per plan",
         )
+        poses = sum(
+            len(o.trajectory)
+            for o in obstacles
+            if isinstance(o, Obstacle) and o.trajectory is not None
+        )
+        check_limit(
+            "trajectory poses", poses, MAX_TOTAL_KNOTS, minimum=0, what="poses of all obstacles"
+        )
         object.__setattr__(self, "obstacles", obstacles)
         object.__setattr__(self, "steering_angles", tuple(float(a) for a in angles))
         for obstacle in self.obstacles:
             if not isinstance(obstacle, Obstacle):
-                raise InputError(f"Invalid obstacle {obstacle!r}: must be an Obstacle instance.")
+                raise InputError(
+                    f"Invalid obstacle {shown(obstacle)}: must be an Obstacle instance."
+                )
         if not self.steering_angles:
             raise InputError("Invalid steering_angles (): must hold at least one candidate.")
         check_steering_angle("steering_angle", self.steering_angles)
@@ -651,7 +712,7 @@ class PlanScenario:
             ordered = sorted(self.steering_angles)
             twice = next(a for a, b in itertools.pairwise(ordered) if a == b)
             raise InputError(
-                f"Invalid steering_angle {twice!r}: given twice; candidates must be distinct."
+                f"Invalid steering_angle {shown(twice)}: given twice; candidates must be distinct."
             )
         check_convention(self.convention)
         resolve_policy(self.policy)
@@ -1088,7 +1149,7 @@ def _merge_moving(
 ) -> _Contacts:
     """Contacts with moving or askew bodies, where earlier."""
     from escs.kernel.compiled import braking_arrays, braking_at_times
-    from escs.kernel.contact import moving_contacts
+    from escs.kernel.contact import MAX_STEPS, moving_contacts
 
     bodies = [scenario.bodies[k] for k in which]
     vehicle = scenario.vehicle
@@ -1098,16 +1159,17 @@ def _merge_moving(
     horizon = formulas.stop_time(float(scenario.speed), *law.tolist())
     outlines, sizes = _outlines(bodies)
     knots_list = [o.knots(horizon) for o in bodies]
-    counts = np.array([len(k) for k in knots_list], dtype=np.int64)
-    knots = np.zeros((m, int(counts.max()), 4))
+    offsets = np.zeros(m + 1, dtype=np.int64)
+    np.cumsum([len(k) for k in knots_list], out=offsets[1:])
+    knots = np.concatenate(knots_list)  # one after another, never padded to the longest
     bound = np.zeros(m)
     for k, (poses, outline) in enumerate(zip(knots_list, outlines, strict=True)):
-        knots[k, : len(poses)] = poses
         if len(poses) > 1:
-            step = np.diff(poses, axis=0)
+            # The fastest point over the segments the plan can reach (those that begin
+            # before the vehicle stops), not over the whole recording.
+            reached = max(1, int(np.searchsorted(poses[:, 0], horizon, side="right")))
             radius = float(np.hypot(outline[: sizes[k], 0], outline[: sizes[k], 1]).max())
-            rates = (np.hypot(step[:, 1], step[:, 2]) + np.abs(step[:, 3]) * radius) / step[:, 0]
-            bound[k] = float(rates.max()) * (1.0 + 1e-12)
+            bound[k] = _point_speeds(poses[: reached + 1], radius).max() * (1.0 + 1e-12)
     x0, y0 = vehicle.start
     body = vehicle_corners(0.0, 0.0, 0.0, vehicle)  # about the rear axle
     reach = float(np.hypot(body[:, 0], body[:, 1]).max())
@@ -1116,12 +1178,19 @@ def _merge_moving(
     normal = np.empty((n, m, 2))
     heading = np.empty((n, m))
     velocity = np.empty((n, m, 2))
+    budget = np.array([MAX_STEPS], dtype=np.int64)
     moving_contacts(
         gammas, vehicle.wheelbase, body, reach, np.array([x0, y0, 0.0]),
-        np.concatenate([[float(scenario.speed)], law]), horizon, outlines, sizes, knots, counts,
-        bound, float(scenario.clearance), formulas.CONTACT_TIME_TOLERANCE, time, point, normal,
-        heading, velocity,
+        np.concatenate([[float(scenario.speed)], law]), horizon, outlines, sizes, knots, offsets,
+        bound, float(scenario.clearance), formulas.CONTACT_TIME_TOLERANCE, budget, time, point,
+        normal, heading, velocity,
     )  # fmt: skip
+    if budget[0] < 0:
+        raise InputError(
+            f"Invalid scenario {shown(scenario.name)}: its contact search needs more than "
+            f"{MAX_STEPS:,} steps (the documented limit, a few seconds): bodies move fast or "
+            "stay within millimetres of the paths for long; plan fewer candidates or bodies."
+        )
     first = np.argmin(time, axis=1)
     rows = np.arange(n)
     t_moving = time[rows, first]
@@ -1156,10 +1225,19 @@ def _merge_moving(
     pose = contacts.pose.copy()
     for c in np.flatnonzero(pick):
         k = int(first[c])
-        pose[c] = _pose_at(knots[k, : counts[k]], float(t_moving[c]))
+        pose[c] = _pose_at(knots[offsets[k] : offsets[k + 1]], float(t_moving[c]))
     return _Contacts(
         obstacle, length, chosen_point, contacts.stop_length, chosen_normal, chosen_velocity, pose
     )
+
+
+def _point_speeds(poses: FloatArray, radius: float) -> FloatArray:
+    """The fastest point within ``radius`` on each segment [m/s].
+
+    Translation of the reference point plus the turn rate times the radius.
+    """
+    step = np.diff(poses, axis=0)
+    return (np.hypot(step[:, 1], step[:, 2]) + np.abs(step[:, 3]) * radius) / step[:, 0]
 
 
 def _pose_at(knots: FloatArray, time: float) -> tuple[float, float, float]:
@@ -1408,7 +1486,7 @@ def plan(scenario: PlanScenario) -> Plan:
         If the policy returns an invalid choice.
     """
     if not isinstance(scenario, PlanScenario):
-        raise InputError(f"Invalid scenario {scenario!r}: must be a PlanScenario instance.")
+        raise InputError(f"Invalid scenario {shown(scenario)}: must be a PlanScenario instance.")
     return _assemble(scenario, _exact_contacts(scenario), "exact")
 
 
@@ -1508,7 +1586,7 @@ def plan_reference(scenario: PlanScenario) -> Plan:
         If ``scenario`` is not a :class:`PlanScenario`.
     """
     if not isinstance(scenario, PlanScenario):
-        raise InputError(f"Invalid scenario {scenario!r}: must be a PlanScenario instance.")
+        raise InputError(f"Invalid scenario {shown(scenario)}: must be a PlanScenario instance.")
     if not all(o.aligned for o in scenario.bodies):
         raise InputError(
             "Invalid scenario for plan_reference: it integrates standing obstacles aligned "

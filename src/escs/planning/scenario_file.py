@@ -264,7 +264,7 @@ def _obstacle(reader: _Reader, road: Road, vehicle_lane: int) -> Obstacle:
 
 
 def _relocated(error: InputError, reader: _Reader) -> InputError:
-    """``error`` of a dataclass, naming the table of the file it came from."""
+    """``error`` of a dataclass, naming its table in the file."""
     message = str(error).removeprefix("Invalid ")
     return InputError(f"Invalid {reader.prefix}{message} ({reader.source})")
 
@@ -594,7 +594,7 @@ def plan_options(values: Mapping[str, Any], *, step: float = 0.5) -> dict[str, A
             friction = float(friction)
         except ValueError:
             raise InputError(
-                f'Invalid friction {friction!r}: must be a number in (0, 10] or "unlimited".'
+                f'Invalid friction {shown(friction)}: must be a number in (0, 10] or "unlimited".'
             ) from None
     if friction is not None:
         options["friction"] = friction.strip() if isinstance(friction, str) else friction
