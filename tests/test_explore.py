@@ -504,3 +504,24 @@ def test_bad_values_get_one_line_and_no_500(server, url, body):
 def test_deeply_nested_json_is_refused(server):
     status, data = _post(f"{server}/api/decide", None, raw=b"[" * 100_000 + b"]" * 100_000)
     assert (status, data["error"]) == (400, "Invalid request: JSON nested too deeply.")
+
+
+@pytest.mark.parametrize(
+    "path",
+    [
+        "/static/../app.py",
+        "/static/%2e%2e/app.py",
+        "/static/..%2fapp.py",
+        "/static/%2e%2e%2f%2e%2e%2f__init__.py",
+        "/static//etc/passwd",
+        "/static/..\\app.py",
+        "/../../etc/passwd",
+        "/static/app.js%00.png",
+    ],
+)
+def test_path_traversal_finds_nothing_outside_the_assets(server, path):
+    host = server.removeprefix("http://")
+    status, body = _raw(server, "GET", path, {"Host": host})
+    assert status in (404, 400)
+    assert b"import" not in (body if isinstance(body, bytes) else b"")
+    assert b"root:" not in (body if isinstance(body, bytes) else b"")

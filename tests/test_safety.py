@@ -435,3 +435,35 @@ def test_all_trajectories_of_a_plan_are_bounded_before_the_search():
     car = Obstacle(kind="car", trajectory=poses)
     with pytest.raises(InputError, match=r"trajectory poses 1,100,000: must be <= 1,000,000"):
         PlanScenario(speed=20.0, occupants=1, obstacles=(car,) * 11, steering_angles=(0.0,))
+
+
+@pytest.mark.parametrize("stop_at", [1, 5, 17, 30])
+def test_an_interrupted_report_leaves_every_file_old_or_new(
+    report_stub, tmp_path, monkeypatch, stop_at
+):
+    from escs.viz import report
+
+    out = tmp_path / "out"
+    report.write_report(out, title="first")
+    before = {p: p.read_bytes() for p in out.rglob("*") if p.is_file()}
+    calls = {"n": 0}
+    real = os.fsync
+
+    def interrupted(fd):  # Ctrl-C while the stop_at-th file is being written
+        calls["n"] += 1
+        if calls["n"] == stop_at:
+            raise KeyboardInterrupt
+        return real(fd)
+
+    from escs import _io
+
+    monkeypatch.setattr(_io.os, "fsync", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        report.write_report(out, title="second")
+    monkeypatch.undo()
+    fresh = tmp_path / "fresh"
+    report.write_report(fresh, title="second")
+    now = {p: p.read_bytes() for p in out.rglob("*") if p.is_file()}
+    assert set(now) == set(before)  # nothing lost, nothing half-written beside
+    for path, data in now.items():
+        assert data in (before[path], (fresh / path.relative_to(out)).read_bytes())
