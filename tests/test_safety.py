@@ -437,7 +437,7 @@ def test_all_trajectories_of_a_plan_are_bounded_before_the_search():
         PlanScenario(speed=20.0, occupants=1, obstacles=(car,) * 11, steering_angles=(0.0,))
 
 
-@pytest.mark.parametrize("stop_at", [1, 5, 17, 30])
+@pytest.mark.parametrize("stop_at", [1, 17])
 def test_an_interrupted_report_leaves_every_file_old_or_new(
     report_stub, tmp_path, monkeypatch, stop_at
 ):

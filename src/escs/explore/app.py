@@ -547,7 +547,7 @@ def _listen(host: str, port: int) -> socket.socket:
 
 
 def _protocol() -> type:
-    """Uvicorn's HTTP/1.1, with a time limit on every request's headers."""
+    """Uvicorn's HTTP/1.1 with a time limit on the headers."""
     from uvicorn.protocols.http.h11_impl import H11Protocol
 
     class Protocol(H11Protocol):

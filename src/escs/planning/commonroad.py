@@ -16,28 +16,77 @@ as the drivability checker takes it.
 
 Uncertain positions (a shape or an interval instead of a point, and
 set-based predictions) are made conservative: the convex hull of such an
-obstacle's occupancy at each step stands there until the next step.
+obstacle's occupancy at each step stands there until the next step (an
+occupancy over an interval of steps, until the step after it).
+
+Before commonroad-io builds a single object, the file is read once (at most
+:data:`MAX_COMMONROAD_BYTES`) and streamed through the standard library's
+expat parser (a survey): a document type declaration is refused, and
+with it every entity declaration (no entity is expanded, none fetched);
+XInclude is refused too, and commonroad-io is given the same bytes.  The
+survey refuses, in one line that names the element, its id and the file,
+more obstacles (:data:`~escs._validation.MAX_OBSTACLES`), states of one
+trajectory (:data:`~escs.planning.planner.MAX_KNOTS`), lanelets
+(:data:`MAX_LANELETS`), points of one lanelet bound
+(:data:`MAX_BOUND_POINTS`) or of all (:data:`MAX_LANELET_POINTS`) and
+planning problems (:data:`MAX_PLANNING_PROBLEMS`) than the limits, and any
+coordinate or size that is not finite or beyond :data:`MAX_COORDINATE`, any
+orientation beyond :data:`MAX_ORIENTATION`, any time step that is not a
+whole number in ``0..MAX_TIME_STEP``, and a ``timeStepSize`` outside
+``(0, MAX_TIME_STEP_SIZE]``.  Within those limits a file loads in a few
+seconds (docs/limits.md).
+
+commonroad-io 2024.3 cannot read two files at once: its XML reader keeps
+the speed limits of 2018b lanelets in a class attribute,
+``LaneletFactory._speed_limits``, emptied when a read starts and iterated
+when it ends, so concurrent reads fail ("Set changed size during
+iteration", or another file's lanelet ids: "'NoneType' object has no
+attribute 'right_vertices'") or give a scenario another file's speed-limit
+signs.  Every read, and the first import, holds one module-level lock
+(``_COMMONROAD_LOCK``); the warnings filters and the ``commonroad`` logger
+it quiets are process-wide too, so those are changed under it only.
 """
 
 from __future__ import annotations
 
 import itertools
+import logging
 import math
+import numbers
+import os
+import stat
+import threading
 import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
+from xml.parsers import expat
 
 import numpy as np
 import numpy.typing as npt
 
-from escs._validation import InputError
+from escs._validation import MAX_OBSTACLES, InputError, shown
 from escs.parameters import PAPER, PAPER_VEHICLE
-from escs.planning.planner import Obstacle, Plan, PlanScenario, steering_grid
+from escs.planning.planner import (
+    MAX_KNOTS,
+    WORLD,
+    Obstacle,
+    Plan,
+    PlanScenario,
+    steering_grid,
+)
 
 __all__ = [
+    "MAX_BOUND_POINTS",
     "MAX_COMMONROAD_BYTES",
+    "MAX_COORDINATE",
+    "MAX_LANELETS",
+    "MAX_LANELET_POINTS",
+    "MAX_ORIENTATION",
+    "MAX_PLANNING_PROBLEMS",
+    "MAX_TIME_STEP",
+    "MAX_TIME_STEP_SIZE",
     "OBSTACLE_TYPES",
     "RoadScenario",
     "checker_first_steps",
@@ -71,21 +120,44 @@ OBSTACLE_TYPES: dict[str, str] = {
 """CommonRoad obstacle types (their values) and the classes they map to.
 
 A type missing here maps to ``"unknown"``: the worst case of a rigid body and
-a person (docs/roads.md).
+a person (docs/roads.md).  So does a phantom obstacle, which has no type.
 """
 
-MAX_COMMONROAD_BYTES = 64 << 20
-"""Largest CommonRoad file read [bytes]."""
+MAX_COMMONROAD_BYTES = 8 << 20
+"""Largest CommonRoad file read [bytes]: 8 MiB."""
+MAX_LANELETS = 5_000
+"""Most lanelets of one CommonRoad file."""
+MAX_BOUND_POINTS = 100_000
+"""Most points of one lanelet bound (left or right)."""
+MAX_LANELET_POINTS = 250_000
+"""Most points of all lanelet bounds of one CommonRoad file together."""
+MAX_PLANNING_PROBLEMS = 1_000
+"""Most planning problems of one CommonRoad file."""
+MAX_COORDINATE = 1e7
+"""Largest magnitude of a coordinate or size in a CommonRoad file [m] (UTM fits)."""
+MAX_ORIENTATION = 500.0
+"""Largest magnitude of an orientation in a CommonRoad file [rad].
+
+The difference of two (an obstacle's heading in the vehicle's frame) stays
+within the planner's 1000 rad.
+"""
+MAX_TIME_STEP = 10_000_000
+"""Largest time step in a CommonRoad file (11.6 days at 0.1 s)."""
+MAX_TIME_STEP_SIZE = 10.0
+"""Longest ``timeStepSize`` of a CommonRoad file [s]."""
 
 _CIRCLE_SIDES = 16
 _SEAM = 0.05  # half the widest gap between lanelets closed [m]
 _REACH_MARGIN = 10.0  # road boundary kept this far beyond what the vehicle can reach [m]
 
+_COMMONROAD_LOCK = threading.RLock()
+"""Held by every read of commonroad-io's (see the module's docstring)."""
+
 
 def _commonroad() -> Any:
     """Import commonroad-io quietly, or say which extra to install."""
     try:
-        with warnings.catch_warnings():
+        with _COMMONROAD_LOCK, warnings.catch_warnings():
             warnings.filterwarnings(
                 "ignore", "Call to deprecated create function", DeprecationWarning
             )
@@ -96,6 +168,310 @@ def _commonroad() -> Any:
             "(pip install 'ethical-steering[commonroad]')."
         ) from None
     return reader
+
+
+def _read_bytes(file: Path, given: str | Path, name: str) -> bytes:
+    """The file's bytes, read once from a bounded regular file.
+
+    Opened without blocking and checked on the open file, so that a pipe or
+    device put in its place is refused rather than waited on; read once, so
+    that what is checked is what commonroad-io reads.
+    """
+    try:
+        descriptor = os.open(file, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    except FileNotFoundError:
+        raise InputError(f"Invalid scenario {str(given)!r}: no such file.") from None
+    except OSError as error:
+        raise InputError(
+            f"Invalid scenario {name}: cannot be read ({error.strerror or error})."
+        ) from None
+    status = os.fstat(descriptor)
+    if not stat.S_ISREG(status.st_mode):
+        os.close(descriptor)
+        what = "a directory" if stat.S_ISDIR(status.st_mode) else "not a regular file"
+        raise InputError(f"Invalid scenario {name}: {what}; must be a regular file.")
+    with os.fdopen(descriptor, "rb") as handle:
+        try:
+            data = handle.read(MAX_COMMONROAD_BYTES + 1)
+        except OSError as error:
+            raise InputError(
+                f"Invalid scenario {name}: cannot be read ({error.strerror or error})."
+            ) from None
+    if len(data) > MAX_COMMONROAD_BYTES:
+        size = max(status.st_size, len(data))
+        raise InputError(
+            f"Invalid scenario {name}: {size:,} bytes; must be <= {MAX_COMMONROAD_BYTES:,} "
+            "(the documented limit)."
+        )
+    return data
+
+
+_OBSTACLE_TAGS = frozenset(
+    {"obstacle", "staticObstacle", "dynamicObstacle", "environmentObstacle", "phantomObstacle"}
+)
+_COUNTED = {
+    "obstacle": "obstacles (static, dynamic, environment and phantom together)",
+    "lanelet": "lanelets",
+    "planningProblem": "planning problems",
+}
+_SERIES = {"trajectory": "state", "occupancySet": "occupancy"}
+_BOUNDS = frozenset({"leftBound", "rightBound"})
+_COORDINATES = frozenset({"x", "y", "z", "length", "width", "radius"})
+_VALUES = frozenset({"exact", "intervalStart", "intervalEnd"})
+_NUMBERS = _COORDINATES | _VALUES | {"orientation"}
+_XINCLUDE = "http://www.w3.org/2001/XInclude"
+
+
+class _Survey:
+    """Checks of a CommonRoad document before commonroad-io reads it.
+
+    Fed by expat's callbacks; counts what sizes commonroad-io's work and
+    checks every number it turns into geometry or time, and raises
+    :class:`~escs._validation.InputError` at the first breach, naming the
+    top-level element (its tag and id), the file, and the place within the
+    element as a path (``trajectory/state[3]/position/point/x``).
+
+    Parameters
+    ----------
+    name : str
+        The file's name, for messages.
+    """
+
+    def __init__(self, name: str) -> None:
+        self.name = name
+        self.tags: list[str] = []  # the open elements, outermost first
+        self.owner = "scenario"  # the top-level element being read: "lanelet 42"
+        self.counts = dict.fromkeys(_COUNTED, 0)
+        self.counted = False  # whether the open element below the top level counts its items
+        self.items = 0  # states of this trajectory, occupancies of this set, points of this bound
+        self.points = 0  # points of every lanelet bound so far
+        self.text: list[str] | None = None  # the text of the open number element
+        self.version: str | None = None  # commonRoadVersion
+
+    def feed(self, data: bytes) -> None:
+        """Parse the whole document.
+
+        Raises
+        ------
+        InputError
+            At the first breach, or if the document is not well-formed XML.
+        """
+        parser = expat.ParserCreate(namespace_separator=" ")
+        parser.buffer_text = True
+        parser.buffer_size = 1 << 16
+        parser.SetParamEntityParsing(expat.XML_PARAM_ENTITY_PARSING_NEVER)
+        parser.StartDoctypeDeclHandler = self.doctype
+        parser.EntityDeclHandler = self.entity
+        parser.ExternalEntityRefHandler = self.external
+        parser.StartNamespaceDeclHandler = self.namespace
+        parser.StartElementHandler = self.start
+        parser.EndElementHandler = self.end
+        parser.CharacterDataHandler = self.characters
+        try:
+            parser.Parse(data, True)
+        except expat.ExpatError as error:
+            raise InputError(
+                f"Invalid scenario {self.name}: not a CommonRoad scenario (not well-formed XML: "
+                f"{expat.ErrorString(error.code)}, line {error.lineno}, column {error.offset})."
+            ) from None
+
+    def doctype(self, *_: Any) -> None:
+        raise InputError(
+            f"Invalid scenario {self.name}: it has a document type declaration (<!DOCTYPE>); "
+            "CommonRoad files have none, and DTDs and entities are refused."
+        )
+
+    def entity(self, *_: Any) -> None:
+        raise InputError(
+            f"Invalid scenario {self.name}: it declares or references an external entity; "
+            "entities are refused."
+        )
+
+    def external(self, *_: Any) -> int:
+        self.entity()
+        return 0  # pragma: no cover - entity() raises
+
+    def namespace(self, _prefix: str | None, uri: str) -> None:
+        if uri == _XINCLUDE:
+            raise InputError(
+                f"Invalid scenario {self.name}: it declares XInclude's namespace; XInclude is "
+                "refused."
+            )
+
+    def characters(self, data: str) -> None:
+        if self.text is not None:
+            self.text.append(data)
+
+    def start(self, tag: str, attributes: dict[str, str]) -> None:
+        tags = self.tags
+        if self.text is not None:  # the text before a number element's first child
+            self.number(tags[-1], tags[-2], "".join(self.text))
+            self.text = None
+        depth = len(tags)
+        if depth == 3:
+            if self.counted:
+                self.items += 1
+                if tags[1] == "lanelet":
+                    self.points += 1
+        elif depth == 2:
+            self.items = 0
+            self.counted = tag in _SERIES or (tag in _BOUNDS and tags[1] == "lanelet")
+        elif depth == 1:
+            self.top(tag, attributes)
+        elif depth == 0:
+            self.root(tag, attributes)
+        tags.append(tag)
+        if tag in _NUMBERS:
+            self.text = []
+
+    def end(self, tag: str) -> None:
+        tags = self.tags
+        if self.text is not None:
+            self.number(tag, tags[-2] if len(tags) > 1 else "", "".join(self.text))
+            self.text = None
+        if len(tags) == 3:
+            if self.counted:
+                self.series(tag)
+            self.counted = False
+        tags.pop()
+
+    def place(self) -> str:
+        """Where the open element lies: ``leftBound/point[3]/x``."""
+        labels = self.tags[2:]
+        if self.counted and len(labels) > 1:
+            labels[1] = f"{labels[1]}[{self.items}]"
+        return "/".join(labels) or self.tags[-1]
+
+    def root(self, tag: str, attributes: dict[str, str]) -> None:
+        if tag != "commonRoad":
+            raise InputError(
+                f"Invalid scenario {self.name}: not a CommonRoad scenario (its root element is "
+                f"{shown(tag.split(' ')[-1], 40)}, not 'commonRoad')."
+            )
+        self.version = attributes.get("commonRoadVersion")
+        text = attributes.get("timeStepSize")
+        try:
+            dt = float(text) if text is not None else math.nan
+        except ValueError:
+            dt = math.nan
+        if not (math.isfinite(dt) and 0.0 < dt <= MAX_TIME_STEP_SIZE):
+            raise InputError(
+                f"Invalid timeStepSize {shown(text)} in {self.name}: must be finite and within "
+                f"(0, {MAX_TIME_STEP_SIZE:g}] [s]."
+            )
+
+    def top(self, tag: str, attributes: dict[str, str]) -> None:
+        ident = attributes.get("id")
+        if ident is None:
+            self.owner = tag
+        elif ident.isdigit() and len(ident) <= 20:
+            self.owner = f"{tag} {ident}"
+        else:
+            self.owner = f"{tag} {shown(ident, 40)}"
+        group = "obstacle" if tag in _OBSTACLE_TAGS else tag
+        if group in self.counts:
+            self.counts[group] += 1
+            limit = {
+                "obstacle": MAX_OBSTACLES,
+                "lanelet": MAX_LANELETS,
+                "planningProblem": MAX_PLANNING_PROBLEMS,
+            }[group]
+            what = _COUNTED[group]
+            if self.counts[group] > limit:
+                raise InputError(
+                    f"Invalid {self.owner} in {self.name}: number {self.counts[group]:,} of the "
+                    f"file's {what}; must be <= {limit:,} (the documented limit)."
+                )
+
+    def series(self, tag: str) -> None:
+        """Check the counts of a trajectory, set or bound that ends."""
+        if tag in _SERIES and self.items > MAX_KNOTS:
+            raise InputError(
+                f"Invalid {self.owner} in {self.name}: its {tag} has {self.items:,} "
+                f"{_SERIES[tag]}s; must be <= {MAX_KNOTS:,} (the documented limit)."
+            )
+        if tag in _BOUNDS:
+            if self.items > MAX_BOUND_POINTS:
+                raise InputError(
+                    f"Invalid {self.owner} in {self.name}: its {tag} has {self.items:,} points; "
+                    f"must be <= {MAX_BOUND_POINTS:,} (the documented limit)."
+                )
+            if self.points > MAX_LANELET_POINTS:
+                raise InputError(
+                    f"Invalid {self.owner} in {self.name}: its {tag} brings the points of the "
+                    f"file's lanelet bounds to {self.points:,}; must be <= "
+                    f"{MAX_LANELET_POINTS:,} in all (the documented limit)."
+                )
+
+    def number(self, tag: str, parent: str, text: str) -> None:
+        """Check the number an element holds, if it is geometry or time."""
+        if tag in _VALUES:
+            if parent == "time":
+                self.time_step(tag, text)
+                return
+            if parent != "orientation":
+                return  # a velocity, an acceleration...: the ESCS checks those it uses
+        angle = tag == "orientation" or parent == "orientation"
+        bound = MAX_ORIENTATION if angle else MAX_COORDINATE
+        try:
+            number = float(text)  # as commonroad-io reads it
+        except ValueError:
+            if not text.strip():
+                return  # an element of elements, or empty: commonroad-io says what it misses
+            number = math.nan
+        if -bound <= number <= bound:
+            return
+        unit = "rad" if angle else "m"
+        value = shown(text.strip())
+        rule = (
+            f"must be finite and within [{-bound:,.0f}, {bound:,.0f}] [{unit}] (the "
+            "documented bound)"
+            if not math.isnan(number) or text.strip().lower().lstrip("+-") == "nan"
+            else f"must be a number [{unit}]"
+        )
+        raise InputError(f"Invalid {self.owner} in {self.name}: {self.place()} {value}; {rule}.")
+
+    def time_step(self, tag: str, text: str) -> None:
+        value = text.strip()
+        try:
+            step = int(value) if len(value) <= 20 else -1
+        except ValueError:
+            step = -1
+        if not 0 <= step <= MAX_TIME_STEP:
+            raise InputError(
+                f"Invalid {self.owner} in {self.name}: {self.place()} {shown(value)}; must be a "
+                f"whole time step in 0..{MAX_TIME_STEP:,} (the documented bound)."
+            )
+        if tag != "exact" and self.tags[1] in _OBSTACLE_TAGS and self.tags[2] != "occupancySet":
+            raise InputError(
+                f"Invalid {self.owner} in {self.name}: {self.place()} is an interval; an "
+                "obstacle's states need whole time steps (its occupancies may span intervals)."
+            )
+
+
+def _read(reader: Any, data: bytes, name: str) -> tuple[Any, Any]:
+    """The scenario and planning problems of the surveyed bytes."""
+    from commonroad.common.util import FileFormat
+
+    quiet = logging.getLogger("commonroad")
+    try:
+        with _COMMONROAD_LOCK, warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # e.g. scenario ids that do not parse
+            level = quiet.level
+            quiet.setLevel(logging.ERROR)  # e.g. "Unknown country: Default traffic sign IDs"
+            try:
+                scenario, problems = reader.CommonRoadFileReader(
+                    data, file_format=FileFormat.XML
+                ).open()
+            finally:
+                quiet.setLevel(level)
+    except Exception as error:
+        text = str(error)
+        reason = text.splitlines()[0][:200] if text.strip() else type(error).__name__
+        raise InputError(
+            f"Invalid scenario {name}: not a CommonRoad scenario ({reason})."
+        ) from None
+    return scenario, problems
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -170,29 +546,54 @@ def _vertices(shape: Any) -> FloatArray:
 
 
 def _kind(obstacle: Any) -> str:
-    return OBSTACLE_TYPES.get(obstacle.obstacle_type.value, "unknown")
+    kind = getattr(obstacle, "obstacle_type", None)  # a phantom obstacle has none
+    return OBSTACLE_TYPES.get(kind.value, "unknown") if kind is not None else "unknown"
+
+
+def _role(obstacle: Any) -> str:
+    """``static``, ``dynamic``, ``environment`` or ``phantom``."""
+    return str(obstacle.obstacle_role.value).lower()
+
+
+def _span(time_step: Any) -> tuple[int, int]:
+    """First and last step of a time step or an interval of them."""
+    if hasattr(time_step, "start"):
+        return int(time_step.start), int(time_step.end)
+    return int(time_step), int(time_step)
 
 
 def _recorded(obstacle: Any) -> tuple[int, int]:
-    """First and last time step of an obstacle's recording."""
-    first = int(obstacle.initial_state.time_step)
+    """First and last time step of an obstacle's recording.
+
+    An environment obstacle stands from step 0; a phantom one is recorded by
+    its occupancies only.
+    """
+    initial = getattr(obstacle, "initial_state", None)
     prediction = getattr(obstacle, "prediction", None)
-    last = first
+    spans = [_span(initial.time_step)] if initial is not None else []
     if prediction is not None:
-        last = int(prediction.final_time_step)
-    return first, last
+        trajectory = getattr(prediction, "trajectory", None)
+        if trajectory is not None:
+            spans.append(_span(trajectory.final_state.time_step))
+        else:
+            spans.extend(_span(o.time_step) for o in prediction.occupancy_set)
+    if not spans:
+        return 0, 0
+    return spans[0][0], max(last for _, last in spans)
 
 
 def _gone(obstacle: Any, start: int) -> bool:
     """Whether a recorded obstacle has left before the start step.
 
-    One with no prediction stands for ever if static, and is recorded at its
-    first step only if dynamic.
+    One with no prediction stands for ever if static (or environment), is
+    recorded at its first step only if dynamic, and is nothing if phantom.
     """
-    first, last = _recorded(obstacle)
+    role = _role(obstacle)
     if getattr(obstacle, "prediction", None) is None:
-        return obstacle.obstacle_role.value != "static" and first < start
-    return last < start
+        if role == "phantom":
+            return True
+        return role not in ("static", "environment") and _recorded(obstacle)[0] < start
+    return _recorded(obstacle)[1] < start
 
 
 def _states(obstacle: Any) -> list[Any]:
@@ -204,26 +605,63 @@ def _states(obstacle: Any) -> list[Any]:
     return states
 
 
+def _state_at(obstacle: Any, step: int) -> Any:
+    """The recorded state at a time step, or None."""
+    if _span(obstacle.initial_state.time_step)[0] == step:
+        return obstacle.initial_state
+    trajectory = getattr(getattr(obstacle, "prediction", None), "trajectory", None)
+    if trajectory is None:
+        return None
+    return next((s for s in trajectory.state_list if _span(s.time_step)[0] == step), None)
+
+
 def _exact(state: Any) -> bool:
     position = getattr(state, "position", None)
     orientation = getattr(state, "orientation", None)
     return isinstance(position, np.ndarray) and isinstance(orientation, int | float)
 
 
+def _near(points: FloatArray, steps: Any) -> FloatArray:
+    """Points in the vehicle's frame, checked to lie in its world.
+
+    ``steps`` is the time step of the points, or of each (a sequence).
+    """
+    far = ~(np.abs(points) <= WORLD)
+    if np.any(far):
+        index = np.unravel_index(int(np.argmax(far)), far.shape)
+        step = steps if isinstance(steps, int) else steps[int(index[0])]
+        raise InputError(  # load_commonroad names the obstacle and the file
+            f"at step {step} it lies {float(np.abs(points[index])):,.0f} m from the vehicle's "
+            f"start along an axis of the vehicle's frame; must be <= {WORLD:,.0f} (the "
+            "planner's world)."
+        )
+    return points
+
+
 def _obstacle(
     obstacle: Any, origin: tuple[float, float, float], length: float, start: int, dt: float
 ) -> Obstacle | None:
-    """One CommonRoad obstacle in the vehicle's frame."""
-    first, last = _recorded(obstacle)
+    """One CommonRoad obstacle in the vehicle's frame.
+
+    None for one whose occupancy is taken step by step (:func:`_occupancies`).
+    """
+    role = _role(obstacle)
     kind = _kind(obstacle)
     label = int(obstacle.obstacle_id)
     people = 1 if kind == "pedestrians" else None
-    standing = getattr(obstacle, "prediction", None) is None and first <= start
-    if obstacle.obstacle_role.value == "static" or standing:
-        occupancy = obstacle.occupancy_at_time(first)
-        shape = occupancy.shape
+    if role == "phantom":
+        return None
+    if role == "environment":
+        shape, first, last = obstacle.obstacle_shape, 0, 0  # in the scenario's frame
+    else:
+        first, last = _recorded(obstacle)
+        standing = getattr(obstacle, "prediction", None) is None and first <= start
+        shape = obstacle.occupancy_at_time(first).shape if role == "static" or standing else None
+    if shape is not None:
         if type(shape).__name__ == "Rectangle":  # its heading tells the impact areas apart
-            centre = _to_frame(np.asarray(shape.center, dtype=np.float64), origin, length)
+            centre = _near(
+                _to_frame(np.asarray(shape.center, dtype=np.float64), origin, length), first
+            )
             return Obstacle(
                 kind=kind,  # type: ignore[arg-type]
                 centre=(float(centre[0]), float(centre[1])),
@@ -233,7 +671,7 @@ def _obstacle(
                 label=label,
                 count=people,
             )
-        corners = _to_frame(_vertices(shape), origin, length)
+        corners = _near(_to_frame(_vertices(shape), origin, length), first)
         return Obstacle(
             kind=kind,  # type: ignore[arg-type]
             outline=tuple(map(tuple, corners)),
@@ -246,17 +684,20 @@ def _obstacle(
     states = [s for s in _states(obstacle) if int(s.time_step) >= start]
     followed = getattr(obstacle.prediction, "trajectory", None) is not None
     if followed and type(shape).__name__ == "Rectangle" and all(_exact(s) for s in states):
-        poses = []
-        for state in states:
-            centre = _to_frame(np.asarray(state.position, dtype=np.float64), origin, length)
-            poses.append(
-                (
-                    (int(state.time_step) - start) * dt,
-                    float(centre[0]),
-                    float(centre[1]),
-                    float(state.orientation) - origin[2],
-                )
+        # One pass over the states: the centres moved into the frame together.
+        centres = _to_frame(
+            np.array([s.position[:2] for s in states], dtype=np.float64), origin, length
+        )
+        _near(centres, [int(s.time_step) for s in states])
+        poses = [
+            (
+                (int(state.time_step) - start) * dt,
+                float(centre[0]),
+                float(centre[1]),
+                float(state.orientation) - origin[2],
             )
+            for state, centre in zip(states, centres, strict=True)
+        ]
         if len(poses) == 1:
             poses.append((poses[0][0] + dt, *poses[0][1:]))  # there for one step
         return Obstacle(
@@ -270,39 +711,96 @@ def _obstacle(
     return None  # uncertain or not a rectangle: see _occupancies
 
 
+def _occupied(obstacle: Any, start: int, room: int) -> list[tuple[int, int, Any]]:
+    """Each occupancy of an obstacle: first and last step, shape.
+
+    One pass over the prediction's time steps, keeping at each step the
+    occupancy ``occupancy_at_time`` finds there: the initial state's at its
+    step, else the first; none before the initial state, nor after a
+    trajectory's last state.  An occupancy over an interval of steps is kept
+    whole.  Only then are the shapes taken (commonroad-io computes a
+    trajectory's occupancies from its states, one each, in order).
+
+    Raises
+    ------
+    InputError
+        If more than ``room`` occupancies are left (each becomes an obstacle
+        of the plan).
+    """
+    prediction = getattr(obstacle, "prediction", None)
+    trajectory = getattr(prediction, "trajectory", None)
+    first: int | None = None
+    last: int | None = None
+    exact: dict[int, int | None] = {}  # step -> index of its occupancy; None: the initial state's
+    spans: list[tuple[int, int, int | None]] = []
+    if getattr(obstacle, "initial_state", None) is not None:
+        first, last = _recorded(obstacle)
+        exact[first] = None
+    if trajectory is not None:
+        times = [_span(state.time_step) for state in trajectory.state_list]
+    else:
+        times = [_span(o.time_step) for o in prediction.occupancy_set] if prediction else []
+    for index, (low, high) in enumerate(times):
+        if first is not None and high < first:
+            continue
+        if trajectory is not None and last is not None and low > last:
+            continue
+        if low == high:
+            exact.setdefault(low, index)
+        else:
+            spans.append((low if first is None else max(low, first), high, index))
+    spans.extend((step, step, index) for step, index in exact.items())
+    spans = sorted((span for span in spans if span[1] >= start), key=lambda span: span[:2])
+    if len(spans) > room:
+        raise InputError(  # load_commonroad names the obstacle and the file
+            f"its {len(spans):,} occupancies from step {start}, each an obstacle of the plan (it "
+            "is not a rectangle following exact states), bring the plan to "
+            f"{MAX_OBSTACLES - room + len(spans):,} obstacles; must be <= {MAX_OBSTACLES:,} (the "
+            "documented limit)."
+        )
+    occupancies = prediction.occupancy_set if prediction is not None and times else []
+    return [
+        (
+            low,
+            high,
+            obstacle.occupancy_at_time(low).shape if index is None else occupancies[index].shape,
+        )
+        for low, high, index in spans
+    ]
+
+
 def _occupancies(
-    obstacle: Any, origin: tuple[float, float, float], length: float, start: int, dt: float
+    obstacle: Any,
+    spans: list[tuple[int, int, Any]],
+    origin: tuple[float, float, float],
+    length: float,
+    start: int,
+    dt: float,
 ) -> list[Obstacle]:
     """An obstacle by its occupancy at each step.
 
     For uncertain positions, set-based predictions and shapes other than a
-    rectangle: the convex hull of the occupancy of step ``k`` stands from
-    ``k`` to ``k + 1``; it encloses every place the file allows at step ``k``.
+    rectangle: the convex hull of the occupancy of step ``k`` (from
+    :func:`_occupied`) stands from ``k`` to ``k + 1``, that of an interval of
+    steps ``[a, b]`` from ``a`` to ``b + 1``; it encloses every place the file
+    allows at those steps.
     """
-    first, last = _recorded(obstacle)
-    prediction = getattr(obstacle, "prediction", None)
-    if prediction is not None and hasattr(prediction, "occupancy_set"):
-        steps = sorted({first, *(int(o.time_step) for o in prediction.occupancy_set)})
-    else:
-        steps = list(range(first, last + 1))
     kind = _kind(obstacle)
+    label = int(obstacle.obstacle_id)
     people = 1 if kind == "pedestrians" else None
     parts = []
-    for step in steps:
-        if step < start:
-            continue
-        occupancy = obstacle.occupancy_at_time(step)
-        if occupancy is None:
-            continue
-        corners = _to_frame(_vertices(occupancy.shape), origin, length)
+    for low, high, shape in spans:
+        step = max(low, start)
+        corners = _near(_to_frame(_vertices(shape), origin, length), step)
         centre = corners.mean(axis=0)
-        t = (step - start) * dt
+        t0 = (step - start) * dt
+        t1 = t0 + dt if high == step else (high + 1 - start) * dt
         parts.append(
             Obstacle(
                 kind=kind,  # type: ignore[arg-type]
                 outline=tuple(map(tuple, corners - centre)),
-                trajectory=((t, *centre.tolist(), 0.0), (t + dt, *centre.tolist(), 0.0)),
-                label=int(obstacle.obstacle_id),
+                trajectory=((t0, *centre.tolist(), 0.0), (t1, *centre.tolist(), 0.0)),
+                label=label,
                 count=people,
             )
         )
@@ -335,12 +833,77 @@ def _boundary(
                 if np.hypot(*(a + t * d - [cx, cy])) > reach:
                     continue
                 ends = _to_frame(np.array([a, b]), origin, length)
+                if not np.all(np.abs(ends) <= WORLD):
+                    # A long straight edge: cut to three reaches of the start, which keeps
+                    # its point nearest to any place within reach (and so every contact).
+                    ends = _to_frame(_clip(a, b, np.array([cx, cy]), 3 * reach), origin, length)
                 if np.allclose(ends[0], ends[1]):
                     continue
                 segments.append(
                     Obstacle(kind="road_boundary", outline=(tuple(ends[0]), tuple(ends[1])))
                 )
     return segments
+
+
+def _clip(a: FloatArray, b: FloatArray, centre: FloatArray, radius: float) -> FloatArray:
+    """The part of segment ``a``-``b`` within a disc it crosses."""
+    d, f = b - a, a - centre
+    dd = max(float(np.dot(d, d)), 1e-300)
+    half = float(np.dot(f, d)) / dd
+    root = math.sqrt(max(half * half - (float(np.dot(f, f)) - radius * radius) / dd, 0.0))
+    t0, t1 = max(-half - root, 0.0), min(-half + root, 1.0)
+    return np.array([a + t0 * d, a + t1 * d])
+
+
+def _whole(field: str, value: Any, name: str, rule: str, maximum: int | None = None) -> int | None:
+    """A request's id or step: None, or a whole number in range.
+
+    Raises
+    ------
+    InputError
+        If ``value`` is not a whole number (a fraction, a non-finite float,
+        text) or out of range; the message names the field, the value and
+        ``rule``.
+    """
+    if value is None:
+        return None
+    number: int | None = None
+    if isinstance(value, bool):
+        number = None
+    elif isinstance(value, numbers.Integral):
+        number = int(value)
+    elif isinstance(value, numbers.Real):
+        real = float(value)
+        number = int(real) if math.isfinite(real) and real.is_integer() else None
+    if number is None or number < 0 or (maximum is not None and number > maximum):
+        raise InputError(f"Invalid {field} {shown(value)} in {name}: must be {rule}.")
+    return number
+
+
+def _first_touching(parts: list[Obstacle], draft: PlanScenario) -> Obstacle | None:
+    """The first of ``parts`` touching the vehicle at the start.
+
+    ``draft`` (valid, one candidate, no obstacle) refuses a part only for
+    touching; a whole prefix is tried at a time, halved until one remains.
+    """
+    if not parts or not _touches_at_start(parts, draft):
+        return None
+    low, high = 0, len(parts)  # parts[:high] touches, parts[:low] does not
+    while high - low > 1:
+        middle = (low + high) // 2
+        if _touches_at_start(parts[:middle], draft):
+            high = middle
+        else:
+            low = middle
+    return parts[high - 1]
+
+
+def _touches_at_start(parts: list[Obstacle], draft: PlanScenario) -> bool:
+    try:
+        replace(draft, obstacles=tuple(parts))
+    except InputError:
+        return True
+    return False
 
 
 def load_commonroad(
@@ -353,10 +916,14 @@ def load_commonroad(
 ) -> RoadScenario:
     """Read a CommonRoad scenario and put the ESCS into it.
 
+    The file is checked before commonroad-io reads it (the limits and bounds
+    of the module's docstring); reads are serialised, so threads may call
+    this at once.
+
     Parameters
     ----------
     path : str or pathlib.Path
-        The CommonRoad XML file.
+        The CommonRoad XML file (any suffix).
     planning_problem : int, optional
         Id of the planning problem whose initial state starts the vehicle;
         the first by default.
@@ -379,32 +946,31 @@ def load_commonroad(
     Raises
     ------
     ValueError
-        If the file is not a CommonRoad scenario, the planning problem or the
-        obstacle does not exist, the step is outside its recording, or the
-        vehicle does not move; the message names the file, the element and
-        the rule.
+        If the file is not a CommonRoad scenario or breaks a limit, the
+        planning problem or the obstacle does not exist, ``at`` is not a whole
+        step of its recording, an obstacle cannot be planned with (it names
+        the obstacle), or the vehicle does not move; the one-line message
+        names the file, the element and the rule.
     """
     reader = _commonroad()
     file = Path(path)
     name = file.name
-    if not file.is_file():
-        raise InputError(f"Invalid scenario {str(path)!r}: no such file.")
-    byte_count = file.stat().st_size
-    if byte_count > MAX_COMMONROAD_BYTES:
+    planning_problem = _whole(
+        "planning problem", planning_problem, name, "a whole number >= 0 (a planning problem id)"
+    )
+    ego = _whole("ego", ego, name, "a whole number >= 0 (a dynamic obstacle id)")
+    at = _whole("at", at, name, f"a whole time step in 0..{MAX_TIME_STEP:,}", MAX_TIME_STEP)
+    data = _read_bytes(file, path, name)
+    survey = _Survey(name)
+    survey.feed(data)
+    from commonroad import SUPPORTED_COMMONROAD_VERSIONS
+
+    if survey.version not in SUPPORTED_COMMONROAD_VERSIONS:
         raise InputError(
-            f"Invalid scenario {name}: {byte_count:,} bytes; must be <= {MAX_COMMONROAD_BYTES:,} "
-            "(the documented limit)."
+            f"Invalid commonRoadVersion {shown(survey.version)} in {name}: must be one of "
+            f"{', '.join(sorted(SUPPORTED_COMMONROAD_VERSIONS))} (those commonroad-io reads)."
         )
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # e.g. scenario ids that do not parse
-            commonroad, problems = reader.CommonRoadFileReader(str(file)).open()
-    except Exception as error:
-        text = str(error).replace(str(file), name)
-        reason = text.splitlines()[0][:200] if text else type(error).__name__
-        raise InputError(
-            f"Invalid scenario {name}: not a CommonRoad scenario ({reason})."
-        ) from None
+    commonroad, problems = _read(reader, data, name)
     dt = float(commonroad.dt)
     problem_ids = sorted(problems.planning_problem_dict) if problems is not None else []
     options = dict(options or {})
@@ -419,14 +985,15 @@ def load_commonroad(
                 f"Invalid planning problem {planning_problem} with ego {ego} in {name}: give "
                 "one of them."
             )
-        ids = sorted(int(o.obstacle_id) for o in commonroad.dynamic_obstacles)
-        if ego not in ids:
+        dynamic = {int(o.obstacle_id): o for o in commonroad.dynamic_obstacles}
+        if ego not in dynamic:
+            ids = sorted(dynamic)
             shown_ids = ", ".join(map(str, ids[:12])) + (" ..." if len(ids) > 12 else "")
             raise InputError(
-                f"Invalid ego {ego} in {name}: no dynamic obstacle has that id "
+                f"Invalid ego {shown(ego)} in {name}: no dynamic obstacle has that id "
                 f"(dynamic obstacles: {shown_ids or 'none'})."
             )
-        recorded = commonroad.obstacle_by_id(ego)
+        recorded = dynamic[ego]
         first, last = _recorded(recorded)
         step = first if at is None else at
         if not first <= step <= last:
@@ -434,7 +1001,13 @@ def load_commonroad(
                 f"Invalid at {step} in {name}: obstacle {ego} is recorded from step {first} to "
                 f"{last}."
             )
-        state = recorded.state_at_time(step)
+        state = _state_at(recorded, step)
+        if state is None:
+            raise InputError(
+                f"Invalid at {step} in {name}: obstacle {ego} has no state at that step (its "
+                "prediction is a set of occupancies, or its trajectory skips the step); the "
+                "ESCS needs a point and a heading."
+            )
         if not _exact(state):
             raise InputError(
                 f"Invalid ego {ego} in {name}: its position at step {step} is uncertain; the "
@@ -443,7 +1016,13 @@ def load_commonroad(
         shape = recorded.obstacle_shape
         if type(shape).__name__ == "Rectangle" and not size:
             length = max(float(shape.length), vehicle.wheelbase + vehicle.front_overhang)
-            vehicle = replace(vehicle, length=length, width=float(shape.width))
+            try:
+                vehicle = replace(vehicle, length=length, width=float(shape.width))
+            except InputError as error:
+                raise InputError(
+                    f"Invalid ego {ego} in {name}: its rectangle cannot be the vehicle's "
+                    f"({str(error).removeprefix('Invalid ')})"
+                ) from None
         start_state = state
         chosen_problem = problem_ids[0] if problem_ids else None
     else:
@@ -456,9 +1035,10 @@ def load_commonroad(
             )
         chosen_problem = problem_ids[0] if planning_problem is None else planning_problem
         if chosen_problem not in problem_ids:
+            shown_ids = ", ".join(map(str, problem_ids[:12]))
             raise InputError(
-                f"Invalid planning problem {chosen_problem} in {name}: the file has "
-                f"{', '.join(map(str, problem_ids))}."
+                f"Invalid planning problem {shown(chosen_problem)} in {name}: the file has "
+                f"{shown_ids}{' ...' if len(problem_ids) > 12 else ''}."
             )
         start_state = problems.planning_problem_dict[chosen_problem].initial_state
         step = int(start_state.time_step) if not hasattr(start_state.time_step, "start") else 0
@@ -467,7 +1047,13 @@ def load_commonroad(
                 f"Invalid planning problem {chosen_problem} in {name}: its initial position is "
                 "uncertain; the ESCS needs a point and a heading."
             )
-    speed = float(getattr(start_state, "velocity", 0.0) or 0.0)
+    velocity: Any = getattr(start_state, "velocity", None)
+    if hasattr(velocity, "start"):
+        raise InputError(
+            f"Invalid velocity [{velocity.start:g}, {velocity.end:g}] of the vehicle at step "
+            f"{step} in {name}: an interval; the ESCS needs one speed [m/s]."
+        )
+    speed = float(velocity or 0.0)
     if not 0.0 < speed <= PAPER.longitudinal.max_speed:
         raise InputError(
             f"Invalid velocity {speed!r} of the vehicle at step {step} in {name}: must be > 0 "
@@ -478,19 +1064,25 @@ def load_commonroad(
         float(start_state.position[1]),
         float(start_state.orientation),
     )
-    obstacles = []
+    obstacles: list[Obstacle] = []
     ends: list[int] = []
     for recorded in commonroad.obstacles:
-        if ego is not None and int(recorded.obstacle_id) == ego:
+        label = int(recorded.obstacle_id)
+        if ego is not None and label == ego:
             continue
         if _gone(recorded, step):
             continue
-        item = _obstacle(recorded, origin, vehicle.length, step, dt)
-        parts = (
-            [item]
-            if item is not None
-            else _occupancies(recorded, origin, vehicle.length, step, dt)
-        )
+        try:
+            item = _obstacle(recorded, origin, vehicle.length, step, dt)
+            if item is not None:
+                parts = [item]
+            else:
+                spans = _occupied(recorded, step, MAX_OBSTACLES - len(obstacles))
+                parts = _occupancies(recorded, spans, origin, vehicle.length, step, dt)
+        except InputError as error:
+            raise InputError(
+                f"Invalid obstacle {label} in {name}: {str(error).removeprefix('Invalid ')}"
+            ) from None
         obstacles.extend(parts)
         if parts and getattr(recorded, "prediction", None) is not None:
             ends.append(_recorded(recorded)[1])
@@ -499,24 +1091,42 @@ def load_commonroad(
         for lanelet in commonroad.lanelet_network.lanelets
     )
     parameters = replace(PAPER, vehicle=vehicle)
-    draft = PlanScenario(
-        speed=speed,
-        occupants=int(options.get("occupants", 1)),
-        obstacles=(),
-        steering_angles=(0.0,),
-        road=None,
-        parameters=parameters,
-    )
-    reach = draft.stop_time * speed + vehicle.length + _REACH_MARGIN
-    boundary = _boundary(list(lanelets), origin, vehicle.length, reach) if lanelets else []
-    # A boundary segment the vehicle already touches (it starts partly off the map) is dropped.
-    boundary = [b for b in boundary if not _touches_at_start(b, draft)]
     fields: dict[str, Any] = {
         "name": f"{commonroad.scenario_id}",
         "steering_angles": steering_grid(-10.0, 10.0, 0.25),
         **options,
     }
     fields.setdefault("occupants", 1)
+    try:
+        # The vehicle alone, with one candidate: what decides touching at the start.
+        draft = PlanScenario(
+            speed=speed,
+            occupants=fields["occupants"],
+            obstacles=(),
+            steering_angles=(0.0,),
+            road=None,
+            parameters=parameters,
+            **{key: fields[key] for key in ("clearance",) if key in fields},
+        )
+    except InputError as error:
+        raise InputError(f"{error} ({name})") from None
+    reach = draft.stop_time * speed + vehicle.length + _REACH_MARGIN
+    boundary = _boundary(list(lanelets), origin, vehicle.length, reach) if lanelets else []
+    # A boundary segment the vehicle already touches (it starts partly off the map) is dropped.
+    boundary = [b for b in boundary if not _touches_at_start([b], draft)]
+    if len(obstacles) + len(boundary) > MAX_OBSTACLES:
+        raise InputError(
+            f"Invalid scenario {name}: {len(obstacles):,} obstacles and {len(boundary):,} "
+            f"road-boundary segments within reach make {len(obstacles) + len(boundary):,}; "
+            f"must be <= {MAX_OBSTACLES:,} (the documented limit)."
+        )
+    there = [o for o in obstacles if o.trajectory is None or o.trajectory[0][0] == 0.0]
+    touching = _first_touching(there, draft)
+    if touching is not None:
+        raise InputError(
+            f"Invalid ego start in {name}: obstacle {touching.label} already touches the vehicle "
+            f"at step {step}; the ESCS starts clear of every obstacle."
+        )
     try:
         scenario = PlanScenario(
             speed=speed,
@@ -526,15 +1136,7 @@ def load_commonroad(
             **fields,
         )
     except InputError as error:
-        message = str(error)
-        if "touches the vehicle at the start" in message:
-            index = int(message.split("[", 1)[1].split("]", 1)[0])
-            label = (obstacles + boundary)[index].label
-            raise InputError(
-                f"Invalid ego start in {name}: obstacle {label} already touches the vehicle at "
-                f"step {step}; the ESCS starts clear of every obstacle."
-            ) from None
-        raise InputError(f"{message} ({name})") from None
+        raise InputError(f"{error} ({name})") from None
     return RoadScenario(
         scenario=scenario,
         source=name,
@@ -547,14 +1149,6 @@ def load_commonroad(
         lanelets=lanelets,
         commonroad=commonroad,
     )
-
-
-def _touches_at_start(segment: Obstacle, draft: PlanScenario) -> bool:
-    try:
-        replace(draft, obstacles=(segment,))
-    except InputError:
-        return True
-    return False
 
 
 def trajectories(road: RoadScenario, result: Plan) -> list[dict[str, list[float]]]:

@@ -1,0 +1,555 @@
+"""CommonRoad input: limits checked before commonroad-io reads, bounds, threads, requests."""
+
+import io
+import re
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip(
+    "commonroad_dc", reason="install the 'commonroad' extra: pip install -e '.[test]'"
+)
+
+import escs.planning.commonroad as cr
+from escs import InputError
+from escs._validation import MAX_OBSTACLES
+from escs.cli import main
+from escs.planning.commonroad import load_commonroad
+
+SCENARIOS = sorted((Path(__file__).resolve().parents[1] / "examples" / "commonroad").glob("*.xml"))
+LANKER = next(p for p in SCENARIOS if "Lanker" in p.name)
+
+HEAD = (
+    '<?xml version="1.0" encoding="UTF-8"?>\n<commonRoad timeStepSize="{dt}" '
+    'commonRoadVersion="2020a" author="t" affiliation="t" source="t" '
+    'benchmarkID="ZAM_Test-1_1_T-1" date="2020-01-01"><location><geoNameId>0</geoNameId>'
+    "<gpsLatitude>0</gpsLatitude><gpsLongitude>0</gpsLongitude></location>"
+    "<scenarioTags><highway/></scenarioTags>\n"
+)
+
+
+def _lanelet(ident=100, points=2, y=-5.25, x0="-50", x1="250"):
+    def bound(tag, at):
+        xs = [x0] + [str(-50 + 300 * k / (points - 1)) for k in range(1, points - 1)] + [x1]
+        return (
+            f"<{tag}>" + "".join(f"<point><x>{x}</x><y>{at}</y></point>" for x in xs) + f"</{tag}>"
+        )
+
+    return (
+        f'<lanelet id="{ident}">{bound("leftBound", y + 10.5)}{bound("rightBound", y)}</lanelet>\n'
+    )
+
+
+def _state(step, x, y, heading="0.0", tag="state"):
+    return (
+        f"<{tag}><position><point><x>{x}</x><y>{y}</y></point></position>"
+        f"<orientation><exact>{heading}</exact></orientation><time><exact>{step}</exact></time>"
+        f"<velocity><exact>1.0</exact></velocity></{tag}>"
+    )
+
+
+RECTANGLE = "<rectangle><length>4.5</length><width>1.8</width></rectangle>"
+CIRCLE = "<circle><radius>0.3</radius></circle>"
+
+
+def _moving(ident, x, y, steps, shape=RECTANGLE, kind="car", pace=0.1):
+    trajectory = "".join(_state(k, x + pace * k, y) for k in range(1, steps + 1))
+    return (
+        f'<dynamicObstacle id="{ident}"><type>{kind}</type><shape>{shape}</shape>'
+        f"{_state(0, x, y, tag='initialState')}<trajectory>{trajectory}</trajectory>"
+        "</dynamicObstacle>\n"
+    )
+
+
+def _parked(ident, x, y, length="4.5"):
+    return (
+        f'<staticObstacle id="{ident}"><type>parkedVehicle</type><shape><rectangle><length>'
+        f"{length}</length><width>1.8</width></rectangle></shape>"
+        f"{_state(0, x, y, tag='initialState')}</staticObstacle>\n"
+    )
+
+
+def _problem(ident=1, x="0.0", y="0.0", heading="0.0", speed="20.0"):
+    return (
+        f'<planningProblem id="{ident}"><initialState><position><point><x>{x}</x><y>{y}</y>'
+        f"</point></position><orientation><exact>{heading}</exact></orientation><time><exact>0"
+        f"</exact></time><velocity><exact>{speed}</exact></velocity><yawRate><exact>0.0</exact>"
+        "</yawRate><slipAngle><exact>0.0</exact></slipAngle></initialState><goalState><time>"
+        "<intervalStart>10</intervalStart><intervalEnd>20</intervalEnd></time></goalState>"
+        "</planningProblem>\n"
+    )
+
+
+def _write(folder, body, name="t.xml", dt="0.1", problem=None):
+    text = HEAD.format(dt=dt) + body + (_problem() if problem is None else problem)
+    path = folder / name
+    path.write_text(text + "</commonRoad>\n", encoding="utf-8")
+    return path
+
+
+def _one_line(path, capsys, *arguments):
+    """Run ``escs plan`` on a file; its one-line error."""
+    assert main(["plan", str(path), *arguments], stdout=io.StringIO()) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1, err
+    return err
+
+
+@pytest.fixture
+def unread(monkeypatch):
+    """Fail if commonroad-io's reader is reached."""
+
+    def refuse(*_):
+        raise AssertionError("commonroad-io's reader ran")
+
+    monkeypatch.setattr(cr, "_read", refuse)
+
+
+def test_a_small_generated_scenario_loads(tmp_path):
+    body = (
+        _lanelet() + _moving(5, 30.0, 2.0, 20) + _moving(6, 30.0, -3.0, 20, CIRCLE, "pedestrian")
+    )
+    road = load_commonroad(_write(tmp_path, body + _parked(7, 60.0, 2.0)))
+    assert {o.label for o in road.scenario.obstacles} >= {5, 6, 7}
+
+
+# 1. Limits, checked on the raw document before commonroad-io builds anything.
+
+
+def test_too_many_obstacles_are_refused_before_reading(tmp_path, unread):
+    body = _lanelet() + "".join(_parked(1000 + k, 100.0, 30.0) for k in range(MAX_OBSTACLES + 1))
+    path = _write(tmp_path, body, name="many.xml")
+    started = time.perf_counter()
+    with pytest.raises(InputError) as caught:
+        load_commonroad(path)
+    assert time.perf_counter() - started < 10.0
+    assert str(caught.value) == (
+        "Invalid staticObstacle 11000 in many.xml: number 10,001 of the file's obstacles "
+        "(static, dynamic, environment and phantom together); must be <= 10,000 (the "
+        "documented limit)."
+    )
+
+
+@pytest.mark.parametrize(
+    ("limit", "value", "body", "message"),
+    [
+        (
+            "MAX_KNOTS",
+            50,
+            _lanelet() + _moving(42, 30.0, 2.0, 51),
+            "Invalid dynamicObstacle 42 in t.xml: its trajectory has 51 states; must be <= 50 "
+            "(the documented limit).",
+        ),
+        (
+            "MAX_LANELETS",
+            3,
+            "".join(_lanelet(100 + k, y=-5.25 + 10.5 * k) for k in range(4)),
+            "Invalid lanelet 103 in t.xml: number 4 of the file's lanelets; must be <= 3 (the "
+            "documented limit).",
+        ),
+        (
+            "MAX_BOUND_POINTS",
+            10,
+            _lanelet(points=11),
+            "Invalid lanelet 100 in t.xml: its leftBound has 11 points; must be <= 10 (the "
+            "documented limit).",
+        ),
+        (
+            "MAX_LANELET_POINTS",
+            30,
+            _lanelet(100, points=10) + _lanelet(101, points=10, y=5.25),
+            "Invalid lanelet 101 in t.xml: its rightBound brings the points of the file's "
+            "lanelet bounds to 40; must be <= 30 in all (the documented limit).",
+        ),
+        (
+            "MAX_PLANNING_PROBLEMS",
+            1,
+            _lanelet() + _problem(2),
+            "Invalid planningProblem 1 in t.xml: number 2 of the file's planning problems; must "
+            "be <= 1 (the documented limit).",
+        ),
+    ],
+    ids=["states", "lanelets", "bound", "points", "problems"],
+)
+def test_counts_are_refused_before_reading(
+    tmp_path, monkeypatch, unread, limit, value, body, message
+):
+    monkeypatch.setattr(cr, limit, value)
+    path = _write(tmp_path, body)
+    with pytest.raises(InputError) as caught:
+        load_commonroad(path)
+    assert str(caught.value) == message
+
+
+def test_the_documented_limits_themselves(tmp_path, unread):
+    points = "".join(f"<point><x>{k % 10}</x><y>1</y></point>" for k in range(100_001))
+    body = f'<lanelet id="100"><leftBound>{points}</leftBound></lanelet>'
+    with pytest.raises(InputError, match=r"leftBound has 100,001 points; must be <= 100,000"):
+        load_commonroad(_write(tmp_path, body))
+    body = _lanelet() + "".join(_problem(2 + k) for k in range(cr.MAX_PLANNING_PROBLEMS))
+    with pytest.raises(InputError, match=r"number 1,001 of the file's planning problems"):
+        load_commonroad(_write(tmp_path, body))
+
+
+def test_files_above_the_byte_limit_are_refused_unread(tmp_path, monkeypatch, unread):
+    path = _write(tmp_path, _lanelet(), name="big.xml")
+    monkeypatch.setattr(cr, "MAX_COMMONROAD_BYTES", 500)
+    with pytest.raises(
+        InputError, match=r"^Invalid scenario big\.xml: [\d,]+ bytes; must be <= 500"
+    ):
+        load_commonroad(path)
+    assert cr.MAX_COMMONROAD_BYTES < 64 << 20
+
+
+def test_a_long_pedestrian_is_refused_without_a_quadratic_read(tmp_path):
+    # 20,001 states of a circle: one plan obstacle per step, counted before they are built.
+    path = _write(tmp_path, _lanelet() + _moving(5, 30.0, 10.0, 20_000, CIRCLE, "pedestrian"))
+    with pytest.raises(InputError) as caught:
+        load_commonroad(path)
+    assert str(caught.value) == (
+        "Invalid obstacle 5 in t.xml: its 20,001 occupancies from step 0, each an obstacle of "
+        "the plan (it is not a rectangle following exact states), bring the plan to 20,001 "
+        "obstacles; must be <= 10,000 (the documented limit)."
+    )
+
+
+def test_occupancies_are_read_in_one_pass(tmp_path, monkeypatch):
+    from commonroad.prediction.prediction import Prediction
+
+    def scan(*_):
+        raise AssertionError("occupancy_at_time_step scans every occupancy")
+
+    monkeypatch.setattr(Prediction, "occupancy_at_time_step", scan)
+    body = _lanelet() + _moving(5, 30.0, 10.0, 300, CIRCLE, "pedestrian")
+    road = load_commonroad(_write(tmp_path, body))
+    steps = [o for o in road.scenario.obstacles if o.label == 5]
+    assert len(steps) == 301
+    assert [o.trajectory[0][0] for o in steps[:3]] == pytest.approx([0.0, 0.1, 0.2])
+
+
+def test_occupancies_over_intervals_and_phantom_and_environment_obstacles(tmp_path):
+    box = (
+        "<shape><rectangle><length>2</length><width>2</width><orientation>0</orientation>"
+        "<center><x>40</x><y>10</y></center></rectangle></shape>"
+    )
+    body = (
+        _lanelet()
+        + f'<dynamicObstacle id="8"><type>car</type><shape>{RECTANGLE}</shape>'
+        + _state(0, 40.0, 10.0, tag="initialState")
+        + f"<occupancySet><occupancy>{box}<time><intervalStart>1</intervalStart><intervalEnd>3"
+        "</intervalEnd></time></occupancy></occupancySet></dynamicObstacle>\n"
+        '<environmentObstacle id="9"><type>building</type><shape><polygon><point><x>20</x>'
+        "<y>20</y></point><point><x>30</x><y>20</y></point><point><x>30</x><y>30</y></point>"
+        "</polygon></shape></environmentObstacle>\n"
+        f'<phantomObstacle id="10"><occupancySet><occupancy>{box}<time><exact>2</exact></time>'
+        "</occupancy></occupancySet></phantomObstacle>\n"
+    )
+    road = load_commonroad(_write(tmp_path, body))
+    spans = [
+        (o.label, o.trajectory[0][0], o.trajectory[-1][0])
+        for o in road.scenario.obstacles
+        if o.label in (8, 10)
+    ]
+    assert spans == [(8, 0.0, 0.1), (8, 0.1, pytest.approx(0.4)), (10, 0.2, pytest.approx(0.3))]
+    building = next(o for o in road.scenario.obstacles if o.label == 9)
+    assert building.kind == "barrier"
+    assert building.trajectory is None
+    phantom = next(o for o in road.scenario.obstacles if o.label == 10)
+    assert phantom.kind == "unknown"
+
+
+def test_a_file_just_inside_the_limits_loads(tmp_path):
+    body = _lanelet(points=2_000) + "".join(
+        _moving(1000 + k, 20.0 + 8 * (k % 20), 12.0 + 4 * (k // 20), 100) for k in range(100)
+    )
+    started = time.perf_counter()
+    road = load_commonroad(_write(tmp_path, body))
+    assert time.perf_counter() - started < 20.0
+    assert len({o.label for o in road.scenario.obstacles if o.kind == "car"}) == 100
+
+
+# 2. Concurrent reads: commonroad-io's class-level state is behind a lock.
+
+
+def test_concurrent_loads_of_every_shipped_example_never_fail():
+    expected = {path: _fingerprint(load_commonroad(path)) for path in SCENARIOS}
+    failures: list[str] = []
+    start = threading.Barrier(8)
+
+    def work(k):
+        start.wait()
+        for j in range(6):  # 48 loads: the unserialised read failed about one in five
+            path = SCENARIOS[(k + j) % len(SCENARIOS)]
+            try:
+                got = _fingerprint(load_commonroad(path))
+            except Exception as error:  # any failure is the finding
+                failures.append(f"{path.name}: {type(error).__name__}: {error}")
+                continue
+            if got != expected[path]:
+                failures.append(f"{path.name}: read differently")
+
+    threads = [threading.Thread(target=work, args=(k,)) for k in range(8)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    assert not failures, failures[:3]
+
+
+def _fingerprint(road):
+    network = road.commonroad.lanelet_network
+    signs = sorted(
+        (sign.traffic_sign_id, tuple(sorted(sign.first_occurrence)))
+        for sign in network.traffic_signs
+    )
+    return road.scenario, signs
+
+
+# 3. Coordinates, sizes and orientations: finite and within the documented bounds.
+
+
+@pytest.mark.parametrize("value", ["1e308", "inf", "-inf", "1e400", "nan", "1e7.5", "10000000.5"])
+def test_absurd_lanelet_vertices_are_refused_in_one_line(tmp_path, capsys, value):
+    path = _write(tmp_path, _lanelet(x1=value), name="road.xml")
+    err = _one_line(path, capsys)
+    assert err.startswith(
+        f"escs: error: Invalid lanelet 100 in road.xml: leftBound/point[2]/x '{value}'; must be "
+    ), err
+
+
+@pytest.mark.parametrize(
+    ("body", "message"),
+    [
+        (
+            _moving(42, 30.0, 2.0, 3).replace("<x>30.0</x>", "<x>1e308</x>", 1),
+            r"Invalid dynamicObstacle 42 in t\.xml: initialState/position/point/x '1e308'; must "
+            r"be finite and within \[-10,000,000, 10,000,000\] \[m\]",
+        ),
+        (
+            _moving(42, 30.0, 2.0, 3).replace(
+                "<y>2.0</y></point></position><orientation><exact>"
+                "0.0</exact></orientation><time><exact>2<",
+                "<y>inf</y></point></position><orientation><exact>"
+                "0.0</exact></orientation><time><exact>2<",
+            ),
+            r"Invalid dynamicObstacle 42 in t\.xml: trajectory/state\[2\]/position/point/y 'inf'",
+        ),
+        (
+            _parked(7, 60.0, 2.0, length="1e400"),
+            r"Invalid staticObstacle 7 in t\.xml: shape/rectangle/length '1e400'",
+        ),
+        (
+            _moving(5, 30.0, 2.0, 3, "<circle><radius>nan</radius></circle>", "pedestrian"),
+            r"Invalid dynamicObstacle 5 in t\.xml: shape/circle/radius 'nan'",
+        ),
+        (
+            _moving(42, 30.0, 2.0, 3).replace(
+                "<exact>0.0</exact></orientation><time><exact>3<",
+                "<exact>1e9</exact></orientation><time><exact>3<",
+            ),
+            r"Invalid dynamicObstacle 42 in t\.xml: trajectory/state\[3\]/orientation/exact "
+            r"'1e9'; must be finite and within \[-500, 500\] \[rad\]",
+        ),
+        (
+            _moving(42, 30.0, 2.0, 3).replace(
+                "<time><exact>2</exact>", "<time><exact>2.5</exact>"
+            ),
+            r"Invalid dynamicObstacle 42 in t\.xml: trajectory/state\[2\]/time/exact '2\.5'; must "
+            r"be a whole time step in 0\.\.10,000,000",
+        ),
+        (
+            _moving(42, 30.0, 2.0, 3).replace(
+                "<time><exact>2</exact>",
+                "<time><intervalStart>2</intervalStart><intervalEnd>3</intervalEnd>",
+            ),
+            r"Invalid dynamicObstacle 42 in t\.xml: trajectory/state\[2\]/time/intervalStart is "
+            r"an interval; an obstacle's states need whole time steps",
+        ),
+    ],
+    ids=["position", "trajectory", "size", "radius", "orientation", "fraction", "interval"],
+)
+def test_absurd_obstacle_numbers_are_refused_in_one_line(tmp_path, capsys, body, message):
+    err = _one_line(_write(tmp_path, _lanelet() + body), capsys)
+    assert re.search(message, err), err
+
+
+@pytest.mark.parametrize(
+    ("problem", "message"),
+    [
+        (
+            _problem(3, x="1e308"),
+            r"^escs: error: Invalid planningProblem 3 in t\.xml: initialState/position/point/x "
+            r"'1e308'; must be finite and within \[-10,000,000, 10,000,000\] \[m\]",
+        ),
+        (
+            _problem(3, heading="inf"),
+            r"^escs: error: Invalid planningProblem 3 in t\.xml: initialState/orientation/exact "
+            r"'inf'; must be finite and within \[-500, 500\] \[rad\]",
+        ),
+        (
+            _problem(3, heading="abc"),
+            r"^escs: error: Invalid planningProblem 3 in t\.xml: initialState/orientation/exact "
+            r"'abc'; must be a number \[rad\]\.$",
+        ),
+        (
+            _problem(3, speed="inf"),
+            r"^escs: error: Invalid velocity inf of the vehicle at step 0 in t\.xml: must be > 0",
+        ),
+        (
+            _problem(3).replace(
+                "<velocity><exact>20.0</exact>",
+                "<velocity><intervalStart>1</intervalStart><intervalEnd>2</intervalEnd>",
+            ),
+            r"^escs: error: Invalid velocity \[1, 2\] of the vehicle at step 0 in t\.xml: an "
+            r"interval; the ESCS needs one speed \[m/s\]\.$",
+        ),
+    ],
+    ids=["position", "orientation", "text", "speed", "speeds"],
+)
+def test_bad_planning_problems_are_named(tmp_path, capsys, problem, message):
+    err = _one_line(_write(tmp_path, _lanelet() + _parked(7, 60.0, 2.0), problem=problem), capsys)
+    assert re.search(message, err), err
+
+
+# 4. Obstacles are named by their id and the file where the error is raised.
+
+
+def test_obstacle_errors_name_the_obstacle_and_the_file(tmp_path, capsys):
+    far = _parked(7, 12_000.0, 0.0)
+    err = _one_line(_write(tmp_path, _lanelet() + far, name="far.xml"), capsys)
+    assert err == (
+        "escs: error: Invalid obstacle 7 in far.xml: at step 0 it lies 11,998 m from the "
+        "vehicle's start along an axis of the vehicle's frame; must be <= 10,000 (the planner's "
+        "world)."
+    )
+    fast = _moving(8, 30.0, 2.0, 3, pace=200.0)
+    err = _one_line(_write(tmp_path, _lanelet() + fast, name="fast.xml"), capsys)
+    assert err.startswith("escs: error: Invalid obstacle 8 in fast.xml: trajectory[1]: moves "), (
+        err
+    )
+    assert "faster than 1000 m/s" in err
+
+
+def test_the_obstacle_touching_the_vehicle_at_the_start_is_named(tmp_path, capsys):
+    clear = "".join(_parked(1000 + k, 40.0 + 6 * k, 2.0) for k in range(60))
+    body = _lanelet() + clear + _parked(77, 0.5, 0.0) + _parked(78, 80.0, -2.0)
+    err = _one_line(_write(tmp_path, body, name="touch.xml"), capsys)
+    assert err == (
+        "escs: error: Invalid ego start in touch.xml: obstacle 77 already touches the vehicle "
+        "at step 0; the ESCS starts clear of every obstacle."
+    )
+
+
+def test_a_long_straight_road_edge_is_cut_to_what_the_vehicle_can_reach(tmp_path):
+    road = load_commonroad(_write(tmp_path, _lanelet(x0="-20000", x1="20000")))
+    edges = [o for o in road.scenario.obstacles if o.kind == "road_boundary"]
+    assert len(edges) == 2
+    assert all(max(abs(x) for x, _ in o.outline) < 2_000 for o in edges)
+
+
+# 5. File names and the time step.
+
+
+def test_any_case_of_the_suffix_is_read(tmp_path):
+    upper = tmp_path / "LANKER.XML"
+    upper.write_bytes(LANKER.read_bytes())
+    assert load_commonroad(upper).scenario == load_commonroad(LANKER).scenario
+
+
+@pytest.mark.parametrize(
+    "dt", ["1" * 100_000, "inf", "nan", "0", "-0.1", "10.5", "0x1p-3", "", "1e-400"]
+)
+def test_absurd_time_steps_are_refused_in_one_line(tmp_path, capsys, dt):
+    path = _write(tmp_path, _lanelet(), dt=dt, name="dt.xml")
+    with pytest.raises(InputError) as caught:
+        load_commonroad(path)
+    message = str(caught.value)
+    assert message.startswith("Invalid timeStepSize "), message
+    assert message.endswith(" in dt.xml: must be finite and within (0, 10] [s].")
+    assert len(message) < 200
+
+
+def test_the_longest_time_step_loads(tmp_path):
+    assert load_commonroad(_write(tmp_path, _lanelet(), dt="10")).dt == 10.0
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        (
+            '<!DOCTYPE commonRoad [<!ENTITY e "1">]>',
+            r"it has a document type declaration \(<!DOCTYPE>\)",
+        ),
+        ('<!DOCTYPE commonRoad SYSTEM "file:///etc/passwd">', "document type declaration"),
+        ("&undefined;", r"not well-formed XML: undefined entity"),
+    ],
+    ids=["entity", "external", "undefined"],
+)
+def test_document_types_and_entities_are_refused(tmp_path, unread, text, message):
+    document = _write(tmp_path, _lanelet()).read_text(encoding="utf-8")
+    if text.startswith("<!"):
+        document = document.replace("?>\n", "?>\n" + text + "\n", 1)
+    else:
+        document = document.replace("<x>-50</x>", f"<x>{text}</x>", 1)
+    path = tmp_path / "entity.xml"
+    path.write_text(document, encoding="utf-8")
+    with pytest.raises(InputError, match=rf"^Invalid scenario entity\.xml: .*{message}"):
+        load_commonroad(path)
+
+
+def test_xinclude_is_refused(tmp_path, unread):
+    body = (
+        '<include xmlns="http://www.w3.org/2001/XInclude" href="/etc/passwd" parse="text"/>'
+        + _lanelet()
+    )
+    with pytest.raises(InputError, match="XInclude is refused"):
+        load_commonroad(_write(tmp_path, body))
+
+
+def test_other_files_are_refused_in_one_line(tmp_path, capsys):
+    folder = tmp_path / "folder.xml"
+    folder.mkdir()
+    with pytest.raises(InputError, match=r"^Invalid scenario folder\.xml: a directory"):
+        load_commonroad(folder)
+    version = _write(tmp_path, _lanelet()).read_text(encoding="utf-8").replace("2020a", "2031z")
+    (tmp_path / "v.xml").write_text(version, encoding="utf-8")
+    err = _one_line(tmp_path / "v.xml", capsys)
+    assert err == (
+        "escs: error: Invalid commonRoadVersion '2031z' in v.xml: must be one of 2018b, 2020a "
+        "(those commonroad-io reads)."
+    )
+
+
+# 6. The request: whole numbers, checked at the boundary.
+
+
+@pytest.mark.parametrize(
+    ("arguments", "message"),
+    [
+        (["--ego", "1239", "--at", "1.5"], "Invalid at 1.5 in {name}: must be a whole time step"),
+        (["--ego", "1239", "--at", "inf"], "Invalid at inf in {name}: must be a whole time step"),
+        (["--ego", "1239", "--at", "nan"], "Invalid at nan in {name}: must be a whole time step"),
+        (["--ego", "1239", "--at", "-1"], "Invalid at -1 in {name}: must be a whole time step"),
+        (["--ego", "1239.5"], "Invalid ego 1239.5 in {name}: must be a whole number >= 0"),
+        (["--ego", "424242"], "Invalid ego 424242 in {name}: no dynamic obstacle has that id"),
+        (["--planning-problem", "0.5"], "Invalid planning problem 0.5 in {name}: must be a"),
+        (["--ego", "1239", "--at", "100000"], "Invalid at 100000 in {name}: obstacle 1239 is"),
+    ],
+)
+def test_bad_requests_are_one_line(capsys, arguments, message):
+    err = _one_line(LANKER, capsys, *arguments)
+    assert err.startswith("escs: error: " + message.format(name=LANKER.name)), err
+
+
+def test_a_whole_float_step_is_a_step():
+    assert load_commonroad(LANKER, ego=1239, at=5.0).start_step == 5
+
+
+def test_a_set_based_ego_is_refused_after_its_first_step(capsys):
+    path = next(p for p in SCENARIOS if p.stem.endswith("_S-1"))
+    road = load_commonroad(path)
+    ego = road.commonroad.dynamic_obstacles[0].obstacle_id
+    err = _one_line(path, capsys, "--ego", str(ego), "--at", "1")
+    assert f"obstacle {ego} has no state at that step" in err
