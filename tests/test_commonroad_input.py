@@ -553,3 +553,21 @@ def test_a_set_based_ego_is_refused_after_its_first_step(capsys):
     ego = road.commonroad.dynamic_obstacles[0].obstacle_id
     err = _one_line(path, capsys, "--ego", str(ego), "--at", "1")
     assert f"obstacle {ego} has no state at that step" in err
+
+
+def test_a_lanelet_with_bounds_of_unequal_length_is_named(tmp_path, capsys):
+    lanelet = _lanelet(ident=100, points=3)
+    left, right = lanelet.split("<rightBound>")
+    lanelet = left.replace("</leftBound>", "<point><x>300</x><y>5.25</y></point></leftBound>")
+    err = _one_line(_write(tmp_path, lanelet + "<rightBound>" + right), capsys)
+    assert err == (
+        "escs: error: Invalid lanelet 100 in t.xml: its leftBound has 4 points and its "
+        "rightBound 3; a lanelet's bounds must have as many."
+    )
+
+
+def test_a_2020a_file_commonroad_io_cannot_read_is_named_by_its_schema(tmp_path, capsys):
+    body = _lanelet().replace("<point><x>-50</x>", "<point>", 1)  # a point without its x
+    err = _one_line(_write(tmp_path, body), capsys)
+    assert err.startswith("escs: error: Invalid scenario t.xml: line ")
+    assert "Element 'y': This element is not expected" in err

@@ -194,3 +194,63 @@ def test_any_explorer_request_answers_or_raises_input_error(data, page):
     assert message is None or "\n" not in message
     if answers:
         json.dumps(answers[0], allow_nan=True)
+
+
+# --- CommonRoad: a small scenario, mutated ------------------------------------------------
+
+TOKENS = ["nan", "inf", "-inf", "-1", "0", "1e308", "1e400", "", "x", "3.5", "-0", "1" * 400]
+
+
+@pytest.fixture(scope="module")
+def commonroad_text(tmp_path_factory):
+    pytest.importorskip("commonroad")
+    from escs.planning.commonroad import synthetic_scenario
+
+    path = tmp_path_factory.mktemp("fuzz") / "small.xml"
+    synthetic_scenario(path, moving=3, seed=1)
+    return path.read_text()
+
+
+@settings(
+    max_examples=int(os.environ.get("ESCS_FUZZ_EXAMPLES", "40")),
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture],
+    database=None,
+)
+@given(
+    st.lists(
+        st.tuples(
+            st.sampled_from(["delete", "text", "duplicate", "attribute"]),
+            st.integers(min_value=0, max_value=10**6),
+            st.sampled_from(TOKENS),
+        ),
+        min_size=1,
+        max_size=4,
+    )
+)
+def test_any_mutated_commonroad_file_plans_or_raises_input_error(
+    commonroad_text, tmp_path_factory, mutations
+):
+    import xml.etree.ElementTree as ET
+
+    from escs.planning.commonroad import load_commonroad
+    from escs.planning.planner import plan
+
+    root = ET.fromstring(commonroad_text)
+    for action, pick, token in mutations:
+        parents = [(p, c) for p in root.iter() for c in p]
+        parent, child = parents[pick % len(parents)]
+        if action == "delete":
+            parent.remove(child)
+        elif action == "text":
+            child.text = token
+        elif action == "duplicate":
+            parent.append(ET.fromstring(ET.tostring(child)))
+        elif child.attrib:
+            child.set(sorted(child.attrib)[pick % len(child.attrib)], token)
+    path = tmp_path_factory.mktemp("mutated") / "mutated.xml"
+    path.write_bytes(ET.tostring(root, xml_declaration=True, encoding="utf-8"))
+    message = _message(lambda: plan(load_commonroad(path).scenario))
+    if message is not None:
+        assert message.startswith("Invalid "), message
+        assert "\n" not in message, message

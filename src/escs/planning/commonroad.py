@@ -247,6 +247,7 @@ class _Survey:
         self.points = 0  # points of every lanelet bound so far
         self.text: list[str] | None = None  # the text of the open number element
         self.version: str | None = None  # commonRoadVersion
+        self.bounds: dict[str, int] = {}  # points of the open lanelet's bounds so far
 
     def feed(self, data: bytes) -> None:
         """Parse the whole document.
@@ -361,6 +362,7 @@ class _Survey:
             )
 
     def top(self, tag: str, attributes: dict[str, str]) -> None:
+        self.bounds = {}
         ident = attributes.get("id")
         if ident is None:
             self.owner = tag
@@ -390,6 +392,14 @@ class _Survey:
                 f"Invalid {self.owner} in {self.name}: its {tag} has {self.items:,} "
                 f"{_SERIES[tag]}s; must be <= {MAX_KNOTS:,} (the documented limit)."
             )
+        if tag in _BOUNDS and len(self.tags) == 3 and self.tags[1] == "lanelet":
+            self.bounds[tag] = self.items
+            if len(self.bounds) == 2 and len(set(self.bounds.values())) == 2:
+                raise InputError(
+                    f"Invalid {self.owner} in {self.name}: its leftBound has "
+                    f"{self.bounds['leftBound']:,} points and its rightBound "
+                    f"{self.bounds['rightBound']:,}; a lanelet's bounds must have as many."
+                )
         if tag in _BOUNDS:
             if self.items > MAX_BOUND_POINTS:
                 raise InputError(
@@ -466,12 +476,46 @@ def _read(reader: Any, data: bytes, name: str) -> tuple[Any, Any]:
             finally:
                 quiet.setLevel(level)
     except Exception as error:
+        where = _schema_error(data)  # a line and an element to name, where the schema says
+        if where is not None:
+            raise InputError(f"Invalid scenario {name}: {where}.") from None
         text = str(error)
         reason = text.splitlines()[0][:200] if text.strip() else type(error).__name__
         raise InputError(
-            f"Invalid scenario {name}: not a CommonRoad scenario ({reason})."
+            f"Invalid scenario {name}: not a CommonRoad scenario commonroad-io can read "
+            f"({reason})."
         ) from None
     return scenario, problems
+
+
+def _schema_error(data: bytes) -> str | None:
+    """The first error of CommonRoad's own XML schema, or None.
+
+    commonroad-io ships the schema of the 2020a format; a file of that
+    format that it cannot read is validated against it (lxml, with no
+    entities and no network) to name the line and the element.  Files of
+    other formats, and files the schema accepts, give None.
+    """
+    from importlib import resources
+
+    try:
+        from lxml import etree
+
+        parser = etree.XMLParser(resolve_entities=False, no_network=True, load_dtd=False)
+        document = etree.fromstring(data, parser)
+        if document.get("commonRoadVersion") != "2020a":
+            return None
+        schema_file = resources.files("commonroad.scenario_definition").joinpath(
+            "xml_definition_files", "XML_commonRoad_XSD.xsd"
+        )
+        schema = etree.XMLSchema(etree.fromstring(schema_file.read_bytes(), parser))
+    except Exception:  # no schema to hand: say what commonroad-io said
+        return None
+    if schema.validate(document):
+        return None
+    first = schema.error_log[0]
+    message = " ".join(str(first.message).split())[:200].rstrip(".")
+    return f"line {first.line}: {message}"
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
