@@ -525,3 +525,53 @@ def test_path_traversal_finds_nothing_outside_the_assets(server, path):
     assert status in (404, 400)
     assert b"import" not in (body if isinstance(body, bytes) else b"")
     assert b"root:" not in (body if isinstance(body, bytes) else b"")
+
+
+FOREIGN_PAGE = """<!doctype html><title>foreign</title>
+<form id="form" method="POST" action="{target}/api/plan" enctype="text/plain">
+<input name='{{"example": "gap.toml", "x": "' value='"}}'></form>
+<script>
+fetch("{target}/api/decide", {{method: "POST", mode: "no-cors",
+  headers: {{"Content-Type": "text/plain"}}, body: "{{}}"}});
+fetch("{target}/api/decide", {{method: "POST", headers: {{"Content-Type": "application/json"}},
+  body: "{{}}"}}).then(() => {{ document.title = "read"; }})
+  .catch(() => {{ document.title = "blocked"; }});
+</script>"""
+
+
+def test_a_foreign_page_in_the_browser_cannot_make_the_explorer_work(browser, server):
+    """A page of another origin posts to the explorer: every request is refused."""
+    import http.server
+
+    class Foreign(http.server.BaseHTTPRequestHandler):
+        def do_GET(self):
+            body = FOREIGN_PAGE.format(target=server).encode()
+            self.send_response(200)
+            self.send_header("Content-Type", "text/html")
+            self.send_header("Content-Length", str(len(body)))
+            self.end_headers()
+            self.wfile.write(body)
+
+        def log_message(self, *args):
+            pass
+
+    foreign = http.server.ThreadingHTTPServer(("127.0.0.1", 0), Foreign)
+    threading.Thread(target=foreign.serve_forever, daemon=True).start()
+    context = browser.new_context()
+    page = context.new_page()
+    answers = []
+    page.on("response", lambda r: answers.append((r.request.method, r.url, r.status)))
+    try:
+        page.goto(f"http://127.0.0.1:{foreign.server_address[1]}/")
+        page.wait_for_function("document.title === 'blocked' || document.title === 'read'")
+        assert page.title() == "blocked"  # the JSON post's preflight is refused
+        with page.expect_navigation():
+            page.evaluate("document.getElementById('form').submit()")
+        explorer = [(m, u, s) for m, u, s in answers if u.startswith(server)]
+        assert explorer, answers
+        assert all(status in (403, 415) for _, _, status in explorer), explorer
+        assert any(u.endswith("/api/plan") for _, u, _ in explorer)
+    finally:
+        context.close()
+        foreign.shutdown()
+        foreign.server_close()
