@@ -36,6 +36,7 @@ __all__ = [
     "braking_at_times",
     "contact_costs",
     "crash_arrays",
+    "demand_arrays",
     "elementwise",
     "energy_arrays",
     "evaluate_block",
@@ -424,6 +425,15 @@ def friction_arrays(
     force, drag, gain, a_max = braking_law[0], braking_law[1], braking_law[2], braking_law[3]
     for i in range(steering.size):
         demand[i] = f.start_friction(speed, steering[i], wheelbase, mass, force, drag, gain, a_max)
+
+
+@numba.njit(cache=True, nogil=True)
+def demand_arrays(
+    speed: Any, deceleration: Any, curvature: Any, demand: Any
+) -> None:  # pragma: no cover - compiled
+    """:func:`~escs.kernel.formulas.friction_demand` of each sample."""
+    for i in range(speed.size):
+        demand[i] = f.friction_demand(speed[i], deceleration[i], curvature[i])
 
 
 @numba.njit(cache=True, nogil=True)

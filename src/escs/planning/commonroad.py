@@ -76,6 +76,7 @@ from escs.planning.planner import (
     PlanScenario,
     steering_grid,
 )
+from escs.planning.trajectory import MAX_COORDINATE
 
 __all__ = [
     "MAX_BOUND_POINTS",
@@ -133,8 +134,6 @@ MAX_LANELET_POINTS = 250_000
 """Most points of all lanelet bounds of one CommonRoad file together."""
 MAX_PLANNING_PROBLEMS = 1_000
 """Most planning problems of one CommonRoad file."""
-MAX_COORDINATE = 1e7
-"""Largest magnitude of a coordinate or size in a CommonRoad file [m] (UTM fits)."""
 MAX_ORIENTATION = 500.0
 """Largest magnitude of an orientation in a CommonRoad file [rad].
 
