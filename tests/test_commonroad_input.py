@@ -571,3 +571,15 @@ def test_a_2020a_file_commonroad_io_cannot_read_is_named_by_its_schema(tmp_path,
     err = _one_line(_write(tmp_path, body), capsys)
     assert err.startswith("escs: error: Invalid scenario t.xml: line ")
     assert "Element 'y': This element is not expected" in err
+
+
+def test_a_vehicle_starting_across_the_road_edge_is_refused(tmp_path, capsys):
+    """A corner 15 cm over the right edge: refused, not planned without that edge."""
+    problem = _problem(y="-4.55")  # the centre 0.70 m inside a 10.5 m road; half width 0.845
+    err = _one_line(_write(tmp_path, _lanelet(), problem=problem), capsys)
+    assert err.startswith("escs: error: Invalid ego start in t.xml: the vehicle starts across ")
+    assert "the road's edge (the boundary of the lanelets, from (" in err
+    problem = _problem(y="-4.3")  # clear of the edge by 5 cm: planned, the edge kept
+    road = load_commonroad(_write(tmp_path, _lanelet(), problem=problem))
+    edges = [o.outline for o in road.scenario.obstacles if o.kind == "road_boundary"]
+    assert any(max(a[1], b[1]) < -0.845 for a, b in edges)  # the right edge, beside the car

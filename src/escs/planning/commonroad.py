@@ -1155,8 +1155,18 @@ def load_commonroad(
         raise InputError(f"{error} ({name})") from None
     reach = draft.stop_time * speed + vehicle.length + _REACH_MARGIN
     boundary = _boundary(list(lanelets), origin, vehicle.length, reach) if lanelets else []
-    # A boundary segment the vehicle already touches (it starts partly off the map) is dropped.
-    boundary = [b for b in boundary if not _touches_at_start([b], draft)]
+    # A vehicle that starts across the road's edge is refused, like one an obstacle touches:
+    # dropping the edge would hide every later departure from the road, and keeping it
+    # would give every path a contact at 0 m.
+    across = _first_touching(boundary, draft)
+    if across is not None:
+        assert across.outline is not None
+        (x0, y0), (x1, y1) = across.outline
+        raise InputError(
+            f"Invalid ego start in {name}: the vehicle starts across the road's edge (the "
+            f"boundary of the lanelets, from ({x0:.2f}, {y0:.2f}) to ({x1:.2f}, {y1:.2f}) m "
+            f"in the vehicle's frame) at step {step}; the ESCS starts on the road."
+        )
     if len(obstacles) + len(boundary) > MAX_OBSTACLES:
         raise InputError(
             f"Invalid scenario {name}: {len(obstacles):,} obstacles and {len(boundary):,} "
