@@ -467,3 +467,120 @@ def test_an_interrupted_report_leaves_every_file_old_or_new(
     assert set(now) == set(before)  # nothing lost, nothing half-written beside
     for path, data in now.items():
         assert data in (before[path], (fresh / path.relative_to(out)).read_bytes())
+
+
+# --- second review (issue 17) ------------------------------------------------------------
+
+
+def test_huge_whole_numbers_in_toml_are_one_line(tmp_path, capsys):
+    for line, message in (
+        ("speed = 1" + "0" * 400, "a number beyond the range of float64"),
+        ("lane = 1" + "0" * 5000, "a whole number of more than 4,300 digits"),
+    ):
+        path = tmp_path / "big.toml"
+        path.write_text(
+            f"[vehicle]\n{line}\noccupants = 1\nspeed = 20.0\n".replace(
+                "speed = 20.0\n", "" if line.startswith("speed") else "speed = 20.0\n"
+            )
+        )
+        assert main(["plan", str(path)], stdout=io.StringIO()) == 2
+        err = capsys.readouterr().err
+        assert message in err
+        assert err.count("\n") == 1
+
+
+def test_an_input_file_is_checked_on_the_file_that_is_read(tmp_path, monkeypatch):
+    from escs import _io, _validation
+
+    path = tmp_path / "s.toml"
+    path.write_text("x = 1\n")
+    seen = []
+    real = _validation.check_file_size
+
+    def spy(given, status=None, size=None):
+        seen.append((status is not None, size))
+        return real(given, status, size)
+
+    monkeypatch.setattr(_io, "check_file_size", spy)
+    assert _io.read_text(path, "TOML") == "x = 1\n"
+    assert seen == [(True, None), (False, 6)]  # the open file's status, then the bytes read
+    fifo = tmp_path / "fifo.toml"
+    os.mkfifo(fifo)
+    with pytest.raises(InputError, match="must be a regular file"):
+        _io.read_text(fifo, "TOML")  # opened without blocking
+
+
+def test_queued_plans_wait_on_the_event_loop_not_in_a_thread(monkeypatch):
+    import asyncio
+    import threading
+
+    pytest.importorskip("starlette")
+    from escs.explore import app
+
+    monkeypatch.setattr(app, "_CORES", 1)
+    monkeypatch.setattr(app, "BUSY_SECONDS", 0.2)
+    release, entered = threading.Event(), []
+
+    def slow(data):
+        entered.append(data)
+        release.wait(10)
+        return data
+
+    planned = app._Planned(slow)
+
+    async def both():
+        first = asyncio.ensure_future(planned({"n": 1}))
+        await asyncio.sleep(0.05)
+        with pytest.raises(app._Refused) as refused:
+            await planned({"n": 2})
+        release.set()
+        return await first, refused.value.status
+
+    results = []  # in a thread of its own: Playwright may hold this thread's event loop
+    runner = threading.Thread(target=lambda: results.append(asyncio.run(both())))
+    runner.start()
+    runner.join(30)
+    answer, status = results[0]
+    assert answer == {"n": 1}
+    assert status == 503
+    assert entered == [{"n": 1}]  # the second never took a worker thread
+
+
+def test_default_ignorable_characters_are_escaped():
+    from escs._validation import printable
+
+    for mark in ("\u034f", "\u115f", "\u3164", "\ufe0f", "\U000e0100"):
+        assert printable(f"a{mark}b").startswith("a\\")
+
+
+def test_the_solution_never_replaces_the_scenario_read(tmp_path, capsys):
+    import shutil
+
+    copy = tmp_path / "scenario.xml"
+    shutil.copy(COMMONROAD, copy)
+    before = copy.read_bytes()
+    assert main(["plan", str(copy), "--write-solution", str(copy)], stdout=io.StringIO()) == 2
+    assert "neither a folder nor the scenario read" in capsys.readouterr().err
+    assert copy.read_bytes() == before
+    assert main(["plan", str(copy), "--write-solution", f"{tmp_path}/sub/"]) == 2
+    assert not (tmp_path / "sub").exists()
+
+
+def test_a_polygon_of_many_points_is_refused_before_reading(tmp_path, capsys):
+    pytest.importorskip("commonroad")
+    text = COMMONROAD.read_text()
+    points = "".join(
+        f"<point><x>{k * 1e-3}</x><y>{(k % 2) * 1e-3}</y></point>" for k in range(1001)
+    )
+    shape = f"<shape><polygon>{points}</polygon></shape>"
+    head, _, tail = text.partition("<dynamicObstacle ")
+    ident = tail.split('"', 2)[1]
+    obstacle = tail.split("</dynamicObstacle>", 1)[0]
+    import re
+
+    changed = re.sub(r"<shape>.*?</shape>", shape, obstacle, count=1, flags=re.S)
+    path = tmp_path / "poly.xml"
+    path.write_text(head + "<dynamicObstacle " + changed + tail[len(obstacle) :])
+    assert main(["plan", str(path)], stdout=io.StringIO()) == 2
+    err = capsys.readouterr().err
+    assert f"Invalid dynamicObstacle {ident} in poly.xml: a polygon of its shape has more" in err

@@ -25,7 +25,7 @@ from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 from typing import Any, TypeVar
 
-from escs._validation import InputError, check_file_size
+from escs._validation import MAX_FILE_BYTES, InputError, check_file_size
 
 __all__ = [
     "check_targets",
@@ -263,6 +263,10 @@ def write_json(path: Path, data: Any, *, root: Path | None = None, field: str = 
 def read_text(path: Path, kind: str) -> str:
     """Read a UTF-8 text file; failures raise one-line ValueErrors.
 
+    The file is opened once, without blocking, and its size and kind are
+    checked on the open file (:func:`~escs._validation.check_file_size`):
+    a path swapped for a device or a pipe after a check is never read.
+
     Parameters
     ----------
     path : pathlib.Path
@@ -270,21 +274,35 @@ def read_text(path: Path, kind: str) -> str:
     kind : str
         What it should be, for messages (e.g. ``"TOML"``).
     """
-    check_file_size(path)
     try:
-        return path.read_text(encoding="utf-8")
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | os.O_CLOEXEC)
     except FileNotFoundError:
         raise InputError(f"Invalid file {str(path)!r}: does not exist.") from None
     except IsADirectoryError:
         raise InputError(
             f"Invalid file {str(path)!r}: is a directory, not a {kind} file."
         ) from None
-    except UnicodeDecodeError:
-        raise InputError(f"Invalid file {str(path)!r}: must be UTF-8 text ({kind}).") from None
     except OSError as error:
         raise InputError(
             f"Invalid file {str(path)!r}: cannot be read ({error.strerror or error})."
         ) from None
+    info = os.fstat(fd)
+    if stat.S_ISDIR(info.st_mode):
+        os.close(fd)
+        raise InputError(f"Invalid file {str(path)!r}: is a directory, not a {kind} file.")
+    with os.fdopen(fd, "rb") as stream:
+        check_file_size(path, info)
+        try:
+            data = stream.read(MAX_FILE_BYTES + 1)
+        except OSError as error:
+            raise InputError(
+                f"Invalid file {str(path)!r}: cannot be read ({error.strerror or error})."
+            ) from None
+    check_file_size(path, None, len(data))
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError:
+        raise InputError(f"Invalid file {str(path)!r}: must be UTF-8 text ({kind}).") from None
 
 
 _Read = TypeVar("_Read")
@@ -302,6 +320,16 @@ def read_toml(text: str, source: str, read: Callable[[dict[str, Any]], _Read]) -
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as error:
             raise InputError(f"Invalid TOML in {source}: {error}.") from None
+        except ValueError:  # a whole number past Python's 4,300 digits
+            raise InputError(
+                f"Invalid TOML in {source}: a whole number of more than 4,300 digits; every "
+                "value must be a finite number."
+            ) from None
         return read(data)
     except RecursionError:
         raise InputError(f"Invalid TOML in {source}: nested too deeply.") from None
+    except OverflowError:  # a whole number beyond float64, where a number was read
+        raise InputError(
+            f"Invalid TOML in {source}: a number beyond the range of float64 (about "
+            "1.8e308); every value must be a finite number."
+        ) from None

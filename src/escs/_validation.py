@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 import numbers
 import os
+import re
 import unicodedata
 from collections.abc import Callable, Iterable
 from typing import Any
@@ -453,11 +454,21 @@ def check_limit(name: str, value: Any, limit: int, *, minimum: int = 1, what: st
     return number
 
 
-def check_file_size(path: Any) -> None:
+def check_file_size(path: Any, status: Any = None, size: int | None = None) -> None:
     """Refuse a file above :data:`MAX_FILE_BYTES`, or not a file.
 
     Devices, pipes and sockets are refused too: their size says nothing of
     what reading them would take (``/dev/zero`` never ends).
+
+    Parameters
+    ----------
+    path : path-like
+        The file, for messages (and to ``stat`` when ``status`` is None).
+    status : os.stat_result, optional
+        Its status, from the open file (``os.fstat``), so that what was
+        checked is what is read.
+    size : int, optional
+        The bytes read: refused when over the limit.
 
     Raises
     ------
@@ -467,10 +478,18 @@ def check_file_size(path: Any) -> None:
     """
     import stat
 
-    try:
-        status = os.stat(path)
-    except OSError:
+    if size is not None:
+        if size > MAX_FILE_BYTES:
+            raise InputError(
+                f"Invalid file {str(path)!r}: more than {MAX_FILE_BYTES:,} bytes; input files "
+                f"must be <= {MAX_FILE_BYTES:,} bytes (the documented limit)."
+            )
         return
+    if status is None:
+        try:
+            status = os.stat(path)
+        except OSError:
+            return
     if stat.S_ISDIR(status.st_mode):
         return  # the reader names it a directory
     if not stat.S_ISREG(status.st_mode):
@@ -587,6 +606,13 @@ _INVISIBLE = frozenset(("Cc", "Cf", "Co", "Cs", "Zl", "Zp"))
 """Unicode categories never printed raw: controls, format characters (soft hyphen,
 zero-width and bidi marks, word joiner, tags), private use, surrogates, separators."""
 
+_IGNORABLE = re.compile(
+    "[\u034f\u115f\u1160\u17b4\u17b5\u180b-\u180f\u3164\ufe00-\ufe0f\uffa0\U000e0100-\U000e01ef]"
+)
+"""Unicode's default-ignorable characters outside those categories (the grapheme
+joiner, Hangul fillers, Khmer and Mongolian marks, variation selectors): shown as
+nothing, so escaped too."""
+
 
 def _escape(character: str) -> str:
     code = ord(character)
@@ -624,7 +650,10 @@ def printable(text: str, *, lines: bool = True) -> str:
             return text
         return "".join(c if c.isprintable() or c in kept else _escape(c) for c in text)
     return "".join(
-        _escape(c) if c not in kept and unicodedata.category(c) in _INVISIBLE else c for c in text
+        _escape(c)
+        if c not in kept and (unicodedata.category(c) in _INVISIBLE or _IGNORABLE.match(c))
+        else c
+        for c in text
     )
 
 

@@ -21,6 +21,7 @@ Examples
 from __future__ import annotations
 
 import csv
+import io
 import math
 import re
 from dataclasses import dataclass
@@ -30,10 +31,9 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from escs._io import json_ready
+from escs._io import json_ready, read_text
 from escs._validation import (
     InputError,
-    check_file_size,
     check_positive,
     check_samples,
     check_scalar,
@@ -334,18 +334,11 @@ Rows = list[tuple[int, list[str]]]  # (line number in the file, cells)
 
 
 def _read_rows(path: Path) -> tuple[list[str], Rows]:
-    check_file_size(path)
+    text = read_text(path, "CSV").removeprefix("\ufeff")  # opened once, size checked
     try:
-        with path.open(newline="", encoding="utf-8-sig") as stream:
-            reader = csv.reader(stream)
-            lines = [
-                (reader.line_num, row) for row in reader if row and any(c.strip() for c in row)
-            ]
-    except FileNotFoundError:
-        raise InputError(f"Invalid file {str(path)!r}: does not exist.") from None
-    except IsADirectoryError:
-        raise InputError(f"Invalid file {str(path)!r}: is a directory, not a CSV file.") from None
-    except (UnicodeDecodeError, ValueError):
+        reader = csv.reader(io.StringIO(text, newline=""))
+        lines = [(reader.line_num, row) for row in reader if row and any(c.strip() for c in row)]
+    except ValueError:
         raise InputError(f"Invalid file {str(path)!r}: must be UTF-8 text (CSV).") from None
     except csv.Error as error:
         raise InputError(f"Invalid file {str(path)!r}: not readable as CSV ({error}).") from None

@@ -418,7 +418,7 @@ def _plot_target(text: str) -> tuple[Path, str]:
     """The file ``--plot`` names and the format its suffix names."""
     target = Path(text)
     suffix = target.suffix.lower().removeprefix(".")
-    if not text.strip() or target.is_dir():
+    if not text.strip() or target.is_dir() or text.endswith(("/", "\\")):
         raise InputError(f"Invalid plot {text!r}: must name a .png, .svg or .pdf file.")
     if suffix not in _PLOT_FORMATS:
         raise InputError(
@@ -458,6 +458,14 @@ def _cmd_plan(args: argparse.Namespace, out: TextIO) -> int:
     plot = _plot_target(args.plot) if args.plot is not None else None
     if args.write_solution is not None:
         solution = Path(args.write_solution)
+        if (
+            args.write_solution.endswith(("/", "\\"))
+            or solution.resolve() == Path(args.file).resolve()
+        ):
+            raise InputError(
+                f"Invalid write-solution {args.write_solution!r}: must name a file, neither a "
+                "folder nor the scenario read."
+            )
         check_targets(solution.parent, [solution.name], field="write-solution")
     commonroad = Path(args.file).suffix.lower() == ".xml"
     options = _plan_options(args, 0.25 if commonroad else 0.5)
@@ -760,7 +768,15 @@ def _cmd_sweep(args: argparse.Namespace, out: TextIO) -> int:
         sweep_map(decision_map_of(study, result.directory), study).figure.savefig(
             buffer, format="png", dpi=110
         )
-        figure_path = write_bytes(Path(result.directory) / "_decision-map.png", buffer.getvalue())
+        try:
+            figure_path = write_bytes(
+                Path(result.directory) / "_decision-map.png", buffer.getvalue()
+            )
+        except OSError as error:
+            raise InputError(
+                f"Invalid out {args.out!r}: cannot write its _decision-map.png "
+                f"({error.strerror or error}); the dataset itself is complete."
+            ) from None
     if args.json:
         _json(
             {
@@ -780,7 +796,10 @@ def _cmd_sweep(args: argparse.Namespace, out: TextIO) -> int:
         (key, shares["barrier"], shares["pedestrians"], result.summary["flips_along_speed"][key])
         for key, shares in result.summary["shares"].items()
     ]
-    notes = [f"Repaired {name}: {reason}" for name, reason in result.repaired.items()]
+    notes = [
+        f"Repaired {printable(name, lines=False)}: {reason}"
+        for name, reason in result.repaired.items()
+    ]
     if result.retries:
         notes.append(
             f"A worker process died; its chunks were computed again ({result.retries} "

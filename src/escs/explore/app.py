@@ -50,7 +50,6 @@ import math
 import os
 import socket
 import tempfile
-import threading
 import webbrowser
 from collections.abc import Awaitable, Callable, MutableMapping
 from pathlib import Path
@@ -103,7 +102,7 @@ BUSY_SECONDS = 30.0
 """Time a plan waits for a free core [s]; then it gets 503."""
 
 _LOG = logging.getLogger("escs.explore")
-_PLANS = threading.BoundedSemaphore(max(1, len(os.sched_getaffinity(0))))
+_CORES = max(1, len(os.sched_getaffinity(0)))  # plans that may run at once
 
 STATIC = Path(__file__).with_name("static")
 
@@ -355,20 +354,31 @@ def _one_line(text: str, most: int = 300) -> str:
     return first if len(first) <= most else first[: most - 3] + "..."
 
 
-def _planned(handler: Callable[[dict[str, Any]], Any]) -> Callable[[dict[str, Any]], Any]:
-    """``handler`` run while holding one of the cores the plans share."""
+class _Planned:
+    """A handler that costs a core: it runs holding a plan slot.
 
-    def run(data: dict[str, Any]) -> Any:
-        if not _PLANS.acquire(timeout=BUSY_SECONDS):
+    The slot is awaited on the event loop, before a worker thread is taken, so
+    queued plans never tie up the threads the other pages need.
+    """
+
+    def __init__(self, handler: Callable[[dict[str, Any]], Any]) -> None:
+        self.handler = handler
+        self.slots: asyncio.Semaphore | None = None  # made in the server's event loop
+
+    async def __call__(self, data: dict[str, Any]) -> Any:
+        if self.slots is None:
+            self.slots = asyncio.Semaphore(_CORES)
+        try:
+            async with asyncio.timeout(BUSY_SECONDS):
+                await self.slots.acquire()
+        except TimeoutError:
             raise _Refused(
                 503, f"Busy: every core is planning for over {BUSY_SECONDS:g} s; try again."
-            )
+            ) from None
         try:
-            return handler(data)
+            return await run_in_threadpool(self.handler, data)
         finally:
-            _PLANS.release()
-
-    return run
+            self.slots.release()
 
 
 def _answer(handler: Any) -> Any:
@@ -377,7 +387,10 @@ def _answer(handler: Any) -> Any:
             data = await _body(request) if request.method == "POST" else {}
             # In a worker thread: the compiled search releases the GIL, so one long plan
             # does not hold up the other pages.
-            answer = await run_in_threadpool(handler, data)
+            if isinstance(handler, _Planned):
+                answer = await handler(data)
+            else:
+                answer = await run_in_threadpool(handler, data)
             return JSONResponse(json_ready(answer))
         except ClientDisconnect:
             client = request.client.host if request.client else "a client"
@@ -510,7 +523,7 @@ def create_app(*, host: str = "127.0.0.1", port: int = 8050) -> Any:
             Route("/api/decide", _answer(decide_json), methods=["POST"]),
             Route("/api/examples", _answer(lambda _: {"examples": list(_examples())})),
             Route("/api/policies", _answer(lambda _: {"policies": available_policies()})),
-            Route("/api/plan", _answer(_planned(plan_json)), methods=["POST"]),
+            Route("/api/plan", _answer(_Planned(plan_json)), methods=["POST"]),
             Route("/api/map", _answer(map_json), methods=["POST"]),
             Mount("/static", StaticFiles(directory=STATIC), name="static"),
         ]

@@ -86,6 +86,7 @@ __all__ = [
     "MAX_LANELET_POINTS",
     "MAX_ORIENTATION",
     "MAX_PLANNING_PROBLEMS",
+    "MAX_POLYGON_POINTS",
     "MAX_TIME_STEP",
     "MAX_TIME_STEP_SIZE",
     "OBSTACLE_TYPES",
@@ -134,6 +135,8 @@ MAX_LANELET_POINTS = 250_000
 """Most points of all lanelet bounds of one CommonRoad file together."""
 MAX_PLANNING_PROBLEMS = 1_000
 """Most planning problems of one CommonRoad file."""
+MAX_POLYGON_POINTS = 1_000
+"""Most points of one polygon of an obstacle's shape (its convex hull is planned)."""
 MAX_ORIENTATION = 500.0
 """Largest magnitude of an orientation in a CommonRoad file [rad].
 
@@ -247,6 +250,8 @@ class _Survey:
         self.text: list[str] | None = None  # the text of the open number element
         self.version: str | None = None  # commonRoadVersion
         self.bounds: dict[str, int] = {}  # points of the open lanelet's bounds so far
+        self.corners = 0  # points of the open polygon
+        self.polygon_points = 0  # points of every polygon so far
 
     def feed(self, data: bytes) -> None:
         """Parse the whole document.
@@ -320,6 +325,23 @@ class _Survey:
             self.top(tag, attributes)
         elif depth == 0:
             self.root(tag, attributes)
+        if tag == "polygon":
+            self.corners = 0
+        elif tag == "point" and tags[-1] == "polygon":
+            self.corners += 1
+            self.polygon_points += 1
+            if self.corners > MAX_POLYGON_POINTS:
+                raise InputError(
+                    f"Invalid {self.owner} in {self.name}: a polygon of its shape has more than "
+                    f"{MAX_POLYGON_POINTS:,} points; must be <= {MAX_POLYGON_POINTS:,} (the "
+                    "documented limit)."
+                )
+            if self.polygon_points > MAX_LANELET_POINTS:
+                raise InputError(
+                    f"Invalid {self.owner} in {self.name}: its polygon brings the points of the "
+                    f"file's polygons over {MAX_LANELET_POINTS:,}; must be <= "
+                    f"{MAX_LANELET_POINTS:,} in all (the documented limit)."
+                )
         tags.append(tag)
         if tag in _NUMBERS:
             self.text = []

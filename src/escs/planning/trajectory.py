@@ -1,4 +1,4 @@
-"""Candidates as trajectories: a motion of the vehicle's centre in time.
+"""Candidates as trajectories: the vehicle's centre in time.
 
 A :class:`Trajectory` is what a planner samples and what ``escs plan
 --json`` prints for every candidate: times from the planning start and, at
@@ -201,7 +201,7 @@ class Trajectory:
         return float(self.time[-1])
 
     def pose_at(self, time: float) -> tuple[float, float, float, float]:
-        """Centre, orientation and speed at ``time``, interpolated linearly.
+        """Centre, orientation and speed at ``time``, linearly.
 
         Before the start it is the first sample, after the end the last.
         """
