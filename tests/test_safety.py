@@ -584,3 +584,22 @@ def test_a_polygon_of_many_points_is_refused_before_reading(tmp_path, capsys):
     assert main(["plan", str(path)], stdout=io.StringIO()) == 2
     err = capsys.readouterr().err
     assert f"Invalid dynamicObstacle {ident} in poly.xml: a polygon of its shape has more" in err
+
+
+def test_floods_of_slow_clients_are_logged_once_per_ten_seconds(monkeypatch, caplog):
+    pytest.importorskip("starlette")
+    from escs.explore import app
+
+    now = [100.0]
+    monkeypatch.setattr(app.time, "monotonic", lambda: now[0])
+    throttled = app._Throttled(10.0)
+    with caplog.at_level("WARNING", logger="escs.explore"):
+        for _ in range(8000):
+            throttled.say("a client sent no whole request")
+        now[0] += 10.0
+        throttled.say("a client sent no whole request")
+    lines = [r.getMessage() for r in caplog.records]
+    assert lines == [
+        "escs explore: a client sent no whole request",
+        "escs explore: a client sent no whole request (and 7,999 more since the last such line)",
+    ]

@@ -50,6 +50,7 @@ import math
 import os
 import socket
 import tempfile
+import time
 import webbrowser
 from collections.abc import Awaitable, Callable, MutableMapping
 from pathlib import Path
@@ -394,8 +395,8 @@ def _answer(handler: Any) -> Any:
             return JSONResponse(json_ready(answer))
         except ClientDisconnect:
             client = request.client.host if request.client else "a client"
-            _LOG.warning(
-                "%s disconnected before its request to %s was read", client, request.url.path
+            _DISCONNECTS.say(
+                f"{client} disconnected before its request to {request.url.path} was read"
             )
             return Response(status_code=400)
         except _Refused as error:
@@ -559,6 +560,26 @@ def _listen(host: str, port: int) -> socket.socket:
     return listener
 
 
+class _Throttled:
+    """One log line per ``every`` seconds at most; the others are counted in the next."""
+
+    def __init__(self, every: float) -> None:
+        self.every, self.last, self.skipped = every, -math.inf, 0
+
+    def say(self, line: str) -> None:
+        now = time.monotonic()
+        if now - self.last < self.every:
+            self.skipped += 1
+            return
+        more = f" (and {self.skipped:,} more since the last such line)" if self.skipped else ""
+        _LOG.warning("escs explore: %s%s", line, more)
+        self.last, self.skipped = now, 0
+
+
+_SLOW_CLIENTS = _Throttled(10.0)
+_DISCONNECTS = _Throttled(10.0)
+
+
 def _protocol() -> type:
     """Uvicorn's HTTP/1.1 with a time limit on the headers."""
     from uvicorn.protocols.http.h11_impl import H11Protocol
@@ -576,8 +597,9 @@ def _protocol() -> type:
 
         def _too_slow(self) -> None:
             self._headers_due = None
-            _LOG.warning(
-                "%s sent no whole request within %g s; closed", self.client, HEADER_SECONDS
+            client = ":".join(map(str, self.client)) if self.client else "a client"
+            _SLOW_CLIENTS.say(
+                f"{client} sent no whole request within {HEADER_SECONDS:g} s; closed"
             )
             self.transport.close()
 

@@ -40,7 +40,7 @@ __all__ = ["MAX_STEPS", "box_normals", "contact_axes", "moving_contacts", "polyg
 
 del _compiled
 
-MAX_STEPS = 20_000_000
+MAX_STEPS = 10_000_000
 """Most steps of the advancement in one call, over all its pairs (a few seconds)."""
 
 
