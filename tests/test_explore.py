@@ -300,7 +300,7 @@ def test_serving_beyond_loopback_warns_and_ctrl_c_is_130(tmp_path):
         process.kill()
     assert process.returncode == 130
     assert "Traceback" not in err
-    assert err.strip().splitlines()[-1].startswith("escs: interrupted")
+    assert err.strip().splitlines()[-1] == "escs: explore stopped (Ctrl-C)"
 
 
 # --- in Chromium --------------------------------------------------------------------------

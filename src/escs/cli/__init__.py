@@ -872,7 +872,11 @@ def _cmd_explore(args: argparse.Namespace, out: TextIO) -> int:
         out.write(text + "\n")
         out.flush()
 
-    serve(args.host, port, browser=not args.no_browser, say=say)
+    try:
+        serve(args.host, port, browser=not args.no_browser, say=say)
+    except KeyboardInterrupt:
+        print("escs: explore stopped (Ctrl-C)", file=sys.stderr)
+        return 130
     return 0
 
 
