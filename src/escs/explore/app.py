@@ -561,7 +561,7 @@ def _listen(host: str, port: int) -> socket.socket:
 
 
 class _Throttled:
-    """One log line per ``every`` seconds at most; the others are counted in the next."""
+    """At most one log line per ``every`` seconds, counting the rest."""
 
     def __init__(self, every: float) -> None:
         self.every, self.last, self.skipped = every, -math.inf, 0
