@@ -126,3 +126,93 @@ def test_any_valid_trajectory_round_trips_exactly(rows):
     t = Trajectory.from_mapping(data)
     assert t.to_dict() == data
     assert math.isfinite(t.friction_demand())
+
+
+# --- candidate files: the shape escs plan --json prints ------------------------------------
+
+ROOT = __import__("pathlib").Path(__file__).resolve().parents[1]
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["examples/gap.toml"],
+        ["examples/crossing.toml"],
+        ["examples/commonroad/USA_Lanker-1_1_T-1.xml"],
+    ],
+)
+def test_every_trajectory_escs_prints_reads_back(argv, tmp_path):
+    import io
+    import json
+
+    from escs.cli import main
+    from escs.planning.trajectory import load_candidates
+
+    if argv[0].endswith(".xml"):
+        pytest.importorskip("commonroad")
+    out = io.StringIO()
+    assert main(["plan", str(ROOT / argv[0]), "--json"], stdout=out) == 0
+    path = tmp_path / "candidates.json"
+    path.write_text(out.getvalue())
+    printed = json.loads(out.getvalue())["candidates"]
+    read = load_candidates(path)
+    assert len(read) == len(printed)
+    for trajectory, candidate in zip(read, printed, strict=True):
+        assert trajectory.to_dict() == candidate["trajectory"]
+
+
+def _file(tmp_path, data, raw=None):
+    import json
+
+    path = tmp_path / "c.json"
+    path.write_text(raw if raw is not None else json.dumps(data))
+    return path
+
+
+@pytest.mark.parametrize(
+    ("data", "message"),
+    [
+        ({"candidates": []}, r"^Invalid candidates in c\.json length 0|candidates in c\.json 0"),
+        ({}, r"^Invalid candidates in c\.json: must be a list of objects with a trajectory"),
+        ({"candidates": [{"x": 1}]}, r"^Invalid candidates\[0\] in c\.json: must hold a traj"),
+        (
+            {"candidates": [{"trajectory": {**STRAIGHT, "time": [0.0, 1.0, 0.9]}}]},
+            r"^Invalid candidates\[0\]\.trajectory in c\.json\.time\[2\] 0\.9: times must",
+        ),
+        (
+            {"candidates": [{"trajectory": STRAIGHT}, {"trajectory": {**STRAIGHT, "x": [0, 1]}}]},
+            r"^Invalid candidates\[1\]\.trajectory in c\.json\.x: has 2 samples, time has 3",
+        ),
+        (
+            {"candidates": [{"trajectory": {k: v[:1] for k, v in STRAIGHT.items()}}]},
+            r"time length 1: must be a whole number >= 2",
+        ),
+        ({"candidates": [{"trajectory": STRAIGHT}] * 10_002}, r"must be <= 10,001"),
+    ],
+)
+def test_hostile_candidate_files_name_the_candidate_the_field_and_the_rule(
+    tmp_path, data, message
+):
+    from escs.planning.trajectory import load_candidates
+
+    with pytest.raises(InputError, match=message):
+        load_candidates(_file(tmp_path, data))
+
+
+@pytest.mark.parametrize(
+    ("raw", "message"),
+    [
+        ('{"candidates": [{"trajectory": {"time": [0, NaN]', r"^Invalid JSON in c\.json"),
+        ("[" * 100_000, r"^Invalid JSON in c\.json"),
+        (
+            '{"candidates": [{"trajectory": {"time": [0, 1], "x": [0, NaN], "y": [0, 0], '
+            '"orientation": [0, 0], "velocity": [1, 1]}}]}',
+            r"x\[1\] nan: must be finite",
+        ),
+    ],
+)
+def test_malformed_candidate_files_are_one_line(tmp_path, raw, message):
+    from escs.planning.trajectory import load_candidates
+
+    with pytest.raises(InputError, match=message):
+        load_candidates(_file(tmp_path, None, raw=raw))

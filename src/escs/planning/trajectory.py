@@ -14,20 +14,26 @@ are one generator of trajectories (:func:`held_arcs`).
 
 from __future__ import annotations
 
+import json
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
-from escs._validation import InputError, check_limit, shown
+from escs._io import read_text
+from escs._validation import MAX_CANDIDATES, InputError, check_limit, shown
 
 __all__ = [
+    "MAX_CANDIDATE_SAMPLES",
     "MAX_COORDINATE",
     "MAX_TRAJECTORY_POSES",
     "MAX_TRAJECTORY_SPEED",
     "Trajectory",
+    "load_candidates",
+    "parse_candidates",
 ]
 
 FloatArray = npt.NDArray[np.float64]
@@ -38,6 +44,8 @@ MAX_TRAJECTORY_SPEED = 100.0
 """Fastest speed a trajectory may state [m/s] (360 km/h)."""
 MAX_COORDINATE = 1e7
 """Largest magnitude of a coordinate in a scenario's frame [m] (UTM fits)."""
+MAX_CANDIDATE_SAMPLES = 2_000_000
+"""Most samples of all the trajectories of one candidate file (80 MB as arrays)."""
 
 _FIELDS = ("time", "x", "y", "orientation", "velocity")
 _OPTIONAL = ("acceleration", "curvature")
@@ -244,3 +252,66 @@ class Trajectory:
             (np.float64,),
         )
         return float(demand.max())
+
+
+def parse_candidates(text: str, *, source: str = "<string>") -> tuple[Trajectory, ...]:
+    """Candidate trajectories from the JSON ``escs plan --json`` prints.
+
+    ``{"candidates": [{"trajectory": {"time", "x", "y", "orientation",
+    "velocity"}}, ...]}``; every other key of the document and of each
+    candidate (what ``escs plan`` prints beside the trajectory) is ignored.
+
+    Parameters
+    ----------
+    text : str
+        The document.
+    source : str, optional
+        Its name, for messages.
+
+    Returns
+    -------
+    tuple of Trajectory
+        One per candidate, in order.
+
+    Raises
+    ------
+    escs.InputError
+        If it is not JSON, holds no candidates or more than
+        :data:`~escs._validation.MAX_CANDIDATES`, more than
+        :data:`MAX_CANDIDATE_SAMPLES` samples in all, or a trajectory breaks
+        a rule of :class:`Trajectory` (named ``candidates[k].trajectory``).
+    """
+    try:
+        data = json.loads(text)
+    except RecursionError:
+        raise InputError(f"Invalid JSON in {source}: nested too deeply.") from None
+    except ValueError as error:
+        raise InputError(f"Invalid JSON in {source}: {str(error)[:120]}.") from None
+    items = data.get("candidates") if isinstance(data, dict) else None
+    if not isinstance(items, list):
+        raise InputError(
+            f"Invalid candidates in {source}: must be a list of objects with a trajectory, "
+            'as escs plan --json prints ({"candidates": [{"trajectory": {...}}]}).'
+        )
+    check_limit(
+        f"candidates in {source}", len(items), MAX_CANDIDATES, minimum=1, what="candidates"
+    )
+    total = 0
+    out = []
+    for k, item in enumerate(items):
+        where = f"candidates[{k}].trajectory in {source}"
+        if not isinstance(item, dict) or "trajectory" not in item:
+            raise InputError(f"Invalid candidates[{k}] in {source}: must hold a trajectory.")
+        times = item["trajectory"].get("time") if isinstance(item["trajectory"], dict) else None
+        total += len(times) if isinstance(times, list) else 0
+        check_limit(
+            f"samples in {source}", total, MAX_CANDIDATE_SAMPLES, minimum=0, what="samples"
+        )
+        out.append(Trajectory.from_mapping(item["trajectory"], where=where))
+    return tuple(out)
+
+
+def load_candidates(path: str | Path) -> tuple[Trajectory, ...]:
+    """Candidate trajectories from a JSON file (:func:`parse_candidates`)."""
+    file = Path(path)
+    return parse_candidates(read_text(file, "JSON"), source=file.name)
