@@ -603,3 +603,23 @@ def test_floods_of_slow_clients_are_logged_once_per_ten_seconds(monkeypatch, cap
         "escs explore: a client sent no whole request",
         "escs explore: a client sent no whole request (and 7,999 more since the last such line)",
     ]
+
+
+def test_a_hard_link_among_the_report_files_is_refused_before_any_work(
+    report_stub, tmp_path, capsys
+):
+    from escs.viz import report
+
+    out = tmp_path / "out"
+    report.write_report(out)
+    before = {p: p.stat().st_mtime_ns for p in out.rglob("*") if p.is_file()}
+    victim = tmp_path / "victim.json"
+    victim.write_text("precious")
+    target = sorted((out / "tables").glob("*.json"))[-1]
+    target.unlink()
+    os.link(victim, target)
+    assert main(["reproduce", "--out", str(out)], stdout=io.StringIO()) == 2
+    assert "is a file with 2 hard links" in capsys.readouterr().err
+    assert victim.read_text() == "precious"
+    after = {p: p.stat().st_mtime_ns for p in out.rglob("*") if p.is_file() and p != target}
+    assert all(after[p] == before[p] for p in after)  # nothing rewritten first

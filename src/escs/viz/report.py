@@ -20,6 +20,7 @@ from __future__ import annotations
 import base64
 import io
 import json
+import os
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
@@ -386,6 +387,17 @@ _OWN_FILES = re.compile(
 )
 
 
+def _own_names(directory: Path) -> list[str]:
+    """Names of the report's kinds already in its folders (``figures/x.png``...)."""
+    names = []
+    for folder in ("figures", "tables"):
+        place = directory / folder
+        if place.is_dir() and not place.is_symlink():
+            with os.scandir(place) as entries:
+                names += [f"{folder}/{e.name}" for e in entries]
+    return [name for name in names if _OWN_FILES.fullmatch(name)]
+
+
 def _remove_stale(directory: Path, keep: set[str]) -> None:
     """Remove files an earlier report wrote and this one did not.
 
@@ -444,9 +456,10 @@ def write_report(
         If the folder cannot be written.
     """
     out = Path(directory)
-    check_targets(
-        out, _REPORT_FILES, folders=("figures", "tables")
-    )  # before any work: links, devices, FIFOs refused
+    # Before any work: links, devices, FIFOs and hard links refused at every name the
+    # report may write (its fixed files, and what of its kinds its folders already hold).
+    check_targets(out, _REPORT_FILES, folders=("figures", "tables"))
+    check_targets(out, _own_names(out))
     result = result or reproduce(tuple(conventions))
     tables = {t.name: t for t in reproduction_tables(result)}
     for convention in result.conventions:
