@@ -255,7 +255,7 @@ class Trajectory:
 
 
 def parse_candidates(text: str, *, source: str = "<string>") -> tuple[Trajectory, ...]:
-    """Candidate trajectories from the JSON ``escs plan --json`` prints.
+    """Candidate trajectories from what ``escs plan --json`` prints.
 
     ``{"candidates": [{"trajectory": {"time", "x", "y", "orientation",
     "velocity"}}, ...]}``; every other key of the document and of each
@@ -312,6 +312,6 @@ def parse_candidates(text: str, *, source: str = "<string>") -> tuple[Trajectory
 
 
 def load_candidates(path: str | Path) -> tuple[Trajectory, ...]:
-    """Candidate trajectories from a JSON file (:func:`parse_candidates`)."""
+    """Candidate trajectories from a JSON file (see parse_candidates)."""
     file = Path(path)
     return parse_candidates(read_text(file, "JSON"), source=file.name)

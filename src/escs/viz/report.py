@@ -388,13 +388,13 @@ _OWN_FILES = re.compile(
 
 
 def _own_names(directory: Path) -> list[str]:
-    """Names of the report's kinds already in its folders (``figures/x.png``...)."""
+    """Names of the report's kinds in its folders, links aside."""
     names = []
     for folder in ("figures", "tables"):
         place = directory / folder
         if place.is_dir() and not place.is_symlink():
-            with os.scandir(place) as entries:
-                names += [f"{folder}/{e.name}" for e in entries]
+            with os.scandir(place) as entries:  # a link is left alone, and never written
+                names += [f"{folder}/{e.name}" for e in entries if not e.is_symlink()]
     return [name for name in names if _OWN_FILES.fullmatch(name)]
 
 
