@@ -583,3 +583,42 @@ def test_a_vehicle_starting_across_the_road_edge_is_refused(tmp_path, capsys):
     road = load_commonroad(_write(tmp_path, _lanelet(), problem=problem))
     edges = [o.outline for o in road.scenario.obstacles if o.kind == "road_boundary"]
     assert any(max(a[1], b[1]) < -0.845 for a, b in edges)  # the right edge, beside the car
+
+
+@pytest.mark.parametrize("name", ["FORD_ESCORT", "BMW_320i", "VW_VANAGON", "TRUCK"])
+def test_the_vehicle_is_the_declared_commonroad_type(tmp_path, name):
+    from vehiclemodels import (
+        parameters_vehicle1,
+        parameters_vehicle2,
+        parameters_vehicle3,
+        parameters_vehicle4,
+    )
+
+    from escs.cli import main
+    from escs.planning.commonroad import VEHICLE_TYPES
+
+    given = [
+        parameters_vehicle1.parameters_vehicle1, parameters_vehicle2.parameters_vehicle2,
+        parameters_vehicle3.parameters_vehicle3, parameters_vehicle4.parameters_vehicle4,
+    ][VEHICLE_TYPES.index(name)]()  # fmt: skip
+    path = _write(tmp_path, _lanelet())
+    vehicle = load_commonroad(path, vehicle_type=name).scenario.vehicle
+    assert (vehicle.length, vehicle.width) == (given.l, given.w)
+    assert vehicle.wheelbase == pytest.approx(given.a + given.b, rel=1e-12)
+    assert vehicle.front_overhang == pytest.approx(given.l / 2 - given.a, rel=1e-12)
+    solution = tmp_path / "solution.xml"
+    argv = ["plan", str(path), "--vehicle-type", name, "--write-solution", str(solution)]
+    assert main(argv, stdout=io.StringIO()) == 0
+    number = VEHICLE_TYPES.index(name) + 1  # CommonRoad's VehicleType id, in the benchmark id
+    assert f'benchmark_id="KS{number}:SM1:' in solution.read_text()
+
+
+def test_the_default_type_is_the_one_the_solution_declares(tmp_path):
+    from escs.cli import main
+
+    path = _write(tmp_path, _lanelet())
+    vehicle = load_commonroad(path).scenario.vehicle
+    assert (vehicle.length, vehicle.width) == (4.508, 1.61)  # BMW 320i
+    solution = tmp_path / "solution.xml"
+    assert main(["plan", str(path), "--write-solution", str(solution)], stdout=io.StringIO()) == 0
+    assert 'benchmark_id="KS2:SM1:' in solution.read_text()  # VehicleType.BMW_320i is 2

@@ -479,6 +479,7 @@ def _cmd_plan(args: argparse.Namespace, out: TextIO) -> int:
             ego=args.ego,
             at=args.at,
             options=options,
+            **({} if args.vehicle_type is None else {"vehicle_type": args.vehicle_type}),
         )
         scenario = road.scenario
     else:
@@ -487,6 +488,7 @@ def _cmd_plan(args: argparse.Namespace, out: TextIO) -> int:
             ("ego", args.ego),
             ("at", args.at),
             ("write-solution", args.write_solution),
+            ("vehicle-type", args.vehicle_type),
         ):
             if value is not None:
                 raise InputError(
@@ -981,6 +983,12 @@ def _add_plan(commands: Any) -> None:
         "--write-solution",
         metavar="FILE.xml",
         help="write the chosen trajectory as a CommonRoad solution",
+    )
+    p.add_argument(
+        "--vehicle-type",
+        metavar="TYPE",
+        help="CommonRoad vehicle type whose size and wheelbase the vehicle has, declared in "
+        "the solution: FORD_ESCORT, BMW_320i (default), VW_VANAGON, TRUCK",
     )
     p.set_defaults(run=_cmd_plan)
 

@@ -67,7 +67,7 @@ import numpy as np
 import numpy.typing as npt
 
 from escs._validation import MAX_OBSTACLES, InputError, shown
-from escs.parameters import PAPER, PAPER_VEHICLE
+from escs.parameters import PAPER, PAPER_VEHICLE, Vehicle
 from escs.planning.planner import (
     MAX_KNOTS,
     WORLD,
@@ -79,6 +79,7 @@ from escs.planning.planner import (
 from escs.planning.trajectory import MAX_COORDINATE
 
 __all__ = [
+    "DEFAULT_VEHICLE_TYPE",
     "MAX_BOUND_POINTS",
     "MAX_COMMONROAD_BYTES",
     "MAX_COORDINATE",
@@ -90,12 +91,14 @@ __all__ = [
     "MAX_TIME_STEP",
     "MAX_TIME_STEP_SIZE",
     "OBSTACLE_TYPES",
+    "VEHICLE_TYPES",
     "RoadScenario",
     "checker_first_steps",
     "checker_obstacles",
     "load_commonroad",
     "synthetic_scenario",
     "trajectories",
+    "type_vehicle",
     "write_solution",
 ]
 
@@ -135,6 +138,11 @@ MAX_LANELET_POINTS = 250_000
 """Most points of all lanelet bounds of one CommonRoad file together."""
 MAX_PLANNING_PROBLEMS = 1_000
 """Most planning problems of one CommonRoad file."""
+VEHICLE_TYPES = ("FORD_ESCORT", "BMW_320i", "VW_VANAGON", "TRUCK")
+"""CommonRoad's vehicle types (``VehicleType``), in the order of their parameter sets."""
+DEFAULT_VEHICLE_TYPE = "BMW_320i"
+"""The type planned and declared in solutions unless another is asked for."""
+
 MAX_POLYGON_POINTS = 1_000
 """Most points of one polygon of an obstacle's shape (its convex hull is planned)."""
 MAX_ORIENTATION = 500.0
@@ -567,6 +575,8 @@ class RoadScenario:
         Each lanelet's polygon in the scenario's frame [m].
     commonroad : object
         The commonroad-io ``Scenario`` it came from.
+    vehicle_type : str
+        The CommonRoad vehicle type planned, and declared in a solution.
     """
 
     scenario: PlanScenario
@@ -579,6 +589,7 @@ class RoadScenario:
     ego: int | None
     lanelets: tuple[FloatArray, ...]
     commonroad: Any
+    vehicle_type: str = DEFAULT_VEHICLE_TYPE
 
     def to_world(self, x: npt.ArrayLike, y: npt.ArrayLike) -> tuple[FloatArray, FloatArray]:
         """Points of the vehicle's frame in the scenario's frame [m]."""
@@ -920,6 +931,40 @@ def _clip(a: FloatArray, b: FloatArray, centre: FloatArray, radius: float) -> Fl
     return np.array([a + t0 * d, a + t1 * d])
 
 
+def type_vehicle(vehicle_type: str) -> Vehicle:
+    """A CommonRoad vehicle type's size and wheelbase, as a Vehicle.
+
+    From the type's parameter set in commonroad-vehicle-models (length
+    ``l``, width ``w``, centre of gravity to the front and rear axles ``a``,
+    ``b``): the wheelbase is ``a + b`` and the front overhang ``l / 2 - a``,
+    the centre of gravity at the rectangle's centre, as CommonRoad places a
+    vehicle's shape on its position.  The masses stay the paper's (the crash
+    model's vehicle); only the body and the steering geometry change.
+
+    Raises
+    ------
+    escs.InputError
+        If ``vehicle_type`` is not one of :data:`VEHICLE_TYPES`.
+    """
+    import importlib
+
+    if vehicle_type not in VEHICLE_TYPES:
+        raise InputError(
+            f"Invalid vehicle-type {shown(vehicle_type)}: must be one of "
+            f"{', '.join(VEHICLE_TYPES)} (CommonRoad's vehicle types)."
+        )
+    number = VEHICLE_TYPES.index(vehicle_type) + 1
+    module = importlib.import_module(f"vehiclemodels.parameters_vehicle{number}")
+    given = getattr(module, f"parameters_vehicle{number}")()
+    return replace(
+        PAPER_VEHICLE,
+        length=float(given.l),
+        width=float(given.w),
+        wheelbase=float(given.a + given.b),
+        front_overhang=float(given.l / 2 - given.a),
+    )
+
+
 def _whole(field: str, value: Any, name: str, rule: str, maximum: int | None = None) -> int | None:
     """A request's id or step: None, or a whole number in range.
 
@@ -978,6 +1023,7 @@ def load_commonroad(
     ego: int | None = None,
     at: int | None = None,
     options: Mapping[str, Any] | None = None,
+    vehicle_type: str = DEFAULT_VEHICLE_TYPE,
 ) -> RoadScenario:
     """Read a CommonRoad scenario and put the ESCS into it.
 
@@ -997,6 +1043,9 @@ def load_commonroad(
         step ``at``; it leaves the obstacles.
     at : int, optional
         Time step at which to take over ``ego`` (its first by default).
+    vehicle_type : str, optional
+        The CommonRoad vehicle type whose size and wheelbase the ESCS has
+        (:func:`type_vehicle`), and that a solution declares.
     options : mapping, optional
         Further :class:`~escs.planning.planner.PlanScenario` fields
         (``occupants``, ``steering_angles``, ``policy``, ``convention``,
@@ -1042,7 +1091,8 @@ def load_commonroad(
     size = {
         key: options.pop(key) for key in ("length", "width", "front_overhang") if key in options
     }
-    vehicle = replace(PAPER_VEHICLE, **size) if size else PAPER_VEHICLE
+    body = type_vehicle(vehicle_type)
+    vehicle = replace(body, **size) if size else body
     chosen_problem: int | None = None
     if ego is not None:
         if planning_problem is not None:
@@ -1223,6 +1273,7 @@ def load_commonroad(
         ego=ego,
         lanelets=lanelets,
         commonroad=commonroad,
+        vehicle_type=vehicle_type,
     )
 
 
@@ -1299,7 +1350,7 @@ def write_solution(road: RoadScenario, result: Plan, path: str | Path) -> Path:
             PlanningProblemSolution(
                 planning_problem_id=road.planning_problem,
                 vehicle_model=VehicleModel.KS,
-                vehicle_type=VehicleType.BMW_320i,
+                vehicle_type=VehicleType[road.vehicle_type],
                 cost_function=CostFunction.SM1,
                 trajectory=Trajectory(initial_time_step=road.start_step, state_list=states),
             )
