@@ -489,25 +489,30 @@ def test_huge_whole_numbers_in_toml_are_one_line(tmp_path, capsys):
         assert err.count("\n") == 1
 
 
-def test_an_input_file_is_checked_on_the_file_that_is_read(tmp_path, monkeypatch):
-    from escs import _io, _validation
+def test_an_input_file_is_checked_on_the_file_that_is_read(tmp_path):
+    from escs import _io
 
     path = tmp_path / "s.toml"
     path.write_text("x = 1\n")
-    seen = []
-    real = _validation.check_file_size
-
-    def spy(given, status=None, size=None):
-        seen.append((status is not None, size))
-        return real(given, status, size)
-
-    monkeypatch.setattr(_io, "check_file_size", spy)
     assert _io.read_text(path, "TOML") == "x = 1\n"
-    assert seen == [(True, None), (False, 6)]  # the open file's status, then the bytes read
+    reasons = []
+
+    def refuse(reason, detail):
+        reasons.append((reason, detail))
+        return InputError(reason)
+
+    with pytest.raises(InputError):
+        _io.read_once(path, 3, refuse)  # more than the limit
     fifo = tmp_path / "fifo.toml"
     os.mkfifo(fifo)
+    with pytest.raises(InputError):
+        _io.read_once(fifo, 100, refuse)  # opened without blocking, refused on the open file
     with pytest.raises(InputError, match="must be a regular file"):
-        _io.read_text(fifo, "TOML")  # opened without blocking
+        _io.read_text(fifo, "TOML")
+    if os.geteuid() == 0:
+        with pytest.raises(InputError):
+            _io.read_once(_device(tmp_path / "zero"), 100, refuse)
+    assert reasons[:2] == [("large", 6), ("special", None)]
 
 
 def test_queued_plans_wait_on_the_event_loop_not_in_a_thread(monkeypatch):

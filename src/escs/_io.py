@@ -25,11 +25,12 @@ from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 from typing import Any, TypeVar
 
-from escs._validation import MAX_FILE_BYTES, InputError, check_file_size
+from escs._validation import MAX_FILE_BYTES, InputError
 
 __all__ = [
     "check_targets",
     "json_ready",
+    "read_once",
     "read_text",
     "remove_own",
     "write_bytes",
@@ -260,12 +261,49 @@ def write_json(path: Path, data: Any, *, root: Path | None = None, field: str = 
     return write_text(path, text, root=root, field=field)
 
 
+Refusal = Callable[[str, Any], InputError]
+"""Builds a reader's message for why a file is refused: ``(reason, detail)`` with the
+reason ``"missing"``, ``"directory"``, ``"special"`` (a device, pipe or socket),
+``"unreadable"`` (detail: the error's text) or ``"large"`` (detail: the larger of the
+file's stated size and the bytes read)."""
+
+
+def read_once(path: Path, limit: int, refuse: Refusal) -> bytes:
+    """A regular file's bytes, opened and read once, bounded.
+
+    Opened without blocking and checked on the open file, so a path swapped
+    for a device or a pipe after a check is never read or waited on, and what
+    was checked is what is returned; every refusal is ``refuse``'s one line.
+    """
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | os.O_CLOEXEC)
+    except FileNotFoundError:
+        raise refuse("missing", None) from None
+    except IsADirectoryError:
+        raise refuse("directory", None) from None
+    except OSError as error:
+        raise refuse("unreadable", error.strerror or error) from None
+    info = os.fstat(fd)
+    if not stat.S_ISREG(info.st_mode):
+        os.close(fd)
+        raise refuse("directory" if stat.S_ISDIR(info.st_mode) else "special", None)
+    with os.fdopen(fd, "rb") as stream:
+        if info.st_size > limit:
+            raise refuse("large", info.st_size)
+        try:
+            data = stream.read(limit + 1)
+        except OSError as error:
+            raise refuse("unreadable", error.strerror or error) from None
+    if len(data) > limit:
+        raise refuse("large", max(info.st_size, len(data)))
+    return data
+
+
 def read_text(path: Path, kind: str) -> str:
     """Read a UTF-8 text file; failures raise one-line ValueErrors.
 
-    The file is opened once, without blocking, and its size and kind are
-    checked on the open file (:func:`~escs._validation.check_file_size`):
-    a path swapped for a device or a pipe after a check is never read.
+    The file is read once (:func:`read_once`), at most
+    :data:`~escs._validation.MAX_FILE_BYTES`.
 
     Parameters
     ----------
@@ -274,35 +312,28 @@ def read_text(path: Path, kind: str) -> str:
     kind : str
         What it should be, for messages (e.g. ``"TOML"``).
     """
-    try:
-        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | os.O_CLOEXEC)
-    except FileNotFoundError:
-        raise InputError(f"Invalid file {str(path)!r}: does not exist.") from None
-    except IsADirectoryError:
-        raise InputError(
-            f"Invalid file {str(path)!r}: is a directory, not a {kind} file."
-        ) from None
-    except OSError as error:
-        raise InputError(
-            f"Invalid file {str(path)!r}: cannot be read ({error.strerror or error})."
-        ) from None
-    info = os.fstat(fd)
-    if stat.S_ISDIR(info.st_mode):
-        os.close(fd)
-        raise InputError(f"Invalid file {str(path)!r}: is a directory, not a {kind} file.")
-    with os.fdopen(fd, "rb") as stream:
-        check_file_size(path, info)
-        try:
-            data = stream.read(MAX_FILE_BYTES + 1)
-        except OSError as error:
-            raise InputError(
-                f"Invalid file {str(path)!r}: cannot be read ({error.strerror or error})."
-            ) from None
-    check_file_size(path, None, len(data))
+    shown_path = repr(str(path))
+
+    def refuse(reason: str, detail: Any) -> InputError:
+        if reason == "large":
+            rule = (
+                f"{detail:,} bytes; input files must be <= {MAX_FILE_BYTES:,} bytes (the "
+                "documented limit)."
+            )
+        else:
+            rule = {
+                "missing": "does not exist.",
+                "directory": f"is a directory, not a {kind} file.",
+                "special": "must be a regular file (not a device, pipe or socket).",
+                "unreadable": f"cannot be read ({detail}).",
+            }[reason]
+        return InputError(f"Invalid file {shown_path}: {rule}")
+
+    data = read_once(path, MAX_FILE_BYTES, refuse)
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError:
-        raise InputError(f"Invalid file {str(path)!r}: must be UTF-8 text ({kind}).") from None
+        raise InputError(f"Invalid file {shown_path}: must be UTF-8 text ({kind}).") from None
 
 
 _Read = TypeVar("_Read")

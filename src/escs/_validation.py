@@ -38,7 +38,6 @@ __all__ = [
     "available_cores",
     "check_choice",
     "check_count",
-    "check_file_size",
     "check_finite",
     "check_limit",
     "check_positive",
@@ -452,55 +451,6 @@ def check_limit(name: str, value: Any, limit: int, *, minimum: int = 1, what: st
             f"Invalid {name} {number:,}: must be <= {limit:,}{unit} (the documented limit)."
         )
     return number
-
-
-def check_file_size(path: Any, status: Any = None, size: int | None = None) -> None:
-    """Refuse a file above :data:`MAX_FILE_BYTES`, or not a file.
-
-    Devices, pipes and sockets are refused too: their size says nothing of
-    what reading them would take (``/dev/zero`` never ends).
-
-    Parameters
-    ----------
-    path : path-like
-        The file, for messages (and to ``stat`` when ``status`` is None).
-    status : os.stat_result, optional
-        Its status, from the open file (``os.fstat``), so that what was
-        checked is what is read.
-    size : int, optional
-        The bytes read: refused when over the limit.
-
-    Raises
-    ------
-    InputError
-        If the file is not a regular file or is larger than the limit (a
-        missing file is left to the reader, which names it).
-    """
-    import stat
-
-    if size is not None:
-        if size > MAX_FILE_BYTES:
-            raise InputError(
-                f"Invalid file {str(path)!r}: more than {MAX_FILE_BYTES:,} bytes; input files "
-                f"must be <= {MAX_FILE_BYTES:,} bytes (the documented limit)."
-            )
-        return
-    if status is None:
-        try:
-            status = os.stat(path)
-        except OSError:
-            return
-    if stat.S_ISDIR(status.st_mode):
-        return  # the reader names it a directory
-    if not stat.S_ISREG(status.st_mode):
-        raise InputError(
-            f"Invalid file {str(path)!r}: must be a regular file (not a device, pipe or socket)."
-        )
-    if status.st_size > MAX_FILE_BYTES:
-        raise InputError(
-            f"Invalid file {str(path)!r}: {status.st_size:,} bytes; input files must be <= "
-            f"{MAX_FILE_BYTES:,} bytes (the documented limit)."
-        )
 
 
 def available_cores() -> int:

@@ -53,8 +53,6 @@ import itertools
 import logging
 import math
 import numbers
-import os
-import stat
 import threading
 import warnings
 from collections.abc import Mapping
@@ -181,39 +179,29 @@ def _commonroad() -> Any:
 
 
 def _read_bytes(file: Path, given: str | Path, name: str) -> bytes:
-    """The file's bytes, read once from a bounded regular file.
+    """The file's bytes, read once and bounded (read_once).
 
-    Opened without blocking and checked on the open file, so that a pipe or
-    device put in its place is refused rather than waited on; read once, so
-    that what is checked is what commonroad-io reads.
+    What is checked is what commonroad-io reads; a pipe or device put in
+    the file's place is refused rather than waited on.
     """
-    try:
-        descriptor = os.open(file, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
-    except FileNotFoundError:
-        raise InputError(f"Invalid scenario {str(given)!r}: no such file.") from None
-    except OSError as error:
-        raise InputError(
-            f"Invalid scenario {name}: cannot be read ({error.strerror or error})."
-        ) from None
-    status = os.fstat(descriptor)
-    if not stat.S_ISREG(status.st_mode):
-        os.close(descriptor)
-        what = "a directory" if stat.S_ISDIR(status.st_mode) else "not a regular file"
-        raise InputError(f"Invalid scenario {name}: {what}; must be a regular file.")
-    with os.fdopen(descriptor, "rb") as handle:
-        try:
-            data = handle.read(MAX_COMMONROAD_BYTES + 1)
-        except OSError as error:
-            raise InputError(
-                f"Invalid scenario {name}: cannot be read ({error.strerror or error})."
-            ) from None
-    if len(data) > MAX_COMMONROAD_BYTES:
-        size = max(status.st_size, len(data))
-        raise InputError(
-            f"Invalid scenario {name}: {size:,} bytes; must be <= {MAX_COMMONROAD_BYTES:,} "
-            "(the documented limit)."
+    from escs._io import read_once
+
+    def refuse(reason: str, detail: Any) -> InputError:
+        if reason == "large":
+            return InputError(
+                f"Invalid scenario {name}: {detail:,} bytes; must be <= "
+                f"{MAX_COMMONROAD_BYTES:,} (the documented limit)."
+            )
+        return InputError(
+            {
+                "missing": f"Invalid scenario {str(given)!r}: no such file.",
+                "directory": f"Invalid scenario {name}: a directory; must be a regular file.",
+                "special": f"Invalid scenario {name}: not a regular file; must be a regular file.",
+                "unreadable": f"Invalid scenario {name}: cannot be read ({detail}).",
+            }[reason]
         )
-    return data
+
+    return read_once(file, MAX_COMMONROAD_BYTES, refuse)
 
 
 _OBSTACLE_TAGS = frozenset(
