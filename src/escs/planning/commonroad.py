@@ -910,13 +910,14 @@ def _occupancies(
         step = max(low, start)
         corners = _near(_to_frame(_vertices(shape), origin, length), step)
         centre = corners.mean(axis=0)
+        x, y = float(centre[0]), float(centre[1])
         t0 = (step - start) * dt
         t1 = t0 + dt if high == step else (high + 1 - start) * dt
         parts.append(
             Obstacle(
                 kind=kind,  # type: ignore[arg-type]
                 outline=tuple(map(tuple, corners - centre)),
-                trajectory=((t0, *centre.tolist(), 0.0), (t1, *centre.tolist(), 0.0)),
+                trajectory=((t0, x, y, 0.0), (t1, x, y, 0.0)),
                 label=label,
                 count=people,
             )

@@ -151,7 +151,7 @@ def _exact_contacts(scenario: PlanScenario) -> _Contacts:
     if not scenario.candidates:
         return arcs
     more = _trajectory_contacts(scenario)
-    return _Contacts(*(np.concatenate([a, b]) for a, b in zip(arcs, more, strict=True)))
+    return _Contacts._make(np.concatenate([a, b]) for a, b in zip(arcs, more, strict=True))
 
 
 def _arc_contacts(scenario: PlanScenario) -> _Contacts:

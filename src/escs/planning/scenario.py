@@ -470,7 +470,9 @@ class PlanScenario:
     def boxes(self) -> FloatArray:
         """Aligned boxes among :attr:`bodies`, grown by the clearance [m]."""
         grow = np.array([-1.0, 1.0, -1.0, 1.0]) * self.clearance
-        return np.array([o.box for o in self.bodies if o.aligned]).reshape(-1, 4) + grow
+        boxes: FloatArray = np.array([o.box for o in self.bodies if o.aligned]).reshape(-1, 4)
+        boxes += grow
+        return boxes
 
 
 def _centred_body(vehicle: Vehicle) -> FloatArray:
