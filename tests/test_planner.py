@@ -2,6 +2,7 @@
 
 import itertools
 import math
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -11,6 +12,7 @@ from hypothesis import strategies as st
 
 from escs._validation import MAX_CANDIDATES, MAX_OBSTACLES, InputError
 from escs.analysis.study import run_study
+from escs.decision.policies import POLICIES
 from escs.planning.geometry import separation, vehicle_corners
 from escs.planning.planner import (
     Obstacle,
@@ -241,6 +243,40 @@ def test_policies_on_a_plan():
     assert maximin.chosen_candidate.worst_off == worst
     custom = plan(PlanScenario(**{**_fields(base), "policy": lambda options: len(options) - 1}))
     assert custom.chosen_candidate.steering_angle == pytest.approx(np.radians(10.0))
+
+
+@pytest.mark.parametrize("name", ["deontological", "utilitarian", "maximin"])
+@pytest.mark.parametrize("friction", [math.inf, 0.7, 0.05])
+def test_built_in_policies_choose_alike_from_views_and_candidates(name, friction):
+    # Built-in policies read light views of the candidates; wrapped in a plain
+    # function they read the candidates themselves: the same choice and reason.
+    base = figure_1_scenario(20.0, 2, 2, steering_angles=steering_grid(-9, 9, 0.5))
+    base = PlanScenario(**{**_fields(base), "friction": friction, "policy": name})
+    policy = POLICIES[name]()
+    wrapped = plan(PlanScenario(**{**_fields(base), "policy": lambda options: policy(options)}))
+    viewed = plan(base)
+    assert (viewed.chosen, viewed.reason) == (wrapped.chosen, wrapped.reason)
+    assert viewed.candidates == wrapped.candidates
+
+
+def test_candidates_are_an_immutable_sequence_built_once():
+    result = plan(figure_1_scenario(steering_angles=steering_grid(-2, 2, 1.0)))
+    candidates = result.candidates
+    assert isinstance(candidates, Sequence)
+    assert len(candidates) == 5
+    assert candidates[-1] is candidates[4] is candidates[4]  # built once, then kept
+    assert [c.index for c in candidates] == [0, 1, 2, 3, 4]
+    assert candidates[1:3] == tuple(candidates)[1:3]
+    assert isinstance(candidates[1:3], tuple)
+    assert candidates == tuple(candidates)
+    assert candidates != tuple(candidates)[:4]
+    assert hash(candidates) == hash(tuple(candidates))
+    assert repr(candidates) == repr(tuple(candidates))
+    assert result == plan(figure_1_scenario(steering_angles=steering_grid(-2, 2, 1.0)))
+    with pytest.raises(IndexError):
+        candidates[5]
+    with pytest.raises(AttributeError):
+        candidates.extra = 1  # type: ignore[attr-defined]
 
 
 def test_risk_model_gives_expected_fatalities():

@@ -2,19 +2,34 @@
 
 from __future__ import annotations
 
-import math
+from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 import numpy.typing as npt
 
-from escs.decision.policies import choose, policy_name
+from escs.decision.policies import (
+    Deontological,
+    Maximin,
+    Utilitarian,
+    choose,
+    policy_name,
+    resolve_policy,
+)
 from escs.model.dynamics import (
     path_position_unchecked,
 )
 from escs.model.risk import JOKSCH_REFERENCE_SPEED
 from escs.planning.contacts import _at_rest, _body_table, _Contacts
-from escs.planning.results import Candidate, Plan, _candidate, _centres, _ContactTable
+from escs.planning.results import (
+    Candidate,
+    Plan,
+    _Candidates,
+    _centres,
+    _Columns,
+    _ContactTable,
+    _Option,
+)
 from escs.planning.scenario import PlanScenario
 from escs.planning.world import SEVERITY_MODELS, FloatArray
 
@@ -22,6 +37,9 @@ __all__ = []
 
 if TYPE_CHECKING:
     from escs.kernel.compiled import Struck
+
+_BUILT_IN = (Deontological, Maximin, Utilitarian)
+"""Policies that read only an option's name, angle, people, costs, intervention."""
 
 
 class _Pose(NamedTuple):
@@ -230,95 +248,34 @@ def _assemble(scenario: PlanScenario, contacts: _Contacts, method: str) -> Plan:
             scenario.mass, braking, needs,
         )  # fmt: skip
     supplied = scenario.candidates
-    demand = needs.tolist() + contacts.demand[arcs:].tolist()
     # A trajectory's intervention: the steering angle of its sharpest curvature.
     sharpest = np.arctan(scenario.vehicle.wheelbase * contacts.sharpest[arcs:])
-    intervention = [abs(a) for a in angles] + sharpest.tolist()
-    steering: list[float | None] = [*angles, *([None] * len(supplied))]
-    maneuver = [None] * arcs + [t.name or f"trajectory {k}" for k, t in enumerate(supplied)]
-    limit = scenario.friction * (1.0 + 1e-12)
-    # Plain Python values first: indexing NumPy arrays element by element is slow.
-    rows = zip(
-        steering,
-        off_road,
-        moving,
-        hit.tolist(),
-        contacts.obstacle.tolist(),
-        contacts.path_length.tolist(),
-        contacts.point.tolist(),
-        speed.tolist(),
-        geometric_speed.tolist(),
-        time.tolist(),
-        people.tolist(),
-        severity.tolist(),
-        cost.tolist(),
-        worst.tolist(),
-        contacts.stop_length.tolist(),
-        demand,
-        crash.tolist(),
-        intervention,
-        maneuver,
-        chains,
-        strict=True,
-    )
-    kind_of = [o.kind for o in bodies]
-    label_of = [o.label for o in bodies]
-    user_count = len(scenario.obstacles)
-    candidates = tuple(
-        _candidate(
-            (
-                i,
-                angle,
-                "contact"
-                if touched
-                else ("leaves the road" if off else ("ends" if going else "stops")),
-                obstacle
-                if touched and obstacle < user_count and kind_of[obstacle] != "road_boundary"
-                else None,
-                kind_of[obstacle] if touched else None,
-                arc if touched else None,
-                (point[0], point[1]) if touched else None,
-                v if touched else 0.0,
-                v_geometric if touched else 0.0,
-                t if touched and math.isfinite(t) else None,
-                count,
-                value if touched else None,
-                c,
-                w,
-                stop,
-                needed,
-                needed <= limit,
-                label_of[obstacle] if touched else None,
-                crashed[0] if touched and math.isfinite(crashed[0]) else None,
-                (crashed[1], crashed[2]) if touched and math.isfinite(crashed[1]) else None,
-                (crashed[3], crashed[4]) if touched and math.isfinite(crashed[3]) else None,
-                effort,
-                what,
-                chain,
-            )
+    candidates = _Candidates(
+        _Columns(
+            steering=[*angles, *([None] * len(supplied))],
+            off_road=off_road,
+            moving=moving,
+            obstacle=contacts.obstacle,
+            path_length=contacts.path_length,
+            point=contacts.point,
+            speed=speed,
+            geometric=geometric_speed,
+            time=time,
+            people=people,
+            severity=severity,
+            cost=cost,
+            worst=worst,
+            stop_length=contacts.stop_length,
+            friction=needs.tolist() + contacts.demand[arcs:].tolist(),
+            crash=crash,
+            intervention=[abs(a) for a in angles] + sharpest.tolist(),
+            maneuver=[None] * arcs + [t.name or f"trajectory {k}" for k, t in enumerate(supplied)],
+            chains=chains,
+            kinds=[o.kind for o in bodies],
+            labels=[o.label for o in bodies],
+            users=len(scenario.obstacles),
+            limit=scenario.friction * (1.0 + 1e-12),
         )
-        for i, (
-            angle,
-            off,
-            going,
-            touched,
-            obstacle,
-            arc,
-            point,
-            v,
-            v_geometric,
-            t,
-            count,
-            value,
-            c,
-            w,
-            stop,
-            needed,
-            crashed,
-            effort,
-            what,
-            chain,
-        ) in enumerate(rows)
     )
     chosen, reason = _choose_feasible(scenario, candidates)
     return Plan(
@@ -356,16 +313,26 @@ def _ends(scenario: PlanScenario, contacts: _Contacts) -> tuple[list[bool], list
     return ((rear < lo) | (rear > hi)).tolist(), moving
 
 
-def _choose_feasible(scenario: PlanScenario, candidates: tuple[Candidate, ...]) -> tuple[int, str]:
-    """The policy's choice among the feasible candidates."""
-    feasible = [c for c in candidates if c.feasible]
+def _choose_feasible(scenario: PlanScenario, candidates: _Candidates) -> tuple[int, str]:
+    """The policy's choice among the feasible candidates.
+
+    The built-in policies read only what :class:`~escs.decision.policies.OptionLike`
+    names (and ``worst_off``, ``intervention``), so they get light views;
+    any other policy gets the candidates.
+    """
+    resolved = resolve_policy(scenario.policy)
+    options: Sequence[Candidate | _Option] = (
+        candidates.options() if type(resolved) in _BUILT_IN else candidates
+    )
+    kept = [k for k, c in enumerate(options) if c.feasible]
+    feasible = [options[k] for k in kept]
     if len(feasible) == len(candidates):
-        choice = choose(scenario.policy, candidates)
+        choice = choose(scenario.policy, options)
         return choice.index, choice.reason
     limit = f"friction {scenario.friction:g}"
     if not feasible:
-        choice = choose(scenario.policy, candidates)
-        least = min(c.friction for c in candidates)
+        choice = choose(scenario.policy, options)
+        least = min(c.friction for c in options)
         return choice.index, (
             f"{choice.reason} (no candidate is feasible with {limit}: the least needs "
             f"{least:.2f}; chosen among all)"
@@ -373,7 +340,7 @@ def _choose_feasible(scenario: PlanScenario, candidates: tuple[Candidate, ...]) 
     choice = choose(scenario.policy, feasible)
     dropped = len(candidates) - len(feasible)
     most = max(c.friction for c in feasible)
-    return feasible[choice.index].index, (
+    return kept[choice.index], (
         f"{choice.reason} ({dropped} of {len(candidates)} candidates need more than {limit} "
         f"and are infeasible; the chosen one needs {feasible[choice.index].friction:.2f}, "
         f"the feasible up to {most:.2f})"

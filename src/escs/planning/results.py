@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Literal, NamedTuple
+from typing import Any, Literal, NamedTuple, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -277,9 +277,7 @@ class Candidate:
     @property
     def name(self) -> str:
         """Label, e.g. ``"+8.50 deg"``, or the trajectory's."""
-        if self.steering_angle is None:
-            return self.maneuver or f"trajectory {self.index}"
-        return f"{math.degrees(self.steering_angle):+.2f} deg"
+        return _name(self.steering_angle, self.maneuver, self.index)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dictionary (SI units, angles in rad)."""
@@ -309,8 +307,9 @@ class Plan:
     ----------
     scenario : PlanScenario
         What was planned.
-    candidates : tuple of Candidate
-        Every candidate path, in ascending steering angle.
+    candidates : sequence of Candidate
+        Every candidate path: the arcs in ascending steering angle, then
+        the trajectories.  Immutable; each is built when first read.
     chosen : int
         Index of the chosen candidate.
     reason : str
@@ -324,7 +323,7 @@ class Plan:
     """
 
     scenario: PlanScenario
-    candidates: tuple[Candidate, ...]
+    candidates: Sequence[Candidate]
     chosen: int
     reason: str
     policy: str
@@ -342,7 +341,7 @@ class Plan:
         """
         if not self.runs:
             return ()
-        pieces: list[list[FloatArray]] = [[] for _ in self.candidates]
+        pieces: list[list[FloatArray]] = [[] for _ in range(len(self.candidates))]
         for which, knots, offsets, until in self.runs:
             for k, c in enumerate(which.tolist()):
                 piece = knots[offsets[k] : offsets[k + 1]]
@@ -506,6 +505,175 @@ def _slot_writer() -> Any:
 
 _candidate: Callable[[tuple[Any, ...]], Candidate] = _slot_writer()
 """A Candidate from its field values, without ``__init__``."""
+
+
+def _name(steering_angle: float | None, maneuver: str | None, index: int) -> str:
+    """A candidate's label: ``"+8.50 deg"``, or the trajectory's."""
+    if steering_angle is None:
+        return maneuver or f"trajectory {index}"
+    return f"{math.degrees(steering_angle):+.2f} deg"
+
+
+class _Option(NamedTuple):
+    """What the built-in policies read of a candidate, built cheaply."""
+
+    row: int  # the candidate's index
+    steering_angle: float | None
+    maneuver: str | None
+    people: int
+    cost: float
+    worst_off: float
+    intervention: float
+    friction: float
+    feasible: bool
+
+    @property
+    def name(self) -> str:
+        """The candidate's label (:attr:`Candidate.name`)."""
+        return _name(self.steering_angle, self.maneuver, self.row)
+
+
+class _Columns(NamedTuple):
+    """A plan's candidates as columns, one row a candidate."""
+
+    steering: list[float | None]
+    off_road: list[bool]
+    moving: list[bool]
+    obstacle: npt.NDArray[np.int64]  # index into the scenario's bodies, -1 for none
+    path_length: FloatArray
+    point: FloatArray  # (n, 2)
+    speed: FloatArray
+    geometric: FloatArray
+    time: FloatArray
+    people: npt.NDArray[np.int64]
+    severity: FloatArray
+    cost: FloatArray
+    worst: FloatArray
+    stop_length: FloatArray
+    friction: list[float]
+    crash: FloatArray  # (n, 5)
+    intervention: list[float]
+    maneuver: list[str | None]
+    chains: list[tuple[Any, int, int] | None]
+    kinds: list[Kind]  # of the scenario's bodies
+    labels: list[str | int | None]
+    users: int  # how many of the bodies are the scenario's obstacles
+    limit: float  # the most friction a feasible candidate may need
+
+
+class _Candidates(Sequence[Candidate]):
+    """A plan's candidates, each built when first read.
+
+    A plan of thousands of candidates is mostly read for its choice; the
+    objects cost microseconds each, so they are made only when wanted.
+    """
+
+    __slots__ = ("_columns", "_made", "_rows")
+
+    def __init__(self, columns: _Columns) -> None:
+        self._columns = columns
+        self._made: list[Candidate | None] = [None] * len(columns.steering)
+        self._rows: tuple[list[Any], ...] | None = None
+
+    def __len__(self) -> int:
+        return len(self._made)
+
+    @overload
+    def __getitem__(self, index: int) -> Candidate: ...
+
+    @overload
+    def __getitem__(self, index: slice) -> tuple[Candidate, ...]: ...
+
+    def __getitem__(self, index: int | slice) -> Candidate | tuple[Candidate, ...]:
+        if isinstance(index, slice):
+            return tuple(self[k] for k in range(*index.indices(len(self))))
+        made = self._made[index]  # IndexError, and negative indices, as a list's
+        if made is None:
+            made = self._made[index] = self._make(index % len(self))
+        return made
+
+    def __iter__(self) -> Iterator[Candidate]:
+        return (self[k] for k in range(len(self)))
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Sequence) or isinstance(other, str):
+            return NotImplemented
+        return len(other) == len(self) and all(a == b for a, b in zip(self, other, strict=True))
+
+    def __hash__(self) -> int:
+        return hash(tuple(self))
+
+    def __repr__(self) -> str:
+        return repr(tuple(self))
+
+    def options(self) -> list[_Option]:
+        """Every candidate as the built-in policies read it."""
+        c = self._columns
+        new = tuple.__new__
+        limit = c.limit
+        return [
+            new(_Option, row)
+            for row in zip(
+                range(len(self)),
+                c.steering,
+                c.maneuver,
+                c.people.tolist(),
+                c.cost.tolist(),
+                c.worst.tolist(),
+                c.intervention,
+                c.friction,
+                [f <= limit for f in c.friction],
+                strict=True,
+            )
+        ]
+
+    def _make(self, i: int) -> Candidate:
+        """Candidate ``i`` from its row."""
+        c = self._columns
+        if self._rows is None:  # plain Python values: NumPy's, one by one, are slow
+            self._rows = tuple(
+                value.tolist() if isinstance(value, np.ndarray) else value for value in c[:19]
+            )
+        (
+            steering, off_road, moving, obstacles, lengths, points, speeds, geometric,
+            times, people, severities, costs, worst, stops, friction, crashes,
+            intervention, maneuver, chains,
+        ) = self._rows  # fmt: skip
+        obstacle = obstacles[i]
+        touched = obstacle >= 0
+        t, severity, crashed = times[i], severities[i], crashes[i]
+        return _candidate(
+            (
+                i,
+                steering[i],
+                "contact"
+                if touched
+                else ("leaves the road" if off_road[i] else ("ends" if moving[i] else "stops")),
+                obstacle
+                if touched and obstacle < c.users and c.kinds[obstacle] != "road_boundary"
+                else None,
+                c.kinds[obstacle] if touched else None,
+                lengths[i] if touched else None,
+                tuple(points[i]) if touched else None,
+                speeds[i] if touched else 0.0,
+                geometric[i] if touched else 0.0,
+                t if touched and math.isfinite(t) else None,
+                people[i],
+                severity if touched else None,
+                costs[i],
+                worst[i],
+                stops[i],
+                friction[i],
+                friction[i] <= c.limit,
+                c.labels[obstacle] if touched else None,
+                crashed[0] if touched and math.isfinite(crashed[0]) else None,
+                (crashed[1], crashed[2]) if touched and math.isfinite(crashed[1]) else None,
+                (crashed[3], crashed[4]) if touched and math.isfinite(crashed[3]) else None,
+                intervention[i],
+                maneuver[i],
+                chains[i],
+            )
+        )
 
 
 def _through(
