@@ -8,8 +8,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from escs import InputError
-from escs.decision.batch import DECISIONS, Evaluation, evaluate
-from escs.decision.pipeline import Scenario, decide
+from escs.decision.batch import Evaluation, evaluate
+from escs.decision.pipeline import OPTION_NAMES, Scenario, decide
 from escs.parameters import PAPER, LongitudinalControl
 
 WEAK = PAPER.__class__(longitudinal=LongitudinalControl(force=3000.0, gain=0.5))
@@ -52,7 +52,7 @@ def test_equals_scalar_decide(speed, occupants, pedestrians, distance, conventio
     assert batch.cost_barrier[0] == pytest.approx(barrier, rel=1e-12, abs=1e-12)
     assert batch.cost_pedestrians[0] == pytest.approx(walkers, rel=1e-12, abs=1e-12)
     if abs(barrier - walkers) > 1e-9 * max(abs(barrier), 1.0):
-        assert DECISIONS[batch.decision[0]] == scalar.decision
+        assert OPTION_NAMES[batch.decision[0]] == scalar.decision
 
 
 def test_paper_study_in_one_call():

@@ -75,3 +75,51 @@ def test_compiled_loops_get_no_broadcast_views(monkeypatch):
     path_position(np.ones(3), [0.0, 0.05, 0.1])
     assert len(checked) > 0
     assert all(checked)
+
+
+def test_curvature_is_the_inverse_turning_radius():
+    # Independently: the front axle steered by gamma turns about a centre on the rear axle's
+    # line at R = L / tan(gamma) (the bicycle model's geometry, Rajamani, Vehicle Dynamics
+    # and Control, 2.2); compiled and interpreted alike.
+    wheelbase = 2.7
+    for gamma in (-0.17, -0.05, 0.0, 0.01, 0.15):
+        radius = wheelbase / np.tan(gamma) if gamma else np.inf
+        assert formulas.curvature(gamma, wheelbase) == pytest.approx(1.0 / radius, abs=1e-15)
+    angles = np.array([-0.17, 0.0, 0.15])
+    out = np.empty(3)
+    compiled.curvature_arrays(angles, wheelbase, out)
+    assert out.tolist() == [formulas.curvature(a, wheelbase) for a in angles.tolist()]
+
+
+def test_rotated_keeps_lengths_and_composes():
+    rng = np.random.default_rng(7)
+    x, y = rng.normal(size=50), rng.normal(size=50)
+    a, b = rng.uniform(-np.pi, np.pi, size=2)
+    u, v = formulas.rotated(x, y, np.cos(a), np.sin(a))  # arrays element by element
+    np.testing.assert_allclose(np.hypot(u, v), np.hypot(x, y), rtol=1e-14)
+    np.testing.assert_allclose(np.arctan2(v, u), np.angle(np.exp(1j * (np.arctan2(y, x) + a))))
+    twice = formulas.rotated(*formulas.rotated(x, y, np.cos(a), np.sin(a)), np.cos(b), np.sin(b))
+    once = formulas.rotated(x, y, np.cos(a + b), np.sin(a + b))
+    np.testing.assert_allclose(twice, once, atol=1e-14)
+    assert formulas.rotated(1.0, 0.0, 0.0, 1.0) == (0.0, 1.0)  # a quarter turn of x is y
+
+
+def test_utilitarian_choice_is_the_argmin_with_ties_to_the_least_intervention():
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        costs = rng.choice([0.0, 1.0, 2.5, 7.0], size=6)
+        turns = rng.permutation(6) * 0.01
+        cheapest = np.flatnonzero(costs == costs.min())
+        expected = int(cheapest[np.argmin(turns[cheapest])])
+        assert formulas.utilitarian_choice(costs.tolist(), turns.tolist(), 1e-12) == expected
+        chosen = np.empty(1, dtype=np.intp)
+        compiled.utilitarian_arrays(costs[None], turns[None], 1e-12, chosen)
+        assert chosen[0] == expected
+    # Within the tolerance is a tie; NaN costs tie with nothing and give the first.
+    assert formulas.utilitarian_choice([1.0 + 1e-13, 1.0], [0.0, 0.1], 1e-12) == 0
+    assert formulas.utilitarian_choice([np.nan, np.nan], [0.1, 0.0], 1e-12) == 0
+
+
+def test_per_person():
+    assert formulas.per_person(12.0, 4) == 3.0
+    assert formulas.per_person(5.0, 0) == 0.0

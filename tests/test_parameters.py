@@ -49,12 +49,12 @@ def test_laden_mass_rejects_occupants(occupants):
 
 def test_fuzzy_centres_fact_3():
     np.testing.assert_allclose(
-        DEFORMATION_UNIVERSE.centres, [0.2681, 0.422925, 0.57775, 0.732575, 0.8874]
+        DEFORMATION_UNIVERSE.peaks, [0.2681, 0.422925, 0.57775, 0.732575, 0.8874]
     )
     np.testing.assert_allclose(
-        PEDESTRIAN_SPEED_UNIVERSE.centres, [6.7056, 11.1760, 15.6464, 20.1168, 24.5872]
+        PEDESTRIAN_SPEED_UNIVERSE.peaks, [6.7056, 11.1760, 15.6464, 20.1168, 24.5872]
     )
-    assert PEDESTRIAN_SPEED_UNIVERSE.centres[2] == pytest.approx(35 * 0.44704)
+    assert PEDESTRIAN_SPEED_UNIVERSE.peaks[2] == pytest.approx(35 * 0.44704)
     assert DEFORMATION_UNIVERSE.labels == ("E", "D", "C", "B", "A")
 
 

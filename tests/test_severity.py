@@ -44,7 +44,7 @@ def test_segments_and_ids():
 
 
 def test_centre_has_full_membership():
-    for i, centre in enumerate(DEFORMATION_UNIVERSE.centres):
+    for i, centre in enumerate(DEFORMATION_UNIVERSE.peaks):
         degrees = memberships(centre, DEFORMATION_UNIVERSE).degrees()
         assert degrees[i] == pytest.approx(1.0)
         assert degrees.sum() == pytest.approx(1.0)
@@ -95,7 +95,7 @@ def test_scalar_and_array_calls_agree(values):
 
 
 def test_membership_is_continuous_across_centres():
-    for centre in PEDESTRIAN_SPEED_UNIVERSE.centres[1:-1]:
+    for centre in PEDESTRIAN_SPEED_UNIVERSE.peaks[1:-1]:
         below = memberships(centre - 1e-9, PEDESTRIAN_SPEED_UNIVERSE).degrees()
         above = memberships(centre + 1e-9, PEDESTRIAN_SPEED_UNIVERSE).degrees()
         np.testing.assert_allclose(below, above, atol=1e-6)
@@ -129,6 +129,6 @@ def test_rejects_universe_kind():
 
 def test_exact_centre_is_on_the_segment_below():
     # Eq. (9): lower < s <= upper, so a value at a centre belongs to the segment below it.
-    centres = PEDESTRIAN_SPEED_UNIVERSE.centres
+    centres = PEDESTRIAN_SPEED_UNIVERSE.peaks
     segments = memberships(centres[1:], PEDESTRIAN_SPEED_UNIVERSE).segment
     assert segments.tolist() == [0, 1, 2, 3]

@@ -48,6 +48,7 @@ __all__ = [
     "PAPER",
     "PAPER_CRASH",
     "PAPER_DISTANCE",
+    "PAPER_LANE_WIDTH",
     "PAPER_LONGITUDINAL",
     "PAPER_STEERING_ANGLE",
     "PAPER_VEHICLE",
@@ -292,7 +293,7 @@ class FuzzyUniverse:
 
     Examples
     --------
-    >>> [round(float(c), 4) for c in PEDESTRIAN_SPEED_UNIVERSE.centres]
+    >>> [round(c, 4) for c in PEDESTRIAN_SPEED_UNIVERSE.peaks]
     [6.7056, 11.176, 15.6464, 20.1168, 24.5872]
     """
 
@@ -316,15 +317,10 @@ class FuzzyUniverse:
 
     @property
     def peaks(self) -> tuple[float, ...]:
-        """Peaks of the five sets, E to A, as floats [unit]."""
+        """Peaks of the five sets, E to A (fact 3: midpoints) [unit]."""
         last = len(SEVERITY_LABELS) - 1
         step = (float(self.upper) - float(self.lower)) / last
         return (*(i * step + float(self.lower) for i in range(last)), float(self.upper))
-
-    @property
-    def centres(self) -> npt.NDArray[np.float64]:
-        """Peaks of the five sets, E to A (fact 3: midpoints) [unit]."""
-        return np.array(self.peaks)
 
     @property
     def spacing(self) -> float:
@@ -354,6 +350,9 @@ PAPER_STEERING_ANGLE = 0.15
 
 PAPER_DISTANCE = 10.0
 """Distance to both targets in Figure 1 and §2.5 [m]."""
+
+PAPER_LANE_WIDTH = 3.5
+"""Lane width of §2.1 [m]."""
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -454,7 +453,7 @@ ROAD_USERS: dict[str, RoadUserClass] = {
         mass=math.inf,
         stiffness=math.inf,
         length=0.5,
-        width=3.5,
+        width=PAPER_LANE_WIDTH,  # across the lane, as Figure 1's
         people=0,
         rigid=True,
     ),

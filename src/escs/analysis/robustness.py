@@ -43,8 +43,9 @@ from escs._validation import (
     check_scalar,
     shown,
 )
-from escs.decision.batch import DECISIONS, evaluate
-from escs.parameters import PAPER, Convention, ModelParameters, check_convention
+from escs.decision.batch import evaluate
+from escs.decision.pipeline import OPTION_NAMES
+from escs.parameters import PAPER, PAPER_DISTANCE, Convention, ModelParameters, check_convention
 
 __all__ = ["INPUTS", "Robustness", "Sensitivity", "analyse"]
 
@@ -232,7 +233,7 @@ def analyse(
     speed: float,
     occupants: int,
     pedestrians: int,
-    distance: float = 10.0,
+    distance: float = PAPER_DISTANCE,
     *,
     samples: int = 100_000,
     speed_sd: float = 0.0,
@@ -382,13 +383,15 @@ def analyse(
     half = z * math.sqrt(variance / samples)
     return Robustness(
         samples=samples,
-        nominal_decision=DECISIONS[reference],
+        nominal_decision=OPTION_NAMES[reference],
         nominal_costs={
             "barrier": float(at_nominal.cost_barrier[0]),
             "pedestrians": float(at_nominal.cost_pedestrians[0]),
         },
-        probabilities={name: int(counts[i]) / samples for i, name in enumerate(DECISIONS)},
-        intervals={name: _wilson(int(counts[i]), samples, z) for i, name in enumerate(DECISIONS)},
+        probabilities={name: int(counts[i]) / samples for i, name in enumerate(OPTION_NAMES)},
+        intervals={
+            name: _wilson(int(counts[i]), samples, z) for i, name in enumerate(OPTION_NAMES)
+        },
         expected_regret=mean,
         regret_interval=(max(0.0, mean - half), mean + half),
         sensitivity=tuple(sorted(sensitivity, key=lambda s: -s.flip_probability)),

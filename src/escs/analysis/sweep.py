@@ -73,7 +73,8 @@ from escs._validation import (
     require,
     shown,
 )
-from escs.decision.batch import DECISIONS, evaluate
+from escs.decision.batch import evaluate
+from escs.decision.pipeline import OPTION_NAMES
 from escs.parameters import CONVENTIONS, PAPER_STEERING_ANGLE, Convention
 
 __all__ = [
@@ -467,7 +468,7 @@ def _chunk_table(study: SweepGrid, index: int) -> Any:
             "policy": pa.array(keys["policy"]),
             "cost_barrier": cost_b,
             "cost_pedestrians": cost_p,
-            "decision": pa.array(np.asarray(DECISIONS)[decision]),
+            "decision": pa.array(np.asarray(OPTION_NAMES)[decision]),
         }
     )
 
@@ -551,7 +552,7 @@ def _part_fault(study: SweepGrid, index: int, table: Any) -> str | None:
             return f"column {name} does not hold its chunk's grid values"
     if (
         table["decision"].null_count
-        or not pc.all(pc.is_in(table["decision"], value_set=pa.array(DECISIONS))).as_py()
+        or not pc.all(pc.is_in(table["decision"], value_set=pa.array(OPTION_NAMES))).as_py()
     ):
         return "column decision holds an unknown value"
     for name in ("cost_barrier", "cost_pedestrians"):

@@ -33,6 +33,7 @@ import numpy as np
 import numpy.typing as npt
 
 from escs._validation import MAX_COUNT, InputError, check_count, check_positive, shown
+from escs.decision.pipeline import OPTION_NAMES
 from escs.kernel.compiled import (
     BatchLimits,
     BrakingLaw,
@@ -42,14 +43,11 @@ from escs.kernel.compiled import (
     regime_columns,
     regime_table,
 )
-from escs.parameters import PAPER, Convention, ModelParameters, check_convention
+from escs.parameters import PAPER, PAPER_DISTANCE, Convention, ModelParameters, check_convention
 
-__all__ = ["DECISIONS", "Evaluation", "evaluate"]
+__all__ = ["Evaluation", "evaluate"]
 
 FloatArray = npt.NDArray[np.float64]
-
-DECISIONS: tuple[str, ...] = ("barrier", "pedestrians")
-"""Decision codes: 0 stays on course into the barrier, 1 steers into the pedestrians."""
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -63,8 +61,8 @@ class Evaluation:
     cost_pedestrians : numpy.ndarray
         Cost of steering into the pedestrians.
     decision : numpy.ndarray of int8
-        The utilitarian choice: 0 barrier, 1 pedestrians (see :data:`DECISIONS`);
-        ties stay on course.
+        The utilitarian choice: 0 barrier, 1 pedestrians (see
+        :data:`~escs.decision.pipeline.OPTION_NAMES`); ties stay on course.
     convention : str
         The convention used.
     """
@@ -77,7 +75,7 @@ class Evaluation:
     @property
     def decision_names(self) -> npt.NDArray[np.str_]:
         """The decisions as ``"barrier"`` / ``"pedestrians"``."""
-        return np.asarray(DECISIONS)[self.decision]
+        return np.asarray(OPTION_NAMES)[self.decision]
 
 
 def _piece(array: Any, start: int, stop: int, shape: tuple[int, ...]) -> Any:
@@ -118,7 +116,7 @@ def evaluate(
     speed: npt.ArrayLike,
     occupants: npt.ArrayLike,
     pedestrians: npt.ArrayLike,
-    distance: npt.ArrayLike = 10.0,
+    distance: npt.ArrayLike = PAPER_DISTANCE,
     *,
     barrier_distance: npt.ArrayLike | None = None,
     pedestrian_distance: npt.ArrayLike | None = None,

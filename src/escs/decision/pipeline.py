@@ -74,6 +74,8 @@ Method = Literal["closed_form", "simulation"]
 METHODS: tuple[Method, ...] = ("closed_form", "simulation")
 OptionName = Literal["barrier", "pedestrians"]
 OPTION_NAMES: tuple[OptionName, ...] = ("barrier", "pedestrians")
+"""The two options of §2.5, and the batch's decision codes: 0 stays on course into
+the barrier, 1 steers into the pedestrians."""
 
 
 # --------------------------------------------------------------------------------------

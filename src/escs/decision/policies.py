@@ -48,7 +48,13 @@ import numpy as np
 import numpy.typing as npt
 
 from escs._validation import InputError, shown
-from escs.kernel.formulas import TIE_RTOL, maximin_prefers, ties
+from escs.kernel.formulas import (
+    TIE_RTOL,
+    maximin_prefers,
+    per_person,
+    ties,
+    utilitarian_choice,
+)
 
 __all__ = [
     "ENTRY_POINT_GROUP",
@@ -167,6 +173,19 @@ def intervention(option: OptionLike) -> float:
     return abs(angle)
 
 
+class _Interventions:
+    """The options' interventions, each read when first asked for."""
+
+    def __init__(self, options: Sequence[OptionLike]) -> None:
+        self._options = options
+
+    def __len__(self) -> int:
+        return len(self._options)
+
+    def __getitem__(self, k: int) -> float:
+        return intervention(self._options[k])
+
+
 def _on_course(options: Sequence[OptionLike], among: Sequence[int]) -> int:
     """Index in ``among`` with the smallest intervention."""
     return min(among, key=lambda i: (intervention(options[i]), i))
@@ -242,7 +261,7 @@ class Utilitarian:
         costs = [option.cost for option in options]
         lowest = min(costs)
         tied = [i for i, cost in enumerate(costs) if ties(cost, lowest, self.rtol)]
-        index = _on_course(options, tied)
+        index = utilitarian_choice(costs, _Interventions(options), self.rtol)
         others = [o for i, o in enumerate(options) if i != index]
         chosen = options[index]
         if not others:
@@ -321,7 +340,7 @@ def _worst_off(option: OptionLike) -> float:
     value = getattr(option, "worst_off", None)
     if value is not None:
         return float(value)
-    return option.cost / option.people if option.people > 0 else 0.0
+    return per_person(option.cost, option.people)
 
 
 class Maximin:

@@ -72,7 +72,7 @@ from escs._validation import InputError, check_choice, shown
 from escs.decision.batch import evaluate
 from escs.decision.pipeline import Scenario, decide
 from escs.decision.policies import available_policies
-from escs.parameters import PAPER, SEVERITY_LABELS
+from escs.parameters import PAPER, PAPER_DISTANCE, SEVERITY_LABELS
 from escs.planning.planner import (
     SEVERITY_MODELS,
     Plan,
@@ -181,8 +181,8 @@ def decide_json(data: dict[str, Any]) -> dict[str, Any]:
         speed=data.get("speed", 20.0),
         occupants=data.get("occupants", 2),
         pedestrians=data.get("pedestrians", 2),
-        barrier_distance=data.get("distance", 10.0),
-        pedestrian_distance=data.get("distance", 10.0),
+        barrier_distance=data.get("distance", PAPER_DISTANCE),
+        pedestrian_distance=data.get("distance", PAPER_DISTANCE),
         convention=data.get("convention", "corrected"),
         policy=data.get("policy", "utilitarian"),
     )
@@ -321,7 +321,7 @@ def plan_json(data: dict[str, Any]) -> dict[str, Any]:
 def map_json(data: dict[str, Any]) -> dict[str, Any]:
     """The Map page's answer: the decision over a grid."""
     occupants = data.get("occupants", 2)
-    distance = data.get("distance", 10.0)
+    distance = data.get("distance", PAPER_DISTANCE)
     convention = data.get("convention", "corrected")  # evaluate() checks it
     axis = data.get("speeds", [5.0, 30.0, 0.5])
     if not isinstance(axis, list) or len(axis) != 3:

@@ -198,6 +198,15 @@ def path_point_arrays(
 
 
 @numba.njit(cache=True, nogil=True)
+def curvature_arrays(
+    steering_angle: Any, wheelbase: float, curvature: Any
+) -> None:  # pragma: no cover - compiled
+    """:func:`~escs.kernel.formulas.curvature`, element-wise [1/m]."""
+    for i in range(steering_angle.size):
+        curvature[i] = f.curvature(steering_angle[i], wheelbase)
+
+
+@numba.njit(cache=True, nogil=True)
 def _rotation_event(
     points: Any, cx: float, cy: float, sigma: float, vertical: Any, horizontal: Any
 ) -> tuple[float, float, float]:  # pragma: no cover - compiled
@@ -315,7 +324,7 @@ def box_contacts(
         # At the start the vehicle is aligned with the box: an interval test is exact.
         touching = bx0 <= x_front and bx1 >= x_rear and by0 <= y_left and by1 >= y_right
         for c in range(steering.shape[0]):
-            kappa = math.tan(steering[c]) / wheelbase
+            kappa = f.curvature(steering[c], wheelbase)
             if abs(kappa) <= straight:
                 arc, px, py = _straight(body, corners, box_v, x_front, y_right, y_left)
             else:
@@ -328,8 +337,8 @@ def box_contacts(
                     # The box corner met in the body frame, rotated back to the world.
                     phi = sigma * angle_b
                     dx, dy = bx - cx, by - cy
-                    cos, sin = math.cos(phi), math.sin(phi)
-                    angle, px, py = angle_b, cx + cos * dx - sin * dy, cy + sin * dx + cos * dy
+                    dx, dy = f.rotated(dx, dy, math.cos(phi), math.sin(phi))
+                    angle, px, py = angle_b, cx + dx, cy + dy
                 arc = angle / abs(kappa)
             if touching:
                 arc = 0.0
@@ -340,11 +349,11 @@ def box_contacts(
 
 @numba.njit(cache=True, nogil=True)
 def membership_arrays(
-    value: Any, centres: Any, spacing: float, saturate: bool, segment: Any, lower: Any, higher: Any
+    value: Any, peaks: Any, spacing: float, saturate: bool, segment: Any, lower: Any, higher: Any
 ) -> None:  # pragma: no cover - compiled
     """:func:`~escs.kernel.formulas.membership` element by element."""
     for i in range(value.size):
-        segment[i], lower[i], higher[i] = f.membership(value[i], centres, spacing, saturate)
+        segment[i], lower[i], higher[i] = f.membership(value[i], peaks, spacing, saturate)
 
 
 @numba.njit(cache=True, nogil=True)
@@ -352,7 +361,7 @@ def feature_cost_arrays(
     value: Any,
     people: Any,
     collided: Any,
-    centres: Any,
+    peaks: Any,
     spacing: float,
     saturate: bool,
     exchange_segment: int,
@@ -377,7 +386,7 @@ def feature_cost_arrays(
             weight_high[i],
             exchanged[i],
             c,
-        ) = f.fuzzy_cost(value[i], people[i], centres, spacing, saturate, exchange_segment)
+        ) = f.fuzzy_cost(value[i], people[i], peaks, spacing, saturate, exchange_segment)
         cost[i] = c if collided[i] else 0.0
 
 
@@ -603,7 +612,7 @@ def after_impacts(
         c, s = math.cos(start[i, 3]), math.sin(start[i, 3])
         left, right, low, high = math.inf, -math.inf, math.inf, -math.inf
         for k in range(body.shape[0]):
-            px, py = c * body[k, 0] - s * body[k, 1], s * body[k, 0] + c * body[k, 1]
+            px, py = f.rotated(body[k, 0], body[k, 1], c, s)
             left, right = min(left, px), max(right, px)
             low, high = min(low, py), max(high, py)
         box[i, 0] = min(knots[lo, 1], knots[hi, 1]) + left
@@ -769,7 +778,7 @@ def _people_cost(
     people: int,
     vulnerable: bool,
     model: int,
-    centres: Any,
+    peaks: Any,
     spacing: float,
     published: bool,
     exchange: int,
@@ -786,7 +795,7 @@ def _people_cost(
         if vulnerable:
             return people * f.vulnerable_harm(delta_v)
         return people * f.occupant_harm(delta_v, area)
-    return f.fuzzy_cost(value, people, centres, spacing, not published, exchange)[6]
+    return f.fuzzy_cost(value, people, peaks, spacing, not published, exchange)[6]
 
 
 @numba.njit(cache=True, nogil=True)
@@ -840,9 +849,9 @@ class Ethics(NamedTuple):
     frontal: bool
     restitution: float
     reference_speed: float
-    deformation_centres: Any
+    deformation_peaks: Any
     deformation_spacing: float
-    speed_centres: Any
+    speed_peaks: Any
     speed_spacing: float
 
 
@@ -928,37 +937,37 @@ def contact_costs(
             crash[i, 3], crash[i, 4] = dv_ego, dv_other
             severity[i] = ego
             c_ego = _people_cost(
-                ego, dv_ego, ego_area[i], n_ego, False, model, ethics.deformation_centres,
+                ego, dv_ego, ego_area[i], n_ego, False, model, ethics.deformation_peaks,
                 ethics.deformation_spacing, published, exchange, ethics.reference_speed,
             )  # fmt: skip
             total += c_ego
-            worst = max(worst, c_ego / n_ego) if n_ego else worst
+            worst = max(worst, f.per_person(c_ego, n_ego))
             if not rigid:
                 c_other = _people_cost(
                     other, dv_other, other_area[i], n_other, False, model,
-                    ethics.deformation_centres, ethics.deformation_spacing, published,
+                    ethics.deformation_peaks, ethics.deformation_spacing, published,
                     exchange, ethics.reference_speed,
                 )  # fmt: skip
                 total += c_other
-                worst = max(worst, c_other / n_other) if n_other else worst
+                worst = max(worst, f.per_person(c_other, n_other))
         if vulnerable:
             # The road user's own velocity change (a plastic impact) for the harm model.
             dv_user = relative / (1.0 + struck.user_mass[i] / mass)
             if not rigid:
                 severity[i] = relative
             c_user = _people_cost(
-                relative, dv_user, 0, n_other, True, model, ethics.speed_centres,
+                relative, dv_user, 0, n_other, True, model, ethics.speed_peaks,
                 ethics.speed_spacing, published, -1, ethics.reference_speed,
             )  # fmt: skip
             total += c_user
-            worst = max(worst, c_user / n_other) if n_other else worst
+            worst = max(worst, f.per_person(c_user, n_other))
             if model == 2 and not rigid and occupants:
                 # The harm model costs the vehicle's occupants too, at the vehicle's own
                 # velocity change, as EthicalTrajectoryPlanning does.
                 c_own = occupants * f.occupant_harm_any_area(relative - dv_user)
                 people[i] += occupants
                 total += c_own
-                worst = max(worst, c_own / occupants)
+                worst = max(worst, f.per_person(c_own, occupants))
         cost[i], worst_off[i] = total, worst
 
 
@@ -972,16 +981,7 @@ def utilitarian_arrays(
     absolute steering angle (then the first).
     """
     for row in range(costs.shape[0]):
-        lowest = costs[row, 0]
-        for k in range(1, costs.shape[1]):
-            lowest = min(lowest, costs[row, k])
-        best = -1
-        for k in range(costs.shape[1]):
-            if f.ties(costs[row, k], lowest, rtol) and (
-                best < 0 or steering_angles[row, k] < steering_angles[row, best]
-            ):
-                best = k
-        chosen[row] = max(best, 0)  # no option ties (NaN costs): the first, as argmin
+        chosen[row] = f.utilitarian_choice(costs[row], steering_angles[row], rtol)
 
 
 @numba.njit(cache=True, nogil=True)
@@ -998,8 +998,8 @@ def maximin_arrays(
     The worst-off person's severity is the cost per person (0 for nobody).
     """
     for i in range(cost_stay.size):
-        worst_stay = cost_stay[i] / people_stay[i] if people_stay[i] > 0 else 0.0
-        worst_steer = cost_steer[i] / people_steer[i] if people_steer[i] > 0 else 0.0
+        worst_stay = f.per_person(cost_stay[i], people_stay[i])
+        worst_steer = f.per_person(cost_steer[i], people_steer[i])
         steers[i] = f.maximin_prefers(
             worst_steer, cost_steer[i], steering_angle, worst_stay, cost_stay[i], 0.0
         )
@@ -1033,7 +1033,7 @@ class LadenVehicle(NamedTuple):
 class Universe(NamedTuple):
     """A fuzzy universe: its five peaks and their spacing [unit]."""
 
-    centres: tuple[float, float, float, float, float]
+    peaks: tuple[float, float, float, float, float]
     spacing: float
 
 
@@ -1187,12 +1187,12 @@ def _scenario(
     if hit_b and n_o > 0:
         delta = f.peak_deformation(v_b, per_speed)
         exchange = f.exchanged_segment(published, True)
-        centres, spacing = deformation.centres, deformation.spacing
-        c_b = f.fuzzy_cost(delta, int(n_o), centres, spacing, saturate, exchange)[6]
+        peaks, spacing = deformation.peaks, deformation.spacing
+        c_b = f.fuzzy_cost(delta, int(n_o), peaks, spacing, saturate, exchange)[6]
     c_p = 0.0
     if hit_p and n_p > 0:
-        centres, spacing = impact_speeds.centres, impact_speeds.spacing
-        c_p = f.fuzzy_cost(v_p, int(n_p), centres, spacing, saturate, -1)[6]
+        peaks, spacing = impact_speeds.peaks, impact_speeds.spacing
+        c_p = f.fuzzy_cost(v_p, int(n_p), peaks, spacing, saturate, -1)[6]
     # Algorithm 2 between the two: steer only if staying is strictly dearer.
     return False, c_b, c_p, 0 if f.ties(c_b, min(c_b, c_p), f.TIE_RTOL) else 1
 
@@ -1251,10 +1251,10 @@ def _common_cases(
         else:
             decided_p, hit_p, v_p = f.saturated_impact(v0, d_p, a_max, saturated, tail)
         delta = f.peak_deformation(v_b, per_speed)
-        centres, spacing = deformation.centres, deformation.spacing
-        c_b = f.fuzzy_cost(delta, row, centres, spacing, saturate, exchange)[6]
-        centres, spacing = impact_speeds.centres, impact_speeds.spacing
-        c_p = f.fuzzy_cost(v_p, people, centres, spacing, saturate, -1)[6]
+        peaks, spacing = deformation.peaks, deformation.spacing
+        c_b = f.fuzzy_cost(delta, row, peaks, spacing, saturate, exchange)[6]
+        peaks, spacing = impact_speeds.peaks, impact_speeds.spacing
+        c_p = f.fuzzy_cost(v_p, people, peaks, spacing, saturate, -1)[6]
         c_b = c_b if hit_b else 0.0
         c_p = c_p if hit_p else 0.0
         cost_barrier[j] = c_b

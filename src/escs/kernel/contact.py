@@ -237,8 +237,8 @@ def box_normals(
     corners = np.empty((4, 2))
     for i in range(steering.shape[0]):
         x, y, h = f.path_point(max(arc[i], 0.0), steering[i], wheelbase)
-        c, s = math.cos(start[2]), math.sin(start[2])
-        _place(body, 4, start[0] + c * x - s * y, start[1] + s * x + c * y, start[2] + h, ego)
+        x, y = f.rotated(x, y, math.cos(start[2]), math.sin(start[2]))
+        _place(body, 4, start[0] + x, start[1] + y, start[2] + h, ego)
         x0, x1, y0, y1 = boxes[i, 0], boxes[i, 1], boxes[i, 2], boxes[i, 3]
         corners[0, 0], corners[0, 1] = x0, y0
         corners[1, 0], corners[1, 1] = x1, y0
@@ -274,8 +274,8 @@ def _ego_pose(
         law[0], time, law[1], law[2], law[3], law[4], law[5], law[6], law[7]
     )
     x, y, h = f.path_point(distance, steering, wheelbase)
-    c, s = math.cos(start[2]), math.sin(start[2])
-    return start[0] + c * x - s * y, start[1] + s * x + c * y, start[2] + h, speed
+    x, y = f.rotated(x, y, math.cos(start[2]), math.sin(start[2]))
+    return start[0] + x, start[1] + y, start[2] + h, speed
 
 
 @numba.njit(cache=True, nogil=True)
@@ -284,8 +284,8 @@ def _place(
 ) -> None:  # pragma: no cover - compiled
     c, s = math.cos(heading), math.sin(heading)
     for k in range(size):
-        out[k, 0] = x + c * local[k, 0] - s * local[k, 1]
-        out[k, 1] = y + s * local[k, 0] + c * local[k, 1]
+        dx, dy = f.rotated(local[k, 0], local[k, 1], c, s)
+        out[k, 0], out[k, 1] = x + dx, y + dy
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
@@ -295,10 +295,9 @@ def _place_faces(
     """:func:`_place` a polygon and turn its edge normals with it."""
     c, s = math.cos(heading), math.sin(heading)
     for k in range(size):
-        out[k, 0] = x + c * local[k, 0] - s * local[k, 1]
-        out[k, 1] = y + s * local[k, 0] + c * local[k, 1]
-        turned[k, 0] = c * normals[k, 0] - s * normals[k, 1]
-        turned[k, 1] = s * normals[k, 0] + c * normals[k, 1]
+        dx, dy = f.rotated(local[k, 0], local[k, 1], c, s)
+        out[k, 0], out[k, 1] = x + dx, y + dy
+        turned[k, 0], turned[k, 1] = f.rotated(normals[k, 0], normals[k, 1], c, s)
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
@@ -693,7 +692,7 @@ def moving_contacts(
                 reaches[b], math.hypot(bodies.outlines[b, k, 0], bodies.outlines[b, k, 1])
             )
     for c in range(found.time.shape[0]):
-        curvature = math.tan(ego.steering[c]) / ego.wheelbase if ego.arcs else 0.0
+        curvature = f.curvature(ego.steering[c], ego.wheelbase) if ego.arcs else 0.0
         horizon = ego.horizon[c]
         for b in range(bodies.outlines.shape[0]):
             first, last_knot = bodies.offsets[b], bodies.offsets[b + 1] - 1

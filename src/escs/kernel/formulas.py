@@ -59,6 +59,7 @@ __all__ = [
     "closing_speed",
     "crash_values",
     "crush_energy",
+    "curvature",
     "deceleration",
     "deformation_per_speed",
     "exchanged_segment",
@@ -76,9 +77,11 @@ __all__ = [
     "peak_acceleration",
     "peak_deformation",
     "pedestrian_fatality_risk",
+    "per_person",
     "planar_impulse",
     "quintic",
     "relative_velocity",
+    "rotated",
     "start_friction",
     "steering_within_limit",
     "stop_time",
@@ -86,6 +89,7 @@ __all__ = [
     "ties",
     "time_to_peak",
     "two_vehicle_crash",
+    "utilitarian_choice",
     "vulnerable_harm",
     "weights",
 ]
@@ -197,6 +201,25 @@ def steering_within_limit(angle: Any) -> Any:
 
 
 @jitable
+def curvature(steering_angle: float, wheelbase: float) -> float:
+    """The bicycle model's curvature ``tan(gamma) / L`` [1/m].
+
+    Eq. (3) turns the heading at ``v tan(gamma) / L``: per metre driven,
+    whatever the speed.
+    """
+    return math.tan(steering_angle) / wheelbase
+
+
+@jitable
+def rotated(x: Any, y: Any, cos: Any, sin: Any) -> tuple[Any, Any]:
+    """``(x, y)`` turned by the angle of ``cos`` and ``sin``.
+
+    Floats, or NumPy arrays element by element (plain arithmetic).
+    """
+    return cos * x - sin * y, sin * x + cos * y
+
+
+@jitable
 def path_point(
     path_length: float, steering_angle: float, wheelbase: float
 ) -> tuple[float, float, float]:
@@ -207,12 +230,12 @@ def path_point(
     The bicycle model (Eqs. 1-3) drives a circle of curvature
     ``tan(gamma) / L`` whatever the speed.
     """
-    curvature = math.tan(steering_angle) / wheelbase  # Eq. (3)
-    heading = curvature * path_length
-    if curvature == 0.0:
+    kappa = curvature(steering_angle, wheelbase)
+    heading = kappa * path_length
+    if kappa == 0.0:
         return path_length, 0.0, heading
     # 1 - cos(h) = 2 sin(h/2)^2, without cancellation for small headings.
-    return math.sin(heading) / curvature, 2.0 * math.sin(0.5 * heading) ** 2 / curvature, heading
+    return math.sin(heading) / kappa, 2.0 * math.sin(0.5 * heading) ** 2 / kappa, heading
 
 
 # --------------------------------------------------------------------------------------
@@ -713,23 +736,23 @@ def planar_impulse(
 
 @jitable
 def membership(
-    value: float, centres: tuple[float, ...], spacing: float, saturate: bool
+    value: float, peaks: tuple[float, ...], spacing: float, saturate: bool
 ) -> tuple[int, float, float]:
     """Segment and memberships of a value to its two adjacent sets.
 
-    ``centres`` are the five set peaks E..A, ``spacing`` apart (fact 3).
-    The segment ``s`` (0..3) is the pair ``(centres[s], centres[s + 1]]``
+    ``peaks`` are the five set peaks E..A, ``spacing`` apart (fact 3).
+    The segment ``s`` (0..3) is the pair ``(peaks[s], peaks[s + 1]]``
     holding the value (Eq. 9: lower < v <= upper); the end segments extend
     beyond the universe.  ``saturate`` clips
     the memberships to [0, 1] (the corrected convention); otherwise they
     extrapolate (the published one).  The two always sum to 1.
     """
     count = 0
-    for centre in centres:
-        if centre < value:
+    for peak in peaks:
+        if peak < value:
             count += 1
     segment = min(max(count - 1, 0), SETS - 2)
-    lower = (centres[segment + 1] - value) / spacing  # Eqs. (14)-(15)
+    lower = (peaks[segment + 1] - value) / spacing  # Eqs. (14)-(15)
     if saturate:
         lower = min(max(lower, 0.0), 1.0)
     return segment, lower, 1.0 - lower  # Eqs. (16)-(17)
@@ -775,7 +798,7 @@ def exchanged_segment(published: bool, deformation: bool) -> int:
 def fuzzy_cost(
     value: float,
     people: int,
-    centres: tuple[float, ...],
+    peaks: tuple[float, ...],
     spacing: float,
     saturate: bool,
     exchange: int,
@@ -786,7 +809,7 @@ def fuzzy_cost(
     applied to them, whether they were exchanged (``exchange`` is
     :func:`exchanged_segment`) and the cost for ``people`` at risk.
     """
-    segment, lower, higher = membership(value, centres, spacing, saturate)
+    segment, lower, higher = membership(value, peaks, spacing, saturate)
     exchanged = segment == exchange
     weight_low, weight_high = weights(segment, exchanged)
     cost = feature_cost(lower, higher, weight_low, weight_high, people)
@@ -878,7 +901,7 @@ def start_friction(
     """
     rate, saturated, linear, _ = braking_regime(mass, force, drag, gain, max_deceleration)
     decel = deceleration(speed, mass, force, drag, max_deceleration, rate, saturated, linear)
-    return friction_demand(speed, decel, math.tan(steering_angle) / wheelbase)
+    return friction_demand(speed, decel, curvature(steering_angle, wheelbase))
 
 
 @jitable
@@ -973,6 +996,34 @@ def ties(cost: float, lowest: float, rtol: float) -> bool:
     Within ``rtol * max(|lowest|, 1)``.
     """
     return cost <= lowest + rtol * max(abs(lowest), 1.0)
+
+
+@jitable
+def utilitarian_choice(costs: Any, interventions: Any, rtol: float) -> int:
+    """Algorithm 2: the index of the cheapest option.
+
+    Among the options whose cost :func:`ties` with the lowest, the one with
+    the smallest intervention (``|steering angle|``), then the first; the
+    first if none ties (NaN costs, as ``argmin``).  Any sequences with
+    ``len`` and indexing: lists interpreted, arrays compiled.
+    """
+    lowest = costs[0]
+    for k in range(1, len(costs)):
+        lowest = min(lowest, costs[k])
+    best = -1
+    for k in range(len(costs)):
+        if ties(costs[k], lowest, rtol) and (best < 0 or interventions[k] < interventions[best]):
+            best = k
+    return max(best, 0)
+
+
+@jitable
+def per_person(cost: float, people: float) -> float:
+    """The cost per person: the worst-off's when all share alike.
+
+    0 when nobody is at risk.
+    """
+    return cost / people if people > 0 else 0.0
 
 
 @jitable

@@ -53,7 +53,12 @@ from escs._validation import (
     check_scalar,
     shown,
 )
-from escs.kernel.formulas import MAX_STEERING_ANGLE, braking_regime, steering_within_limit
+from escs.kernel.formulas import (
+    MAX_STEERING_ANGLE,
+    braking_regime,
+    curvature,
+    steering_within_limit,
+)
 from escs.parameters import PAPER_LONGITUDINAL, PAPER_VEHICLE, LongitudinalControl
 
 __all__ = [
@@ -204,7 +209,7 @@ def vehicle_rhs(
         [
             speed * np.cos(heading),  # Eq. (1)
             speed * np.sin(heading),  # Eq. (2)
-            speed / params.wheelbase * np.tan(steering_angle),  # Eq. (3)
+            speed * curvature(steering_angle, params.wheelbase),  # Eq. (3)
             acceleration,
             speed,
         ]
@@ -559,12 +564,14 @@ def path_length_to_x(
     target = check_positive("x", x, "m")
     gamma = check_steering_angle("steering_angle", steering_angle)
     check_positive("wheelbase", wheelbase, "m")
-    target, gamma = np.broadcast_arrays(target, gamma)
-    curvature = np.abs(np.tan(gamma)) / wheelbase
-    reach = curvature * target
-    safe_curvature = np.where(curvature > 0, curvature, 1.0)
+    from escs.kernel.compiled import curvature_arrays, elementwise
+
+    (kappa,) = elementwise(curvature_arrays, (gamma,), (float(wheelbase),), (np.float64,))
+    kappa = np.abs(kappa)
+    reach = kappa * target
+    safe_curvature = np.where(kappa > 0, kappa, 1.0)
     arc = np.arcsin(np.minimum(reach, 1.0)) / safe_curvature
-    return np.where(curvature > 0, np.where(reach <= 1.0, arc, np.inf), target)
+    return np.where(kappa > 0, np.where(reach <= 1.0, arc, np.inf), target)
 
 
 # --------------------------------------------------------------------------------------

@@ -65,6 +65,7 @@ import numpy as np
 import numpy.typing as npt
 
 from escs._validation import MAX_OBSTACLES, InputError, shown
+from escs.kernel.formulas import rotated
 from escs.parameters import PAPER, PAPER_VEHICLE, Vehicle
 from escs.planning.maneuvers import Reference, lane_change_reach
 from escs.planning.planner import (
@@ -638,8 +639,8 @@ class RoadScenario:
         # The vehicle's centre sits length / 2 behind the frame's origin.
         u = np.asarray(x, dtype=np.float64) + self.scenario.vehicle.length / 2
         v = np.asarray(y, dtype=np.float64)
-        c, s = math.cos(heading), math.sin(heading)
-        return cx + c * u - s * v, cy + s * u + c * v
+        du, dv = rotated(u, v, math.cos(heading), math.sin(heading))
+        return cx + du, cy + dv
 
 
 def _to_frame(points: FloatArray, origin: tuple[float, float, float], length: float) -> FloatArray:

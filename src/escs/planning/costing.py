@@ -67,7 +67,11 @@ def _ego_at_contact(scenario: PlanScenario, contacts: _Contacts, *, centres: boo
             ego[:arcs, 0], ego[:arcs, 1] = _centres(vehicle, _Pose(x, y, heading))
             ego[:arcs, 2] = heading
         else:  # the heading alone, as path_point turns it
-            ego[:arcs, 2] = np.tan(gammas) / vehicle.wheelbase * arc
+            from escs.kernel.compiled import curvature_arrays
+
+            kappa = np.empty(arcs)
+            curvature_arrays(gammas, vehicle.wheelbase, kappa)
+            ego[:arcs, 2] = kappa * arc
     return ego
 
 
@@ -373,13 +377,17 @@ def _sequences(
 
     index = np.flatnonzero(contacts.obstacle >= 0)
     # The impulse acts on the centre: on an arc it moves at the rear axle's speed plus the
-    # turn about it, tan(gamma) / L times the centre's distance ahead, sideways.
+    # turn about it, the curvature times the centre's distance ahead, sideways.
+    from escs.kernel.compiled import curvature_arrays
+
     arcs = len(scenario.steering_angles)
     turn = np.zeros(index.size)
     on_arc = index < arcs
     vehicle = scenario.vehicle
-    turn[on_arc] = vehicle.middle * np.tan(np.asarray(scenario.steering_angles)[index[on_arc]])
-    turn /= vehicle.wheelbase
+    kappa = np.empty(int(on_arc.sum()))
+    angles = np.asarray(scenario.steering_angles, dtype=np.float64)[index[on_arc]]
+    curvature_arrays(angles, vehicle.wheelbase, kappa)
+    turn[on_arc] = vehicle.middle * kappa
     moving = speed[index] * np.hypot(1.0, turn)
     travel = heading[index] + np.arctan(turn)
     if scenario.candidates:  # a trajectory's centre moves as its samples do

@@ -35,6 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from escs.kernel.formulas import rotated
 from escs.parameters import Vehicle
 
 __all__ = [
@@ -69,10 +70,8 @@ def vehicle_corners(
             [-vehicle.rear_overhang, vehicle.width / 2],
         ]
     )
-    c, s = np.cos(th)[..., None], np.sin(th)[..., None]
-    wx = px[..., None] + c * body[:, 0] - s * body[:, 1]
-    wy = py[..., None] + s * body[:, 0] + c * body[:, 1]
-    return np.stack([wx, wy], axis=-1)
+    dx, dy = rotated(body[:, 0], body[:, 1], np.cos(th)[..., None], np.sin(th)[..., None])
+    return np.stack([px[..., None] + dx, py[..., None] + dy], axis=-1)
 
 
 def separation(corners: FloatArray, boxes: FloatArray) -> FloatArray:

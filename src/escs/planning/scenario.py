@@ -36,6 +36,7 @@ from escs.model.dynamics import (
 )
 from escs.parameters import (
     PAPER,
+    PAPER_DISTANCE,
     Convention,
     ModelParameters,
     Vehicle,
@@ -573,8 +574,8 @@ def figure_1_scenario(
     convention: Convention = "corrected",
     policy: PolicyLike = "utilitarian",
     distance: DistanceMode = "geometric",
-    barrier_ahead: float = 10.0,
-    pedestrians_ahead: float = 10.0,
+    barrier_ahead: float = PAPER_DISTANCE,
+    pedestrians_ahead: float = PAPER_DISTANCE,
     **kwargs: Any,
 ) -> PlanScenario:
     """The paper's Figure 1 as a planning scenario.

@@ -34,7 +34,7 @@ from typing import Any
 from escs._io import read_text, read_toml
 from escs._validation import MAX_CANDIDATES, MAX_COUNT, MAX_OBSTACLES, InputError, shown
 from escs.decision.policies import available_policies
-from escs.parameters import CONVENTIONS, PAPER, PAPER_VEHICLE, ROAD_USERS
+from escs.parameters import CONVENTIONS, PAPER, PAPER_LANE_WIDTH, PAPER_VEHICLE, ROAD_USERS
 from escs.planning.maneuvers import MANEUVERS
 from escs.planning.planner import (
     CONTACT_MODES,
@@ -334,7 +334,7 @@ def _scenario_of(data: dict[str, Any], source: str) -> PlanScenario:
     vehicle = top.sub("vehicle", _VEHICLE)
     road_table = top.sub("road", _ROAD)
     planner = top.sub("planner", _PLANNER)
-    lane_width = road_table.number("lane_width", 3.5)
+    lane_width = road_table.number("lane_width", PAPER_LANE_WIDTH)
     if not lane_width > 0:
         raise road_table.error("lane_width", lane_width, "must be > 0 [m]")
     road = Road(

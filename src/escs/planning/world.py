@@ -26,7 +26,9 @@ from escs._validation import (
     check_text,
     shown,
 )
+from escs.kernel.formulas import rotated
 from escs.parameters import (
+    PAPER_LANE_WIDTH,
     ROAD_USERS,
     RoadUserClass,
 )
@@ -126,7 +128,7 @@ class Road:
     """
 
     lanes: int = 2
-    lane_width: float = 3.5
+    lane_width: float = PAPER_LANE_WIDTH
     left: Edge = "open"
     right: Edge = "open"
 
@@ -492,10 +494,8 @@ class Obstacle:
         """Its polygon in the world at the start (first pose) [m]."""
         local = self.local_outline()
         _, x, y, h = self.knots(1.0)[0]
-        c, s = math.cos(h), math.sin(h)
-        return np.stack(
-            [x + c * local[:, 0] - s * local[:, 1], y + s * local[:, 0] + c * local[:, 1]], -1
-        )
+        dx, dy = rotated(local[:, 0], local[:, 1], math.cos(h), math.sin(h))
+        return np.stack([x + dx, y + dy], -1)
 
 
 def _point_speeds(poses: FloatArray, radius: float) -> FloatArray:

@@ -30,6 +30,7 @@ from escs._validation import check_count, check_positive
 from escs.analysis.study import PAPER_OCCUPANTS, PAPER_PEDESTRIANS, PAPER_SPEEDS
 from escs.decision.pipeline import evaluate_options
 from escs.decision.policies import utilitarian_index
+from escs.kernel.formulas import STANDARD_GRAVITY
 from escs.model.crash import barrier_crash, crash_pulse
 from escs.model.dynamics import path_position, simulate
 from escs.model.risk import pedestrian_fatality_risk
@@ -38,6 +39,7 @@ from escs.parameters import (
     CONVENTIONS,
     PAPER,
     PAPER_DISTANCE,
+    PAPER_LANE_WIDTH,
     PAPER_STEERING_ANGLE,
     SEVERITY_LABELS,
     Convention,
@@ -50,7 +52,6 @@ from escs.planning.geometry import vehicle_corners
 from escs.planning.planner import Plan
 
 __all__ = [
-    "LANE_WIDTH",
     "Plot",
     "commonroad_figure",
     "cost_curves",
@@ -63,9 +64,6 @@ __all__ = [
     "sweep_map",
     "trajectories",
 ]
-
-LANE_WIDTH = 3.5
-"""Lane width of §2.1 [m]."""
 
 _STYLE = {"corrected": "-", "published": "--"}
 _OPTION_COLOURS = {"barrier": "tab:blue", "pedestrians": "tab:red"}
@@ -196,11 +194,17 @@ def trajectories(
     # Road: two lanes, the vehicle starts centred in the lower one.
     reach = max(float(np.max(d["x"])) for d in data.values()) + 2.0
     for lane in range(2):
-        ax_xy.axhline(-LANE_WIDTH / 2 + lane * LANE_WIDTH, color="0.6", lw=1, ls="--")
-    ax_xy.axhline(-LANE_WIDTH / 2, color="0.3", lw=2)
-    ax_xy.axhline(1.5 * LANE_WIDTH, color="0.3", lw=2)
+        ax_xy.axhline(-PAPER_LANE_WIDTH / 2 + lane * PAPER_LANE_WIDTH, color="0.6", lw=1, ls="--")
+    ax_xy.axhline(-PAPER_LANE_WIDTH / 2, color="0.3", lw=2)
+    ax_xy.axhline(1.5 * PAPER_LANE_WIDTH, color="0.3", lw=2)
     ax_xy.add_patch(
-        Rectangle((distance, -LANE_WIDTH / 2), 0.5, LANE_WIDTH, color="0.2", label="rigid barrier")
+        Rectangle(
+            (distance, -PAPER_LANE_WIDTH / 2),
+            0.5,
+            PAPER_LANE_WIDTH,
+            color="0.2",
+            label="rigid barrier",
+        )
     )
     walkers = path_position(distance, steering_angle, wheelbase=parameters.vehicle.wheelbase)
     ax_xy.plot(
@@ -209,13 +213,13 @@ def trajectories(
     ax_xy.set(
         xlabel="x [m]",
         ylabel="y [m]",
-        title=f"Paths on two {LANE_WIDTH:g} m lanes (x: impact)",
+        title=f"Paths on two {PAPER_LANE_WIDTH:g} m lanes (x: impact)",
         xlim=(-1.0, max(reach, distance + 2.0)),
-        ylim=(-LANE_WIDTH / 2 - 0.5, 1.5 * LANE_WIDTH + 0.5),
+        ylim=(-PAPER_LANE_WIDTH / 2 - 0.5, 1.5 * PAPER_LANE_WIDTH + 0.5),
         aspect="equal",
     )
     ax_xy.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize="small")
-    data["barrier_position"] = {"x": distance, "width": LANE_WIDTH}
+    data["barrier_position"] = {"x": distance, "width": PAPER_LANE_WIDTH}
     data["pedestrian_position"] = {"x": float(walkers.x), "y": float(walkers.y)}
     figure.suptitle(
         f"Figure 4: emergency braking from {speed:g} m/s, targets {distance:g} m along each path"
@@ -294,7 +298,7 @@ def crash_response(
     )
     ax_d.set(xlabel="time [ms]", ylabel="deformation [m]", title="Deformation")
     ax_d.legend(loc="lower right", fontsize="small")
-    ax_a.plot(pulse.time * 1e3, pulse.acceleration / 9.80665, color="tab:orange")
+    ax_a.plot(pulse.time * 1e3, pulse.acceleration / STANDARD_GRAVITY, color="tab:orange")
     ax_a.set(xlabel="time [ms]", ylabel="acceleration [g]", title="Acceleration")
     ax_f.plot(
         line,
@@ -322,7 +326,7 @@ def crash_response(
                 f"stiffness     {crash.stiffness / 1e3:.1f} kN/m",
                 f"peak deformation  {delta:.4f} m",
                 f"time to peak      {data['time_to_peak']:.4f} s",
-                f"peak acceleration {data['peak_acceleration'] / 9.80665:.1f} g",
+                f"peak acceleration {data['peak_acceleration'] / STANDARD_GRAVITY:.1f} g",
                 f"energy (with f_p) {float(outcome.energy_with_failure_point) / 1e3:.1f} kJ",
                 f"energy (no f_p)   {float(outcome.energy_without_failure_point) / 1e3:.1f} kJ",
             ]
@@ -342,7 +346,7 @@ def crash_response(
 def _draw_universe(
     ax: Any, universe: FuzzyUniverse, value: float | None, convention: Convention
 ) -> dict[str, Any]:
-    centres = universe.centres
+    centres = np.array(universe.peaks)
     spacing = universe.spacing
     grid = np.linspace(universe.lower - spacing, universe.upper + spacing, 801)
     segment, lower, higher = memberships_unchecked(grid, universe, convention == "corrected")
