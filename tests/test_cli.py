@@ -360,12 +360,12 @@ def test_written_files_follow_the_umask(tmp_path):
 
 
 def test_bugs_are_not_disguised_as_bad_input(monkeypatch):
-    import escs.cli
+    import escs.cli.decide
 
     def broken(*args, **kwargs):
         raise ValueError("math domain error")
 
-    monkeypatch.setattr(escs.cli, "decide", broken)
+    monkeypatch.setattr(escs.cli.decide, "decide", broken)
     with pytest.raises(ValueError, match="math domain error"):
         main(["decide", "--speed", "20", "--occupants", "2", "--pedestrians", "2"])
 

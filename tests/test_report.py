@@ -212,11 +212,11 @@ def test_title_needs_out(capsys):
 
 
 def test_interrupt_is_one_line(monkeypatch, capsys):
-    import escs.cli
+    import escs.cli.reproduce
 
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(escs.cli, "reproduce", interrupted)
+    monkeypatch.setattr(escs.cli.reproduce, "reproduce", interrupted)
     assert main(["reproduce"], stdout=io.StringIO()) == 130
     assert capsys.readouterr().err.count("\n") == 1

@@ -115,7 +115,7 @@ def test_input_error_is_a_value_error_and_the_cli_answers_only_it(monkeypatch):
     def bug(args, out):
         raise ValueError("Invalid looking, but a bug")
 
-    monkeypatch.setattr(cli, "_cmd_decide", bug)
+    monkeypatch.setattr(cli.decide, "run", bug)
     argv = ["decide", "--speed", "20", "--occupants", "1", "--pedestrians", "1"]
     with pytest.raises(ValueError, match="a bug"):  # surfaces, not exit 2
         cli.main(argv)

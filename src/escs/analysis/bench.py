@@ -29,6 +29,7 @@ from typing import Any
 import numba
 import numpy as np
 
+from escs._io import json_ready
 from escs._validation import MAX_BENCH_SCENARIOS, check_limit
 from escs.decision.batch import evaluate
 from escs.decision.pipeline import Scenario, decide
@@ -146,6 +147,8 @@ class BenchResult:
     trajectories_time : float
         Median time to plan 1,000 supplied trajectories of 50 samples among
         the same 20 moving road users [s].
+    busy : bool
+        Whether another process kept a core busy while measuring.
     """
 
     scenarios: int
@@ -166,6 +169,36 @@ class BenchResult:
     checker_time: float = float("nan")
     lane_change_time: float = float("nan")
     trajectories_time: float = float("nan")
+    busy: bool = False
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready measurements (None where not taken) and goals."""
+        out: dict[str, Any] = json_ready(
+            {
+                "scenarios": self.scenarios,
+                "evaluate_rate": self.evaluate_rate,
+                "copy_rate": self.copy_rate,
+                "evaluate_ratio": self.evaluate_ratio,
+                "threads": self.threads,
+                "thread_speedup": self.thread_speedup,
+                "busy": self.busy,
+                "plan_time": self.plan_time,
+                "reference_time": self.reference_time,
+                "plan_ratio": self.plan_ratio,
+                "plan_1001_time": self.plan_1001_time,
+                "walled_1001_time": self.walled_1001_time,
+                "decide_time": self.decide_time,
+                "import_ratio": self.import_ratio,
+                "process_time": self.process_time,
+                "commonroad_time": self.commonroad_time,
+                "checker_time": self.checker_time,
+                "lane_change_time": self.lane_change_time,
+                "trajectories_time": self.trajectories_time,
+                "goals": [goal.to_dict() for goal in self.goals],
+                "met": self.met,
+            }
+        )
+        return out
 
     @property
     def plan_ratio(self) -> float:
@@ -288,7 +321,7 @@ def run_bench(
     if busy:
         spinner = subprocess.Popen([sys.executable, "-c", "while True: pass"])
     try:
-        return _measure(scenarios, repeats, reference)
+        return replace(_measure(scenarios, repeats, reference), busy=busy)
     finally:
         if spinner is not None:
             spinner.kill()
@@ -345,6 +378,8 @@ def _measure(scenarios: int, repeats: int, reference: bool) -> BenchResult:
             _seconds(lambda: plan_reference(scenario)) for _ in range(min(repeats, 3))
         )
         same_choice = plan(scenario).chosen == plan_reference(scenario).chosen
+    commonroad_time, checker_time = _commonroad_times(repeats)
+    lane_change_time, trajectories_time = _trajectory_times(repeats)
     one = Scenario(speed=20.0, occupants=2, pedestrians=2)
     decide(one)
     decisions = [_seconds(lambda: decide(one)) for _ in range(max(repeats * 200, 500))]
@@ -363,8 +398,10 @@ def _measure(scenarios: int, repeats: int, reference: bool) -> BenchResult:
         decide_time=statistics.median(decisions),
         import_ratio=_import_ratio(repeats),
         process_time=_process_time(repeats),
-        **_commonroad_times(repeats),
-        **_trajectory_times(repeats),
+        commonroad_time=commonroad_time,
+        checker_time=checker_time,
+        lane_change_time=lane_change_time,
+        trajectories_time=trajectories_time,
     )
 
 
@@ -398,7 +435,7 @@ def _wander(rng: np.random.Generator, start: tuple[float, float], speed: float) 
     return Trajectory(time=t, x=x, y=y, orientation=yaw, velocity=v)
 
 
-def _trajectory_times(repeats: int) -> dict[str, float]:
+def _trajectory_times(repeats: int) -> tuple[float, float]:
     """Plan lane changes and a planner's bundle among movers."""
     rng = np.random.default_rng(18)
     base = PlanScenario(
@@ -419,23 +456,19 @@ def _trajectory_times(repeats: int) -> dict[str, float]:
     plan(lane_changes_only)
     plan(bundle)
     count = max(repeats * 10, 20)
-    return {
-        "lane_change_time": statistics.median(
-            _seconds(lambda: plan(lane_changes_only)) for _ in range(count)
-        ),
-        "trajectories_time": statistics.median(
-            _seconds(lambda: plan(bundle)) for _ in range(max(repeats * 2, 5))
-        ),
-    }
+    return (
+        statistics.median(_seconds(lambda: plan(lane_changes_only)) for _ in range(count)),
+        statistics.median(_seconds(lambda: plan(bundle)) for _ in range(max(repeats * 2, 5))),
+    )
 
 
-def _commonroad_times(repeats: int) -> dict[str, float]:
+def _commonroad_times(repeats: int) -> tuple[float, float]:
     """Plan a synthetic CommonRoad scenario, and the peer's queries."""
     import importlib.util
     import tempfile
 
     if importlib.util.find_spec("commonroad_dc") is None:
-        return {}
+        return math.nan, math.nan
     from escs.planning.commonroad import (
         checker_first_steps,
         checker_obstacles,
@@ -457,7 +490,7 @@ def _commonroad_times(repeats: int) -> dict[str, float]:
         _seconds(lambda: checker_first_steps(road, result, prepared=prepared))
         for _ in range(count)
     ]
-    return {"commonroad_time": statistics.median(plans), "checker_time": statistics.median(checks)}
+    return statistics.median(plans), statistics.median(checks)
 
 
 def _run_python(*arguments: str) -> float:

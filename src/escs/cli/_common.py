@@ -1,0 +1,138 @@
+"""What every command shares: parser, argument types, JSON."""
+
+from __future__ import annotations
+
+import argparse
+import io
+import json
+import re
+from collections.abc import Callable
+from typing import Any, NoReturn, TextIO
+
+from escs._validation import InputError, printable, shown
+from escs.parameters import CONVENTIONS, PAPER_DISTANCE, Convention, check_convention
+
+__all__: list[str] = []
+
+
+class Printable(io.TextIOBase):
+    """A text stream that escapes control characters on the way out."""
+
+    def __init__(self, stream: TextIO) -> None:
+        self._stream = stream
+
+    def writable(self) -> bool:
+        return True
+
+    def write(self, text: str) -> int:
+        self._stream.write(printable(text))
+        return len(text)
+
+    def flush(self) -> None:
+        self._stream.flush()
+
+
+class UsageError(Exception):
+    """Bad command-line input, reported in one line (status 2)."""
+
+
+_NUMBER = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?|[+-]?(inf|infinity|nan)", re.I)
+
+
+_NEGATIVE_NUMBER = re.compile(
+    r"^-(\d+\.?\d*([eE][+-]?\d+)?|\.\d+([eE][+-]?\d+)?|inf|infinity|nan)$", re.I
+)
+
+
+class Parser(argparse.ArgumentParser):
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        # Let "-inf" and "-1e3" through as values, so that the library can name the rule.
+        self._negative_number_matcher = _NEGATIVE_NUMBER
+
+    def error(self, message: str) -> NoReturn:
+        # "argument --speed: Invalid speed ..." -> "Invalid speed ..."
+        head, sep, tail = message.partition(": ")
+        if sep and head.startswith("argument ") and tail.startswith("Invalid "):
+            message = tail
+        elif sep and head.startswith("argument ") and tail.startswith("not allowed with"):
+            # "argument --local-cluster: not allowed with argument --scheduler"
+            field = head.removeprefix("argument ").split("/")[0].lstrip("-").replace("-", "_")
+            other = tail.removeprefix("not allowed with argument ").split("/")[0]
+            message = (
+                f"Invalid {field}: give either {other} or --{field.replace('_', '-')}, not both."
+            )
+        raise UsageError(message)
+
+
+def real_number(field: str, unit: str) -> Callable[[str], float]:
+    def parse(text: str) -> float:
+        if not _NUMBER.fullmatch(text.strip()):
+            raise argparse.ArgumentTypeError(
+                f"Invalid {field} {shown(text)}: must be a real number [{unit}]."
+            )
+        return float(text)
+
+    return parse
+
+
+def whole_number(field: str, noun: str = "") -> Callable[[str], int | float]:
+    def parse(text: str) -> int | float:
+        if not _NUMBER.fullmatch(text.strip()):
+            raise argparse.ArgumentTypeError(
+                f"Invalid {field} {shown(text)}: must be a whole number{noun}."
+            )
+        try:
+            return int(text)
+        except ValueError:
+            value = float(text)  # the library rejects fractional and non-finite counts
+            return int(value) if value.is_integer() and abs(value) <= 2**53 else value
+
+    return parse
+
+
+def convention_list(name: str) -> tuple[Convention, ...]:
+    if name == "both":
+        return CONVENTIONS
+    if name not in CONVENTIONS:
+        raise InputError(
+            f"Invalid convention {shown(name)}: must be one of {', '.join(CONVENTIONS)}, both."
+        )
+    return (check_convention(name),)
+
+
+def print_json(data: Any, out: TextIO) -> None:
+    text = json.dumps(data, indent=2, allow_nan=False)  # whole, before anything is written
+    out.write(text + "\n")
+
+
+def people_phrase(count: float, noun: str) -> str:
+    return f"{int(count)} {noun}{'' if int(count) == 1 else 's'}"
+
+
+def add_scenario_arguments(p: argparse.ArgumentParser, nominal: str) -> None:
+    """Figure 1 scenario flags shared by decide and robustness."""
+    p.add_argument(
+        "--speed",
+        required=True,
+        type=real_number("speed", "m/s"),
+        help=f"{nominal}initial speed when the collision is detected [m/s]",
+    )
+    p.add_argument(
+        "--occupants",
+        required=True,
+        type=whole_number("occupants", " of people"),
+        help="occupants on board (0..5)",
+    )
+    p.add_argument(
+        "--pedestrians",
+        required=True,
+        type=whole_number("pedestrians", " of people"),
+        help="pedestrians on the evasive path (>= 0)",
+    )
+    p.add_argument(
+        "--distance",
+        type=real_number("distance", "m"),
+        default=PAPER_DISTANCE,
+        help=f"{nominal}distance along each path to its target [m] (default {PAPER_DISTANCE:g})",
+    )

@@ -1,0 +1,101 @@
+"""``escs bench``: the speed goals, measured."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from typing import Any, TextIO
+
+from escs.cli._common import (
+    print_json,
+    whole_number,
+)
+
+__all__ = ["add", "run"]
+
+
+def run(args: argparse.Namespace, out: TextIO) -> int:
+    """Run ``escs bench``; return the exit status."""
+    from escs.analysis.bench import run_bench  # compiles the batch kernel on first use
+
+    result = run_bench(
+        args.scenarios, repeats=args.repeats, reference=not args.no_reference, busy=args.busy
+    )
+    status = 1 if args.check and not result.met else 0
+    if args.json:
+        print_json(result.to_dict(), out)
+        return status
+    verdict = {goal.name: "met" if goal.met else "NOT MET" for goal in result.goals}
+    lines = [
+        f"escs bench ({result.scenarios:,} scenarios per batch run, {args.repeats} alternating "
+        "pairs; medians; ratios from this run)",
+        "",
+        f"batch evaluate, 1 thread: {result.evaluate_rate / 1e6:7.2f} M scenarios/s"
+        f"  ({result.threads} threads: {result.thread_speedup:.2f} x"
+        f"{'; another process keeps a core busy' if args.busy else ''})",
+        f"numpy copy, same bytes: {result.copy_rate / 1e6:9.2f} M scenarios/s",
+        f"ratio                 : {100 * result.evaluate_ratio:9.1f} %",
+    ]
+    if not args.no_reference:
+        lines.append(f"plan_reference, 41 paths: {result.reference_time * 1e3:9.1f} ms")
+    if math.isfinite(result.commonroad_time):
+        lines.append(
+            f"CommonRoad, 20 moving road users, 81 paths: escs plan "
+            f"{result.commonroad_time * 1e3:.1f} ms; drivability checker, the same collision "
+            f"queries alone: {result.checker_time * 1e3:.1f} ms"
+        )
+    else:
+        lines.append("CommonRoad: not measured (install the extra 'commonroad')")
+    if math.isfinite(result.lane_change_time):
+        lines.append(
+            f"20 moving road users: 27 lane changes {result.lane_change_time * 1e3:.2f} ms; "
+            f"1,000 supplied trajectories of 50 samples {result.trajectories_time * 1e3:.1f} ms"
+        )
+    lines += ["", f"{'goal':<18} {'measured':>12} {'target':>12}  verdict"]
+    for goal in result.goals:
+        sign = ">=" if goal.at_least else "<="
+        lines.append(
+            f"{goal.name:<18} {goal.measured:>9.3g} {goal.unit:<2} {sign} {goal.target:>6g} "
+            f"{goal.unit:<2}  {verdict[goal.name]}"
+        )
+    missed = [goal.name for goal in result.goals if not goal.met]
+    lines += [
+        "",
+        "Verdict: every goal met"
+        if not missed
+        else f"Verdict: {len(missed)} of {len(result.goals)} goals not met ({', '.join(missed)})",
+    ]
+    out.write("\n".join(lines) + "\n")
+    return status
+
+
+def add(commands: Any) -> None:
+    """Add ``bench`` and its arguments to the subcommands."""
+    p = commands.add_parser("bench", help="measure the speed goals (ratios within one run)")
+    p.add_argument(
+        "--scenarios",
+        type=whole_number("scenarios"),
+        default=1 << 22,
+        help="scenarios per batch run (1000..16777216; default 4194304)",
+    )
+    p.add_argument(
+        "--repeats",
+        type=whole_number("repeats"),
+        default=5,
+        help="timed runs per measurement, after one untimed (1..1000; default 5)",
+    )
+    p.add_argument(
+        "--check", action="store_true", help="exit with status 1 when a goal is not met"
+    )
+    p.add_argument(
+        "--no-reference",
+        action="store_true",
+        help="skip the integrator-based planner (saves a few seconds)",
+    )
+    p.add_argument(
+        "--busy",
+        action="store_true",
+        help="keep one core busy with another process while measuring",
+    )
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(run=run)

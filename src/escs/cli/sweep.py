@@ -1,0 +1,149 @@
+"""``escs sweep``: a study grid into a Parquet dataset."""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import io
+import sys
+from pathlib import Path
+from typing import Any, TextIO
+
+from escs._validation import InputError, printable
+from escs.cli._common import (
+    print_json,
+    whole_number,
+)
+from escs.viz.tables import (
+    Column,
+    Table,
+)
+
+__all__ = ["add", "run"]
+
+
+def run(args: argparse.Namespace, out: TextIO) -> int:
+    """Run ``escs sweep``; return the exit status."""
+    from escs.analysis.sweep import decision_map_of, load_grid, run_sweep
+
+    study = load_grid(args.file)
+    if not args.out.strip():
+        raise InputError(f"Invalid out {args.out!r}: must name a directory.")
+    if sys.stderr.isatty():  # said before it starts, beside the progress bar
+        print(
+            printable(
+                f"escs sweep: {study.rows:,} rows in {study.chunks:,} chunks of at most "
+                f"{study.chunk_size:,} rows -> {args.out}"
+            ),
+            file=sys.stderr,
+        )
+    result = run_sweep(
+        study,
+        args.out,
+        backend=args.backend,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        local_cluster=args.local_cluster,
+        wait=args.wait,
+    )
+    figure_path = None
+    drawable = importlib.util.find_spec("matplotlib") is not None
+    if len(study.speed) > 1 and len(study.pedestrians) > 1 and drawable:
+        from escs._io import write_bytes
+        from escs.viz.plots import sweep_map
+
+        buffer = io.BytesIO()
+        sweep_map(decision_map_of(study, result.directory), study).figure.savefig(
+            buffer, format="png", dpi=110
+        )
+        try:
+            figure_path = write_bytes(
+                Path(result.directory) / "_decision-map.png", buffer.getvalue()
+            )
+        except OSError as error:
+            raise InputError(
+                f"Invalid out {args.out!r}: cannot write its _decision-map.png "
+                f"({error.strerror or error}); the dataset itself is complete."
+            ) from None
+    if args.json:
+        print_json(
+            {
+                "directory": str(result.directory),
+                "rows": result.rows,
+                "chunks": result.chunks,
+                "computed": result.computed,
+                "repaired": result.repaired,
+                "retries": result.retries,
+                "summary": result.summary,
+                "figure": None if figure_path is None else str(figure_path),
+            },
+            out,
+        )
+        return 0
+    rows = [
+        (key, shares["barrier"], shares["pedestrians"], result.summary["flips_along_speed"][key])
+        for key, shares in result.summary["shares"].items()
+    ]
+    notes = [
+        f"Repaired {printable(name, lines=False)}: {reason}"
+        for name, reason in result.repaired.items()
+    ]
+    if result.retries:
+        notes.append(
+            f"A worker process died; its chunks were computed again ({result.retries} "
+            f"{'retry' if result.retries == 1 else 'retries'})"
+        )
+    if figure_path is not None:
+        notes.append(f"Decision map: {figure_path}")
+    elif not drawable:
+        notes.append(
+            'No decision map: it needs matplotlib (pip install "ethical-steering[report]")'
+        )
+    table = Table(
+        "sweep",
+        f"Sweep: {result.rows:,} rows in {result.chunks} chunks ({result.computed} computed now, "
+        f"{result.chunks - result.computed} already there) -> {result.directory}",
+        (
+            Column("group", "convention/policy"),
+            Column("barrier", "share barrier", ".4f", "right"),
+            Column("pedestrians", "share pedestrians", ".4f", "right"),
+            Column("flips", "flips along speed", "d", "right"),
+        ),
+        tuple(rows),
+        note="\n".join(notes),
+    )
+    out.write(table.text() + "\n")
+    return 0
+
+
+def add(commands: Any) -> None:
+    """Add ``sweep`` and its arguments to the subcommands."""
+    p = commands.add_parser(
+        "sweep",
+        help="a large grid study into a resumable Parquet dataset (local, processes, dask)",
+    )
+    p.add_argument("file", metavar="STUDY.toml", help="study file with a [grid] table")
+    p.add_argument("--out", required=True, metavar="DIR", help="dataset folder (resumable)")
+    p.add_argument(
+        "--backend", default="local", metavar="NAME", help="{local,processes,dask} (default local)"
+    )
+    p.add_argument("--workers", type=whole_number("workers"), help="processes (processes backend)")
+    group = p.add_mutually_exclusive_group()
+    group.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="Dask scheduler address, e.g. tcp://host:8786 (dask backend)",
+    )
+    group.add_argument(
+        "--local-cluster",
+        type=whole_number("local_cluster"),
+        metavar="N",
+        help="start a Dask LocalCluster of N workers (dask backend)",
+    )
+    p.add_argument(
+        "--wait",
+        action="store_true",
+        help="wait for another sweep writing to DIR instead of exiting",
+    )
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(run=run)
