@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from escs import InputError
+from escs import InputError, _runtime
 from escs.decision.batch import Evaluation, evaluate
 from escs.decision.pipeline import OPTION_NAMES, Scenario, decide
 from escs.parameters import PAPER, LongitudinalControl
@@ -296,26 +296,15 @@ def test_first_bad_scenario_in_a_long_batch():
         evaluate(speed, occupants, 2)
 
 
-def _two_threads(monkeypatch) -> None:
-    """Numba's thread count 2 for this test, then as it was."""
-    import numba
-
-    monkeypatch.setattr(numba, "get_num_threads", lambda: 2)
-
-
 def test_threads_leave_no_scenario_out(monkeypatch):
     import threading
     import time
 
     import numba
 
-    from escs.decision import batch
-
     if numba.config.NUMBA_NUM_THREADS < 2:  # pragma: no cover - one core
         pytest.skip("one thread")
-    monkeypatch.setattr(batch, "_LEAST_SHARE", 100)
-    monkeypatch.setattr(batch, "_LEAST_TAKEN", 10)
-    _two_threads(monkeypatch)
+    monkeypatch.setattr(_runtime, "_LEAST_TAKEN", 10)
     done = np.zeros(1001, dtype=int)
     doer = np.full(1001, -1)
     lock = threading.Lock()
@@ -333,7 +322,7 @@ def test_threads_leave_no_scenario_out(monkeypatch):
             bounds[own, 0] = lo = hi
         return start
 
-    found = batch._in_blocks(1001, run)
+    found = _runtime.in_blocks(1001, run, 2)
     assert done.min() == 1  # none left out
     assert done.max() <= 2  # a stride done twice at most
     assert doer[500] != doer[0]  # the end of the slow first share (0..500) was taken over
@@ -354,7 +343,7 @@ def test_the_kernel_reads_a_lowered_back(monkeypatch, path):
     occupants = 2 if path == "broadcast" else np.full(size, 2)  # scratch copies
     expected = evaluate(20.0, 2, 2, **({"mass": 1540.0} if given else {}))
     captured = []
-    monkeypatch.setattr(batch, "_in_blocks", lambda size, run: captured.append(run) or [])
+    monkeypatch.setattr(batch, "in_blocks", lambda size, run, threads: captured.append(run) or [])
     result = evaluate(np.full(size, 20.0), occupants, np.full(size, 2), **mass)
     bounds = np.array([[0, size]], dtype=np.int64)
 
@@ -377,14 +366,10 @@ def test_threads_run_on_cpus_of_their_own_until_one_is_done(monkeypatch):
 
     import numba
 
-    from escs.decision import batch
-
     caller = os.sched_getaffinity(0)
     if numba.config.NUMBA_NUM_THREADS < 2 or len(caller) < 2:  # pragma: no cover - one core
         pytest.skip("one core")
-    monkeypatch.setattr(batch, "_LEAST_SHARE", 100)
-    monkeypatch.setattr(batch, "_LEAST_TAKEN", 10)
-    _two_threads(monkeypatch)
+    monkeypatch.setattr(_runtime, "_LEAST_TAKEN", 10)
     seen: dict[int, set[int]] = {}
     freed: list[set[int]] = []
 
@@ -399,7 +384,7 @@ def test_threads_run_on_cpus_of_their_own_until_one_is_done(monkeypatch):
         bounds[own, 0] = bounds[own, 1]
         return start
 
-    batch._in_blocks(1000, run)
+    _runtime.in_blocks(1000, run, 2)
     assert os.sched_getaffinity(0) == caller  # the caller's CPUs are left as they were
     assert seen[0].isdisjoint(seen[1])
     assert seen[0] | seen[1] == caller
@@ -411,15 +396,13 @@ def test_more_threads_than_cpus_run_anywhere():
 
     import numba
 
-    from escs.decision import batch
-
     if numba.get_num_threads() < 2:  # pragma: no cover - one core
         pytest.skip("one thread")
     caller = os.sched_getaffinity(0)
     one = {min(caller)}
     os.sched_setaffinity(0, one)
     try:
-        assert batch._cpu_groups(2) == [one, one]
+        assert _runtime._cpu_groups(2) == [one, one]
         result = evaluate(np.full(1 << 19, 20.0), 2, 2)
     finally:
         os.sched_setaffinity(0, caller)
@@ -427,14 +410,13 @@ def test_more_threads_than_cpus_run_anywhere():
 
 
 def test_cpu_sets_keep_hyperthreads_together():
-    from escs.decision import batch
 
-    assert batch._cpu_list("0-3,8,10-11\n") == {0, 1, 2, 3, 8, 10, 11}
+    assert _runtime._cpu_list("0-3,8,10-11\n") == {0, 1, 2, 3, 8, 10, 11}
     cores = tuple(frozenset(core) for core in ({0, 4}, {1, 5}, {2, 6}, {3, 7}))
-    assert batch._split(cores, 2) == [{0, 4, 2, 6}, {1, 5, 3, 7}]
-    assert batch._split(cores, 3) == [{0, 4, 3, 7}, {1, 5}, {2, 6}]
-    assert batch._split(cores[:2], 3) == [{0, 5}, {4}, {1}]  # more threads than cores
-    found = batch._cores(frozenset(os.sched_getaffinity(0)))  # this machine's own topology
+    assert _runtime._split(cores, 2) == [{0, 4, 2, 6}, {1, 5, 3, 7}]
+    assert _runtime._split(cores, 3) == [{0, 4, 3, 7}, {1, 5}, {2, 6}]
+    assert _runtime._split(cores[:2], 3) == [{0, 5}, {4}, {1}]  # more threads than cores
+    found = _runtime._cores(frozenset(os.sched_getaffinity(0)))  # this machine's own topology
     assert set().union(*found) == os.sched_getaffinity(0)
     assert sum(map(len, found)) == len(os.sched_getaffinity(0))  # disjoint
 
@@ -442,16 +424,12 @@ def test_cpu_sets_keep_hyperthreads_together():
 def test_concurrent_calls_run_unpinned(monkeypatch):
     import threading
 
-    from escs.decision import batch
-
     caller = os.sched_getaffinity(0)
-    assert batch._cpu_groups(2, apart=False) == [caller, caller]
-    monkeypatch.setattr(batch, "_LEAST_SHARE", 100)
-    _two_threads(monkeypatch)
+    assert _runtime._cpu_groups(2, apart=False) == [caller, caller]
     apart: list[bool] = []
-    groups = batch._cpu_groups
+    groups = _runtime._cpu_groups
     monkeypatch.setattr(
-        batch, "_cpu_groups", lambda threads, apart=True: apart_of(groups, threads, apart)
+        _runtime, "_cpu_groups", lambda threads, apart=True: apart_of(groups, threads, apart)
     )
 
     def apart_of(groups, threads, flag):
@@ -471,14 +449,14 @@ def test_concurrent_calls_run_unpinned(monkeypatch):
         bounds[own, 0] = bounds[own, 1]
         return -1
 
-    first = threading.Thread(target=batch._in_blocks, args=(1000, slow))
+    first = threading.Thread(target=_runtime.in_blocks, args=(1000, slow, 2))
     first.start()
     assert started.wait(10.0)
-    batch._in_blocks(1000, quick)
+    _runtime.in_blocks(1000, quick, 2)
     other_done.set()
     first.join()
     assert apart == [True, False]  # the second call, while the first ran, pinned nothing
-    assert batch._calls == 0
+    assert _runtime._calls == 0
 
 
 def test_concurrent_calls_give_the_same_numbers():

@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from escs.kernel import compiled, formulas
+from escs import _runtime
+from escs.kernel import batch, compiled, formulas
 
 
 def test_constants_of_the_paper():
@@ -27,24 +28,29 @@ def test_compiled_loops_run_the_interpreted_formulas():
             assert out[2][i] == pytest.approx(t, rel=1e-15)
 
 
-def test_a_stale_compiled_cache_is_dropped(tmp_path, monkeypatch):
+def test_a_stale_compiled_cache_is_dropped(tmp_path):
     # Numba keys its cache on a loop's own file; a changed kernel file must not run old code.
-    cache = tmp_path / "__pycache__"
-    cache.mkdir()
-    stale = cache / "compiled.evaluate_block-1.py311.nbi"
+    kernel = tmp_path / "kernel"
+    cache = kernel / "__pycache__"
+    cache.mkdir(parents=True)
+    (kernel / "formulas.py").write_text("x = 1\n", encoding="ascii")
+    stale = cache / "batch.evaluate_block-1.py311.nbi"
     stale.write_bytes(b"old")
     other = cache / "formulas.cpython-311.pyc"
     other.write_bytes(b"kept")
     (cache / "kernel.sha256").write_text("not the kernel's hash", encoding="ascii")
-    monkeypatch.setattr(compiled, "__file__", str(tmp_path / "compiled.py"))
-    compiled._drop_stale_cache()
+    _runtime.drop_stale_cache(kernel)
     assert not stale.exists()
     assert other.exists()
     stamp = (cache / "kernel.sha256").read_text(encoding="ascii")
     stale.write_bytes(b"current")
-    compiled._drop_stale_cache()  # the hash matches now: the cache stays
+    _runtime.drop_stale_cache(kernel)  # the hash matches now: the cache stays
     assert stale.exists()
     assert (cache / "kernel.sha256").read_text(encoding="ascii") == stamp
+    (kernel / "formulas.py").write_text("x = 2\n", encoding="ascii")  # a formula edited
+    _runtime.drop_stale_cache(kernel)
+    assert not stale.exists()
+    assert other.exists()
 
 
 def test_compiled_loops_get_no_broadcast_views(monkeypatch):
@@ -113,7 +119,7 @@ def test_utilitarian_choice_is_the_argmin_with_ties_to_the_least_intervention():
         expected = int(cheapest[np.argmin(turns[cheapest])])
         assert formulas.utilitarian_choice(costs.tolist(), turns.tolist(), 1e-12) == expected
         chosen = np.empty(1, dtype=np.intp)
-        compiled.utilitarian_arrays(costs[None], turns[None], 1e-12, chosen)
+        batch.utilitarian_arrays(costs[None], turns[None], 1e-12, chosen)
         assert chosen[0] == expected
     # Within the tolerance is a tie; NaN costs tie with nothing and give the first.
     assert formulas.utilitarian_choice([1.0 + 1e-13, 1.0], [0.0, 0.1], 1e-12) == 0

@@ -14,7 +14,7 @@ from brute import gaps, polygons
 from escs import InputError, Obstacle, PlanScenario, Road, plan
 from escs.cli import main
 from escs.kernel import formulas as f
-from escs.kernel.compiled import run_out
+from escs.kernel.after import run_out
 from escs.parameters import PAPER, ROAD_USERS
 from escs.planning.planner import figure_1_scenario
 from escs.planning.sequences import _grip_law

@@ -29,7 +29,6 @@ Examples
 from __future__ import annotations
 
 import contextlib
-import ctypes
 import datetime
 import errno
 import fcntl
@@ -40,12 +39,8 @@ import logging
 import math
 import multiprocessing
 import os
-import signal
 import socket
 import stat
-import sys
-import threading
-import time
 import uuid
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -58,6 +53,7 @@ import numpy as np
 import numpy.typing as npt
 
 from escs._io import read_text, read_toml, write_json
+from escs._runtime import interrupts_held, start_helpers, stop_pool, worker_init
 from escs._validation import (
     MAX_AXIS_VALUES,
     MAX_CHUNK_ROWS,
@@ -394,7 +390,8 @@ def _choose(
         return utilitarian
     if policy == "deontological":
         return np.zeros_like(utilitarian)
-    from escs.kernel.compiled import elementwise, maximin_arrays
+    from escs.kernel.batch import maximin_arrays
+    from escs.kernel.compiled import elementwise
 
     (steers,) = elementwise(
         maximin_arrays,
@@ -765,60 +762,6 @@ def _survey(study: SweepGrid, directory: Path) -> tuple[list[int], dict[str, str
 # --------------------------------------------------------------------------------------
 
 
-def _die_with_parent(parent: int) -> None:
-    """Make this worker process end when the process ``parent`` dies."""
-    if sys.platform.startswith("linux"):
-        with contextlib.suppress(OSError, AttributeError):
-            libc = ctypes.CDLL(None, use_errno=True)
-            libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # PR_SET_PDEATHSIG
-    if os.getppid() != parent:  # the parent died before the line above
-        os._exit(1)
-
-    def watch() -> None:  # elsewhere, and as a second guard: poll the parent
-        while os.getppid() == parent:
-            time.sleep(0.5)
-        os._exit(1)
-
-    threading.Thread(target=watch, name="escs-parent-watch", daemon=True).start()
-
-
-@contextlib.contextmanager
-def _interrupts_held() -> Iterator[None]:
-    """Hold Ctrl-C back while child processes start.
-
-    A child inherits the blocked signal mask across ``exec``, so a worker
-    never receives the terminal's Ctrl-C (no traceback from every worker);
-    a Ctrl-C meant for this process is delivered when the block ends.
-    """
-    if not hasattr(signal, "pthread_sigmask"):  # pragma: no cover - not POSIX
-        yield
-        return
-    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
-
-
-def _worker_init(parent: int) -> None:
-    """Pool worker start-up: Ctrl-C is the parent's to answer."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    _die_with_parent(parent)
-
-
-def _stop_pool(pool: ProcessPoolExecutor) -> None:
-    """Kill a pool's workers at once and release it."""
-    kill = getattr(pool, "kill_workers", None)  # Python >= 3.14
-    if kill is not None:
-        with contextlib.suppress(Exception):
-            kill()
-    else:
-        for process in list(getattr(pool, "_processes", {}).values()):
-            with contextlib.suppress(Exception):
-                process.kill()
-    pool.shutdown(wait=True, cancel_futures=True)
-
-
 def _died(what: str, retries: int) -> SweepError:
     return SweepError(
         f"sweep stopped: {what} died {retries + 1} times (killed, or out of memory); the "
@@ -836,17 +779,17 @@ def _run_processes(
     """Run chunks in a process pool, rebuilt when a worker dies."""
     # "spawn": a fresh interpreter per worker, whatever threads this process runs.
     context = multiprocessing.get_context("spawn")
-    _start_helpers(fork_server=False)
+    start_helpers(fork_server=False)
     pending = set(todo)
     for retries in range(_RETRIES + 1):
         pool = ProcessPoolExecutor(
             max_workers=workers,
             mp_context=context,
-            initializer=_worker_init,
+            initializer=worker_init,
             initargs=(os.getpid(),),
         )
         try:
-            with _interrupts_held():  # workers start on submit
+            with interrupts_held():  # workers start on submit
                 futures = {
                     pool.submit(write_chunk, study, i, str(directory)): i for i in sorted(pending)
                 }
@@ -855,43 +798,18 @@ def _run_processes(
                 pending.discard(futures[future])
                 tick()
         except BrokenProcessPool:
-            _stop_pool(pool)
+            stop_pool(pool)
             for index in sorted(pending):  # finished, but not yet seen
                 if _part(directory, index).exists():
                     pending.discard(index)
                     tick()
             continue
         except BaseException:
-            _stop_pool(pool)
+            stop_pool(pool)
             raise
         pool.shutdown(wait=True)
         return retries
     raise _died("a worker process", _RETRIES)
-
-
-def _start_helpers(*, fork_server: bool) -> None:
-    """Start multiprocessing's helper processes quietly, once.
-
-    The resource tracker (and the fork server, if asked) start with Ctrl-C
-    ignored, which the workers forked from the server inherit; the tracker
-    says nothing of the semaphore a killed worker leaves (the sweep reports
-    the death itself).
-    """
-    from multiprocessing import forkserver, resource_tracker
-
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
-    warnings = os.environ.get("PYTHONWARNINGS")
-    os.environ["PYTHONWARNINGS"] = "ignore::UserWarning:multiprocessing.resource_tracker"
-    try:
-        resource_tracker.ensure_running()
-        if fork_server:
-            forkserver.ensure_running()
-    finally:
-        signal.signal(signal.SIGINT, previous)
-        if warnings is None:
-            del os.environ["PYTHONWARNINGS"]
-        else:
-            os.environ["PYTHONWARNINGS"] = warnings
 
 
 def _connect(scheduler: str | None, local_cluster: int | None) -> tuple[Any, Any]:
@@ -905,9 +823,9 @@ def _connect(scheduler: str | None, local_cluster: int | None) -> tuple[Any, Any
         # answers Ctrl-C; they end with this process (Dask watches the parent
         # through a pipe).  The server imports nothing heavy: forking it is
         # safe although the batch evaluator runs threads.
-        _start_helpers(fork_server=True)
+        start_helpers(fork_server=True)
         with (
-            _interrupts_held(),  # a Ctrl-C now arrives once the cluster is whole
+            interrupts_held(),  # a Ctrl-C now arrives once the cluster is whole
             dask.config.set({"distributed.worker.multiprocessing-method": "forkserver"}),
         ):
             cluster = LocalCluster(

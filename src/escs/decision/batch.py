@@ -16,15 +16,9 @@ Examples
 
 from __future__ import annotations
 
-import contextlib
 import functools
 import math
 import mmap
-import os
-import pathlib
-import threading
-from collections.abc import Callable
-from concurrent.futures import ThreadPoolExecutor, wait
 from dataclasses import dataclass
 from typing import Any
 
@@ -32,9 +26,10 @@ import numba
 import numpy as np
 import numpy.typing as npt
 
+from escs._runtime import in_blocks
 from escs._validation import MAX_COUNT, InputError, check_count, check_positive, shown
 from escs.decision.pipeline import OPTION_NAMES
-from escs.kernel.compiled import (
+from escs.kernel.batch import (
     BatchLimits,
     BrakingLaw,
     LadenVehicle,
@@ -266,7 +261,9 @@ def evaluate(
             convention == "published",
             *views,
         )
-        bad = [i for i in _in_blocks(stop - start, functools.partial(_block, arguments)) if i >= 0]
+        threads = min(numba.get_num_threads(), -(-(stop - start) // _LEAST_SHARE))
+        work = functools.partial(_block, arguments)
+        bad = [i for i in in_blocks(stop - start, work, threads) if i >= 0]
         if bad:
             _raise_first(min(bad), pieces, parameters)
         for target, buffer, flat in zip(targets, outputs, direct, strict=True):
@@ -276,163 +273,6 @@ def evaluate(
 
 
 _LEAST_SHARE = 1 << 17  # scenarios worth a thread of their own: about 1 ms of work
-_LEAST_TAKEN = 1 << 13  # the least a thread takes over from another's range
-_pool: ThreadPoolExecutor | None = None
-_pool_threads = 0
-_calls = 0  # calls of _in_blocks in flight, from any thread
-_calls_lock = threading.Lock()
-
-
-def _forget_pool() -> None:
-    """Start afresh in a forked child (the pool, not its threads)."""
-    global _pool, _pool_threads
-    _pool, _pool_threads = None, 0
-
-
-os.register_at_fork(after_in_child=_forget_pool)
-
-
-def _in_blocks(size: int, run: Callable[[npt.NDArray[np.int64], int], int]) -> list[int]:
-    """Run ``run(bounds, own)`` over ``0..size``, threaded.
-
-    ``bounds`` holds each thread's range, front and back, one row a thread;
-    ``run`` does row ``own`` from its front, moving the front on as it goes
-    and reading the back afresh, without the GIL (:func:`evaluate_block`).
-    Each thread starts on a contiguous share of its own, so that threads
-    rarely wait for the same fresh output page.  One that finishes takes
-    over the second half of the largest range left, by lowering its back:
-    a core another process keeps busy slows only its own thread, and the
-    threads need the GIL only to start and to take over.  Each thread runs
-    on CPUs of its own (:func:`_cpu_groups`) until one runs out of work:
-    then the others may run anywhere, so that one left beside a busy
-    process can move to the CPU just freed.  Returns ``run``'s results, in
-    no particular order.
-    """
-    global _pool, _pool_threads, _calls
-    threads = min(numba.get_num_threads(), -(-size // _LEAST_SHARE))
-    if threads <= 1:
-        return [run(np.array([[0, size]], dtype=np.int64), 0)]
-    if _pool is None or _pool_threads < threads:  # grown on demand, never shrunk
-        _pool = ThreadPoolExecutor(max_workers=threads, thread_name_prefix="escs-batch")
-        _pool_threads = threads
-    share = -(-size // threads)
-    starts = np.minimum(np.arange(threads + 1) * share, size)
-    bounds = np.column_stack([starts[:-1], starts[1:]]).astype(np.int64)
-    claim = threading.Lock()
-    with _calls_lock:
-        _calls += 1
-        alone = _calls == 1
-    try:
-        # Pinned apart only while no other call shares the pool (each would pin from
-        # the first group on), and only until one thread runs out of work.
-        groups = _cpu_groups(threads, apart=alone)
-        everywhere = set().union(*groups) if groups is not None else set()
-        working: dict[int, int] = {}  # each thread at work: its native id
-        released = False
-
-        def work(own: int) -> list[int]:
-            nonlocal released
-            with claim:
-                working[own] = threading.get_native_id()
-                if groups is not None:
-                    _bind(everywhere if released else groups[own])
-            found = [run(bounds, own)]
-            while True:
-                with claim:  # only thieves write backs, one at a time
-                    left = bounds[:, 1] - bounds[:, 0]
-                    other = int(np.argmax(left))
-                    if left[other] <= _LEAST_TAKEN:
-                        del working[own]
-                        if groups is not None and not released:  # to the CPUs it leaves
-                            released = True
-                            for native in working.values():
-                                _bind(everywhere, native)
-                        return found
-                    back = int(bounds[other, 1])
-                    front = back - int(left[other]) // 2
-                    bounds[own] = front, back
-                    bounds[other, 1] = front
-                found.append(run(bounds, own))
-
-        futures = [_pool.submit(work, own) for own in range(threads)]
-        wait(futures)  # every thread done writing before any error is raised
-        return [index for future in futures for index in future.result()]
-    finally:
-        with _calls_lock:
-            _calls -= 1
-
-
-def _cpu_groups(threads: int, *, apart: bool = True) -> list[set[int]] | None:
-    """The caller's CPUs each thread may run on: apart where it helps.
-
-    Left to itself, the scheduler may stack two threads on the core another
-    process leaves free and never move one to the busy core: two threads
-    then share one core, slower than one thread alone.  Threads on disjoint
-    cores share none among themselves; the one beside a busy process runs
-    at its share, and the other takes its range over.  The sets are
-    disjoint and cover the caller's CPUs; hyperthreads of one core stay in
-    one set while there are at least as many cores as threads.  Where
-    threads outnumber the CPUs, or ``apart`` is false, each thread may run
-    on all of them.  ``None`` where CPU affinity is unknown (not Linux).
-    """
-    try:
-        cpus = frozenset(os.sched_getaffinity(0))
-    except (AttributeError, OSError):  # pragma: no cover - not Linux
-        return None
-    if not apart or len(cpus) < threads:
-        return [set(cpus)] * threads
-    return _split(_cores(cpus), threads)
-
-
-def _split(cores: tuple[frozenset[int], ...], threads: int) -> list[set[int]]:
-    """Cores (sets of sibling CPUs) dealt out to ``threads`` sets."""
-    if len(cores) >= threads:
-        return [set().union(*cores[k::threads]) for k in range(threads)]
-    order = [cpu for core in cores for cpu in sorted(core)]  # every thread a CPU of its own
-    return [set(order[k::threads]) for k in range(threads)]
-
-
-@functools.cache
-def _cores(cpus: frozenset[int]) -> tuple[frozenset[int], ...]:
-    """``cpus`` by physical core, from the kernel's topology files.
-
-    Disjoint, and ordered by their first CPU, whatever the files say; a CPU
-    whose files cannot be read is a core of its own.
-    """
-    cores: list[frozenset[int]] = []
-    seen: set[int] = set()
-    for cpu in sorted(cpus):
-        if cpu in seen:
-            continue
-        siblings = {cpu}
-        topology = f"/sys/devices/system/cpu/cpu{cpu}/topology/"
-        for name in ("core_cpus_list", "thread_siblings_list"):
-            with contextlib.suppress(OSError, ValueError):
-                siblings |= _cpu_list(pathlib.Path(topology + name).read_text()) & cpus
-                break
-        core = frozenset(siblings - seen)
-        seen |= core
-        cores.append(core)
-    return tuple(cores)
-
-
-def _cpu_list(text: str) -> frozenset[int]:
-    """A kernel CPU list such as ``"0-3,8,10-11"``."""
-    cpus: set[int] = set()
-    for part in text.strip().split(","):
-        first, _, last = part.partition("-")
-        cpus.update(range(int(first), int(last or first) + 1))
-    return frozenset(cpus)
-
-
-def _bind(cpus: set[int], thread: int = 0) -> None:
-    """Run a thread (native id; 0 the calling one) on ``cpus`` only.
-
-    Where the system refuses (a CPU taken away, a thread just ended), the
-    thread runs on as it was: binding only helps, it is never needed.
-    """
-    with contextlib.suppress(OSError):
-        os.sched_setaffinity(thread, cpus)  # a thread's, not the process's
 
 
 def _touch(fresh: npt.NDArray[Any]) -> None:

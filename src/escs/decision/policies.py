@@ -323,7 +323,7 @@ def utilitarian_index(
     >>> utilitarian_index([[834.2, 476.4], [2.0, 2.0]], [0.0, 0.15]).tolist()
     [1, 0]
     """
-    from escs.kernel.compiled import utilitarian_arrays
+    from escs.kernel.batch import utilitarian_arrays
 
     c = np.asarray(costs, dtype=np.float64)
     if c.ndim == 0 or c.shape[-1] == 0:

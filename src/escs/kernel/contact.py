@@ -33,8 +33,8 @@ from typing import Any, NamedTuple
 import numba
 import numpy as np
 
-from escs.kernel import compiled as _compiled  # registers the formulas with Numba
 from escs.kernel import formulas as f
+from escs.kernel import trajectories  # imports compiled, which registers the formulas
 
 __all__ = [
     "MAX_STEPS",
@@ -314,7 +314,7 @@ def _body_pose(
         return True, knots[start, 1], knots[start, 2], knots[start, 3], 0.0, 0.0, 0.0
     if time < knots[start, 0] or time > knots[end - 1, 0]:
         return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    lo = _compiled.segment(knots, start, end - 1, time)
+    lo = trajectories.segment(knots, start, end - 1, time)
     x, y, h, vx, vy, yaw, _ = _between(knots, lo, time)
     return True, x, y, h, vx, vy, yaw
 
@@ -503,7 +503,7 @@ def _ego_at(
         return x, y, h, speed, 0.0, 0.0, 0.0, math.inf
     first, last = ego.offsets[c], ego.offsets[c + 1] - 1
     knots = ego.knots
-    lo = _compiled.segment(knots, first, last, time)
+    lo = trajectories.segment(knots, first, last, time)
     x, y, h, vx, vy, yaw, w = _between(knots, lo, time)
     speed = knots[lo, 4] + w * (knots[lo + 1, 4] - knots[lo, 4])
     return x, y, h, speed, vx, vy, yaw, knots[lo + 1, 0]
@@ -591,7 +591,7 @@ def _body_box(
     if hi < first or lo > last:
         return False, 0.0, 0.0, 0.0, 0.0
     a, z = max(lo, first), min(hi, last)
-    k = _compiled.segment(knots, start, end - 1, a)
+    k = trajectories.segment(knots, start, end - 1, a)
     x, y = knots[k, 1], knots[k, 2]
     if k < end - 1:
         x, y, _, _, _, _, _ = _between(knots, k, a)
@@ -601,7 +601,7 @@ def _body_box(
         x0, x1 = min(x0, knots[j, 1]), max(x1, knots[j, 1])
         y0, y1 = min(y0, knots[j, 2]), max(y1, knots[j, 2])
         j += 1
-    k = _compiled.segment(knots, start, end - 1, z)
+    k = trajectories.segment(knots, start, end - 1, z)
     x, y = knots[k, 1], knots[k, 2]
     if k < end - 1:
         x, y, _, _, _, _, _ = _between(knots, k, z)
@@ -627,7 +627,7 @@ def _next_near(
     knots = ego.knots
     grow = ego.reach + clearance
     whole = bodies.box[b]  # where the body is ever: the cheap test first
-    k = _compiled.segment(knots, first, last, time)
+    k = trajectories.segment(knots, first, last, time)
     while k < last:
         x0, x1 = min(knots[k, 1], knots[k + 1, 1]), max(knots[k, 1], knots[k + 1, 1])
         y0, y1 = min(knots[k, 2], knots[k + 1, 2]), max(knots[k, 2], knots[k + 1, 2])

@@ -35,8 +35,8 @@ from escs.planning.world import FloatArray, Obstacle, _point_speeds
 __all__ = []
 
 if TYPE_CHECKING:
-    from escs.kernel.compiled import Struck
     from escs.kernel.contact import Bodies, Ego, Found
+    from escs.kernel.costs import Struck
 
 
 class _Contacts(NamedTuple):
@@ -68,7 +68,7 @@ def _no_contacts(n: int, stop: float) -> _Contacts:
 
 def _body_table(scenario: PlanScenario) -> Struck:
     """Every body's masses, stiffness, people and kind (cached)."""
-    from escs.kernel.compiled import Struck
+    from escs.kernel.costs import Struck
 
     cached = scenario._cache.get("struck")
     if cached is not None:
@@ -339,7 +339,7 @@ def _rested(
     knots: FloatArray, offsets: npt.NDArray[np.int64], end: float
 ) -> tuple[FloatArray, npt.NDArray[np.int64]]:
     """Trajectories that end at rest, standing on until ``end`` [s]."""
-    from escs.kernel.compiled import rested
+    from escs.kernel.after import rested
 
     last = knots[offsets[1:] - 1]
     if not (_at_rest(last[:, 4]) & (last[:, 0] < end)).any():
@@ -357,8 +357,8 @@ def _trajectory_contacts(scenario: PlanScenario) -> _Contacts:
     the same search (:func:`~escs.kernel.contact.moving_contacts`); the
     vehicle follows each trajectory's samples, linearly between them.
     """
-    from escs.kernel.compiled import driven_at
     from escs.kernel.contact import Ego
+    from escs.kernel.trajectories import driven_at
 
     vehicle = scenario.vehicle
     body = _centred_body(vehicle)

@@ -36,7 +36,7 @@ from escs.planning.world import SEVERITY_MODELS, FloatArray
 __all__ = []
 
 if TYPE_CHECKING:
-    from escs.kernel.compiled import Struck
+    from escs.kernel.costs import Struck
 
 _BUILT_IN = (Deontological, Maximin, Utilitarian)
 """Policies that read only an option's name, angle, people, costs, intervention."""
@@ -98,7 +98,7 @@ def _areas(
 
 def _struck(scenario: PlanScenario, obstacle: npt.NDArray[np.int64]) -> Struck:
     """What each contact hits: masses, stiffness, people, kind."""
-    from escs.kernel.compiled import Struck
+    from escs.kernel.costs import Struck
 
     table = _body_table(scenario)
     index = np.where(obstacle >= 0, obstacle, 0)
@@ -113,7 +113,7 @@ def _impacts(
     Arcs brake by the paper's law to their contact; a trajectory's speed is
     its own at contact.
     """
-    from escs.kernel.compiled import arc_impacts
+    from escs.kernel.costs import arc_impacts
 
     law = scenario.parameters.longitudinal
     arcs = len(scenario.steering_angles)
@@ -171,7 +171,7 @@ def _costs(
     centre pose ``ego``; it meets the body at ``other``, moving at
     ``velocity`` where they touch, on a face of unit ``normal``.
     """
-    from escs.kernel.compiled import Ethics, Laden, contact_costs
+    from escs.kernel.costs import Ethics, Laden, contact_costs
 
     p = scenario.parameters
     n = obstacle.size

@@ -15,7 +15,7 @@ contact is the smallest rotation at which
 Each is a circle-line intersection in closed form; a straight path
 (``gamma = 0``) is a translation.  The result is exact to rounding, for any
 number of candidate paths and obstacles at once (one compiled loop over the
-pairs, :func:`escs.kernel.compiled.box_contacts`).
+pairs, :func:`escs.kernel.boxes.box_contacts`).
 
 World frame: x forward along the road, y to the left, origin at the centre
 of the vehicle's front bumper at the start; headings in radians.
@@ -167,7 +167,7 @@ def first_contact(steering_angles: FloatArray, boxes: FloatArray, *, vehicle: Ve
     Inner kernel: inputs are trusted.  The arc length is measured along the
     rear axle's path; it is not bounded by a stopping distance here.
     """
-    from escs.kernel.compiled import box_contacts
+    from escs.kernel.boxes import box_contacts
 
     gamma = np.ascontiguousarray(steering_angles, dtype=np.float64).reshape(-1)
     obstacles = np.ascontiguousarray(boxes, dtype=np.float64).reshape(-1, 4)

@@ -4,7 +4,7 @@ After each contact a planar impulse (:func:`~escs.kernel.formulas.planar_impulse
 changes the vehicle's velocity; it slides on along the new velocity, its
 heading unchanged, braking by its law with the deceleration capped by the
 road's grip, to rest, and stands until the scenario's end
-(:func:`~escs.kernel.compiled.run_out`).  The same never-miss search
+(:func:`~escs.kernel.after.run_out`).  The same never-miss search
 (:func:`~escs.kernel.contact.moving_contacts`) then finds what it touches
 next among the bodies it has not yet hit.  A body hit once is resolved by
 its impulse and not searched again for that path (the struck body's own
@@ -208,7 +208,7 @@ def _slides(
 
     Refuses a round whose slides need more than the documented samples.
     """
-    from escs.kernel.compiled import after_impacts
+    from escs.kernel.after import after_impacts
 
     before = _velocity(touch)
     knots, offsets, box, after = after_impacts(

@@ -354,9 +354,9 @@ def summarise(trajectories: Sequence[Trajectory], reach: float = 0.0) -> Samples
     -------
     Samples
         The samples and their summaries
-        (:func:`~escs.kernel.compiled.trajectory_arrays`).
+        (:func:`~escs.kernel.trajectories.trajectory_arrays`).
     """
-    from escs.kernel.compiled import trajectory_arrays
+    from escs.kernel.trajectories import trajectory_arrays
 
     n = len(trajectories)
     offsets = np.zeros(n + 1, dtype=np.int64)

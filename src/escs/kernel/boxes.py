@@ -1,0 +1,155 @@
+"""Arcs among aligned boxes: first contacts in closed form."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numba
+import numpy as np
+
+from escs.kernel import compiled  # noqa: F401 - registers the formulas with Numba first
+from escs.kernel import formulas as f
+
+__all__ = ["box_contacts"]
+
+
+@numba.njit(cache=True, nogil=True)
+def _rotation_event(
+    points: Any, cx: float, cy: float, sigma: float, vertical: Any, horizontal: Any
+) -> tuple[float, float, float]:  # pragma: no cover - compiled
+    """Smallest rotation at which points cross fixed segments.
+
+    ``points`` (P, 2) rotate about ``(cx, cy)``, counter-clockwise where
+    ``sigma`` is +1, clockwise where -1.  Segments are ``x = a`` for
+    ``lo <= y <= hi`` (``vertical``, (V, 3) as (a, lo, hi)) and ``y = b`` for
+    ``lo <= x <= hi`` (``horizontal``).  Returns the smallest rotation angle
+    >= 0 of any crossing (``inf`` if none) [rad] and the moving point's
+    position there [m].  Each crossing is a circle-line intersection; the
+    rotation to it is taken from the cross and dot products, accurate even
+    for the huge radii of nearly straight paths.  Crossings are visited in a
+    fixed order (vertical then horizontal, the upper root first), the first
+    of equal angles kept.
+    """
+    two_pi = 2.0 * math.pi
+    best, best_x, best_y = math.inf, math.nan, math.nan
+    for axis in range(2):
+        segments = vertical if axis == 0 else horizontal
+        for root in (1.0, -1.0):
+            for p in range(points.shape[0]):
+                dx, dy = points[p, 0] - cx, points[p, 1] - cy
+                r = math.hypot(dx, dy)
+                for k in range(segments.shape[0]):
+                    line, lo, hi = segments[k, 0], segments[k, 1], segments[k, 2]
+                    offset = line - (cx if axis == 0 else cy)
+                    if not (abs(offset) <= r and r > 0.0):
+                        continue
+                    half = root * math.sqrt(max((r - offset) * (r + offset), 0.0))
+                    ex, ey = (offset, half) if axis == 0 else (half, offset)
+                    along = cy + ey if axis == 0 else cx + ex
+                    if not (along >= lo and along <= hi):
+                        continue
+                    psi = (sigma * math.atan2(dx * ey - dy * ex, dx * ex + dy * ey)) % two_pi
+                    if psi < best:
+                        best = psi
+                        best_x, best_y = (line, along) if axis == 0 else (along, line)
+    return best, best_x, best_y
+
+
+@numba.njit(cache=True, nogil=True)
+def _box_edges(
+    x0: float, x1: float, y0: float, y1: float, vertical: Any, horizontal: Any
+) -> None:  # pragma: no cover - compiled
+    """The edges of a box as vertical and horizontal segments."""
+    vertical[0, 0], vertical[0, 1], vertical[0, 2] = x0, y0, y1
+    vertical[1, 0], vertical[1, 1], vertical[1, 2] = x1, y0, y1
+    horizontal[0, 0], horizontal[0, 1], horizontal[0, 2] = y0, x0, x1
+    horizontal[1, 0], horizontal[1, 1], horizontal[1, 2] = y1, x0, x1
+
+
+@numba.njit(cache=True, nogil=True)
+def _straight(
+    body: Any, corners: Any, box_v: Any, x_front: float, y_right: float, y_left: float
+) -> tuple[float, float, float]:  # pragma: no cover - compiled
+    """First contact of a straight path with one box."""
+    best_a, ax, ay = math.inf, math.nan, math.nan
+    for k in range(2):  # vehicle corners meet the box's edges x = a
+        a, lo, hi = box_v[k, 0], box_v[k, 1], box_v[k, 2]
+        for p in range(4):
+            gap = a - body[p, 0]
+            if gap >= 0.0 and body[p, 1] >= lo and body[p, 1] <= hi and gap < best_a:
+                best_a, ax, ay = gap, body[p, 0] + gap, body[p, 1]
+    best_b, bx, by = math.inf, math.nan, math.nan
+    for q in range(4):  # box corners meet the vehicle's front edge
+        gap = corners[q, 0] - x_front
+        if gap >= 0.0 and corners[q, 1] >= y_right and corners[q, 1] <= y_left and gap < best_b:
+            best_b, bx, by = gap, corners[q, 0], corners[q, 1]
+    if best_b < best_a:
+        return best_b, bx, by
+    return best_a, ax, ay
+
+
+@numba.njit(cache=True, nogil=True)
+def box_contacts(
+    steering: Any,
+    wheelbase: float,
+    body: Any,
+    axle_x: float,
+    axle_y: float,
+    boxes: Any,
+    straight: float,
+    path_length: Any,
+    point: Any,
+) -> None:  # pragma: no cover - compiled
+    """Exact first contact of steered paths with aligned boxes.
+
+    ``body`` (4, 2) holds the vehicle's corners in the world at the start
+    (rear-right, front-right, front-left, rear-left), heading along x, with
+    the rear axle at ``(axle_x, axle_y)``; ``boxes`` (O, 4) each ``(x_min,
+    x_max, y_min, y_max)``.  The rear axle drives a circle of curvature
+    ``tan(gamma) / L`` (a translation below ``straight``) and the body turns
+    rigidly about its centre: contact is the smallest rotation at which a
+    vehicle corner crosses a box edge, or a box corner, seen from the body,
+    crosses a vehicle edge.  Writes the rear axle's arc length at first
+    contact (``inf`` if never, 0 if touching at the start) and the world
+    point of contact (NaN if never).
+    """
+    x_rear, x_front = body[0, 0], body[1, 0]
+    y_right, y_left = body[0, 1], body[2, 1]
+    vehicle_v = np.empty((2, 3))
+    vehicle_h = np.empty((2, 3))
+    _box_edges(x_rear, x_front, y_right, y_left, vehicle_v, vehicle_h)
+    box_v = np.empty((2, 3))
+    box_h = np.empty((2, 3))
+    corners = np.empty((4, 2))
+    for o in range(boxes.shape[0]):
+        bx0, bx1, by0, by1 = boxes[o, 0], boxes[o, 1], boxes[o, 2], boxes[o, 3]
+        _box_edges(bx0, bx1, by0, by1, box_v, box_h)
+        corners[0, 0], corners[0, 1] = bx0, by0
+        corners[1, 0], corners[1, 1] = bx1, by0
+        corners[2, 0], corners[2, 1] = bx1, by1
+        corners[3, 0], corners[3, 1] = bx0, by1
+        # At the start the vehicle is aligned with the box: an interval test is exact.
+        touching = bx0 <= x_front and bx1 >= x_rear and by0 <= y_left and by1 >= y_right
+        for c in range(steering.shape[0]):
+            kappa = f.curvature(steering[c], wheelbase)
+            if abs(kappa) <= straight:
+                arc, px, py = _straight(body, corners, box_v, x_front, y_right, y_left)
+            else:
+                cx, cy = axle_x, axle_y + 1.0 / kappa
+                sigma = 1.0 if kappa > 0.0 else -1.0
+                angle_a, ax, ay = _rotation_event(body, cx, cy, sigma, box_v, box_h)
+                angle_b, bx, by = _rotation_event(corners, cx, cy, -sigma, vehicle_v, vehicle_h)
+                angle, px, py = angle_a, ax, ay
+                if angle_b < angle_a:
+                    # The box corner met in the body frame, rotated back to the world.
+                    phi = sigma * angle_b
+                    dx, dy = bx - cx, by - cy
+                    dx, dy = f.rotated(dx, dy, math.cos(phi), math.sin(phi))
+                    angle, px, py = angle_b, cx + dx, cy + dy
+                arc = angle / abs(kappa)
+            if touching:
+                arc = 0.0
+            path_length[c, o] = arc
+            point[c, o, 0] = px if math.isfinite(arc) else math.nan
+            point[c, o, 1] = py if math.isfinite(arc) else math.nan
