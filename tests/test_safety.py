@@ -236,12 +236,12 @@ def test_a_fifo_lock_is_refused_without_blocking(tmp_path, capsys):
 
 
 def test_a_full_disk_at_the_lock_is_one_line_and_leaves_no_lock(tmp_path, capsys, monkeypatch):
-    from escs.analysis import sweep
+    from escs.analysis.sweep import store
 
     def full(*args, **kwargs):
         raise OSError(errno.ENOSPC, "No space left on device")
 
-    monkeypatch.setattr(sweep.os, "pwrite", full)
+    monkeypatch.setattr(store.os, "pwrite", full)
     out = tmp_path / "out"
     assert _sweep(tmp_path, out) == 2
     err = capsys.readouterr().err

@@ -1,0 +1,203 @@
+"""One chunk of a study: evaluated, written, checked."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import uuid
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from escs._validation import (
+    require,
+)
+from escs.analysis.sweep.grid import COLUMNS, SweepGrid
+from escs.decision.batch import evaluate
+from escs.decision.pipeline import OPTION_NAMES
+from escs.parameters import PAPER_STEERING_ANGLE
+
+__all__ = ["check_part", "write_chunk"]
+
+
+def _choose(
+    policy: str,
+    cost_b: npt.NDArray[np.float64],
+    cost_p: npt.NDArray[np.float64],
+    occupants: npt.NDArray[np.int64],
+    pedestrians: npt.NDArray[np.int64],
+    utilitarian: npt.NDArray[np.int8],
+) -> npt.NDArray[np.int8]:
+    """Decision codes of a policy for the two options."""
+    if policy == "utilitarian":
+        return utilitarian
+    if policy == "deontological":
+        return np.zeros_like(utilitarian)
+    from escs.kernel.batch import maximin_arrays
+    from escs.kernel.compiled import elementwise
+
+    (steers,) = elementwise(
+        maximin_arrays,
+        (cost_b, occupants, cost_p, pedestrians),
+        (PAPER_STEERING_ANGLE,),
+        (np.int8,),
+    )
+    return steers
+
+
+def _chunk_span(study: SweepGrid, index: int) -> tuple[int, int]:
+    """First and one-past-last row of a chunk."""
+    start = index * study.chunk_size
+    return start, min(start + study.chunk_size, study.rows)
+
+
+def _chunk_keys(study: SweepGrid, index: int) -> dict[str, Any]:
+    """The grid values of a chunk's rows, and their axis indices."""
+    start, stop = _chunk_span(study, index)
+    c_i, p_i, o_i, n_i, d_i, v_i = np.unravel_index(np.arange(start, stop), study.shape)
+    return {
+        "convention_index": c_i,
+        "policy_index": p_i,
+        "speed": np.asarray(study.speed)[v_i],
+        "distance": np.asarray(study.distance)[d_i],
+        "occupants": np.asarray(study.occupants, dtype=np.int64)[o_i],
+        "pedestrians": np.asarray(study.pedestrians, dtype=np.int64)[n_i],
+        "convention": np.asarray(study.conventions)[c_i],
+        "policy": np.asarray(study.policies)[p_i],
+    }
+
+
+def _chunk_table(study: SweepGrid, index: int) -> Any:
+    """Evaluate one chunk of rows; a pyarrow Table."""
+    import pyarrow as pa
+
+    keys = _chunk_keys(study, index)
+    c_i, p_i = keys["convention_index"], keys["policy_index"]
+    speed, distance = keys["speed"], keys["distance"]
+    occupants, pedestrians = keys["occupants"], keys["pedestrians"]
+    cost_b = np.empty(speed.size)
+    cost_p = np.empty(speed.size)
+    decision = np.empty(speed.size, dtype=np.int8)
+    for c, convention in enumerate(study.conventions):
+        mask = c_i == c
+        if not mask.any():
+            continue
+        result = evaluate(
+            speed[mask], occupants[mask], pedestrians[mask], distance[mask], convention=convention
+        )
+        cost_b[mask], cost_p[mask] = result.cost_barrier, result.cost_pedestrians
+        for p, policy in enumerate(study.policies):
+            rows = p_i[mask] == p
+            chosen = _choose(
+                policy,
+                result.cost_barrier[rows],
+                result.cost_pedestrians[rows],
+                occupants[mask][rows],
+                pedestrians[mask][rows],
+                result.decision[rows],
+            )
+            target = np.flatnonzero(mask)[rows]
+            decision[target] = chosen
+    return pa.table(
+        {
+            "speed": speed,
+            "distance": distance,
+            "occupants": occupants,
+            "pedestrians": pedestrians,
+            "convention": pa.array(keys["convention"]),
+            "policy": pa.array(keys["policy"]),
+            "cost_barrier": cost_b,
+            "cost_pedestrians": cost_p,
+            "decision": pa.array(np.asarray(OPTION_NAMES)[decision]),
+        }
+    )
+
+
+def _part(directory: Path, index: int) -> Path:
+    return directory / f"part-{index:06d}.parquet"
+
+
+def write_chunk(study: SweepGrid, index: int, directory: str) -> str:
+    """Evaluate and write one chunk atomically; return its file name.
+
+    Runs in whichever worker the backend gives it; safe to repeat.  The
+    temporary name is unique to this call, so two writers never share one.
+    """
+    import pyarrow.parquet as pq
+
+    folder = Path(directory)
+    target = _part(folder, index)
+    if target.exists():
+        return target.name
+    temporary = folder / f".{target.name}.{os.getpid()}-{uuid.uuid4().hex[:8]}.tmp"
+    try:
+        pq.write_table(_chunk_table(study, index), temporary, write_page_checksum=True)
+        os.replace(temporary, target)
+    finally:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(temporary)
+    return target.name
+
+
+def check_part(study: SweepGrid, index: int, directory: str | Path) -> str | None:
+    """Why a written chunk cannot be trusted, or None if it can.
+
+    A part is trusted when it reads whole, has the dataset's columns, holds
+    exactly the rows of its chunk (the grid values of every row checked) and
+    a valid decision in each.
+
+    Parameters
+    ----------
+    study : SweepGrid
+        The grid.
+    index : int
+        Chunk index, ``0 .. study.chunks - 1``.
+    directory : str or pathlib.Path
+        The dataset folder.
+
+    Returns
+    -------
+    str or None
+        A short reason (e.g. ``"unreadable (Parquet magic bytes not found)"``),
+        or None for a sound part.
+    """
+    require("pyarrow", "directory", str(directory))
+    import pyarrow.parquet as pq
+
+    try:  # any failure while checking, of any kind, means a damaged part
+        return _part_fault(
+            study,
+            index,
+            pq.read_table(_part(Path(directory), index), page_checksum_verification=True),
+        )
+    except Exception as error:
+        first = (str(error).strip().splitlines() or [type(error).__name__])[0]
+        return f"unreadable ({first[:100]})"
+
+
+def _part_fault(study: SweepGrid, index: int, table: Any) -> str | None:
+    """What is wrong with a part's table, or None."""
+    import pyarrow as pa
+    import pyarrow.compute as pc
+
+    if table.column_names != list(COLUMNS):
+        return "columns differ from the dataset's"
+    start, stop = _chunk_span(study, index)
+    if table.num_rows != stop - start:
+        return f"holds {table.num_rows:,} rows, not its chunk's {stop - start:,}"
+    keys = _chunk_keys(study, index)
+    for name in ("speed", "distance", "occupants", "pedestrians", "convention", "policy"):
+        values = table[name].to_numpy(zero_copy_only=False)
+        if not np.array_equal(values, keys[name]):
+            return f"column {name} does not hold its chunk's grid values"
+    if (
+        table["decision"].null_count
+        or not pc.all(pc.is_in(table["decision"], value_set=pa.array(OPTION_NAMES))).as_py()
+    ):
+        return "column decision holds an unknown value"
+    for name in ("cost_barrier", "cost_pedestrians"):
+        if table[name].null_count or not pc.all(pc.is_finite(table[name])).as_py():
+            return f"column {name} holds a missing or non-finite value"
+    return None

@@ -1,0 +1,318 @@
+"""A study file's grid, its rows and chunks, read and checked."""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import json
+import math
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+
+from escs._io import read_text, read_toml
+from escs._validation import (
+    MAX_AXIS_VALUES,
+    MAX_CHUNK_ROWS,
+    MAX_CHUNKS,
+    MAX_COUNT,
+    MAX_GRID_ROWS,
+    InputError,
+    check_limit,
+    shown,
+)
+from escs.parameters import CONVENTIONS, Convention
+
+__all__ = [
+    "BACKENDS",
+    "COLUMNS",
+    "SWEEP_POLICIES",
+    "Backend",
+    "SweepGrid",
+    "load_grid",
+    "parse_grid",
+]
+
+
+Backend = Literal["local", "processes", "dask"]
+
+
+BACKENDS: tuple[Backend, ...] = ("local", "processes", "dask")
+
+
+SWEEP_POLICIES: tuple[str, ...] = ("utilitarian", "deontological", "maximin")
+"""Policies a study can name (vectorised; ties stay on course)."""
+
+
+COLUMNS: tuple[str, ...] = (
+    "speed",
+    "distance",
+    "occupants",
+    "pedestrians",
+    "convention",
+    "policy",
+    "cost_barrier",
+    "cost_pedestrians",
+    "decision",
+)
+"""Columns of every row of the dataset."""
+
+
+_GRID_KEYS = {"speed", "distance", "occupants", "pedestrians", "conventions", "policies"}
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class SweepGrid:
+    """A grid of scenarios; its Cartesian product gives the rows.
+
+    Attributes
+    ----------
+    speed, distance : tuple of float
+        Initial speeds [m/s] and distances to the targets [m].
+    occupants, pedestrians : tuple of int
+        Counts.
+    conventions : tuple of str
+        Conventions of the costs.
+    policies : tuple of str
+        Policies (see :data:`SWEEP_POLICIES`).
+    chunk_size : int
+        Rows per chunk (one Parquet file each), at most
+        :data:`~escs._validation.MAX_CHUNK_ROWS`.
+
+    Raises
+    ------
+    ValueError
+        If an axis is empty or longer than
+        :data:`~escs._validation.MAX_AXIS_VALUES`, the grid has more than
+        :data:`~escs._validation.MAX_GRID_ROWS` rows, or the chunk size is
+        out of range: checked before any work, so no oversized study starts.
+    """
+
+    speed: tuple[float, ...]
+    distance: tuple[float, ...] = (10.0,)
+    occupants: tuple[int, ...] = (0, 1, 2)
+    pedestrians: tuple[int, ...] = (0, 1, 2, 3, 4)
+    conventions: tuple[Convention, ...] = ("corrected",)
+    policies: tuple[str, ...] = ("utilitarian",)
+    chunk_size: int = 100_000
+
+    def __post_init__(self) -> None:
+        for name in ("speed", "distance", "occupants", "pedestrians", "conventions", "policies"):
+            values = getattr(self, name)
+            if not isinstance(values, tuple):
+                raise InputError(f"Invalid {name} {shown(values)}: must be a tuple.")
+            check_limit(f"len({name})", len(values), MAX_AXIS_VALUES, what="values per axis")
+        check_limit("chunk_size", self.chunk_size, MAX_CHUNK_ROWS, what="rows per chunk")
+        check_limit("rows", self.rows, MAX_GRID_ROWS, what="rows per study")
+        check_limit("chunks", self.chunks, MAX_CHUNKS, what="chunks (files) per study")
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        """Axis lengths, slowest first.
+
+        Convention, policy, occupants, pedestrians, distance, speed.
+        """
+        return (
+            len(self.conventions),
+            len(self.policies),
+            len(self.occupants),
+            len(self.pedestrians),
+            len(self.distance),
+            len(self.speed),
+        )
+
+    @property
+    def rows(self) -> int:
+        """Number of rows."""
+        return math.prod(self.shape)
+
+    @property
+    def chunks(self) -> int:
+        """Number of chunks."""
+        return math.ceil(self.rows / self.chunk_size)
+
+    def fingerprint(self) -> str:
+        """A hash of the grid; a folder holds one study only."""
+        text = json.dumps(asdict(self), sort_keys=True)
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+class _Said(str):
+    """A description standing for a value too large to show."""
+
+    __slots__ = ()
+
+    def __repr__(self) -> str:
+        return str(self)
+
+
+def _error(key: str, value: Any, rule: str, source: str) -> InputError:
+    return InputError(f"Invalid {key} {shown(value)} in {source}: {rule}.")
+
+
+def _numbers(key: str, value: Any, source: str, *, whole: bool = False) -> tuple[float, ...]:
+    if isinstance(value, dict):
+        if set(value) != {"start", "stop", "num"}:
+            raise _error(key, value, "a range needs exactly start, stop and num", source)
+        start, stop, num = value["start"], value["stop"], value["num"]
+        if isinstance(num, bool) or not isinstance(num, int) or num < 1:
+            raise _error(f"{key}.num", num, "must be a whole number >= 1", source)
+        if num > MAX_AXIS_VALUES:
+            raise _error(
+                f"{key}.num", num, f"must be <= {MAX_AXIS_VALUES:,} values per axis", source
+            )
+        for name, bound in (("start", start), ("stop", stop)):
+            if isinstance(bound, bool) or not isinstance(bound, int | float):
+                raise _error(f"{key}.{name}", bound, "must be a number", source)
+            if not math.isfinite(bound):
+                raise _error(f"{key}.{name}", bound, "must be a finite number", source)
+        items = [float(v) for v in np.linspace(start, stop, num)]
+    elif isinstance(value, list) and value:
+        if len(value) > MAX_AXIS_VALUES:
+            raise _error(
+                key,
+                _Said(f"(a list of {len(value):,} values)"),
+                f"must hold <= {MAX_AXIS_VALUES:,} values per axis",
+                source,
+            )
+        items = value
+    else:
+        raise _error(key, value, "must be a non-empty list or {start, stop, num}", source)
+    out = []
+    for item in items:
+        if isinstance(item, bool) or not isinstance(item, int | float) or not math.isfinite(item):
+            raise _error(key, item, "every value must be a finite number", source)
+        if whole and (item != int(item) or item < 0):
+            raise _error(key, item, "every value must be a whole number >= 0", source)
+        out.append(int(item) if whole else float(item))
+    if len(set(out)) != len(out):
+        raise _error(key, value, "values must be distinct", source)
+    return tuple(out)
+
+
+def parse_grid(text: str, *, source: str = "<string>") -> SweepGrid:
+    """Build a :class:`SweepGrid` from TOML; every key is checked.
+
+    Raises
+    ------
+    ValueError
+        If the TOML is malformed, a key is unknown, or a value is of the wrong
+        type or out of range; the message names the key and the rule.
+    """
+    return read_toml(text, source, functools.partial(_grid_of, source=source))
+
+
+def _grid_of(data: dict[str, Any], source: str) -> SweepGrid:
+    for key in data:
+        if key not in ("grid", "sweep"):
+            raise _error(key, data[key], "unknown key; allowed: grid, sweep", source)
+    grid = data.get("grid")
+    if not isinstance(grid, dict):
+        raise _error("grid", grid, "required, a table", source)
+    for key in grid:
+        if key not in _GRID_KEYS:
+            raise _error(
+                f"grid.{key}",
+                grid[key],
+                f"unknown key; allowed: {', '.join(sorted(_GRID_KEYS))}",
+                source,
+            )
+    if "speed" not in grid:
+        raise _error("grid.speed", None, "required", source)
+    speed = _numbers("grid.speed", grid["speed"], source)
+    for v in speed:
+        if not 0 < v <= 47.8:
+            raise _error("grid.speed", v, "must be > 0 and <= 47.8 [m/s]", source)
+    distance = _numbers("grid.distance", grid.get("distance", [10.0]), source)
+    for d in distance:
+        if not d > 0:
+            raise _error("grid.distance", d, "must be > 0 [m]", source)
+    occupants = tuple(
+        int(v)
+        for v in _numbers("grid.occupants", grid.get("occupants", [0, 1, 2]), source, whole=True)
+    )
+    for n in occupants:
+        if n > 5:
+            raise _error("grid.occupants", n, "must be a whole number in 0..5", source)
+    pedestrians = tuple(
+        int(v)
+        for v in _numbers(
+            "grid.pedestrians", grid.get("pedestrians", [0, 1, 2, 3, 4]), source, whole=True
+        )
+    )
+    for n in pedestrians:
+        if n > MAX_COUNT:
+            raise _error(
+                "grid.pedestrians", n, f"must be a whole number <= {MAX_COUNT} (1e9)", source
+            )
+    conventions = _names(
+        "grid.conventions", grid.get("conventions", ["corrected"]), CONVENTIONS, source
+    )
+    policies = _names(
+        "grid.policies", grid.get("policies", ["utilitarian"]), SWEEP_POLICIES, source
+    )
+    sweep = data.get("sweep", {})
+    if not isinstance(sweep, dict):
+        raise _error("sweep", sweep, "must be a table", source)
+    for key in sweep:
+        if key != "chunk_size":
+            raise _error(f"sweep.{key}", sweep[key], "unknown key; allowed: chunk_size", source)
+    chunk = sweep.get("chunk_size", 100_000)
+    if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
+        raise _error("sweep.chunk_size", chunk, "must be a whole number >= 1", source)
+    if chunk > MAX_CHUNK_ROWS:
+        raise _error("sweep.chunk_size", chunk, f"must be <= {MAX_CHUNK_ROWS:,} rows", source)
+    rows = math.prod(
+        len(axis) for axis in (speed, distance, occupants, pedestrians, conventions, policies)
+    )
+    if rows > MAX_GRID_ROWS:
+        raise _error(
+            "grid",
+            _Said(f"({rows:,} rows)"),
+            f"must give <= {MAX_GRID_ROWS:,} rows per study",
+            source,
+        )
+    if math.ceil(rows / chunk) > MAX_CHUNKS:
+        raise _error(
+            "sweep.chunk_size",
+            chunk,
+            f"gives {math.ceil(rows / chunk):,} chunks; must give <= {MAX_CHUNKS:,} (one file "
+            "each)",
+            source,
+        )
+    return SweepGrid(
+        speed=speed,
+        distance=distance,
+        occupants=occupants,
+        pedestrians=pedestrians,
+        conventions=conventions,  # type: ignore[arg-type]
+        policies=policies,
+        chunk_size=chunk,
+    )
+
+
+def _names(key: str, value: Any, allowed: Sequence[str], source: str) -> tuple[str, ...]:
+    if not isinstance(value, list) or not value:
+        raise _error(key, value, "must be a non-empty list of names", source)
+    for name in value:
+        if name not in allowed:
+            raise _error(key, name, f"must be one of {', '.join(allowed)}", source)
+    if len(set(value)) != len(value):
+        raise _error(key, value, "names must be distinct", source)
+    return tuple(value)
+
+
+def load_grid(path: str | Path) -> SweepGrid:
+    """Read and validate a study file (TOML).
+
+    Raises
+    ------
+    ValueError
+        If the file is missing or unreadable, or see :func:`parse_grid`.
+    """
+    file = Path(path)
+    text = read_text(file, "TOML")
+    return parse_grid(text, source=file.name)
