@@ -429,8 +429,7 @@ def test_bench_command():
     data = json.loads(text)
     assert data["evaluate_ratio"] > 0
     assert data["reference_time"] is None
-    status, text = run("bench", "--scenarios", "2000", "--repeats", "1", "--no-reference")
-    assert "numpy copy, same bytes" in text
+    assert data["busy"] is False  # the text of a result: test_bench.py
 
 
 # --- issue 8: fit, plan input (helper) ---
@@ -442,7 +441,7 @@ def _issue8_scenario(tmp_path, planner):
     """examples/figure-1.toml with other [planner] keys."""
     from pathlib import Path
 
-    example = Path(__file__).resolve().parents[1] / "examples" / "figure-1.toml"
+    example = Path(__file__).resolve().parents[2] / "examples" / "figure-1.toml"
     text = example.read_text(encoding="utf-8")
     assert _ISSUE8_GRID in text
     path = tmp_path / "s.toml"
@@ -544,7 +543,7 @@ def test_issue8_plan_rejects_too_many_obstacles(tmp_path, capsys):
 
 # --- issue 8: every input answered (terminal, plots, conventions, files, run errors) ---
 
-ROOT_EXAMPLES = pathlib.Path(__file__).parents[1] / "examples"
+ROOT_EXAMPLES = pathlib.Path(__file__).parents[2] / "examples"
 HOSTILE_NAME = 'name = "\\u001b]0;pwned\\u0007\\u001b[2J\\u0000\\u202e end"\n'
 
 

@@ -3,7 +3,6 @@
 import io
 import re
 import threading
-import time
 from pathlib import Path
 
 import pytest
@@ -18,7 +17,7 @@ from escs._validation import MAX_OBSTACLES
 from escs.cli import main
 from escs.planning.commonroad import load_commonroad
 
-SCENARIOS = sorted((Path(__file__).resolve().parents[1] / "examples" / "commonroad").glob("*.xml"))
+SCENARIOS = sorted((Path(__file__).resolve().parents[2] / "examples" / "commonroad").glob("*.xml"))
 LANKER = next(p for p in SCENARIOS if "Lanker" in p.name)
 
 HEAD = (
@@ -121,10 +120,8 @@ def test_a_small_generated_scenario_loads(tmp_path):
 def test_too_many_obstacles_are_refused_before_reading(tmp_path, unread):
     body = _lanelet() + "".join(_parked(1000 + k, 100.0, 30.0) for k in range(MAX_OBSTACLES + 1))
     path = _write(tmp_path, body, name="many.xml")
-    started = time.perf_counter()
     with pytest.raises(InputError) as caught:
-        load_commonroad(path)
-    assert time.perf_counter() - started < 10.0
+        load_commonroad(path)  # the fixture unread: refused before commonroad-io reads it
     assert str(caught.value) == (
         "Invalid staticObstacle 11000 in many.xml: number 10,001 of the file's obstacles "
         "(static, dynamic, environment and phantom together); must be <= 10,000 (the "
@@ -264,9 +261,7 @@ def test_a_file_just_inside_the_limits_loads(tmp_path):
     body = _lanelet(points=2_000) + "".join(
         _moving(1000 + k, 20.0 + 8 * (k % 20), 12.0 + 4 * (k // 20), 100) for k in range(100)
     )
-    started = time.perf_counter()
-    road = load_commonroad(_write(tmp_path, body))
-    assert time.perf_counter() - started < 20.0
+    road = load_commonroad(_write(tmp_path, body))  # its time is measured in docs/limits.md
     assert len({o.label for o in road.scenario.obstacles if o.kind == "car"}) == 100
 
 

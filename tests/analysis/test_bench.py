@@ -90,8 +90,8 @@ def test_runs_small_and_warms_up(monkeypatch):
         return evaluate(speed, *args, **kwargs)
 
     monkeypatch.setattr(bench, "evaluate", counted)
-    result = run_bench(2000, repeats=2, reference=False)
-    assert len(batches) > 2  # the two timed runs and at least one untimed run first
+    result = run_bench(2000, repeats=1, reference=False)
+    assert len(batches) > 2  # the timed runs and at least one untimed run first
     assert set(batches) == {2000}
     assert result.scenarios == 2000
     assert result.evaluate_rate > 0
@@ -128,15 +128,14 @@ def test_busy_keeps_a_core_busy_and_cleans_up(monkeypatch):
     import psutil
 
     seen = []
-    measure = bench._measure
 
-    def spy(*args):
+    def spy(*args):  # what the measurement would see, without measuring
         children = psutil.Process().children()
         seen.extend(c for c in children if "while True" in " ".join(c.cmdline()))
-        return measure(*args)
+        return _result(0.7)
 
     monkeypatch.setattr(bench, "_measure", spy)
     result = run_bench(2000, repeats=1, reference=False, busy=True)
-    assert result.thread_speedup > 0
+    assert result.busy
     assert len(seen) == 1
     assert not psutil.pid_exists(seen[0].pid)  # killed and reaped

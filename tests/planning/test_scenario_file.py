@@ -14,7 +14,7 @@ from escs.parameters import ROAD_USERS
 from escs.planning.planner import plan, steering_grid
 from escs.planning.scenario_file import load_scenario, parse_scenario
 
-EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
 ISSUE_EXAMPLE = """
 name = "Figure 1"
@@ -419,7 +419,7 @@ def test_toml_nested_too_deeply_is_one_line_everywhere(tmp_path, capsys):
             parse(DEEP, source="d.toml")
     config = tmp_path / "deep.toml"
     config.write_text(DEEP)
-    example = Path(__file__).parents[1] / "examples" / "crossing.toml"
+    example = Path(__file__).parents[2] / "examples" / "crossing.toml"
     assert main(["plan", str(example), "--config", str(config)], stdout=io.StringIO()) == 2
     assert (
         capsys.readouterr().err == "escs: error: Invalid TOML in deep.toml: nested too deeply.\n"

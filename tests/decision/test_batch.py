@@ -312,10 +312,10 @@ def test_threads_leave_no_scenario_out(monkeypatch):
     def run(bounds, own):  # as evaluate_block does, ten scenarios a stride
         lo = start = int(bounds[own, 0])
         while (hi := min(lo + 10, int(bounds[own, 1]))) > lo:
-            if lo == 0:
-                # A slow first stride: the other thread takes its share over (half a second:
-                # on a loaded 2-core runner 50 ms was not always enough to start it).
-                time.sleep(0.5)
+            if lo == 0:  # a slow first stride: it waits until the other takes its share over
+                deadline = time.monotonic() + 30.0
+                while int(bounds[own, 1]) == 501 and time.monotonic() < deadline:
+                    time.sleep(0.001)
             with lock:
                 done[lo:hi] += 1
                 doer[lo:hi] = threading.get_ident()

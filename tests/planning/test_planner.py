@@ -25,7 +25,7 @@ from escs.planning.planner import (
 )
 from escs.planning.scenario_file import load_scenario
 
-EXAMPLES = sorted((Path(__file__).resolve().parents[1] / "examples").glob("*.toml"))
+EXAMPLES = sorted((Path(__file__).resolve().parents[2] / "examples").glob("*.toml"))
 PAPER_PATHS = (0.0, 0.15)
 
 

@@ -21,7 +21,7 @@ import escs
 from escs.explore import MAX_UPLOAD_BYTES, create_app
 from escs.planning.scenario_file import load_scenario
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 pytestmark = pytest.mark.xdist_group("explore")
 
 

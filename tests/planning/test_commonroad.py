@@ -24,7 +24,7 @@ from escs.planning.commonroad import (
     write_solution,
 )
 
-SCENARIOS = sorted((Path(__file__).resolve().parents[1] / "examples" / "commonroad").glob("*.xml"))
+SCENARIOS = sorted((Path(__file__).resolve().parents[2] / "examples" / "commonroad").glob("*.xml"))
 
 
 @pytest.fixture(scope="module")

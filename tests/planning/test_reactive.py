@@ -17,7 +17,7 @@ from escs import InputError
 from escs.planning.commonroad import load_commonroad
 from escs.planning.reactive import plan_reactive, reactive_bundle, verdict_counts
 
-EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 LANKER = EXAMPLES / "commonroad" / "USA_Lanker-1_1_T-1.xml"
 
 pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")

@@ -313,7 +313,7 @@ def test_plan_json_of_a_toml_scenario_has_the_trajectories(capsys):
 
     from escs.cli import main
 
-    path = Path(__file__).resolve().parents[1] / "examples" / "crossing.toml"
+    path = Path(__file__).resolve().parents[2] / "examples" / "crossing.toml"
     assert main(["plan", str(path), "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["vehicle"] == {"length": VEHICLE.length, "width": VEHICLE.width}

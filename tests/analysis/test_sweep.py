@@ -642,16 +642,22 @@ def test_worker_counts_are_bounded_by_the_machine(tmp_path, capsys):
         ),
     ],
 )
-def test_oversized_or_non_finite_grids_are_refused_at_once(tmp_path, capsys, change, message):
+def test_oversized_or_non_finite_grids_are_refused_at_once(
+    tmp_path, capsys, monkeypatch, change, message
+):
+    from escs.analysis.sweep import chunks
+
+    def no_work(*args, **kwargs):
+        raise AssertionError("a chunk was evaluated")
+
+    monkeypatch.setattr(chunks, "evaluate", no_work)  # refused before any work
     path = tmp_path / "s.toml"
     old, new = change
     text = STUDY.replace(old, new, 1)
     if "rows)" in message:
         text = text.replace("num = 41", "num = 1000")
     path.write_text(text)
-    start = time.perf_counter()
     status = main(["sweep", str(path), "--out", str(tmp_path / "out")], stdout=io.StringIO())
-    assert time.perf_counter() - start < 5  # refused before any work
     err = capsys.readouterr().err
     assert status == 2
     assert err == f"escs: error: {message}\n"

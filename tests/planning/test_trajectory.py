@@ -136,7 +136,7 @@ def test_any_valid_trajectory_round_trips_exactly(rows):
 
 # --- candidate files: the shape escs plan --json prints ------------------------------------
 
-ROOT = __import__("pathlib").Path(__file__).resolve().parents[1]
+ROOT = __import__("pathlib").Path(__file__).resolve().parents[2]
 
 
 @pytest.mark.parametrize(

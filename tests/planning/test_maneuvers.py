@@ -21,7 +21,7 @@ from escs.planning.planner import expanded, figure_1_scenario
 from escs.planning.scenario import _braking_law
 from escs.planning.scenario_file import parse_scenario
 
-EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
 
 @pytest.mark.parametrize(("offset", "slope", "target"), [(0.0, 0.0, 3.5), (0.4, -0.05, -3.0)])
@@ -172,8 +172,9 @@ def test_walls_and_moving_users_are_met_by_lane_changes():
 )
 def test_lane_changes_agree_with_the_drivability_checker(path):
     pytest.importorskip("commonroad_dc")
-    from escs.planning.commonroad import load_commonroad
     from test_commonroad import _agree  # escs's contact never later than the checker's
+
+    from escs.planning.commonroad import load_commonroad
 
     same, total = _agree(load_commonroad(path, options={"maneuvers": "lane-change"}))
     assert same >= 0.8 * total  # escs may also find grazes between the checker's samples

@@ -300,7 +300,7 @@ def _cli(*argv):
     return main(list(argv), stdout=out), out.getvalue()
 
 
-EXAMPLES = __import__("pathlib").Path(__file__).resolve().parents[1] / "examples"
+EXAMPLES = __import__("pathlib").Path(__file__).resolve().parents[2] / "examples"
 
 
 @pytest.mark.parametrize("name", ["crossing.toml", "gap.toml"])
