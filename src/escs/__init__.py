@@ -51,6 +51,11 @@ _EXPORTS = {
     "Choice": "escs.decision.policies",
     "Deontological": "escs.decision.policies",
     "Utilitarian": "escs.decision.policies",
+    "OptionLike": "escs.decision.policies",
+    "OptionView": "escs.decision.policies",
+    "available_policies": "escs.decision.policies",
+    "choose": "escs.decision.policies",
+    "resolve_policy": "escs.decision.policies",
     "reproduce": "escs.analysis.reproduction",
     "memberships": "escs.model.severity",
     "Study": "escs.analysis.study",
@@ -100,7 +105,18 @@ if TYPE_CHECKING:  # what type checkers and IDEs see
     )
     from escs.decision.batch import Evaluation, evaluate
     from escs.decision.pipeline import Decision, OptionOutcome, Scenario, decide, evaluate_options
-    from escs.decision.policies import POLICIES, Choice, Deontological, Maximin, Utilitarian
+    from escs.decision.policies import (
+        POLICIES,
+        Choice,
+        Deontological,
+        Maximin,
+        OptionLike,
+        OptionView,
+        Utilitarian,
+        available_policies,
+        choose,
+        resolve_policy,
+    )
     from escs.model.cost import deformation_cost, factorial_squared, pedestrian_cost, utility_cost
     from escs.model.crash import barrier_crash, fit_stiffness, peak_deformation
     from escs.model.dynamics import braking_outcome, impact_speed, simulate, stopping_distance
@@ -163,7 +179,9 @@ __all__ = [
     "Maximin",
     "ModelParameters",
     "Obstacle",
+    "OptionLike",
     "OptionOutcome",
+    "OptionView",
     "Plan",
     "PlanScenario",
     "Road",
@@ -179,8 +197,10 @@ __all__ = [
     "Vehicle",
     "__version__",
     "analyse",
+    "available_policies",
     "barrier_crash",
     "braking_outcome",
+    "choose",
     "decide",
     "deformation_cost",
     "evaluate",
@@ -203,6 +223,7 @@ __all__ = [
     "plan_reference",
     "read_dataset",
     "reproduce",
+    "resolve_policy",
     "run_study",
     "run_sweep",
     "simulate",

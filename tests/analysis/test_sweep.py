@@ -20,7 +20,7 @@ from escs.analysis.sweep import (
     parse_grid,
     read_dataset,
     run_sweep,
-    steering_grid_of,
+    steering_map_of,
 )
 from escs.cli import main
 from escs.decision.batch import evaluate
@@ -303,7 +303,7 @@ NO_MAP = SMALL.replace("pedestrians = [0, 1, 2, 3, 4]", "pedestrians = [2]").rep
 
 def _reference_summary(study, directory):
     """The summary computed from the whole decision grid at once."""
-    steer = steering_grid_of(study, directory)
+    steer = steering_map_of(study, directory)
     changes = np.diff(steer.astype(np.int8), axis=-1) != 0
     speeds = np.asarray(study.speed)
     shares, counts, flips = {}, {}, []
@@ -347,7 +347,7 @@ def test_streamed_summary_equals_the_whole_grid(tmp_path, chunk_size):
 
 def test_decision_map_streams_and_strides(study, tmp_path):
     run_sweep(study, tmp_path, progress=False)
-    whole = steering_grid_of(study, tmp_path)
+    whole = steering_map_of(study, tmp_path)
     full = decision_map_of(study, tmp_path)
     np.testing.assert_array_equal(full.steer, whole[:, :, :, :, 0, :])
     strided = decision_map_of(study, tmp_path, most=4)

@@ -42,7 +42,7 @@ from escs.analysis.sweep.readback import (
     DecisionMap,
     decision_map_of,
     read_dataset,
-    steering_grid_of,
+    steering_map_of,
 )
 from escs.analysis.sweep.run import SweepResult, run_sweep
 
@@ -60,6 +60,6 @@ __all__ = [
     "parse_grid",
     "read_dataset",
     "run_sweep",
-    "steering_grid_of",
+    "steering_map_of",
     "write_chunk",
 ]

@@ -18,7 +18,7 @@ from escs._validation import (
 from escs.analysis.sweep.chunks import _part
 from escs.analysis.sweep.grid import SweepGrid
 
-__all__ = ["DecisionMap", "decision_map_of", "read_dataset", "steering_grid_of"]
+__all__ = ["DecisionMap", "decision_map_of", "read_dataset", "steering_map_of"]
 
 
 _MAX_FLIP_LINES = 10_000
@@ -52,7 +52,7 @@ def _steering_parts(study: SweepGrid, directory: str | Path) -> Iterator[tuple[i
         )
 
 
-def steering_grid_of(study: SweepGrid, directory: str | Path) -> npt.NDArray[np.bool_]:
+def steering_map_of(study: SweepGrid, directory: str | Path) -> npt.NDArray[np.bool_]:
     """Whether each row chose the pedestrians, in ``study.shape``.
 
     Reads only the ``decision`` column, part by part: one byte per row of
