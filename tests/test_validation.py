@@ -119,3 +119,48 @@ def test_input_error_is_a_value_error_and_the_cli_answers_only_it(monkeypatch):
     argv = ["decide", "--speed", "20", "--occupants", "1", "--pedestrians", "1"]
     with pytest.raises(ValueError, match="a bug"):  # surfaces, not exit 2
         cli.main(argv)
+
+
+def test_input_errors_carry_their_parts():
+    import pickle
+
+    from escs import InputError
+
+    with pytest.raises(InputError) as caught:
+        check_positive("speed", [20.0, -5.0], "m/s")
+    error = caught.value
+    assert str(error) == "Invalid speed -5.0: must be finite and > 0 [m/s]."
+    assert (error.field, float(error.value), error.rule, error.unit, error.where) == (
+        "speed",
+        -5.0,
+        "must be finite and > 0",
+        "m/s",
+        None,
+    )
+    moved = error.relocated(prefix="vehicle.", where="s.toml")
+    assert str(moved) == "Invalid vehicle.speed -5.0: must be finite and > 0 [m/s]. (s.toml)"
+    assert (moved.field, moved.rule, moved.unit, moved.where) == (
+        "vehicle.speed",
+        "must be finite and > 0",
+        "m/s",
+        "s.toml",
+    )
+    back = pickle.loads(pickle.dumps(moved))  # as a sweep worker's error reaches its parent
+    assert (str(back), back.field, back.where) == (str(moved), moved.field, moved.where)
+    with pytest.raises(InputError) as caught:
+        check_choice("policy", "kind", ["utilitarian", "maximin"])
+    assert (caught.value.field, caught.value.value) == ("policy", "kind")
+    assert caught.value.rule == "must be one of utilitarian, maximin"
+
+
+def test_a_file_reader_names_the_key_and_the_file():
+    from escs import InputError
+    from escs.planning.scenario_file import parse_scenario
+
+    with pytest.raises(InputError) as caught:
+        parse_scenario("[vehicle]\nspeed = -5.0\noccupants = 1\n", source="s.toml")
+    error = caught.value
+    assert error.field == "vehicle.speed"
+    assert error.where == "s.toml"
+    assert error.field in str(error)
+    assert "s.toml" in str(error)

@@ -62,7 +62,69 @@ class InputError(ValueError, TypeError):
     (and a :class:`TypeError`, for wrong kinds), so ``except ValueError``
     catches it; the CLI prints its message and exits with status 2, and
     lets any other exception surface as the bug it is.
+
+    Parameters
+    ----------
+    message : str
+        The one line, ``Invalid {field} {value}: {rule}.`` as a rule.
+    field, value, rule, unit, where : optional
+        The same in parts, where the raiser knows them: the field's name
+        (as the caller wrote it: ``vehicle.speed`` in a file), the offending
+        value, the rule it breaks, the rule's unit and where the input came
+        from (a file's name).  None where unknown.
+
+    Examples
+    --------
+    >>> error = InputError.of("speed", -5.0, "must be finite and > 0", "m/s")
+    >>> str(error), error.field, error.value, error.unit
+    ('Invalid speed -5.0: must be finite and > 0 [m/s].', 'speed', -5.0, 'm/s')
+    >>> str(error.relocated(prefix="vehicle.", where="s.toml"))
+    'Invalid vehicle.speed -5.0: must be finite and > 0 [m/s]. (s.toml)'
     """
+
+    def __init__(
+        self,
+        message: str,
+        *,
+        field: str | None = None,
+        value: Any = None,
+        rule: str | None = None,
+        unit: str | None = None,
+        where: str | None = None,
+    ) -> None:
+        super().__init__(message)
+        self.field, self.value, self.rule, self.unit, self.where = field, value, rule, unit, where
+
+    @classmethod
+    def of(
+        cls, field: str, value: Any, rule: str, unit: str = "", where: str | None = None
+    ) -> InputError:
+        """``Invalid {field} {value}: {rule} [unit].``, with its parts."""
+        message = f"Invalid {field} {_show(value)}: {rule}{_unit(unit)}."
+        if where:
+            message += f" ({where})"
+        return cls(message, field=field, value=value, rule=rule, unit=unit or None, where=where)
+
+    @property
+    def detail(self) -> str:
+        """The message without its ``Invalid``, to quote in another."""
+        return str(self).removeprefix("Invalid ")
+
+    def relocated(self, *, prefix: str = "", where: str | None = None) -> InputError:
+        """The error as a reader names it: a prefix, then where.
+
+        The field of a dataclass becomes the key of a file's table
+        (``prefix`` ``"vehicle."``) and the file is named at the end.
+        """
+        message = f"Invalid {prefix}{self.detail}" + (f" ({where})" if where else "")
+        return type(self)(
+            message,
+            field=None if self.field is None else prefix + self.field,
+            value=self.value,
+            rule=self.rule,
+            unit=self.unit,
+            where=where or self.where,
+        )
 
 
 class RunError(RuntimeError):
@@ -126,13 +188,11 @@ def _show(value: Any, most: int = 80) -> str:
 
 def _as_float_array(name: str, value: Any, unit: str) -> npt.NDArray[np.float64]:
     if value is None or isinstance(value, bool | np.bool_ | str | bytes):
-        raise InputError(f"Invalid {name} {_show(value)}: must be a real number{_unit(unit)}.")
+        raise InputError.of(name, value, "must be a real number", unit)
     try:
         array = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError):
-        raise InputError(
-            f"Invalid {name} {_show(value)}: must be a real number{_unit(unit)}."
-        ) from None
+        raise InputError.of(name, value, "must be a real number", unit) from None
     return array
 
 
@@ -184,10 +244,7 @@ def check_positive(
         rule = ">= 0" if allow_zero else "> 0"
         if maximum is not None:
             rule += f" and <= {maximum:g}"
-        raise InputError(
-            f"Invalid {name} {_show(_first_bad(array, bad))}: must be finite and {rule}"
-            f"{_unit(unit)}."
-        )
+        raise InputError.of(name, _first_bad(array, bad), f"must be finite and {rule}", unit)
     return array
 
 
@@ -204,9 +261,7 @@ def check_finite(name: str, value: Any, unit: str = "") -> npt.NDArray[np.float6
     array = _as_float_array(name, value, unit)
     bad = ~np.isfinite(array)
     if np.any(bad):
-        raise InputError(
-            f"Invalid {name} {_show(_first_bad(array, bad))}: must be finite{_unit(unit)}."
-        )
+        raise InputError.of(name, _first_bad(array, bad), "must be finite", unit)
     return array
 
 
@@ -243,10 +298,8 @@ def check_range(
     array = _as_float_array(name, value, unit)
     bad = ~np.isfinite(array) | (array < low) | (array > high)
     if np.any(bad):
-        raise InputError(
-            f"Invalid {name} {_show(_first_bad(array, bad))}: must be finite and within "
-            f"[{low:g}, {high:g}]{_unit(unit)}."
-        )
+        within = f"must be finite and within [{low:g}, {high:g}]"
+        raise InputError.of(name, _first_bad(array, bad), within, unit)
     return array
 
 
@@ -269,7 +322,7 @@ def check_rule(
     bad = ~np.isfinite(array)
     bad |= ~np.asarray(holds(np.where(bad, 0.0, array)), dtype=bool)
     if np.any(bad):
-        raise InputError(f"Invalid {name} {_show(_first_bad(array, bad))}: {rule}.")
+        raise InputError.of(name, _first_bad(array, bad), rule)
     return array
 
 
@@ -309,15 +362,13 @@ def check_count(
         If ``value`` is not numeric.
     """
     if value is None or isinstance(value, bool | np.bool_ | str | bytes):
-        raise InputError(f"Invalid {name} {_show(value)}: must be a whole number of people.")
+        raise InputError.of(name, value, "must be a whole number of people")
     try:
         array = np.asarray(value)
     except (TypeError, ValueError):  # pragma: no cover - numpy accepts nearly anything
-        raise InputError(
-            f"Invalid {name} {_show(value)}: must be a whole number of people."
-        ) from None
+        raise InputError.of(name, value, "must be a whole number of people") from None
     if array.dtype.kind not in "iuf":
-        raise InputError(f"Invalid {name} {_show(value)}: must be a whole number of people.")
+        raise InputError.of(name, value, "must be a whole number of people")
     as_float = array.astype(np.float64)
     bad = ~np.isfinite(as_float) | (as_float < minimum) | (as_float != np.floor(as_float))
     if maximum is not None:
@@ -328,12 +379,11 @@ def check_count(
             if maximum is None
             else f"a whole number in {minimum}..{maximum}"
         )
-        raise InputError(f"Invalid {name} {_show(_first_bad(array, bad))}: must be {rule}.")
+        raise InputError.of(name, _first_bad(array, bad), f"must be {rule}")
     huge = as_float > MAX_COUNT
     if np.any(huge):
-        raise InputError(
-            f"Invalid {name} {_show(_first_bad(array, huge))}: must be a whole number "
-            f"<= {MAX_COUNT} (1e9)."
+        raise InputError.of(
+            name, _first_bad(array, huge), f"must be a whole number <= {MAX_COUNT} (1e9)"
         )
     return as_float.astype(np.int64)
 
@@ -362,7 +412,7 @@ def check_choice(name: str, value: Any, choices: Iterable[str]) -> str:
     """
     valid = list(choices)
     if not isinstance(value, str) or value not in valid:
-        raise InputError(f"Invalid {name} {_show(value)}: must be one of {', '.join(valid)}.")
+        raise InputError.of(name, value, f"must be one of {', '.join(valid)}")
     return value
 
 
@@ -377,10 +427,10 @@ def check_scalar(name: str, value: Any, unit: str = "") -> float:
         If ``value`` is not a real scalar.
     """
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise InputError(f"Invalid {name} {_show(value)}: must be a real number{_unit(unit)}.")
+        raise InputError.of(name, value, "must be a real number", unit)
     result = float(value)
     if not math.isfinite(result):
-        raise InputError(f"Invalid {name} {_show(result)}: must be finite{_unit(unit)}.")
+        raise InputError.of(name, result, "must be finite", unit)
     return result
 
 
@@ -441,14 +491,15 @@ def check_limit(name: str, value: Any, limit: int, *, minimum: int = 1, what: st
         If ``value`` is not a whole number within ``minimum..limit``.
     """
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise InputError(f"Invalid {name} {_show(value)}: must be a whole number >= {minimum}.")
+        raise InputError.of(name, value, f"must be a whole number >= {minimum}")
     number = int(value)
     if number < minimum:
-        raise InputError(f"Invalid {name} {_show(number)}: must be a whole number >= {minimum}.")
+        raise InputError.of(name, number, f"must be a whole number >= {minimum}")
     if number > limit:
         unit = f" {what}" if what else ""
+        rule = f"must be <= {limit:,}{unit} (the documented limit)"
         raise InputError(
-            f"Invalid {name} {number:,}: must be <= {limit:,}{unit} (the documented limit)."
+            f"Invalid {name} {number:,}: {rule}.", field=name, value=number, rule=rule
         )
     return number
 

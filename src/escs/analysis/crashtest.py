@@ -475,10 +475,8 @@ def read_crash_csv(
             speed=speed,
             source=file.name,
         )
-    except ValueError as error:
-        raise InputError(
-            f"Invalid file {file.name!r}: {str(error).removeprefix('Invalid ')}"
-        ) from None
+    except InputError as error:
+        raise InputError(f"Invalid file {file.name!r}: {error.detail}") from None
 
 
 def synthetic_pulse(

@@ -1179,7 +1179,7 @@ def load_commonroad(
             except InputError as error:
                 raise InputError(
                     f"Invalid ego {ego} in {name}: its rectangle cannot be the vehicle's "
-                    f"({str(error).removeprefix('Invalid ')})"
+                    f"({error.detail})"
                 ) from None
         start_state = state
         chosen_problem = problem_ids[0] if problem_ids else None
@@ -1238,9 +1238,7 @@ def load_commonroad(
                 spans = _occupied(recorded, step, MAX_OBSTACLES - len(obstacles))
                 parts = _occupancies(recorded, spans, origin, vehicle.length, step, dt)
         except InputError as error:
-            raise InputError(
-                f"Invalid obstacle {label} in {name}: {str(error).removeprefix('Invalid ')}"
-            ) from None
+            raise InputError(f"Invalid obstacle {label} in {name}: {error.detail}") from None
         obstacles.extend(parts)
         if parts and getattr(recorded, "prediction", None) is not None:
             ends.append(_recorded(recorded)[1])

@@ -122,7 +122,14 @@ class _Reader:
                 )
 
     def error(self, key: str, value: Any, rule: str) -> InputError:
-        return InputError(f"Invalid {self.prefix}{key} {shown(value)} in {self.source}: {rule}.")
+        field = f"{self.prefix}{key}"
+        return InputError(
+            f"Invalid {field} {shown(value)} in {self.source}: {rule}.",
+            field=field,
+            value=value,
+            rule=rule,
+            where=self.source,
+        )
 
     def number(self, key: str, default: float | None = None, *, required: bool = False) -> float:
         if key not in self.table:
@@ -271,8 +278,7 @@ def _obstacle(reader: _Reader, road: Road, vehicle_lane: int) -> Obstacle:
 
 def _relocated(error: InputError, reader: _Reader) -> InputError:
     """``error`` of a dataclass, naming its table in the file."""
-    message = str(error).removeprefix("Invalid ")
-    return InputError(f"Invalid {reader.prefix}{message} ({reader.source})")
+    return error.relocated(prefix=reader.prefix, where=reader.source)
 
 
 def _box(reader: _Reader, road: Road, vehicle_lane: int) -> dict[str, float]:
