@@ -14,34 +14,6 @@ __all__ = ["Ethics", "Laden", "Struck", "arc_impacts", "contact_costs"]
 
 
 @numba.njit(cache=True, nogil=True)
-def _people_cost(
-    value: float,
-    delta_v: float,
-    area: int,
-    people: int,
-    vulnerable: bool,
-    model: int,
-    peaks: Any,
-    spacing: float,
-    published: bool,
-    exchange: int,
-    reference_speed: float,
-) -> float:  # pragma: no cover - compiled
-    """Cost of ``people`` at one severity: fuzzy, risk or harm."""
-    if people == 0:
-        return 0.0
-    if model == 1:  # expected fatalities
-        if vulnerable:
-            return people * f.pedestrian_fatality_risk(value)
-        return people * f.occupant_fatality_risk(delta_v, reference_speed)
-    if model == 2:  # expected MAIS3+ injuries
-        if vulnerable:
-            return people * f.vulnerable_harm(delta_v)
-        return people * f.occupant_harm(delta_v, area)
-    return f.fuzzy_cost(value, people, peaks, spacing, not published, exchange)[6]
-
-
-@numba.njit(cache=True, nogil=True)
 def arc_impacts(
     path_length: Any,
     paper_distance: Any,
@@ -149,66 +121,21 @@ def contact_costs(
     ``crash`` (n, 5) receives the closing speed, both deformations and both
     velocity changes (NaN without a crash).
     """
-    model, published = ethics.model, ethics.published
-    exchange = f.exchanged_segment(published, True)
-    mass, occupants = vehicle.mass, vehicle.occupants
     for i in range(hit.size):
         people[i], severity[i], cost[i], worst_off[i] = 0, math.nan, 0.0, 0.0
         for k in range(5):
             crash[i, k] = math.nan
         if not hit[i]:
             continue
-        wx, wy, relative = f.relative_velocity(
-            impact_speed[i], heading[i], other_velocity[i, 0], other_velocity[i, 1]
-        )
-        if not relative > 0.0:
-            severity[i] = 0.0
-            continue
-        vulnerable, rigid = struck.vulnerable[i], struck.rigid[i]
-        n_ego = occupants if not vulnerable or rigid else 0
-        n_other = struck.people[i]
-        people[i] = n_ego + n_other
-        total, worst = 0.0, 0.0
-        if not vulnerable or rigid:
-            closing = f.closing_speed(wx, wy, normal[i, 0], normal[i, 1], ethics.frontal)
-            m_other = math.inf if rigid else struck.mass[i]
-            k_other = math.inf if rigid else struck.stiffness[i]
-            ego, other, dv_ego, dv_other, _ = f.two_vehicle_crash(
-                closing, mass, vehicle.stiffness, m_other, k_other, ethics.restitution
-            )
-            crash[i, 0], crash[i, 1], crash[i, 2] = closing, ego, other
-            crash[i, 3], crash[i, 4] = dv_ego, dv_other
-            severity[i] = ego
-            c_ego = _people_cost(
-                ego, dv_ego, ego_area[i], n_ego, False, model, ethics.deformation_peaks,
-                ethics.deformation_spacing, published, exchange, ethics.reference_speed,
-            )  # fmt: skip
-            total += c_ego
-            worst = max(worst, f.per_person(c_ego, n_ego))
-            if not rigid:
-                c_other = _people_cost(
-                    other, dv_other, other_area[i], n_other, False, model,
-                    ethics.deformation_peaks, ethics.deformation_spacing, published,
-                    exchange, ethics.reference_speed,
-                )  # fmt: skip
-                total += c_other
-                worst = max(worst, f.per_person(c_other, n_other))
-        if vulnerable:
-            # The road user's own velocity change (a plastic impact) for the harm model.
-            dv_user = relative / (1.0 + struck.user_mass[i] / mass)
-            if not rigid:
-                severity[i] = relative
-            c_user = _people_cost(
-                relative, dv_user, 0, n_other, True, model, ethics.speed_peaks,
-                ethics.speed_spacing, published, -1, ethics.reference_speed,
-            )  # fmt: skip
-            total += c_user
-            worst = max(worst, f.per_person(c_user, n_other))
-            if model == 2 and not rigid and occupants:
-                # The harm model costs the vehicle's occupants too, at the vehicle's own
-                # velocity change, as EthicalTrajectoryPlanning does.
-                c_own = occupants * f.occupant_harm_any_area(relative - dv_user)
-                people[i] += occupants
-                total += c_own
-                worst = max(worst, f.per_person(c_own, occupants))
-        cost[i], worst_off[i] = total, worst
+        (
+            people[i], severity[i], cost[i], worst_off[i],
+            crash[i, 0], crash[i, 1], crash[i, 2], crash[i, 3], crash[i, 4],
+        ) = f.contact_cost(
+            impact_speed[i], heading[i], normal[i, 0], normal[i, 1], other_velocity[i, 0],
+            other_velocity[i, 1], ego_area[i], other_area[i], vehicle.mass, vehicle.stiffness,
+            vehicle.occupants, struck.vulnerable[i], struck.rigid[i], struck.people[i],
+            struck.mass[i], struck.stiffness[i], struck.user_mass[i], ethics.model,
+            ethics.published, ethics.frontal, ethics.restitution, ethics.reference_speed,
+            ethics.deformation_peaks, ethics.deformation_spacing, ethics.speed_peaks,
+            ethics.speed_spacing,
+        )  # fmt: skip

@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import Any, TypeVar
+from typing import Any, Literal, TypeVar
 
 __all__ = [
     "CONTACT_TIME_TOLERANCE",
@@ -45,6 +45,7 @@ __all__ = [
     "ROSEN_SANDER_INTERCEPT",
     "ROSEN_SANDER_SLOPE_KMH",
     "SETS",
+    "SEVERITY_MODELS",
     "STANDARD_GRAVITY",
     "STANDSTILL_SPEED",
     "STEERING_TOLERANCE",
@@ -57,6 +58,7 @@ __all__ = [
     "braking_at_time",
     "braking_regime",
     "closing_speed",
+    "contact_cost",
     "crash_values",
     "crush_energy",
     "curvature",
@@ -77,6 +79,7 @@ __all__ = [
     "peak_acceleration",
     "peak_deformation",
     "pedestrian_fatality_risk",
+    "people_cost",
     "per_person",
     "planar_impulse",
     "quintic",
@@ -982,6 +985,143 @@ def vulnerable_harm(delta_v: float) -> float:
     :data:`HARM_VULNERABLE`.
     """
     return 1.0 / (1.0 + math.exp(-(HARM_VULNERABLE[0] + HARM_VULNERABLE[1] * delta_v)))
+
+
+SeverityModel = Literal["fuzzy", "risk", "harm"]
+SEVERITY_MODELS: tuple[SeverityModel, ...] = ("fuzzy", "risk", "harm")
+"""The severity models, by their codes 0, 1, 2 in :func:`contact_cost`: the paper's
+fuzzy cost, expected fatalities (the risk curves) and expected MAIS3+ injuries (the
+harm model of EthicalTrajectoryPlanning)."""
+
+
+@jitable
+def people_cost(
+    value: float,
+    delta_v: float,
+    area: int,
+    people: int,
+    vulnerable: bool,
+    model: int,
+    peaks: tuple[float, ...],
+    spacing: float,
+    published: bool,
+    exchange: int,
+    reference_speed: float,
+) -> float:
+    """Cost of ``people`` at one severity: fuzzy, risk or harm.
+
+    ``value`` is the fuzzy feature (a deformation [m], or a pedestrian's
+    impact speed [m/s]), ``delta_v`` the velocity change the risk and harm
+    curves read [m/s], ``area`` the impact area of :func:`impact_area`.
+    """
+    if people == 0:
+        return 0.0
+    if model == 1:  # expected fatalities
+        if vulnerable:
+            return people * pedestrian_fatality_risk(value)
+        return people * occupant_fatality_risk(delta_v, reference_speed)
+    if model == 2:  # expected MAIS3+ injuries
+        if vulnerable:
+            return people * vulnerable_harm(delta_v)
+        return people * occupant_harm(delta_v, area)
+    return fuzzy_cost(value, people, peaks, spacing, not published, exchange)[6]
+
+
+@jitable
+def contact_cost(
+    speed: float,
+    heading: float,
+    normal_x: float,
+    normal_y: float,
+    other_x: float,
+    other_y: float,
+    ego_area: int,
+    other_area: int,
+    mass: float,
+    stiffness: float,
+    occupants: int,
+    vulnerable: bool,
+    rigid: bool,
+    other_people: int,
+    other_mass: float,
+    other_stiffness: float,
+    user_mass: float,
+    model: int,
+    published: bool,
+    frontal: bool,
+    restitution: float,
+    reference_speed: float,
+    deformation_peaks: tuple[float, ...],
+    deformation_spacing: float,
+    speed_peaks: tuple[float, ...],
+    speed_spacing: float,
+) -> tuple[int, float, float, float, float, float, float, float, float]:
+    """One contact through the chain: crash, severity, cost, worst-off.
+
+    The vehicle (``mass``, crush ``stiffness``, ``occupants``) moves at
+    ``speed`` along ``heading`` and meets a body moving at ``(other_x,
+    other_y)`` on a face of unit ``normal``.  A rigid body (barrier) or a
+    vehicle loads both crush zones in series (:func:`two_vehicle_crash`) and
+    endangers the occupants of both; a vulnerable road user is costed at
+    the relative impact speed (for the harm model, at its velocity change
+    as a body of ``user_mass``, and the vehicle's occupants at the
+    vehicle's, :func:`occupant_harm_any_area`).  ``model`` is the index in
+    :data:`SEVERITY_MODELS`.
+
+    Returns the people at risk, the severity (the vehicle's deformation
+    [m], or a road user's impact speed [m/s]; NaN without contact), the
+    cost, the worst-off person's, and the closing speed, both deformations
+    and both velocity changes (NaN without a crash).
+    """
+    nan = math.nan
+    wx, wy, relative = relative_velocity(speed, heading, other_x, other_y)
+    if not relative > 0.0:
+        return 0, 0.0, 0.0, 0.0, nan, nan, nan, nan, nan
+    n_ego = occupants if not vulnerable or rigid else 0
+    people = n_ego + other_people
+    severity, total, worst = nan, 0.0, 0.0
+    closing, ego, other, dv_ego, dv_other = nan, nan, nan, nan, nan
+    exchange = exchanged_segment(published, True)
+    if not vulnerable or rigid:
+        closing = closing_speed(wx, wy, normal_x, normal_y, frontal)
+        m_other = math.inf if rigid else other_mass
+        k_other = math.inf if rigid else other_stiffness
+        ego, other, dv_ego, dv_other, _ = two_vehicle_crash(
+            closing, mass, stiffness, m_other, k_other, restitution
+        )
+        severity = ego
+        c_ego = people_cost(
+            ego, dv_ego, ego_area, n_ego, False, model, deformation_peaks,
+            deformation_spacing, published, exchange, reference_speed,
+        )  # fmt: skip
+        total += c_ego
+        worst = max(worst, per_person(c_ego, n_ego))
+        if not rigid:
+            c_other = people_cost(
+                other, dv_other, other_area, other_people, False, model, deformation_peaks,
+                deformation_spacing, published, exchange, reference_speed,
+            )  # fmt: skip
+            total += c_other
+            worst = max(worst, per_person(c_other, other_people))
+    if vulnerable:
+        # The road user's own velocity change (a plastic impact) for the harm model.
+        dv_user = relative / (1.0 + user_mass / mass)
+        if not rigid:
+            severity = relative
+        c_user = people_cost(
+            relative, dv_user, 0, other_people, True, model, speed_peaks, speed_spacing,
+            published, -1, reference_speed,
+        )  # fmt: skip
+        total += c_user
+        worst = max(worst, per_person(c_user, other_people))
+        if model == 2 and not rigid and occupants:
+            # The harm model costs the vehicle's occupants too, at the vehicle's own
+            # velocity change, as EthicalTrajectoryPlanning does.
+            c_own = occupants * occupant_harm_any_area(relative - dv_user)
+            people += occupants
+            total += c_own
+            worst = max(worst, per_person(c_own, occupants))
+    return people, severity, total, worst, closing, ego, other, dv_ego, dv_other
 
 
 # --------------------------------------------------------------------------------------

@@ -26,7 +26,7 @@ from escs._validation import (
     check_text,
     shown,
 )
-from escs.kernel.formulas import rotated
+from escs.kernel.formulas import SEVERITY_MODELS, SeverityModel, rotated
 from escs.parameters import (
     PAPER_LANE_WIDTH,
     ROAD_USERS,
@@ -78,8 +78,6 @@ Kind = Literal[
     "road_boundary",
 ]
 OBSTACLE_KINDS: tuple[Kind, ...] = get_args(Kind)
-SeverityModel = Literal["fuzzy", "risk", "harm"]
-SEVERITY_MODELS: tuple[SeverityModel, ...] = ("fuzzy", "risk", "harm")
 DistanceMode = Literal["geometric", "along_path"]
 DISTANCE_MODES: tuple[DistanceMode, ...] = ("geometric", "along_path")
 ImpactMode = Literal["oblique", "frontal"]
