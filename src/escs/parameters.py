@@ -301,6 +301,7 @@ class FuzzyUniverse:
     lower: float
     upper: float
     unit: str = ""
+    _peaks: tuple[float, ...] = field(init=False, repr=False, compare=False, default=())
 
     def __post_init__(self) -> None:
         lower = check_scalar("lower", self.lower, self.unit)
@@ -309,6 +310,10 @@ class FuzzyUniverse:
             raise InputError(
                 f"Invalid upper {shown(upper)}: must be > lower {shown(lower)} [{self.unit}]."
             )
+        last = len(SEVERITY_LABELS) - 1
+        step = (upper - lower) / last
+        # Read by every cost: worked out once.
+        object.__setattr__(self, "_peaks", (*(i * step + lower for i in range(last)), upper))
 
     @property
     def labels(self) -> tuple[str, ...]:
@@ -318,9 +323,7 @@ class FuzzyUniverse:
     @property
     def peaks(self) -> tuple[float, ...]:
         """Peaks of the five sets, E to A (fact 3: midpoints) [unit]."""
-        last = len(SEVERITY_LABELS) - 1
-        step = (float(self.upper) - float(self.lower)) / last
-        return (*(i * step + float(self.lower) for i in range(last)), float(self.upper))
+        return self._peaks
 
     @property
     def spacing(self) -> float:

@@ -257,3 +257,46 @@ def test_model_parameters_bundle_is_used():
         soft.option("barrier").peak_deformation / np.sqrt(2)
     )
     assert isinstance(stiff, ModelParameters)
+
+
+@pytest.mark.parametrize("severity", ["fuzzy", "risk", "harm"])
+@pytest.mark.parametrize(("speed", "occupants", "pedestrians"), [(20.0, 2, 2), (14.0, 0, 3)])
+def test_decide_costs_each_model_as_the_planner_does(severity, speed, occupants, pedestrians):
+    # The two-candidate case of the planner's chain: the same contact formula.
+    import math
+
+    from escs.planning.planner import figure_1_scenario, plan
+
+    scenario = Scenario(
+        speed=speed, occupants=occupants, pedestrians=pedestrians, severity=severity
+    )
+    decision = decide(scenario)
+    planned = plan(
+        figure_1_scenario(
+            speed,
+            occupants,
+            pedestrians,
+            steering_angles=(0.0, scenario.steering_angle),
+            distance="along_path",
+            impact="frontal",
+            friction=math.inf,
+            severity=severity,
+            contacts="first",
+        )
+    )
+    for option, candidate in zip(decision.options, planned.candidates, strict=True):
+        assert option.cost == pytest.approx(candidate.cost, rel=1e-12, abs=1e-15)
+        assert option.worst_off == pytest.approx(candidate.worst_off, rel=1e-12, abs=1e-15)
+    assert decision.chosen == planned.chosen
+    assert decision.to_dict()["severity"] == severity
+
+
+def test_decide_under_risk_and_harm_has_no_fuzzy_sets():
+    for severity in ("risk", "harm"):
+        option = decide(Scenario(speed=20.0, occupants=2, pedestrians=2, severity=severity))
+        barrier = option.option("barrier")
+        assert barrier.segment is None
+        assert barrier.memberships == {}
+        assert barrier.cost > 0
+    with pytest.raises(ValueError, match=r"^Invalid severity 'x': must be one of fuzzy, risk"):
+        Scenario(speed=20.0, occupants=2, pedestrians=2, severity="x")

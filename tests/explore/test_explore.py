@@ -481,7 +481,8 @@ def test_risk_and_harm_on_decide_use_the_distance(server):
             },
         )
         assert status == 200
-        costs[distance] = data["severity"]["costs"]
+        assert data["severity"] == "risk"
+        costs[distance] = {o["name"]: o["cost"] for o in data["options"]}
     assert costs[3.0] != costs[10.0]
     assert costs[30.0] == {"barrier": 0.0, "pedestrians": 0.0}  # stops first
 

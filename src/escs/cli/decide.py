@@ -68,6 +68,7 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
         steering_angle=args.steering_angle,
         convention=check_convention(args.convention),
         policy=args.policy,
+        severity=args.severity,
     )
     decision = decide(scenario, method=args.method)
     if args.json:
@@ -108,6 +109,13 @@ def add(commands: Any) -> None:
         default="utilitarian",
         metavar="NAME",
         help=f"{{{','.join(POLICIES)}}}: decision policy (default utilitarian)",
+    )
+    p.add_argument(
+        "--severity",
+        default="fuzzy",
+        metavar="NAME",
+        help="{fuzzy,risk,harm}: the paper's fuzzy cost (default), expected fatalities or "
+        "expected MAIS3+ injuries",
     )
     p.add_argument(
         "--method",

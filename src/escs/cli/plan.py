@@ -20,6 +20,7 @@ from escs.cli._common import (
 from escs.planning.planner import Candidate, Plan, plan
 from escs.planning.scenario_file import load_scenario, with_options
 from escs.viz.tables import (
+    COST_HEADERS,
     Column,
     Table,
 )
@@ -32,9 +33,6 @@ def _course(candidate: Candidate) -> str:
     if candidate.steering_angle is None:
         return f"intervention {candidate.intervention:.4f} rad"
     return f"{candidate.steering_angle:+.4f} rad"
-
-
-_COST_HEADERS = {"fuzzy": "cost", "risk": "exp. deaths", "harm": "exp. MAIS3+"}
 
 
 def _contact_name(candidate: Candidate) -> str:
@@ -68,7 +66,7 @@ def _format_plan(result: Plan) -> str:
         Column("severity", "severity"),
         Column("people", "at risk", "d", "right"),
         Column("friction", "friction", "", "right"),
-        Column("cost", _COST_HEADERS[s.severity], ".4f", "right"),
+        Column("cost", COST_HEADERS[s.severity], ".4f", "right"),
     )
     rows = []
     for c in result.candidates:

@@ -45,6 +45,7 @@ from escs._validation import (
 )
 from escs.decision.policies import PolicyLike, choose, policy_name, resolve_policy
 from escs.kernel import formulas
+from escs.kernel.formulas import SEVERITY_MODELS, SeverityModel
 from escs.model.cost import FeatureCost, feature_cost_unchecked
 from escs.model.crash import CrashOutcome, barrier_crash_unchecked
 from escs.model.dynamics import BrakingOutcome, braking_unchecked, check_steering_angle, simulate
@@ -52,6 +53,7 @@ from escs.parameters import (
     PAPER,
     PAPER_DISTANCE,
     PAPER_STEERING_ANGLE,
+    ROAD_USERS,
     SEVERITY_LABELS,
     Convention,
     ModelParameters,
@@ -263,6 +265,11 @@ class Scenario:
         Convention of the severity and cost stages.
     policy : str or callable, optional
         Decision policy (see :mod:`escs.decision.policies`).
+    severity : {"fuzzy", "risk", "harm"}, optional
+        How a contact is costed: the paper's fuzzy cost (default), expected
+        fatalities, or expected MAIS3+ injuries (the harm model, which costs
+        the occupants in the pedestrians' contact too), as the planner does
+        (:func:`~escs.kernel.formulas.contact_cost`).
     parameters : ModelParameters, optional
         Model parameters.
 
@@ -287,6 +294,7 @@ class Scenario:
     steering_angle: float = PAPER_STEERING_ANGLE
     convention: Convention = "corrected"
     policy: PolicyLike = "utilitarian"
+    severity: SeverityModel = "fuzzy"
     parameters: ModelParameters = field(default_factory=lambda: PAPER)
 
     def __post_init__(self) -> None:
@@ -316,6 +324,7 @@ class Scenario:
             "steering_angle", check_scalar("steering_angle", self.steering_angle, "rad")
         )
         check_convention(self.convention)
+        check_choice("severity", self.severity, SEVERITY_MODELS)
         resolve_policy(self.policy)
 
 
@@ -330,7 +339,8 @@ class OptionOutcome:
     steering_angle : float
         Steering angle of the path [rad].
     people : int
-        People at risk: occupants (barrier) or pedestrians.
+        People at risk: occupants (barrier) or pedestrians (the harm model
+        costs the occupants in the pedestrians' contact too).
     people_kind : str
         ``"occupants"`` or ``"pedestrians"``.
     distance : float
@@ -354,19 +364,26 @@ class OptionOutcome:
     crash : CrashOutcome or None
         Lumped-parameter crash (barrier only; 0-d arrays).
     segment : str or None
-        Pair of adjacent sets, e.g. ``"C-B"``; None without collision.
+        Pair of adjacent sets, e.g. ``"C-B"``; None without collision or
+        under another severity model than ``"fuzzy"``.
     memberships : dict
         Membership to each of the two sets, by label; empty without
-        collision.
+        collision or under another severity model.
     n_low, n_high : int or None
-        ID numbers of the two sets; None without collision.
+        ID numbers of the two sets; None without collision or under another
+        severity model.
     weight_low, weight_high : int or None
         Weights applied to the lower and higher memberships; None without
-        collision.
+        collision or under another severity model.
     exchanged : bool
         Whether the published C-B weight exchange applied (fact 5).
     cost : float
-        Common utility cost.
+        Common utility cost (fuzzy), expected fatalities (risk) or expected
+        MAIS3+ injuries (harm).
+    worst_off : float
+        Severity of the worst-off person: the cost per person of the group
+        that fares worst (the barrier's occupants, the pedestrians, or under
+        the harm model the occupants beside them).
     friction : float
         Friction the path needs at the start: braking and lateral
         acceleration combined, over g (the paper assumes any grip).
@@ -395,6 +412,7 @@ class OptionOutcome:
     weight_high: int | None
     exchanged: bool
     cost: float
+    worst_off: float = 0.0
     friction: float = 0.0
 
     def to_dict(self) -> dict[str, Any]:
@@ -426,6 +444,7 @@ class OptionOutcome:
                 "weight_high": self.weight_high,
                 "exchanged": self.exchanged,
                 "cost": self.cost,
+                "worst_off": self.worst_off,
                 "friction": self.friction,
             }
         )
@@ -496,6 +515,7 @@ class Decision:
         return {
             "convention": self.convention,
             "policy": self.policy,
+            "severity": s.severity,
             "method": self.method,
             "scenario": {
                 "speed": s.speed,
@@ -531,9 +551,12 @@ def _option(
     universe = p.deformation_universe if barrier else p.pedestrian_universe
     published = scenario.convention == "published"
     exchange = formulas.exchanged_segment(published, barrier)
-    segment, lower, higher, weight_low, weight_high, exchanged, cost = formulas.fuzzy_cost(
+    fuzzy = scenario.severity == "fuzzy"
+    segment, lower, higher, weight_low, weight_high, exchanged, _ = formulas.fuzzy_cost(
         severity, people, universe.peaks, universe.spacing, not published, exchange
     )
+    mass = formulas.laden_mass(p.vehicle.base_mass, p.vehicle.occupant_mass, scenario.occupants)
+    cost, worst = _contact(scenario, barrier, speed, mass, people)
     x, y, _ = formulas.path_point(distance, steering_angle, p.vehicle.wheelbase)
     low, high = SEVERITY_LABELS[segment], SEVERITY_LABELS[segment + 1]
     law = p.longitudinal
@@ -541,12 +564,13 @@ def _option(
         float(scenario.speed),
         steering_angle,
         p.vehicle.wheelbase,
-        formulas.laden_mass(p.vehicle.base_mass, p.vehicle.occupant_mass, scenario.occupants),
+        mass,
         law.force,
         law.drag_coefficient,
         law.gain,
         law.max_deceleration,
     )
+    detailed = collided and fuzzy
     return OptionOutcome(
         name=name,
         steering_angle=steering_angle,
@@ -563,16 +587,39 @@ def _option(
         severity=severity,
         peak_deformation=severity if barrier else None,
         crash=crash,
-        segment=f"{low}-{high}" if collided else None,
-        memberships={low: lower, high: higher} if collided else {},
-        n_low=segment + 1 if collided else None,
-        n_high=segment + 2 if collided else None,
-        weight_low=weight_low if collided else None,
-        weight_high=weight_high if collided else None,
-        exchanged=exchanged and collided,
+        segment=f"{low}-{high}" if detailed else None,
+        memberships={low: lower, high: higher} if detailed else {},
+        n_low=segment + 1 if detailed else None,
+        n_high=segment + 2 if detailed else None,
+        weight_low=weight_low if detailed else None,
+        weight_high=weight_high if detailed else None,
+        exchanged=exchanged and detailed,
         cost=cost if collided else 0.0,
+        worst_off=worst if collided else 0.0,
         friction=friction,
     )
+
+
+def _contact(
+    scenario: Scenario, barrier: bool, speed: float, mass: float, people: int
+) -> tuple[float, float]:
+    """Cost and worst-off of an option's contact, as planned.
+
+    The barrier is rigid and hit head-on, plastically (Eq. 5); the
+    pedestrians stand, and are hit at the vehicle's speed.
+    """
+    p = scenario.parameters
+    walker = ROAD_USERS["pedestrians"]
+    deformation, speeds = p.deformation_universe, p.pedestrian_universe
+    _, _, cost, worst, *_ = formulas.contact_cost(
+        speed, 0.0, 1.0, 0.0, 0.0, 0.0, 0, 0, mass, p.crash.stiffness,
+        int(scenario.occupants), not barrier, barrier, 0 if barrier else people,
+        math.inf if barrier else walker.mass, math.inf, walker.mass,
+        SEVERITY_MODELS.index(scenario.severity), scenario.convention == "published", True,
+        0.0, formulas.JOKSCH_REFERENCE_SPEED, deformation.peaks, deformation.spacing,
+        speeds.peaks, speeds.spacing,
+    )  # fmt: skip
+    return cost, worst
 
 
 def _crash(speed: float, mass: float, parameters: ModelParameters) -> CrashOutcome:

@@ -8,8 +8,8 @@ Routes
 ``POST /api/decide``
     ``{"speed", "distance", "occupants", "pedestrians", "convention",
     "policy", "severity"}`` -> :meth:`escs.Decision.to_dict` (what ``escs
-    decide --json`` prints) and the fuzzy universes to draw; with
-    ``severity`` ``"risk"`` or ``"harm"`` also those costs of the two options.
+    decide --json`` prints, under any severity model) and the fuzzy
+    universes to draw.
 ``GET /api/examples``
     The example scenarios' names.
 ``POST /api/plan``
@@ -68,13 +68,12 @@ from starlette.routing import Mount, Route
 from starlette.staticfiles import StaticFiles
 
 from escs._io import json_ready
-from escs._validation import InputError, check_choice, shown
+from escs._validation import InputError, shown
 from escs.decision.batch import evaluate
 from escs.decision.pipeline import Scenario, decide
 from escs.decision.policies import available_policies
 from escs.parameters import PAPER, PAPER_DISTANCE, SEVERITY_LABELS
 from escs.planning.planner import (
-    SEVERITY_MODELS,
     Plan,
     PlanScenario,
     figure_1_scenario,
@@ -175,8 +174,7 @@ def _universe(universe: Any) -> dict[str, Any]:
 
 
 def decide_json(data: dict[str, Any]) -> dict[str, Any]:
-    """The Decide page's answer: ``escs decide --json`` and more."""
-    severity = check_choice("severity", data.get("severity", "fuzzy"), SEVERITY_MODELS)
+    """The Decide page's answer: ``escs decide --json``, universes."""
     scenario = Scenario(
         speed=data.get("speed", 20.0),
         occupants=data.get("occupants", 2),
@@ -185,37 +183,13 @@ def decide_json(data: dict[str, Any]) -> dict[str, Any]:
         pedestrian_distance=data.get("distance", PAPER_DISTANCE),
         convention=data.get("convention", "corrected"),
         policy=data.get("policy", "utilitarian"),
+        severity=data.get("severity", "fuzzy"),
     )
     result = decide(scenario).to_dict()
     result["universes"] = {
         "deformation": _universe(PAPER.deformation_universe),
         "pedestrian_speed": _universe(PAPER.pedestrian_universe),
     }
-    if severity != "fuzzy":  # the same two paths through the planner's other models
-        two = figure_1_scenario(
-            float(scenario.speed),
-            int(scenario.occupants),
-            int(scenario.pedestrians),
-            steering_angles=(0.0, float(scenario.steering_angle)),
-            convention=scenario.convention,
-            policy=scenario.policy,
-            distance="along_path",
-            impact="frontal",
-            friction=math.inf,
-            severity=severity,
-            barrier_ahead=float(scenario.barrier_distance),
-            pedestrians_ahead=float(scenario.pedestrian_distance),
-        )
-        planned = plan(two)
-        result["severity"] = {
-            "model": severity,
-            "costs": {
-                "barrier": planned.candidates[0].cost,
-                "pedestrians": planned.candidates[1].cost,
-            },
-            "decision": "barrier" if planned.chosen == 0 else "pedestrians",
-            "reason": planned.reason,
-        }
     return result
 
 
@@ -639,7 +613,7 @@ def _warm() -> None:
     A path that hits the barrier and one that slides on among a moving car
     use every kernel a plan can (cached on disk after the first time).
     """
-    from escs.planning.planner import Obstacle, figure_1_scenario
+    from escs.planning.planner import Obstacle
 
     scenario = figure_1_scenario(steering_angles=(0.0, 0.15))
     car = Obstacle(kind="car", centre=(30.0, 12.0), heading=-1.5, speed=5.0)

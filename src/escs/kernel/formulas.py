@@ -1056,7 +1056,7 @@ def contact_cost(
     speed_peaks: tuple[float, ...],
     speed_spacing: float,
 ) -> tuple[int, float, float, float, float, float, float, float, float]:
-    """One contact through the chain: crash, severity, cost, worst-off.
+    """One contact: crash, severity, cost and the worst-off.
 
     The vehicle (``mass``, crush ``stiffness``, ``occupants``) moves at
     ``speed`` along ``heading`` and meets a body moving at ``(other_x,

@@ -22,6 +22,7 @@ from escs.decision.pipeline import Decision
 from escs.parameters import CONVENTIONS
 
 __all__ = [
+    "COST_HEADERS",
     "Column",
     "Table",
     "comparison_table",
@@ -249,8 +250,13 @@ def cost_table(name: str, title: str, comparisons: Sequence[Comparison]) -> Tabl
     return Table(name, title, tuple(columns), tuple(rows))
 
 
+COST_HEADERS = {"fuzzy": "cost", "risk": "exp. deaths", "harm": "exp. MAIS3+"}
+"""The cost column's header under each severity model."""
+
+
 def decision_table(decision: Decision) -> Table:
     """The options of one decision with every intermediate value."""
+    model = decision.scenario.severity
     columns = (
         Column("option", "option"),
         Column("steering_angle", "steering [rad]", "g", "right"),
@@ -261,7 +267,7 @@ def decision_table(decision: Decision) -> Table:
         Column("memberships", "memberships"),
         Column("n", "n_l/n_h"),
         Column("weights", "weights"),
-        Column("cost", "cost", ".4f", "right"),
+        Column("cost", COST_HEADERS[model], ".4f", "right"),
     )
     rows = []
     for o in decision.options:
@@ -269,8 +275,17 @@ def decision_table(decision: Decision) -> Table:
         feature = "peak deformation" if o.feature == "deformation" else "impact speed"
         kind = o.people_kind if o.people != 1 else o.people_kind.rstrip("s")
         name = o.name + (" *" if o.name == decision.decision else "")
-        if o.collided:
+        if o.collided and model != "fuzzy":  # no sets, memberships or weights
             severity: tuple[Any, ...] = (
+                o.impact_speed,
+                f"{feature} {o.severity:.4f} {unit}",
+                "-",
+                "-",
+                "-",
+                "-",
+            )
+        elif o.collided:
+            severity = (
                 o.impact_speed,
                 f"{feature} {o.severity:.4f} {unit}",
                 o.segment,
@@ -281,9 +296,10 @@ def decision_table(decision: Decision) -> Table:
         else:
             severity = (None, f"none: stops in {o.stopping_distance:.2f} m", "-", "-", "-", "-")
         rows.append((name, o.steering_angle, f"{o.people} {kind}", *severity, o.cost))
+    named = "" if model == "fuzzy" else f", severity: {model}"
     title = (
-        f"ESCS decision  (convention: {decision.convention}, policy: {decision.policy}, "
-        f"method: {decision.method.replace('_', ' ')})"
+        f"ESCS decision  (convention: {decision.convention}, policy: {decision.policy}"
+        f"{named}, method: {decision.method.replace('_', ' ')})"
     )
     return Table("decision", title, columns, tuple(rows))
 

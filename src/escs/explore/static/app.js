@@ -102,10 +102,8 @@ function renderDecide(data) {
     }
     body.appendChild(row);
   });
-  const other = data.severity;
-  $("other-severity").textContent = other
-    ? `${other.model}: barrier ${fmt(other.costs.barrier)}, pedestrians ${fmt(other.costs.pedestrians)} — ${other.reason}`
-    : "";
+  const unit = { fuzzy: "fuzzy cost", risk: "expected fatalities", harm: "expected MAIS3+ injuries" }[data.severity];
+  $("other-severity").textContent = `Costs: ${unit} (severity ${data.severity}).`;
   drawUniverse("deformation", data.universes.deformation, data.options[0]);
   drawUniverse("pedestrian_speed", data.universes.pedestrian_speed, data.options[1]);
 }
