@@ -163,7 +163,7 @@ def test_a_folder_holds_one_study(study, tmp_path):
         (("[grid]", "[grd]"), "Invalid grd"),
         (
             ("distance = [10.0, 12.5]", "distance = [10.0, -1.0]"),
-            "Invalid grid.distance -1.0 in s.toml: must be > 0 [m].",
+            "Invalid grid.distance -1.0 in s.toml: must be finite and > 0 [m].",
         ),
         (
             ("occupants = [0, 1, 2]", "occupants = [0, 1.5]"),
@@ -175,7 +175,7 @@ def test_a_folder_holds_one_study(study, tmp_path):
         ),
         (
             ("stop = 30.0", "stop = 60.0"),
-            "Invalid grid.speed 48.75 in s.toml: must be > 0 and <= 47.8",
+            "Invalid grid.speed 48.75 in s.toml: must be finite and > 0 and <= 47.8 [m/s].",
         ),
         (
             ('"maximin"]', '"kantian"]'),
@@ -691,6 +691,12 @@ def test_study_limits_hold_in_the_library():
         SweepGrid(speed=(10.0,), chunk_size=0)
     with pytest.raises(ValueError, match=r"^Invalid len\(speed\) 0: must be a whole number >= 1"):
         SweepGrid(speed=())
+    with pytest.raises(
+        ValueError, match=r"^Invalid speed 60.0: must be finite and > 0 and <= 47.8"
+    ):
+        SweepGrid(speed=(20.0, 60.0))  # the model's top speed, also without a file
+    with pytest.raises(ValueError, match=r"^Invalid occupants 6: must be a whole number in 0..5"):
+        SweepGrid(speed=(20.0,), occupants=(6,))
 
 
 @pytest.mark.parametrize("out", ["/proc/sweep", "afile/sub"])
@@ -820,3 +826,19 @@ def test_a_huge_unknown_value_is_cut_in_the_message(tmp_path, capsys):
     err = capsys.readouterr().err
     assert len(err) < 300
     assert "(100,009 characters)" in err
+
+
+def test_a_sweep_takes_its_model_parameters(tmp_path):
+    from dataclasses import replace
+
+    from escs.parameters import PAPER
+
+    heavy = replace(PAPER, vehicle=replace(PAPER.vehicle, base_mass=1800.0))
+    study = SweepGrid(speed=(12.0, 20.0), occupants=(1,), pedestrians=(2,), parameters=heavy)
+    run_sweep(study, tmp_path / "heavy", progress=False)
+    table = read_dataset(tmp_path / "heavy").sort_by("speed")
+    expected = evaluate([12.0, 20.0], 1, 2, 10.0, parameters=heavy)
+    np.testing.assert_array_equal(table["cost_barrier"].to_numpy(), expected.cost_barrier)
+    paper = evaluate([12.0, 20.0], 1, 2, 10.0)
+    assert not np.array_equal(expected.cost_barrier, paper.cost_barrier)  # the car matters
+    assert study.fingerprint() != replace(study, parameters=PAPER).fingerprint()

@@ -85,7 +85,12 @@ def _chunk_table(study: SweepGrid, index: int) -> Any:
         if not mask.any():
             continue
         result = evaluate(
-            speed[mask], occupants[mask], pedestrians[mask], distance[mask], convention=convention
+            speed[mask],
+            occupants[mask],
+            pedestrians[mask],
+            distance[mask],
+            convention=convention,
+            parameters=study.parameters,
         )
         cost_b[mask], cost_p[mask] = result.cost_barrier, result.cost_pedestrians
         for p, policy in enumerate(study.policies):

@@ -7,7 +7,7 @@ import hashlib
 import json
 import math
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
@@ -18,13 +18,14 @@ from escs._validation import (
     MAX_AXIS_VALUES,
     MAX_CHUNK_ROWS,
     MAX_CHUNKS,
-    MAX_COUNT,
     MAX_GRID_ROWS,
     InputError,
+    check_count,
     check_limit,
+    check_positive,
     shown,
 )
-from escs.parameters import CONVENTIONS, Convention
+from escs.parameters import CONVENTIONS, PAPER, PAPER_DISTANCE, Convention, ModelParameters
 
 __all__ = [
     "BACKENDS",
@@ -81,23 +82,28 @@ class SweepGrid:
     chunk_size : int
         Rows per chunk (one Parquet file each), at most
         :data:`~escs._validation.MAX_CHUNK_ROWS`.
+    parameters : ModelParameters
+        The model every row is evaluated with (the paper's by default): the
+        speeds must be within its vehicle's top speed, the occupants within
+        its seats.
 
     Raises
     ------
     ValueError
-        If an axis is empty or longer than
+        If a speed, distance or count breaks its rule, an axis is empty or longer than
         :data:`~escs._validation.MAX_AXIS_VALUES`, the grid has more than
         :data:`~escs._validation.MAX_GRID_ROWS` rows, or the chunk size is
         out of range: checked before any work, so no oversized study starts.
     """
 
     speed: tuple[float, ...]
-    distance: tuple[float, ...] = (10.0,)
+    distance: tuple[float, ...] = (PAPER_DISTANCE,)
     occupants: tuple[int, ...] = (0, 1, 2)
     pedestrians: tuple[int, ...] = (0, 1, 2, 3, 4)
     conventions: tuple[Convention, ...] = ("corrected",)
     policies: tuple[str, ...] = ("utilitarian",)
     chunk_size: int = 100_000
+    parameters: ModelParameters = field(default=PAPER)
 
     def __post_init__(self) -> None:
         for name in ("speed", "distance", "occupants", "pedestrians", "conventions", "policies"):
@@ -105,9 +111,19 @@ class SweepGrid:
             if not isinstance(values, tuple):
                 raise InputError(f"Invalid {name} {shown(values)}: must be a tuple.")
             check_limit(f"len({name})", len(values), MAX_AXIS_VALUES, what="values per axis")
+        if not isinstance(self.parameters, ModelParameters):
+            raise InputError(
+                f"Invalid parameters {shown(self.parameters)}: must be a ModelParameters instance."
+            )
         check_limit("chunk_size", self.chunk_size, MAX_CHUNK_ROWS, what="rows per chunk")
         check_limit("rows", self.rows, MAX_GRID_ROWS, what="rows per study")
         check_limit("chunks", self.chunks, MAX_CHUNKS, what="chunks (files) per study")
+        # The values' rules once the sizes are known to be bounded.
+        top = self.parameters.longitudinal.max_speed
+        check_positive("speed", np.array(self.speed, dtype=float), "m/s", maximum=top)
+        check_positive("distance", np.array(self.distance, dtype=float), "m")
+        self.parameters.vehicle.check_occupants(np.array(self.occupants))
+        check_count("pedestrians", np.array(self.pedestrians))
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -223,31 +239,17 @@ def _grid_of(data: dict[str, Any], source: str) -> SweepGrid:
     if "speed" not in grid:
         raise _error("grid.speed", None, "required", source)
     speed = _numbers("grid.speed", grid["speed"], source)
-    for v in speed:
-        if not 0 < v <= 47.8:
-            raise _error("grid.speed", v, "must be > 0 and <= 47.8 [m/s]", source)
-    distance = _numbers("grid.distance", grid.get("distance", [10.0]), source)
-    for d in distance:
-        if not d > 0:
-            raise _error("grid.distance", d, "must be > 0 [m]", source)
+    distance = _numbers("grid.distance", grid.get("distance", [PAPER_DISTANCE]), source)
     occupants = tuple(
         int(v)
         for v in _numbers("grid.occupants", grid.get("occupants", [0, 1, 2]), source, whole=True)
     )
-    for n in occupants:
-        if n > 5:
-            raise _error("grid.occupants", n, "must be a whole number in 0..5", source)
     pedestrians = tuple(
         int(v)
         for v in _numbers(
             "grid.pedestrians", grid.get("pedestrians", [0, 1, 2, 3, 4]), source, whole=True
         )
     )
-    for n in pedestrians:
-        if n > MAX_COUNT:
-            raise _error(
-                "grid.pedestrians", n, f"must be a whole number <= {MAX_COUNT} (1e9)", source
-            )
     conventions = _names(
         "grid.conventions", grid.get("conventions", ["corrected"]), CONVENTIONS, source
     )
@@ -283,15 +285,21 @@ def _grid_of(data: dict[str, Any], source: str) -> SweepGrid:
             "each)",
             source,
         )
-    return SweepGrid(
-        speed=speed,
-        distance=distance,
-        occupants=occupants,
-        pedestrians=pedestrians,
-        conventions=conventions,  # type: ignore[arg-type]
-        policies=policies,
-        chunk_size=chunk,
-    )
+    try:
+        return SweepGrid(
+            speed=speed,
+            distance=distance,
+            occupants=occupants,
+            pedestrians=pedestrians,
+            conventions=conventions,  # type: ignore[arg-type]
+            policies=policies,
+            chunk_size=chunk,
+        )
+    except InputError as error:  # the grid's own rules, named as the file's keys
+        if error.field is None or error.rule is None:
+            raise
+        unit = f" [{error.unit}]" if error.unit else ""
+        raise _error(f"grid.{error.field}", error.value, error.rule + unit, source) from None
 
 
 def _names(key: str, value: Any, allowed: Sequence[str], source: str) -> tuple[str, ...]:
