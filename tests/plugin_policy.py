@@ -11,3 +11,15 @@ class FewestPeople:
         return min(
             range(len(options)), key=lambda i: (options[i].people, abs(options[i].steering_angle))
         )
+
+
+class FewestPeopleVectorised(FewestPeople):
+    """The same, with the vectorised form that sweeps need."""
+
+    name = "fewest-people-vectorised"
+
+    def steers(self, cost_stay, people_stay, cost_steer, people_steer, steering_angle):
+        """Steer where the evasive path holds fewer people."""
+        import numpy as np
+
+        return (np.asarray(people_steer) < np.asarray(people_stay)).astype(np.int8)

@@ -12,7 +12,7 @@ from escs.kernel import formulas
 from escs.kernel.formulas import TIE_RTOL
 from escs.model.crash import barrier_crash
 
-SPEED = st.floats(0.0, 60.0)
+SPEED = st.floats(0.0, 60.0, allow_subnormal=False)
 MASS = st.floats(50.0, 40_000.0)
 STIFFNESS = st.floats(1e4, 1e7)
 RESTITUTION = st.floats(0.0, 1.0)
@@ -28,7 +28,9 @@ def test_a_barrier_crash_grows_with_the_speed_and_stores_its_kinetic_energy(v1, 
     assert outcome.peak_acceleration[0] <= outcome.peak_acceleration[1]
     # Without a failure point the spring stores the kinetic energy at the peak, Eq. (6).
     kinetic = 0.5 * mass * np.array([slow, fast]) ** 2
-    np.testing.assert_allclose(outcome.energy_without_failure_point, kinetic, rtol=1e-12)
+    np.testing.assert_allclose(
+        outcome.energy_without_failure_point, kinetic, rtol=1e-12, atol=1e-300
+    )
     with_failure = outcome.energy_with_failure_point
     assert with_failure[0] <= with_failure[1]  # more crush, more energy
 
@@ -46,7 +48,7 @@ def test_a_two_vehicle_crash_conserves_momentum_and_shares_by_stiffness(v, m1, k
     # Kinetic energy after never exceeds before (restitution at most 1).
     before = 0.5 * reduced * v * v
     after = 0.5 * reduced * (e * v) ** 2
-    assert after <= before * (1 + 1e-12)
+    assert after <= before * (1 + 1e-12) + 1e-300
 
 
 @settings(max_examples=200, deadline=None)

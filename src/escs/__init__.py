@@ -56,6 +56,8 @@ _EXPORTS = {
     "available_policies": "escs.decision.policies",
     "choose": "escs.decision.policies",
     "resolve_policy": "escs.decision.policies",
+    "VectorisedPolicy": "escs.decision.policies",
+    "vectorised_policies": "escs.decision.policies",
     "reproduce": "escs.analysis.reproduction",
     "memberships": "escs.model.severity",
     "Study": "escs.analysis.study",
@@ -113,9 +115,11 @@ if TYPE_CHECKING:  # what type checkers and IDEs see
         OptionLike,
         OptionView,
         Utilitarian,
+        VectorisedPolicy,
         available_policies,
         choose,
         resolve_policy,
+        vectorised_policies,
     )
     from escs.model.cost import deformation_cost, factorial_squared, pedestrian_cost, utility_cost
     from escs.model.crash import barrier_crash, fit_stiffness, peak_deformation
@@ -194,6 +198,7 @@ __all__ = [
     "SweepResult",
     "Trajectory",
     "Utilitarian",
+    "VectorisedPolicy",
     "Vehicle",
     "__version__",
     "analyse",
@@ -230,4 +235,5 @@ __all__ = [
     "steering_grid",
     "stopping_distance",
     "utility_cost",
+    "vectorised_policies",
 ]

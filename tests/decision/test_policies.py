@@ -221,3 +221,46 @@ def test_utilitarian_index_broadcasts_angles_to_the_costs_only():
         utilitarian_index([[3.0, 1.0]], [[0.0, 0.1], [0.0, 0.2]])
     with pytest.raises(ValueError, match=r"^Invalid costs .*: must hold at least one option\.$"):
         utilitarian_index(np.empty((2, 0)), [])
+
+
+@pytest.mark.parametrize("name", ["utilitarian", "deontological", "maximin"])
+def test_the_vectorised_form_chooses_as_the_policy_does(name):
+    rng = np.random.default_rng(11)
+    cost_stay = rng.choice([0.0, 1.0, 50.0, 834.2], size=400)
+    cost_steer = rng.choice([0.0, 1.0, 50.0, 476.4], size=400)
+    people_stay, people_steer = rng.integers(0, 6, 400), rng.integers(0, 6, 400)
+    policy = POLICIES[name]()
+    steers = policy.steers(cost_stay, people_stay, cost_steer, people_steer, 0.15)
+    assert steers.dtype == np.int8
+    for i in range(400):
+        options = [
+            OptionView("barrier", 0.0, int(people_stay[i]), float(cost_stay[i])),
+            OptionView("pedestrians", 0.15, int(people_steer[i]), float(cost_steer[i])),
+        ]
+        assert steers[i] == choose(policy, options).index
+
+
+def test_sweeps_take_an_installed_policy_with_a_vectorised_form(monkeypatch, tmp_path):
+    from importlib.metadata import EntryPoint
+
+    import escs.decision.policies as policies
+    from escs.analysis.sweep import parse_grid, read_dataset, run_sweep
+
+    points = [
+        EntryPoint(name=n, value=f"plugin_policy:{v}", group=policies.ENTRY_POINT_GROUP)
+        for n, v in (("fewest-people", "FewestPeople"), ("fewer", "FewestPeopleVectorised"))
+    ]
+    monkeypatch.setattr(
+        policies,
+        "entry_points",
+        lambda group: points if group == policies.ENTRY_POINT_GROUP else [],
+    )
+    assert "fewer" in policies.vectorised_policies()
+    assert "fewest-people" not in policies.vectorised_policies()
+    grid = "[grid]\nspeed = [20.0]\noccupants = [1, 3]\npedestrians = [2]\npolicies = [{}]\n"
+    with pytest.raises(ValueError, match=r"^Invalid grid.policies 'fewest-people'"):
+        parse_grid(grid.format('"fewest-people"'), source="s.toml")
+    study = parse_grid(grid.format('"fewer"'), source="s.toml")
+    run_sweep(study, tmp_path / "out", progress=False)
+    table = read_dataset(tmp_path / "out").sort_by("occupants")
+    assert table["decision"].to_pylist() == ["barrier", "pedestrians"]  # 1 < 2, then 3 > 2

@@ -67,12 +67,14 @@ __all__ = [
     "Policy",
     "PolicyLike",
     "Utilitarian",
+    "VectorisedPolicy",
     "available_policies",
     "choose",
     "intervention",
     "policy_name",
     "resolve_policy",
     "utilitarian_index",
+    "vectorised_policies",
 ]
 
 
@@ -137,6 +139,28 @@ class Choice:
 
     index: int
     reason: str
+
+
+@runtime_checkable
+class VectorisedPolicy(Protocol):
+    """A policy with a vectorised form for two options (sweeps).
+
+    ``steers`` takes the costs and people of staying on course and of
+    steering at ``steering_angle`` (arrays, broadcast) and returns 1 where
+    the policy steers, 0 where it stays: the same choice as calling it on
+    the two options, element by element.
+    """
+
+    def steers(
+        self,
+        cost_stay: npt.ArrayLike,
+        people_stay: npt.ArrayLike,
+        cost_steer: npt.ArrayLike,
+        people_steer: npt.ArrayLike,
+        steering_angle: float,
+    ) -> npt.NDArray[np.int8]:
+        """Where the policy steers (1) rather than stays (0)."""
+        ...
 
 
 class Policy(Protocol):
@@ -231,6 +255,17 @@ class Deontological:
             f"{_course(options[index])}) whatever the costs",
         )
 
+    def steers(
+        self,
+        cost_stay: npt.ArrayLike,
+        people_stay: npt.ArrayLike,
+        cost_steer: npt.ArrayLike,
+        people_steer: npt.ArrayLike,
+        steering_angle: float,
+    ) -> npt.NDArray[np.int8]:
+        """Vectorised for two options: never steer (0 everywhere)."""
+        return np.zeros(np.broadcast_shapes(*map(np.shape, (cost_stay, cost_steer))), np.int8)
+
 
 class Utilitarian:
     """Algorithm 2: the option with the lowest common utility cost.
@@ -285,6 +320,22 @@ class Utilitarian:
                 f"({_fmt(chosen.cost)}; next {runner_up.name} {_fmt(runner_up.cost)})"
             )
         return Choice(index, reason)
+
+    def steers(
+        self,
+        cost_stay: npt.ArrayLike,
+        people_stay: npt.ArrayLike,
+        cost_steer: npt.ArrayLike,
+        people_steer: npt.ArrayLike,
+        steering_angle: float,
+    ) -> npt.NDArray[np.int8]:
+        """Vectorised: 1 where steering is strictly cheaper.
+
+        The staying option, on course, keeps a tie (:func:`utilitarian_index`).
+        """
+        costs = np.stack(np.broadcast_arrays(cost_stay, cost_steer), axis=-1)
+        turns = np.array([0.0, abs(float(steering_angle))])
+        return utilitarian_index(costs, turns, rtol=self.rtol).astype(np.int8)
 
     def __repr__(self) -> str:
         return f"Utilitarian(rtol={self.rtol!r})"
@@ -382,6 +433,27 @@ class Maximin:
             f"({_fmt(worst[index])} per person)",
         )
 
+    def steers(
+        self,
+        cost_stay: npt.ArrayLike,
+        people_stay: npt.ArrayLike,
+        cost_steer: npt.ArrayLike,
+        people_steer: npt.ArrayLike,
+        steering_angle: float,
+    ) -> npt.NDArray[np.int8]:
+        """Vectorised: 1 where steering's worst-off fares better."""
+        from escs.kernel.batch import maximin_arrays
+        from escs.kernel.compiled import elementwise
+
+        inputs = (
+            np.asarray(cost_stay, dtype=np.float64),
+            np.asarray(people_stay, dtype=np.int64),
+            np.asarray(cost_steer, dtype=np.float64),
+            np.asarray(people_steer, dtype=np.int64),
+        )
+        (steer,) = elementwise(maximin_arrays, inputs, (float(steering_angle),), (np.int8,))
+        return steer
+
 
 ENTRY_POINT_GROUP = "escs.policies"
 """Entry-point group under which installed packages register policies."""
@@ -412,6 +484,22 @@ def available_policies() -> list[str]:
     True
     """
     return sorted({*POLICIES, *_installed_policies()})
+
+
+def vectorised_policies() -> list[str]:
+    """Names of the policies with a vectorised form.
+
+    The built-in ones and those installed packages register, as sweeps
+    accept them.
+
+    Examples
+    --------
+    >>> vectorised_policies()[:3]
+    ['deontological', 'maximin', 'utilitarian']
+    """
+    return [
+        name for name in available_policies() if isinstance(resolve_policy(name), VectorisedPolicy)
+    ]
 
 
 def resolve_policy(policy: PolicyLike) -> Policy:

@@ -11,12 +11,11 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from escs._validation import (
-    require,
-)
+from escs._validation import InputError, require, shown
 from escs.analysis.sweep.grid import COLUMNS, SweepGrid
 from escs.decision.batch import evaluate
 from escs.decision.pipeline import OPTION_NAMES
+from escs.decision.policies import VectorisedPolicy, resolve_policy
 from escs.parameters import PAPER_STEERING_ANGLE
 
 __all__ = ["check_part", "write_chunk"]
@@ -30,21 +29,17 @@ def _choose(
     pedestrians: npt.NDArray[np.int64],
     utilitarian: npt.NDArray[np.int8],
 ) -> npt.NDArray[np.int8]:
-    """Decision codes of a policy for the two options."""
+    """A policy's decision codes for the two options, vectorised.
+
+    The fused kernel's utilitarian decision is the same rule, already made.
+    """
     if policy == "utilitarian":
         return utilitarian
-    if policy == "deontological":
-        return np.zeros_like(utilitarian)
-    from escs.kernel.batch import maximin_arrays
-    from escs.kernel.compiled import elementwise
-
-    (steers,) = elementwise(
-        maximin_arrays,
-        (cost_b, occupants, cost_p, pedestrians),
-        (PAPER_STEERING_ANGLE,),
-        (np.int8,),
-    )
-    return steers
+    resolved = resolve_policy(policy)
+    if not isinstance(resolved, VectorisedPolicy):  # the grid named only vectorised ones
+        raise InputError(f"Invalid policy {shown(policy)}: has no vectorised form (steers).")
+    steers = resolved.steers(cost_b, occupants, cost_p, pedestrians, PAPER_STEERING_ANGLE)
+    return np.asarray(steers, dtype=np.int8)
 
 
 def _chunk_span(study: SweepGrid, index: int) -> tuple[int, int]:

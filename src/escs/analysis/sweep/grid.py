@@ -25,6 +25,7 @@ from escs._validation import (
     check_positive,
     shown,
 )
+from escs.decision.policies import vectorised_policies
 from escs.parameters import CONVENTIONS, PAPER, PAPER_DISTANCE, Convention, ModelParameters
 
 __all__ = [
@@ -45,7 +46,8 @@ BACKENDS: tuple[Backend, ...] = ("local", "processes", "dask")
 
 
 SWEEP_POLICIES: tuple[str, ...] = ("utilitarian", "deontological", "maximin")
-"""Policies a study can name (vectorised; ties stay on course)."""
+"""The built-in policies a study can name; installed policies with a vectorised form
+(:func:`~escs.decision.policies.vectorised_policies`) too; ties stay on course."""
 
 
 COLUMNS: tuple[str, ...] = (
@@ -254,7 +256,7 @@ def _grid_of(data: dict[str, Any], source: str) -> SweepGrid:
         "grid.conventions", grid.get("conventions", ["corrected"]), CONVENTIONS, source
     )
     policies = _names(
-        "grid.policies", grid.get("policies", ["utilitarian"]), SWEEP_POLICIES, source
+        "grid.policies", grid.get("policies", ["utilitarian"]), vectorised_policies(), source
     )
     sweep = data.get("sweep", {})
     if not isinstance(sweep, dict):
