@@ -168,3 +168,18 @@ def test_cli_accepts_whole_float_samples():
         == 0
     )
     assert json.loads(out.getvalue())["samples"] == 1000
+
+
+def test_any_vectorised_policy_is_judged():
+    from escs.analysis.robustness import analyse
+
+    kept = analyse(20.0, 2, 2, samples=5000, speed_sd=2.0, seed=3, policy="deontological")
+    assert kept.policy == "deontological"
+    assert kept.nominal_decision == "barrier"
+    assert kept.probabilities == {"barrier": 1.0, "pedestrians": 0.0}
+    assert kept.expected_regret > 0  # staying is dearer here, in every sample
+    chosen = analyse(20.0, 2, 2, samples=5000, speed_sd=2.0, seed=3, policy="utilitarian")
+    assert chosen.nominal_decision == "pedestrians"
+    assert chosen.to_dict()["policy"] == "utilitarian"
+    with pytest.raises(ValueError, match=r"^Invalid policy '<lambda>': has no vectorised form"):
+        analyse(20.0, 2, 2, samples=1000, policy=lambda options: 0)

@@ -43,9 +43,24 @@ from escs._validation import (
     check_scalar,
     shown,
 )
-from escs.decision.batch import evaluate
+from escs.decision.batch import Evaluation, evaluate
 from escs.decision.pipeline import OPTION_NAMES
-from escs.parameters import PAPER, PAPER_DISTANCE, Convention, ModelParameters, check_convention
+from escs.decision.policies import (
+    PolicyLike,
+    Utilitarian,
+    VectorisedPolicy,
+    policy_name,
+    resolve_policy,
+)
+from escs.kernel.formulas import TIE_RTOL
+from escs.parameters import (
+    PAPER,
+    PAPER_DISTANCE,
+    PAPER_STEERING_ANGLE,
+    Convention,
+    ModelParameters,
+    check_convention,
+)
 
 __all__ = ["INPUTS", "Robustness", "Sensitivity", "analyse"]
 
@@ -104,6 +119,8 @@ class Robustness:
         The convention used.
     uncertainty : dict
         The standard deviations given (``stiffness`` relative).
+    policy : str
+        The policy whose decision is judged.
     """
 
     samples: int
@@ -118,12 +135,14 @@ class Robustness:
     seed: int | None
     convention: Convention
     uncertainty: dict[str, float] = field(default_factory=dict)
+    policy: str = "utilitarian"
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dictionary."""
         return {
             "samples": self.samples,
             "convention": self.convention,
+            "policy": self.policy,
             "seed": self.seed,
             "confidence": self.confidence,
             "uncertainty": dict(self.uncertainty),
@@ -188,6 +207,7 @@ def _run(
     parameters: ModelParameters,
     reference: int,
     bar: Any,
+    policy: VectorisedPolicy,
 ) -> tuple[npt.NDArray[np.int64], float, float]:
     """Counts of each decision; sum and sum of squares of regret."""
     counts = np.zeros(2, dtype=np.int64)
@@ -220,13 +240,25 @@ def _run(
             convention=convention,
             parameters=parameters,
         )
-        counts += np.bincount(result.decision, minlength=2)
+        counts += np.bincount(_decisions(policy, result, occupants, pedestrians), minlength=2)
         chosen = result.cost_barrier if reference == 0 else result.cost_pedestrians
         regret = chosen - np.minimum(result.cost_barrier, result.cost_pedestrians)
         total += float(regret.sum())
         squares += float(np.square(regret).sum())
         bar.update(size)
     return counts, total, squares
+
+
+def _decisions(
+    policy: VectorisedPolicy, result: Evaluation, occupants: int, pedestrians: int
+) -> npt.NDArray[np.int8]:
+    """The policy's decision codes (the batch's for utilitarian)."""
+    if type(policy) is Utilitarian and policy.rtol == TIE_RTOL:
+        return result.decision
+    steers = policy.steers(
+        result.cost_barrier, occupants, result.cost_pedestrians, pedestrians, PAPER_STEERING_ANGLE
+    )
+    return np.asarray(steers, dtype=np.int8).reshape(-1)
 
 
 def analyse(
@@ -245,8 +277,9 @@ def analyse(
     confidence: float = 0.95,
     parameters: ModelParameters = PAPER,
     progress: bool | None = None,
+    policy: PolicyLike = "utilitarian",
 ) -> Robustness:
-    """Monte Carlo robustness of the utilitarian decision of Figure 1.
+    """Monte Carlo robustness of a policy's decision of Figure 1.
 
     Parameters
     ----------
@@ -276,6 +309,10 @@ def analyse(
         Nominal model parameters.
     progress : bool, optional
         Show a progress bar; by default only on a terminal and for long runs.
+    policy : str or policy, optional
+        The policy whose decision is judged: any with a vectorised form
+        (:class:`~escs.decision.policies.VectorisedPolicy`); utilitarian by
+        default.  The regret is always against the cheaper option.
 
     Returns
     -------
@@ -289,6 +326,12 @@ def analyse(
         one sample, a confidence outside (0, 1), ...).
     """
     convention = check_convention(convention)
+    judged = resolve_policy(policy)
+    if not isinstance(judged, VectorisedPolicy):
+        raise InputError(
+            f"Invalid policy {shown(policy_name(policy))}: has no vectorised form (a steers "
+            "method), which millions of samples need."
+        )
     v0 = float(
         check_positive(
             "speed",
@@ -329,7 +372,7 @@ def analyse(
         "stiffness": sds["stiffness_rsd"] * parameters.crash.stiffness,
     }
     at_nominal = evaluate([v0], [n_o], [n_p], [d], convention=convention, parameters=parameters)
-    reference = int(at_nominal.decision[0])
+    reference = int(_decisions(judged, at_nominal, n_o, n_p)[0])
     z = NormalDist().inv_cdf(0.5 + level / 2)
     uncertain = [name for name in INPUTS if spread[name] > 0]
     runs = 1 + len(uncertain)
@@ -354,6 +397,7 @@ def analyse(
             parameters,
             reference,
             bar,
+            judged,
         )
         sensitivity = []
         for name, stream in zip(uncertain, streams[1:], strict=True):
@@ -369,6 +413,7 @@ def analyse(
                 parameters,
                 reference,
                 bar,
+                judged,
             )
             flipped = int(samples - flips[reference])
             sensitivity.append(
@@ -404,4 +449,5 @@ def analyse(
             "mass_sd": sds["mass_sd"],
             "stiffness_rsd": sds["stiffness_rsd"],
         },
+        policy=policy_name(policy),
     )

@@ -36,6 +36,7 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
         seed=args.seed,
         convention=args.convention,
         confidence=args.confidence,
+        policy=args.policy,
     )
     if args.json:
         print_json(result.to_dict(), out)
@@ -47,7 +48,7 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
     ]
     decisions = Table(
         "robustness",
-        f"Robustness of the utilitarian decision  (convention: {result.convention}, "
+        f"Robustness of the {result.policy} decision  (convention: {result.convention}, "
         f"{result.samples:,} samples, seed {result.seed})",
         (
             Column("option", "option"),
@@ -127,6 +128,13 @@ def add(commands: Any) -> None:
         default="corrected",
         metavar="NAME",
         help="{corrected,published} (default corrected)",
+    )
+    p.add_argument(
+        "--policy",
+        default="utilitarian",
+        metavar="NAME",
+        help="the policy whose decision is judged, any with a vectorised form (default "
+        "utilitarian)",
     )
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(run=run)
