@@ -401,8 +401,16 @@ def test_a_vehicle_that_starts_across_a_walled_edge_is_refused(
 @pytest.mark.parametrize(
     ("table", "line", "message"),
     [
-        ("vehicle", "width = 1e6", r"Invalid vehicle\.width 1000000\.0: must be .*<= 50 \[m\]"),
-        ("planner", "clearance = 1e308", r"Invalid clearance 1e\+308: must be .*<= 100 \[m\]"),
+        (
+            "vehicle",
+            "width = 1e6",
+            r"Invalid vehicle\.width 1000000\.0 in .*: must be .*<= 50 \[m\]",
+        ),
+        (
+            "planner",
+            "clearance = 1e308",
+            r"Invalid planner\.clearance 1e\+308 in .*: must be .*<= 100 \[m\]",
+        ),
         (
             "obstacles",
             "heading_deg = 1e9",

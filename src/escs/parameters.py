@@ -152,10 +152,10 @@ class Vehicle:
             "front_overhang", self.front_overhang, "m", allow_zero=True, maximum=MAX_VEHICLE_SIZE
         )
         if self.wheelbase + self.front_overhang > self.length:
-            raise InputError(
-                f"Invalid length {shown(self.length)}: must be >= wheelbase + front_overhang "
-                f"({self.wheelbase + self.front_overhang:g}) [m]."
+            rule = (
+                f"must be >= wheelbase + front_overhang ({self.wheelbase + self.front_overhang:g})"
             )
+            raise InputError.of("length", self.length, rule, "m")
 
     @property
     def rear_overhang(self) -> float:

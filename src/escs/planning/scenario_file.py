@@ -24,9 +24,10 @@ Examples
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import math
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -340,22 +341,16 @@ def _scenario_of(data: dict[str, Any], source: str) -> PlanScenario:
     vehicle = top.sub("vehicle", _VEHICLE)
     road_table = top.sub("road", _ROAD)
     planner = top.sub("planner", _PLANNER)
-    lane_width = road_table.number("lane_width", PAPER_LANE_WIDTH)
-    if not lane_width > 0:
-        raise road_table.error("lane_width", lane_width, "must be > 0 [m]")
-    road = Road(
-        lanes=road_table.integer("lanes", 2, minimum=1),
-        lane_width=lane_width,
-        left=road_table.text("left", "open", list(EDGES)),  # type: ignore[arg-type]
-        right=road_table.text("right", "open", list(EDGES)),  # type: ignore[arg-type]
-    )
+    tables = {"vehicle": vehicle, "road": road_table, "planner": planner, "": top}
+    with _named_in(tables):
+        road = Road(
+            lanes=road_table.integer("lanes", 2, minimum=1),
+            lane_width=road_table.number("lane_width", PAPER_LANE_WIDTH),
+            left=road_table.text("left", "open", list(EDGES)),  # type: ignore[arg-type]
+            right=road_table.text("right", "open", list(EDGES)),  # type: ignore[arg-type]
+        )
     lane = vehicle.integer("lane", 0)
-    if lane >= road.lanes:
-        raise vehicle.error("lane", lane, f"must be a lane index in 0..{road.lanes - 1}")
     speed = vehicle.number("speed", required=True)
-    top_speed = PAPER.longitudinal.max_speed
-    if not 0 < speed <= top_speed:
-        raise vehicle.error("speed", speed, f"must be > 0 and <= {top_speed:g} [m/s]")
     options = _given_options(data, top, vehicle, planner)
     if "occupants" not in options:
         raise vehicle.error("occupants", None, "required, a whole number")
@@ -363,25 +358,8 @@ def _scenario_of(data: dict[str, Any], source: str) -> PlanScenario:
         key: options.pop(key, getattr(PAPER_VEHICLE, key))
         for key in ("length", "width", "front_overhang")
     }
-    if size["length"] < PAPER_VEHICLE.wheelbase + size["front_overhang"]:
-        raise vehicle.error(
-            "length",
-            size["length"],
-            f"must be >= wheelbase + front_overhang "
-            f"({PAPER_VEHICLE.wheelbase + size['front_overhang']:g}) [m]",
-        )
-    try:
-        parameters = replace(
-            PAPER,
-            vehicle=replace(
-                PAPER_VEHICLE,
-                length=size["length"],
-                width=size["width"],
-                front_overhang=size["front_overhang"],
-            ),
-        )
-    except InputError as error:
-        raise _relocated(error, vehicle) from None
+    with _named_in(tables):
+        parameters = replace(PAPER, vehicle=replace(PAPER_VEHICLE, **size))
     if "steering_angles" not in options:
         options["steering_angles"] = _steering_angles(planner)  # the default grid
     options.setdefault("name", Path(source).stem)
@@ -397,17 +375,59 @@ def _scenario_of(data: dict[str, Any], source: str) -> PlanScenario:
             _obstacle(_Reader(source, item, f"obstacles[{i}].", _OBSTACLE), road, lane)
         )
     try:
-        return PlanScenario(
-            speed=speed,
-            lane=lane,
-            road=road,
-            obstacles=tuple(obstacles),
-            parameters=parameters,
-            **options,
-        )
+        with _named_in(tables):
+            return PlanScenario(
+                speed=speed,
+                lane=lane,
+                road=road,
+                obstacles=tuple(obstacles),
+                parameters=parameters,
+                **options,
+            )
     except ValueError as error:
-        message = str(error)
-        raise InputError(message if source in message else f"{message} ({source})") from None
+        if isinstance(error, InputError) and source in str(error):
+            raise  # named in the file already, with its parts
+        raise InputError(f"{error} ({source})") from None
+
+
+_TABLE_OF = {
+    **dict.fromkeys(
+        ("speed", "occupants", "lane", "length", "width", "front_overhang"), "vehicle"
+    ),
+    **dict.fromkeys(("lanes", "lane_width", "left", "right"), "road"),
+    **dict.fromkeys(
+        (
+            "friction",
+            "distance",
+            "maneuvers",
+            "contacts",
+            "restitution",
+            "clearance",
+            "contact_friction",
+            "horizon",
+        ),
+        "planner",
+    ),
+    **dict.fromkeys(("name", "convention", "policy", "severity", "impact"), ""),
+}
+"""The table of a scenario file that holds each field of the dataclasses it fills."""
+
+
+@contextlib.contextmanager
+def _named_in(tables: dict[str, _Reader]) -> Iterator[None]:
+    """Name a dataclass's rule by the file's key (``vehicle.speed``).
+
+    The reader maps keys to fields; the dataclasses hold the rules.  An error
+    of a field the file gives is told as the reader tells its own.
+    """
+    try:
+        yield
+    except InputError as error:
+        table = _TABLE_OF.get(error.field or "")
+        if table is None or error.rule is None:
+            raise
+        unit = f" [{error.unit}]" if error.unit else ""
+        raise tables[table].error(error.field or "", error.value, error.rule + unit) from None
 
 
 def _friction(planner: _Reader) -> float:
@@ -520,18 +540,10 @@ def _given_options(
     if "name" in data:
         options["name"] = top.text("name", "")
     if "occupants" in vehicle.table:
-        occupants = vehicle.integer("occupants")
-        if occupants > PAPER_VEHICLE.seats:
-            raise vehicle.error(
-                "occupants", occupants, f"must be a whole number in 0..{PAPER_VEHICLE.seats}"
-            )
-        options["occupants"] = occupants
+        options["occupants"] = vehicle.integer("occupants")
     for key in ("length", "width", "front_overhang"):
         if key in vehicle.table:
-            value = vehicle.number(key)
-            if not (value > 0 or (key == "front_overhang" and value == 0)):
-                raise vehicle.error(key, value, "must be > 0 [m]")
-            options[key] = value
+            options[key] = vehicle.number(key)
     grid = {"steering_deg", "steering_min_deg", "steering_max_deg", "steering_step_deg"}
     if grid & set(planner.table):
         options["steering_angles"] = _steering_angles(planner)
