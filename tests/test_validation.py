@@ -164,3 +164,30 @@ def test_a_file_reader_names_the_key_and_the_file():
     assert error.where == "s.toml"
     assert error.field in str(error)
     assert "s.toml" in str(error)
+
+
+def test_relocated_names_the_file_once_and_any_value_pickles():
+    import pickle
+
+    from escs import InputError
+
+    error = InputError.of("speed", -5.0, "must be > 0", "m/s", where="a.toml")
+    moved = error.relocated(prefix="vehicle.", where="b.toml")
+    assert str(moved) == "Invalid vehicle.speed -5.0: must be > 0 [m/s]. (b.toml)"
+    odd = InputError.of("x", lambda: 0, "must be a real number")
+    back = pickle.loads(pickle.dumps(odd))
+    assert str(back) == str(odd)
+    assert isinstance(back.value, str)  # shown, where the value itself cannot travel
+
+
+def test_an_options_file_names_its_vehicle_keys():
+    from escs.planning.scenario_file import parse_options
+
+    with pytest.raises(ValueError, match=r"^Invalid vehicle\.occupants") as caught:
+        parse_options("[vehicle]\noccupants = 9\n", source="opts.toml")
+    assert str(caught.value) == (
+        "Invalid vehicle.occupants 9 in opts.toml: must be a whole number in 0..5."
+    )
+    with pytest.raises(ValueError, match=r"^Invalid vehicle.width 0.0 in opts.toml: must be"):
+        parse_options("[vehicle]\nwidth = 0.0\n", source="opts.toml")
+    assert parse_options("[vehicle]\nlength = 2.0\n", source="o.toml") == {"length": 2.0}

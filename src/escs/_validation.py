@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 import numbers
 import os
+import pickle
 import re
 import unicodedata
 from collections.abc import Callable, Iterable
@@ -105,6 +106,16 @@ class InputError(ValueError, TypeError):
             message += f" ({where})"
         return cls(message, field=field, value=value, rule=rule, unit=unit or None, where=where)
 
+    def __reduce__(self) -> tuple[Any, ...]:
+        # Across processes (a sweep's workers): the message and the parts that pickle.
+        value = self.value
+        try:
+            pickle.dumps(value)
+        except Exception:
+            value = _show(value)
+        parts = {"field": self.field, "value": value, "rule": self.rule, "unit": self.unit}
+        return (_rebuilt, (type(self), str(self), {**parts, "where": self.where}))
+
     @property
     def detail(self) -> str:
         """The message without its ``Invalid``, to quote in another."""
@@ -116,7 +127,10 @@ class InputError(ValueError, TypeError):
         The field of a dataclass becomes the key of a file's table
         (``prefix`` ``"vehicle."``) and the file is named at the end.
         """
-        message = f"Invalid {prefix}{self.detail}" + (f" ({where})" if where else "")
+        detail = self.detail
+        if where and self.where and detail.endswith(f" ({self.where})"):
+            detail = detail.removesuffix(f" ({self.where})")  # named once, where it is now
+        message = f"Invalid {prefix}{detail}" + (f" ({where})" if where else "")
         return type(self)(
             message,
             field=None if self.field is None else prefix + self.field,
@@ -125,6 +139,11 @@ class InputError(ValueError, TypeError):
             unit=self.unit,
             where=where or self.where,
         )
+
+
+def _rebuilt(kind: type[InputError], message: str, parts: dict[str, Any]) -> InputError:
+    """An :class:`InputError` unpickled."""
+    return kind(message, **parts)
 
 
 class RunError(RuntimeError):

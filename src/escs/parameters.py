@@ -146,16 +146,23 @@ class Vehicle:
             raise InputError(f"Invalid seats {shown(self.seats)}: must be a whole number >= 1.")
         if self.seats < 1:
             raise InputError(f"Invalid seats {shown(self.seats)}: must be a whole number >= 1.")
-        _positive("length", self.length, "m", maximum=MAX_VEHICLE_SIZE)
-        _positive("width", self.width, "m", maximum=MAX_VEHICLE_SIZE)
-        _positive(
-            "front_overhang", self.front_overhang, "m", allow_zero=True, maximum=MAX_VEHICLE_SIZE
-        )
+        for name in ("length", "width", "front_overhang"):
+            Vehicle.check_size(name, getattr(self, name))
         if self.wheelbase + self.front_overhang > self.length:
             rule = (
                 f"must be >= wheelbase + front_overhang ({self.wheelbase + self.front_overhang:g})"
             )
             raise InputError.of("length", self.length, rule, "m")
+
+    @staticmethod
+    def check_size(name: str, value: Any) -> None:
+        """The rule of one size: length, width or front_overhang [m].
+
+        Each finite and > 0 (the overhang >= 0), at most
+        :data:`MAX_VEHICLE_SIZE`; the length's rule against the wheelbase
+        needs the whole vehicle.
+        """
+        _positive(name, value, "m", allow_zero=name == "front_overhang", maximum=MAX_VEHICLE_SIZE)
 
     @property
     def rear_overhang(self) -> float:

@@ -842,3 +842,14 @@ def test_a_sweep_takes_its_model_parameters(tmp_path):
     paper = evaluate([12.0, 20.0], 1, 2, 10.0)
     assert not np.array_equal(expected.cost_barrier, paper.cost_barrier)  # the car matters
     assert study.fingerprint() != replace(study, parameters=PAPER).fingerprint()
+
+
+def test_a_study_record_is_plain_json_whatever_its_parameters():
+    from dataclasses import replace
+
+    from escs.parameters import PAPER, PAPER_VEHICLE
+
+    numpy_seats = replace(PAPER, vehicle=replace(PAPER_VEHICLE, seats=np.int64(5)))
+    study = SweepGrid(speed=(10.0,), parameters=numpy_seats)
+    assert study.fingerprint() == SweepGrid(speed=(10.0,)).fingerprint()
+    json.dumps(study.record(), allow_nan=False)

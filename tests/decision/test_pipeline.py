@@ -300,3 +300,20 @@ def test_decide_under_risk_and_harm_has_no_fuzzy_sets():
         assert barrier.cost > 0
     with pytest.raises(ValueError, match=r"^Invalid severity 'x': must be one of fuzzy, risk"):
         Scenario(speed=20.0, occupants=2, pedestrians=2, severity="x")
+
+
+def test_maximin_reads_negative_costs_per_person_in_decide_and_the_batch():
+    # The published convention's extrapolated costs can be negative; the worst-off is the
+    # largest cost per person all the same, in decide as in the batch's vectorised maximin.
+    from escs.decision.policies import Maximin
+
+    scenario = Scenario(
+        speed=10.1875, occupants=1, pedestrians=3, convention="published", policy="maximin"
+    )
+    decision = decide(scenario)
+    barrier, walkers = decision.options
+    assert barrier.worst_off == pytest.approx(barrier.cost / barrier.people)
+    assert walkers.worst_off == pytest.approx(walkers.cost / walkers.people)
+    steers = Maximin().steers(barrier.cost, barrier.people, walkers.cost, walkers.people, 0.15)
+    assert decision.chosen == int(steers)
+    assert decision.decision == "barrier"

@@ -264,3 +264,25 @@ def test_sweeps_take_an_installed_policy_with_a_vectorised_form(monkeypatch, tmp
     run_sweep(study, tmp_path / "out", progress=False)
     table = read_dataset(tmp_path / "out").sort_by("occupants")
     assert table["decision"].to_pylist() == ["barrier", "pedestrians"]  # 1 < 2, then 3 > 2
+
+
+def test_a_broken_installed_policy_is_one_line_and_breaks_no_sweep(monkeypatch):
+    from importlib.metadata import EntryPoint
+
+    import escs.decision.policies as policies
+    from escs.analysis.sweep import parse_grid
+
+    broken = EntryPoint(
+        name="broken", value="no_such_module:Thing", group=policies.ENTRY_POINT_GROUP
+    )
+    monkeypatch.setattr(
+        policies,
+        "entry_points",
+        lambda group: [broken] if group == policies.ENTRY_POINT_GROUP else [],
+    )
+    assert "broken" not in policies.vectorised_policies()
+    parse_grid('[grid]\nspeed = [10.0]\npolicies = ["utilitarian"]\n')  # not loaded at all
+    with pytest.raises(ValueError, match=r"^Invalid grid.policies 'broken' in s.toml: its entry"):
+        parse_grid('[grid]\nspeed = [10.0]\npolicies = ["broken"]\n', source="s.toml")
+    with pytest.raises(ValueError, match=r"^Invalid policy 'broken': its entry point no_such"):
+        resolve_policy("broken")

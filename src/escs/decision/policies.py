@@ -71,6 +71,7 @@ __all__ = [
     "available_policies",
     "choose",
     "intervention",
+    "is_vectorised",
     "policy_name",
     "resolve_policy",
     "utilitarian_index",
@@ -497,9 +498,15 @@ def vectorised_policies() -> list[str]:
     >>> vectorised_policies()[:3]
     ['deontological', 'maximin', 'utilitarian']
     """
-    return [
-        name for name in available_policies() if isinstance(resolve_policy(name), VectorisedPolicy)
-    ]
+    return [name for name in available_policies() if is_vectorised(name)]
+
+
+def is_vectorised(policy: PolicyLike) -> bool:
+    """Whether a policy has a vectorised form (False if unloadable)."""
+    try:
+        return isinstance(resolve_policy(policy), VectorisedPolicy)
+    except InputError:
+        return False
 
 
 def resolve_policy(policy: PolicyLike) -> Policy:
@@ -536,8 +543,15 @@ def resolve_policy(policy: PolicyLike) -> Policy:
                 f"Invalid policy {shown(policy)}: must be one of "
                 f"{', '.join(available_policies())}."
             )
-        loaded = installed[policy].load()
-        made = loaded() if isinstance(loaded, type) else loaded
+        try:
+            loaded = installed[policy].load()
+            made = loaded() if isinstance(loaded, type) else loaded
+        except Exception as error:  # an installed package's fault, named in one line
+            reason = " ".join(str(error).split())[:120] or type(error).__name__
+            raise InputError(
+                f"Invalid policy {shown(policy)}: its entry point {installed[policy].value} "
+                f"cannot be loaded ({type(error).__name__}: {reason})."
+            ) from None
         if not callable(made):
             raise InputError(
                 f"Invalid policy {shown(policy)}: the entry point gives {shown(made)}, not a "

@@ -1070,8 +1070,10 @@ def contact_cost(
 
     Returns the people at risk, the severity (the vehicle's deformation
     [m], or a road user's impact speed [m/s]; NaN without contact), the
-    cost, the worst-off person's, and the closing speed, both deformations
-    and both velocity changes (NaN without a crash).
+    cost, the worst-off person's (the largest cost per person of a group
+    at risk, as :func:`per_person`, negative where the published
+    convention's costs are; 0 with nobody at risk), and the closing speed,
+    both deformations and both velocity changes (NaN without a crash).
     """
     nan = math.nan
     wx, wy, relative = relative_velocity(speed, heading, other_x, other_y)
@@ -1079,7 +1081,7 @@ def contact_cost(
         return 0, 0.0, 0.0, 0.0, nan, nan, nan, nan, nan
     n_ego = occupants if not vulnerable or rigid else 0
     people = n_ego + other_people
-    severity, total, worst = nan, 0.0, 0.0
+    severity, total, worst = nan, 0.0, -math.inf  # the worst-off among those at risk
     closing, ego, other, dv_ego, dv_other = nan, nan, nan, nan, nan
     exchange = exchanged_segment(published, True)
     if not vulnerable or rigid:
@@ -1095,14 +1097,16 @@ def contact_cost(
             deformation_spacing, published, exchange, reference_speed,
         )  # fmt: skip
         total += c_ego
-        worst = max(worst, per_person(c_ego, n_ego))
+        if n_ego:
+            worst = max(worst, per_person(c_ego, n_ego))
         if not rigid:
             c_other = people_cost(
                 other, dv_other, other_area, other_people, False, model, deformation_peaks,
                 deformation_spacing, published, exchange, reference_speed,
             )  # fmt: skip
             total += c_other
-            worst = max(worst, per_person(c_other, other_people))
+            if other_people:
+                worst = max(worst, per_person(c_other, other_people))
     if vulnerable:
         # The road user's own velocity change (a plastic impact) for the harm model.
         dv_user = relative / (1.0 + user_mass / mass)
@@ -1113,7 +1117,8 @@ def contact_cost(
             published, -1, reference_speed,
         )  # fmt: skip
         total += c_user
-        worst = max(worst, per_person(c_user, other_people))
+        if other_people:
+            worst = max(worst, per_person(c_user, other_people))
         if model == 2 and not rigid and occupants:
             # The harm model costs the vehicle's occupants too, at the vehicle's own
             # velocity change, as EthicalTrajectoryPlanning does.
@@ -1121,6 +1126,8 @@ def contact_cost(
             people += occupants
             total += c_own
             worst = max(worst, per_person(c_own, occupants))
+    if worst == -math.inf:  # nobody at risk
+        worst = 0.0
     return people, severity, total, worst, closing, ego, other, dv_ego, dv_other
 
 

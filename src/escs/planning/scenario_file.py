@@ -35,7 +35,14 @@ from typing import Any
 from escs._io import read_text, read_toml
 from escs._validation import MAX_CANDIDATES, MAX_COUNT, MAX_OBSTACLES, InputError, shown
 from escs.decision.policies import available_policies
-from escs.parameters import CONVENTIONS, PAPER, PAPER_LANE_WIDTH, PAPER_VEHICLE, ROAD_USERS
+from escs.parameters import (
+    CONVENTIONS,
+    PAPER,
+    PAPER_LANE_WIDTH,
+    PAPER_VEHICLE,
+    ROAD_USERS,
+    Vehicle,
+)
 from escs.planning.maneuvers import MANEUVERS
 from escs.planning.planner import (
     CONTACT_MODES,
@@ -586,9 +593,17 @@ def parse_options(text: str, *, source: str = "<string>") -> dict[str, Any]:
 
 def _options_of(data: dict[str, Any], source: str) -> dict[str, Any]:
     top = _Reader(source, data, "", _OPTIONS_TOP)
-    return _given_options(
-        data, top, top.sub("vehicle", _OPTIONS_VEHICLE), top.sub("planner", _PLANNER)
-    )
+    vehicle, planner = top.sub("vehicle", _OPTIONS_VEHICLE), top.sub("planner", _PLANNER)
+    options = _given_options(data, top, vehicle, planner)
+    # The vehicle's own rules, here where the file is known (the scenario comes later,
+    # with a vehicle type of its own).
+    with _named_in({"vehicle": vehicle, "planner": planner, "": top}):
+        for key in ("length", "width", "front_overhang"):
+            if key in options:
+                Vehicle.check_size(key, options[key])
+        if "occupants" in options:
+            PAPER_VEHICLE.check_occupants(options["occupants"])
+    return options
 
 
 def load_options(path: str | Path) -> dict[str, Any]:

@@ -25,7 +25,7 @@ from escs._validation import (
     check_positive,
     shown,
 )
-from escs.decision.policies import vectorised_policies
+from escs.decision.policies import VectorisedPolicy, available_policies, resolve_policy
 from escs.parameters import CONVENTIONS, PAPER, PAPER_DISTANCE, Convention, ModelParameters
 
 __all__ = [
@@ -152,10 +152,27 @@ class SweepGrid:
         """Number of chunks."""
         return math.ceil(self.rows / self.chunk_size)
 
+    def record(self) -> dict[str, Any]:
+        """The grid and its parameters as plain JSON (the study record)."""
+        return _plain(asdict(self))  # type: ignore[no-any-return]
+
     def fingerprint(self) -> str:
         """A hash of the grid; a folder holds one study only."""
-        text = json.dumps(asdict(self), sort_keys=True)
+        text = json.dumps(self.record(), sort_keys=True)
         return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def _plain(value: Any) -> Any:
+    """``value`` with NumPy scalars and non-finite floats made plain."""
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_plain(v) for v in value]
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return repr(value)
+    return value
 
 
 class _Said(str):
@@ -256,8 +273,21 @@ def _grid_of(data: dict[str, Any], source: str) -> SweepGrid:
         "grid.conventions", grid.get("conventions", ["corrected"]), CONVENTIONS, source
     )
     policies = _names(
-        "grid.policies", grid.get("policies", ["utilitarian"]), vectorised_policies(), source
+        "grid.policies", grid.get("policies", ["utilitarian"]), available_policies(), source
     )
+    for name in policies:  # only those named are loaded: a broken plugin elsewhere is no matter
+        try:
+            resolved = resolve_policy(name)
+        except InputError as error:
+            reason = error.detail.partition(": ")[2].rstrip(".")
+            raise _error("grid.policies", name, reason, source) from None
+        if not isinstance(resolved, VectorisedPolicy):
+            raise _error(
+                "grid.policies",
+                name,
+                "has no vectorised form (steers), which a sweep needs",
+                source,
+            )
     sweep = data.get("sweep", {})
     if not isinstance(sweep, dict):
         raise _error("sweep", sweep, "must be a table", source)

@@ -11,7 +11,6 @@ import os
 import socket
 import stat
 from collections.abc import Iterator
-from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
@@ -133,7 +132,7 @@ def _unwritable_is_input(directory: Path) -> Iterator[None]:
 def _prepare(study: SweepGrid, directory: Path) -> None:
     """Under the lock: the folder holds this study or none."""
     manifest = directory / _MANIFEST
-    wanted = {"fingerprint": study.fingerprint(), "study": asdict(study)}
+    wanted = {"fingerprint": study.fingerprint(), "study": study.record()}
     if manifest.exists() or manifest.is_symlink():
         existing: Any = None
         if manifest.is_file() and manifest.stat().st_size <= MAX_FILE_BYTES:
