@@ -25,6 +25,8 @@ from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 from typing import Any, TypeVar
 
+import numpy as np
+
 from escs._validation import MAX_FILE_BYTES, InputError
 
 __all__ = [
@@ -245,7 +247,9 @@ def remove_own(root: Path, name: str) -> bool:
 
 
 def json_ready(value: Any) -> Any:
-    """``value`` with its non-finite floats as None, recursively."""
+    """``value`` for JSON: non-finite as None, NumPy scalars plain."""
+    if isinstance(value, np.generic):
+        value = value.item()
     if isinstance(value, float):
         return value if math.isfinite(value) else None
     if isinstance(value, dict):

@@ -117,6 +117,11 @@ class InputError(ValueError, TypeError):
         return (_rebuilt, (type(self), str(self), {**parts, "where": self.where}))
 
     @property
+    def stated_rule(self) -> str | None:
+        """The rule with its unit, as a message states it."""
+        return None if self.rule is None else self.rule + _unit(self.unit or "")
+
+    @property
     def detail(self) -> str:
         """The message without its ``Invalid``, to quote in another."""
         return str(self).removeprefix("Invalid ")

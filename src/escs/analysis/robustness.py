@@ -43,20 +43,16 @@ from escs._validation import (
     check_scalar,
     shown,
 )
-from escs.decision.batch import Evaluation, evaluate
+from escs.decision.batch import evaluate, policy_decisions, vectorised
 from escs.decision.pipeline import OPTION_NAMES
 from escs.decision.policies import (
     PolicyLike,
-    Utilitarian,
     VectorisedPolicy,
     policy_name,
-    resolve_policy,
 )
-from escs.kernel.formulas import TIE_RTOL
 from escs.parameters import (
     PAPER,
     PAPER_DISTANCE,
-    PAPER_STEERING_ANGLE,
     Convention,
     ModelParameters,
     check_convention,
@@ -240,25 +236,17 @@ def _run(
             convention=convention,
             parameters=parameters,
         )
-        counts += np.bincount(_decisions(policy, result, occupants, pedestrians), minlength=2)
+        decided = policy_decisions(
+            policy, result.cost_barrier, occupants, result.cost_pedestrians, pedestrians,
+            result.decision,
+        )  # fmt: skip
+        counts += np.bincount(decided, minlength=2)
         chosen = result.cost_barrier if reference == 0 else result.cost_pedestrians
         regret = chosen - np.minimum(result.cost_barrier, result.cost_pedestrians)
         total += float(regret.sum())
         squares += float(np.square(regret).sum())
         bar.update(size)
     return counts, total, squares
-
-
-def _decisions(
-    policy: VectorisedPolicy, result: Evaluation, occupants: int, pedestrians: int
-) -> npt.NDArray[np.int8]:
-    """The policy's decision codes (the batch's for utilitarian)."""
-    if type(policy) is Utilitarian and policy.rtol == TIE_RTOL:
-        return result.decision
-    steers = policy.steers(
-        result.cost_barrier, occupants, result.cost_pedestrians, pedestrians, PAPER_STEERING_ANGLE
-    )
-    return np.asarray(steers, dtype=np.int8).reshape(-1)
 
 
 def analyse(
@@ -326,12 +314,7 @@ def analyse(
         one sample, a confidence outside (0, 1), ...).
     """
     convention = check_convention(convention)
-    judged = resolve_policy(policy)
-    if not isinstance(judged, VectorisedPolicy):
-        raise InputError(
-            f"Invalid policy {shown(policy_name(policy))}: has no vectorised form (a steers "
-            "method), which millions of samples need."
-        )
+    judged = vectorised(policy)
     v0 = float(
         check_positive(
             "speed",
@@ -372,7 +355,12 @@ def analyse(
         "stiffness": sds["stiffness_rsd"] * parameters.crash.stiffness,
     }
     at_nominal = evaluate([v0], [n_o], [n_p], [d], convention=convention, parameters=parameters)
-    reference = int(_decisions(judged, at_nominal, n_o, n_p)[0])
+    reference = int(
+        policy_decisions(
+            judged, at_nominal.cost_barrier, n_o, at_nominal.cost_pedestrians, n_p,
+            at_nominal.decision,
+        )[0]
+    )  # fmt: skip
     z = NormalDist().inv_cdf(0.5 + level / 2)
     uncertain = [name for name in INPUTS if spread[name] > 0]
     runs = 1 + len(uncertain)

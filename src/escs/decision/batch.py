@@ -29,6 +29,13 @@ import numpy.typing as npt
 from escs._runtime import in_blocks
 from escs._validation import MAX_COUNT, InputError, check_count, check_positive, shown
 from escs.decision.pipeline import OPTION_NAMES
+from escs.decision.policies import (
+    PolicyLike,
+    Utilitarian,
+    VectorisedPolicy,
+    policy_name,
+    resolve_policy,
+)
 from escs.kernel.batch import (
     BatchLimits,
     BrakingLaw,
@@ -38,9 +45,17 @@ from escs.kernel.batch import (
     regime_columns,
     regime_table,
 )
-from escs.parameters import PAPER, PAPER_DISTANCE, Convention, ModelParameters, check_convention
+from escs.kernel.formulas import TIE_RTOL
+from escs.parameters import (
+    PAPER,
+    PAPER_DISTANCE,
+    PAPER_STEERING_ANGLE,
+    Convention,
+    ModelParameters,
+    check_convention,
+)
 
-__all__ = ["Evaluation", "evaluate"]
+__all__ = ["Evaluation", "evaluate", "policy_decisions", "vectorised"]
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -105,6 +120,55 @@ def _raise_first(index: int, pieces: dict[str, Any], parameters: ModelParameters
         if name in pieces:
             check_positive(name, at(name), unit)
     raise AssertionError(f"unreachable: scenario {index}")  # pragma: no cover
+
+
+def vectorised(policy: PolicyLike | VectorisedPolicy) -> VectorisedPolicy:
+    """The policy in the vectorised form arrays of scenarios need.
+
+    Raises
+    ------
+    escs.InputError
+        If the policy is unknown or has no vectorised form.
+    """
+    if isinstance(policy, VectorisedPolicy):
+        return policy
+    resolved = resolve_policy(policy)
+    if not isinstance(resolved, VectorisedPolicy):
+        raise InputError(
+            f"Invalid policy {shown(policy_name(policy))}: has no vectorised form (a steers "
+            "method), which arrays of scenarios need."
+        )
+    return resolved
+
+
+def policy_decisions(
+    policy: PolicyLike | VectorisedPolicy,
+    cost_barrier: npt.ArrayLike,
+    occupants: npt.ArrayLike,
+    cost_pedestrians: npt.ArrayLike,
+    pedestrians: npt.ArrayLike,
+    utilitarian: npt.NDArray[np.int8],
+    steering_angle: float = PAPER_STEERING_ANGLE,
+) -> npt.NDArray[np.int8]:
+    """A policy's decision codes for the batch's two options.
+
+    ``utilitarian`` is :attr:`Evaluation.decision` for the same rows: the
+    utilitarian policy (at the default tolerance) is that, already made;
+    any other policy must have a vectorised form
+    (:class:`~escs.decision.policies.VectorisedPolicy`).
+
+    Raises
+    ------
+    escs.InputError
+        If the policy is unknown or has no vectorised form.
+    """
+    resolved = vectorised(policy)
+    if type(resolved) is Utilitarian and resolved.rtol == TIE_RTOL:
+        return utilitarian
+    steers = resolved.steers(
+        cost_barrier, occupants, cost_pedestrians, pedestrians, steering_angle
+    )
+    return np.asarray(steers, dtype=np.int8).reshape(np.shape(utilitarian))
 
 
 def evaluate(

@@ -431,10 +431,9 @@ def _named_in(tables: dict[str, _Reader]) -> Iterator[None]:
         yield
     except InputError as error:
         table = _TABLE_OF.get(error.field or "")
-        if table is None or error.rule is None:
+        if table is None or error.stated_rule is None:
             raise
-        unit = f" [{error.unit}]" if error.unit else ""
-        raise tables[table].error(error.field or "", error.value, error.rule + unit) from None
+        raise tables[table].error(error.field or "", error.value, error.stated_rule) from None
 
 
 def _friction(planner: _Reader) -> float:

@@ -9,37 +9,13 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import numpy.typing as npt
 
-from escs._validation import InputError, require, shown
+from escs._validation import require
 from escs.analysis.sweep.grid import COLUMNS, SweepGrid
-from escs.decision.batch import evaluate
+from escs.decision.batch import evaluate, policy_decisions
 from escs.decision.pipeline import OPTION_NAMES
-from escs.decision.policies import VectorisedPolicy, resolve_policy
-from escs.parameters import PAPER_STEERING_ANGLE
 
 __all__ = ["check_part", "write_chunk"]
-
-
-def _choose(
-    policy: str,
-    cost_b: npt.NDArray[np.float64],
-    cost_p: npt.NDArray[np.float64],
-    occupants: npt.NDArray[np.int64],
-    pedestrians: npt.NDArray[np.int64],
-    utilitarian: npt.NDArray[np.int8],
-) -> npt.NDArray[np.int8]:
-    """A policy's decision codes for the two options, vectorised.
-
-    The fused kernel's utilitarian decision is the same rule, already made.
-    """
-    if policy == "utilitarian":
-        return utilitarian
-    resolved = resolve_policy(policy)
-    if not isinstance(resolved, VectorisedPolicy):  # the grid named only vectorised ones
-        raise InputError(f"Invalid policy {shown(policy)}: has no vectorised form (steers).")
-    steers = resolved.steers(cost_b, occupants, cost_p, pedestrians, PAPER_STEERING_ANGLE)
-    return np.asarray(steers, dtype=np.int8)
 
 
 def _chunk_span(study: SweepGrid, index: int) -> tuple[int, int]:
@@ -90,11 +66,11 @@ def _chunk_table(study: SweepGrid, index: int) -> Any:
         cost_b[mask], cost_p[mask] = result.cost_barrier, result.cost_pedestrians
         for p, policy in enumerate(study.policies):
             rows = p_i[mask] == p
-            chosen = _choose(
+            chosen = policy_decisions(
                 policy,
                 result.cost_barrier[rows],
-                result.cost_pedestrians[rows],
                 occupants[mask][rows],
+                result.cost_pedestrians[rows],
                 pedestrians[mask][rows],
                 result.decision[rows],
             )

@@ -13,7 +13,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from escs._io import read_text, read_toml
+from escs._io import json_ready, read_text, read_toml
 from escs._validation import (
     MAX_AXIS_VALUES,
     MAX_CHUNK_ROWS,
@@ -25,7 +25,8 @@ from escs._validation import (
     check_positive,
     shown,
 )
-from escs.decision.policies import VectorisedPolicy, available_policies, resolve_policy
+from escs.decision.batch import vectorised
+from escs.decision.policies import available_policies
 from escs.parameters import CONVENTIONS, PAPER, PAPER_DISTANCE, Convention, ModelParameters
 
 __all__ = [
@@ -154,25 +155,13 @@ class SweepGrid:
 
     def record(self) -> dict[str, Any]:
         """The grid and its parameters as plain JSON (the study record)."""
-        return _plain(asdict(self))  # type: ignore[no-any-return]
+        record: dict[str, Any] = json_ready(asdict(self))
+        return record
 
     def fingerprint(self) -> str:
         """A hash of the grid; a folder holds one study only."""
         text = json.dumps(self.record(), sort_keys=True)
         return hashlib.sha256(text.encode()).hexdigest()[:16]
-
-
-def _plain(value: Any) -> Any:
-    """``value`` with NumPy scalars and non-finite floats made plain."""
-    if isinstance(value, dict):
-        return {k: _plain(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_plain(v) for v in value]
-    if isinstance(value, np.generic):
-        value = value.item()
-    if isinstance(value, float) and not math.isfinite(value):
-        return repr(value)
-    return value
 
 
 class _Said(str):
@@ -277,17 +266,10 @@ def _grid_of(data: dict[str, Any], source: str) -> SweepGrid:
     )
     for name in policies:  # only those named are loaded: a broken plugin elsewhere is no matter
         try:
-            resolved = resolve_policy(name)
+            vectorised(name)
         except InputError as error:
             reason = error.detail.partition(": ")[2].rstrip(".")
             raise _error("grid.policies", name, reason, source) from None
-        if not isinstance(resolved, VectorisedPolicy):
-            raise _error(
-                "grid.policies",
-                name,
-                "has no vectorised form (steers), which a sweep needs",
-                source,
-            )
     sweep = data.get("sweep", {})
     if not isinstance(sweep, dict):
         raise _error("sweep", sweep, "must be a table", source)
@@ -328,10 +310,9 @@ def _grid_of(data: dict[str, Any], source: str) -> SweepGrid:
             chunk_size=chunk,
         )
     except InputError as error:  # the grid's own rules, named as the file's keys
-        if error.field is None or error.rule is None:
+        if error.field is None or error.stated_rule is None:
             raise
-        unit = f" [{error.unit}]" if error.unit else ""
-        raise _error(f"grid.{error.field}", error.value, error.rule + unit, source) from None
+        raise _error(f"grid.{error.field}", error.value, error.stated_rule, source) from None
 
 
 def _names(key: str, value: Any, allowed: Sequence[str], source: str) -> tuple[str, ...]:
