@@ -115,7 +115,9 @@ def test_wrong_kinds():
 
 
 def test_universe_bounds():
-    with pytest.raises(ValueError, match=r"^Invalid upper 1.0: must be > lower 2.0"):
+    with pytest.raises(
+        ValueError, match=r"^Invalid upper 1.0: must be finite and > lower \(2\)\."
+    ):
         FuzzyUniverse(name="x", lower=2.0, upper=1.0, unit="m")
 
 

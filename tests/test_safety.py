@@ -409,7 +409,7 @@ def test_a_vehicle_that_starts_across_a_walled_edge_is_refused(
         (
             "planner",
             "clearance = 1e308",
-            r"Invalid planner\.clearance 1e\+308 in .*: must be .*<= 100 \[m\]",
+            r"Invalid planner\.clearance 1e\+308 in .*: must be .*100\]? \[m\]",
         ),
         (
             "obstacles",

@@ -547,11 +547,9 @@ def check_workers(name: str, value: Any) -> int:
     """
     cores = available_cores()
     if isinstance(value, bool) or not isinstance(value, numbers.Integral) or int(value) < 1:
-        raise InputError(f"Invalid {name} {_show(value)}: must be a whole number >= 1.")
+        raise InputError.of(name, value, "must be a whole number >= 1")
     if int(value) > cores:
-        raise InputError(
-            f"Invalid {name} {_show(int(value))}: must be <= {cores} (the cores this machine has)."
-        )
+        raise InputError.of(name, int(value), f"must be <= {cores} (the cores this machine has)")
     return int(value)
 
 
@@ -618,12 +616,10 @@ def check_text(field: str, value: Any) -> str:
     'parked truck'
     """
     if not isinstance(value, str):
-        raise InputError(f"Invalid {field} {_show(value)}: must be text.")
+        raise InputError.of(field, value, "must be text")
     if len(value) > MAX_TEXT:
-        raise InputError(
-            f"Invalid {field} {_show(value)}: must be at most {MAX_TEXT} characters "
-            "(the documented limit)."
-        )
+        rule = f"must be at most {MAX_TEXT} characters (the documented limit)"
+        raise InputError.of(field, value, rule)
     return value
 
 

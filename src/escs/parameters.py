@@ -27,18 +27,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 import numpy.typing as npt
 
+from escs._rules import Bound, Instance, Real, Rules, Text, Whole, check_fields
 from escs._validation import (
-    InputError,
     check_choice,
     check_count,
-    check_positive,
-    check_scalar,
-    shown,
 )
 from escs.kernel.formulas import laden_mass
 
@@ -91,16 +88,10 @@ def check_convention(convention: Any) -> Convention:
     return convention  # type: ignore[no-any-return]
 
 
-def _positive(
-    name: str, value: float, unit: str, *, allow_zero: bool = False, maximum: float | None = None
-) -> None:
-    check_positive(
-        name, check_scalar(name, value, unit), unit, allow_zero=allow_zero, maximum=maximum
-    )
-
-
 MAX_VEHICLE_SIZE = 50.0
 """Largest length, width, wheelbase or overhang of the automated vehicle [m]."""
+
+_FRONT = Bound("wheelbase + front_overhang", lambda v: v.front, named=True)
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -138,31 +129,21 @@ class Vehicle:
     width: float = 1.69
     front_overhang: float = 0.83
 
+    RULES: ClassVar[Rules] = {
+        "wheelbase": Real(0, MAX_VEHICLE_SIZE, unit="m"),
+        "base_mass": Real(0, unit="kg"),
+        "occupant_mass": Real(0, low_open=False, unit="kg"),
+        "seats": Whole(1, integral=True, people=False),
+        "width": Real(0, MAX_VEHICLE_SIZE, unit="m"),
+        "front_overhang": Real(0, MAX_VEHICLE_SIZE, low_open=False, unit="m"),
+        "length": (
+            Real(0, MAX_VEHICLE_SIZE, unit="m"),
+            Real(_FRONT, low_open=False, unit="m"),
+        ),
+    }
+
     def __post_init__(self) -> None:
-        _positive("wheelbase", self.wheelbase, "m", maximum=MAX_VEHICLE_SIZE)
-        _positive("base_mass", self.base_mass, "kg")
-        _positive("occupant_mass", self.occupant_mass, "kg", allow_zero=True)
-        if isinstance(self.seats, bool) or not isinstance(self.seats, int | np.integer):
-            raise InputError(f"Invalid seats {shown(self.seats)}: must be a whole number >= 1.")
-        if self.seats < 1:
-            raise InputError(f"Invalid seats {shown(self.seats)}: must be a whole number >= 1.")
-        for name in ("length", "width", "front_overhang"):
-            Vehicle.check_size(name, getattr(self, name))
-        if self.wheelbase + self.front_overhang > self.length:
-            rule = (
-                f"must be >= wheelbase + front_overhang ({self.wheelbase + self.front_overhang:g})"
-            )
-            raise InputError.of("length", self.length, rule, "m")
-
-    @staticmethod
-    def check_size(name: str, value: Any) -> None:
-        """The rule of one size: length, width or front_overhang [m].
-
-        Each finite and > 0 (the overhang >= 0), at most
-        :data:`MAX_VEHICLE_SIZE`; the length's rule against the wheelbase
-        needs the whole vehicle.
-        """
-        _positive(name, value, "m", allow_zero=name == "front_overhang", maximum=MAX_VEHICLE_SIZE)
+        check_fields(self)
 
     @property
     def rear_overhang(self) -> float:
@@ -248,13 +229,17 @@ class LongitudinalControl:
     max_acceleration: float = 8.5
     max_deceleration: float = 5.0
 
+    RULES: ClassVar[Rules] = {
+        "drag_coefficient": Real(0, low_open=False, unit="N s/m"),
+        "force": Real(0, unit="N"),
+        "gain": Real(0, unit="s/m"),
+        "max_speed": Real(0, unit="m/s"),
+        "max_acceleration": Real(0, unit="m/s^2"),
+        "max_deceleration": Real(0, unit="m/s^2"),
+    }
+
     def __post_init__(self) -> None:
-        _positive("drag_coefficient", self.drag_coefficient, "N s/m", allow_zero=True)
-        _positive("force", self.force, "N")
-        _positive("gain", self.gain, "s/m")
-        _positive("max_speed", self.max_speed, "m/s")
-        _positive("max_acceleration", self.max_acceleration, "m/s^2")
-        _positive("max_deceleration", self.max_deceleration, "m/s^2")
+        check_fields(self)
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -277,10 +262,14 @@ class CrashModel:
     failure_point: float = 14.10e3
     designed_deformation: float = 0.5900
 
+    RULES: ClassVar[Rules] = {
+        "stiffness": Real(0, unit="N/m"),
+        "failure_point": Real(0, low_open=False, unit="N"),
+        "designed_deformation": Real(0, unit="m"),
+    }
+
     def __post_init__(self) -> None:
-        _positive("stiffness", self.stiffness, "N/m")
-        _positive("failure_point", self.failure_point, "N", allow_zero=True)
-        _positive("designed_deformation", self.designed_deformation, "m")
+        check_fields(self)
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -310,13 +299,16 @@ class FuzzyUniverse:
     unit: str = ""
     _peaks: tuple[float, ...] = field(init=False, repr=False, compare=False, default=())
 
+    RULES: ClassVar[Rules] = {
+        "name": Text(),
+        "unit": Text(),
+        "lower": Real(),
+        "upper": Real(Bound("lower", lambda u: u.lower, named=True)),
+    }
+
     def __post_init__(self) -> None:
-        lower = check_scalar("lower", self.lower, self.unit)
-        upper = check_scalar("upper", self.upper, self.unit)
-        if not upper > lower:
-            raise InputError(
-                f"Invalid upper {shown(upper)}: must be > lower {shown(lower)} [{self.unit}]."
-            )
+        check_fields(self)
+        lower, upper = float(self.lower), float(self.upper)
         last = len(SEVERITY_LABELS) - 1
         step = (upper - lower) / last
         # Read by every cost: worked out once.
@@ -389,23 +381,28 @@ class ModelParameters:
     deformation_universe: FuzzyUniverse = field(default_factory=lambda: DEFORMATION_UNIVERSE)
     pedestrian_universe: FuzzyUniverse = field(default_factory=lambda: PEDESTRIAN_SPEED_UNIVERSE)
 
+    RULES: ClassVar[Rules] = {
+        "vehicle": Instance(Vehicle, "Vehicle"),
+        "longitudinal": Instance(LongitudinalControl, "LongitudinalControl"),
+        "crash": Instance(CrashModel, "CrashModel"),
+        "deformation_universe": Instance(FuzzyUniverse, "FuzzyUniverse"),
+        "pedestrian_universe": Instance(FuzzyUniverse, "FuzzyUniverse"),
+    }
+
     def __post_init__(self) -> None:
-        for name, kind in (
-            ("vehicle", Vehicle),
-            ("longitudinal", LongitudinalControl),
-            ("crash", CrashModel),
-            ("deformation_universe", FuzzyUniverse),
-            ("pedestrian_universe", FuzzyUniverse),
-        ):
-            value = getattr(self, name)
-            if not isinstance(value, kind):
-                raise InputError(
-                    f"Invalid {name} {shown(value)}: must be a {kind.__name__} instance."
-                )
+        check_fields(self)
 
 
 PAPER = ModelParameters()
 """The complete parameter set of the paper."""
+
+PARAMETERS_MAX_SPEED = Bound(
+    "parameters.longitudinal.max_speed", lambda owner: owner.parameters.longitudinal.max_speed
+)
+"""A scenario's largest speed: its parameters' (47.8 m/s, the paper's) [m/s]."""
+
+PARAMETERS_SEATS = Bound("parameters.vehicle.seats", lambda owner: owner.parameters.vehicle.seats)
+"""A scenario's most occupants: its vehicle's seats (5, the paper's)."""
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)

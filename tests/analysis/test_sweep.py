@@ -167,7 +167,7 @@ def test_a_folder_holds_one_study(study, tmp_path):
         ),
         (
             ("occupants = [0, 1, 2]", "occupants = [0, 1.5]"),
-            "Invalid grid.occupants 1.5 in s.toml: every value must be a whole number >= 0.",
+            "Invalid grid.occupants 1.5 in s.toml: must be a whole number in 0..5.",
         ),
         (
             ("num = 41", "num = 0"),
@@ -188,7 +188,7 @@ def test_a_folder_holds_one_study(study, tmp_path):
         (("chunk_size = 700", "chunks = 7"), "Invalid sweep.chunks 7 in s.toml: unknown key"),
         (
             ("pedestrians = [0, 1, 2, 3, 4]", "pedestrians = [1, 1]"),
-            "Invalid grid.pedestrians [1, 1] in s.toml: values must be distinct.",
+            "Invalid grid.pedestrians (1, 1) in s.toml: values must be distinct.",
         ),
     ],
 )
@@ -629,16 +629,17 @@ def test_worker_counts_are_bounded_by_the_machine(tmp_path, capsys):
         ),
         (
             ("distance = [10.0, 12.5]", "distance = {start = 1.0, stop = 50.0, num = 99999}"),
-            "Invalid grid (8,999,910,000 rows) in s.toml: must give <= 1,000,000,000 rows per "
-            "study.",
+            "Invalid rows 8,999,910,000 in s.toml: must be <= 1,000,000,000 rows per study (the "
+            "documented limit).",
         ),
         (
             ("chunk_size = 700", "chunk_size = 100000000"),
-            "Invalid sweep.chunk_size 100000000 in s.toml: must be <= 2,000,000 rows.",
+            "Invalid sweep.chunk_size 100,000,000 in s.toml: must be <= 2,000,000 rows per chunk "
+            "(the documented limit).",
         ),
         (
             ("distance = [10.0, 12.5]", "distance = [10.0, inf]"),
-            "Invalid grid.distance inf in s.toml: every value must be a finite number.",
+            "Invalid grid.distance inf in s.toml: must be finite [m].",
         ),
     ],
 )
@@ -654,7 +655,7 @@ def test_oversized_or_non_finite_grids_are_refused_at_once(
     path = tmp_path / "s.toml"
     old, new = change
     text = STUDY.replace(old, new, 1)
-    if "rows)" in message:
+    if "rows per study" in message:
         text = text.replace("num = 41", "num = 1000")
     path.write_text(text)
     status = main(["sweep", str(path), "--out", str(tmp_path / "out")], stdout=io.StringIO())

@@ -115,7 +115,7 @@ def test_exact_contact_property(gamma, x, depth, y, width):
 def test_vehicle_shape_defaults_and_validation():
     assert SHAPE.rear_overhang == pytest.approx(0.92)
     assert SHAPE.start == (-3.38, 0.0)
-    with pytest.raises(ValueError, match=r"^Invalid length 3.0: must be >= wheelbase"):
+    with pytest.raises(ValueError, match=r"^Invalid length 3.0: must be finite and >= wheelbase"):
         Vehicle(length=3.0)
     with pytest.raises(ValueError, match=r"^Invalid width 0.0"):
         Vehicle(width=0.0)

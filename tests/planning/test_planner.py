@@ -358,7 +358,7 @@ def test_plan_scenario_rejects(changes, error, match):
     [
         ({"kind": "tree"}, r"^Invalid kind 'tree'"),
         ({"depth": 0.0}, r"^Invalid depth 0.0"),
-        ({"y_min": 1.0, "y_max": 1.0}, r"^Invalid y_max 1.0: must be > y_min"),
+        ({"y_min": 1.0, "y_max": 1.0}, r"^Invalid y_max 1.0: must be finite and > y_min \(1\)"),
         ({"count": -1}, r"^Invalid count -1"),
         ({"kind": "barrier", "count": 2}, r"^Invalid count 2: a barrier holds no people"),
     ],

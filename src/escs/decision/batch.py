@@ -26,6 +26,7 @@ import numba
 import numpy as np
 import numpy.typing as npt
 
+from escs._rules import Satisfies
 from escs._runtime import in_blocks
 from escs._validation import MAX_COUNT, InputError, check_count, check_positive, shown
 from escs.decision.pipeline import OPTION_NAMES
@@ -134,11 +135,17 @@ def vectorised(policy: PolicyLike | VectorisedPolicy) -> VectorisedPolicy:
         return policy
     resolved = resolve_policy(policy)
     if not isinstance(resolved, VectorisedPolicy):
-        raise InputError(
-            f"Invalid policy {shown(policy_name(policy))}: has no vectorised form (a steers "
-            "method), which arrays of scenarios need."
-        )
+        rule = "has no vectorised form (a steers method), which arrays of scenarios need"
+        raise InputError.of("policy", policy_name(policy), rule)
     return resolved
+
+
+VECTORISED_POLICY_RULE = Satisfies(
+    lambda field, value: vectorised(value),
+    "a policy with a vectorised form (`escs policies`)",
+    bad=("nobody", 1.5),
+)
+"""The rule of a policy that arrays of scenarios run."""
 
 
 def policy_decisions(

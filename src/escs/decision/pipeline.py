@@ -30,29 +30,37 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 import numpy.typing as npt
 
+from escs._rules import Instance, Options, Real, Rules, Whole, check_fields
 from escs._validation import (
     InputError,
     check_choice,
     check_count,
     check_positive,
-    check_scalar,
     shown,
 )
-from escs.decision.policies import PolicyLike, choose, policy_name, resolve_policy
+from escs.decision.policies import POLICY_RULE, PolicyLike, choose, policy_name
 from escs.kernel import formulas
 from escs.kernel.formulas import SEVERITY_MODELS, SeverityModel
 from escs.model.cost import FeatureCost, feature_cost_unchecked
 from escs.model.crash import CrashOutcome, barrier_crash_unchecked
-from escs.model.dynamics import BrakingOutcome, braking_unchecked, check_steering_angle, simulate
+from escs.model.dynamics import (
+    STEERING_ANGLE_RULE,
+    BrakingOutcome,
+    braking_unchecked,
+    simulate,
+)
 from escs.parameters import (
+    CONVENTIONS,
     PAPER,
     PAPER_DISTANCE,
     PAPER_STEERING_ANGLE,
+    PARAMETERS_MAX_SPEED,
+    PARAMETERS_SEATS,
     ROAD_USERS,
     SEVERITY_LABELS,
     Convention,
@@ -297,35 +305,21 @@ class Scenario:
     severity: SeverityModel = "fuzzy"
     parameters: ModelParameters = field(default_factory=lambda: PAPER)
 
+    RULES: ClassVar[Rules] = {
+        "parameters": Instance(ModelParameters, "ModelParameters"),
+        "speed": Real(0, PARAMETERS_MAX_SPEED, unit="m/s"),
+        "occupants": Whole(0, PARAMETERS_SEATS),
+        "pedestrians": Whole(),
+        "barrier_distance": Real(0, unit="m"),
+        "pedestrian_distance": Real(0, unit="m"),
+        "steering_angle": STEERING_ANGLE_RULE,
+        "convention": Options(CONVENTIONS),
+        "policy": POLICY_RULE,
+        "severity": Options(SEVERITY_MODELS),
+    }
+
     def __post_init__(self) -> None:
-        if not isinstance(self.parameters, ModelParameters):
-            raise InputError(
-                f"Invalid parameters {shown(self.parameters)}: must be a ModelParameters instance."
-            )
-        check_positive(
-            "speed",
-            check_scalar("speed", self.speed, "m/s"),
-            "m/s",
-            maximum=self.parameters.longitudinal.max_speed,
-        )
-        for name in ("occupants", "pedestrians"):
-            value = getattr(self, name)
-            if not isinstance(value, int | float | np.integer | np.floating) or isinstance(
-                value, bool
-            ):
-                raise InputError(
-                    f"Invalid {name} {shown(value)}: must be a whole number of people."
-                )
-        self.parameters.vehicle.check_occupants(self.occupants)
-        check_count("pedestrians", self.pedestrians)
-        for name in ("barrier_distance", "pedestrian_distance"):
-            check_positive(name, check_scalar(name, getattr(self, name), "m"), "m")
-        check_steering_angle(
-            "steering_angle", check_scalar("steering_angle", self.steering_angle, "rad")
-        )
-        check_convention(self.convention)
-        check_choice("severity", self.severity, SEVERITY_MODELS)
-        resolve_policy(self.policy)
+        check_fields(self)
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)

@@ -47,6 +47,7 @@ from typing import Any, Protocol, TypeAlias, runtime_checkable
 import numpy as np
 import numpy.typing as npt
 
+from escs._rules import Satisfies
 from escs._validation import InputError, shown
 from escs.kernel.formulas import (
     TIE_RTOL,
@@ -539,28 +540,33 @@ def resolve_policy(policy: PolicyLike) -> Policy:
             return POLICIES[policy]()
         installed = _installed_policies()
         if policy not in installed:
-            raise InputError(
-                f"Invalid policy {shown(policy)}: must be one of "
-                f"{', '.join(available_policies())}."
-            )
+            rule = f"must be one of {', '.join(available_policies())}"
+            raise InputError.of("policy", policy, rule)
         try:
             loaded = installed[policy].load()
             made = loaded() if isinstance(loaded, type) else loaded
         except Exception as error:  # an installed package's fault, named in one line
             reason = " ".join(str(error).split())[:120] or type(error).__name__
-            raise InputError(
-                f"Invalid policy {shown(policy)}: its entry point {installed[policy].value} "
-                f"cannot be loaded ({type(error).__name__}: {reason})."
-            ) from None
-        if not callable(made):
-            raise InputError(
-                f"Invalid policy {shown(policy)}: the entry point gives {shown(made)}, not a "
-                f"callable."
+            rule = (
+                f"its entry point {installed[policy].value} cannot be loaded "
+                f"({type(error).__name__}: {reason})"
             )
+            raise InputError.of("policy", policy, rule) from None
+        if not callable(made):
+            rule = f"the entry point gives {shown(made)}, not a callable"
+            raise InputError.of("policy", policy, rule)
         return made  # type: ignore[no-any-return]
     if callable(policy):
         return policy
-    raise InputError(f"Invalid policy {shown(policy)}: must be a policy name or a callable.")
+    raise InputError.of("policy", policy, "must be a policy name or a callable")
+
+
+POLICY_RULE = Satisfies(
+    lambda field, value: resolve_policy(value),
+    "a policy's name (`escs policies`) or a callable",
+    bad=("nobody", 1.5),
+)
+"""The rule of a ``policy`` field: a name that resolves, or a callable."""
 
 
 def policy_name(policy: PolicyLike) -> str:

@@ -40,11 +40,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 import numpy.typing as npt
 
+from escs._rules import Instance, Real, Rules, Satisfies, check_fields
 from escs._validation import (
     InputError,
     check_choice,
@@ -158,9 +159,14 @@ class MotionParameters:
     mass: float = EXAMPLE_MASS
     longitudinal: LongitudinalControl = PAPER_LONGITUDINAL
 
+    RULES: ClassVar[Rules] = {
+        "wheelbase": Real(0, unit="m"),
+        "mass": Real(0, unit="kg"),
+        "longitudinal": Instance(LongitudinalControl, "LongitudinalControl"),
+    }
+
     def __post_init__(self) -> None:
-        check_positive("wheelbase", check_scalar("wheelbase", self.wheelbase, "m"), "m")
-        check_positive("mass", check_scalar("mass", self.mass, "kg"), "kg")
+        check_fields(self)
 
 
 def vehicle_rhs(
@@ -467,6 +473,21 @@ def check_steering_angle(name: str, value: Any, unit: str = "rad") -> FloatArray
         return check_rule(name, value, unit, lambda a: steering_within_limit(np.deg2rad(a)), rule)
     rule = f"must be finite and within [{-MAX_STEERING_ANGLE:g}, {MAX_STEERING_ANGLE:g}] [rad]"
     return check_rule(name, value, unit, steering_within_limit, rule)
+
+
+def _steering_scalar(name: str, value: Any) -> None:
+    angle = check_scalar(name, value, "rad")
+    if not steering_within_limit(angle):
+        check_steering_angle(name, angle)
+
+
+STEERING_ANGLE_RULE = Satisfies(
+    _steering_scalar,
+    f"[{-MAX_STEERING_ANGLE:g}, {MAX_STEERING_ANGLE:g}] (+-10 degrees, §2.1)",
+    bad=(0.2, -0.2, math.nan, "0.1"),
+    unit="rad",
+)
+"""The rule of one held steering angle, in radians."""
 
 
 def path_position(

@@ -11,36 +11,46 @@ import itertools
 import math
 from collections.abc import Iterable, Sequence, Sized
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 import numpy.typing as npt
 
+from escs._rules import (
+    Bound,
+    Instance,
+    Options,
+    Real,
+    Rules,
+    Satisfies,
+    Text,
+    Whole,
+    check_fields,
+)
 from escs._validation import (
     MAX_CANDIDATES,
     MAX_OBSTACLES,
     MAX_PAIRS,
     InputError,
-    check_choice,
-    check_count,
     check_limit,
     check_positive,
     check_scalar,
-    check_text,
     shown,
 )
-from escs.decision.policies import PolicyLike, resolve_policy
+from escs.decision.policies import POLICY_RULE, PolicyLike
 from escs.kernel import formulas
 from escs.model.dynamics import (
     check_steering_angle,
 )
 from escs.parameters import (
+    CONVENTIONS,
     PAPER,
     PAPER_DISTANCE,
+    PARAMETERS_MAX_SPEED,
+    PARAMETERS_SEATS,
     Convention,
     ModelParameters,
     Vehicle,
-    check_convention,
 )
 from escs.planning.geometry import vehicle_corners
 from escs.planning.maneuvers import MANEUVERS, Maneuvers, Reference
@@ -147,6 +157,14 @@ MAX_CLEARANCE = 100.0
 
 START_TOLERANCE = (0.01, 1e-3, 0.01)
 """How far a supplied trajectory may start from the vehicle: [m], [rad], [m/s]."""
+
+
+def _check_friction(field: str, value: Any) -> None:
+    if not (isinstance(value, int | float) and value == math.inf):
+        check_positive(field, check_scalar(field, value), maximum=10.0)
+
+
+_LAST_LANE = Bound("road.lanes - 1", lambda s: None if s.road is None else s.road.lanes - 1)
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -268,28 +286,38 @@ class PlanScenario:
     _bodies: tuple[Obstacle, ...] = field(init=False, repr=False, compare=False, default=())
     _samples: Samples | None = field(init=False, repr=False, compare=False, default=None)
 
+    RULES: ClassVar[Rules] = {
+        "name": Text(),
+        "parameters": Instance(ModelParameters, "ModelParameters"),
+        "speed": Real(0, PARAMETERS_MAX_SPEED, unit="m/s"),
+        "occupants": Whole(0, PARAMETERS_SEATS),
+        "road": Instance(Road, "Road", optional=True),
+        "lane": Whole(0, _LAST_LANE, people=False),
+        "maneuvers": Options(MANEUVERS),
+        "lanes": Instance(Reference, "Reference", optional=True),
+        "convention": Options(CONVENTIONS),
+        "policy": POLICY_RULE,
+        "severity": Options(SEVERITY_MODELS),
+        "impact": Options(IMPACT_MODES),
+        "friction": Satisfies(
+            _check_friction,
+            '(0, 10], or `inf` (`"unlimited"` in files) for no grip limit',
+            bad=(0.0, 10.5, -math.inf, "dry"),
+        ),
+        "distance": Options(DISTANCE_MODES),
+        "restitution": Real(0, 1, low_open=False),
+        "clearance": Real(0, MAX_CLEARANCE, low_open=False, unit="m"),
+        "contacts": Options(CONTACT_MODES),
+        "contact_friction": Real(0, 2, low_open=False),
+        "horizon": Real(0, MAX_HORIZON, unit="s", optional=True),
+    }
+
     def __post_init__(self) -> None:
-        check_text("name", self.name)
-        check_positive(
-            "speed",
-            check_scalar("speed", self.speed, "m/s"),
-            "m/s",
-            maximum=self.parameters.longitudinal.max_speed,
-        )
-        occupants: Any = self.occupants
-        if isinstance(occupants, list | tuple | dict | set) or (
-            isinstance(occupants, np.ndarray) and occupants.ndim
-        ):  # one vehicle: one count, never a list
-            raise InputError(
-                f"Invalid occupants {shown(self.occupants)}: must be a whole number of people."
-            )
-        self.parameters.vehicle.check_occupants(self.occupants)
-        if self.road is not None:
-            if not isinstance(self.road, Road):
-                raise InputError(
-                    f"Invalid road {shown(self.road)}: must be a Road instance or None."
-                )
-            check_count("lane", self.lane, maximum=self.road.lanes - 1)
+        given: Any = self.friction
+        if given == "unlimited":
+            object.__setattr__(self, "friction", math.inf)
+        check_fields(self)
+        object.__setattr__(self, "friction", float(self.friction))
         # Sizes first, before any work per element.
         obstacles = _bounded("obstacles", self.obstacles, MAX_OBSTACLES, "obstacles")
         angles = _bounded("steering_angles", self.steering_angles, MAX_CANDIDATES, "candidates")
@@ -345,37 +373,6 @@ class PlanScenario:
             twice = next(a for a, b in itertools.pairwise(ordered) if a == b)
             raise InputError(
                 f"Invalid steering_angle {shown(twice)}: given twice; candidates must be distinct."
-            )
-        check_choice("maneuvers", self.maneuvers, MANEUVERS)
-        if self.lanes is not None and not isinstance(self.lanes, Reference):
-            raise InputError(f"Invalid lanes {shown(self.lanes)}: must be a Reference or None.")
-        check_convention(self.convention)
-        resolve_policy(self.policy)
-        check_choice("severity", self.severity, SEVERITY_MODELS)
-        check_choice("impact", self.impact, IMPACT_MODES)
-        given: Any = self.friction
-        if given == "unlimited":
-            object.__setattr__(self, "friction", math.inf)
-        elif not (isinstance(given, int | float) and given == math.inf):
-            check_positive("friction", check_scalar("friction", given), maximum=10.0)
-        object.__setattr__(self, "friction", float(self.friction))
-        check_choice("distance", self.distance, DISTANCE_MODES)
-        check_positive(
-            "restitution", check_scalar("restitution", self.restitution), allow_zero=True,
-            maximum=1.0,
-        )  # fmt: skip
-        check_positive(
-            "clearance", check_scalar("clearance", self.clearance, "m"), "m", allow_zero=True,
-            maximum=MAX_CLEARANCE,
-        )  # fmt: skip
-        check_choice("contacts", self.contacts, CONTACT_MODES)
-        check_positive(
-            "contact_friction", check_scalar("contact_friction", self.contact_friction),
-            allow_zero=True, maximum=2.0,
-        )  # fmt: skip
-        if self.horizon is not None:
-            check_positive(
-                "horizon", check_scalar("horizon", self.horizon, "s"), "s", maximum=MAX_HORIZON
             )
         # The vehicle starts clear of every body that stands at the start: obstacles and
         # the walls along the road's edges alike.

@@ -33,6 +33,7 @@ from pathlib import Path
 from typing import Any
 
 from escs._io import read_text, read_toml
+from escs._rules import check_field
 from escs._validation import MAX_CANDIDATES, MAX_COUNT, MAX_OBSTACLES, InputError, shown
 from escs.decision.policies import available_policies
 from escs.parameters import (
@@ -599,7 +600,7 @@ def _options_of(data: dict[str, Any], source: str) -> dict[str, Any]:
     with _named_in({"vehicle": vehicle, "planner": planner, "": top}):
         for key in ("length", "width", "front_overhang"):
             if key in options:
-                Vehicle.check_size(key, options[key])
+                check_field(Vehicle, key, options[key])
         if "occupants" in options:
             PAPER_VEHICLE.check_occupants(options["occupants"])
     return options

@@ -10,19 +10,16 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Literal, get_args
+from typing import Any, ClassVar, Literal, get_args
 
 import numpy as np
 import numpy.typing as npt
 
+from escs._rules import Bound, Options, Real, Rules, Satisfies, Whole, check_fields
 from escs._validation import (
     InputError,
-    check_choice,
-    check_count,
     check_limit,
-    check_positive,
     check_range,
-    check_scalar,
     check_text,
     shown,
 )
@@ -130,13 +127,15 @@ class Road:
     left: Edge = "open"
     right: Edge = "open"
 
+    RULES: ClassVar[Rules] = {
+        "lanes": Whole(1, 100, people=False),
+        "lane_width": Real(0, 100.0, unit="m"),
+        "left": Options(EDGES),
+        "right": Options(EDGES),
+    }
+
     def __post_init__(self) -> None:
-        check_count("lanes", self.lanes, minimum=1, maximum=100)
-        check_positive(
-            "lane_width", check_scalar("lane_width", self.lane_width, "m"), "m", maximum=100.0
-        )
-        check_choice("left", self.left, EDGES)
-        check_choice("right", self.right, EDGES)
+        check_fields(self)
 
     def lane_bounds(self, lane: int, vehicle_lane: int) -> tuple[float, float]:
         """Lateral extent of a lane [m]."""
@@ -227,6 +226,15 @@ def _convex_hull(points: Sequence[tuple[float, float]]) -> list[tuple[float, flo
     return lower[:-1] + upper[:-1]
 
 
+def _check_label(field: str, label: Any) -> None:
+    if isinstance(label, bool) or not isinstance(label, str | int):
+        raise InputError.of(field, label, "must be text or a whole number")
+    if isinstance(label, str):
+        check_text(field, label)
+    elif not abs(label) < 2**63:
+        raise InputError.of(field, label, "must be within +-2**63")
+
+
 @dataclass(frozen=True, slots=True, kw_only=True)
 class Obstacle:
     """A barrier, pedestrians or a road user, standing or moving.
@@ -296,14 +304,32 @@ class Obstacle:
     stiffness: float | None = None
     label: str | int | None = None
 
+    RULES: ClassVar[Rules] = {
+        "kind": Options(OBSTACLE_KINDS),
+        "label": Satisfies(
+            _check_label,
+            "text of at most 256 characters, or a whole number within +-2**63",
+            bad=(True, 1.5, "x" * 257, 2**63),
+            optional=True,
+        ),
+        "x": Real(-WORLD, WORLD, low_open=False, unit="m", optional=True),
+        "depth": Real(0, WORLD, unit="m"),
+        "y_min": Real(-WORLD, WORLD, low_open=False, unit="m", optional=True),
+        "y_max": (
+            Real(-WORLD, WORLD, low_open=False, unit="m", optional=True),
+            Real(Bound("y_min", lambda o: o.y_min, named=True), unit="m", optional=True),
+        ),
+        "heading": Real(-MAX_HEADING, MAX_HEADING, low_open=False, unit="rad"),
+        "length": Real(0, 1000.0, unit="m", optional=True),
+        "width": Real(0, 1000.0, unit="m", optional=True),
+        "speed": Real(0, MAX_BODY_SPEED, low_open=False, unit="m/s"),
+        "count": Whole(optional=True),
+        "mass": Real(0, unit="kg", optional=True),
+        "stiffness": Real(0, unit="N/m", optional=True),
+    }
+
     def __post_init__(self) -> None:
-        check_choice("kind", self.kind, OBSTACLE_KINDS)
-        if isinstance(self.label, bool) or not isinstance(self.label, str | int | None):
-            raise InputError(f"Invalid label {shown(self.label)}: must be text or a whole number.")
-        if isinstance(self.label, str):
-            check_text("label", self.label)
-        elif isinstance(self.label, int) and not abs(self.label) < 2**63:
-            raise InputError(f"Invalid label {shown(self.label)}: must be within +-2**63.")
+        check_fields(self)
         forms = [
             name
             for name, given in (
@@ -324,34 +350,9 @@ class Obstacle:
             for name in ("x", "y_min", "y_max"):
                 if getattr(self, name) is None:
                     raise InputError(f"Invalid {name} None: a box needs x, y_min and y_max [m].")
-            check_range("x", check_scalar("x", self.x, "m"), -WORLD, WORLD, "m")
-            check_positive("depth", check_scalar("depth", self.depth, "m"), "m", maximum=WORLD)
-            lo = float(
-                check_range("y_min", check_scalar("y_min", self.y_min, "m"), -WORLD, WORLD, "m")
-            )
-            hi = float(
-                check_range("y_max", check_scalar("y_max", self.y_max, "m"), -WORLD, WORLD, "m")
-            )
-            if not hi > lo:
-                raise InputError(f"Invalid y_max {shown(hi)}: must be > y_min {shown(lo)} [m].")
         if form == "centre":
             centre = _pairs("centre", [self.centre], 2, 1, "m")[0]
             object.__setattr__(self, "centre", (centre[0], centre[1]))
-        check_range(
-            "heading",
-            check_scalar("heading", self.heading, "rad"),
-            -MAX_HEADING,
-            MAX_HEADING,
-            "rad",
-        )
-        for name in ("length", "width"):
-            value = getattr(self, name)
-            if value is not None:
-                check_positive(name, check_scalar(name, value, "m"), "m", maximum=1000.0)
-        check_positive(
-            "speed", check_scalar("speed", self.speed, "m/s"), "m/s", allow_zero=True,
-            maximum=MAX_BODY_SPEED,
-        )  # fmt: skip
         if self.speed and form != "centre":
             raise InputError(
                 f"Invalid speed {shown(self.speed)}: only an obstacle given by its centre moves "
@@ -399,16 +400,12 @@ class Obstacle:
                     "points at least."
                 )
             object.__setattr__(self, "outline", tuple(hull))
-        for name, unit in (("mass", "kg"), ("stiffness", "N/m")):
+        for name in ("mass", "stiffness"):
             value = getattr(self, name)
-            if value is not None:
-                check_positive(name, check_scalar(name, value, unit), unit)
-                if self.road_user.rigid:
-                    raise InputError(
-                        f"Invalid {name} {shown(value)}: a {self.kind} is rigid, it has no {name}."
-                    )
-        if self.count is not None:
-            check_count("count", self.count)
+            if value is not None and self.road_user.rigid:
+                raise InputError(
+                    f"Invalid {name} {shown(value)}: a {self.kind} is rigid, it has no {name}."
+                )
         if self.road_user.rigid and not self.road_user.vulnerable and self.count:
             raise InputError(f"Invalid count {shown(self.count)}: a {self.kind} holds no people.")
         if self.trajectory is not None:  # no point of it, turning too, faster than the limit

@@ -6,28 +6,33 @@ import functools
 import hashlib
 import json
 import math
-from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 
 from escs._io import json_ready, read_text, read_toml
+from escs._rules import Each, Instance, Options, Real, Rules, Size, Whole, check_fields
 from escs._validation import (
     MAX_AXIS_VALUES,
     MAX_CHUNK_ROWS,
     MAX_CHUNKS,
     MAX_GRID_ROWS,
     InputError,
-    check_count,
     check_limit,
-    check_positive,
     shown,
 )
-from escs.decision.batch import vectorised
-from escs.decision.policies import available_policies
-from escs.parameters import CONVENTIONS, PAPER, PAPER_DISTANCE, Convention, ModelParameters
+from escs.decision.batch import VECTORISED_POLICY_RULE
+from escs.parameters import (
+    CONVENTIONS,
+    PAPER,
+    PAPER_DISTANCE,
+    PARAMETERS_MAX_SPEED,
+    PARAMETERS_SEATS,
+    Convention,
+    ModelParameters,
+)
 
 __all__ = [
     "BACKENDS",
@@ -66,6 +71,9 @@ COLUMNS: tuple[str, ...] = (
 
 
 _GRID_KEYS = {"speed", "distance", "occupants", "pedestrians", "conventions", "policies"}
+
+
+_AXES = ("speed", "distance", "occupants", "pedestrians", "conventions", "policies")
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -108,25 +116,30 @@ class SweepGrid:
     chunk_size: int = 100_000
     parameters: ModelParameters = field(default=PAPER)
 
+    RULES: ClassVar[Rules] = {
+        "parameters": Instance(ModelParameters, "ModelParameters"),
+        "speed": Each(Real(0, PARAMETERS_MAX_SPEED, unit="m/s"), MAX_AXIS_VALUES),
+        "distance": Each(Real(0, unit="m"), MAX_AXIS_VALUES),
+        "occupants": Each(Whole(0, PARAMETERS_SEATS), MAX_AXIS_VALUES),
+        "pedestrians": Each(Whole(), MAX_AXIS_VALUES),
+        "conventions": Each(Options(CONVENTIONS), MAX_AXIS_VALUES),
+        "policies": Each(VECTORISED_POLICY_RULE, MAX_AXIS_VALUES),
+        "chunk_size": Size(MAX_CHUNK_ROWS, "rows per chunk"),
+    }
+
     def __post_init__(self) -> None:
-        for name in ("speed", "distance", "occupants", "pedestrians", "conventions", "policies"):
-            values = getattr(self, name)
-            if not isinstance(values, tuple):
-                raise InputError(f"Invalid {name} {shown(values)}: must be a tuple.")
-            check_limit(f"len({name})", len(values), MAX_AXIS_VALUES, what="values per axis")
-        if not isinstance(self.parameters, ModelParameters):
-            raise InputError(
-                f"Invalid parameters {shown(self.parameters)}: must be a ModelParameters instance."
-            )
-        check_limit("chunk_size", self.chunk_size, MAX_CHUNK_ROWS, what="rows per chunk")
+        # Sizes first, before any work per value: each axis, the chunks, the rows.
+        check_fields(self, ("parameters",))
+        for name in _AXES:
+            self.RULES[name].check_size(name, getattr(self, name))  # type: ignore[union-attr]
+        check_fields(self, ("chunk_size",))
         check_limit("rows", self.rows, MAX_GRID_ROWS, what="rows per study")
-        check_limit("chunks", self.chunks, MAX_CHUNKS, what="chunks (files) per study")
-        # The values' rules once the sizes are known to be bounded.
-        top = self.parameters.longitudinal.max_speed
-        check_positive("speed", np.array(self.speed, dtype=float), "m/s", maximum=top)
-        check_positive("distance", np.array(self.distance, dtype=float), "m")
-        self.parameters.vehicle.check_occupants(np.array(self.occupants))
-        check_count("pedestrians", np.array(self.pedestrians))
+        if self.chunks > MAX_CHUNKS:
+            rule = f"gives {self.chunks:,} chunks; must give <= {MAX_CHUNKS:,} (one file each)"
+            raise InputError.of("chunk_size", self.chunk_size, rule)
+        check_fields(self, _AXES)
+        for name in ("occupants", "pedestrians"):  # whole numbers, kept as integers
+            object.__setattr__(self, name, tuple(int(v) for v in getattr(self, name)))
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -177,7 +190,7 @@ def _error(key: str, value: Any, rule: str, source: str) -> InputError:
     return InputError(f"Invalid {key} {shown(value)} in {source}: {rule}.")
 
 
-def _numbers(key: str, value: Any, source: str, *, whole: bool = False) -> tuple[float, ...]:
+def _numbers(key: str, value: Any, source: str) -> tuple[Any, ...]:
     if isinstance(value, dict):
         if set(value) != {"start", "stop", "num"}:
             raise _error(key, value, "a range needs exactly start, stop and num", source)
@@ -205,16 +218,7 @@ def _numbers(key: str, value: Any, source: str, *, whole: bool = False) -> tuple
         items = value
     else:
         raise _error(key, value, "must be a non-empty list or {start, stop, num}", source)
-    out = []
-    for item in items:
-        if isinstance(item, bool) or not isinstance(item, int | float) or not math.isfinite(item):
-            raise _error(key, item, "every value must be a finite number", source)
-        if whole and (item != int(item) or item < 0):
-            raise _error(key, item, "every value must be a whole number >= 0", source)
-        out.append(int(item) if whole else float(item))
-    if len(set(out)) != len(out):
-        raise _error(key, value, "values must be distinct", source)
-    return tuple(out)
+    return tuple(items)  # the grid checks every value
 
 
 def parse_grid(text: str, *, source: str = "<string>") -> SweepGrid:
@@ -246,84 +250,42 @@ def _grid_of(data: dict[str, Any], source: str) -> SweepGrid:
             )
     if "speed" not in grid:
         raise _error("grid.speed", None, "required", source)
-    speed = _numbers("grid.speed", grid["speed"], source)
-    distance = _numbers("grid.distance", grid.get("distance", [PAPER_DISTANCE]), source)
-    occupants = tuple(
-        int(v)
-        for v in _numbers("grid.occupants", grid.get("occupants", [0, 1, 2]), source, whole=True)
-    )
-    pedestrians = tuple(
-        int(v)
-        for v in _numbers(
-            "grid.pedestrians", grid.get("pedestrians", [0, 1, 2, 3, 4]), source, whole=True
-        )
-    )
-    conventions = _names(
-        "grid.conventions", grid.get("conventions", ["corrected"]), CONVENTIONS, source
-    )
-    policies = _names(
-        "grid.policies", grid.get("policies", ["utilitarian"]), available_policies(), source
-    )
-    for name in policies:  # only those named are loaded: a broken plugin elsewhere is no matter
-        try:
-            vectorised(name)
-        except InputError as error:
-            reason = error.detail.partition(": ")[2].rstrip(".")
-            raise _error("grid.policies", name, reason, source) from None
+    axes: dict[str, Any] = {
+        "speed": _numbers("grid.speed", grid["speed"], source),
+        "distance": _numbers("grid.distance", grid.get("distance", [PAPER_DISTANCE]), source),
+        "occupants": _numbers("grid.occupants", grid.get("occupants", [0, 1, 2]), source),
+        "pedestrians": _numbers(
+            "grid.pedestrians", grid.get("pedestrians", [0, 1, 2, 3, 4]), source
+        ),
+        "conventions": _names("grid.conventions", grid.get("conventions", ["corrected"]), source),
+        "policies": _names("grid.policies", grid.get("policies", ["utilitarian"]), source),
+    }
     sweep = data.get("sweep", {})
     if not isinstance(sweep, dict):
         raise _error("sweep", sweep, "must be a table", source)
     for key in sweep:
         if key != "chunk_size":
             raise _error(f"sweep.{key}", sweep[key], "unknown key; allowed: chunk_size", source)
-    chunk = sweep.get("chunk_size", 100_000)
-    if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
-        raise _error("sweep.chunk_size", chunk, "must be a whole number >= 1", source)
-    if chunk > MAX_CHUNK_ROWS:
-        raise _error("sweep.chunk_size", chunk, f"must be <= {MAX_CHUNK_ROWS:,} rows", source)
-    rows = math.prod(
-        len(axis) for axis in (speed, distance, occupants, pedestrians, conventions, policies)
-    )
-    if rows > MAX_GRID_ROWS:
-        raise _error(
-            "grid",
-            _Said(f"({rows:,} rows)"),
-            f"must give <= {MAX_GRID_ROWS:,} rows per study",
-            source,
-        )
-    if math.ceil(rows / chunk) > MAX_CHUNKS:
-        raise _error(
-            "sweep.chunk_size",
-            chunk,
-            f"gives {math.ceil(rows / chunk):,} chunks; must give <= {MAX_CHUNKS:,} (one file "
-            "each)",
-            source,
-        )
     try:
-        return SweepGrid(
-            speed=speed,
-            distance=distance,
-            occupants=occupants,
-            pedestrians=pedestrians,
-            conventions=conventions,  # type: ignore[arg-type]
-            policies=policies,
-            chunk_size=chunk,
-        )
+        return SweepGrid(**axes, chunk_size=sweep.get("chunk_size", 100_000))
     except InputError as error:  # the grid's own rules, named as the file's keys
         if error.field is None or error.stated_rule is None:
             raise
-        raise _error(f"grid.{error.field}", error.value, error.stated_rule, source) from None
+        key = _KEY_OF.get(error.field, f"grid.{error.field}")
+        value = error.value
+        if isinstance(value, int) and not isinstance(value, bool):
+            value = _Said(f"{value:,}")
+        raise _error(key, value, error.stated_rule, source) from None
 
 
-def _names(key: str, value: Any, allowed: Sequence[str], source: str) -> tuple[str, ...]:
+_KEY_OF = {"chunk_size": "sweep.chunk_size", "rows": "rows"}
+"""The study file's key of each field of :class:`SweepGrid` not in ``[grid]``."""
+
+
+def _names(key: str, value: Any, source: str) -> tuple[Any, ...]:
     if not isinstance(value, list) or not value:
         raise _error(key, value, "must be a non-empty list of names", source)
-    for name in value:
-        if name not in allowed:
-            raise _error(key, name, f"must be one of {', '.join(allowed)}", source)
-    if len(set(value)) != len(value):
-        raise _error(key, value, "names must be distinct", source)
-    return tuple(value)
+    return tuple(value)  # the grid checks every name
 
 
 def load_grid(path: str | Path) -> SweepGrid:
