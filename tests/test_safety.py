@@ -342,7 +342,11 @@ def test_printable_escapes_every_invisible_category():
     ("line", "message"),
     [
         ('name = "' + "n" * 257 + '"', r"Invalid name 'nnn.*must be at most 256 characters"),
-        (None, r"Invalid obstacles\[0\]\.label 'lll.*\(259 characters\): must be at most 256"),
+        (
+            None,
+            r"Invalid obstacles\[0\]\.label 'lll.*\(259 characters\) in long\.toml: must be at "
+            "most 256",
+        ),
     ],
 )
 def test_long_names_and_labels_are_refused(tmp_path, capsys, line, message):

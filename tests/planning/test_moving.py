@@ -302,7 +302,7 @@ def test_bad_moving_obstacles(change, message):
 
 def test_bad_friction_and_edges():
     base = "[vehicle]\nspeed = 15.0\noccupants = 1\n"
-    with pytest.raises(InputError, match=r"^Invalid planner\.friction -1 in s\.toml"):
+    with pytest.raises(InputError, match=r"^Invalid planner\.friction -1.0 in s\.toml"):
         parse_scenario(base + "[planner]\nfriction = -1\n", source="s.toml")
     with pytest.raises(InputError, match=r"^Invalid road\.left 'wall' in s\.toml"):
         parse_scenario(base + '[road]\nleft = "wall"\n', source="s.toml")

@@ -127,7 +127,7 @@ def bad(text_change):
         ),
         (
             ("count = 2", "count = 2.5"),
-            "Invalid obstacles[1].count 2.5 in s.toml: must be a whole number.",
+            "Invalid obstacles[1].count 2.5 in s.toml: must be a whole number >= 0.",
         ),
         (
             ("speed = 20.0", 'speed = "fast"'),
@@ -178,7 +178,7 @@ def bad(text_change):
         ),
         (
             ("depth = 0.5", "depth = 0"),
-            "Invalid obstacles[0].depth 0.0 in s.toml: must be > 0 [m].",
+            "Invalid obstacles[0].depth 0.0 in s.toml: must be finite and > 0 and <= 10000 [m].",
         ),
         (
             ("x = 10.0\ndepth", "x = -3.0\ndepth"),

@@ -34,27 +34,18 @@ from typing import Any
 
 from escs._io import read_text, read_toml
 from escs._rules import check_field
-from escs._validation import MAX_CANDIDATES, MAX_COUNT, MAX_OBSTACLES, InputError, shown
-from escs.decision.policies import available_policies
+from escs._validation import MAX_CANDIDATES, MAX_OBSTACLES, InputError, shown
 from escs.parameters import (
-    CONVENTIONS,
     PAPER,
     PAPER_LANE_WIDTH,
     PAPER_VEHICLE,
-    ROAD_USERS,
     Vehicle,
 )
-from escs.planning.maneuvers import MANEUVERS
 from escs.planning.planner import (
-    CONTACT_MODES,
-    DISTANCE_MODES,
-    EDGES,
-    IMPACT_MODES,
     MAX_HEADING,
     MAX_KNOTS,
     MAX_OUTLINE,
     OBSTACLE_KINDS,
-    SEVERITY_MODELS,
     Obstacle,
     PlanScenario,
     Road,
@@ -265,18 +256,9 @@ def _obstacle(reader: _Reader, road: Road, vehicle_lane: int) -> Obstacle:
         if key in reader.table:
             fields[key] = reader.number(key)
     if "label" in reader.table:
-        label = reader.table["label"]
-        if isinstance(label, bool) or not isinstance(label, str | int):
-            raise reader.error("label", label, "must be a string or a whole number")
-        fields["label"] = label
-    user = ROAD_USERS[kind]
+        fields["label"] = reader.table["label"]
     if "count" in reader.table:
-        if user.rigid and not user.vulnerable:
-            raise reader.error("count", reader.table["count"], f"a {kind} holds no people")
-        count = reader.integer("count")
-        if count > MAX_COUNT:
-            raise reader.error("count", count, f"must be a whole number <= {MAX_COUNT} (1e9)")
-        fields["count"] = count
+        fields["count"] = reader.table["count"]
     elif kind == "pedestrians":
         raise reader.error("count", None, "required for pedestrians, a whole number")
     try:
@@ -287,14 +269,14 @@ def _obstacle(reader: _Reader, road: Road, vehicle_lane: int) -> Obstacle:
 
 def _relocated(error: InputError, reader: _Reader) -> InputError:
     """``error`` of a dataclass, naming its table in the file."""
-    return error.relocated(prefix=reader.prefix, where=reader.source)
+    if error.field is None or error.stated_rule is None:
+        return error.relocated(prefix=reader.prefix, where=reader.source)
+    return reader.error(error.field, error.value, error.stated_rule)
 
 
 def _box(reader: _Reader, road: Road, vehicle_lane: int) -> dict[str, float]:
     x = reader.number("x", required=True)
     depth = reader.number("depth", 0.5)
-    if not depth > 0:
-        raise reader.error("depth", depth, "must be > 0 [m]")
     has_lane = "lane" in reader.table
     has_y = "y_min" in reader.table or "y_max" in reader.table
     if has_lane and has_y:
@@ -309,8 +291,6 @@ def _box(reader: _Reader, road: Road, vehicle_lane: int) -> dict[str, float]:
     elif has_y:
         y_min = reader.number("y_min", required=True)
         y_max = reader.number("y_max", required=True)
-        if not y_max > y_min:
-            raise reader.error("y_max", y_max, f"must be > y_min {y_min!r} [m]")
     else:
         raise reader.error("lane", None, "required: lane, or y_min and y_max")
     return {"x": x, "depth": depth, "y_min": y_min, "y_max": y_max}
@@ -354,8 +334,8 @@ def _scenario_of(data: dict[str, Any], source: str) -> PlanScenario:
         road = Road(
             lanes=road_table.integer("lanes", 2, minimum=1),
             lane_width=road_table.number("lane_width", PAPER_LANE_WIDTH),
-            left=road_table.text("left", "open", list(EDGES)),  # type: ignore[arg-type]
-            right=road_table.text("right", "open", list(EDGES)),  # type: ignore[arg-type]
+            left=road_table.text("left", "open"),  # type: ignore[arg-type]
+            right=road_table.text("right", "open"),  # type: ignore[arg-type]
         )
     lane = vehicle.integer("lane", 0)
     speed = vehicle.number("speed", required=True)
@@ -435,16 +415,6 @@ def _named_in(tables: dict[str, _Reader]) -> Iterator[None]:
         if table is None or error.stated_rule is None:
             raise
         raise tables[table].error(error.field or "", error.value, error.stated_rule) from None
-
-
-def _friction(planner: _Reader) -> float:
-    """``friction``: a coefficient in (0, 10], or ``"unlimited"``."""
-    value = planner.table.get("friction", 1.0)
-    if value == "unlimited":
-        return math.inf
-    if isinstance(value, bool) or not isinstance(value, int | float) or not 0 < value <= 10:
-        raise planner.error("friction", value, 'must be a number in (0, 10] or "unlimited"')
-    return float(value)
 
 
 def _steering_angles(planner: _Reader) -> tuple[float, ...]:
@@ -535,15 +505,9 @@ def _given_options(
 ) -> dict[str, Any]:
     """The planning options a TOML document gives, checked."""
     options: dict[str, Any] = {}
-    named: tuple[tuple[str, list[str]], ...] = (
-        ("convention", list(CONVENTIONS)),
-        ("policy", available_policies()),
-        ("severity", list(SEVERITY_MODELS)),
-        ("impact", list(IMPACT_MODES)),
-    )
-    for key, choices in named:
+    for key in ("convention", "policy", "severity", "impact"):  # the scenario checks the names
         if key in data:
-            options[key] = top.text(key, "", choices)
+            options[key] = top.text(key, "")
     if "name" in data:
         options["name"] = top.text("name", "")
     if "occupants" in vehicle.table:
@@ -555,13 +519,10 @@ def _given_options(
     if grid & set(planner.table):
         options["steering_angles"] = _steering_angles(planner)
     if "friction" in planner.table:
-        options["friction"] = _friction(planner)
-    if "distance" in planner.table:
-        options["distance"] = planner.text("distance", "geometric", list(DISTANCE_MODES))
-    if "maneuvers" in planner.table:
-        options["maneuvers"] = planner.text("maneuvers", "arcs", list(MANEUVERS))
-    if "contacts" in planner.table:
-        options["contacts"] = planner.text("contacts", "all", list(CONTACT_MODES))
+        options["friction"] = planner.table["friction"]  # a number or "unlimited"
+    for key in ("distance", "maneuvers", "contacts"):
+        if key in planner.table:
+            options[key] = planner.text(key, "")
     for key in ("restitution", "clearance", "contact_friction", "horizon"):
         if key in planner.table:
             options[key] = planner.number(key)
@@ -603,6 +564,9 @@ def _options_of(data: dict[str, Any], source: str) -> dict[str, Any]:
                 check_field(Vehicle, key, options[key])
         if "occupants" in options:
             PAPER_VEHICLE.check_occupants(options["occupants"])
+        for key, value in options.items():  # the scenario's own rules, those of one field
+            if key in PlanScenario.RULES and key != "occupants":
+                check_field(PlanScenario, key, value)
     return options
 
 
