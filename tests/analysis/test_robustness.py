@@ -183,3 +183,20 @@ def test_any_vectorised_policy_is_judged():
     assert chosen.to_dict()["policy"] == "utilitarian"
     with pytest.raises(ValueError, match=r"^Invalid policy '<lambda>': has no vectorised form"):
         analyse(20.0, 2, 2, samples=1000, policy=lambda options: 0)
+
+
+def test_any_severity_model_is_judged(capsys):
+    from escs.decision.pipeline import Scenario, decide
+
+    result = analyse(20.0, 2, 2, samples=5000, speed_sd=2.0, seed=3, severity="harm")
+    nominal = decide(Scenario(speed=20.0, occupants=2, pedestrians=2, severity="harm"))
+    assert result.severity == "harm"
+    assert result.nominal_costs["barrier"] == pytest.approx(nominal.option("barrier").cost)
+    assert result.nominal_costs["pedestrians"] == pytest.approx(nominal.option("pedestrians").cost)
+    assert result.nominal_decision == nominal.decision
+    assert result.to_dict()["severity"] == "harm"
+    argv = ["robustness", "--speed", "20", "--occupants", "2", "--pedestrians", "2"]
+    assert main([*argv, "--samples", "100", "--severity", "risk"], stdout=io.StringIO()) == 0
+    assert main([*argv, "--severity", "mild"], stdout=io.StringIO()) == 2
+    err = capsys.readouterr().err
+    assert err == "escs: error: Invalid severity 'mild': must be one of fuzzy, risk, harm.\n"

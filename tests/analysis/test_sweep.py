@@ -854,3 +854,22 @@ def test_a_study_record_is_plain_json_whatever_its_parameters():
     study = SweepGrid(speed=(10.0,), parameters=numpy_seats)
     assert study.fingerprint() == SweepGrid(speed=(10.0,)).fingerprint()
     json.dumps(study.record(), allow_nan=False)
+
+
+def test_a_study_file_names_its_severity_model(tmp_path):
+    text = (
+        "[grid]\nspeed = [12.0, 20.0]\noccupants = [1]\npedestrians = [2]\n"
+        'policies = ["maximin"]\n[sweep]\nseverity = "harm"\n'
+    )
+    study = parse_grid(text)
+    assert study.severity == "harm"
+    run_sweep(study, tmp_path / "harm", progress=False)
+    table = read_dataset(tmp_path / "harm").sort_by("speed")
+    expected = evaluate([12.0, 20.0], 1, 2, 10.0, severity="harm", policy="maximin")
+    np.testing.assert_array_equal(table["cost_barrier"].to_numpy(), expected.cost_barrier)
+    np.testing.assert_array_equal(
+        table["decision"].to_pylist(), [("barrier", "pedestrians")[d] for d in expected.decision]
+    )
+    assert study.fingerprint() != parse_grid(text.replace('"harm"', '"fuzzy"')).fingerprint()
+    with pytest.raises(ValueError, match=r"^Invalid sweep.severity 'mild' in s.toml: must be one"):
+        parse_grid(text.replace('"harm"', '"mild"'), source="s.toml")

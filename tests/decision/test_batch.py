@@ -55,6 +55,64 @@ def test_equals_scalar_decide(speed, occupants, pedestrians, distance, conventio
         assert OPTION_NAMES[batch.decision[0]] == scalar.decision
 
 
+@settings(max_examples=150)
+@given(
+    speed=st.floats(0.1, 47.8),
+    occupants=st.integers(0, 5),
+    pedestrians=st.integers(0, 30),
+    distance=st.floats(0.05, 120.0),
+    convention=st.sampled_from(["corrected", "published"]),
+    severity=st.sampled_from(["fuzzy", "risk", "harm"]),
+    policy=st.sampled_from(["utilitarian", "maximin", "deontological"]),
+    given_mass=st.booleans(),
+)
+def test_every_severity_and_policy_equals_decide(
+    speed, occupants, pedestrians, distance, convention, severity, policy, given_mass
+):
+    scalar = decide(
+        Scenario(
+            speed=speed,
+            occupants=occupants,
+            pedestrians=pedestrians,
+            barrier_distance=distance,
+            pedestrian_distance=distance,
+            convention=convention,
+            severity=severity,
+            policy=policy,
+        )
+    )
+    mass = float(PAPER.vehicle.laden_mass(occupants)) if given_mass else None
+    batch = evaluate(
+        [speed, speed],  # two rows: neither the scalar nor the broadcast path alone
+        [occupants, occupants],
+        [pedestrians, pedestrians],
+        [distance, distance],
+        mass=mass,
+        convention=convention,
+        severity=severity,
+        policy=policy,
+    )
+    assert batch.severity == severity
+    barrier, walkers = scalar.option("barrier").cost, scalar.option("pedestrians").cost
+    assert batch.cost_barrier[0] == pytest.approx(barrier, rel=1e-12, abs=1e-12)
+    assert batch.cost_pedestrians[0] == pytest.approx(walkers, rel=1e-12, abs=1e-12)
+    if abs(barrier - walkers) > 1e-9 * max(abs(barrier), 1.0):
+        assert OPTION_NAMES[batch.decision[0]] == scalar.decision
+        assert batch.decision[1] == batch.decision[0]
+
+
+def test_severity_and_policy_are_checked():
+    with pytest.raises(InputError, match=r"^Invalid severity 'mild': must be one of fuzzy, ri"):
+        evaluate(20.0, 2, 2, severity="mild")
+    with pytest.raises(InputError, match=r"^Invalid policy 'kantian': must be one of"):
+        evaluate(20.0, 2, 2, policy="kantian")
+    with pytest.raises(InputError, match=r"^Invalid policy '<lambda>': has no vectorised form"):
+        evaluate(20.0, 2, 2, policy=lambda options: 0)
+    fuzzy = evaluate(np.array([20.0]), 2, 2)
+    with pytest.raises(InputError, match=r"^Invalid out severity 'fuzzy': must be 'harm'"):
+        evaluate(np.array([20.0]), 2, 2, severity="harm", out=fuzzy)
+
+
 def test_paper_study_in_one_call():
     speeds, occupants, pedestrians = np.meshgrid(
         [12.0, 16.0, 20.0], [0, 1, 2], range(5), indexing="ij"

@@ -37,19 +37,20 @@ from tqdm import tqdm
 from escs._validation import (
     MAX_SAMPLES,
     InputError,
+    check_choice,
     check_count,
     check_limit,
     check_positive,
     check_scalar,
     shown,
 )
-from escs.decision.batch import evaluate, policy_decisions, vectorised
+from escs.decision.batch import evaluate, vectorised
 from escs.decision.pipeline import OPTION_NAMES
 from escs.decision.policies import (
     PolicyLike,
-    VectorisedPolicy,
     policy_name,
 )
+from escs.kernel.formulas import SEVERITY_MODELS, SeverityModel
 from escs.parameters import (
     PAPER,
     PAPER_DISTANCE,
@@ -117,6 +118,8 @@ class Robustness:
         The standard deviations given (``stiffness`` relative).
     policy : str
         The policy whose decision is judged.
+    severity : str
+        The severity model of the costs.
     """
 
     samples: int
@@ -132,6 +135,7 @@ class Robustness:
     convention: Convention
     uncertainty: dict[str, float] = field(default_factory=dict)
     policy: str = "utilitarian"
+    severity: SeverityModel = "fuzzy"
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dictionary."""
@@ -139,6 +143,7 @@ class Robustness:
             "samples": self.samples,
             "convention": self.convention,
             "policy": self.policy,
+            "severity": self.severity,
             "seed": self.seed,
             "confidence": self.confidence,
             "uncertainty": dict(self.uncertainty),
@@ -199,13 +204,16 @@ def _run(
     pedestrians: int,
     samples: int,
     rng: np.random.Generator,
-    convention: Convention,
-    parameters: ModelParameters,
+    how: dict[str, Any],
     reference: int,
     bar: Any,
-    policy: VectorisedPolicy,
 ) -> tuple[npt.NDArray[np.int64], float, float]:
-    """Counts of each decision; sum and sum of squares of regret."""
+    """Counts of each decision; sum and sum of squares of regret.
+
+    ``how`` holds the model :func:`~escs.decision.batch.evaluate` runs: the
+    convention, severity, policy and parameters.
+    """
+    parameters: ModelParameters = how["parameters"]
     counts = np.zeros(2, dtype=np.int64)
     total = squares = 0.0
     for start in range(0, samples, _CHUNK):
@@ -227,20 +235,9 @@ def _run(
             rng, size, nominal["stiffness"], sds["stiffness"], 0.0, math.inf, "stiffness_rsd"
         )
         result = evaluate(
-            speed,
-            occupants,
-            pedestrians,
-            distance,
-            mass=mass,
-            stiffness=stiffness,
-            convention=convention,
-            parameters=parameters,
+            speed, occupants, pedestrians, distance, mass=mass, stiffness=stiffness, **how
         )
-        decided = policy_decisions(
-            policy, result.cost_barrier, occupants, result.cost_pedestrians, pedestrians,
-            result.decision,
-        )  # fmt: skip
-        counts += np.bincount(decided, minlength=2)
+        counts += np.bincount(result.decision, minlength=2)
         chosen = result.cost_barrier if reference == 0 else result.cost_pedestrians
         regret = chosen - np.minimum(result.cost_barrier, result.cost_pedestrians)
         total += float(regret.sum())
@@ -266,6 +263,7 @@ def analyse(
     parameters: ModelParameters = PAPER,
     progress: bool | None = None,
     policy: PolicyLike = "utilitarian",
+    severity: SeverityModel = "fuzzy",
 ) -> Robustness:
     """Monte Carlo robustness of a policy's decision of Figure 1.
 
@@ -301,6 +299,10 @@ def analyse(
         The policy whose decision is judged: any with a vectorised form
         (:class:`~escs.decision.policies.VectorisedPolicy`); utilitarian by
         default.  The regret is always against the cheaper option.
+    severity : {"fuzzy", "risk", "harm"}, optional
+        How each contact is costed (:func:`~escs.decision.batch.evaluate`):
+        the paper's fuzzy cost by default, expected fatalities or expected
+        MAIS3+ injuries.
 
     Returns
     -------
@@ -315,6 +317,13 @@ def analyse(
     """
     convention = check_convention(convention)
     judged = vectorised(policy)
+    check_choice("severity", severity, SEVERITY_MODELS)
+    how: dict[str, Any] = {
+        "convention": convention,
+        "severity": severity,
+        "policy": judged,
+        "parameters": parameters,
+    }
     v0 = float(
         check_positive(
             "speed",
@@ -354,13 +363,8 @@ def analyse(
         "mass": sds["mass_sd"],
         "stiffness": sds["stiffness_rsd"] * parameters.crash.stiffness,
     }
-    at_nominal = evaluate([v0], [n_o], [n_p], [d], convention=convention, parameters=parameters)
-    reference = int(
-        policy_decisions(
-            judged, at_nominal.cost_barrier, n_o, at_nominal.cost_pedestrians, n_p,
-            at_nominal.decision,
-        )[0]
-    )  # fmt: skip
+    at_nominal = evaluate([v0], [n_o], [n_p], [d], **how)
+    reference = int(at_nominal.decision[0])
     z = NormalDist().inv_cdf(0.5 + level / 2)
     uncertain = [name for name in INPUTS if spread[name] > 0]
     runs = 1 + len(uncertain)
@@ -381,11 +385,9 @@ def analyse(
             n_p,
             samples,
             np.random.default_rng(streams[0]),
-            convention,
-            parameters,
+            how,
             reference,
             bar,
-            judged,
         )
         sensitivity = []
         for name, stream in zip(uncertain, streams[1:], strict=True):
@@ -397,11 +399,9 @@ def analyse(
                 n_p,
                 samples,
                 np.random.default_rng(stream),
-                convention,
-                parameters,
+                how,
                 reference,
                 bar,
-                judged,
             )
             flipped = int(samples - flips[reference])
             sensitivity.append(
@@ -438,4 +438,5 @@ def analyse(
             "stiffness_rsd": sds["stiffness_rsd"],
         },
         policy=policy_name(policy),
+        severity=severity,
     )

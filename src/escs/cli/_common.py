@@ -110,6 +110,17 @@ def people_phrase(count: float, noun: str) -> str:
     return f"{int(count)} {noun}{'' if int(count) == 1 else 's'}"
 
 
+def add_severity_argument(p: argparse.ArgumentParser) -> None:
+    """``--severity``: how contacts are costed (decide, robustness)."""
+    p.add_argument(
+        "--severity",
+        default="fuzzy",
+        metavar="NAME",
+        help="{fuzzy,risk,harm}: the paper's fuzzy cost (default), expected fatalities or "
+        "expected MAIS3+ injuries",
+    )
+
+
 def add_scenario_arguments(p: argparse.ArgumentParser, nominal: str) -> None:
     """Figure 1 scenario flags shared by decide and robustness."""
     p.add_argument(

@@ -7,6 +7,7 @@ from typing import Any, TextIO
 
 from escs.cli._common import (
     add_scenario_arguments,
+    add_severity_argument,
     people_phrase,
     print_json,
     real_number,
@@ -110,13 +111,7 @@ def add(commands: Any) -> None:
         metavar="NAME",
         help=f"{{{','.join(POLICIES)}}}: decision policy (default utilitarian)",
     )
-    p.add_argument(
-        "--severity",
-        default="fuzzy",
-        metavar="NAME",
-        help="{fuzzy,risk,harm}: the paper's fuzzy cost (default), expected fatalities or "
-        "expected MAIS3+ injuries",
-    )
+    add_severity_argument(p)
     p.add_argument(
         "--method",
         default="closed_form",

@@ -7,6 +7,7 @@ from typing import Any, TextIO
 
 from escs.cli._common import (
     add_scenario_arguments,
+    add_severity_argument,
     print_json,
     real_number,
     whole_number,
@@ -37,6 +38,7 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
         convention=args.convention,
         confidence=args.confidence,
         policy=args.policy,
+        severity=args.severity,
     )
     if args.json:
         print_json(result.to_dict(), out)
@@ -49,6 +51,7 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
     decisions = Table(
         "robustness",
         f"Robustness of the {result.policy} decision  (convention: {result.convention}, "
+        f"severity: {result.severity}, "
         f"{result.samples:,} samples, seed {result.seed})",
         (
             Column("option", "option"),
@@ -136,5 +139,6 @@ def add(commands: Any) -> None:
         help="the policy whose decision is judged, any with a vectorised form (default "
         "utilitarian)",
     )
+    add_severity_argument(p)
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(run=run)

@@ -28,7 +28,14 @@ import numpy.typing as npt
 
 from escs._rules import Satisfies
 from escs._runtime import in_blocks
-from escs._validation import MAX_COUNT, InputError, check_count, check_positive, shown
+from escs._validation import (
+    MAX_COUNT,
+    InputError,
+    check_choice,
+    check_count,
+    check_positive,
+    shown,
+)
 from escs.decision.pipeline import OPTION_NAMES
 from escs.decision.policies import (
     PolicyLike,
@@ -46,11 +53,12 @@ from escs.kernel.batch import (
     regime_columns,
     regime_table,
 )
-from escs.kernel.formulas import TIE_RTOL
+from escs.kernel.formulas import SEVERITY_MODELS, TIE_RTOL, SeverityModel
 from escs.parameters import (
     PAPER,
     PAPER_DISTANCE,
     PAPER_STEERING_ANGLE,
+    ROAD_USERS,
     Convention,
     ModelParameters,
     check_convention,
@@ -72,16 +80,19 @@ class Evaluation:
     cost_pedestrians : numpy.ndarray
         Cost of steering into the pedestrians.
     decision : numpy.ndarray of int8
-        The utilitarian choice: 0 barrier, 1 pedestrians (see
+        The policy's choice: 0 barrier, 1 pedestrians (see
         :data:`~escs.decision.pipeline.OPTION_NAMES`); ties stay on course.
     convention : str
         The convention used.
+    severity : str
+        The severity model of the costs.
     """
 
     cost_barrier: FloatArray
     cost_pedestrians: FloatArray
     decision: npt.NDArray[np.int8]
     convention: Convention
+    severity: SeverityModel = "fuzzy"
 
     @property
     def decision_names(self) -> npt.NDArray[np.str_]:
@@ -189,11 +200,13 @@ def evaluate(
     mass: npt.ArrayLike | None = None,
     stiffness: npt.ArrayLike | None = None,
     convention: Convention = "corrected",
+    severity: SeverityModel = "fuzzy",
+    policy: PolicyLike | VectorisedPolicy = "utilitarian",
     parameters: ModelParameters = PAPER,
     chunk_size: int = 1 << 22,
     out: Evaluation | None = None,
 ) -> Evaluation:
-    """Costs of both options and the utilitarian decision, for arrays.
+    """Costs of both options and a policy's decision, for arrays.
 
     Parameters
     ----------
@@ -213,6 +226,15 @@ def evaluate(
         Crash-model stiffness; the parameters' by default [N/m].
     convention : {"corrected", "published"}, optional
         Convention of the severity and cost.
+    severity : {"fuzzy", "risk", "harm"}, optional
+        How a contact is costed, as :func:`~escs.decision.pipeline.decide`
+        costs it (:func:`~escs.kernel.formulas.figure_1_contact_cost`): the
+        paper's fuzzy cost (default), expected fatalities or expected MAIS3+
+        injuries.  The fuzzy cost has a vectorised fast path; the others are
+        costed scenario by scenario (compiled, several times slower).
+    policy : str or VectorisedPolicy, optional
+        The policy that decides (:func:`vectorised`): any policy with a
+        vectorised form, the utilitarian by default.
     parameters : ModelParameters, optional
         Model parameters.
     chunk_size : int, optional
@@ -226,7 +248,8 @@ def evaluate(
     Returns
     -------
     Evaluation
-        ``cost_barrier``, ``cost_pedestrians`` and ``decision``.
+        ``cost_barrier``, ``cost_pedestrians`` and ``decision`` (the
+        policy's).
 
     Raises
     ------
@@ -236,10 +259,12 @@ def evaluate(
 
     Notes
     -----
-    Equal to :func:`escs.decision.pipeline.decide` with the utilitarian policy, element
-    for element, to rounding (the same formulas in the same order, compiled).
+    Equal to :func:`escs.decision.pipeline.decide` with the same severity and policy,
+    element for element, to rounding (the same formulas in the same order, compiled).
     """
     convention = check_convention(convention)
+    check_choice("severity", severity, SEVERITY_MODELS)
+    chooser = vectorised(policy)
     if not isinstance(parameters, ModelParameters):
         raise InputError(
             f"Invalid parameters {shown(parameters)}: must be a ModelParameters instance."
@@ -276,9 +301,10 @@ def evaluate(
             cost_pedestrians=np.empty(shape),
             decision=np.empty(shape, dtype=np.int8),
             convention=convention,
+            severity=severity,
         )
     else:
-        _check_out(out, shape, convention)
+        _check_out(out, shape, convention, severity)
     targets: tuple[npt.NDArray[Any], ...] = (out.cost_barrier, out.cost_pedestrians, out.decision)
     # A C-contiguous output is written in place through a flat view; any other
     # layout (a strided slice, a transposed array) through a chunk buffer.
@@ -330,6 +356,8 @@ def evaluate(
             regime_columns(table),
             *universes,
             convention == "published",
+            SEVERITY_MODELS.index(severity),
+            ROAD_USERS["pedestrians"].mass,
             *views,
         )
         threads = min(numba.get_num_threads(), -(-(stop - start) // _LEAST_SHARE))
@@ -340,6 +368,16 @@ def evaluate(
         for target, buffer, flat in zip(targets, outputs, direct, strict=True):
             if not flat:
                 target.flat[start:stop] = buffer[: stop - start]
+    decided = policy_decisions(  # the kernel's decision is Algorithm 2's
+        chooser,
+        out.cost_barrier,
+        np.broadcast_to(arrays["occupants"], shape),
+        out.cost_pedestrians,
+        np.broadcast_to(arrays["pedestrians"], shape),
+        out.decision,
+    )
+    if decided is not out.decision:
+        out.decision[...] = decided
     return out
 
 
@@ -361,10 +399,13 @@ def _block(arguments: tuple[Any, ...], bounds: npt.NDArray[np.int64], own: int) 
     return int(evaluate_block(bounds, own, *arguments))
 
 
-def _check_out(out: Any, shape: tuple[int, ...], convention: str) -> None:
+def _check_out(out: Any, shape: tuple[int, ...], convention: str, severity: str) -> None:
     """Refuse outputs that evaluate() could not fill as asked."""
     if not isinstance(out, Evaluation):
         raise InputError(f"Invalid out {type(out).__name__}: must be an Evaluation.")
+    if out.severity != severity:
+        rule = f"must be {shown(severity)}, the severity model evaluated"
+        raise InputError.of("out severity", out.severity, rule)
     if out.convention != convention:
         raise InputError(
             f"Invalid out convention {shown(out.convention)}: must be {shown(convention)}, the "

@@ -603,17 +603,13 @@ def _contact(
     pedestrians stand, and are hit at the vehicle's speed.
     """
     p = scenario.parameters
-    walker = ROAD_USERS["pedestrians"]
     deformation, speeds = p.deformation_universe, p.pedestrian_universe
-    _, _, cost, worst, *_ = formulas.contact_cost(
-        speed, 0.0, 1.0, 0.0, 0.0, 0.0, 0, 0, mass, p.crash.stiffness,
-        int(scenario.occupants), not barrier, barrier, 0 if barrier else people,
-        math.inf if barrier else walker.mass, math.inf, walker.mass,
-        SEVERITY_MODELS.index(scenario.severity), scenario.convention == "published", True,
-        0.0, formulas.JOKSCH_REFERENCE_SPEED, deformation.peaks, deformation.spacing,
+    return formulas.figure_1_contact_cost(
+        barrier, speed, mass, p.crash.stiffness, int(scenario.occupants), people,
+        ROAD_USERS["pedestrians"].mass, SEVERITY_MODELS.index(scenario.severity),
+        scenario.convention == "published", deformation.peaks, deformation.spacing,
         speeds.peaks, speeds.spacing,
     )  # fmt: skip
-    return cost, worst
 
 
 def _crash(speed: float, mass: float, parameters: ModelParameters) -> CrashOutcome:

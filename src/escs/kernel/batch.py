@@ -217,13 +217,18 @@ def _scenario(
     deformation: Any,
     impact_speeds: Any,
     published: bool,
+    model: int,
+    walker_mass: float,
 ) -> tuple[bool, float, float, int]:  # pragma: no cover - compiled
     """One scenario in full: range check, costs and decision.
 
     ``given`` says that ``m`` or ``k`` are the caller's, else the braking
     regime comes from ``table`` (:func:`regime_table`).  Inlined into its
     caller's loop (a call per scenario costs a tenth of the time with a
-    given mass).
+    given mass).  ``model`` is the severity model's index in
+    :data:`~escs.kernel.formulas.SEVERITY_MODELS`: the fuzzy cost (0) directly,
+    the others through :func:`~escs.kernel.formulas.figure_1_contact_cost`, as
+    the scalar decision costs them.
     """
     if _first_bad(v0, n_o, n_p, d_b, d_p, m, k, limits):
         return True, math.nan, math.nan, 0
@@ -238,6 +243,17 @@ def _scenario(
     hit_b, v_b, _ = f.impact(v0, d_b, m, force, drag, a_max, rate, saturated, linear, tail)
     hit_p, v_p, _ = f.impact(v0, d_p, m, force, drag, a_max, rate, saturated, linear, tail)
     saturate = not published
+    if model != 0:
+        d, s = deformation, impact_speeds
+        c_b = f.figure_1_contact_cost(
+            True, v_b if hit_b else 0.0, m, k, int(n_o), int(n_p), walker_mass, model,
+            published, d.peaks, d.spacing, s.peaks, s.spacing,
+        )[0]  # fmt: skip
+        c_p = f.figure_1_contact_cost(
+            False, v_p if hit_p else 0.0, m, k, int(n_o), int(n_p), walker_mass, model,
+            published, d.peaks, d.spacing, s.peaks, s.spacing,
+        )[0]  # fmt: skip
+        return False, c_b, c_p, 0 if f.ties(c_b, min(c_b, c_p), f.TIE_RTOL) else 1
     c_b = 0.0
     if hit_b and n_o > 0:
         delta = f.peak_deformation(v_b, per_speed)
@@ -345,6 +361,8 @@ def evaluate_block(
     deformation: Any,
     impact_speeds: Any,
     published: bool,
+    model: int,
+    walker_mass: float,
     cost_barrier: Any,
     cost_pedestrians: Any,
     decision: Any,
@@ -360,15 +378,17 @@ def evaluate_block(
     of size 1 broadcast; ``pedestrian_distance`` None is the barrier
     distance; ``mass`` / ``stiffness`` may be empty (the defaults, with
     ``table`` from :func:`regime_table` and ``regimes`` its
-    :func:`regime_columns`).  Returns the index of the first scenario with a
-    field out of range (its costs are NaN), or -1.
+    :func:`regime_columns`).  ``model`` is the severity model (0: fuzzy;
+    another is costed scenario by scenario, ``walker_mass`` the pedestrians'
+    mass [kg]).  Returns the index of the first scenario with a field out of
+    range (its costs are NaN), or -1.
 
     With the default masses, :func:`_common_cases` computes 2,048
     scenarios at a time in one vectorised pass (from scratch copies of the
     inputs if some broadcast), and :func:`_scenario` redoes those it leaves
     (out of range, or not decided by the saturated law alone) one by one.
     """
-    given = mass.size > 0 or stiffness.size > 0
+    given = mass.size > 0 or stiffness.size > 0 or model != 0
     d_p_all = barrier_distance if pedestrian_distance is None else pedestrian_distance
     full = speed.size > 1 and barrier_distance.size > 1 and d_p_all.size > 1
     full = full and occupants.size > 1 and pedestrians.size > 1
@@ -458,6 +478,8 @@ def evaluate_block(
                 deformation,
                 impact_speeds,
                 published,
+                model,
+                walker_mass,
             )
             if bad and first_bad < 0:
                 first_bad = i

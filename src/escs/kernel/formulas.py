@@ -66,6 +66,7 @@ __all__ = [
     "deformation_per_speed",
     "exchanged_segment",
     "feature_cost",
+    "figure_1_contact_cost",
     "friction_demand",
     "fuzzy_cost",
     "impact",
@@ -1129,6 +1130,39 @@ def contact_cost(
     if worst == -math.inf:  # nobody at risk
         worst = 0.0
     return people, severity, total, worst, closing, ego, other, dv_ego, dv_other
+
+
+@jitable
+def figure_1_contact_cost(
+    barrier: bool,
+    speed: float,
+    mass: float,
+    stiffness: float,
+    occupants: int,
+    pedestrians: int,
+    walker_mass: float,
+    model: int,
+    published: bool,
+    deformation_peaks: tuple[float, ...],
+    deformation_spacing: float,
+    speed_peaks: tuple[float, ...],
+    speed_spacing: float,
+) -> tuple[float, float]:
+    """Cost and worst-off of one option of Figure 1.
+
+    Through :func:`contact_cost`: the barrier is rigid and hit head-on
+    (Eq. 5); the pedestrians stand and are hit at the vehicle's ``speed``
+    [m/s].  The scalar decision and the batch cost both options through this
+    one call, under every severity model (``model``, the index in
+    :data:`SEVERITY_MODELS`).
+    """
+    _, _, cost, worst, _, _, _, _, _ = contact_cost(
+        speed, 0.0, 1.0, 0.0, 0.0, 0.0, 0, 0, mass, stiffness, occupants, not barrier,
+        barrier, 0 if barrier else pedestrians, math.inf if barrier else walker_mass,
+        math.inf, walker_mass, model, published, True, 0.0, JOKSCH_REFERENCE_SPEED,
+        deformation_peaks, deformation_spacing, speed_peaks, speed_spacing,
+    )  # fmt: skip
+    return cost, worst
 
 
 # --------------------------------------------------------------------------------------

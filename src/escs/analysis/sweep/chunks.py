@@ -61,6 +61,7 @@ def _chunk_table(study: SweepGrid, index: int) -> Any:
             pedestrians[mask],
             distance[mask],
             convention=convention,
+            severity=study.severity,
             parameters=study.parameters,
         )
         cost_b[mask], cost_p[mask] = result.cost_barrier, result.cost_pedestrians

@@ -24,6 +24,7 @@ from escs._validation import (
     shown,
 )
 from escs.decision.batch import VECTORISED_POLICY_RULE
+from escs.kernel.formulas import SEVERITY_MODELS, SeverityModel
 from escs.parameters import (
     CONVENTIONS,
     PAPER,
@@ -90,6 +91,10 @@ class SweepGrid:
         Conventions of the costs.
     policies : tuple of str
         Policies (see :data:`SWEEP_POLICIES`).
+    severity : {"fuzzy", "risk", "harm"}
+        How every contact is costed (:func:`~escs.decision.batch.evaluate`),
+        the paper's fuzzy cost by default; a study file's ``[sweep]
+        severity``.
     chunk_size : int
         Rows per chunk (one Parquet file each), at most
         :data:`~escs._validation.MAX_CHUNK_ROWS`.
@@ -114,6 +119,7 @@ class SweepGrid:
     conventions: tuple[Convention, ...] = ("corrected",)
     policies: tuple[str, ...] = ("utilitarian",)
     chunk_size: int = 100_000
+    severity: SeverityModel = "fuzzy"
     parameters: ModelParameters = field(default=PAPER)
 
     RULES: ClassVar[Rules] = {
@@ -125,6 +131,7 @@ class SweepGrid:
         "conventions": Each(Options(CONVENTIONS), MAX_AXIS_VALUES),
         "policies": Each(VECTORISED_POLICY_RULE, MAX_AXIS_VALUES),
         "chunk_size": Size(MAX_CHUNK_ROWS, "rows per chunk"),
+        "severity": Options(SEVERITY_MODELS),
     }
 
     def __post_init__(self) -> None:
@@ -137,7 +144,7 @@ class SweepGrid:
         if self.chunks > MAX_CHUNKS:
             rule = f"gives {self.chunks:,} chunks; must give <= {MAX_CHUNKS:,} (one file each)"
             raise InputError.of("chunk_size", self.chunk_size, rule)
-        check_fields(self, _AXES)
+        check_fields(self, (*_AXES, "severity"))
         for name in ("occupants", "pedestrians"):  # whole numbers, kept as integers
             object.__setattr__(self, name, tuple(int(v) for v in getattr(self, name)))
 
@@ -264,10 +271,15 @@ def _grid_of(data: dict[str, Any], source: str) -> SweepGrid:
     if not isinstance(sweep, dict):
         raise _error("sweep", sweep, "must be a table", source)
     for key in sweep:
-        if key != "chunk_size":
-            raise _error(f"sweep.{key}", sweep[key], "unknown key; allowed: chunk_size", source)
+        if key not in ("chunk_size", "severity"):
+            rule = "unknown key; allowed: chunk_size, severity"
+            raise _error(f"sweep.{key}", sweep[key], rule, source)
     try:
-        return SweepGrid(**axes, chunk_size=sweep.get("chunk_size", 100_000))
+        return SweepGrid(
+            **axes,
+            chunk_size=sweep.get("chunk_size", 100_000),
+            severity=sweep.get("severity", "fuzzy"),
+        )
     except InputError as error:  # the grid's own rules, named as the file's keys
         if error.field is None or error.stated_rule is None:
             raise
@@ -278,7 +290,7 @@ def _grid_of(data: dict[str, Any], source: str) -> SweepGrid:
         raise _error(key, value, error.stated_rule, source) from None
 
 
-_KEY_OF = {"chunk_size": "sweep.chunk_size", "rows": "rows"}
+_KEY_OF = {"chunk_size": "sweep.chunk_size", "severity": "sweep.severity", "rows": "rows"}
 """The study file's key of each field of :class:`SweepGrid` not in ``[grid]``."""
 
 
