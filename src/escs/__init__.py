@@ -58,6 +58,8 @@ _EXPORTS = {
     "resolve_policy": "escs.decision.policies",
     "VectorisedPolicy": "escs.decision.policies",
     "vectorised_policies": "escs.decision.policies",
+    "ContactFacts": "escs.decision.stages",
+    "STAGES": "escs.decision.stages",
     "reproduce": "escs.analysis.reproduction",
     "memberships": "escs.model.severity",
     "Study": "escs.analysis.study",
@@ -121,6 +123,7 @@ if TYPE_CHECKING:  # what type checkers and IDEs see
         resolve_policy,
         vectorised_policies,
     )
+    from escs.decision.stages import STAGES, ContactFacts
     from escs.model.cost import deformation_cost, factorial_squared, pedestrian_cost, utility_cost
     from escs.model.crash import barrier_crash, fit_stiffness, peak_deformation
     from escs.model.dynamics import braking_outcome, impact_speed, simulate, stopping_distance
@@ -170,9 +173,11 @@ __all__ = [
     "CONVENTIONS",
     "PAPER",
     "POLICIES",
+    "STAGES",
     "Candidate",
     "Choice",
     "Contact",
+    "ContactFacts",
     "CrashModel",
     "Decision",
     "Deontological",

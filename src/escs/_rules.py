@@ -334,10 +334,10 @@ class Instance(Rule):
 
     Examples
     --------
-    >>> Instance(int, "a whole number").check("road", "wide")
+    >>> Instance(float, "float").check("lane_width", "wide")
     Traceback (most recent call last):
     ...
-    escs.InputError: Invalid road 'wide': must be a whole number instance.
+    escs.InputError: Invalid lane_width 'wide': must be a float instance.
     """
 
     kind: type

@@ -37,7 +37,6 @@ from tqdm import tqdm
 from escs._validation import (
     MAX_SAMPLES,
     InputError,
-    check_choice,
     check_count,
     check_limit,
     check_positive,
@@ -50,7 +49,8 @@ from escs.decision.policies import (
     PolicyLike,
     policy_name,
 )
-from escs.kernel.formulas import SEVERITY_MODELS, SeverityModel
+from escs.decision.stages import named_severity
+from escs.kernel.formulas import SeverityModel
 from escs.parameters import (
     PAPER,
     PAPER_DISTANCE,
@@ -317,7 +317,7 @@ def analyse(
     """
     convention = check_convention(convention)
     judged = vectorised(policy)
-    check_choice("severity", severity, SEVERITY_MODELS)
+    severity = named_severity("severity", severity)
     how: dict[str, Any] = {
         "convention": convention,
         "severity": severity,

@@ -31,7 +31,6 @@ from escs._runtime import in_blocks
 from escs._validation import (
     MAX_COUNT,
     InputError,
-    check_choice,
     check_count,
     check_positive,
     shown,
@@ -44,6 +43,7 @@ from escs.decision.policies import (
     policy_name,
     resolve_policy,
 )
+from escs.decision.stages import named_severity
 from escs.kernel.batch import (
     BatchLimits,
     BrakingLaw,
@@ -228,7 +228,7 @@ def evaluate(
         Convention of the severity and cost.
     severity : {"fuzzy", "risk", "harm"}, optional
         How a contact is costed, as :func:`~escs.decision.pipeline.decide`
-        costs it (:func:`~escs.kernel.formulas.figure_1_contact_cost`): the
+        costs it (:func:`~escs.kernel.formulas.figure_1_contact`): the
         paper's fuzzy cost (default), expected fatalities or expected MAIS3+
         injuries.  The fuzzy cost has a vectorised fast path; the others are
         costed scenario by scenario (compiled, several times slower).
@@ -263,7 +263,7 @@ def evaluate(
     element for element, to rounding (the same formulas in the same order, compiled).
     """
     convention = check_convention(convention)
-    check_choice("severity", severity, SEVERITY_MODELS)
+    severity = named_severity("severity", severity)
     chooser = vectorised(policy)
     if not isinstance(parameters, ModelParameters):
         raise InputError(

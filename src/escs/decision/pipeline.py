@@ -44,8 +44,15 @@ from escs._validation import (
     shown,
 )
 from escs.decision.policies import POLICY_RULE, PolicyLike, choose, policy_name
+from escs.decision.stages import (
+    SEVERITY_RULE,
+    ContactFacts,
+    SeverityLike,
+    own_cost,
+    severity_name,
+)
 from escs.kernel import formulas
-from escs.kernel.formulas import SEVERITY_MODELS, SeverityModel
+from escs.kernel.formulas import SEVERITY_MODELS
 from escs.model.cost import FeatureCost, feature_cost_unchecked
 from escs.model.crash import CrashOutcome, barrier_crash_unchecked
 from escs.model.dynamics import (
@@ -302,7 +309,7 @@ class Scenario:
     steering_angle: float = PAPER_STEERING_ANGLE
     convention: Convention = "corrected"
     policy: PolicyLike = "utilitarian"
-    severity: SeverityModel = "fuzzy"
+    severity: SeverityLike = "fuzzy"
     parameters: ModelParameters = field(default_factory=lambda: PAPER)
 
     RULES: ClassVar[Rules] = {
@@ -315,7 +322,7 @@ class Scenario:
         "steering_angle": STEERING_ANGLE_RULE,
         "convention": Options(CONVENTIONS),
         "policy": POLICY_RULE,
-        "severity": Options(SEVERITY_MODELS),
+        "severity": SEVERITY_RULE,
     }
 
     def __post_init__(self) -> None:
@@ -509,7 +516,7 @@ class Decision:
         return {
             "convention": self.convention,
             "policy": self.policy,
-            "severity": s.severity,
+            "severity": severity_name(s.severity),
             "method": self.method,
             "scenario": {
                 "speed": s.speed,
@@ -600,16 +607,37 @@ def _contact(
     """Cost and worst-off of an option's contact, as planned.
 
     The barrier is rigid and hit head-on, plastically (Eq. 5); the
-    pedestrians stand, and are hit at the vehicle's speed.
+    pedestrians stand, and are hit at the vehicle's speed.  A severity stage
+    of one's own is given the crash's facts (:class:`ContactFacts`).
     """
     p = scenario.parameters
     deformation, speeds = p.deformation_universe, p.pedestrian_universe
-    return formulas.figure_1_contact_cost(
-        barrier, speed, mass, p.crash.stiffness, int(scenario.occupants), people,
-        ROAD_USERS["pedestrians"].mass, SEVERITY_MODELS.index(scenario.severity),
+    own = callable(scenario.severity)
+    occupants = int(scenario.occupants)
+    _, _, cost, worst, closing, ego, other, dv_ego, dv_other = formulas.figure_1_contact(
+        barrier, speed, mass, p.crash.stiffness, occupants, people,
+        ROAD_USERS["pedestrians"].mass, 0 if own else SEVERITY_MODELS.index(scenario.severity),
         scenario.convention == "published", deformation.peaks, deformation.spacing,
         speeds.peaks, speeds.spacing,
     )  # fmt: skip
+    if not own or not speed > 0:
+        return cost, worst
+    facts = ContactFacts(
+        kind="barrier" if barrier else "pedestrians",
+        speed=speed,
+        relative_speed=speed,
+        closing_speed=closing,
+        deformation=ego,
+        other_deformation=other,
+        delta_v=dv_ego,
+        other_delta_v=dv_other,
+        occupants=occupants,
+        other_people=0 if barrier else people,
+        vulnerable=not barrier,
+        mass=mass,
+        convention=scenario.convention,
+    )
+    return own_cost(scenario.severity, facts)  # type: ignore[arg-type]
 
 
 def _crash(speed: float, mass: float, parameters: ModelParameters) -> CrashOutcome:

@@ -227,7 +227,7 @@ def _scenario(
     caller's loop (a call per scenario costs a tenth of the time with a
     given mass).  ``model`` is the severity model's index in
     :data:`~escs.kernel.formulas.SEVERITY_MODELS`: the fuzzy cost (0) directly,
-    the others through :func:`~escs.kernel.formulas.figure_1_contact_cost`, as
+    the others through :func:`~escs.kernel.formulas.figure_1_contact`, as
     the scalar decision costs them.
     """
     if _first_bad(v0, n_o, n_p, d_b, d_p, m, k, limits):
@@ -245,14 +245,14 @@ def _scenario(
     saturate = not published
     if model != 0:
         d, s = deformation, impact_speeds
-        c_b = f.figure_1_contact_cost(
+        c_b = f.figure_1_contact(
             True, v_b if hit_b else 0.0, m, k, int(n_o), int(n_p), walker_mass, model,
             published, d.peaks, d.spacing, s.peaks, s.spacing,
-        )[0]  # fmt: skip
-        c_p = f.figure_1_contact_cost(
+        )[2]  # fmt: skip
+        c_p = f.figure_1_contact(
             False, v_p if hit_p else 0.0, m, k, int(n_o), int(n_p), walker_mass, model,
             published, d.peaks, d.spacing, s.peaks, s.spacing,
-        )[0]  # fmt: skip
+        )[2]  # fmt: skip
         return False, c_b, c_p, 0 if f.ties(c_b, min(c_b, c_p), f.TIE_RTOL) else 1
     c_b = 0.0
     if hit_b and n_o > 0:

@@ -66,7 +66,7 @@ __all__ = [
     "deformation_per_speed",
     "exchanged_segment",
     "feature_cost",
-    "figure_1_contact_cost",
+    "figure_1_contact",
     "friction_demand",
     "fuzzy_cost",
     "impact",
@@ -1133,7 +1133,7 @@ def contact_cost(
 
 
 @jitable
-def figure_1_contact_cost(
+def figure_1_contact(
     barrier: bool,
     speed: float,
     mass: float,
@@ -1147,8 +1147,8 @@ def figure_1_contact_cost(
     deformation_spacing: float,
     speed_peaks: tuple[float, ...],
     speed_spacing: float,
-) -> tuple[float, float]:
-    """Cost and worst-off of one option of Figure 1.
+) -> tuple[int, float, float, float, float, float, float, float, float]:
+    """One option of Figure 1: :func:`contact_cost`'s outputs.
 
     Through :func:`contact_cost`: the barrier is rigid and hit head-on
     (Eq. 5); the pedestrians stand and are hit at the vehicle's ``speed``
@@ -1156,13 +1156,12 @@ def figure_1_contact_cost(
     one call, under every severity model (``model``, the index in
     :data:`SEVERITY_MODELS`).
     """
-    _, _, cost, worst, _, _, _, _, _ = contact_cost(
+    return contact_cost(
         speed, 0.0, 1.0, 0.0, 0.0, 0.0, 0, 0, mass, stiffness, occupants, not barrier,
         barrier, 0 if barrier else pedestrians, math.inf if barrier else walker_mass,
         math.inf, walker_mass, model, published, True, 0.0, JOKSCH_REFERENCE_SPEED,
         deformation_peaks, deformation_spacing, speed_peaks, speed_spacing,
     )  # fmt: skip
-    return cost, worst
 
 
 # --------------------------------------------------------------------------------------

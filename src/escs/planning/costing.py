@@ -16,6 +16,8 @@ from escs.decision.policies import (
     policy_name,
     resolve_policy,
 )
+from escs.decision.stages import ContactFacts, own_cost
+from escs.kernel import formulas
 from escs.model.dynamics import (
     path_position_unchecked,
 )
@@ -176,6 +178,7 @@ def _costs(
     p = scenario.parameters
     n = obstacle.size
     hit = obstacle >= 0
+    own = callable(scenario.severity)
     if scenario.severity == "harm":
         ego_area, other_area = _areas(normal, ego, other)
     else:  # only the harm model tells the areas apart
@@ -196,7 +199,7 @@ def _costs(
         Laden(scenario.mass, p.crash.stiffness, int(scenario.occupants)),
         struck,
         Ethics(
-            SEVERITY_MODELS.index(scenario.severity),
+            0 if own else SEVERITY_MODELS.index(scenario.severity),
             scenario.convention == "published",
             scenario.impact == "frontal",
             float(scenario.restitution),
@@ -213,7 +216,48 @@ def _costs(
         crash,
     )
     others = np.where(hit & (people > 0), struck.people, 0)
+    if own:  # a severity stage of one's own, given each contact's facts
+        _own_costs(scenario, obstacle, speed, travel, velocity, struck, crash, cost, worst)
     return _Costs(people, others, severity, cost, worst, crash)
+
+
+def _own_costs(
+    scenario: PlanScenario,
+    obstacle: npt.NDArray[np.int64],
+    speed: FloatArray,
+    travel: FloatArray,
+    velocity: FloatArray,
+    struck: Any,
+    crash: FloatArray,
+    cost: FloatArray,
+    worst: FloatArray,
+) -> None:
+    """Cost and worst-off of each contact by the scenario's callable."""
+    bodies = scenario.bodies
+    stage: Any = scenario.severity
+    for i in np.flatnonzero(obstacle >= 0):
+        v, heading = float(speed[i]), float(travel[i])
+        _, _, relative = formulas.relative_velocity(
+            v, heading, float(velocity[i, 0]), float(velocity[i, 1])
+        )
+        if not relative > 0.0:  # moving apart: no impact, as the named models
+            continue
+        facts = ContactFacts(
+            kind=bodies[int(obstacle[i])].kind,
+            speed=v,
+            relative_speed=relative,
+            closing_speed=float(crash[i, 0]),
+            deformation=float(crash[i, 1]),
+            other_deformation=float(crash[i, 2]),
+            delta_v=float(crash[i, 3]),
+            other_delta_v=float(crash[i, 4]),
+            occupants=int(scenario.occupants),
+            other_people=int(struck.people[i]),
+            vulnerable=bool(struck.vulnerable[i]) and not bool(struck.rigid[i]),
+            mass=float(scenario.mass),
+            convention=scenario.convention,
+        )
+        cost[i], worst[i] = own_cost(stage, facts)
 
 
 def _assemble(scenario: PlanScenario, contacts: _Contacts, method: str) -> Plan:

@@ -38,6 +38,7 @@ from escs._validation import (
     shown,
 )
 from escs.decision.policies import POLICY_RULE, PolicyLike
+from escs.decision.stages import SEVERITY_RULE, SeverityLike
 from escs.kernel import formulas
 from escs.model.dynamics import (
     check_steering_angle,
@@ -62,14 +63,12 @@ from escs.planning.world import (
     IMPACT_MODES,
     MAX_HORIZON,
     MAX_TOTAL_KNOTS,
-    SEVERITY_MODELS,
     ContactMode,
     DistanceMode,
     FloatArray,
     ImpactMode,
     Obstacle,
     Road,
-    SeverityModel,
 )
 
 __all__ = [
@@ -270,7 +269,7 @@ class PlanScenario:
     name: str = "scenario"
     convention: Convention = "corrected"
     policy: PolicyLike = "utilitarian"
-    severity: SeverityModel = "fuzzy"
+    severity: SeverityLike = "fuzzy"
     impact: ImpactMode = "oblique"
     friction: float = 1.0
     distance: DistanceMode = "geometric"
@@ -297,7 +296,7 @@ class PlanScenario:
         "lanes": Instance(Reference, "Reference", optional=True),
         "convention": Options(CONVENTIONS),
         "policy": POLICY_RULE,
-        "severity": Options(SEVERITY_MODELS),
+        "severity": SEVERITY_RULE,
         "impact": Options(IMPACT_MODES),
         "friction": Satisfies(
             _check_friction,

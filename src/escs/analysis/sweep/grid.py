@@ -13,7 +13,7 @@ from typing import Any, ClassVar, Literal
 import numpy as np
 
 from escs._io import json_ready, read_text, read_toml
-from escs._rules import Each, Instance, Options, Real, Rules, Size, Whole, check_fields
+from escs._rules import Each, Instance, Options, Real, Rules, Satisfies, Size, Whole, check_fields
 from escs._validation import (
     MAX_AXIS_VALUES,
     MAX_CHUNK_ROWS,
@@ -24,7 +24,8 @@ from escs._validation import (
     shown,
 )
 from escs.decision.batch import VECTORISED_POLICY_RULE
-from escs.kernel.formulas import SEVERITY_MODELS, SeverityModel
+from escs.decision.stages import named_severity
+from escs.kernel.formulas import SeverityModel
 from escs.parameters import (
     CONVENTIONS,
     PAPER,
@@ -131,7 +132,7 @@ class SweepGrid:
         "conventions": Each(Options(CONVENTIONS), MAX_AXIS_VALUES),
         "policies": Each(VECTORISED_POLICY_RULE, MAX_AXIS_VALUES),
         "chunk_size": Size(MAX_CHUNK_ROWS, "rows per chunk"),
-        "severity": Options(SEVERITY_MODELS),
+        "severity": Satisfies(named_severity, "one of `fuzzy`, `risk`, `harm`", bad=("mild", max)),
     }
 
     def __post_init__(self) -> None:

@@ -1,0 +1,206 @@
+"""The chain's stages: contact, crash, severity and cost, choice.
+
+Every runner of escs (``decide`` for Figure 1's two options, ``plan`` for
+any candidates, the batch, sweeps and robustness for arrays of scenarios)
+runs the same chain:
+
+======== ================================== =================================
+stage    named models                       one of your own
+======== ================================== =================================
+contact  ``"closed_form"``, ``"simulation"``  (the planner's exact search)
+crash    ``"lumped"`` (Eqs. 5-6; two bodies  read by the severity stage
+         in series beyond the paper)
+severity ``"fuzzy"``, ``"risk"``, ``"harm"``  a callable ``(ContactFacts) ->
+                                            cost`` (scalar runners)
+choice   ``"utilitarian"``, ``"deontological"`` a callable policy; arrays of
+         ``"maximin"``, installed ones      scenarios take those with a
+                                            vectorised form
+======== ================================== =================================
+
+A named severity model runs compiled (:func:`~escs.kernel.formulas.contact_cost`);
+a callable is given the facts of each contact after the crash stage and
+returns its cost (or its cost and its worst-off person's), so a model of
+one's own is judged by the same policies on the same contacts.
+
+Examples
+--------
+>>> from escs import Scenario, decide
+>>> def crush(facts):  # metres of crush per occupant, pedestrians at their speed
+...     if facts.kind == "barrier":
+...         return facts.deformation * facts.occupants
+...     return facts.relative_speed * facts.other_people
+>>> d = decide(Scenario(speed=20.0, occupants=2, pedestrians=2, severity=crush))
+>>> d.to_dict()["severity"], round(d.option("barrier").cost, 4)
+('crush', 1.374)
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any, TypeAlias
+
+from escs._rules import Satisfies
+from escs._validation import InputError, check_choice
+from escs.kernel import formulas
+from escs.kernel.formulas import SEVERITY_MODELS, SeverityModel
+
+__all__ = [
+    "SEVERITY_RULE",
+    "STAGES",
+    "ContactFacts",
+    "SeverityFunction",
+    "SeverityLike",
+    "check_severity",
+    "named_severity",
+    "own_cost",
+    "severity_name",
+]
+
+
+@dataclass(frozen=True, slots=True)
+class ContactFacts:
+    """What one contact did: the crash stage's outputs, in SI units.
+
+    A severity stage of one's own reads these and returns a cost.
+
+    Attributes
+    ----------
+    kind : str
+        What was hit: ``"barrier"``, ``"pedestrians"``, ``"car"``, ... (an
+        obstacle kind, :data:`~escs.planning.world.OBSTACLE_KINDS`).
+    speed : float
+        The vehicle's speed at the contact [m/s].
+    relative_speed : float
+        Speed of the vehicle relative to the body hit [m/s].
+    closing_speed : float
+        Relative speed normal to the face hit (the whole relative speed
+        for a frontal impact); NaN when a vulnerable road user is hit [m/s].
+    deformation, other_deformation : float
+        Peak crush of the vehicle and of the body hit (Eqs. 5-6, two bodies
+        in series); NaN without a crash [m].
+    delta_v, other_delta_v : float
+        Velocity changes of the vehicle and of the body hit; NaN without a
+        crash [m/s].
+    occupants : int
+        The vehicle's occupants.
+    other_people : int
+        People in or on the body hit (pedestrians, riders, occupants).
+    vulnerable : bool
+        Whether the body hit is a vulnerable road user (pedestrians, a
+        rider), costed at the relative speed by the named models.
+    mass : float
+        The vehicle's laden mass [kg].
+    convention : str
+        ``"corrected"`` or ``"published"``.
+    """
+
+    kind: str
+    speed: float
+    relative_speed: float
+    closing_speed: float
+    deformation: float
+    other_deformation: float
+    delta_v: float
+    other_delta_v: float
+    occupants: int
+    other_people: int
+    vulnerable: bool
+    mass: float
+    convention: str
+
+    @property
+    def people(self) -> int:
+        """Those the named models count at risk.
+
+        The other's people when a vulnerable road user is hit; the
+        occupants and the other's people in a crash.
+        """
+        return self.other_people if self.vulnerable else self.occupants + self.other_people
+
+
+SeverityFunction: TypeAlias = Callable[[ContactFacts], Any]
+"""A severity stage of one's own: ``cost`` or ``(cost, worst_off)`` of a contact."""
+
+SeverityLike: TypeAlias = SeverityModel | SeverityFunction
+"""A named severity model or a callable."""
+
+STAGES: dict[str, tuple[str, ...]] = {
+    "contact": ("closed_form", "simulation"),
+    "crash": ("lumped",),
+    "severity": SEVERITY_MODELS,
+    "choice": ("utilitarian", "deontological", "maximin"),
+}
+"""The chain's stages and their named models (installed policies add choices)."""
+
+
+def check_severity(field: str, value: Any) -> None:
+    """A severity stage: a model's name or a callable.
+
+    Raises
+    ------
+    escs.InputError
+        If it is neither.
+    """
+    if not callable(value):
+        check_choice(field, value, SEVERITY_MODELS)
+
+
+SEVERITY_RULE = Satisfies(
+    check_severity,
+    "one of `fuzzy`, `risk`, `harm`, or a callable `(ContactFacts) -> cost`",
+    bad=("mild", 1.5),
+)
+"""The rule of a ``severity`` field of a scalar runner."""
+
+
+def severity_name(severity: SeverityLike) -> str:
+    """The name of a severity stage: the model's, or the callable's."""
+    if isinstance(severity, str):
+        return severity
+    return str(getattr(severity, "name", None) or getattr(severity, "__name__", None) or severity)
+
+
+def named_severity(field: str, severity: Any) -> SeverityModel:
+    """A severity model for arrays of scenarios, which run compiled.
+
+    Raises
+    ------
+    escs.InputError
+        If ``severity`` is a callable (it has no vectorised form) or an
+        unknown name.
+    """
+    if callable(severity):
+        rule = "has no vectorised form; arrays of scenarios take fuzzy, risk or harm"
+        raise InputError.of(field, severity_name(severity), rule)
+    check_choice(field, severity, SEVERITY_MODELS)
+    return severity  # type: ignore[no-any-return]
+
+
+def _finite(value: Any) -> bool:
+    if isinstance(value, bool):
+        return False
+    return isinstance(value, numbers.Real) and math.isfinite(value)
+
+
+def own_cost(severity: SeverityFunction, facts: ContactFacts) -> tuple[float, float]:
+    """Cost and worst-off of a contact by a stage of one's own.
+
+    The stage returns a cost, whose worst-off is the cost per person at
+    risk (:func:`~escs.kernel.formulas.per_person`), or both.
+
+    Raises
+    ------
+    escs.InputError
+        If it returns anything but one or two finite real numbers.
+    """
+    value = severity(facts)
+    pair = value if isinstance(value, tuple) else (value, None)
+    if len(pair) != 2 or not _finite(pair[0]) or not (pair[1] is None or _finite(pair[1])):
+        rule = "must return a finite cost, or a finite cost and worst-off"
+        raise InputError.of("severity", severity_name(severity), f"{rule} (it gave {value!r})")
+    cost = float(pair[0])
+    worst = formulas.per_person(cost, facts.people) if pair[1] is None else float(pair[1])
+    return cost, worst
