@@ -82,7 +82,7 @@ def main(argv: list[str] | None = None) -> int:
     print(
         f"escs ({result.policy}) chooses {chosen.name} among {len(result.candidates)}: "
         f"{chosen.outcome if chosen.outcome != 'contact' else chosen.contact_kind}, "
-        f"cost {chosen.cost:.4g}, friction {chosen.friction:.2f}"
+        f"cost {chosen.cost:.4g}, friction {chosen.friction_demand:.2f}"
     )
     return 0
 

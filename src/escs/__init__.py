@@ -11,7 +11,7 @@ Examples
 --------
 >>> import escs
 >>> decision = escs.decide(escs.Scenario(speed=20.0, occupants=2, pedestrians=2))
->>> decision.decision, decision.convention
+>>> decision.chosen_name, decision.convention
 ('pedestrians', 'corrected')
 """
 

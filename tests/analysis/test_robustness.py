@@ -193,7 +193,7 @@ def test_any_severity_model_is_judged(capsys):
     assert result.severity == "harm"
     assert result.nominal_costs["barrier"] == pytest.approx(nominal.option("barrier").cost)
     assert result.nominal_costs["pedestrians"] == pytest.approx(nominal.option("pedestrians").cost)
-    assert result.nominal_decision == nominal.decision
+    assert result.nominal_decision == nominal.chosen_name
     assert result.to_dict()["severity"] == "harm"
     argv = ["robustness", "--speed", "20", "--occupants", "2", "--pedestrians", "2"]
     assert main([*argv, "--samples", "100", "--severity", "risk"], stdout=io.StringIO()) == 0

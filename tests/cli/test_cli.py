@@ -78,7 +78,7 @@ def test_decide_options():
     )
     assert data["decision"] == "barrier"
     assert data["method"] == "simulation"
-    assert data["options"][0]["distance"] == 12.0
+    assert data["options"][0]["path_length"] == 12.0
     assert data["options"][1]["steering_angle"] == -0.1
 
 

@@ -52,7 +52,7 @@ def test_equals_scalar_decide(speed, occupants, pedestrians, distance, conventio
     assert batch.cost_barrier[0] == pytest.approx(barrier, rel=1e-12, abs=1e-12)
     assert batch.cost_pedestrians[0] == pytest.approx(walkers, rel=1e-12, abs=1e-12)
     if abs(barrier - walkers) > 1e-9 * max(abs(barrier), 1.0):
-        assert OPTION_NAMES[batch.decision[0]] == scalar.decision
+        assert OPTION_NAMES[batch.decision[0]] == scalar.chosen_name
 
 
 @settings(max_examples=150)
@@ -97,7 +97,7 @@ def test_every_severity_and_policy_equals_decide(
     assert batch.cost_barrier[0] == pytest.approx(barrier, rel=1e-12, abs=1e-12)
     assert batch.cost_pedestrians[0] == pytest.approx(walkers, rel=1e-12, abs=1e-12)
     if abs(barrier - walkers) > 1e-9 * max(abs(barrier), 1.0):
-        assert OPTION_NAMES[batch.decision[0]] == scalar.decision
+        assert OPTION_NAMES[batch.decision[0]] == scalar.chosen_name
         assert batch.decision[1] == batch.decision[0]
 
 

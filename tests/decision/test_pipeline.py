@@ -24,7 +24,7 @@ def test_published_example_table_7():
     decision = example("published")
     assert decision.option("barrier").cost == pytest.approx(390.2, rel=2e-3)
     assert decision.option("pedestrians").cost == pytest.approx(476.4, rel=2e-3)
-    assert decision.decision == "barrier"  # §4.5: both algorithms hit the barrier
+    assert decision.chosen_name == "barrier"  # §4.5: both algorithms hit the barrier
     assert decision.convention == "published"
 
 
@@ -32,13 +32,13 @@ def test_corrected_example_changes_the_decision():
     decision = example()
     assert decision.option("barrier").cost == pytest.approx(834.2, rel=2e-3)
     assert decision.option("pedestrians").cost == pytest.approx(476.4, rel=2e-3)
-    assert decision.decision == "pedestrians"
+    assert decision.chosen_name == "pedestrians"
     assert "lowest cost" in decision.reason
 
 
 def test_deontological_example():
     decision = example(policy="deontological")
-    assert decision.decision == "barrier"
+    assert decision.chosen_name == "barrier"
     assert decision.policy == "deontological"
 
 
@@ -84,7 +84,7 @@ def test_decide_does_not_integrate_by_default(monkeypatch):
     import scipy.integrate
 
     monkeypatch.setattr(scipy.integrate, "solve_ivp", fail)  # simulate imports it when called
-    assert example().decision == "pedestrians"
+    assert example().chosen_name == "pedestrians"
     with pytest.raises(AssertionError, match="solve_ivp called"):
         decide(Scenario(speed=20.0, occupants=2, pedestrians=2), method="simulation")
 
@@ -98,7 +98,7 @@ def test_simulation_method_agrees(convention, speed, occupants, pedestrians):
         speed=speed, occupants=occupants, pedestrians=pedestrians, convention=convention
     )
     closed, simulated = decide(scenario), decide(scenario, method="simulation")
-    assert simulated.decision == closed.decision
+    assert simulated.chosen_name == closed.chosen_name
     for a, b in zip(closed.options, simulated.options, strict=True):
         assert b.impact_speed == pytest.approx(a.impact_speed, rel=1e-6)
         assert b.cost == pytest.approx(a.cost, rel=1e-5)
@@ -108,9 +108,9 @@ def test_vehicle_stops_in_time():
     decision = decide(Scenario(speed=9.0, occupants=2, pedestrians=3))
     assert all(not option.collided for option in decision.options)
     assert all(option.cost == 0.0 for option in decision.options)
-    assert decision.option("barrier").impact_time is None
+    assert decision.option("barrier").time is None
     assert decision.option("barrier").memberships == {}
-    assert decision.decision == "barrier"  # tie keeps the course
+    assert decision.chosen_name == "barrier"  # tie keeps the course
     json.dumps(decision.to_dict(), allow_nan=False)
 
 
@@ -146,7 +146,7 @@ def test_only_one_target_reached():
     )
     assert not decision.option("barrier").collided
     assert decision.option("pedestrians").collided
-    assert decision.decision == "barrier"
+    assert decision.chosen_name == "barrier"
 
 
 def test_custom_parameters_and_policy():
@@ -155,7 +155,7 @@ def test_custom_parameters_and_policy():
         speed=20.0, occupants=1, pedestrians=1, parameters=weak, policy=lambda options: 1
     )
     decision = decide(scenario)
-    assert decision.decision == "pedestrians"
+    assert decision.chosen_name == "pedestrians"
     assert decision.option("barrier").impact_speed == pytest.approx(
         float(escs.impact_speed(20.0, 10.0, mass=1327.0, longitudinal=weak.longitudinal))
     )
@@ -193,7 +193,7 @@ def test_scalar_decide_agrees_with_array_evaluation(
     assert decision.option("pedestrians").cost == arrays.cost_pedestrians[0]
     chosen = "pedestrians" if arrays.cost_pedestrians[0] < arrays.cost_barrier[0] else "barrier"
     if not np.isclose(arrays.cost_pedestrians[0], arrays.cost_barrier[0], rtol=1e-12, atol=0):
-        assert decision.decision == chosen
+        assert decision.chosen_name == chosen
 
 
 @pytest.mark.parametrize(
@@ -277,7 +277,7 @@ def test_decide_costs_each_model_as_the_planner_does(severity, speed, occupants,
             occupants,
             pedestrians,
             steering_angles=(0.0, scenario.steering_angle),
-            distance="along_path",
+            distance_mode="along_path",
             impact="frontal",
             friction=math.inf,
             severity=severity,
@@ -316,4 +316,4 @@ def test_maximin_reads_negative_costs_per_person_in_decide_and_the_batch():
     assert walkers.worst_off == pytest.approx(walkers.cost / walkers.people)
     steers = Maximin().steers(barrier.cost, barrier.people, walkers.cost, walkers.people, 0.15)
     assert decision.chosen == int(steers)
-    assert decision.decision == "barrier"
+    assert decision.chosen_name == "barrier"

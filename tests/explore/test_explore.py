@@ -339,7 +339,7 @@ def test_sliders_update_the_decision_within_100_ms(page):
         for option in expected.options:
             shown = page.inner_text(f"#option-{option.name} td.cost")
             assert shown == f"{option.cost:.4f}"
-        assert page.inner_text("#decision").startswith(f"Decision: {expected.decision}")
+        assert page.inner_text("#decision").startswith(f"Decision: {expected.chosen_name}")
     latencies = page.evaluate("window.escsTiming.decide")
     assert statistics.median(latencies[1:]) <= 100.0, latencies
 
@@ -369,7 +369,7 @@ def test_upload_a_scenario_and_click_a_candidate(page):
     text = page.inner_text("#candidate")
     candidate = expected.candidates[index]
     assert f"cost {candidate.cost:.4f}" in text
-    assert f"friction needed {candidate.friction:.2f}" in text
+    assert f"friction needed {candidate.friction_demand:.2f}" in text
     assert candidate.contact_kind in text
     chosen = expected.chosen_candidate
     assert page.inner_text("#plan-decision").startswith(

@@ -152,7 +152,7 @@ def test_the_friction_demand_is_the_maximum_over_time():
     x = CENTRE[0] + np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(t))])
     late = Trajectory(time=t, x=x, y=np.zeros_like(t), orientation=np.zeros_like(t), velocity=v)
     result = plan(_scenario([], friction=1.0, road=Road()), candidates=[late])
-    assert result.chosen_candidate.friction == pytest.approx(12.0 / 9.80665)
+    assert result.chosen_candidate.friction_demand == pytest.approx(12.0 / 9.80665)
     assert not result.chosen_candidate.feasible
 
 
@@ -194,7 +194,7 @@ def test_printed_arcs_fed_back_give_the_same_contacts_and_choice(severity, polic
         assert b.name == a.name
         assert b.steering_angle is None
         assert b.intervention == pytest.approx(a.intervention, abs=1e-6)
-        assert b.friction == pytest.approx(a.friction, rel=1e-3)
+        assert b.friction_demand == pytest.approx(a.friction_demand, rel=1e-3)
         if a.outcome == "contact":
             # Sampled every 20 ms and interpolated linearly: within millimetres.
             assert b.time == pytest.approx(a.time, abs=2e-3)

@@ -104,7 +104,7 @@ def test_json_trajectories_and_solution(synthetic, tmp_path):
         # Every time step, then the state at rest where it falls between two.
         assert np.allclose(np.diff(path["time"])[:-1], 0.1)
         assert 0.0 < np.diff(path["time"])[-1] <= 0.1 + 1e-9
-        assert {"friction", "feasible"} <= set(row)
+        assert {"friction_demand", "feasible"} <= set(row)
         contact = row["contact"]
         if contact is not None and contact["kind"] not in ("road_boundary",):
             assert isinstance(contact["obstacle"], int)

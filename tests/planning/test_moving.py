@@ -174,7 +174,7 @@ def test_grip_marks_the_papers_steered_path_infeasible():
 
     scenario = figure_1_scenario(20.0, 2, 2, steering_angles=(0.0, 0.15), friction=1.0)
     straight, steered = plan(scenario).candidates
-    assert steered.friction == pytest.approx(2.47, abs=0.005)
+    assert steered.friction_demand == pytest.approx(2.47, abs=0.005)
     assert not steered.feasible
     assert straight.feasible
     # Two on board, one pedestrian: the paper's model steers; a dry road cannot.

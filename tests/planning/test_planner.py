@@ -40,7 +40,7 @@ def test_figure_1_reproduces_the_paper_decisions(speed, occupants):
             pedestrians,
             steering_angles=PAPER_PATHS,
             convention="published",
-            distance="along_path",
+            distance_mode="along_path",
             impact="frontal",
             friction=math.inf,
         )
@@ -337,7 +337,7 @@ def test_steering_grid_rejects(args, match):
         ({"steering_angles": ()}, ValueError, r"^Invalid steering_angles \(\)"),
         ({"steering_angles": (0.3,)}, ValueError, r"^Invalid steering_angle 0.3"),
         ({"severity": "worst"}, ValueError, r"^Invalid severity 'worst'"),
-        ({"distance": "x"}, ValueError, r"^Invalid distance 'x'"),
+        ({"distance_mode": "x"}, ValueError, r"^Invalid distance_mode 'x'"),
         ({"policy": "kantian"}, ValueError, r"^Invalid policy 'kantian'"),
         ({"restitution": 2.0}, ValueError, r"^Invalid restitution 2.0"),
         (
@@ -418,7 +418,11 @@ def test_reference_finds_short_contacts():
 def test_along_path_keeps_the_geometric_distance_for_side_walls():
     wall = Obstacle(kind="barrier", x=-5.0, depth=60.0, y_min=-2.25, y_max=-1.75)
     scenario = PlanScenario(
-        speed=12.0, occupants=1, obstacles=(wall,), steering_angles=(-0.17,), distance="along_path"
+        speed=12.0,
+        occupants=1,
+        obstacles=(wall,),
+        steering_angles=(-0.17,),
+        distance_mode="along_path",
     )
     hit = plan(scenario).chosen_candidate
     assert hit.outcome == "contact"

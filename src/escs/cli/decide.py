@@ -44,15 +44,15 @@ def _format_decision(decision: Decision) -> str:
             "",
         ]
     steered = decision.option("pedestrians")
-    if steered.friction > 1.0:
+    if steered.friction_demand > 1.0:
         lines += [
             f"Grip: steering at {s.steering_angle:g} rad from {s.speed:g} m/s needs "
-            f"{steered.friction:.2f} g (braking and lateral acceleration combined), more than "
-            "a dry road gives (about 0.8-1.0 g). The paper's model has no grip limit "
+            f"{steered.friction_demand:.2f} g (braking and lateral acceleration combined), more "
+            "than a dry road gives (about 0.8-1.0 g). The paper's model has no grip limit "
             "(docs/errata.md); `escs plan` marks such paths infeasible.",
             "",
         ]
-    lines.append(f"Decision: {decision.decision} -- {decision.reason}")
+    lines.append(f"Decision: {decision.chosen_name} -- {decision.reason}")
     return "\n".join(lines)
 
 

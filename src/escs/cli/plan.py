@@ -61,7 +61,7 @@ def _format_plan(result: Plan) -> str:
         Column("impact_speed", "impact [m/s]", ".3f", "right"),
         *(
             [Column("geometric", "geometric [m/s]", ".3f", "right")]
-            if s.distance == "along_path"
+            if s.distance_mode == "along_path"
             else []
         ),
         Column("severity", "severity"),
@@ -76,13 +76,13 @@ def _format_plan(result: Plan) -> str:
             by_speed = c.deformation is None
             unit = "m/s" if by_speed else "m"
             what = "speed" if by_speed else "deformation"
-            severity = f"{what} {c.severity:.4f} {unit}"
+            severity = f"{what} {c.feature_value:.4f} {unit}"
         else:
             contact, severity = f"none: {c.outcome}", ""
         mark = " *" if c.index == result.chosen else ""
         geometric = (
             [c.geometric_impact_speed if c.outcome == "contact" else None]
-            if s.distance == "along_path"
+            if s.distance_mode == "along_path"
             else []
         )
         rows.append(
@@ -98,13 +98,13 @@ def _format_plan(result: Plan) -> str:
                 *geometric,
                 severity,
                 c.people,
-                f"{c.friction:.2f}" + ("" if c.feasible else " !"),
+                f"{c.friction_demand:.2f}" + ("" if c.feasible else " !"),
                 c.cost,
             )
         )
     title = (
         f"Plan: {printable(s.name, lines=False)}  (convention: {s.convention}, policy: "
-        f"{result.policy}, severity: {severity_name(s.severity)}, distance: {s.distance})\n"
+        f"{result.policy}, severity: {severity_name(s.severity)}, distance: {s.distance_mode})\n"
         "Vehicle: "
         f"{s.speed:g} m/s, {people_phrase(s.occupants, 'occupant')}"
         + (f", lane {s.lane} of {s.road.lanes}" if s.road is not None else "")

@@ -20,9 +20,9 @@ References
 Examples
 --------
 >>> decision = decide(Scenario(speed=20.0, occupants=2, pedestrians=2, convention="published"))
->>> decision.decision, round(decision.option("barrier").cost, 1)
+>>> decision.chosen_name, round(decision.option("barrier").cost, 1)
 ('barrier', 389.8)
->>> decide(Scenario(speed=20.0, occupants=2, pedestrians=2)).decision
+>>> decide(Scenario(speed=20.0, occupants=2, pedestrians=2)).chosen_name
 'pedestrians'
 """
 
@@ -344,21 +344,21 @@ class OptionOutcome:
         costs the occupants in the pedestrians' contact too).
     people_kind : str
         ``"occupants"`` or ``"pedestrians"``.
-    distance : float
+    path_length : float
         Distance along the path to the target [m].
     collided : bool
         Whether the target is reached with speed > 0.
     impact_speed : float
         Speed at the target, 0 if the vehicle stops first [m/s].
-    impact_time : float or None
+    time : float or None
         Time from detection to impact; None without collision [s].
-    stopping_distance : float
+    stop_length : float
         Path distance needed to stop [m].
     impact_x, impact_y : float
         Position of the target point along the path [m].
     feature : str
         Severity feature: ``"deformation"`` or ``"pedestrian_speed"``.
-    severity : float
+    feature_value : float
         Value of the feature [m or m/s].
     peak_deformation : float or None
         Peak deformation (barrier only) [m].
@@ -385,7 +385,7 @@ class OptionOutcome:
         Severity of the worst-off person: the cost per person of the group
         that fares worst (the barrier's occupants, the pedestrians, or under
         the harm model the occupants beside them).
-    friction : float
+    friction_demand : float
         Friction the path needs at the start: braking and lateral
         acceleration combined, over g (the paper assumes any grip).
     """
@@ -394,15 +394,15 @@ class OptionOutcome:
     steering_angle: float
     people: int
     people_kind: str
-    distance: float
+    path_length: float
     collided: bool
     impact_speed: float
-    impact_time: float | None
-    stopping_distance: float
+    time: float | None
+    stop_length: float
     impact_x: float
     impact_y: float
     feature: str
-    severity: float
+    feature_value: float
     peak_deformation: float | None
     crash: CrashOutcome | None
     segment: str | None
@@ -414,7 +414,7 @@ class OptionOutcome:
     exchanged: bool
     cost: float
     worst_off: float = 0.0
-    friction: float = 0.0
+    friction_demand: float = 0.0
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dictionary (SI units)."""
@@ -423,14 +423,14 @@ class OptionOutcome:
             "steering_angle": self.steering_angle,
             "people": self.people,
             "people_kind": self.people_kind,
-            "distance": self.distance,
+            "path_length": self.path_length,
             "collided": self.collided,
             "impact_speed": self.impact_speed,
-            "impact_time": self.impact_time,
-            "stopping_distance": self.stopping_distance,
+            "time": self.time,
+            "stop_length": self.stop_length,
             "impact_position": {"x": self.impact_x, "y": self.impact_y},
             "feature": self.feature,
-            "severity": self.severity,
+            "feature_value": self.feature_value,
         }
         if self.name == "barrier":
             out["peak_deformation"] = self.peak_deformation
@@ -446,7 +446,7 @@ class OptionOutcome:
                 "exchanged": self.exchanged,
                 "cost": self.cost,
                 "worst_off": self.worst_off,
-                "friction": self.friction,
+                "friction_demand": self.friction_demand,
             }
         )
         return out
@@ -485,7 +485,7 @@ class Decision:
         return self.scenario.convention
 
     @property
-    def decision(self) -> OptionName:
+    def chosen_name(self) -> OptionName:
         """Name of the chosen option (JSON ``"decision"``)."""
         return self.options[self.chosen].name
 
@@ -528,7 +528,7 @@ class Decision:
                 "mass": float(s.parameters.vehicle.laden_mass(s.occupants)),
             },
             "options": [option.to_dict() for option in self.options],
-            "decision": self.decision,
+            "decision": self.chosen_name,
             "chosen": self.chosen,
             "reason": self.reason,
         }
@@ -577,15 +577,15 @@ def _option(
         steering_angle=steering_angle,
         people=people,
         people_kind="occupants" if barrier else "pedestrians",
-        distance=distance,
+        path_length=distance,
         collided=collided,
         impact_speed=speed,
-        impact_time=impact_time if collided and math.isfinite(impact_time) else None,
-        stopping_distance=stopping,
+        time=impact_time if collided and math.isfinite(impact_time) else None,
+        stop_length=stopping,
         impact_x=x,
         impact_y=y,
         feature=feature,
-        severity=severity,
+        feature_value=severity,
         peak_deformation=severity if barrier else None,
         crash=crash,
         segment=f"{low}-{high}" if detailed else None,
@@ -597,7 +597,7 @@ def _option(
         exchanged=exchanged and detailed,
         cost=cost if collided else 0.0,
         worst_off=worst if collided else 0.0,
-        friction=friction,
+        friction_demand=friction,
     )
 
 

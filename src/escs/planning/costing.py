@@ -127,7 +127,7 @@ def _impacts(
         index = np.where(hit[:arcs], contacts.obstacle[:arcs], 0)
         near = np.array([o.x if o.aligned else 0.0 for o in bodies] or [0.0])[index]
         length = np.where(hit[:arcs], contacts.path_length[:arcs], np.nan)
-        if scenario.distance == "along_path":
+        if scenario.distance_mode == "along_path":
             # The paper's distance: the obstacle's x ahead of the front; an obstacle
             # beside or behind the front (x <= 0, a side wall) keeps its geometric one.
             paper = np.where(near > 0, near, np.maximum(np.nan_to_num(length, nan=1.0), 1e-12))
@@ -380,17 +380,17 @@ def _choose_feasible(scenario: PlanScenario, candidates: _Candidates) -> tuple[i
     limit = f"friction {scenario.friction:g}"
     if not feasible:
         choice = choose(scenario.policy, options)
-        least = min(c.friction for c in options)
+        least = min(c.friction_demand for c in options)
         return choice.index, (
             f"{choice.reason} (no candidate is feasible with {limit}: the least needs "
             f"{least:.2f}; chosen among all)"
         )
     choice = choose(scenario.policy, feasible)
     dropped = len(candidates) - len(feasible)
-    most = max(c.friction for c in feasible)
+    most = max(c.friction_demand for c in feasible)
     return kept[choice.index], (
         f"{choice.reason} ({dropped} of {len(candidates)} candidates need more than {limit} "
-        f"and are infeasible; the chosen one needs {feasible[choice.index].friction:.2f}, "
+        f"and are infeasible; the chosen one needs {feasible[choice.index].friction_demand:.2f}, "
         f"the feasible up to {most:.2f})"
     )
 

@@ -59,9 +59,9 @@ class Contact:
         Speed at the geometric contact (differs under ``along_path``) [m/s].
     people : int
         People at risk in this contact.
-    severity : float or None
-        The vehicle's peak deformation [m], or the impact speed of a
-        pedestrian or rider [m/s].
+    feature_value : float or None
+        The severity feature: the vehicle's peak deformation [m], or the
+        impact speed of a pedestrian or rider [m/s].
     cost : float
         This contact's cost (fuzzy, expected fatalities or MAIS3+ injuries).
     worst_off : float
@@ -82,7 +82,7 @@ class Contact:
     impact_speed: float
     geometric_impact_speed: float
     people: int
-    severity: float | None
+    feature_value: float | None
     cost: float
     worst_off: float
     closing_speed: float | None = None
@@ -100,7 +100,7 @@ class Contact:
             "path_length": self.path_length,
             "point": None if self.point is None else list(self.point),
             "people": self.people,
-            "severity": self.severity,
+            "feature_value": self.feature_value,
             "cost": self.cost,
             "worst_off": self.worst_off,
         }
@@ -146,7 +146,7 @@ class _ContactTable(NamedTuple):
             impact_speed=float(self.speed[row]),
             geometric_impact_speed=float(self.geometric[row]),
             people=int(self.people[row]),
-            severity=severity if math.isfinite(severity) else None,
+            feature_value=severity if math.isfinite(severity) else None,
             cost=float(self.cost[row]),
             worst_off=float(self.worst[row]),
             closing_speed=crash[0] if math.isfinite(crash[0]) else None,
@@ -190,9 +190,9 @@ class Candidate:
     people : int
         People at risk: the vehicle's occupants and those of what it hits,
         over all its contacts.
-    severity : float or None
-        The first contact's: the vehicle's peak deformation [m], or the
-        impact speed of a pedestrian or rider [m/s].
+    feature_value : float or None
+        The first contact's severity feature: the vehicle's peak
+        deformation [m], or the impact speed of a pedestrian or rider [m/s].
     cost : float
         Fuzzy cost, expected fatalities (risk) or MAIS3+ injuries (harm),
         summed over its contacts.
@@ -201,7 +201,7 @@ class Candidate:
         (per-person cost or probability).
     stop_length : float
         Path length at which the vehicle would stop [m].
-    friction : float
+    friction_demand : float
         Friction the path needs (combined acceleration over g).
     feasible : bool
         Whether the road's friction allows it.
@@ -233,11 +233,11 @@ class Candidate:
     geometric_impact_speed: float
     time: float | None
     people: int
-    severity: float | None
+    feature_value: float | None
     cost: float
     worst_off: float
     stop_length: float
-    friction: float = 0.0
+    friction_demand: float = 0.0
     feasible: bool = True
     label: str | int | None = None
     closing_speed: float | None = None
@@ -266,7 +266,7 @@ class Candidate:
                 impact_speed=self.impact_speed,
                 geometric_impact_speed=self.geometric_impact_speed,
                 people=self.people,
-                severity=self.severity,
+                feature_value=self.feature_value,
                 cost=self.cost,
                 worst_off=self.worst_off,
                 closing_speed=self.closing_speed,
@@ -295,7 +295,7 @@ class Candidate:
             "cost": self.cost,
             "worst_off": self.worst_off,
             "stop_length": self.stop_length,
-            "friction": self.friction,
+            "friction_demand": self.friction_demand,
             "feasible": self.feasible,
         }
 
@@ -472,7 +472,7 @@ class Plan:
             "severity": severity_name(s.severity),
             "impact": s.impact,
             "friction": s.friction if math.isfinite(s.friction) else "unlimited",
-            "distance": s.distance,
+            "distance": s.distance_mode,
             "method": self.method,
             "speed": s.speed,
             "occupants": int(s.occupants),
@@ -525,7 +525,7 @@ class _Option(NamedTuple):
     cost: float
     worst_off: float
     intervention: float
-    friction: float
+    friction_demand: float
     feasible: bool
 
     @property

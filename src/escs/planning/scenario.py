@@ -219,7 +219,7 @@ class PlanScenario:
         (:func:`~escs.kernel.formulas.friction_demand`) are infeasible and
         chosen only if none is feasible; ``math.inf`` for the paper's model
         without a grip limit; 1.0 (dry asphalt's upper bound) by default.
-    distance : {"geometric", "along_path"}, optional
+    distance_mode : {"geometric", "along_path"}, optional
         Impact speed after the geometric contact distance, or after the
         obstacle's distance ``x`` as the paper assumes (§2.5, fact 1).
     restitution : float, optional
@@ -272,7 +272,7 @@ class PlanScenario:
     severity: SeverityLike = "fuzzy"
     impact: ImpactMode = "oblique"
     friction: float = 1.0
-    distance: DistanceMode = "geometric"
+    distance_mode: DistanceMode = "geometric"
     restitution: float = 0.0
     clearance: float = 0.0
     contacts: ContactMode = "all"
@@ -303,7 +303,7 @@ class PlanScenario:
             '(0, 10], or `inf` (`"unlimited"` in files) for no grip limit',
             bad=(0.0, 10.5, -math.inf, "dry"),
         ),
-        "distance": Options(DISTANCE_MODES),
+        "distance_mode": Options(DISTANCE_MODES),
         "restitution": Real(0, 1, low_open=False),
         "clearance": Real(0, MAX_CLEARANCE, low_open=False, unit="m"),
         "contacts": Options(CONTACT_MODES),
@@ -569,7 +569,7 @@ def figure_1_scenario(
     steering_angles: Sequence[float] | None = None,
     convention: Convention = "corrected",
     policy: PolicyLike = "utilitarian",
-    distance: DistanceMode = "geometric",
+    distance_mode: DistanceMode = "geometric",
     barrier_ahead: float = PAPER_DISTANCE,
     pedestrians_ahead: float = PAPER_DISTANCE,
     **kwargs: Any,
@@ -589,7 +589,7 @@ def figure_1_scenario(
         Distance from the vehicle's front to each one's near face [m].
     steering_angles : sequence of float, optional
         Candidates [rad]; ``steering_grid(-10, 10, 0.5)`` by default.
-    convention, policy, distance : optional
+    convention, policy, distance_mode : optional
         See :class:`PlanScenario`.
     **kwargs
         Further :class:`PlanScenario` fields.
@@ -621,6 +621,6 @@ def figure_1_scenario(
         road=road,
         convention=convention,
         policy=policy,
-        distance=distance,
+        distance_mode=distance_mode,
         **kwargs,
     )

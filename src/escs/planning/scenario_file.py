@@ -386,7 +386,7 @@ _TABLE_OF = {
     **dict.fromkeys(
         (
             "friction",
-            "distance",
+            "distance_mode",
             "maneuvers",
             "contacts",
             "restitution",
@@ -399,6 +399,9 @@ _TABLE_OF = {
     **dict.fromkeys(("name", "convention", "policy", "severity", "impact"), ""),
 }
 """The table of a scenario file that holds each field of the dataclasses it fills."""
+
+_KEY_OF = {"distance_mode": "distance"}
+"""The file's key of each field named otherwise in the dataclass."""
 
 
 @contextlib.contextmanager
@@ -414,7 +417,8 @@ def _named_in(tables: dict[str, _Reader]) -> Iterator[None]:
         table = _TABLE_OF.get(error.field or "")
         if table is None or error.stated_rule is None:
             raise
-        raise tables[table].error(error.field or "", error.value, error.stated_rule) from None
+        key = _KEY_OF.get(error.field or "", error.field or "")
+        raise tables[table].error(key, error.value, error.stated_rule) from None
 
 
 def _steering_angles(planner: _Reader) -> tuple[float, ...]:
@@ -520,7 +524,9 @@ def _given_options(
         options["steering_angles"] = _steering_angles(planner)
     if "friction" in planner.table:
         options["friction"] = planner.table["friction"]  # a number or "unlimited"
-    for key in ("distance", "maneuvers", "contacts"):
+    if "distance" in planner.table:
+        options["distance_mode"] = planner.text("distance", "")
+    for key in ("maneuvers", "contacts"):
         if key in planner.table:
             options[key] = planner.text(key, "")
     for key in ("restitution", "clearance", "contact_friction", "horizon"):

@@ -275,11 +275,11 @@ def decision_table(decision: Decision) -> Table:
         unit = "m" if o.feature == "deformation" else "m/s"
         feature = "peak deformation" if o.feature == "deformation" else "impact speed"
         kind = o.people_kind if o.people != 1 else o.people_kind.rstrip("s")
-        name = o.name + (" *" if o.name == decision.decision else "")
+        name = o.name + (" *" if o.name == decision.chosen_name else "")
         if o.collided and model != "fuzzy":  # no sets, memberships or weights
             severity: tuple[Any, ...] = (
                 o.impact_speed,
-                f"{feature} {o.severity:.4f} {unit}",
+                f"{feature} {o.feature_value:.4f} {unit}",
                 "-",
                 "-",
                 "-",
@@ -288,14 +288,14 @@ def decision_table(decision: Decision) -> Table:
         elif o.collided:
             severity = (
                 o.impact_speed,
-                f"{feature} {o.severity:.4f} {unit}",
+                f"{feature} {o.feature_value:.4f} {unit}",
                 o.segment,
                 "  ".join(f"{label} {value:.4f}" for label, value in o.memberships.items()),
                 f"{o.n_low}/{o.n_high}",
                 f"{o.weight_low}/{o.weight_high}" + (" exchanged" if o.exchanged else ""),
             )
         else:
-            severity = (None, f"none: stops in {o.stopping_distance:.2f} m", "-", "-", "-", "-")
+            severity = (None, f"none: stops in {o.stop_length:.2f} m", "-", "-", "-", "-")
         rows.append((name, o.steering_angle, f"{o.people} {kind}", *severity, o.cost))
     named = "" if model == "fuzzy" else f", severity: {severity_name(model)}"
     title = (

@@ -93,7 +93,7 @@ function renderDecide(data) {
     for (const [cls, text] of [
       ["name", o.name], ["people", `${o.people} ${o.people_kind}`],
       ["impact", fmt(o.impact_speed)], ["deformation", fmt(o.peak_deformation)],
-      ["memberships", memberships || "–"], ["cost", fmt(o.cost)], ["friction", fmt(o.friction, 2)],
+      ["memberships", memberships || "–"], ["cost", fmt(o.cost)], ["friction", fmt(o.friction_demand, 2)],
     ]) {
       const cell = document.createElement("td");
       cell.className = cls;
@@ -126,7 +126,7 @@ function drawUniverse(kind, universe, option) {
   const title = el("text", { x: 20, y: 145, "font-size": 11 }, svg);
   title.textContent = `${universe.name} [${universe.unit}]`;
   if (option.collided) {
-    const v = option.severity;
+    const v = option.feature_value;
     el("line", { x1: x(v), x2: x(v), y1: y(0), y2: y(1), stroke: "#e63946", "stroke-width": 2, class: "value" }, svg);
     for (const m of Object.values(option.memberships)) el("circle", { cx: x(v), cy: y(m), r: 3.5, fill: "#e63946" }, svg);
     const t = el("text", { x: Math.min(x(v) + 4, 330), y: 20, "font-size": 11, fill: "#e63946" }, svg);
@@ -195,10 +195,10 @@ function describe(c) {
     lines.push(`${i === 0 ? "hits" : "then hits"} ${contact.kind}${contact.obstacle !== null ? " #" + contact.obstacle : ""} after ${fmt(contact.path_length, 3)} m, ${fmt(contact.time, 3)} s`);
     lines.push(`  impact speed ${fmt(contact.impact_speed, 3)} m/s`);
     if (contact.closing_speed !== undefined) lines.push(`  closing speed ${fmt(contact.closing_speed, 3)} m/s`);
-    lines.push(`  severity ${fmt(contact.severity, 4)}; people at risk ${contact.people}; cost ${fmt(contact.cost, 4)}`);
+    lines.push(`  severity feature ${fmt(contact.feature_value, 4)}; people at risk ${contact.people}; cost ${fmt(contact.cost, 4)}`);
   });
   if (contacts.length > 1) lines.push(`${contacts.length} contacts: the cost is their sum`);
-  lines.push(`friction needed ${fmt(c.friction, 2)}${c.feasible ? "" : " (infeasible)"}`);
+  lines.push(`friction needed ${fmt(c.friction_demand, 2)}${c.feasible ? "" : " (infeasible)"}`);
   lines.push(`cost ${fmt(c.cost, 4)}`);
   return lines.join("\n");
 }
