@@ -80,7 +80,7 @@ _EXPORTS = {
     "load_scenario": "escs.planning.scenario_file",
     "parse_scenario": "escs.planning.scenario_file",
     "load_commonroad": "escs.planning.commonroad",
-    "RoadScenario": "escs.planning.commonroad",
+    "CommonRoadSituation": "escs.planning.commonroad",
     "Trajectory": "escs.planning.trajectory",
     "load_candidates": "escs.planning.trajectory",
     "lane_changes": "escs.planning.maneuvers",
@@ -137,7 +137,7 @@ if TYPE_CHECKING:  # what type checkers and IDEs see
         ModelParameters,
         Vehicle,
     )
-    from escs.planning.commonroad import RoadScenario, load_commonroad
+    from escs.planning.commonroad import CommonRoadSituation, load_commonroad
     from escs.planning.planner import (
         Candidate,
         Contact,
@@ -176,6 +176,7 @@ __all__ = [
     "STAGES",
     "Candidate",
     "Choice",
+    "CommonRoadSituation",
     "Contact",
     "ContactFacts",
     "CrashModel",
@@ -194,7 +195,6 @@ __all__ = [
     "Plan",
     "PlanScenario",
     "Road",
-    "RoadScenario",
     "Robustness",
     "RunError",
     "Scenario",

@@ -9,7 +9,7 @@ recorded trajectory, and the boundary of the drivable area (the union of
 the lanelets) a chain of ``road_boundary`` segments.
 
 The planner works in the vehicle's frame (x forward, origin at the front
-bumper's centre at the start); :class:`RoadScenario` keeps the transform
+bumper's centre at the start); :class:`CommonRoadSituation` keeps the transform
 back to the scenario's frame, in which trajectories and contact points are
 reported.  A state's ``position`` is the centre of the vehicle's rectangle,
 as the drivability checker takes it.
@@ -92,7 +92,7 @@ __all__ = [
     "MAX_TIME_STEP_SIZE",
     "OBSTACLE_TYPES",
     "VEHICLE_TYPES",
-    "RoadScenario",
+    "CommonRoadSituation",
     "checker_first_steps",
     "checker_obstacles",
     "load_commonroad",
@@ -538,8 +538,16 @@ def _schema_error(data: bytes) -> str | None:
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
-class RoadScenario:
-    """A CommonRoad scenario made ready to plan.
+class CommonRoadSituation:
+    """One situation of a CommonRoad file, made ready to plan.
+
+    A situation is the file's scene seen by one vehicle (the planning
+    problem's, or a recorded one, ``ego``) at one time step: its
+    :attr:`scenario` is the :class:`~escs.planning.planner.PlanScenario`
+    that :func:`~escs.planning.planner.plan` takes, in the vehicle's frame,
+    as :func:`~escs.planning.scenario_file.load_scenario` returns one for a
+    TOML file; the rest is what the file adds (its frame, time step,
+    lanelets and planning problems).
 
     Attributes
     ----------
@@ -584,7 +592,7 @@ class RoadScenario:
     vehicle_type: str = DEFAULT_VEHICLE_TYPE
     problems: Any = None
 
-    def with_candidates(self, candidates: Sequence[Trajectory]) -> RoadScenario:
+    def with_candidates(self, candidates: Sequence[Trajectory]) -> CommonRoadSituation:
         """The same road with these trajectories as its only candidates.
 
         Parameters
@@ -596,7 +604,7 @@ class RoadScenario:
 
         Returns
         -------
-        RoadScenario
+        CommonRoadSituation
             The road, planning them in the vehicle's frame.
         """
         heading = self.origin[2]
@@ -1067,7 +1075,7 @@ def load_commonroad(
     at: int | None = None,
     options: Mapping[str, Any] | None = None,
     vehicle_type: str = DEFAULT_VEHICLE_TYPE,
-) -> RoadScenario:
+) -> CommonRoadSituation:
     """Read a CommonRoad scenario and put the ESCS into it.
 
     The file is checked before commonroad-io reads it (the limits and bounds
@@ -1097,7 +1105,7 @@ def load_commonroad(
 
     Returns
     -------
-    RoadScenario
+    CommonRoadSituation
         The scenario, ready for :func:`~escs.planning.planner.plan`.
 
     Raises
@@ -1309,7 +1317,7 @@ def load_commonroad(
         )
     except InputError as error:
         raise InputError(f"{error} ({name})") from None
-    return RoadScenario(
+    return CommonRoadSituation(
         scenario=scenario,
         source=name,
         dt=dt,
@@ -1398,7 +1406,7 @@ def _offset(line: FloatArray, other: FloatArray, centre: tuple[float, float]) ->
 
 
 def trajectories(
-    road: RoadScenario, result: Plan, *, resample: bool = False, predicted: bool = True
+    road: CommonRoadSituation, result: Plan, *, resample: bool = False, predicted: bool = True
 ) -> list[dict[str, list[float]]]:
     """Every candidate's motion in the scenario's frame.
 
@@ -1427,7 +1435,7 @@ def trajectories(
     return out
 
 
-def _steering(road: RoadScenario, motion: Mapping[str, list[float]]) -> list[float]:
+def _steering(road: CommonRoadSituation, motion: Mapping[str, list[float]]) -> list[float]:
     """Single-track steering angle along a sampled motion [rad].
 
     ``atan(L kappa)``, the curvature the turn of the orientation over the
@@ -1443,7 +1451,7 @@ def _steering(road: RoadScenario, motion: Mapping[str, list[float]]) -> list[flo
     return [float(g) for g in gamma[: heading.size]]
 
 
-def write_solution(road: RoadScenario, result: Plan, path: str | Path) -> Path:
+def write_solution(road: CommonRoadSituation, result: Plan, path: str | Path) -> Path:
     """Write the chosen trajectory as a CommonRoad solution file.
 
     A kinematic single-track (KS) trajectory of the chosen candidate, for the
@@ -1640,7 +1648,7 @@ def synthetic_scenario(
 
 
 def checker_first_steps(
-    road: RoadScenario, result: Plan, *, prepared: Any = None
+    road: CommonRoadSituation, result: Plan, *, prepared: Any = None
 ) -> npt.NDArray[np.int64]:
     """The drivability checker's verdict on every candidate.
 
@@ -1698,7 +1706,7 @@ def checker_first_steps(
     return first
 
 
-def checker_obstacles(road: RoadScenario) -> tuple[list[Any], Any]:
+def checker_obstacles(road: CommonRoadSituation) -> tuple[list[Any], Any]:
     """The drivability checker's objects of the obstacles.
 
     Returns the dynamic ones (a list) and the static ones (a

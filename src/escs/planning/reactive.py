@@ -38,7 +38,7 @@ from escs.planning.planner import plan
 from escs.planning.trajectory import MAX_TRAJECTORY_SPEED, Trajectory
 
 if TYPE_CHECKING:
-    from escs.planning.commonroad import RoadScenario
+    from escs.planning.commonroad import CommonRoadSituation
     from escs.planning.results import Plan
 
 __all__ = [
@@ -122,13 +122,13 @@ def _coordinate_system(reference: Any) -> Any:
 
 
 def reactive_bundle(
-    road: RoadScenario, *, sampling_level: int = 1, time_steps: int | None = None
+    road: CommonRoadSituation, *, sampling_level: int = 1, time_steps: int | None = None
 ) -> ReactiveBundle:
     """One cycle of CommonRoad's reactive planner, every sample kept.
 
     Parameters
     ----------
-    road : RoadScenario
+    road : CommonRoadSituation
         A CommonRoad scenario loaded with its planning problem (not a
         recorded ``--ego``), planned from its start.
     sampling_level : {1, 2, 3}, optional
@@ -243,7 +243,7 @@ def _centre_trajectory(
 
 
 def plan_reactive(
-    road: RoadScenario,
+    road: CommonRoadSituation,
     *,
     sampling_level: int = 1,
     time_steps: int | None = None,

@@ -929,7 +929,7 @@ def commonroad_figure(road: Any, result: Plan) -> Plot:
 
     Parameters
     ----------
-    road : escs.planning.commonroad.RoadScenario
+    road : escs.planning.commonroad.CommonRoadSituation
         The scenario as read.
     result : Plan
         Its plan.
