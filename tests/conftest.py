@@ -95,6 +95,22 @@ HOSTILE_TITLE = "<script>alert('x')</script> & co"
 @pytest.fixture
 def report_stub(monkeypatch: pytest.MonkeyPatch) -> None:
     """File handling on a small stub: one small figure, not the paper's ten."""
+    _stub_report(monkeypatch)
+
+
+@pytest.fixture(scope="module")
+def second_report(tmp_path_factory: pytest.TempPathFactory) -> Any:
+    """The stub report titled "second", written whole once per module."""
+    from escs.viz import report
+
+    with pytest.MonkeyPatch.context() as patch:
+        _stub_report(patch)
+        fresh = tmp_path_factory.mktemp("fresh") / "report"
+        report.write_report(fresh, title="second")
+    return fresh
+
+
+def _stub_report(monkeypatch: pytest.MonkeyPatch) -> None:
     from escs.viz import plots, report
 
     def one_figure(*args: Any, **kwargs: Any) -> tuple[plots.Plot]:

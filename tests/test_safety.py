@@ -449,9 +449,10 @@ def test_all_trajectories_of_a_plan_are_bounded_before_the_search():
         PlanScenario(speed=20.0, occupants=1, obstacles=(car,) * 11, steering_angles=(0.0,))
 
 
+@pytest.mark.xdist_group("interrupted-report")  # one worker writes the fresh report once
 @pytest.mark.parametrize("stop_at", [1, 17])
 def test_an_interrupted_report_leaves_every_file_old_or_new(
-    report_stub, tmp_path, monkeypatch, stop_at
+    report_stub, second_report, tmp_path, monkeypatch, stop_at
 ):
     from escs.viz import report
 
@@ -473,8 +474,7 @@ def test_an_interrupted_report_leaves_every_file_old_or_new(
     with pytest.raises(KeyboardInterrupt):
         report.write_report(out, title="second")
     monkeypatch.undo()
-    fresh = tmp_path / "fresh"
-    report.write_report(fresh, title="second")
+    fresh = second_report
     now = {p: p.read_bytes() for p in out.rglob("*") if p.is_file()}
     assert set(now) == set(before)  # nothing lost, nothing half-written beside
     for path, data in now.items():

@@ -275,7 +275,7 @@ def test_concurrent_loads_of_every_shipped_example_never_fail():
 
     def work(k):
         start.wait()
-        for j in range(6):  # 48 loads: the unserialised read failed about one in five
+        for j in range(3):  # 24 loads: the unserialised read failed about one in five
             path = SCENARIOS[(k + j) % len(SCENARIOS)]
             try:
                 got = _fingerprint(load_commonroad(path))

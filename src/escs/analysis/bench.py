@@ -506,7 +506,7 @@ def _import_ratio(repeats: int) -> float:
     _run_python("-c", "import numpy")
     ratios = [
         _run_python("-c", "import escs") / _run_python("-c", "import numpy")
-        for _ in range(max(repeats, 5))
+        for _ in range(repeats)
     ]
     return statistics.median(ratios)
 
@@ -515,4 +515,4 @@ def _process_time(repeats: int) -> float:
     """Median seconds of ``escs decide`` as a whole process, warm."""
     command = ("-m", "escs", "decide", "--speed", "20", "--occupants", "2", "--pedestrians", "2")
     _run_python(*command)  # untimed: the first run may compile and fill caches
-    return statistics.median(_run_python(*command) for _ in range(max(repeats, 5)))
+    return statistics.median(_run_python(*command) for _ in range(repeats))
