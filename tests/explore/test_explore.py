@@ -118,6 +118,16 @@ def test_plan_and_map_answers(server):
     assert status == 200
     flat = escs.evaluate([16.0], 2, [3])
     assert data["decision"][6][3] == int(flat.decision[0])
+    asked = {"occupants": 2, "speeds": [10, 20, 1], "pedestrians": 4, "severity": "harm"}
+    status, data = _post(f"{server}/api/map", {**asked, "policy": "maximin"})
+    assert status == 200
+    assert (data["policy"], data["severity"]) == ("maximin", "harm")
+    harm = escs.evaluate([16.0], 2, [3], severity="harm", policy="maximin")
+    assert data["decision"][6][3] == int(harm.decision[0])
+    assert data["cost_barrier"][6][3] == harm.cost_barrier[0]
+    status, data = _post(f"{server}/api/map", {**asked, "severity": "mild"})
+    assert status == 400
+    assert data["error"].startswith("Invalid severity 'mild'")
 
 
 # --- only its own page (issue 17) ------------------------------------------------------------
@@ -397,6 +407,10 @@ def test_upload_a_scenario_and_click_a_candidate(page):
 def test_the_map_loads_a_cell_into_decide(page):
     page.click("#tab-map")
     page.wait_for_function("Number(document.body.dataset.mapped || 0) > 0")
+    assert page.input_value("#map-policy") == "utilitarian"
+    before = _sequence(page, "mapped")
+    page.select_option("#map-severity", "risk")
+    _settle(page, "mapped", before)
     assert page.locator("#map-svg line.flip").count() > 0  # the flip boundary is drawn
     before = _sequence(page, "decided")
     page.eval_on_selector(
@@ -407,7 +421,8 @@ def test_the_map_loads_a_cell_into_decide(page):
     assert page.is_visible("#page-decide")
     assert page.input_value("#speed") == "16"
     assert page.input_value("#pedestrians") == "3"
-    expected = escs.decide(escs.Scenario(speed=16.0, occupants=2, pedestrians=3))
+    assert page.input_value("#severity") == "risk"  # the map's model, decided
+    expected = escs.decide(escs.Scenario(speed=16.0, occupants=2, pedestrians=3, severity="risk"))
     assert page.inner_text("#option-barrier td.cost") == f"{expected.options[0].cost:.4f}"
 
 

@@ -18,9 +18,9 @@ Routes
     ``friction``, ``steering_min_deg``, ``steering_max_deg``,
     ``steering_step_deg`` -> :meth:`escs.Plan.to_dict` and what to draw.
 ``POST /api/map``
-    ``{"occupants", "distance", "convention", "speeds": [lo, hi, step],
-    "pedestrians": hi}`` -> the utilitarian decision over the grid
-    (:func:`escs.evaluate`).
+    ``{"occupants", "distance", "convention", "policy", "severity",
+    "speeds": [lo, hi, step], "pedestrians": hi}`` -> the policy's decision
+    over the grid, under the severity model (:func:`escs.evaluate`).
 
 A request that is not valid gets status 400 and ``{"error": message}``, the
 command line's one line; a body over :data:`MAX_UPLOAD_BYTES` gets 413.
@@ -320,7 +320,11 @@ def map_json(data: dict[str, Any]) -> dict[str, Any]:
     speeds = low + step * np.arange(count)
     walkers = np.arange(top + 1)
     grid_v, grid_p = np.meshgrid(speeds, walkers, indexing="ij")
-    result = evaluate(grid_v, occupants, grid_p, distance, convention=convention)
+    policy, severity = data.get("policy", "utilitarian"), data.get("severity", "fuzzy")
+    result = evaluate(
+        grid_v, occupants, grid_p, distance, convention=convention, severity=severity,
+        policy=policy,
+    )  # fmt: skip
     return {
         "speeds": speeds.tolist(),
         "pedestrians": walkers.tolist(),
@@ -330,6 +334,8 @@ def map_json(data: dict[str, Any]) -> dict[str, Any]:
         "occupants": occupants,
         "distance": distance,
         "convention": convention,
+        "policy": policy,
+        "severity": severity,
     }
 
 

@@ -281,7 +281,8 @@ async function updateMap(started) {
   try {
     const data = await post("/api/map", {
       occupants: numberOrText($("map-occupants").value), distance: numberOrText($("map-distance").value),
-      convention: $("map-convention").value, speeds: [5, 30, 0.5], pedestrians: 10,
+      convention: $("map-convention").value, policy: $("map-policy").value,
+      severity: $("map-severity").value, speeds: [5, 30, 0.5], pedestrians: 10,
     });
     if (sequence !== mapSequence) return;
     $("map-error").textContent = "";
@@ -314,8 +315,8 @@ function renderMap(data) {
         $(id + "-range").value = value;
       }
       $("convention").value = data.convention;
-      $("policy").value = "utilitarian";  // the map's policy and severity
-      $("severity").value = "fuzzy";
+      $("policy").value = data.policy;  // the map's policy and severity
+      $("severity").value = data.severity;
       show("decide");
       updateDecide(performance.now());
     });
@@ -332,7 +333,7 @@ function renderMap(data) {
   const xl = el("text", { x: 400, y: 376, "font-size": 12 }, svg); xl.textContent = "initial speed [m/s]";
   const yl = el("text", { x: 2, y: 12, "font-size": 12 }, svg); yl.textContent = "pedestrians (orange: steer into them)";
 }
-for (const id of ["map-occupants", "map-distance", "map-convention"]) $(id).addEventListener("change", () => updateMap(performance.now()));
+for (const id of ["map-occupants", "map-distance", "map-convention", "map-policy", "map-severity"]) $(id).addEventListener("change", () => updateMap(performance.now()));
 
 // ---------------------------------------------------------------------------- start
 (async () => {
@@ -340,7 +341,7 @@ for (const id of ["map-occupants", "map-distance", "map-convention"]) $(id).addE
     fetch("/api/policies").then((r) => r.json()), fetch("/api/examples").then((r) => r.json()),
   ]);
   for (const select of document.querySelectorAll("select.policies")) {
-    const mine = select.id === "policy";  // Decide starts utilitarian; Plan with the file's
+    const mine = select.id !== "plan-policy";  // Decide and Map start utilitarian; Plan with the file's
     for (const name of policies.policies)
       select.appendChild(new Option(name, name, mine && name === "utilitarian", mine && name === "utilitarian"));
   }
