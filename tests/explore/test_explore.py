@@ -101,6 +101,12 @@ def test_bad_requests_get_the_cli_line_and_the_server_goes_on(server):
     assert status == 200  # still answering
 
 
+def test_the_decide_form_names_its_own_keys(server):
+    status, data = _post(f"{server}/api/decide", {"distance": -1})
+    assert status == 400
+    assert data["error"] == "Invalid distance -1.0: must be finite and > 0 [m]."
+
+
 def test_plan_and_map_answers(server):
     status, data = _post(f"{server}/api/plan", {"example": "gap.toml", "friction": "unlimited"})
     assert status == 200

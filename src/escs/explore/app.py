@@ -175,16 +175,22 @@ def _universe(universe: Any) -> dict[str, Any]:
 
 def decide_json(data: dict[str, Any]) -> dict[str, Any]:
     """The Decide page's answer: ``escs decide --json``, universes."""
-    scenario = Scenario(
-        speed=data.get("speed", 20.0),
-        occupants=data.get("occupants", 2),
-        pedestrians=data.get("pedestrians", 2),
-        barrier_distance=data.get("distance", PAPER_DISTANCE),
-        pedestrian_distance=data.get("distance", PAPER_DISTANCE),
-        convention=data.get("convention", "corrected"),
-        policy=data.get("policy", "utilitarian"),
-        severity=data.get("severity", "fuzzy"),
-    )
+    distance = data.get("distance", PAPER_DISTANCE)
+    try:
+        scenario = Scenario(
+            speed=data.get("speed", 20.0),
+            occupants=data.get("occupants", 2),
+            pedestrians=data.get("pedestrians", 2),
+            barrier_distance=distance,
+            pedestrian_distance=distance,
+            convention=data.get("convention", "corrected"),
+            policy=data.get("policy", "utilitarian"),
+            severity=data.get("severity", "fuzzy"),
+        )
+    except InputError as error:  # the form's one distance is both paths'
+        if error.field not in ("barrier_distance", "pedestrian_distance") or not error.rule:
+            raise
+        raise InputError.of("distance", error.value, error.rule, error.unit or "") from None
     result = decide(scenario).to_dict()
     result["universes"] = {
         "deformation": _universe(PAPER.deformation_universe),
