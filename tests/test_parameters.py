@@ -116,7 +116,7 @@ def test_wrong_kinds():
 
 def test_universe_bounds():
     with pytest.raises(
-        ValueError, match=r"^Invalid upper 1.0: must be finite and > lower \(2\)\."
+        ValueError, match=r"^Invalid upper 1.0: must be finite and > lower \(2\) \[m\]\."
     ):
         FuzzyUniverse(name="x", lower=2.0, upper=1.0, unit="m")
 

@@ -14,6 +14,7 @@ import os
 import pkgutil
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import escs
@@ -119,3 +120,51 @@ def test_limits_md_lists_every_rule():
     assert f"{BEGIN}{rest.partition(END)[0]}{END}" == generated, (
         "docs/limits.md is behind the rule tables: ESCS_WRITE_DOCS=1 pytest tests/test_rules.py"
     )
+
+
+# Found by review: what the readers passed on raw, and the rules that need the whole object.
+
+
+def test_an_options_file_may_say_unlimited_grip():
+    from escs.planning.scenario_file import parse_options
+
+    assert parse_options('[planner]\nfriction = "unlimited"\n')["friction"] == "unlimited"
+    with pytest.raises(escs.InputError, match=r"^Invalid planner\.friction 'dry' in <string>"):
+        parse_options('[planner]\nfriction = "dry"\n')
+
+
+def test_a_grid_is_one_grid_however_its_numbers_are_written():
+    from escs.analysis.sweep import parse_grid
+
+    whole = parse_grid("[grid]\nspeed = [10, 20]\ndistance = [20]\n")
+    real = parse_grid("[grid]\nspeed = [10.0, 20.0]\ndistance = [20.0]\n")
+    assert whole.fingerprint() == real.fingerprint()
+    assert all(type(v) is float for v in (*whole.speed, *whole.distance))
+
+
+def test_counts_are_whole_and_kept_as_integers():
+    from escs.planning.scenario_file import parse_scenario
+
+    text = (
+        "[vehicle]\nspeed = 10.0\noccupants = 1\n[[obstacles]]\nkind = 'pedestrians'\n"
+        "x = 10.0\nlane = 0\ncount = 2.0\n"
+    )
+    scenario = parse_scenario(text, source="s.toml")
+    assert type(scenario.obstacles[0].count) is int
+    barrier = text.replace("'pedestrians'", "'barrier'").replace("2.0", "1")
+    with pytest.raises(
+        escs.InputError,
+        match=r"^Invalid obstacles\[0\]\.count 1 in s\.toml: a barrier holds no people\.$",
+    ):
+        parse_scenario(barrier, source="s.toml")
+    with pytest.raises(escs.InputError, match=r"^Invalid occupants array\(2\): must be a whole"):
+        escs.Scenario(speed=20.0, occupants=np.array(2), pedestrians=2)
+
+
+def test_a_rule_of_the_whole_object_keeps_its_unit_and_form():
+    with pytest.raises(
+        escs.InputError, match=r"^Invalid upper 1\.0: must be finite and > lower \(2\) \[m\]\.$"
+    ):
+        escs.FuzzyUniverse(name="u", lower=2.0, upper=1.0, unit="m")
+    car = escs.Obstacle(kind="car", centre=(10.0, 0.0), depth=0.0)  # depth: a box's only
+    assert car.centre == (10.0, 0.0)

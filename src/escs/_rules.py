@@ -252,9 +252,7 @@ class Whole(Rule):
             raise InputError.of(field, value, f"must be a whole number >= {self.minimum}")
         if self.integral and not isinstance(value, numbers.Integral | np.integer):
             raise InputError.of(field, value, f"must be a whole number >= {self.minimum}")
-        if isinstance(value, list | tuple | dict | set) or (
-            isinstance(value, np.ndarray) and value.ndim
-        ):  # one count, never a list
+        if isinstance(value, list | tuple | dict | set | np.ndarray):  # one count, not an array
             raise InputError.of(field, value, "must be a whole number of people")
         high = _limit(self.maximum, owner)
         if (

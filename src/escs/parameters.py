@@ -34,6 +34,7 @@ import numpy.typing as npt
 
 from escs._rules import Bound, Instance, Real, Rules, Text, Whole, check_fields
 from escs._validation import (
+    InputError,
     check_choice,
     check_count,
 )
@@ -307,7 +308,16 @@ class FuzzyUniverse:
     }
 
     def __post_init__(self) -> None:
-        check_fields(self)
+        try:
+            check_fields(self)
+        except InputError as error:  # the bounds in the universe's own unit
+            if (
+                error.field not in ("lower", "upper")
+                or not error.rule
+                or not isinstance(self.unit, str)
+            ):
+                raise
+            raise InputError.of(error.field, error.value, error.rule, self.unit) from None
         lower, upper = float(self.lower), float(self.upper)
         last = len(SEVERITY_LABELS) - 1
         step = (upper - lower) / last

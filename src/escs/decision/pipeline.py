@@ -634,6 +634,7 @@ def _contact(
         occupants=occupants,
         other_people=0 if barrier else people,
         vulnerable=not barrier,
+        rigid=barrier,
         mass=mass,
         convention=scenario.convention,
     )

@@ -89,8 +89,12 @@ class ContactFacts:
     other_people : int
         People in or on the body hit (pedestrians, riders, occupants).
     vulnerable : bool
-        Whether the body hit is a vulnerable road user (pedestrians, a
-        rider), costed at the relative speed by the named models.
+        Whether the body hit holds a vulnerable road user (pedestrians, a
+        rider, an unknown obstacle), costed at the relative speed by the
+        named models.
+    rigid : bool
+        Whether the body hit does not deform (a barrier, the road boundary,
+        an unknown obstacle): the vehicle's occupants are in a crash.
     mass : float
         The vehicle's laden mass [kg].
     convention : str
@@ -108,6 +112,7 @@ class ContactFacts:
     occupants: int
     other_people: int
     vulnerable: bool
+    rigid: bool
     mass: float
     convention: str
 
@@ -116,9 +121,10 @@ class ContactFacts:
         """Those the named models count at risk.
 
         The other's people when a vulnerable road user is hit; the
-        occupants and the other's people in a crash.
+        occupants and the other's people in a crash (a rigid body too).
         """
-        return self.other_people if self.vulnerable else self.occupants + self.other_people
+        crash = self.rigid or not self.vulnerable
+        return self.occupants + self.other_people if crash else self.other_people
 
 
 SeverityFunction: TypeAlias = Callable[[ContactFacts], Any]

@@ -253,7 +253,8 @@ def _own_costs(
             other_delta_v=float(crash[i, 4]),
             occupants=int(scenario.occupants),
             other_people=int(struck.people[i]),
-            vulnerable=bool(struck.vulnerable[i]) and not bool(struck.rigid[i]),
+            vulnerable=bool(struck.vulnerable[i]),
+            rigid=bool(struck.rigid[i]),
             mass=float(scenario.mass),
             convention=scenario.convention,
         )

@@ -159,6 +159,8 @@ START_TOLERANCE = (0.01, 1e-3, 0.01)
 
 
 def _check_friction(field: str, value: Any) -> None:
+    if value == "unlimited":  # as files write inf
+        return
     if not (isinstance(value, int | float) and value == math.inf):
         check_positive(field, check_scalar(field, value), maximum=10.0)
 
@@ -300,7 +302,7 @@ class PlanScenario:
         "impact": Options(IMPACT_MODES),
         "friction": Satisfies(
             _check_friction,
-            '(0, 10], or `inf` (`"unlimited"` in files) for no grip limit',
+            '(0, 10], or `inf` or `"unlimited"` for no grip limit',
             bad=(0.0, 10.5, -math.inf, "dry"),
         ),
         "distance_mode": Options(DISTANCE_MODES),
@@ -315,7 +317,7 @@ class PlanScenario:
         given: Any = self.friction
         if given == "unlimited":
             object.__setattr__(self, "friction", math.inf)
-        check_fields(self)
+        check_fields(self, [name for name in self.RULES if name != "policy"])
         object.__setattr__(self, "friction", float(self.friction))
         # Sizes first, before any work per element.
         obstacles = _bounded("obstacles", self.obstacles, MAX_OBSTACLES, "obstacles")
@@ -373,6 +375,7 @@ class PlanScenario:
             raise InputError(
                 f"Invalid steering_angle {shown(twice)}: given twice; candidates must be distinct."
             )
+        check_fields(self, ("policy",))  # after the sizes: it may load an entry point
         # The vehicle starts clear of every body that stands at the start: obstacles and
         # the walls along the road's edges alike.
         standing = [

@@ -329,7 +329,9 @@ class Obstacle:
     }
 
     def __post_init__(self) -> None:
-        check_fields(self)
+        check_fields(self, [name for name in self.RULES if name != "depth"])
+        if self.count is not None:  # a whole number, kept as one
+            object.__setattr__(self, "count", int(self.count))
         forms = [
             name
             for name, given in (
@@ -347,6 +349,7 @@ class Obstacle:
             )
         form = forms[0]
         if form == "x":
+            check_fields(self, ("depth",))  # a box's extent along the road
             for name in ("x", "y_min", "y_max"):
                 if getattr(self, name) is None:
                     raise InputError(f"Invalid {name} None: a box needs x, y_min and y_max [m].")
@@ -403,11 +406,10 @@ class Obstacle:
         for name in ("mass", "stiffness"):
             value = getattr(self, name)
             if value is not None and self.road_user.rigid:
-                raise InputError(
-                    f"Invalid {name} {shown(value)}: a {self.kind} is rigid, it has no {name}."
-                )
+                rule = f"a {self.kind} is rigid, it has no {name}"
+                raise InputError.of(name, value, rule)
         if self.road_user.rigid and not self.road_user.vulnerable and self.count:
-            raise InputError(f"Invalid count {shown(self.count)}: a {self.kind} holds no people.")
+            raise InputError.of("count", self.count, f"a {self.kind} holds no people")
         if self.trajectory is not None:  # no point of it, turning too, faster than the limit
             outline = self.local_outline()
             radius = float(np.hypot(outline[:, 0], outline[:, 1]).max())

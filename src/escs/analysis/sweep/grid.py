@@ -146,6 +146,9 @@ class SweepGrid:
             rule = f"gives {self.chunks:,} chunks; must give <= {MAX_CHUNKS:,} (one file each)"
             raise InputError.of("chunk_size", self.chunk_size, rule)
         check_fields(self, (*_AXES, "severity"))
+        # One grid however its numbers were written: 10 and 10.0 are the same speed.
+        for name in ("speed", "distance"):
+            object.__setattr__(self, name, tuple(float(v) for v in getattr(self, name)))
         for name in ("occupants", "pedestrians"):  # whole numbers, kept as integers
             object.__setattr__(self, name, tuple(int(v) for v in getattr(self, name)))
 
@@ -177,6 +180,8 @@ class SweepGrid:
     def record(self) -> dict[str, Any]:
         """The grid and its parameters as plain JSON (the study record)."""
         record: dict[str, Any] = json_ready(asdict(self))
+        if self.severity == "fuzzy":  # the paper's cost: the record of studies before severity
+            del record["severity"]
         return record
 
     def fingerprint(self) -> str:
