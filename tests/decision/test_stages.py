@@ -7,7 +7,7 @@ import pytest
 
 from escs import InputError, Scenario, decide
 from escs.decision.batch import evaluate
-from escs.decision.stages import STAGES, ContactFacts, severity_name
+from escs.decision.stages import STAGES, ContactFacts, stage_name
 from escs.model.cost import deformation_cost, pedestrian_cost
 from escs.planning.planner import figure_1_scenario, plan
 
@@ -84,5 +84,30 @@ def test_arrays_of_scenarios_need_a_named_model():
 def test_the_stages_and_their_names():
     assert list(STAGES) == ["contact", "crash", "severity", "choice"]
     assert STAGES["severity"] == ("fuzzy", "risk", "harm")
-    assert severity_name("harm") == "harm"
-    assert severity_name(paper) == "paper"
+    assert stage_name("harm") == "harm"
+    assert stage_name(paper) == "paper"
+
+
+def test_a_contact_stage_of_ones_own():
+    from escs.model.dynamics import impact_speed
+
+    def closed(speed, distance, steering_angle, mass, parameters):
+        return float(impact_speed(speed, distance, mass=mass))
+
+    scenario = Scenario(speed=20.0, occupants=2, pedestrians=2)
+    named, own = decide(scenario), decide(scenario, method=closed)
+    assert own.method == "closed"
+    for a, b in zip(named.options, own.options, strict=True):
+        assert b.impact_speed == pytest.approx(a.impact_speed, rel=1e-12)
+        assert b.cost == pytest.approx(a.cost, rel=1e-12)
+    assert own.chosen == named.chosen
+    stopped = decide(scenario, method=lambda *args: 0.0)
+    assert [o.cost for o in stopped.options] == [0.0, 0.0]
+    assert not any(o.collided for o in stopped.options)
+    for bad in (25.0, -1.0, math.nan, "fast"):
+
+        def wrong(*args, bad=bad):
+            return bad
+
+        with pytest.raises(InputError, match=r"^Invalid method 'wrong': must return an impact"):
+            decide(scenario, method=wrong)

@@ -17,7 +17,7 @@ from escs.cli._common import (
     real_number,
     whole_number,
 )
-from escs.decision.stages import severity_name
+from escs.decision.stages import stage_name
 from escs.planning.planner import Candidate, Plan, plan
 from escs.planning.scenario_file import load_scenario, with_options
 from escs.viz.tables import (
@@ -67,7 +67,7 @@ def _format_plan(result: Plan) -> str:
         Column("severity", "severity"),
         Column("people", "at risk", "d", "right"),
         Column("friction", "friction", "", "right"),
-        Column("cost", COST_HEADERS.get(severity_name(s.severity), "cost"), ".4f", "right"),
+        Column("cost", COST_HEADERS.get(stage_name(s.severity), "cost"), ".4f", "right"),
     )
     rows = []
     for c in result.candidates:
@@ -104,7 +104,7 @@ def _format_plan(result: Plan) -> str:
         )
     title = (
         f"Plan: {printable(s.name, lines=False)}  (convention: {s.convention}, policy: "
-        f"{result.policy}, severity: {severity_name(s.severity)}, distance: {s.distance_mode})\n"
+        f"{result.policy}, severity: {stage_name(s.severity)}, distance: {s.distance_mode})\n"
         "Vehicle: "
         f"{s.speed:g} m/s, {people_phrase(s.occupants, 'occupant')}"
         + (f", lane {s.lane} of {s.road.lanes}" if s.road is not None else "")

@@ -29,6 +29,8 @@ Examples
 from __future__ import annotations
 
 import math
+import numbers
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, ClassVar, Literal
 
@@ -49,7 +51,7 @@ from escs.decision.stages import (
     ContactFacts,
     SeverityLike,
     own_cost,
-    severity_name,
+    stage_name,
 )
 from escs.kernel import formulas
 from escs.kernel.formulas import SEVERITY_MODELS
@@ -79,6 +81,7 @@ __all__ = [
     "METHODS",
     "OPTION_NAMES",
     "Decision",
+    "ImpactStage",
     "OptionArrays",
     "OptionOutcome",
     "Scenario",
@@ -469,7 +472,8 @@ class Decision:
     policy : str
         Name of the policy.
     method : str
-        ``"closed_form"`` or ``"simulation"``.
+        The contact stage: ``"closed_form"``, ``"simulation"`` or the name
+        of a callable of one's own.
     """
 
     scenario: Scenario
@@ -477,7 +481,7 @@ class Decision:
     chosen: int
     reason: str
     policy: str
-    method: Method
+    method: str
 
     @property
     def convention(self) -> Convention:
@@ -516,7 +520,7 @@ class Decision:
         return {
             "convention": self.convention,
             "policy": self.policy,
-            "severity": severity_name(s.severity),
+            "severity": stage_name(s.severity),
             "method": self.method,
             "scenario": {
                 "speed": s.speed,
@@ -641,6 +645,24 @@ def _contact(
     return own_cost(scenario.severity, facts)  # type: ignore[arg-type]
 
 
+def _own_impact(
+    stage: ImpactStage,
+    speed: float,
+    distance: float,
+    angle: float,
+    mass: float,
+    parameters: ModelParameters,
+) -> float:
+    """The impact speed a contact stage of one's own gives, checked."""
+    value: Any = stage(speed, distance, angle, mass, parameters)
+    real = isinstance(value, numbers.Real) and not isinstance(value, bool)
+    # Braking never speeds the vehicle up; NaN fails too.
+    if not real or not 0.0 <= float(value) <= speed:
+        rule = f"must return an impact speed in [0, {speed:g}] (it gave {value!r})"
+        raise InputError.of("method", stage_name(stage), rule, "m/s")
+    return float(value)
+
+
 def _crash(speed: float, mass: float, parameters: ModelParameters) -> CrashOutcome:
     """The barrier crash of one impact, as 0-d arrays."""
     delta, time, acceleration, energy, energy_without = formulas.crash_values(
@@ -657,16 +679,28 @@ def _crash(speed: float, mass: float, parameters: ModelParameters) -> CrashOutco
     )
 
 
-def decide(scenario: Scenario, *, method: Method = "closed_form") -> Decision:
+ImpactStage = Callable[[float, float, float, float, ModelParameters], float]
+"""A contact stage of one's own for :func:`decide`: the impact speed [m/s].
+
+Called as ``stage(speed, distance, steering_angle, mass, parameters)``: the
+initial speed [m/s], the path length to the target [m], the held steering
+angle [rad] and the laden mass [kg]; 0 if the vehicle stops first.
+"""
+
+
+def decide(scenario: Scenario, *, method: Method | ImpactStage = "closed_form") -> Decision:
     """Predict both options of a scenario and let its policy choose.
 
     Parameters
     ----------
     scenario : Scenario
         The scenario, with its convention and policy.
-    method : {"closed_form", "simulation"}, optional
-        Impact speeds from the closed form (default, no ODE) or from the
-        time-domain simulation of :func:`escs.model.dynamics.simulate`.
+    method : {"closed_form", "simulation"} or callable, optional
+        The contact stage: impact speeds from the closed form (default, no
+        ODE), from the time-domain simulation of
+        :func:`escs.model.dynamics.simulate`, or from a callable of one's own
+        (:data:`ImpactStage`); the closed form's impact time and stopping
+        distance are kept beside another stage's speed.
 
     Returns
     -------
@@ -694,7 +728,9 @@ def decide(scenario: Scenario, *, method: Method = "closed_form") -> Decision:
     """
     if not isinstance(scenario, Scenario):
         raise InputError(f"Invalid scenario {shown(scenario)}: must be a Scenario instance.")
-    check_choice("method", method, METHODS)
+    own = callable(method)
+    if not own:
+        check_choice("method", method, METHODS)
     p, law = scenario.parameters, scenario.parameters.longitudinal
     speed = float(scenario.speed)
     occupants, pedestrians = int(scenario.occupants), int(scenario.pedestrians)
@@ -725,6 +761,9 @@ def decide(scenario: Scenario, *, method: Method = "closed_form") -> Decision:
             )
             simulated = float(run.impact_speed)
             braking = (simulated > 0, max(simulated, 0.0), braking[2], braking[3])
+        elif own:
+            given = _own_impact(method, speed, distance, angle, mass, p)  # type: ignore[arg-type]
+            braking = (given > 0, given, braking[2], braking[3])
         brakings.append(braking)
     options = (
         _option(
@@ -745,5 +784,5 @@ def decide(scenario: Scenario, *, method: Method = "closed_form") -> Decision:
         chosen=choice.index,
         reason=choice.reason,
         policy=policy_name(scenario.policy),
-        method=method,
+        method=method if isinstance(method, str) else stage_name(method),
     )

@@ -4,18 +4,16 @@ Every runner of escs (``decide`` for Figure 1's two options, ``plan`` for
 any candidates, the batch, sweeps and robustness for arrays of scenarios)
 runs the same chain:
 
-======== ================================== =================================
-stage    named models                       one of your own
-======== ================================== =================================
-contact  ``"closed_form"``, ``"simulation"``  (the planner's exact search)
-crash    ``"lumped"`` (Eqs. 5-6; two bodies  read by the severity stage
-         in series beyond the paper)
-severity ``"fuzzy"``, ``"risk"``, ``"harm"``  a callable ``(ContactFacts) ->
-                                            cost`` (scalar runners)
-choice   ``"utilitarian"``, ``"deontological"`` a callable policy; arrays of
-         ``"maximin"``, installed ones      scenarios take those with a
-                                            vectorised form
-======== ================================== =================================
+* **contact**: ``"closed_form"`` or ``"simulation"`` for Figure 1's paths, or
+  a callable giving each path's impact speed (``decide(method=)``); the
+  planner's exact search for any candidates.
+* **crash**: ``"lumped"`` (Eqs. 5-6; two bodies in series beyond the paper),
+  whose outputs a severity stage of one's own reads.
+* **severity** and cost: ``"fuzzy"``, ``"risk"`` or ``"harm"``, or a callable
+  ``(ContactFacts) -> cost`` (the scalar runners).
+* **choice**: ``"utilitarian"``, ``"deontological"``, ``"maximin"``, an
+  installed policy or a callable one; arrays of scenarios take those with a
+  vectorised form.
 
 A named severity model runs compiled (:func:`~escs.kernel.formulas.contact_cost`);
 a callable is given the facts of each contact after the crash stage and
@@ -56,7 +54,7 @@ __all__ = [
     "check_severity",
     "named_severity",
     "own_cost",
-    "severity_name",
+    "stage_name",
 ]
 
 
@@ -162,11 +160,11 @@ SEVERITY_RULE = Satisfies(
 """The rule of a ``severity`` field of a scalar runner."""
 
 
-def severity_name(severity: SeverityLike) -> str:
-    """The name of a severity stage: the model's, or the callable's."""
-    if isinstance(severity, str):
-        return severity
-    return str(getattr(severity, "name", None) or getattr(severity, "__name__", None) or severity)
+def stage_name(stage: str | Callable[..., Any]) -> str:
+    """The name of a stage: the model's, or the callable's."""
+    if isinstance(stage, str):
+        return stage
+    return str(getattr(stage, "name", None) or getattr(stage, "__name__", None) or stage)
 
 
 def named_severity(field: str, severity: Any) -> SeverityModel:
@@ -180,7 +178,7 @@ def named_severity(field: str, severity: Any) -> SeverityModel:
     """
     if callable(severity):
         rule = "has no vectorised form; arrays of scenarios take fuzzy, risk or harm"
-        raise InputError.of(field, severity_name(severity), rule)
+        raise InputError.of(field, stage_name(severity), rule)
     check_choice(field, severity, SEVERITY_MODELS)
     return severity  # type: ignore[no-any-return]
 
@@ -206,7 +204,7 @@ def own_cost(severity: SeverityFunction, facts: ContactFacts) -> tuple[float, fl
     pair = value if isinstance(value, tuple) else (value, None)
     if len(pair) != 2 or not _finite(pair[0]) or not (pair[1] is None or _finite(pair[1])):
         rule = "must return a finite cost, or a finite cost and worst-off"
-        raise InputError.of("severity", severity_name(severity), f"{rule} (it gave {value!r})")
+        raise InputError.of("severity", stage_name(severity), f"{rule} (it gave {value!r})")
     cost = float(pair[0])
     worst = formulas.per_person(cost, facts.people) if pair[1] is None else float(pair[1])
     return cost, worst

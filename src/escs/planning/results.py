@@ -16,7 +16,7 @@ from escs._validation import (
     check_positive,
     check_scalar,
 )
-from escs.decision.stages import severity_name
+from escs.decision.stages import stage_name
 from escs.model.dynamics import (
     path_position_unchecked,
 )
@@ -469,7 +469,7 @@ class Plan:
             "name": s.name,
             "convention": s.convention,
             "policy": self.policy,
-            "severity": severity_name(s.severity),
+            "severity": stage_name(s.severity),
             "impact": s.impact,
             "friction": s.friction if math.isfinite(s.friction) else "unlimited",
             "distance": s.distance_mode,

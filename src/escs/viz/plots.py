@@ -30,7 +30,7 @@ from escs._validation import check_count, check_positive
 from escs.analysis.study import PAPER_OCCUPANTS, PAPER_PEDESTRIANS, PAPER_SPEEDS
 from escs.decision.pipeline import evaluate_options
 from escs.decision.policies import utilitarian_index
-from escs.decision.stages import severity_name
+from escs.decision.stages import stage_name
 from escs.kernel.formulas import STANDARD_GRAVITY
 from escs.model.crash import barrier_crash, crash_pulse
 from escs.model.dynamics import path_position, simulate
@@ -808,7 +808,7 @@ def _cost_scale(figure: Any, ax: Any, result: Plan) -> tuple[npt.NDArray[np.floa
         ScalarMappable(norm=Normalize(0.0, top), cmap=colours),
         ax=ax,
         shrink=0.8,
-        label=_COST_LABELS.get(severity_name(result.scenario.severity), "cost"),
+        label=_COST_LABELS.get(stage_name(result.scenario.severity), "cost"),
     )
     return costs, top, colours
 
@@ -913,7 +913,7 @@ def plan_figure(result: Plan) -> Plot:
         ylabel="y [m]",
         aspect="equal",
         title=f"{scenario.name}: {len(result.candidates)} candidate paths "
-        f"({result.policy}, {scenario.convention}, {severity_name(scenario.severity)})",
+        f"({result.policy}, {scenario.convention}, {stage_name(scenario.severity)})",
     )
     ax.legend(loc="upper left", bbox_to_anchor=(0.0, -0.15), fontsize="small", ncols=2)
     return Plot(
@@ -986,7 +986,7 @@ def commonroad_figure(road: Any, result: Plan) -> Plot:
         ylabel="y [m]",
         aspect="equal",
         title=f"{road.source} at step {road.start_step}: {len(result.candidates)} candidates "
-        f"({result.policy}, {severity_name(scenario.severity)}); dotted: infeasible",
+        f"({result.policy}, {stage_name(scenario.severity)}); dotted: infeasible",
     )
     ax.legend(loc="upper left", fontsize="small")
     return Plot(

@@ -19,7 +19,7 @@ from escs.analysis.crashtest import CrashTestFit
 from escs.analysis.reproduction import Comparison, Reproduction
 from escs.analysis.study import Study
 from escs.decision.pipeline import Decision
-from escs.decision.stages import severity_name
+from escs.decision.stages import stage_name
 from escs.parameters import CONVENTIONS
 
 __all__ = [
@@ -268,7 +268,7 @@ def decision_table(decision: Decision) -> Table:
         Column("memberships", "memberships"),
         Column("n", "n_l/n_h"),
         Column("weights", "weights"),
-        Column("cost", COST_HEADERS.get(severity_name(model), "cost"), ".4f", "right"),
+        Column("cost", COST_HEADERS.get(stage_name(model), "cost"), ".4f", "right"),
     )
     rows = []
     for o in decision.options:
@@ -297,7 +297,7 @@ def decision_table(decision: Decision) -> Table:
         else:
             severity = (None, f"none: stops in {o.stop_length:.2f} m", "-", "-", "-", "-")
         rows.append((name, o.steering_angle, f"{o.people} {kind}", *severity, o.cost))
-    named = "" if model == "fuzzy" else f", severity: {severity_name(model)}"
+    named = "" if model == "fuzzy" else f", severity: {stage_name(model)}"
     title = (
         f"ESCS decision  (convention: {decision.convention}, policy: {decision.policy}"
         f"{named}, method: {decision.method.replace('_', ' ')})"
