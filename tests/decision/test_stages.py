@@ -111,3 +111,36 @@ def test_a_contact_stage_of_ones_own():
 
         with pytest.raises(InputError, match=r"^Invalid method 'wrong': must return an impact"):
             decide(scenario, method=wrong)
+
+
+@pytest.mark.parametrize("severity", ["fuzzy", "risk", "harm"])
+@pytest.mark.parametrize("policy", ["utilitarian", "maximin", "deontological"])
+def test_decide_is_the_two_candidate_plan(severity, policy):
+    """The same chain: Figure 1's two options, decided and planned, at the paper's distances."""
+    for speed, occupants, pedestrians in [(12.0, 1, 3), (20.0, 2, 2), (26.0, 4, 1)]:
+        decided = decide(
+            Scenario(
+                speed=speed,
+                occupants=occupants,
+                pedestrians=pedestrians,
+                severity=severity,
+                policy=policy,
+            )
+        )
+        planned = plan(
+            figure_1_scenario(
+                speed,
+                occupants,
+                pedestrians,
+                steering_angles=(0.0, 0.15),
+                distance_mode="along_path",
+                impact="frontal",
+                friction=math.inf,
+                severity=severity,
+                policy=policy,
+            )
+        )
+        for option, candidate in zip(decided.options, planned.candidates, strict=True):
+            assert candidate.cost == pytest.approx(option.cost, rel=1e-9, abs=1e-12)
+            assert candidate.worst_off == pytest.approx(option.worst_off, rel=1e-9, abs=1e-12)
+        assert planned.chosen == decided.chosen
