@@ -46,6 +46,13 @@ BASES: dict[str, dict[str, object]] = {
         "obstacles": (),
         "steering_angles": (0.0,),
     },
+    "escs.planning.trajectory.Trajectory": {
+        "time": [0.0, 1.0],
+        "x": [0.0, 10.0],
+        "y": [0.0, 0.0],
+        "orientation": [0.0, 0.0],
+        "velocity": [10.0, 10.0],
+    },
     "escs.analysis.sweep.grid.SweepGrid": {"speed": (10.0, 20.0)},
 }
 

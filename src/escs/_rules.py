@@ -48,6 +48,7 @@ __all__ = [
     "Each",
     "Instance",
     "Options",
+    "PerSample",
     "Real",
     "Rule",
     "Rules",
@@ -388,7 +389,7 @@ class Satisfies(Rule):
         try:
             self.check_value(field, value)
         except InputError as error:  # a check of another field's name: this field's
-            if error.field in (None, field) or error.rule is None:
+            if error.field is None or error.field.startswith(field) or error.rule is None:
                 raise
             raise InputError.of(field, error.value, error.rule, error.unit or "") from None
 
@@ -399,6 +400,55 @@ class Satisfies(Rule):
     def breaking(self, owner: Any = None) -> tuple[Any, ...]:
         """The values given."""
         return self.bad
+
+
+def _big(value: float) -> str:
+    """A bound as a message states it: ``10,000,000``, not ``1e+07``."""
+    return f"{value:,.0f}" if float(value).is_integer() and abs(value) >= 1e5 else f"{value:g}"
+
+
+@dataclass(frozen=True, slots=True)
+class PerSample(Rule):
+    """Every sample of an array within closed bounds.
+
+    The message names the first sample that breaks it, by its index.
+
+    Examples
+    --------
+    >>> PerSample(0, 100, unit="m/s").check("velocity", [10.0, 120.0])
+    Traceback (most recent call last):
+    ...
+    escs.InputError: Invalid velocity[1] 120.0: must be within [0, 100] [m/s].
+    """
+
+    low: float
+    high: float
+    unit: str = ""
+    optional: bool = False
+
+    def check(self, field: str, value: Any, owner: Any = None) -> None:
+        """Raise at the first sample not finite or outside the bounds."""
+        if value is None and self.optional:
+            return
+        array = np.asarray(value, dtype=np.float64)
+        bad = ~np.isfinite(array) | (array < self.low) | (array > self.high)
+        if bad.any():
+            k = int(np.flatnonzero(bad)[0])
+            rule = f"must be within {self._interval()}"
+            raise InputError.of(f"{field}[{k}]", float(array[k]), rule, self.unit)
+
+    def _interval(self) -> str:
+        return f"[{_big(self.low)}, {_big(self.high)}]"
+
+    def describe(self) -> str:
+        """Every sample in the closed interval."""
+        return f"every sample in {self._interval()}"
+
+    def breaking(self, owner: Any = None) -> tuple[Any, ...]:
+        """Two samples past each bound, and two not finite."""
+        below = self.low - max(1.0, abs(self.low)) * 1e-3
+        above = self.high + max(1.0, abs(self.high)) * 1e-3
+        return tuple([v, v] for v in (below, above, math.nan))
 
 
 @dataclass(frozen=True, slots=True)
@@ -484,7 +534,7 @@ def _each(rules: Rule | tuple[Rule, ...]) -> tuple[Rule, ...]:
     return rules if isinstance(rules, tuple) else (rules,)
 
 
-def check_fields(owner: Any, names: Iterable[str] | None = None) -> None:
+def check_fields(owner: Any, names: Iterable[str] | None = None, *, prefix: str = "") -> None:
     """Check the fields of ``owner`` against its class's ``RULES``.
 
     Parameters
@@ -494,6 +544,8 @@ def check_fields(owner: Any, names: Iterable[str] | None = None) -> None:
     names : iterable of str, optional
         Only these fields, in this order (the others are checked where a
         rule needs more than one field).
+    prefix : str, optional
+        Put before each field's name in messages (``candidates[3].trajectory.``).
 
     Raises
     ------
@@ -505,7 +557,7 @@ def check_fields(owner: Any, names: Iterable[str] | None = None) -> None:
     for name in table if names is None else names:
         value = getattr(owner, name)
         for rule in _each(table[name]):
-            rule.check(name, value, owner)
+            rule.check(prefix + name, value, owner)
 
 
 def check_field(kind: type, name: str, value: Any) -> None:

@@ -67,7 +67,7 @@ def test_friction_demand_of_a_held_arc_is_the_formula_at_the_start():
         ({"y": [0.0, 1e8, 1.0]}, r"^Invalid trajectory\.y\[1\] 100000000\.0: must be within"),
         (
             {"velocity": [1.0, -1.0, 1.0]},
-            r"^Invalid trajectory\.velocity\[1\] -1\.0: must be >= 0",
+            r"^Invalid trajectory\.velocity\[1\] -1\.0: must be within \[0, 100\] \[m/s\]",
         ),
         ({"velocity": [1.0, 1.0]}, r"velocity: has 2 samples, time has 3"),
         ({"orientation": "fast"}, r"orientation 'fast': must be a list of numbers"),
@@ -76,7 +76,7 @@ def test_friction_demand_of_a_held_arc_is_the_formula_at_the_start():
         ({"x": [0, None, 2]}, r"^Invalid trajectory\.x\[1\] None: must be a number\.$"),
         ({"time": [0, 1e-5, 1]}, r"time\[1\] 1e-05: must be at least 0\.0001 after"),
         ({"time": [0, 1, 4000]}, r"time\[2\] 4000\.0: must be <= 3600 \[s\]"),
-        ({"curvature": [0, 1e308, 0]}, r"curvature\[1\] 1e\+308: must be within \+-100 "),
+        ({"curvature": [0, 1e308, 0]}, r"curvature\[1\] 1e\+308: must be within \[-100, 100\] "),
         ({"acceleration": [0, 1e300, 0]}, r"acceleration\[1\] 1e\+300: must be within "),
         ({"time": [0.0]}, r"time length 1: must be a whole number >= 2"),
         ({"extra": [1]}, r"^Invalid trajectory\.'extra': unknown key"),

@@ -19,12 +19,13 @@ import json
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 import numpy.typing as npt
 
 from escs._io import read_text
+from escs._rules import PerSample, Rules, Satisfies, Text, check_fields
 from escs._validation import MAX_CANDIDATES, InputError, check_limit, check_text, shown
 
 __all__ = [
@@ -69,10 +70,31 @@ _FIELDS = ("time", "x", "y", "orientation", "velocity")
 _OPTIONAL = ("acceleration", "curvature")
 
 
+def _check_times(field: str, value: Any) -> None:
+    """A trajectory's times: from 0, increasing, bounded."""
+    time = np.asarray(value, dtype=np.float64)
+    if time[0] != 0.0:
+        raise InputError.of(f"{field}[0]", float(time[0]), "must be 0 (the planning start)", "s")
+    steps = np.diff(time)
+    if not (steps > 0).all():
+        k = int(np.flatnonzero(~(steps > 0))[0]) + 1
+        rule = f"times must increase (the one before is {shown(time[k - 1])})"
+        raise InputError.of(f"{field}[{k}]", float(time[k]), rule, "s")
+    if not (steps >= MIN_TRAJECTORY_STEP).all():
+        k = int(np.flatnonzero(steps < MIN_TRAJECTORY_STEP)[0]) + 1
+        rule = (
+            f"must be at least {MIN_TRAJECTORY_STEP:g} after the one before ({shown(time[k - 1])})"
+        )
+        raise InputError.of(f"{field}[{k}]", float(time[k]), rule, "s")
+    if time[-1] > MAX_TRAJECTORY_DURATION:
+        rule = f"must be <= {MAX_TRAJECTORY_DURATION:g}"
+        raise InputError.of(f"{field}[{len(time) - 1}]", float(time[-1]), rule, "s")
+
+
 def _column(where: str, name: str, value: Any, count: int | None) -> FloatArray:
     """One component as a read-only float array, checked."""
     if isinstance(value, str | bytes | Mapping) or not isinstance(value, Sequence | np.ndarray):
-        raise InputError(f"Invalid {where}.{name} {shown(value)}: must be a list of numbers.")
+        raise InputError.of(f"{where}.{name}", value, "must be a list of numbers")
     size = len(value)
     check_limit(f"{where}.{name} length", size, MAX_TRAJECTORY_POSES, minimum=2, what="samples")
     if count is not None and size != count:
@@ -91,21 +113,17 @@ def _column(where: str, name: str, value: Any, count: int | None) -> FloatArray:
             None,
         )  # text, null, lists: what NumPy would parse or refuse is not a number here
         if wrong is not None:
-            raise InputError(
-                f"Invalid {where}.{name}[{wrong}] {shown(value[wrong])}: must be a number."
-            )
+            raise InputError.of(f"{where}.{name}[{wrong}]", value[wrong], "must be a number")
     try:
         array = np.array(value, dtype=np.float64)
     except (TypeError, ValueError, OverflowError):
-        raise InputError(
-            f"Invalid {where}.{name} {shown(value)}: must be a list of numbers."
-        ) from None
+        raise InputError.of(f"{where}.{name}", value, "must be a list of numbers") from None
     if array.ndim != 1:
-        raise InputError(f"Invalid {where}.{name} {shown(value)}: must be a list of numbers.")
+        raise InputError.of(f"{where}.{name}", value, "must be a list of numbers")
     bad = ~np.isfinite(array)
     if bad.any():
         k = int(np.flatnonzero(bad)[0])
-        raise InputError(f"Invalid {where}.{name}[{k}] {shown(array[k])}: must be finite.")
+        raise InputError.of(f"{where}.{name}[{k}]", float(array[k]), "must be finite")
     array.flags.writeable = False
     return array
 
@@ -165,12 +183,30 @@ class Trajectory:
     name: str | None = None
     where: str = "trajectory"
 
+    RULES: ClassVar[Rules] = {
+        "time": Satisfies(
+            _check_times,
+            f"from 0, each sample at least {MIN_TRAJECTORY_STEP:g} s after the one before, "
+            f"to at most {MAX_TRAJECTORY_DURATION:g} s",
+            bad=([0.5, 1.0], [0.0, 0.0], [0.0, MAX_TRAJECTORY_DURATION + 1.0]),
+            unit="s",
+        ),
+        "x": PerSample(-MAX_COORDINATE, MAX_COORDINATE, unit="m"),
+        "y": PerSample(-MAX_COORDINATE, MAX_COORDINATE, unit="m"),
+        "velocity": PerSample(0.0, MAX_TRAJECTORY_SPEED, unit="m/s"),
+        "acceleration": PerSample(
+            -MAX_TRAJECTORY_ACCELERATION, MAX_TRAJECTORY_ACCELERATION, unit="m/s^2", optional=True
+        ),
+        "curvature": PerSample(
+            -MAX_TRAJECTORY_CURVATURE, MAX_TRAJECTORY_CURVATURE, unit="1/m", optional=True
+        ),
+        "name": Text(optional=True),
+    }
+
     def __post_init__(self) -> None:
         where = self.where
         if not isinstance(where, str):
             raise InputError(f"Invalid where {shown(where)}: must be text.")
-        if self.name is not None:
-            check_text(f"{where}.name", self.name)
         time = _column(where, "time", self.time, None)
         object.__setattr__(self, "time", time)
         for name in _FIELDS[1:]:
@@ -180,56 +216,7 @@ class Trajectory:
                 object.__setattr__(
                     self, name, _column(where, name, getattr(self, name), len(time))
                 )
-        if time[0] != 0.0:
-            raise InputError(
-                f"Invalid {where}.time[0] {shown(time[0])}: must be 0 (the planning start) [s]."
-            )
-        steps = np.diff(time)
-        if not (steps > 0).all():
-            k = int(np.flatnonzero(~(steps > 0))[0]) + 1
-            raise InputError(
-                f"Invalid {where}.time[{k}] {shown(time[k])}: times must increase (the one "
-                f"before is {shown(time[k - 1])}) [s]."
-            )
-        if not (steps >= MIN_TRAJECTORY_STEP).all():
-            k = int(np.flatnonzero(steps < MIN_TRAJECTORY_STEP)[0]) + 1
-            raise InputError(
-                f"Invalid {where}.time[{k}] {shown(time[k])}: must be at least "
-                f"{MIN_TRAJECTORY_STEP:g} after the one before ({shown(time[k - 1])}) [s]."
-            )
-        if time[-1] > MAX_TRAJECTORY_DURATION:
-            raise InputError(
-                f"Invalid {where}.time[{len(time) - 1}] {shown(time[-1])}: must be <= "
-                f"{MAX_TRAJECTORY_DURATION:g} [s]."
-            )
-        for name, limit, unit in (
-            ("acceleration", MAX_TRAJECTORY_ACCELERATION, "m/s^2"),
-            ("curvature", MAX_TRAJECTORY_CURVATURE, "1/m"),
-        ):
-            values = getattr(self, name)
-            if values is not None and (np.abs(values) > limit).any():
-                k = int(np.flatnonzero(np.abs(values) > limit)[0])
-                raise InputError(
-                    f"Invalid {where}.{name}[{k}] {shown(values[k])}: must be within "
-                    f"+-{limit:g} [{unit}]."
-                )
-        for name in ("x", "y"):
-            values = getattr(self, name)
-            far = np.abs(values) > MAX_COORDINATE
-            if far.any():
-                k = int(np.flatnonzero(far)[0])
-                raise InputError(
-                    f"Invalid {where}.{name}[{k}] {shown(values[k])}: must be within "
-                    f"+-{MAX_COORDINATE:,.0f} [m]."
-                )
-        speeds = self.velocity
-        wrong = (speeds < 0) | (speeds > MAX_TRAJECTORY_SPEED)
-        if wrong.any():
-            k = int(np.flatnonzero(wrong)[0])
-            raise InputError(
-                f"Invalid {where}.velocity[{k}] {shown(speeds[k])}: must be >= 0 and <= "
-                f"{MAX_TRAJECTORY_SPEED:g} [m/s]."
-            )
+        check_fields(self, prefix=f"{where}.")
 
     @classmethod
     def from_mapping(cls, data: Any, *, where: str = "trajectory") -> Trajectory:
