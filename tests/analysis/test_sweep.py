@@ -873,3 +873,37 @@ def test_a_study_file_names_its_severity_model(tmp_path):
     assert study.fingerprint() != parse_grid(text.replace('"harm"', '"fuzzy"')).fingerprint()
     with pytest.raises(ValueError, match=r"^Invalid sweep.severity 'mild' in s.toml: must be one"):
         parse_grid(text.replace('"harm"', '"mild"'), source="s.toml")
+
+
+STUDY_CAR = (
+    "[grid]\nspeed = [12.0, 20.0]\noccupants = [2]\npedestrians = [2]\n"
+    "[vehicle]\nbase_mass = 1800.0\n[crash]\nstiffness = 950000.0\n"
+)
+
+
+def test_a_study_file_takes_its_car():
+    from dataclasses import replace
+
+    from escs.parameters import PAPER
+
+    heavy = replace(
+        PAPER,
+        vehicle=replace(PAPER.vehicle, base_mass=1800.0),
+        crash=replace(PAPER.crash, stiffness=950_000.0),
+    )
+    grid = SweepGrid(speed=(12.0, 20.0), occupants=(2,), pedestrians=(2,), parameters=heavy)
+    assert parse_grid(STUDY_CAR) == grid
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        ("base_mass = -1.0", r"^Invalid vehicle\.base_mass -1\.0 in s\.toml: must be finite"),
+        ("wheels = 4", r"^Invalid vehicle\.wheels 4 in s\.toml: unknown key; allowed: wheel"),
+        ("seats = 1", r"^Invalid grid\.occupants 2 in s\.toml: must be a whole number in 0\.\.1"),
+        ("base_mass = true", r"^Invalid vehicle\.base_mass True in s\.toml: must be a real"),
+    ],
+)
+def test_a_study_files_car_keeps_the_cars_rules(change, message):
+    with pytest.raises(ValueError, match=message):
+        parse_grid(STUDY_CAR.replace("base_mass = 1800.0", change), source="s.toml")

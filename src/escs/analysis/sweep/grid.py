@@ -6,7 +6,7 @@ import functools
 import hashlib
 import json
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any, ClassVar, Literal
 
@@ -246,10 +246,47 @@ def parse_grid(text: str, *, source: str = "<string>") -> SweepGrid:
     return read_toml(text, source, functools.partial(_grid_of, source=source))
 
 
+_MODEL_TABLES = {"vehicle": "vehicle", "longitudinal": "longitudinal", "crash": "crash"}
+"""A study file's tables of model parameters: each a field of :class:`ModelParameters`."""
+
+
+def _model_of(data: dict[str, Any], source: str) -> ModelParameters:
+    """The study's model: the paper's, with what ``[vehicle]``, ... change.
+
+    Each table's keys are the fields of its parameter object; their rules are
+    the object's own, named as the file's keys.
+    """
+    parts: dict[str, Any] = {}
+    for table, name in _MODEL_TABLES.items():
+        given = data.get(table)
+        if given is None:
+            continue
+        if not isinstance(given, dict):
+            raise _error(table, given, "must be a table", source)
+        current = getattr(PAPER, name)
+        allowed = [f.name for f in fields(current)]
+        for key in given:
+            if key not in allowed:
+                rule = f"unknown key; allowed: {', '.join(allowed)}"
+                raise _error(f"{table}.{key}", given[key], rule, source)
+        try:
+            parts[name] = replace(current, **given)
+        except InputError as error:  # the parameter object's own rules
+            if error.field is None or error.stated_rule is None:
+                raise
+            raise _error(
+                f"{table}.{error.field}", error.value, error.stated_rule, source
+            ) from None
+    return replace(PAPER, **parts) if parts else PAPER
+
+
 def _grid_of(data: dict[str, Any], source: str) -> SweepGrid:
+    allowed = ("grid", "sweep", *_MODEL_TABLES)
     for key in data:
-        if key not in ("grid", "sweep"):
-            raise _error(key, data[key], "unknown key; allowed: grid, sweep", source)
+        if key not in allowed:
+            rule = f"unknown key; allowed: {', '.join(allowed)}"
+            raise _error(key, data[key], rule, source)
+    parameters = _model_of(data, source)
     grid = data.get("grid")
     if not isinstance(grid, dict):
         raise _error("grid", grid, "required, a table", source)
@@ -285,6 +322,7 @@ def _grid_of(data: dict[str, Any], source: str) -> SweepGrid:
             **axes,
             chunk_size=sweep.get("chunk_size", 100_000),
             severity=sweep.get("severity", "fuzzy"),
+            parameters=parameters,
         )
     except InputError as error:  # the grid's own rules, named as the file's keys
         if error.field is None or error.stated_rule is None:
