@@ -251,7 +251,7 @@ _MODEL_TABLES = {"vehicle": "vehicle", "longitudinal": "longitudinal", "crash": 
 
 
 def _model_of(data: dict[str, Any], source: str) -> ModelParameters:
-    """The study's model: the paper's, with what ``[vehicle]``, ... change.
+    """The study's model: the paper's, changed by its tables.
 
     Each table's keys are the fields of its parameter object; their rules are
     the object's own, named as the file's keys.
