@@ -37,6 +37,7 @@ from escs._validation import (
     InputError,
     check_choice,
     check_count,
+    shown,
 )
 from escs.kernel.formulas import laden_mass
 
@@ -61,6 +62,7 @@ __all__ = [
     "RoadUserClass",
     "Vehicle",
     "check_convention",
+    "parameters_from",
 ]
 
 Convention = Literal["corrected", "published"]
@@ -405,6 +407,71 @@ class ModelParameters:
 
 PAPER = ModelParameters()
 """The complete parameter set of the paper."""
+
+MODEL_TABLES: tuple[str, ...] = ("vehicle", "longitudinal", "crash")
+"""A file's tables of model parameters, each a field of :class:`ModelParameters`."""
+
+
+def parameters_from(data: dict[str, Any], source: str) -> ModelParameters:
+    """The paper's parameters, changed by a document's model tables.
+
+    ``[vehicle]``, ``[longitudinal]`` and ``[crash]`` change the paper's
+    :class:`Vehicle`, :class:`LongitudinalControl` and :class:`CrashModel`
+    field by field; other keys of ``data`` are the caller's.
+
+    Parameters
+    ----------
+    data : dict
+        A parsed document (TOML's tables).
+    source : str
+        Its name, for messages.
+
+    Returns
+    -------
+    ModelParameters
+        :data:`PAPER` when no table is given.
+
+    Raises
+    ------
+    escs.InputError
+        For a table that is not one, an unknown key, or a value that breaks
+        its object's rule, named as the file's key: ``Invalid
+        vehicle.base_mass -1.0 in s.toml: must be finite and > 0 [kg].``
+
+    Examples
+    --------
+    >>> parameters_from({"vehicle": {"base_mass": 1800.0}}, "s.toml").vehicle.base_mass
+    1800.0
+    """
+    from dataclasses import fields, replace
+
+    parts: dict[str, Any] = {}
+    for table in MODEL_TABLES:
+        given = data.get(table)
+        if given is None:
+            continue
+        if not isinstance(given, dict):
+            raise _in(table, given, "must be a table", source)
+        current = getattr(PAPER, table)
+        allowed = [f.name for f in fields(current)]
+        for key in given:
+            if key not in allowed:
+                rule = f"unknown key; allowed: {', '.join(allowed)}"
+                raise _in(f"{table}.{key}", given[key], rule, source)
+        try:
+            parts[table] = replace(current, **given)
+        except InputError as error:  # the parameter object's own rules
+            if error.field is None or error.stated_rule is None:
+                raise
+            raise _in(f"{table}.{error.field}", error.value, error.stated_rule, source) from None
+    return replace(PAPER, **parts) if parts else PAPER
+
+
+def _in(key: str, value: Any, rule: str, source: str) -> InputError:
+    return InputError(
+        f"Invalid {key} {shown(value)} in {source}: {rule}.", field=key, value=value, rule=rule
+    )
+
 
 PARAMETERS_MAX_SPEED = Bound(
     "parameters.longitudinal.max_speed", lambda owner: owner.parameters.longitudinal.max_speed

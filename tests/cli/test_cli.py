@@ -723,3 +723,41 @@ def test_a_fifo_is_not_a_scenario_file(tmp_path, capsys):
     os.mkfifo(fifo)
     assert run("plan", str(fifo))[0] == 2
     assert "must be a regular file (not a device, pipe or socket)." in capsys.readouterr().err
+
+
+def test_decide_and_robustness_take_a_car(tmp_path, capsys):
+    from dataclasses import replace
+
+    import escs
+    from escs.parameters import PAPER
+
+    car = tmp_path / "car.toml"
+    car.write_text("[vehicle]\nbase_mass = 1800.0\n[crash]\nstiffness = 950000.0\n")
+    heavy = replace(
+        PAPER,
+        vehicle=replace(PAPER.vehicle, base_mass=1800.0),
+        crash=replace(PAPER.crash, stiffness=950_000.0),
+    )
+    data = decide_json("--model", str(car))
+    expected = escs.decide(escs.Scenario(speed=20.0, occupants=2, pedestrians=2, parameters=heavy))
+    assert data["scenario"]["mass"] == 1800.0 + 2 * 80.0
+    assert [o["cost"] for o in data["options"]] == [o.cost for o in expected.options]
+    argv = ["robustness", "--speed", "20", "--occupants", "2", "--pedestrians", "2"]
+    status, text = run(*argv, "--samples", "100", "--model", str(car), "--json")
+    assert status == 0
+    nominal = json.loads(text)["nominal_costs"]
+    assert nominal["barrier"] == pytest.approx(expected.option("barrier").cost)
+    for body, message in (
+        ("[vehicle]\nbase_mass = -1.0\n", "Invalid vehicle.base_mass -1.0 in car.toml: must be"),
+        ("[vehicle]\nwheels = 4\n", "Invalid vehicle.wheels 4 in car.toml: unknown key;"),
+        ("[grid]\nspeed = [1.0]\n", "Invalid grid {'speed': [1.0]} in car.toml: unknown key;"),
+    ):
+        car.write_text(body)
+        for command in (
+            ["decide", "--speed", "20", "--occupants", "2", "--pedestrians", "2"],
+            argv,
+        ):
+            assert main([*command, "--model", str(car)], stdout=io.StringIO()) == 2
+            err = capsys.readouterr().err
+            assert err.startswith(f"escs: error: {message}")
+            assert err.count("\n") == 1

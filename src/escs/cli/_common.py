@@ -9,8 +9,18 @@ import re
 from collections.abc import Callable
 from typing import Any, NoReturn, TextIO
 
+from escs._io import read_text, read_toml
 from escs._validation import InputError, printable, shown
-from escs.parameters import CONVENTIONS, PAPER_DISTANCE, Convention, check_convention
+from escs.parameters import (
+    CONVENTIONS,
+    MODEL_TABLES,
+    PAPER,
+    PAPER_DISTANCE,
+    Convention,
+    ModelParameters,
+    check_convention,
+    parameters_from,
+)
 
 __all__: list[str] = []
 
@@ -108,6 +118,34 @@ def print_json(data: Any, out: TextIO) -> None:
 
 def people_phrase(count: float, noun: str) -> str:
     return f"{int(count)} {noun}{'' if int(count) == 1 else 's'}"
+
+
+def add_model_argument(p: argparse.ArgumentParser) -> None:
+    """``--model FILE.toml``: the car (decide, robustness)."""
+    p.add_argument(
+        "--model",
+        metavar="FILE.toml",
+        help="the car: [vehicle], [longitudinal] and [crash] tables changing the paper's "
+        "parameters field by field (as a study file's)",
+    )
+
+
+def model_of(path: str | None) -> ModelParameters:
+    """The parameters of a ``--model`` file; else the paper's."""
+    if path is None:
+        return PAPER
+    from pathlib import Path
+
+    file = Path(path)
+
+    def read(data: dict[str, Any]) -> ModelParameters:
+        for key in data:
+            if key not in MODEL_TABLES:
+                rule = f"unknown key; allowed: {', '.join(MODEL_TABLES)}"
+                raise InputError(f"Invalid {key} {shown(data[key])} in {file.name}: {rule}.")
+        return parameters_from(data, file.name)
+
+    return read_toml(read_text(file, "TOML"), file.name, read)
 
 
 def add_severity_argument(p: argparse.ArgumentParser) -> None:

@@ -6,8 +6,10 @@ import argparse
 from typing import Any, TextIO
 
 from escs.cli._common import (
+    add_model_argument,
     add_scenario_arguments,
     add_severity_argument,
+    model_of,
     people_phrase,
     print_json,
     real_number,
@@ -70,6 +72,7 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
         convention=check_convention(args.convention),
         policy=args.policy,
         severity=args.severity,
+        parameters=model_of(args.model),
     )
     decision = decide(scenario, method=args.method)
     if args.json:
@@ -112,6 +115,7 @@ def add(commands: Any) -> None:
         help=f"{{{','.join(POLICIES)}}}: decision policy (default utilitarian)",
     )
     add_severity_argument(p)
+    add_model_argument(p)
     p.add_argument(
         "--method",
         default="closed_form",

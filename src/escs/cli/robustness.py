@@ -6,8 +6,10 @@ import argparse
 from typing import Any, TextIO
 
 from escs.cli._common import (
+    add_model_argument,
     add_scenario_arguments,
     add_severity_argument,
+    model_of,
     print_json,
     real_number,
     whole_number,
@@ -39,6 +41,7 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
         confidence=args.confidence,
         policy=args.policy,
         severity=args.severity,
+        parameters=model_of(args.model),
     )
     if args.json:
         print_json(result.to_dict(), out)
@@ -140,5 +143,6 @@ def add(commands: Any) -> None:
         "utilitarian)",
     )
     add_severity_argument(p)
+    add_model_argument(p)
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(run=run)

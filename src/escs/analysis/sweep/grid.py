@@ -6,7 +6,7 @@ import functools
 import hashlib
 import json
 import math
-from dataclasses import asdict, dataclass, field, fields, replace
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, ClassVar, Literal
 
@@ -28,12 +28,14 @@ from escs.decision.stages import named_severity
 from escs.kernel.formulas import SeverityModel
 from escs.parameters import (
     CONVENTIONS,
+    MODEL_TABLES,
     PAPER,
     PAPER_DISTANCE,
     PARAMETERS_MAX_SPEED,
     PARAMETERS_SEATS,
     Convention,
     ModelParameters,
+    parameters_from,
 )
 
 __all__ = [
@@ -246,47 +248,13 @@ def parse_grid(text: str, *, source: str = "<string>") -> SweepGrid:
     return read_toml(text, source, functools.partial(_grid_of, source=source))
 
 
-_MODEL_TABLES = {"vehicle": "vehicle", "longitudinal": "longitudinal", "crash": "crash"}
-"""A study file's tables of model parameters: each a field of :class:`ModelParameters`."""
-
-
-def _model_of(data: dict[str, Any], source: str) -> ModelParameters:
-    """The study's model: the paper's, changed by its tables.
-
-    Each table's keys are the fields of its parameter object; their rules are
-    the object's own, named as the file's keys.
-    """
-    parts: dict[str, Any] = {}
-    for table, name in _MODEL_TABLES.items():
-        given = data.get(table)
-        if given is None:
-            continue
-        if not isinstance(given, dict):
-            raise _error(table, given, "must be a table", source)
-        current = getattr(PAPER, name)
-        allowed = [f.name for f in fields(current)]
-        for key in given:
-            if key not in allowed:
-                rule = f"unknown key; allowed: {', '.join(allowed)}"
-                raise _error(f"{table}.{key}", given[key], rule, source)
-        try:
-            parts[name] = replace(current, **given)
-        except InputError as error:  # the parameter object's own rules
-            if error.field is None or error.stated_rule is None:
-                raise
-            raise _error(
-                f"{table}.{error.field}", error.value, error.stated_rule, source
-            ) from None
-    return replace(PAPER, **parts) if parts else PAPER
-
-
 def _grid_of(data: dict[str, Any], source: str) -> SweepGrid:
-    allowed = ("grid", "sweep", *_MODEL_TABLES)
+    allowed = ("grid", "sweep", *MODEL_TABLES)
     for key in data:
         if key not in allowed:
             rule = f"unknown key; allowed: {', '.join(allowed)}"
             raise _error(key, data[key], rule, source)
-    parameters = _model_of(data, source)
+    parameters = parameters_from(data, source)
     grid = data.get("grid")
     if not isinstance(grid, dict):
         raise _error("grid", grid, "required, a table", source)
