@@ -54,6 +54,7 @@ BASES: dict[str, dict[str, object]] = {
         "velocity": [10.0, 10.0],
     },
     "escs.analysis.sweep.grid.SweepGrid": {"speed": (10.0, 20.0)},
+    "escs.explore.app.MapGrid": {},
 }
 
 

@@ -134,6 +134,15 @@ def test_plan_and_map_answers(server):
     status, data = _post(f"{server}/api/map", {**asked, "severity": "mild"})
     assert status == 400
     assert data["error"].startswith("Invalid severity 'mild'")
+    for change, message in (
+        ({"speeds": [30, 5, 0.5]}, "Invalid speeds[1] 5.0: must be finite and >= low (30) [m/s]."),
+        ({"speeds": [5, 30, 0]}, "Invalid speeds[2] 0.0: must be finite and > 0 [m/s]."),
+        ({"pedestrians": 2000}, "Invalid pedestrians 2000: must be a whole number in 0..1000."),
+        ({"speeds": [1, 40, 0.001]}, "Invalid map cells 195,005: must be <= 20,000 cells"),
+    ):
+        status, data = _post(f"{server}/api/map", {**asked, **change})
+        assert status == 400
+        assert data["error"].startswith(message)
 
 
 # --- only its own page (issue 17) ------------------------------------------------------------

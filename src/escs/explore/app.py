@@ -55,8 +55,9 @@ import threading
 import time
 import webbrowser
 from collections.abc import Awaitable, Callable, MutableMapping
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from starlette.applications import Starlette
@@ -68,7 +69,8 @@ from starlette.routing import Mount, Route
 from starlette.staticfiles import StaticFiles
 
 from escs._io import json_ready
-from escs._validation import InputError, shown
+from escs._rules import Bound, Real, Rules, Whole, check_fields
+from escs._validation import InputError, check_limit, shown
 from escs.decision.batch import evaluate
 from escs.decision.pipeline import Scenario, decide
 from escs.decision.policies import available_policies
@@ -298,6 +300,40 @@ def plan_json(data: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
+@dataclass(frozen=True, slots=True, kw_only=True)
+class MapGrid:
+    """The Map page's grid: speeds by a step, pedestrians from 0.
+
+    Attributes
+    ----------
+    low, high, step : float
+        The speeds ``low, low + step, ...`` up to ``high`` [m/s].
+    pedestrians : int
+        The most pedestrians, from 0.
+    """
+
+    low: float = 5.0
+    high: float = 30.0
+    step: float = 0.5
+    pedestrians: int = 10
+
+    RULES: ClassVar[Rules] = {
+        "low": Real(0, unit="m/s"),
+        "high": Real(Bound("low", lambda grid: grid.low, named=True), low_open=False, unit="m/s"),
+        "step": Real(0, unit="m/s"),
+        "pedestrians": Whole(0, 1000),
+    }
+
+    def __post_init__(self) -> None:
+        check_fields(self)
+        check_limit("map cells", self.speeds * (self.pedestrians + 1), MAX_MAP_CELLS, what="cells")
+
+    @property
+    def speeds(self) -> int:
+        """How many speeds the grid holds."""
+        return math.floor((self.high - self.low) / self.step + 1e-9) + 1
+
+
 def map_json(data: dict[str, Any]) -> dict[str, Any]:
     """The Map page's answer: the decision over a grid."""
     occupants = data.get("occupants", 2)
@@ -305,24 +341,19 @@ def map_json(data: dict[str, Any]) -> dict[str, Any]:
     convention = data.get("convention", "corrected")  # evaluate() checks it
     axis = data.get("speeds", [5.0, 30.0, 0.5])
     if not isinstance(axis, list) or len(axis) != 3:
-        raise InputError(f"Invalid speeds {shown(axis)}: must be [low, high, step] [m/s].")
-    for value in [*axis, occupants, distance]:
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            raise InputError(f"Invalid map input {shown(value)}: must be a number.")
-    low, high, step = (float(v) for v in axis)
-    top = data.get("pedestrians", 10)
-    if not all(math.isfinite(v) for v in (low, high, step)) or not (0 < low <= high and step > 0):
-        raise InputError(
-            f"Invalid speeds {shown(axis)}: must be finite, 0 < low <= high and step > 0 [m/s]."
+        raise InputError.of("speeds", axis, "must be [low, high, step]", "m/s")
+    try:
+        grid = MapGrid(
+            low=axis[0], high=axis[1], step=axis[2], pedestrians=data.get("pedestrians", 10)
         )
-    if isinstance(top, bool) or not isinstance(top, int) or not 0 <= top <= 1000:
-        raise InputError(f"Invalid pedestrians {shown(top)}: must be a whole number in 0..1000.")
-    count = math.floor((high - low) / step + 1e-9) + 1
-    if count * (top + 1) > MAX_MAP_CELLS:
-        raise InputError(
-            f"Invalid map of {count * (top + 1):,} cells: must be <= {MAX_MAP_CELLS:,} "
-            "(the documented limit)."
-        )
+    except InputError as error:  # the form's keys: speeds[0..2] and pedestrians
+        where = {"low": "speeds[0]", "high": "speeds[1]", "step": "speeds[2]"}
+        if error.field not in where or error.rule is None:
+            raise
+        raise InputError.of(
+            where[error.field], error.value, error.rule, error.unit or ""
+        ) from None
+    low, step, top, count = grid.low, grid.step, grid.pedestrians, grid.speeds
     speeds = low + step * np.arange(count)
     walkers = np.arange(top + 1)
     grid_v, grid_p = np.meshgrid(speeds, walkers, indexing="ij")
