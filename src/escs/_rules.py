@@ -391,7 +391,7 @@ class Satisfies(Rule):
         except InputError as error:  # a check of another field's name: this field's
             if error.field is None or error.field.startswith(field) or error.rule is None:
                 raise
-            raise InputError.of(field, error.value, error.rule, error.unit or "") from None
+            raise error.renamed(field) from None
 
     def describe(self) -> str:
         """The text given."""

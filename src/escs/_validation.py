@@ -106,6 +106,25 @@ class InputError(ValueError, TypeError):
             message += f" ({where})"
         return cls(message, field=field, value=value, rule=rule, unit=unit or None, where=where)
 
+    @classmethod
+    def in_file(cls, key: str, value: Any, rule: str, source: str) -> InputError:
+        """``Invalid {key} {value} in {source}: {rule}.``: a file's key.
+
+        The form every reader of a file uses, with its parts.
+        """
+        message = f"Invalid {key} {_show(value)} in {source}: {rule}."
+        return cls(message, field=key, value=value, rule=rule, where=source)
+
+    def renamed(self, field: str, unit: str | None = None) -> InputError:
+        """The same rule broken, told of ``field`` (a form's name for it).
+
+        ``unit`` replaces the rule's unit where the caller knows it better.
+        """
+        if self.rule is None:
+            return self
+        given = (self.unit or "") if unit is None else unit
+        return InputError.of(field, self.value, self.rule, given)
+
     def __reduce__(self) -> tuple[Any, ...]:
         # Across processes (a sweep's workers): the message and the parts that pickle.
         value = self.value

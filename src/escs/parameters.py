@@ -37,7 +37,6 @@ from escs._validation import (
     InputError,
     check_choice,
     check_count,
-    shown,
 )
 from escs.kernel.formulas import laden_mass
 
@@ -319,7 +318,7 @@ class FuzzyUniverse:
                 or not isinstance(self.unit, str)
             ):
                 raise
-            raise InputError.of(error.field, error.value, error.rule, self.unit) from None
+            raise error.renamed(error.field, self.unit) from None
         lower, upper = float(self.lower), float(self.upper)
         last = len(SEVERITY_LABELS) - 1
         step = (upper - lower) / last
@@ -451,26 +450,21 @@ def parameters_from(data: dict[str, Any], source: str) -> ModelParameters:
         if given is None:
             continue
         if not isinstance(given, dict):
-            raise _in(table, given, "must be a table", source)
+            raise InputError.in_file(table, given, "must be a table", source)
         current = getattr(PAPER, table)
         allowed = [f.name for f in fields(current)]
         for key in given:
             if key not in allowed:
                 rule = f"unknown key; allowed: {', '.join(allowed)}"
-                raise _in(f"{table}.{key}", given[key], rule, source)
+                raise InputError.in_file(f"{table}.{key}", given[key], rule, source)
         try:
             parts[table] = replace(current, **given)
         except InputError as error:  # the parameter object's own rules
             if error.field is None or error.stated_rule is None:
                 raise
-            raise _in(f"{table}.{error.field}", error.value, error.stated_rule, source) from None
+            key = f"{table}.{error.field}"
+            raise InputError.in_file(key, error.value, error.stated_rule, source) from None
     return replace(PAPER, **parts) if parts else PAPER
-
-
-def _in(key: str, value: Any, rule: str, source: str) -> InputError:
-    return InputError(
-        f"Invalid {key} {shown(value)} in {source}: {rule}.", field=key, value=value, rule=rule
-    )
 
 
 PARAMETERS_MAX_SPEED = Bound(

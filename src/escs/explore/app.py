@@ -192,7 +192,7 @@ def decide_json(data: dict[str, Any]) -> dict[str, Any]:
     except InputError as error:  # the form's one distance is both paths'
         if error.field not in ("barrier_distance", "pedestrian_distance") or not error.rule:
             raise
-        raise InputError.of("distance", error.value, error.rule, error.unit or "") from None
+        raise error.renamed("distance") from None
     result = decide(scenario).to_dict()
     result["universes"] = {
         "deformation": _universe(PAPER.deformation_universe),
@@ -350,9 +350,7 @@ def map_json(data: dict[str, Any]) -> dict[str, Any]:
         where = {"low": "speeds[0]", "high": "speeds[1]", "step": "speeds[2]"}
         if error.field not in where or error.rule is None:
             raise
-        raise InputError.of(
-            where[error.field], error.value, error.rule, error.unit or ""
-        ) from None
+        raise error.renamed(where[error.field]) from None
     low, step, top, count = grid.low, grid.step, grid.pedestrians, grid.speeds
     speeds = low + step * np.arange(count)
     walkers = np.arange(top + 1)

@@ -122,14 +122,7 @@ class _Reader:
                 )
 
     def error(self, key: str, value: Any, rule: str) -> InputError:
-        field = f"{self.prefix}{key}"
-        return InputError(
-            f"Invalid {field} {shown(value)} in {self.source}: {rule}.",
-            field=field,
-            value=value,
-            rule=rule,
-            where=self.source,
-        )
+        return InputError.in_file(f"{self.prefix}{key}", value, rule, self.source)
 
     def number(self, key: str, default: float | None = None, *, required: bool = False) -> float:
         if key not in self.table:

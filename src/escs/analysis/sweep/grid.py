@@ -21,7 +21,6 @@ from escs._validation import (
     MAX_GRID_ROWS,
     InputError,
     check_limit,
-    shown,
 )
 from escs.decision.batch import VECTORISED_POLICY_RULE
 from escs.decision.stages import named_severity
@@ -201,8 +200,7 @@ class _Said(str):
         return str(self)
 
 
-def _error(key: str, value: Any, rule: str, source: str) -> InputError:
-    return InputError(f"Invalid {key} {shown(value)} in {source}: {rule}.")
+_error = InputError.in_file
 
 
 def _numbers(key: str, value: Any, source: str) -> tuple[Any, ...]:
