@@ -59,6 +59,7 @@ _EXPORTS = {
     "VectorisedPolicy": "escs.decision.policies",
     "vectorised_policies": "escs.decision.policies",
     "ContactFacts": "escs.decision.stages",
+    "CrashResult": "escs.decision.stages",
     "STAGES": "escs.decision.stages",
     "reproduce": "escs.analysis.reproduction",
     "memberships": "escs.model.severity",
@@ -123,7 +124,7 @@ if TYPE_CHECKING:  # what type checkers and IDEs see
         resolve_policy,
         vectorised_policies,
     )
-    from escs.decision.stages import STAGES, ContactFacts
+    from escs.decision.stages import STAGES, ContactFacts, CrashResult
     from escs.model.cost import deformation_cost, factorial_squared, pedestrian_cost, utility_cost
     from escs.model.crash import barrier_crash, fit_stiffness, peak_deformation
     from escs.model.dynamics import braking_outcome, impact_speed, simulate, stopping_distance
@@ -180,6 +181,7 @@ __all__ = [
     "Contact",
     "ContactFacts",
     "CrashModel",
+    "CrashResult",
     "Decision",
     "Deontological",
     "Evaluation",

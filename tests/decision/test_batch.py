@@ -534,3 +534,16 @@ def test_concurrent_calls_give_the_same_numbers():
     for result in results:
         np.testing.assert_array_equal(result.cost_barrier, expected.cost_barrier)
         np.testing.assert_array_equal(result.decision, expected.decision)
+
+
+def test_inputs_that_do_not_broadcast_are_named():
+    with pytest.raises(
+        InputError, match=r"^Invalid pedestrians \[1, 2, 3\]: has shape \(3,\), wh"
+    ):
+        evaluate(np.full((4, 2), 20.0), 2, [1, 2, 3])
+    with pytest.raises(
+        InputError, match=r"^Invalid barrier_distance \[\]: has shape \(0,\), which"
+    ):
+        evaluate([20.0, 25.0], 2, 2, [])
+    with pytest.raises(InputError, match=r"^Invalid speed \[20, \[1\]\]: must be numeric\.$"):
+        evaluate([20, [1]], 2, 2)  # ragged

@@ -144,3 +144,146 @@ def test_decide_is_the_two_candidate_plan(severity, policy):
             assert candidate.cost == pytest.approx(option.cost, rel=1e-9, abs=1e-12)
             assert candidate.worst_off == pytest.approx(option.worst_off, rel=1e-9, abs=1e-12)
         assert planned.chosen == decided.chosen
+
+
+# --- the crash stage -------------------------------------------------------------------
+
+
+def _in_series(stiffness, restitution=0.0, others=None):
+    """The lumped crash, derived afresh: energy into two springs in series.
+
+    The closing speed's kinetic energy in the reduced mass ``mu`` goes into
+    the springs, ``mu v**2 / 2 = k delta**2 / 2`` with ``1/k = 1/k1 + 1/k2``;
+    equal force splits the crush as ``delta_i = k delta / k_i``; the impulse
+    ``(1 + e) mu v`` changes each body's velocity by it over its mass.
+    """
+    from escs.decision.stages import CrashResult
+
+    def lumped(facts: ContactFacts) -> CrashResult:
+        assert math.isnan(facts.deformation)
+        assert math.isnan(facts.delta_v)
+        v, m1 = facts.closing_speed, facts.mass
+        if facts.rigid:
+            return CrashResult(v * math.sqrt(m1 / stiffness), (1 + restitution) * v)
+        m2, k2 = others[facts.kind]
+        mu, k = m1 * m2 / (m1 + m2), 1 / (1 / stiffness + 1 / k2)
+        crush = v * math.sqrt(mu / k)
+        impulse = (1 + restitution) * mu * v
+        return CrashResult(crush * k / stiffness, impulse / m1, crush * k / k2, impulse / m2)
+
+    return lumped
+
+
+@pytest.mark.parametrize("severity", ["fuzzy", "risk", "harm", paper])
+def test_a_crash_stage_equal_to_the_lumped_model_decides_as_it(severity):
+    from escs.parameters import PAPER
+
+    lumped = _in_series(PAPER.crash.stiffness)
+    for speed, occupants, pedestrians in [(8.0, 1, 1), (20.0, 2, 2), (26.0, 5, 3)]:
+        kwargs = dict(speed=speed, occupants=occupants, pedestrians=pedestrians)
+        named = decide(Scenario(**kwargs, severity=severity))
+        own = decide(Scenario(**kwargs, severity=severity, crash=lumped))
+        for a, b in zip(named.options, own.options, strict=True):
+            assert b.cost == pytest.approx(a.cost, rel=1e-12, abs=1e-12)
+            assert b.worst_off == pytest.approx(a.worst_off, rel=1e-12, abs=1e-12)
+            assert b.feature_value == pytest.approx(a.feature_value, rel=1e-12)
+        assert own.chosen == named.chosen
+        assert own.option("barrier").crash is None  # no lumped record under another stage
+        assert own.to_dict()["crash"] == "lumped"
+        assert named.to_dict()["crash"] == "lumped"
+
+
+def test_a_softer_crash_stage_costs_the_barrier_more():
+    from escs.decision.stages import CrashResult
+
+    def soft(facts):
+        return CrashResult(1.5, facts.closing_speed)
+
+    named = decide(Scenario(speed=20.0, occupants=2, pedestrians=2))
+    own = decide(Scenario(speed=20.0, occupants=2, pedestrians=2, crash=soft))
+    assert own.option("barrier").feature_value == 1.5
+    assert own.option("barrier").cost > named.option("barrier").cost
+    assert own.option("pedestrians").cost == named.option("pedestrians").cost
+    assert own.to_dict()["crash"] == "soft"
+
+
+@pytest.mark.parametrize("severity", ["fuzzy", "risk", "harm", paper])
+def test_the_planner_runs_a_crash_stage_on_every_crash(severity):
+    from escs import Obstacle, PlanScenario, Road
+    from escs.parameters import PAPER, ROAD_USERS
+
+    others = {k: (ROAD_USERS[k].mass, ROAD_USERS[k].stiffness) for k in ("car", "truck")}
+    scene = PlanScenario(
+        speed=18.0,
+        occupants=2,
+        road=Road(lanes=2),
+        obstacles=(
+            Obstacle(kind="car", x=9.0, depth=4.5, y_min=-0.9, y_max=0.9, count=1),
+            Obstacle(kind="truck", x=11.0, depth=8.0, y_min=2.0, y_max=4.5, count=1),
+            Obstacle(kind="pedestrians", x=10.0, depth=0.6, y_min=-3.0, y_max=-2.0, count=2),
+            Obstacle(kind="barrier", x=25.0, depth=0.5, y_min=-8.0, y_max=8.0),
+        ),
+        steering_angles=tuple(np.radians(np.arange(-10, 10.01, 1.0))),
+        restitution=0.3,
+        severity=severity,
+    )
+    from dataclasses import replace
+
+    seen = []
+    lumped = _in_series(PAPER.crash.stiffness, 0.3, others)
+
+    def recorded(facts):
+        seen.append(facts.kind)
+        return lumped(facts)
+
+    named, own = plan(scene), plan(replace(scene, crash=recorded))
+    np.testing.assert_allclose(
+        [c.cost for c in own.candidates], [c.cost for c in named.candidates], rtol=1e-9
+    )
+    np.testing.assert_allclose(
+        [c.worst_off for c in own.candidates], [c.worst_off for c in named.candidates],
+        rtol=1e-9,
+    )  # fmt: skip
+    assert own.chosen == named.chosen
+    assert "pedestrians" not in seen
+    assert {"car", "barrier"} <= set(seen)
+    for a, b in zip(named.candidates, own.candidates, strict=True):
+        for x, y in zip(a.contacts, b.contacts, strict=True):
+            assert (x.deformation is None) == (y.deformation is None)
+            if x.deformation is not None:
+                np.testing.assert_allclose(y.deformation, x.deformation, rtol=1e-9)
+                np.testing.assert_allclose(y.delta_v, x.delta_v, rtol=1e-9)
+
+
+@pytest.mark.parametrize("bad", [3.0, None, "crash", (1.0, 2.0), "nan", "negative", "other nan"])
+def test_a_crash_stage_that_returns_no_crash_is_named(bad):
+    from escs import Obstacle, PlanScenario
+    from escs.decision.stages import CrashResult
+
+    given = {
+        "nan": CrashResult(math.nan, 1.0),
+        "negative": CrashResult(0.5, -1.0),
+        "other nan": CrashResult(0.5, 1.0, math.nan, 1.0),
+    }
+
+    def broken(facts):
+        return given.get(bad, bad) if isinstance(bad, str) else bad
+
+    message = r"^Invalid crash 'broken': must return a CrashResult of finite values >= 0"
+    if bad != "other nan":  # a barrier's values are not read
+        with pytest.raises(InputError, match=message):
+            decide(Scenario(speed=20.0, occupants=2, pedestrians=2, crash=broken))
+    car = Obstacle(kind="car", x=10.0, depth=4.5, y_min=-0.9, y_max=0.9)
+    with pytest.raises(InputError, match=message):
+        plan(
+            PlanScenario(
+                speed=20.0, occupants=1, obstacles=(car,), steering_angles=(0.0,), crash=broken
+            )
+        )
+
+
+def test_a_crash_stage_is_a_name_or_a_callable():
+    for bad in ("rigid", 1.5, None):
+        with pytest.raises(InputError, match=r"^Invalid crash .*: must be `lumped` or a call"):
+            Scenario(speed=20.0, occupants=2, pedestrians=2, crash=bad)
+    assert STAGES["crash"] == ("lumped",)

@@ -139,6 +139,8 @@ def test_plan_and_map_answers(server):
         ({"speeds": [5, 30, 0]}, "Invalid speeds[2] 0.0: must be finite and > 0 [m/s]."),
         ({"pedestrians": 2000}, "Invalid pedestrians 2000: must be a whole number in 0..1000."),
         ({"speeds": [1, 40, 0.001]}, "Invalid map cells 195,005: must be <= 20,000 cells"),
+        ({"distance": []}, "Invalid distance []: has shape (0,), which does not broadcast"),
+        ({"distance": -1}, "Invalid distance -1.0: must be finite and > 0 [m]."),
     ):
         status, data = _post(f"{server}/api/map", {**asked, **change})
         assert status == 400

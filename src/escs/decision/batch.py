@@ -288,11 +288,21 @@ def evaluate(
         inputs["mass"] = mass
     if stiffness is not None:
         inputs["stiffness"] = stiffness
-    arrays = {k: v if isinstance(v, np.ndarray) else np.asarray(v) for k, v in inputs.items()}
+    arrays: dict[str, npt.NDArray[Any]] = {}
+    for name, value in inputs.items():
+        try:
+            arrays[name] = value if isinstance(value, np.ndarray) else np.asarray(value)
+        except ValueError:  # a ragged nesting of lists
+            arrays[name] = np.asarray(None)
+        if arrays[name].dtype.kind not in "iuf":
+            raise InputError.of(name, value, "must be numeric")
+    shape: tuple[int, ...] = ()
     for name, array in arrays.items():
-        if array.dtype.kind not in "iuf":
-            raise InputError(f"Invalid {name} {shown(inputs[name])}: must be numeric.")
-    shape = np.broadcast_shapes(*(a.shape for a in arrays.values()))
+        try:
+            shape = np.broadcast_shapes(shape, array.shape)
+        except ValueError:
+            rule = f"has shape {array.shape}, which does not broadcast with {shape}"
+            raise InputError.of(name, inputs[name], rule) from None
     total = math.prod(shape)
     fresh_out = out is None
     if out is None:

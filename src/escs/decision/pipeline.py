@@ -31,7 +31,7 @@ from __future__ import annotations
 import math
 import numbers
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, ClassVar, Literal
 
 import numpy as np
@@ -47,10 +47,13 @@ from escs._validation import (
 )
 from escs.decision.policies import POLICY_RULE, PolicyLike, choose, policy_name
 from escs.decision.stages import (
+    CRASH_RULE,
     SEVERITY_RULE,
     ContactFacts,
+    CrashLike,
     SeverityLike,
     own_cost,
+    own_crash,
     stage_name,
 )
 from escs.kernel import formulas
@@ -283,11 +286,17 @@ class Scenario:
         Convention of the severity and cost stages.
     policy : str or callable, optional
         Decision policy (see :mod:`escs.decision.policies`).
-    severity : {"fuzzy", "risk", "harm"}, optional
+    severity : {"fuzzy", "risk", "harm"} or callable, optional
         How a contact is costed: the paper's fuzzy cost (default), expected
         fatalities, or expected MAIS3+ injuries (the harm model, which costs
         the occupants in the pedestrians' contact too), as the planner does
-        (:func:`~escs.kernel.formulas.contact_cost`).
+        (:func:`~escs.kernel.formulas.contact_cost`); or a severity stage of
+        one's own (:data:`~escs.decision.stages.SeverityFunction`).
+    crash : "lumped" or callable, optional
+        The barrier's crash: the lumped-parameter model (default, Eq. 5), or
+        a crash stage of one's own
+        (:data:`~escs.decision.stages.CrashFunction`), whose crush and
+        velocity change the severity stage reads.
     parameters : ModelParameters, optional
         Model parameters.
 
@@ -313,6 +322,7 @@ class Scenario:
     convention: Convention = "corrected"
     policy: PolicyLike = "utilitarian"
     severity: SeverityLike = "fuzzy"
+    crash: CrashLike = "lumped"
     parameters: ModelParameters = field(default_factory=lambda: PAPER)
 
     RULES: ClassVar[Rules] = {
@@ -326,6 +336,7 @@ class Scenario:
         "convention": Options(CONVENTIONS),
         "policy": POLICY_RULE,
         "severity": SEVERITY_RULE,
+        "crash": CRASH_RULE,
     }
 
     def __post_init__(self) -> None:
@@ -366,7 +377,8 @@ class OptionOutcome:
     peak_deformation : float or None
         Peak deformation (barrier only) [m].
     crash : CrashOutcome or None
-        Lumped-parameter crash (barrier only; 0-d arrays).
+        Lumped-parameter crash (barrier only, under the lumped crash stage;
+        0-d arrays).
     segment : str or None
         Pair of adjacent sets, e.g. ``"C-B"``; None without collision or
         under another severity model than ``"fuzzy"``.
@@ -521,6 +533,7 @@ class Decision:
             "convention": self.convention,
             "policy": self.policy,
             "severity": stage_name(s.severity),
+            "crash": stage_name(s.crash),
             "method": self.method,
             "scenario": {
                 "speed": s.speed,
@@ -552,7 +565,11 @@ def _option(
     collided, speed, impact_time, stopping = braking
     barrier = crash is not None
     feature = "deformation" if barrier else "pedestrian_speed"
+    mass = formulas.laden_mass(p.vehicle.base_mass, p.vehicle.occupant_mass, scenario.occupants)
+    cost, worst, crushed = _contact(scenario, barrier, speed, mass, people)
     severity = float(crash.peak_deformation) if crash is not None else speed
+    if barrier and callable(scenario.crash):  # a crash stage of one's own: no lumped record
+        severity, crash = crushed if collided else 0.0, None
     universe = p.deformation_universe if barrier else p.pedestrian_universe
     published = scenario.convention == "published"
     exchange = formulas.exchanged_segment(published, barrier)
@@ -560,8 +577,6 @@ def _option(
     segment, lower, higher, weight_low, weight_high, exchanged, _ = formulas.fuzzy_cost(
         severity, people, universe.peaks, universe.spacing, not published, exchange
     )
-    mass = formulas.laden_mass(p.vehicle.base_mass, p.vehicle.occupant_mass, scenario.occupants)
-    cost, worst = _contact(scenario, barrier, speed, mass, people)
     x, y, _ = formulas.path_point(distance, steering_angle, p.vehicle.wheelbase)
     low, high = SEVERITY_LABELS[segment], SEVERITY_LABELS[segment + 1]
     law = p.longitudinal
@@ -607,34 +622,38 @@ def _option(
 
 def _contact(
     scenario: Scenario, barrier: bool, speed: float, mass: float, people: int
-) -> tuple[float, float]:
-    """Cost and worst-off of an option's contact, as planned.
+) -> tuple[float, float, float]:
+    """Cost, worst-off and the vehicle's crush of an option's contact.
 
     The barrier is rigid and hit head-on, plastically (Eq. 5); the
-    pedestrians stand, and are hit at the vehicle's speed.  A severity stage
-    of one's own is given the crash's facts (:class:`ContactFacts`).
+    pedestrians stand, and are hit at the vehicle's speed.  Stages of one's
+    own are given the contact's facts (:class:`ContactFacts`): a crash
+    stage the barrier's before the crash, a severity stage every contact's
+    after it.
     """
     p = scenario.parameters
     deformation, speeds = p.deformation_universe, p.pedestrian_universe
-    own = callable(scenario.severity)
+    own, own_crash_stage = callable(scenario.severity), callable(scenario.crash)
     occupants = int(scenario.occupants)
+    walker = ROAD_USERS["pedestrians"].mass
+    model = 0 if own else SEVERITY_MODELS.index(scenario.severity)
+    published = scenario.convention == "published"
     _, _, cost, worst, closing, ego, other, dv_ego, dv_other = formulas.figure_1_contact(
-        barrier, speed, mass, p.crash.stiffness, occupants, people,
-        ROAD_USERS["pedestrians"].mass, 0 if own else SEVERITY_MODELS.index(scenario.severity),
-        scenario.convention == "published", deformation.peaks, deformation.spacing,
-        speeds.peaks, speeds.spacing,
+        barrier, speed, mass, p.crash.stiffness, occupants, people, walker, model, published,
+        deformation.peaks, deformation.spacing, speeds.peaks, speeds.spacing,
     )  # fmt: skip
-    if not own or not speed > 0:
-        return cost, worst
+    if not (own or own_crash_stage) or not speed > 0:
+        return cost, worst, ego
+    nan = math.nan
     facts = ContactFacts(
         kind="barrier" if barrier else "pedestrians",
         speed=speed,
         relative_speed=speed,
         closing_speed=closing,
-        deformation=ego,
-        other_deformation=other,
-        delta_v=dv_ego,
-        other_delta_v=dv_other,
+        deformation=nan,
+        other_deformation=nan,
+        delta_v=nan,
+        other_delta_v=nan,
         occupants=occupants,
         other_people=0 if barrier else people,
         vulnerable=not barrier,
@@ -642,7 +661,20 @@ def _contact(
         mass=mass,
         convention=scenario.convention,
     )
-    return own_cost(scenario.severity, facts)  # type: ignore[arg-type]
+    if own_crash_stage and barrier:
+        ego, other, dv_ego, dv_other = own_crash(scenario.crash, facts)  # type: ignore[arg-type]
+        if not own:
+            _, _, cost, worst = formulas.crash_cost(
+                speed, ego, other, dv_ego, dv_other, 0, 0, mass, occupants, False, True, 0,
+                walker, model, published, formulas.JOKSCH_REFERENCE_SPEED, deformation.peaks,
+                deformation.spacing, speeds.peaks, speeds.spacing,
+            )  # fmt: skip
+    if not own:
+        return cost, worst, ego
+    facts = replace(
+        facts, deformation=ego, other_deformation=other, delta_v=dv_ego, other_delta_v=dv_other
+    )
+    return (*own_cost(scenario.severity, facts), ego)  # type: ignore[arg-type]
 
 
 def _own_impact(

@@ -8,7 +8,8 @@ runs the same chain:
   a callable giving each path's impact speed (``decide(method=)``); the
   planner's exact search for any candidates.
 * **crash**: ``"lumped"`` (Eqs. 5-6; two bodies in series beyond the paper),
-  whose outputs a severity stage of one's own reads.
+  or a callable ``(ContactFacts) -> CrashResult`` (the scalar runners), given
+  every contact that loads the vehicle's crush zone.
 * **severity** and cost: ``"fuzzy"``, ``"risk"`` or ``"harm"``, or a callable
   ``(ContactFacts) -> cost`` (the scalar runners).
 * **choice**: ``"utilitarian"``, ``"deontological"``, ``"maximin"``, an
@@ -18,7 +19,10 @@ runs the same chain:
 A named severity model runs compiled (:func:`~escs.kernel.formulas.contact_cost`);
 a callable is given the facts of each contact after the crash stage and
 returns its cost (or its cost and its worst-off person's), so a model of
-one's own is judged by the same policies on the same contacts.
+one's own is judged by the same policies on the same contacts.  A crash
+stage of one's own is given the facts before the crash (its crush and
+velocity changes NaN); the named severity models cost what it returns
+(:func:`~escs.kernel.formulas.crash_cost`).
 
 Examples
 --------
@@ -38,7 +42,7 @@ import math
 import numbers
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, TypeAlias
+from typing import Any, Literal, TypeAlias
 
 from escs._rules import Satisfies
 from escs._validation import InputError, check_choice
@@ -46,14 +50,20 @@ from escs.kernel import formulas
 from escs.kernel.formulas import SEVERITY_MODELS, SeverityModel
 
 __all__ = [
+    "CRASH_RULE",
     "SEVERITY_RULE",
     "STAGES",
     "ContactFacts",
+    "CrashFunction",
+    "CrashLike",
+    "CrashResult",
     "SeverityFunction",
     "SeverityLike",
+    "check_crash",
     "check_severity",
     "named_severity",
     "own_cost",
+    "own_crash",
     "stage_name",
 ]
 
@@ -125,6 +135,34 @@ class ContactFacts:
         return self.occupants + self.other_people if crash else self.other_people
 
 
+@dataclass(frozen=True, slots=True)
+class CrashResult:
+    """A crash stage's result: each body's crush and velocity change.
+
+    Attributes
+    ----------
+    deformation : float
+        The vehicle's peak crush, >= 0 [m].
+    delta_v : float
+        The vehicle's velocity change, >= 0 [m/s].
+    other_deformation, other_delta_v : float, optional
+        The same of the body hit, >= 0; a rigid body's are 0 whatever is
+        given (it neither deforms nor moves), so NaN (the default) may stand
+        for them [m, m/s].
+    """
+
+    deformation: float
+    delta_v: float
+    other_deformation: float = math.nan
+    other_delta_v: float = math.nan
+
+
+CrashFunction: TypeAlias = Callable[[ContactFacts], CrashResult]
+"""A crash stage of one's own: a :class:`CrashResult` from a contact's facts."""
+
+CrashLike: TypeAlias = Literal["lumped"] | CrashFunction
+"""The lumped crash model by name, or a callable."""
+
 SeverityFunction: TypeAlias = Callable[[ContactFacts], Any]
 """A severity stage of one's own: ``cost`` or ``(cost, worst_off)`` of a contact."""
 
@@ -148,8 +186,30 @@ def check_severity(field: str, value: Any) -> None:
     escs.InputError
         If it is neither.
     """
-    if not callable(value):
-        check_choice(field, value, SEVERITY_MODELS)
+    if not callable(value) and not (isinstance(value, str) and value in SEVERITY_MODELS):
+        rule = "must be one of fuzzy, risk, harm, or a callable `(ContactFacts) -> cost`"
+        raise InputError.of(field, value, rule)
+
+
+def check_crash(field: str, value: Any) -> None:
+    """A crash stage: ``"lumped"`` or a callable.
+
+    Raises
+    ------
+    escs.InputError
+        If it is neither.
+    """
+    if not callable(value) and not (isinstance(value, str) and value in STAGES["crash"]):
+        rule = "must be `lumped` or a callable `(ContactFacts) -> CrashResult`"
+        raise InputError.of(field, value, rule)
+
+
+CRASH_RULE = Satisfies(
+    check_crash,
+    "`lumped`, or a callable `(ContactFacts) -> CrashResult`",
+    bad=("rigid", 1.5),
+)
+"""The rule of a ``crash`` field of a scalar runner."""
 
 
 SEVERITY_RULE = Satisfies(
@@ -187,6 +247,46 @@ def _finite(value: Any) -> bool:
     if isinstance(value, bool):
         return False
     return isinstance(value, numbers.Real) and math.isfinite(value)
+
+
+def own_crash(crash: CrashFunction, facts: ContactFacts) -> tuple[float, float, float, float]:
+    """The crash of a contact by a stage of one's own.
+
+    The stage is given the contact's facts before the crash (the
+    deformations and velocity changes NaN) and returns a
+    :class:`CrashResult`.
+
+    Returns
+    -------
+    tuple of float
+        Both deformations and both velocity changes, ``(deformation,
+        other_deformation, delta_v, other_delta_v)`` [m, m, m/s, m/s]; the
+        body hit's are 0 when it is rigid.
+
+    Raises
+    ------
+    escs.InputError
+        If it returns anything but a :class:`CrashResult` of finite values
+        >= 0 (the body hit's are not read when it is rigid).
+    """
+    value = crash(facts)
+    ok = isinstance(value, CrashResult)
+    if ok:
+        own = (value.deformation, value.delta_v)
+        other = (value.other_deformation, value.other_delta_v)
+        ok = all(_finite(v) and v >= 0 for v in own) and (
+            facts.rigid or all(_finite(v) and v >= 0 for v in other)
+        )
+    if not ok:
+        rule = "must return a CrashResult of finite values >= 0"
+        raise InputError.of("crash", stage_name(crash), f"{rule} (it gave {value!r})")
+    other_deformation, other_delta_v = (0.0, 0.0) if facts.rigid else other
+    return (
+        float(value.deformation),
+        float(other_deformation),
+        float(value.delta_v),
+        float(other_delta_v),
+    )
 
 
 def own_cost(severity: SeverityFunction, facts: ContactFacts) -> tuple[float, float]:

@@ -356,10 +356,15 @@ def map_json(data: dict[str, Any]) -> dict[str, Any]:
     walkers = np.arange(top + 1)
     grid_v, grid_p = np.meshgrid(speeds, walkers, indexing="ij")
     policy, severity = data.get("policy", "utilitarian"), data.get("severity", "fuzzy")
-    result = evaluate(
-        grid_v, occupants, grid_p, distance, convention=convention, severity=severity,
-        policy=policy,
-    )  # fmt: skip
+    try:
+        result = evaluate(
+            grid_v, occupants, grid_p, distance, convention=convention, severity=severity,
+            policy=policy,
+        )  # fmt: skip
+    except InputError as error:  # the form's one distance is both paths'
+        if error.field != "barrier_distance" or error.rule is None:
+            raise
+        raise error.renamed("distance") from None
     return {
         "speeds": speeds.tolist(),
         "pedestrians": walkers.tolist(),

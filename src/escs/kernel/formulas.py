@@ -59,6 +59,7 @@ __all__ = [
     "braking_regime",
     "closing_speed",
     "contact_cost",
+    "crash_cost",
     "crash_values",
     "crush_energy",
     "curvature",
@@ -1080,11 +1081,7 @@ def contact_cost(
     wx, wy, relative = relative_velocity(speed, heading, other_x, other_y)
     if not relative > 0.0:
         return 0, 0.0, 0.0, 0.0, nan, nan, nan, nan, nan
-    n_ego = occupants if not vulnerable or rigid else 0
-    people = n_ego + other_people
-    severity, total, worst = nan, 0.0, -math.inf  # the worst-off among those at risk
     closing, ego, other, dv_ego, dv_other = nan, nan, nan, nan, nan
-    exchange = exchanged_segment(published, True)
     if not vulnerable or rigid:
         closing = closing_speed(wx, wy, normal_x, normal_y, frontal)
         m_other = math.inf if rigid else other_mass
@@ -1092,6 +1089,51 @@ def contact_cost(
         ego, other, dv_ego, dv_other, _ = two_vehicle_crash(
             closing, mass, stiffness, m_other, k_other, restitution
         )
+    people, severity, total, worst = crash_cost(
+        relative, ego, other, dv_ego, dv_other, ego_area, other_area, mass, occupants,
+        vulnerable, rigid, other_people, user_mass, model, published, reference_speed,
+        deformation_peaks, deformation_spacing, speed_peaks, speed_spacing,
+    )  # fmt: skip
+    return people, severity, total, worst, closing, ego, other, dv_ego, dv_other
+
+
+@jitable
+def crash_cost(
+    relative: float,
+    ego: float,
+    other: float,
+    dv_ego: float,
+    dv_other: float,
+    ego_area: int,
+    other_area: int,
+    mass: float,
+    occupants: int,
+    vulnerable: bool,
+    rigid: bool,
+    other_people: int,
+    user_mass: float,
+    model: int,
+    published: bool,
+    reference_speed: float,
+    deformation_peaks: tuple[float, ...],
+    deformation_spacing: float,
+    speed_peaks: tuple[float, ...],
+    speed_spacing: float,
+) -> tuple[int, float, float, float]:
+    """The severity stage of one contact, after its crash.
+
+    The vehicle meets a body at the ``relative`` speed [m/s]; a crash
+    (``not vulnerable or rigid``) gave both peak deformations ``ego``,
+    ``other`` [m] and both velocity changes ``dv_ego``, ``dv_other`` [m/s]
+    (:func:`two_vehicle_crash`, or a crash stage of one's own).  The other
+    arguments are :func:`contact_cost`'s.  Returns the people at risk, the
+    severity, the cost and the worst-off person's, as :func:`contact_cost`.
+    """
+    n_ego = occupants if not vulnerable or rigid else 0
+    people = n_ego + other_people
+    severity, total, worst = math.nan, 0.0, -math.inf  # the worst-off among those at risk
+    exchange = exchanged_segment(published, True)
+    if not vulnerable or rigid:
         severity = ego
         c_ego = people_cost(
             ego, dv_ego, ego_area, n_ego, False, model, deformation_peaks,
@@ -1129,7 +1171,7 @@ def contact_cost(
             worst = max(worst, per_person(c_own, occupants))
     if worst == -math.inf:  # nobody at risk
         worst = 0.0
-    return people, severity, total, worst, closing, ego, other, dv_ego, dv_other
+    return people, severity, total, worst
 
 
 @jitable

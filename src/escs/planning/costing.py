@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any, NamedTuple
 
@@ -16,7 +17,7 @@ from escs.decision.policies import (
     policy_name,
     resolve_policy,
 )
-from escs.decision.stages import ContactFacts, own_cost
+from escs.decision.stages import ContactFacts, own_cost, own_crash
 from escs.kernel import formulas
 from escs.model.dynamics import (
     path_position_unchecked,
@@ -215,10 +216,92 @@ def _costs(
         worst,
         crash,
     )
+    if callable(scenario.crash):  # a crash stage of one's own, then its severity
+        _own_crashes(
+            scenario, obstacle, speed, travel, velocity, struck, (ego_area, other_area),
+            (people, severity, cost, worst, crash),
+        )  # fmt: skip
     others = np.where(hit & (people > 0), struck.people, 0)
     if own:  # a severity stage of one's own, given each contact's facts
         _own_costs(scenario, obstacle, speed, travel, velocity, struck, crash, cost, worst)
     return _Costs(people, others, severity, cost, worst, crash)
+
+
+def _facts(
+    scenario: PlanScenario,
+    kind: str,
+    speed: float,
+    relative: float,
+    struck: Any,
+    i: int,
+    crash: FloatArray,
+) -> ContactFacts:
+    """The facts of contact ``i``, its crash as ``crash[i]`` holds it."""
+    return ContactFacts(
+        kind=kind,
+        speed=speed,
+        relative_speed=relative,
+        closing_speed=float(crash[i, 0]),
+        deformation=float(crash[i, 1]),
+        other_deformation=float(crash[i, 2]),
+        delta_v=float(crash[i, 3]),
+        other_delta_v=float(crash[i, 4]),
+        occupants=int(scenario.occupants),
+        other_people=int(struck.people[i]),
+        vulnerable=bool(struck.vulnerable[i]),
+        rigid=bool(struck.rigid[i]),
+        mass=float(scenario.mass),
+        convention=scenario.convention,
+    )
+
+
+def _own_crashes(
+    scenario: PlanScenario,
+    obstacle: npt.NDArray[np.int64],
+    speed: FloatArray,
+    travel: FloatArray,
+    velocity: FloatArray,
+    struck: Any,
+    areas: tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]],
+    out: tuple[npt.NDArray[np.int64], FloatArray, FloatArray, FloatArray, FloatArray],
+) -> None:
+    """Each crash by the scenario's callable, and its named cost.
+
+    Every contact that loads the crush zone (``not vulnerable or rigid``) and
+    closes; ``out`` holds the compiled stage's people, severity, cost,
+    worst-off and crash, and receives the stage's.
+    """
+    p = scenario.parameters
+    people, severity, cost, worst, crash = out
+    named = not callable(scenario.severity)
+    model = SEVERITY_MODELS.index(scenario.severity) if named else 0
+    deformation, walkers = p.deformation_universe, p.pedestrian_universe
+    bodies = scenario.bodies
+    stage: Any = scenario.crash
+    for i in np.flatnonzero(obstacle >= 0).tolist():
+        vulnerable, rigid = bool(struck.vulnerable[i]), bool(struck.rigid[i])
+        if vulnerable and not rigid:  # a road user is costed at its impact speed
+            continue
+        v = float(speed[i])
+        _, _, relative = formulas.relative_velocity(
+            v, float(travel[i]), float(velocity[i, 0]), float(velocity[i, 1])
+        )
+        if not relative > 0.0:  # moving apart: no crash
+            continue
+        crash[i, 1:] = math.nan
+        facts = _facts(scenario, bodies[int(obstacle[i])].kind, v, relative, struck, i, crash)
+        crash[i, 1], crash[i, 2], crash[i, 3], crash[i, 4] = own_crash(stage, facts)
+        if named:
+            people[i], severity[i], cost[i], worst[i] = formulas.crash_cost(
+                relative, crash[i, 1], crash[i, 2], crash[i, 3], crash[i, 4],
+                int(areas[0][i]), int(areas[1][i]), float(scenario.mass),
+                int(scenario.occupants), vulnerable, rigid, int(struck.people[i]),
+                float(struck.user_mass[i]), model, scenario.convention == "published",
+                JOKSCH_REFERENCE_SPEED, deformation.peaks, deformation.spacing,
+                walkers.peaks, walkers.spacing,
+            )  # fmt: skip
+        else:
+            severity[i] = crash[i, 1]
 
 
 def _own_costs(
@@ -235,29 +318,14 @@ def _own_costs(
     """Cost and worst-off of each contact by the scenario's callable."""
     bodies = scenario.bodies
     stage: Any = scenario.severity
-    for i in np.flatnonzero(obstacle >= 0):
+    for i in np.flatnonzero(obstacle >= 0).tolist():
         v, heading = float(speed[i]), float(travel[i])
         _, _, relative = formulas.relative_velocity(
             v, heading, float(velocity[i, 0]), float(velocity[i, 1])
         )
         if not relative > 0.0:  # moving apart: no impact, as the named models
             continue
-        facts = ContactFacts(
-            kind=bodies[int(obstacle[i])].kind,
-            speed=v,
-            relative_speed=relative,
-            closing_speed=float(crash[i, 0]),
-            deformation=float(crash[i, 1]),
-            other_deformation=float(crash[i, 2]),
-            delta_v=float(crash[i, 3]),
-            other_delta_v=float(crash[i, 4]),
-            occupants=int(scenario.occupants),
-            other_people=int(struck.people[i]),
-            vulnerable=bool(struck.vulnerable[i]),
-            rigid=bool(struck.rigid[i]),
-            mass=float(scenario.mass),
-            convention=scenario.convention,
-        )
+        facts = _facts(scenario, bodies[int(obstacle[i])].kind, v, relative, struck, i, crash)
         cost[i], worst[i] = own_cost(stage, facts)
 
 

@@ -38,7 +38,7 @@ from escs._validation import (
     shown,
 )
 from escs.decision.policies import POLICY_RULE, PolicyLike
-from escs.decision.stages import SEVERITY_RULE, SeverityLike
+from escs.decision.stages import CRASH_RULE, SEVERITY_RULE, CrashLike, SeverityLike
 from escs.kernel import formulas
 from escs.model.dynamics import (
     check_steering_angle,
@@ -210,9 +210,18 @@ class PlanScenario:
         Convention of the fuzzy severity and cost.
     policy : str or callable, optional
         Decision policy (see :mod:`escs.decision.policies`).
-    severity : {"fuzzy", "risk", "harm"}, optional
+    severity : {"fuzzy", "risk", "harm"} or callable, optional
         The paper's fuzzy cost, expected fatalities (:mod:`escs.model.risk`)
-        or Geisslinger et al.'s expected MAIS3+ injuries (docs/roads.md).
+        or Geisslinger et al.'s expected MAIS3+ injuries (docs/roads.md); or
+        a severity stage of one's own
+        (:data:`~escs.decision.stages.SeverityFunction`), called for every
+        contact.
+    crash : "lumped" or callable, optional
+        The crash of every contact that loads the vehicle's crush zone (a
+        barrier, the road boundary, a vehicle): the lumped-parameter model,
+        two bodies in series (default), or a crash stage of one's own
+        (:data:`~escs.decision.stages.CrashFunction`).  Only the severity
+        stage reads it; the motion after a contact is the impulse's.
     impact : {"oblique", "frontal"}, optional
         Load the crush zones with the closing speed normal to the contacted
         face, or with the whole relative speed as the paper does.
@@ -272,6 +281,7 @@ class PlanScenario:
     convention: Convention = "corrected"
     policy: PolicyLike = "utilitarian"
     severity: SeverityLike = "fuzzy"
+    crash: CrashLike = "lumped"
     impact: ImpactMode = "oblique"
     friction: float = 1.0
     distance_mode: DistanceMode = "geometric"
@@ -299,6 +309,7 @@ class PlanScenario:
         "convention": Options(CONVENTIONS),
         "policy": POLICY_RULE,
         "severity": SEVERITY_RULE,
+        "crash": CRASH_RULE,
         "impact": Options(IMPACT_MODES),
         "friction": Satisfies(
             _check_friction,
