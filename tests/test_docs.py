@@ -101,3 +101,55 @@ def test_docstring_summaries_are_short():
             if doc and len(doc.splitlines()[0]) >= 64:
                 long_lines.append(f"{path.relative_to(ROOT)}:{getattr(node, 'lineno', 1)}")
     assert long_lines == []
+
+
+def _constants() -> dict[str, list]:
+    """Every module-level ``MAX_*`` constant of the package, by name."""
+    import importlib
+    import pkgutil
+
+    found: dict[str, dict[int, object]] = {}
+    for info in pkgutil.walk_packages(escs.__path__, "escs."):
+        if info.name.endswith("__main__"):
+            continue
+        module = importlib.import_module(info.name)
+        for name, value in vars(module).items():
+            numbers = value if isinstance(value, tuple) else (value,)
+            if name.startswith("MAX_") and all(isinstance(v, int | float) for v in numbers):
+                found.setdefault(name, {})[id(value)] = value
+    return {name: list(values.values()) for name, values in found.items()}
+
+
+def _shown(value: float) -> set[str]:
+    """The ways the limits table may print a limit."""
+    forms = {f"{value:,g}", f"{value:g}"}
+    if float(value).is_integer():
+        forms |= {f"{int(value):,}", str(int(value))}
+        if int(value) % (1 << 20) == 0:
+            forms.add(f"{int(value) >> 20} MiB")
+    return forms
+
+
+def test_the_limits_table_prints_each_constant_it_names():
+    """docs/limits.md's table says the value of every ``MAX_*`` its rows name."""
+    text = (ROOT / "docs" / "limits.md").read_text(encoding="utf-8")
+    constants = _constants()
+    checked = 0
+    for line in text.splitlines():
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        if len(cells) != 4 or not line.startswith("| "):
+            continue
+        limit, where = cells[1], cells[2]
+        for name in re.findall(r"\bMAX_[A-Z_]+\b", where):
+            values = constants.get(name)
+            assert values, f"docs/limits.md names {name}, which no module defines"
+            assert len(set(values)) == 1, f"{name} has several values"
+            value = values[0]
+            for number in value if isinstance(value, tuple) else (value,):
+                forms = _shown(number)
+                assert any(
+                    re.search(rf"(?<!\d)(?<!\d[.,]){re.escape(f)}(?!\d|[.,]\d)", limit)
+                    for f in forms
+                ), f"docs/limits.md says {limit!r} for {name} = {value!r}"
+            checked += 1
+    assert checked >= 40
