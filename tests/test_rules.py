@@ -54,6 +54,7 @@ BASES: dict[str, dict[str, object]] = {
         "velocity": [10.0, 10.0],
     },
     "escs.analysis.sweep.grid.SweepGrid": {"speed": (10.0, 20.0)},
+    "escs.analysis.survey.Survey": {"files": ("a.xml",), "digests": ("0",), "situations": ()},
     "escs.explore.app.MapGrid": {},
 }
 

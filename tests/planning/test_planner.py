@@ -554,3 +554,26 @@ def test_obstacles_stay_in_a_world_of_10_km(field, value, match):
         Obstacle(**fields)
     with pytest.raises(InputError, match=r"^Invalid lane_width 1e\+308"):
         Road(lane_width=1e308)
+
+
+@pytest.mark.parametrize("example", ["crossing.toml", "walled.toml", "three-lanes.toml"])
+def test_another_policy_chooses_as_planning_with_it(example):
+    import dataclasses
+
+    from escs.planning.scenario_file import load_scenario
+
+    scenario = load_scenario(Path(__file__).parents[2] / "examples" / example)
+    for friction in (math.inf, 0.8, 0.05):
+        base = dataclasses.replace(scenario, friction=friction)
+        planned = plan(base)
+        for policy in ("utilitarian", "deontological", "maximin", lambda options: 0):
+            again = planned.with_policy(policy)
+            direct = plan(dataclasses.replace(base, policy=policy))
+            assert (again.chosen, again.reason, again.policy) == (
+                direct.chosen,
+                direct.reason,
+                direct.policy,
+            )
+            assert again.candidates is planned.candidates  # nothing searched again
+    with pytest.raises(InputError, match=r"^Invalid policy 'kind'"):
+        planned.with_policy("kind")

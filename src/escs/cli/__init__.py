@@ -2,7 +2,7 @@
 
 Each command's module (``decide``, ``study``, ``reproduce``, ``fit``
 for ``fit-stiffness``, ``plan``, ``robustness``, ``sweep``, ``bench``,
-``explore``) holds its arguments (``add``), its run (``run``) and its text;
+``survey``, ``explore``) holds its arguments (``add``), its run (``run``) and its text;
 :mod:`escs.cli._common` what they share.
 
 Bad input exits with status 2 and one line on standard error that names the
@@ -26,7 +26,18 @@ from typing import TextIO
 from escs import __version__
 from escs._status import INTERRUPTED
 from escs._validation import InputError, RunError, printable
-from escs.cli import bench, decide, explore, fit, plan, reproduce, robustness, study, sweep
+from escs.cli import (
+    bench,
+    decide,
+    explore,
+    fit,
+    plan,
+    reproduce,
+    robustness,
+    study,
+    survey,
+    sweep,
+)
 from escs.cli._common import Parser, Printable, UsageError
 
 __all__ = ["main", "printable"]
@@ -48,6 +59,7 @@ def _parser() -> argparse.ArgumentParser:
         plan.add,
         robustness.add,
         sweep.add,
+        survey.add,
         bench.add,
         explore.add,
     ):

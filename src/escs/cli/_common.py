@@ -185,3 +185,52 @@ def add_scenario_arguments(p: argparse.ArgumentParser, nominal: str) -> None:
         default=PAPER_DISTANCE,
         help=f"{nominal}distance along each path to its target [m] (default {PAPER_DISTANCE:g})",
     )
+
+
+def add_backend_arguments(p: argparse.ArgumentParser, what: str) -> None:
+    """``--backend``, ``--workers``, ``--scheduler``, ``--local-cluster``, ``--wait``."""
+    p.add_argument(
+        "--backend", default="local", metavar="NAME", help="{local,processes,dask} (default local)"
+    )
+    p.add_argument("--workers", type=whole_number("workers"), help="processes (processes backend)")
+    group = p.add_mutually_exclusive_group()
+    group.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="Dask scheduler address, e.g. tcp://host:8786 (dask backend)",
+    )
+    group.add_argument(
+        "--local-cluster",
+        type=whole_number("local_cluster"),
+        metavar="N",
+        help="start a Dask LocalCluster of N workers (dask backend)",
+    )
+    p.add_argument(
+        "--wait",
+        action="store_true",
+        help=f"wait for another {what} writing to DIR instead of exiting",
+    )
+
+
+def backend_options(args: argparse.Namespace) -> dict[str, Any]:
+    """The keyword arguments of ``run_sweep`` and ``run_survey`` from the flags."""
+    return {
+        "backend": args.backend,
+        "workers": args.workers,
+        "scheduler": args.scheduler,
+        "local_cluster": args.local_cluster,
+        "wait": args.wait,
+    }
+
+
+def repair_notes(repaired: dict[str, str], retries: int, parts: str) -> list[str]:
+    """What a run repaired, and the workers it lost, as notes under its table."""
+    notes = [
+        f"Repaired {printable(name, lines=False)}: {reason}" for name, reason in repaired.items()
+    ]
+    if retries:
+        notes.append(
+            f"A worker process died; its {parts} were computed again ({retries} "
+            f"{'retry' if retries == 1 else 'retries'})"
+        )
+    return notes

@@ -11,8 +11,10 @@ from typing import Any, TextIO
 
 from escs._validation import InputError, printable
 from escs.cli._common import (
+    add_backend_arguments,
+    backend_options,
     print_json,
-    whole_number,
+    repair_notes,
 )
 from escs.viz.tables import (
     Column,
@@ -37,15 +39,7 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
             ),
             file=sys.stderr,
         )
-    result = run_sweep(
-        study,
-        args.out,
-        backend=args.backend,
-        workers=args.workers,
-        scheduler=args.scheduler,
-        local_cluster=args.local_cluster,
-        wait=args.wait,
-    )
+    result = run_sweep(study, args.out, **backend_options(args))
     figure_path = None
     drawable = importlib.util.find_spec("matplotlib") is not None
     if len(study.speed) > 1 and len(study.pedestrians) > 1 and drawable:
@@ -84,15 +78,7 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
         (key, shares["barrier"], shares["pedestrians"], result.summary["flips_along_speed"][key])
         for key, shares in result.summary["shares"].items()
     ]
-    notes = [
-        f"Repaired {printable(name, lines=False)}: {reason}"
-        for name, reason in result.repaired.items()
-    ]
-    if result.retries:
-        notes.append(
-            f"A worker process died; its chunks were computed again ({result.retries} "
-            f"{'retry' if result.retries == 1 else 'retries'})"
-        )
+    notes = repair_notes(result.repaired, result.retries, "chunks")
     if figure_path is not None:
         notes.append(f"Decision map: {figure_path}")
     elif not drawable:
@@ -124,26 +110,6 @@ def add(commands: Any) -> None:
     )
     p.add_argument("file", metavar="STUDY.toml", help="study file with a [grid] table")
     p.add_argument("--out", required=True, metavar="DIR", help="dataset folder (resumable)")
-    p.add_argument(
-        "--backend", default="local", metavar="NAME", help="{local,processes,dask} (default local)"
-    )
-    p.add_argument("--workers", type=whole_number("workers"), help="processes (processes backend)")
-    group = p.add_mutually_exclusive_group()
-    group.add_argument(
-        "--scheduler",
-        metavar="ADDRESS",
-        help="Dask scheduler address, e.g. tcp://host:8786 (dask backend)",
-    )
-    group.add_argument(
-        "--local-cluster",
-        type=whole_number("local_cluster"),
-        metavar="N",
-        help="start a Dask LocalCluster of N workers (dask backend)",
-    )
-    p.add_argument(
-        "--wait",
-        action="store_true",
-        help="wait for another sweep writing to DIR instead of exiting",
-    )
+    add_backend_arguments(p, "sweep")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(run=run)

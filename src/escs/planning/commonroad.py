@@ -49,14 +49,15 @@ it quiets are process-wide too, so those are changed under it only.
 
 from __future__ import annotations
 
-import itertools
+import functools
+import hashlib
 import logging
 import math
 import numbers
 import threading
 import warnings
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 from xml.parsers import expat
@@ -92,10 +93,13 @@ __all__ = [
     "MAX_TIME_STEP_SIZE",
     "OBSTACLE_TYPES",
     "VEHICLE_TYPES",
+    "CommonRoadDocument",
     "CommonRoadSituation",
     "checker_first_steps",
     "checker_obstacles",
     "load_commonroad",
+    "read_commonroad",
+    "situation_of",
     "synthetic_scenario",
     "trajectories",
     "type_vehicle",
@@ -577,6 +581,9 @@ class CommonRoadSituation:
         The CommonRoad vehicle type planned, and declared in a solution.
     problems : object or None
         The commonroad-io ``PlanningProblemSet`` of the file, if any.
+    edges : numpy.ndarray
+        The boundary of the lanelets' union as segments ``(n, 2, 2)``, in the
+        scenario's frame [m].
     """
 
     scenario: PlanScenario
@@ -591,6 +598,7 @@ class CommonRoadSituation:
     commonroad: Any
     vehicle_type: str = DEFAULT_VEHICLE_TYPE
     problems: Any = None
+    edges: FloatArray = field(default_factory=lambda: np.zeros((0, 2, 2)), repr=False)
 
     def with_candidates(self, candidates: Sequence[Trajectory]) -> CommonRoadSituation:
         """The same road with these trajectories as its only candidates.
@@ -632,7 +640,7 @@ class CommonRoadSituation:
     def _boundary_within(self, reach: float) -> tuple[Obstacle, ...]:
         """The obstacles, the road's edge within ``reach`` [m]."""
         kept = tuple(o for o in self.scenario.obstacles if o.kind != "road_boundary")
-        edge = _boundary(list(self.lanelets), self.origin, self.scenario.vehicle.length, reach)
+        edge = _boundary(self.edges, self.origin, self.scenario.vehicle.length, reach)
         if len(kept) + len(edge) > MAX_OBSTACLES:
             raise InputError(
                 f"Invalid candidates for {self.source}: they reach {reach:.0f} m, where "
@@ -934,10 +942,8 @@ def _occupancies(
     return parts
 
 
-def _boundary(
-    lanelets: list[FloatArray], origin: tuple[float, float, float], length: float, reach: float
-) -> list[Obstacle]:
-    """Segments of the drivable area's boundary within reach."""
+def _edges(lanelets: Sequence[FloatArray]) -> FloatArray:
+    """The drivable area's boundary as segments (the file's frame)."""
     from shapely.geometry import Polygon
     from shapely.ops import unary_union
 
@@ -946,29 +952,39 @@ def _boundary(
     grown = unary_union([Polygon(p).buffer(_SEAM) for p in lanelets if len(p) >= 3])
     area = grown.buffer(-_SEAM)
     parts = list(getattr(area, "geoms", [area]))
-    segments = []
-    cx, cy, _ = origin
+    pieces = [np.zeros((0, 2, 2))]
     for part in parts:
         holes = [ring for ring in part.interiors if Polygon(ring).area >= 1.0]
         for ring in [part.exterior, *holes]:
-            ring = ring.simplify(0.01)
-            points = np.asarray(ring.coords)
-            for a, b in itertools.pairwise(points):
-                # Distance of the segment from the start, to keep what is reachable.
-                d = b - a
-                t = np.clip(np.dot([cx, cy] - a, d) / max(float(np.dot(d, d)), 1e-12), 0, 1)
-                if np.hypot(*(a + t * d - [cx, cy])) > reach:
-                    continue
-                ends = _to_frame(np.array([a, b]), origin, length)
-                if not np.all(np.abs(ends) <= WORLD):
-                    # A long straight edge: cut to three reaches of the start, which keeps
-                    # its point nearest to any place within reach (and so every contact).
-                    ends = _to_frame(_clip(a, b, np.array([cx, cy]), 3 * reach), origin, length)
-                if np.allclose(ends[0], ends[1]):
-                    continue
-                segments.append(
-                    Obstacle(kind="road_boundary", outline=(tuple(ends[0]), tuple(ends[1])))
-                )
+            points = np.asarray(ring.simplify(0.01).coords, dtype=np.float64).reshape(-1, 2)
+            pieces.append(np.stack([points[:-1], points[1:]], axis=1))
+    return np.concatenate(pieces)
+
+
+def _boundary(
+    edges: FloatArray, origin: tuple[float, float, float], length: float, reach: float
+) -> list[Obstacle]:
+    """The boundary's segments (:func:`_edges`) within reach."""
+    a, b = edges[:, 0], edges[:, 1]
+    centre = np.array(origin[:2])
+    # Distance of each segment from the start, to keep what is reachable.
+    d = b - a
+    t = np.clip(
+        np.einsum("ij,ij->i", centre - a, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-12),
+        0,
+        1,
+    )
+    near = np.hypot(*(a + t[:, None] * d - centre).T) <= reach
+    segments = []
+    for k in np.flatnonzero(near).tolist():
+        ends = _to_frame(edges[k], origin, length)
+        if not np.all(np.abs(ends) <= WORLD):
+            # A long straight edge: cut to three reaches of the start, which keeps
+            # its point nearest to any place within reach (and so every contact).
+            ends = _to_frame(_clip(a[k], b[k], centre, 3 * reach), origin, length)
+        if np.allclose(ends[0], ends[1]):
+            continue
+        segments.append(Obstacle(kind="road_boundary", outline=(tuple(ends[0]), tuple(ends[1]))))
     return segments
 
 
@@ -997,14 +1013,19 @@ def type_vehicle(vehicle_type: str) -> Vehicle:
     escs.InputError
         If ``vehicle_type`` is not one of :data:`VEHICLE_TYPES`.
     """
-    import importlib
-
     if vehicle_type not in VEHICLE_TYPES:
         raise InputError(
             f"Invalid vehicle-type {shown(vehicle_type)}: must be one of "
             f"{', '.join(VEHICLE_TYPES)} (CommonRoad's vehicle types)."
         )
-    number = VEHICLE_TYPES.index(vehicle_type) + 1
+    return _type_vehicle(VEHICLE_TYPES.index(vehicle_type) + 1)
+
+
+@functools.cache
+def _type_vehicle(number: int) -> Vehicle:
+    """The Vehicle of parameter set ``number``, read once."""
+    import importlib
+
     module = importlib.import_module(f"vehiclemodels.parameters_vehicle{number}")
     given = getattr(module, f"parameters_vehicle{number}")()
     return replace(
@@ -1117,14 +1138,84 @@ def load_commonroad(
         the obstacle), or the vehicle does not move; the one-line message
         names the file, the element and the rule.
     """
-    reader = _commonroad()
-    file = Path(path)
-    name = file.name
+    name = Path(path).name
     planning_problem = _whole(
         "planning problem", planning_problem, name, "a whole number >= 0 (a planning problem id)"
     )
     ego = _whole("ego", ego, name, "a whole number >= 0 (a dynamic obstacle id)")
     at = _whole("at", at, name, f"a whole time step in 0..{MAX_TIME_STEP:,}", MAX_TIME_STEP)
+    return situation_of(
+        read_commonroad(path),
+        planning_problem=planning_problem,
+        ego=ego,
+        at=at,
+        options=options,
+        vehicle_type=vehicle_type,
+    )
+
+
+@dataclass(frozen=True, slots=True)
+class CommonRoadDocument:
+    """A CommonRoad file read and checked, to situate many times.
+
+    Attributes
+    ----------
+    name : str
+        The file's name, for messages.
+    commonroad : commonroad.scenario.scenario.Scenario
+        The scenario.
+    problems : commonroad.planning.planning_problem.PlanningProblemSet or None
+        Its planning problems.
+    digest : str
+        SHA-256 of the bytes read, in hexadecimal.
+    """
+
+    name: str
+    commonroad: Any = field(repr=False)
+    problems: Any = field(repr=False)
+    digest: str = ""
+    _edges: list[FloatArray] = field(default_factory=list, repr=False, compare=False)
+
+    @property
+    def edges(self) -> FloatArray:
+        """The lanelets' union's boundary, as segments [m].
+
+        Computed when first read, once for every situation of the file.
+        """
+        if not self._edges:
+            lanelets = [
+                np.asarray(lanelet.polygon.vertices, dtype=np.float64)
+                for lanelet in self.commonroad.lanelet_network.lanelets
+            ]
+            self._edges.append(_edges(lanelets) if lanelets else np.zeros((0, 2, 2)))
+        return self._edges[0]
+
+    @property
+    def planning_problems(self) -> tuple[int, ...]:
+        """The ids of the planning problems, ascending."""
+        found = self.problems.planning_problem_dict if self.problems is not None else {}
+        return tuple(sorted(int(k) for k in found))
+
+    def recorded(self) -> dict[int, tuple[int, int]]:
+        """Each dynamic obstacle's first and last recorded step, by id."""
+        return {int(o.obstacle_id): _recorded(o) for o in self.commonroad.dynamic_obstacles}
+
+
+def read_commonroad(path: str | Path) -> CommonRoadDocument:
+    """Read and check a CommonRoad file once, to situate in.
+
+    The checks of :func:`load_commonroad` before commonroad-io reads it;
+    :func:`situation_of` then puts the ESCS into it at any vehicle and step
+    without reading it again.
+
+    Raises
+    ------
+    ValueError
+        If the file is not a CommonRoad scenario or breaks a limit.
+    """
+    reader = _commonroad()
+    file = Path(path)
+    name = file.name
     data = _read_bytes(file, path, name)
     survey = _Survey(name)
     survey.feed(data)
@@ -1136,6 +1227,24 @@ def load_commonroad(
             f"{', '.join(sorted(SUPPORTED_COMMONROAD_VERSIONS))} (those commonroad-io reads)."
         )
     commonroad, problems = _read(reader, data, name)
+    return CommonRoadDocument(name, commonroad, problems, hashlib.sha256(data).hexdigest())
+
+
+def situation_of(
+    document: CommonRoadDocument,
+    *,
+    planning_problem: int | None = None,
+    ego: int | None = None,
+    at: int | None = None,
+    options: Mapping[str, Any] | None = None,
+    vehicle_type: str = DEFAULT_VEHICLE_TYPE,
+) -> CommonRoadSituation:
+    """Put the ESCS into a CommonRoad file already read.
+
+    The parameters and errors of :func:`load_commonroad`, given checked
+    whole numbers (``planning_problem``, ``ego``, ``at``).
+    """
+    commonroad, problems, name = document.commonroad, document.problems, document.name
     dt = float(commonroad.dt)
     problem_ids = sorted(problems.planning_problem_dict) if problems is not None else []
     options = dict(options or {})
@@ -1277,7 +1386,8 @@ def load_commonroad(
     reach = draft.stop_time * speed + vehicle.length + _REACH_MARGIN
     if fields.get("maneuvers", "arcs") != "arcs":  # lane changes brake gently too
         reach = max(reach, lane_change_reach(draft) + vehicle.length + _REACH_MARGIN)
-    boundary = _boundary(list(lanelets), origin, vehicle.length, reach) if lanelets else []
+    edges = document.edges
+    boundary = _boundary(edges, origin, vehicle.length, reach) if lanelets else []
     # A vehicle that starts across the road's edge is refused, like one an obstacle touches:
     # dropping the edge would hide every later departure from the road, and keeping it
     # would give every path a contact at 0 m.
@@ -1330,6 +1440,7 @@ def load_commonroad(
         commonroad=commonroad,
         vehicle_type=vehicle_type,
         problems=problems,
+        edges=edges,
     )
 
 

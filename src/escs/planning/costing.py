@@ -12,6 +12,7 @@ import numpy.typing as npt
 from escs.decision.policies import (
     Deontological,
     Maximin,
+    PolicyLike,
     Utilitarian,
     choose,
     policy_name,
@@ -430,31 +431,39 @@ def _ends(scenario: PlanScenario, contacts: _Contacts) -> tuple[list[bool], list
     return ((rear < lo) | (rear > hi)).tolist(), moving
 
 
-def _choose_feasible(scenario: PlanScenario, candidates: _Candidates) -> tuple[int, str]:
+def _choose_feasible(
+    scenario: PlanScenario,
+    candidates: _Candidates | Sequence[Candidate],
+    policy: PolicyLike | None = None,
+) -> tuple[int, str]:
     """The policy's choice among the feasible candidates.
 
     The built-in policies read only what :class:`~escs.decision.policies.OptionLike`
     names (and ``worst_off``, ``intervention``), so they get light views;
-    any other policy gets the candidates.
+    any other policy gets the candidates.  ``policy`` replaces the
+    scenario's.
     """
-    resolved = resolve_policy(scenario.policy)
+    policy = scenario.policy if policy is None else policy
+    resolved = resolve_policy(policy)
     options: Sequence[Candidate | _Option] = (
-        candidates.options() if type(resolved) in _BUILT_IN else candidates
+        candidates.options()
+        if type(resolved) in _BUILT_IN and isinstance(candidates, _Candidates)
+        else candidates
     )
     kept = [k for k, c in enumerate(options) if c.feasible]
     feasible = [options[k] for k in kept]
     if len(feasible) == len(candidates):
-        choice = choose(scenario.policy, options)
+        choice = choose(policy, options)
         return choice.index, choice.reason
     limit = f"friction {scenario.friction:g}"
     if not feasible:
-        choice = choose(scenario.policy, options)
+        choice = choose(policy, options)
         least = min(c.friction_demand for c in options)
         return choice.index, (
             f"{choice.reason} (no candidate is feasible with {limit}: the least needs "
             f"{least:.2f}; chosen among all)"
         )
-    choice = choose(scenario.policy, feasible)
+    choice = choose(policy, feasible)
     dropped = len(candidates) - len(feasible)
     most = max(c.friction_demand for c in feasible)
     return kept[choice.index], (

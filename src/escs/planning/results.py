@@ -16,6 +16,7 @@ from escs._validation import (
     check_positive,
     check_scalar,
 )
+from escs.decision.policies import POLICY_RULE, PolicyLike, policy_name
 from escs.decision.stages import stage_name
 from escs.model.dynamics import (
     path_position_unchecked,
@@ -355,6 +356,25 @@ class Plan:
     def chosen_candidate(self) -> Candidate:
         """The chosen candidate."""
         return self.candidates[self.chosen]
+
+    def with_policy(self, policy: PolicyLike) -> Plan:
+        """The same candidates, chosen by another policy.
+
+        Nothing is searched or costed again: the choice among the feasible
+        candidates that :func:`~escs.planning.planner.plan` makes, by
+        ``policy``, equal to planning with it.  :attr:`scenario` stays the
+        one planned.
+
+        Raises
+        ------
+        escs.InputError
+            If ``policy`` is not a policy.
+        """
+        from escs.planning.costing import _choose_feasible
+
+        POLICY_RULE.check("policy", policy)
+        chosen, reason = _choose_feasible(self.scenario, self.candidates, policy)
+        return dataclasses.replace(self, chosen=chosen, reason=reason, policy=policy_name(policy))
 
     def motions(
         self,

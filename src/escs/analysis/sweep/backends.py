@@ -19,7 +19,8 @@ from escs._validation import (
     shown,
 )
 from escs.analysis.sweep.chunks import _part, write_chunk
-from escs.analysis.sweep.grid import Backend, SweepGrid
+from escs.analysis.sweep.grid import Backend
+from escs.analysis.sweep.job import Job
 
 __all__ = ["SweepError"]
 
@@ -40,7 +41,7 @@ def _died(what: str, retries: int) -> SweepError:
 
 
 def _run_processes(
-    study: SweepGrid,
+    study: Job,
     directory: Path,
     todo: list[int],
     workers: int | None,
@@ -126,7 +127,7 @@ def _close(connection: tuple[Any, Any]) -> None:
 
 
 def _run_dask(
-    study: SweepGrid, directory: Path, todo: list[int], client: Any, tick: Callable[[], None]
+    study: Job, directory: Path, todo: list[int], client: Any, tick: Callable[[], None]
 ) -> int:
     """Run chunks on Dask (which retries a dead worker's tasks).
 
@@ -157,7 +158,7 @@ def _run_dask(
 
 
 def _run_chunks(
-    study: SweepGrid,
+    study: Job,
     directory: Path,
     todo: list[int],
     backend: Backend,

@@ -5,17 +5,19 @@ from __future__ import annotations
 import contextlib
 import os
 import uuid
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
 from escs._validation import require
 from escs.analysis.sweep.grid import COLUMNS, SweepGrid
+from escs.analysis.sweep.job import Job
 from escs.decision.batch import evaluate, policy_decisions
 from escs.decision.pipeline import OPTION_NAMES
 
-__all__ = ["check_part", "write_chunk"]
+__all__ = ["GridJob", "as_job", "check_part", "write_chunk"]
 
 
 def _chunk_span(study: SweepGrid, index: int) -> tuple[int, int]:
@@ -92,11 +94,46 @@ def _chunk_table(study: SweepGrid, index: int) -> Any:
     )
 
 
+@dataclass(frozen=True, slots=True)
+class GridJob:
+    """A sweep's grid as a :class:`~escs.analysis.sweep.job.Job`."""
+
+    grid: SweepGrid
+
+    kind: ClassVar[str] = "sweep"
+
+    @property
+    def chunks(self) -> int:
+        """The grid's chunks."""
+        return self.grid.chunks
+
+    def record(self) -> dict[str, Any]:
+        """The grid's record."""
+        return self.grid.record()
+
+    def fingerprint(self) -> str:
+        """The grid's fingerprint."""
+        return self.grid.fingerprint()
+
+    def table(self, index: int) -> Any:
+        """Evaluate chunk ``index`` of the grid."""
+        return _chunk_table(self.grid, index)
+
+    def fault(self, index: int, table: Any) -> str | None:
+        """What is wrong with a part of the grid."""
+        return _part_fault(self.grid, index, table)
+
+
+def as_job(job: SweepGrid | Job) -> Job:
+    """A grid as a job; a job as it is."""
+    return GridJob(job) if isinstance(job, SweepGrid) else job
+
+
 def _part(directory: Path, index: int) -> Path:
     return directory / f"part-{index:06d}.parquet"
 
 
-def write_chunk(study: SweepGrid, index: int, directory: str) -> str:
+def write_chunk(study: SweepGrid | Job, index: int, directory: str) -> str:
     """Evaluate and write one chunk atomically; return its file name.
 
     Runs in whichever worker the backend gives it; safe to repeat.  The
@@ -110,7 +147,7 @@ def write_chunk(study: SweepGrid, index: int, directory: str) -> str:
         return target.name
     temporary = folder / f".{target.name}.{os.getpid()}-{uuid.uuid4().hex[:8]}.tmp"
     try:
-        pq.write_table(_chunk_table(study, index), temporary, write_page_checksum=True)
+        pq.write_table(as_job(study).table(index), temporary, write_page_checksum=True)
         os.replace(temporary, target)
     finally:
         with contextlib.suppress(FileNotFoundError):
@@ -118,7 +155,7 @@ def write_chunk(study: SweepGrid, index: int, directory: str) -> str:
     return target.name
 
 
-def check_part(study: SweepGrid, index: int, directory: str | Path) -> str | None:
+def check_part(study: SweepGrid | Job, index: int, directory: str | Path) -> str | None:
     """Why a written chunk cannot be trusted, or None if it can.
 
     A part is trusted when it reads whole, has the dataset's columns, holds
@@ -127,8 +164,8 @@ def check_part(study: SweepGrid, index: int, directory: str | Path) -> str | Non
 
     Parameters
     ----------
-    study : SweepGrid
-        The grid.
+    study : SweepGrid or Job
+        The grid, or another job (a survey's), which checks its own parts.
     index : int
         Chunk index, ``0 .. study.chunks - 1``.
     directory : str or pathlib.Path
@@ -144,8 +181,7 @@ def check_part(study: SweepGrid, index: int, directory: str | Path) -> str | Non
     import pyarrow.parquet as pq
 
     try:  # any failure while checking, of any kind, means a damaged part
-        return _part_fault(
-            study,
+        return as_job(study).fault(
             index,
             pq.read_table(_part(Path(directory), index), page_checksum_verification=True),
         )

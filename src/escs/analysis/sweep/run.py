@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -15,11 +16,13 @@ from escs._validation import (
     shown,
 )
 from escs.analysis.sweep.backends import _close, _connect, _run_chunks
+from escs.analysis.sweep.chunks import GridJob
 from escs.analysis.sweep.grid import BACKENDS, Backend, SweepGrid
+from escs.analysis.sweep.job import Job
 from escs.analysis.sweep.readback import _summary
 from escs.analysis.sweep.store import _SUMMARY, _locked, _prepare, _survey, _unwritable_is_input
 
-__all__ = ["SweepResult", "run_sweep"]
+__all__ = ["SweepResult", "run_job", "run_sweep"]
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -110,10 +113,56 @@ def run_sweep(
     SweepError
         If workers keep dying (the parts written so far are complete).
     """
-    from tqdm import tqdm
-
     if not isinstance(study, SweepGrid):
         raise InputError(f"Invalid study {shown(study)}: must be a SweepGrid instance.")
+    folder = Path(directory)
+    computed, repaired, retries, summary = run_job(
+        GridJob(study),
+        folder,
+        lambda: _summary(study, folder),
+        backend=backend,
+        workers=workers,
+        scheduler=scheduler,
+        local_cluster=local_cluster,
+        progress=progress,
+        wait=wait,
+    )
+    return SweepResult(
+        directory=folder,
+        rows=study.rows,
+        chunks=study.chunks,
+        computed=computed,
+        summary=summary,
+        repaired=repaired,
+        retries=retries,
+    )
+
+
+def run_job(
+    job: Job,
+    directory: Path,
+    summarise: Callable[[], dict[str, Any]],
+    *,
+    backend: Backend = "local",
+    workers: int | None = None,
+    scheduler: str | None = None,
+    local_cluster: int | None = None,
+    progress: bool | None = None,
+    wait: bool = False,
+) -> tuple[int, dict[str, str], int, dict[str, Any]]:
+    """A job's missing parts, under its folder's lock; its summary.
+
+    The options of :func:`run_sweep`, checked before anything is written;
+    ``summarise`` reads the finished dataset back.
+
+    Returns
+    -------
+    tuple
+        Parts computed, parts repaired, worker deaths survived, and the
+        summary (also written to ``_summary.json``).
+    """
+    from tqdm import tqdm
+
     require("pyarrow", "out", str(directory))
     if backend == "dask":
         require("distributed", "backend", backend)
@@ -147,33 +196,25 @@ def run_sweep(
     # starts only when there is work.
     connection = _connect(scheduler, None) if scheduler is not None else (None, None)
     try:
-        with _locked(folder, wait=wait), _unwritable_is_input(folder):
-            _prepare(study, folder)
-            todo, repaired = _survey(study, folder)
+        with _locked(folder, wait=wait, kind=job.kind), _unwritable_is_input(folder):
+            _prepare(job, folder)
+            todo, repaired = _survey(job, folder)
             if backend == "dask" and scheduler is None and todo:
                 connection = _connect(None, local_cluster)
             with tqdm(
-                total=study.chunks,
-                initial=study.chunks - len(todo),
+                total=job.chunks,
+                initial=job.chunks - len(todo),
                 unit="chunk",
                 disable=True if progress is False else None,
-                desc="sweep",
+                desc=job.kind,
             ) as bar:
                 retries = _run_chunks(
-                    study, folder, todo, backend, workers, lambda: bar.update(1), connection
+                    job, folder, todo, backend, workers, lambda: bar.update(1), connection
                 )
             _close(connection)
             connection = (None, None)
-            summary = _summary(study, folder)
+            summary = summarise()
             write_json(folder / _SUMMARY, summary)
     finally:
         _close(connection)
-    return SweepResult(
-        directory=folder,
-        rows=study.rows,
-        chunks=study.chunks,
-        computed=len(todo),
-        summary=summary,
-        repaired=repaired,
-        retries=retries,
-    )
+    return len(todo), repaired, retries, summary

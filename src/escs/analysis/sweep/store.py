@@ -20,7 +20,7 @@ from escs._validation import (
     InputError,
 )
 from escs.analysis.sweep.chunks import _part, check_part
-from escs.analysis.sweep.grid import SweepGrid
+from escs.analysis.sweep.job import Job
 
 __all__ = []
 
@@ -82,7 +82,7 @@ def _open_lock(directory: Path) -> tuple[int, bool]:
 
 
 @contextlib.contextmanager
-def _locked(directory: Path, *, wait: bool) -> Iterator[None]:
+def _locked(directory: Path, *, wait: bool, kind: str = "sweep") -> Iterator[None]:
     """Hold an exclusive lock on the dataset folder until exit."""
     fd, created = _open_lock(directory)
     try:
@@ -94,7 +94,7 @@ def _locked(directory: Path, *, wait: bool) -> Iterator[None]:
                     f"Invalid out {str(directory)!r}: cannot lock it ({error.strerror or error})."
                 ) from None
             raise InputError(
-                f"Invalid out {str(directory)!r}: another escs sweep ({_holder(fd)}) is "
+                f"Invalid out {str(directory)!r}: another escs {kind} ({_holder(fd)}) is "
                 "writing there; wait for it (--wait) or use another folder."
             ) from None
         since = datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds")
@@ -129,8 +129,8 @@ def _unwritable_is_input(directory: Path) -> Iterator[None]:
         ) from None
 
 
-def _prepare(study: SweepGrid, directory: Path) -> None:
-    """Under the lock: the folder holds this study or none."""
+def _prepare(study: Job, directory: Path) -> None:
+    """Under the lock: the folder holds this job or none."""
     manifest = directory / _MANIFEST
     wanted = {"fingerprint": study.fingerprint(), "study": study.record()}
     if manifest.exists() or manifest.is_symlink():
@@ -141,12 +141,12 @@ def _prepare(study: SweepGrid, directory: Path) -> None:
         if not isinstance(existing, dict) or "fingerprint" not in existing:
             raise InputError(
                 f"Invalid out {str(directory)!r}: its {_MANIFEST} is not a study record "
-                "written by escs sweep; use a new folder."
+                f"written by escs {study.kind}; use a new folder."
             )
         if existing.get("fingerprint") != wanted["fingerprint"]:
             raise InputError(
-                f"Invalid out {str(directory)!r}: it holds the chunks of a different study; "
-                "use a new folder."
+                f"Invalid out {str(directory)!r}: it holds the chunks of a different "
+                f"{'study' if study.kind == 'sweep' else study.kind}; use a new folder."
             )
         return
     if any(directory.glob("part-*.parquet")):
@@ -156,7 +156,7 @@ def _prepare(study: SweepGrid, directory: Path) -> None:
     write_json(manifest, wanted)
 
 
-def _survey(study: SweepGrid, directory: Path) -> tuple[list[int], dict[str, str]]:
+def _survey(study: Job, directory: Path) -> tuple[list[int], dict[str, str]]:
     """Chunks to compute; damaged parts (removed, to recompute)."""
     for stale in directory.glob(".part-*.tmp"):  # left by a killed writer; we hold the lock
         with contextlib.suppress(OSError):
