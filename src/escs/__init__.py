@@ -93,6 +93,14 @@ _EXPORTS = {
     "parse_grid": "escs.analysis.sweep",
     "run_sweep": "escs.analysis.sweep",
     "read_dataset": "escs.analysis.sweep",
+    "Survey": "escs.analysis.survey",
+    "SurveyResult": "escs.analysis.survey",
+    "plan_survey": "escs.analysis.survey",
+    "run_survey": "escs.analysis.survey",
+    "survey_rows": "escs.analysis.survey",
+    "CommonRoadDocument": "escs.planning.commonroad",
+    "read_commonroad": "escs.planning.commonroad",
+    "situation_of": "escs.planning.commonroad",
 }
 
 if TYPE_CHECKING:  # what type checkers and IDEs see
@@ -100,6 +108,7 @@ if TYPE_CHECKING:  # what type checkers and IDEs see
     from escs.analysis.reproduction import reproduce
     from escs.analysis.robustness import Robustness, analyse
     from escs.analysis.study import Study, run_study
+    from escs.analysis.survey import Survey, SurveyResult, plan_survey, run_survey, survey_rows
     from escs.analysis.sweep import (
         SweepGrid,
         SweepResult,
@@ -138,7 +147,13 @@ if TYPE_CHECKING:  # what type checkers and IDEs see
         ModelParameters,
         Vehicle,
     )
-    from escs.planning.commonroad import CommonRoadSituation, load_commonroad
+    from escs.planning.commonroad import (
+        CommonRoadDocument,
+        CommonRoadSituation,
+        load_commonroad,
+        read_commonroad,
+        situation_of,
+    )
     from escs.planning.planner import (
         Candidate,
         Contact,
@@ -177,6 +192,7 @@ __all__ = [
     "STAGES",
     "Candidate",
     "Choice",
+    "CommonRoadDocument",
     "CommonRoadSituation",
     "Contact",
     "ContactFacts",
@@ -201,6 +217,8 @@ __all__ = [
     "RunError",
     "Scenario",
     "Study",
+    "Survey",
+    "SurveyResult",
     "SweepGrid",
     "SweepResult",
     "Trajectory",
@@ -233,14 +251,19 @@ __all__ = [
     "pedestrian_cost",
     "plan",
     "plan_reference",
+    "plan_survey",
+    "read_commonroad",
     "read_dataset",
     "reproduce",
     "resolve_policy",
     "run_study",
+    "run_survey",
     "run_sweep",
     "simulate",
+    "situation_of",
     "steering_grid",
     "stopping_distance",
+    "survey_rows",
     "utility_cost",
     "vectorised_policies",
 ]

@@ -32,7 +32,7 @@ import json
 import math
 import re
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, ClassVar, Literal
 
@@ -134,6 +134,9 @@ class Survey:
         ``"planning_problem"`` or ``"vehicle"``.
     chunk_size : int
         Situations per Parquet part.
+    offset : int
+        Index of the first of :attr:`situations` in the whole survey (a
+        part sent to a worker holds its own situations only).
     """
 
     files: tuple[str, ...]
@@ -144,6 +147,7 @@ class Survey:
     severity: SeverityModel = "fuzzy"
     situations: tuple[Situation, ...] = field(repr=False)
     chunk_size: int = 32
+    offset: int = field(default=0, repr=False)
 
     kind: ClassVar[str] = "survey"
 
@@ -197,8 +201,13 @@ class Survey:
 
     def chunk(self, index: int) -> tuple[Situation, ...]:
         """The situations of part ``index``."""
-        start = index * self.chunk_size
+        start = index * self.chunk_size - self.offset
         return self.situations[start : start + self.chunk_size]
+
+    def piece(self, index: int) -> Survey:
+        """The survey of part ``index`` alone, to send to a worker."""
+        start = index * self.chunk_size
+        return replace(self, situations=self.chunk(index), offset=start)
 
     def table(self, index: int) -> Any:
         """Plan part ``index``: a pyarrow Table of its rows."""
@@ -347,9 +356,11 @@ def plan_survey(
         CommonRoad XML files (at most :data:`MAX_SURVEY_FILES`).
     egos : {"problem", "all"}, optional
         Each planning problem's vehicle at its initial state (default), or
-        every recorded dynamic obstacle from its first recorded step.
+        every recorded dynamic obstacle at the steps of its states (its
+        initial state only if it is predicted by occupancies).
     every : int, optional
-        Time steps between two situations of a recorded vehicle, >= 1.
+        Time steps between two situations of a recorded vehicle, >= 1, from
+        its first state.
     policies : iterable of str, optional
         Policies by name (default: every built-in one).
     severity : {"fuzzy", "risk", "harm"}, optional
@@ -390,8 +401,9 @@ def plan_survey(
         else:
             found = [
                 (k, "vehicle", ego, step)
-                for ego, (first, last) in sorted(document.recorded().items())
-                for step in range(first, last + 1, every)
+                for ego, steps in sorted(document.states().items())
+                for step in steps
+                if (step - steps[0]) % every == 0
             ]
         situations.extend(found)
         check_limit("situations", len(situations), MAX_SITUATIONS, minimum=0, what="situations")

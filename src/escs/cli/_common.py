@@ -188,7 +188,10 @@ def add_scenario_arguments(p: argparse.ArgumentParser, nominal: str) -> None:
 
 
 def add_backend_arguments(p: argparse.ArgumentParser, what: str) -> None:
-    """``--backend``, ``--workers``, ``--scheduler``, ``--local-cluster``, ``--wait``."""
+    """The flags of where a run's parts are computed.
+
+    ``--backend``, ``--workers``, ``--scheduler``, ``--local-cluster``, ``--wait``.
+    """
     p.add_argument(
         "--backend", default="local", metavar="NAME", help="{local,processes,dask} (default local)"
     )
@@ -213,7 +216,7 @@ def add_backend_arguments(p: argparse.ArgumentParser, what: str) -> None:
 
 
 def backend_options(args: argparse.Namespace) -> dict[str, Any]:
-    """The keyword arguments of ``run_sweep`` and ``run_survey`` from the flags."""
+    """``run_sweep``'s and ``run_survey``'s options from the flags."""
     return {
         "backend": args.backend,
         "workers": args.workers,
@@ -224,7 +227,7 @@ def backend_options(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def repair_notes(repaired: dict[str, str], retries: int, parts: str) -> list[str]:
-    """What a run repaired, and the workers it lost, as notes under its table."""
+    """What a run repaired and the workers it lost, as notes."""
     notes = [
         f"Repaired {printable(name, lines=False)}: {reason}" for name, reason in repaired.items()
     ]

@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import argparse
+import io
 import sys
+from pathlib import Path
 from typing import Any, TextIO
 
-from escs._validation import InputError, printable
+from escs._validation import InputError, printable, require
 from escs.cli._common import (
     add_backend_arguments,
     backend_options,
@@ -49,8 +51,11 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
             ),
             file=sys.stderr,
         )
+    if args.report:
+        require("matplotlib", "report", args.out)
     result = run_survey(survey, args.out, **backend_options(args))
     summary = result.summary
+    figure_path = _figure(result) if args.report else None
     if args.json:
         print_json(
             {
@@ -62,6 +67,7 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
                 "repaired": result.repaired,
                 "retries": result.retries,
                 "summary": summary,
+                "figure": None if figure_path is None else str(figure_path),
             },
             out,
         )
@@ -88,6 +94,8 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
         if share is not None
     ]
     notes += repair_notes(result.repaired, result.retries, "parts")
+    if figure_path is not None:
+        notes.append(f"Figures: {figure_path}")
     table = Table(
         "survey",
         f"Survey: {result.rows:,} rows in {result.chunks:,} "
@@ -105,6 +113,24 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
     )
     out.write(table.text() + "\n")
     return 0
+
+
+def _figure(result: Any) -> Path:
+    """Draw the survey's figures into its folder: ``_survey.png``."""
+    from escs._io import write_bytes
+    from escs.analysis.survey import survey_rows
+    from escs.viz.plots import survey_figure
+
+    buffer = io.BytesIO()
+    plot = survey_figure(result.summary, survey_rows(result.directory))
+    plot.figure.savefig(buffer, format="png", dpi=110)
+    try:
+        return write_bytes(Path(result.directory) / "_survey.png", buffer.getvalue())
+    except OSError as error:
+        raise InputError(
+            f"Invalid out {str(result.directory)!r}: cannot write its _survey.png "
+            f"({error.strerror or error}); the dataset itself is complete."
+        ) from None
 
 
 def add(commands: Any) -> None:
@@ -146,5 +172,10 @@ def add(commands: Any) -> None:
         help="situations per Parquet part (default 32)",
     )
     add_backend_arguments(p, "survey")
+    p.add_argument(
+        "--report",
+        action="store_true",
+        help="draw the unavoidable share, the disagreement and the costs into DIR/_survey.png",
+    )
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(run=run)

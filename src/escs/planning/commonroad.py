@@ -1200,6 +1200,17 @@ class CommonRoadDocument:
         """Each dynamic obstacle's first and last recorded step, by id."""
         return {int(o.obstacle_id): _recorded(o) for o in self.commonroad.dynamic_obstacles}
 
+    def states(self) -> dict[int, tuple[int, ...]]:
+        """The steps at which each dynamic obstacle has a state, by id.
+
+        Its initial state and its trajectory's, where the ESCS can take it
+        over; an obstacle predicted by occupancies has its first step only.
+        """
+        return {
+            int(o.obstacle_id): tuple(sorted({_span(s.time_step)[0] for s in _states(o)}))
+            for o in self.commonroad.dynamic_obstacles
+        }
+
 
 def read_commonroad(path: str | Path) -> CommonRoadDocument:
     """Read and check a CommonRoad file once, to situate in.

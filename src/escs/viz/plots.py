@@ -62,6 +62,7 @@ __all__ = [
     "injury_table",
     "paper_figures",
     "plan_figure",
+    "survey_figure",
     "sweep_map",
     "trajectories",
 ]
@@ -1030,3 +1031,57 @@ def sweep_map(decisions: Any, study: Any) -> Plot:
     title = "Sweep decision map: red = pedestrians, blue = barrier"
     figure.suptitle(title)
     return Plot("sweep-decision-map", title, figure, data)
+
+
+def survey_figure(summary: dict[str, Any], table: Any) -> Plot:
+    """A survey at a glance: unavoidable share, disagreement, costs.
+
+    Parameters
+    ----------
+    summary : dict
+        The survey's summary (:func:`escs.analysis.survey.summarise`).
+    table : pyarrow.Table
+        Its rows (:func:`escs.analysis.survey.survey_rows`).
+
+    Returns
+    -------
+    Plot
+        ``data["unavoidable"]``: ``(low, high, share, situations)`` per speed
+        bin; ``data["disagreement"]``: share per pair of policies;
+        ``data["costs"][policy]``: the chosen costs of the planned
+        situations, sorted.
+    """
+    figure = _figure(12.0, 3.6)
+    left, middle, right = figure.subplots(1, 3)
+    bins = summary["unavoidable_by_speed"]
+    unavoidable = [(b["speed"][0], b["speed"][1], b["unavoidable"], b["situations"]) for b in bins]
+    for low, high, share, count in unavoidable:
+        left.bar(low, share, width=high - low, align="edge", color="#b2182b", edgecolor="white")
+        left.annotate(f"{count}", (0.5 * (low + high), share), ha="center", va="bottom",
+                      fontsize=7)  # fmt: skip
+    left.set(xlabel="speed [m/s]", ylabel="share unavoidable", ylim=(0, 1.1),
+             title="Every candidate contacts something")  # fmt: skip
+    pairs = summary["disagreement"]
+    names = [name.replace(" vs ", "\nvs ") for name in pairs]
+    shares = [0.0 if v is None else v for v in pairs.values()]
+    middle.barh(range(len(shares)), shares, color="#2166ac")
+    middle.set_yticks(range(len(shares)), names, fontsize=7)
+    middle.set(xlabel="share of planned situations", xlim=(0, 1),
+               title="Policies that choose differently")  # fmt: skip
+    costs: dict[str, Any] = {}
+    policy = np.asarray(table["policy"].to_pylist(), dtype=object)
+    status = np.asarray(table["status"].to_pylist(), dtype=object)
+    cost = np.asarray(table["cost"].to_pylist(), dtype=object)
+    for name in summary["policies"]:
+        chosen = np.sort(cost[(policy == name) & (status == "planned")].astype(float))
+        costs[name] = chosen
+        if chosen.size:
+            right.step(chosen, np.arange(1, chosen.size + 1) / chosen.size, where="post",
+                       label=name)  # fmt: skip
+    right.set(xlabel="cost of the chosen candidate", ylabel="share of situations <= cost",
+              xscale="symlog", title="Costs chosen")  # fmt: skip
+    right.legend(fontsize=7, loc="lower right")
+    title = f"Survey: {summary['planned']:,} of {summary['situations']:,} situations planned"
+    figure.suptitle(title)
+    data = {"unavoidable": unavoidable, "disagreement": dict(pairs), "costs": costs}
+    return Plot("survey", title, figure, data)

@@ -62,7 +62,8 @@ def _run_processes(
         try:
             with interrupts_held():  # workers start on submit
                 futures = {
-                    pool.submit(write_chunk, study, i, str(directory)): i for i in sorted(pending)
+                    pool.submit(write_chunk, study.piece(i), i, str(directory)): i
+                    for i in sorted(pending)
                 }
             for future in as_completed(futures):
                 future.result()
@@ -138,7 +139,11 @@ def _run_dask(
     from distributed import as_completed as dask_completed
 
     tasks = client.map(
-        write_chunk, [study] * len(todo), todo, [str(directory)] * len(todo), pure=False
+        write_chunk,
+        [study.piece(i) for i in todo],
+        todo,
+        [str(directory)] * len(todo),
+        pure=False,
     )
     try:
         for task in dask_completed(tasks):

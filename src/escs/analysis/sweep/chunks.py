@@ -123,6 +123,10 @@ class GridJob:
         """What is wrong with a part of the grid."""
         return _part_fault(self.grid, index, table)
 
+    def piece(self, index: int) -> GridJob:
+        """The whole grid: it is small."""
+        return self
+
 
 def as_job(job: SweepGrid | Job) -> Job:
     """A grid as a job; a job as it is."""

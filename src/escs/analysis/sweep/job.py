@@ -42,6 +42,15 @@ class Job(Protocol):
         """Compute chunk ``index``: a pyarrow Table."""
         ...
 
+    def piece(self, index: int) -> Any:
+        """What a worker needs for chunk ``index``.
+
+        A job whose ``table(index)`` is that chunk.
+
+        Small to pickle: a survey sends only the chunk's situations.
+        """
+        ...
+
     def fault(self, index: int, table: Any) -> str | None:
         """What is wrong with a written part's table, or None."""
         ...
