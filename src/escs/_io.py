@@ -30,6 +30,7 @@ import numpy as np
 from escs._validation import MAX_FILE_BYTES, InputError
 
 __all__ = [
+    "EXAMPLES",
     "check_targets",
     "json_ready",
     "read_once",
@@ -39,6 +40,10 @@ __all__ = [
     "write_json",
     "write_text",
 ]
+
+_PACKAGED = Path(__file__).resolve().parent / "examples"  # in an installed wheel
+EXAMPLES = _PACKAGED if _PACKAGED.is_dir() else Path(__file__).resolve().parents[2] / "examples"
+"""The example scenarios: in the wheel, or beside the sources of a clone."""
 
 _DIRECTORY = os.O_RDONLY | os.O_DIRECTORY | os.O_CLOEXEC
 _NEW_FILE = os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW | os.O_CLOEXEC

@@ -64,7 +64,7 @@ def test_check_turns_a_missed_goal_into_status_1(monkeypatch, ratio, check, stat
     assert main(argv, stdout=out) == status
     text = out.getvalue()
     if ratio < 0.6:
-        assert "batch_vs_copy             10 %  >=     60 %   NOT MET" in text
+        assert "batch_vs_copy               10 %  >=     60 %   NOT MET" in text
         assert "Verdict: 1 of 10 goals not met (batch_vs_copy)" in text
     else:
         assert "Verdict: every goal met" in text
@@ -82,7 +82,28 @@ def test_check_turns_a_missed_goal_into_status_1(monkeypatch, ratio, check, stat
     }
 
 
+def test_real_scenarios_against_the_checker_and_a_surveys_rate():
+    pytest.importorskip("commonroad_dc")
+    from escs._io import EXAMPLES
+
+    ratio, rate = bench._real_times(1, [EXAMPLES / "commonroad" / "USA_US101-3_3_T-1.xml"], 100)
+    assert 0 < ratio < math.inf
+    assert rate > 0
+    result = _result(0.7)
+    measured = BenchResult(**{**_fields(result), "real_ratio": 0.4, "survey_rate": 150.0})
+    goals = {g.name: g for g in measured.goals}
+    assert goals["plan_real_vs_checker"].met
+    assert not goals["survey_rate"].met  # at least 200 situations a second
+
+
+def _fields(result):
+    import dataclasses
+
+    return {f.name: getattr(result, f.name) for f in dataclasses.fields(result)}
+
+
 def test_runs_small_and_warms_up(monkeypatch):
+    monkeypatch.setattr(bench, "_real_times", lambda repeats: (math.nan, math.nan))  # above
     batches = []
 
     def counted(speed, *args, **kwargs):

@@ -421,7 +421,11 @@ def test_fit_stiffness_missing_file(tmp_path, capsys):
     assert "does not exist." in capsys.readouterr().err
 
 
-def test_bench_command():
+def test_bench_command(monkeypatch):
+    from escs.analysis import bench
+
+    # The real scenarios' part is timed in tests/analysis/test_bench.py, on one file.
+    monkeypatch.setattr(bench, "_real_times", lambda repeats: (float("nan"), float("nan")))
     status, text = run(
         "bench", "--scenarios", "2000", "--repeats", "1", "--no-reference", "--json"
     )

@@ -21,7 +21,7 @@ import statistics
 import subprocess
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -29,7 +29,7 @@ from typing import Any
 import numba
 import numpy as np
 
-from escs._io import json_ready
+from escs._io import EXAMPLES, json_ready
 from escs._validation import MAX_BENCH_SCENARIOS, check_limit
 from escs.decision.batch import evaluate
 from escs.decision.pipeline import Scenario, decide
@@ -147,6 +147,15 @@ class BenchResult:
     trajectories_time : float
         Median time to plan 1,000 supplied trajectories of 50 samples among
         the same 20 moving road users [s].
+    real_ratio : float
+        Median over the shipped real CommonRoad scenarios of the time to plan
+        each one's planning problem (81 candidates) over the drivability
+        checker's time for the same collision queries, each the median of
+        alternating runs (NaN without the ``commonroad`` extra).
+    survey_rate : float
+        Situations a second of a survey of the shipped real scenarios (every
+        recorded vehicle every 20 steps, three policies) in this one process,
+        reading the files included (NaN without the ``commonroad`` extra).
     busy : bool
         Whether another process kept a core busy while measuring.
     """
@@ -169,6 +178,8 @@ class BenchResult:
     checker_time: float = float("nan")
     lane_change_time: float = float("nan")
     trajectories_time: float = float("nan")
+    real_ratio: float = float("nan")
+    survey_rate: float = float("nan")
     busy: bool = False
 
     def to_dict(self) -> dict[str, Any]:
@@ -194,6 +205,8 @@ class BenchResult:
                 "checker_time": self.checker_time,
                 "lane_change_time": self.lane_change_time,
                 "trajectories_time": self.trajectories_time,
+                "real_ratio": self.real_ratio,
+                "survey_rate": self.survey_rate,
                 "goals": [goal.to_dict() for goal in self.goals],
                 "met": self.met,
             }
@@ -248,6 +261,20 @@ class BenchResult:
                     measured=1e3 * self.commonroad_time,
                     target=20.0,
                     unit="ms",
+                )
+            )
+        if np.isfinite(self.real_ratio):
+            goals.append(
+                Goal(name="plan_real_vs_checker", measured=self.real_ratio, target=0.5, unit="x")
+            )
+        if np.isfinite(self.survey_rate):
+            goals.append(
+                Goal(
+                    name="survey_rate",
+                    measured=self.survey_rate,
+                    target=200.0,
+                    unit="/s",
+                    at_least=True,
                 )
             )
         if np.isfinite(self.reference_time):
@@ -380,6 +407,7 @@ def _measure(scenarios: int, repeats: int, reference: bool) -> BenchResult:
         same_choice = plan(scenario).chosen == plan_reference(scenario).chosen
     commonroad_time, checker_time = _commonroad_times(repeats)
     lane_change_time, trajectories_time = _trajectory_times(repeats)
+    real_ratio, survey_rate = _real_times(repeats)
     one = Scenario(speed=20.0, occupants=2, pedestrians=2)
     decide(one)
     decisions = [_seconds(lambda: decide(one)) for _ in range(max(repeats * 200, 500))]
@@ -402,6 +430,8 @@ def _measure(scenarios: int, repeats: int, reference: bool) -> BenchResult:
         checker_time=checker_time,
         lane_change_time=lane_change_time,
         trajectories_time=trajectories_time,
+        real_ratio=real_ratio,
+        survey_rate=survey_rate,
     )
 
 
@@ -491,6 +521,50 @@ def _commonroad_times(repeats: int) -> tuple[float, float]:
         for _ in range(count)
     ]
     return statistics.median(plans), statistics.median(checks)
+
+
+def _real_times(
+    repeats: int, files: Sequence[Path] | None = None, every: int = 20
+) -> tuple[float, float]:
+    """Plan over checker time on real scenarios; a survey's rate.
+
+    On ``files`` (the shipped real scenarios by default), surveyed every
+    ``every`` steps.
+    """
+    import importlib.util
+
+    if importlib.util.find_spec("commonroad_dc") is None:
+        return math.nan, math.nan
+    from escs.analysis import survey
+    from escs.planning.commonroad import checker_first_steps, checker_obstacles, load_commonroad
+
+    if files is None:
+        files = sorted((EXAMPLES / "commonroad").glob("*.xml"))
+    ratios = []
+    for file in files:
+        road = load_commonroad(file)
+        result = plan(road.scenario)
+        prepared = checker_obstacles(road)
+        checker_first_steps(road, result, prepared=prepared)
+        plans, checks = [], []
+        for _ in range(max(repeats * 5, 10)):  # alternate: a busy moment slows both
+            plans.append(_seconds(lambda: plan(road.scenario)))  # noqa: B023
+            checks.append(
+                _seconds(lambda: checker_first_steps(road, result, prepared=prepared))  # noqa: B023
+            )
+        ratios.append(statistics.median(plans) / statistics.median(checks))
+
+    def surveyed() -> int:
+        survey._document.cache_clear()  # reading the files is part of a survey
+        job = survey.plan_survey(files, egos="all", every=every)
+        for index in range(job.chunks):
+            job.table(index)
+        return len(job.situations)
+
+    surveyed()  # untimed: compiles what a first plan compiles
+    start = time.perf_counter()
+    situations = surveyed()
+    return statistics.median(ratios), situations / (time.perf_counter() - start)
 
 
 def _run_python(*arguments: str) -> float:

@@ -44,6 +44,11 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
             f"{result.commonroad_time * 1e3:.1f} ms; drivability checker, the same collision "
             f"queries alone: {result.checker_time * 1e3:.1f} ms"
         )
+        lines.append(
+            f"Real CommonRoad scenarios (the shipped ones): escs plan / checker "
+            f"{result.real_ratio:.2f} x (median); survey {result.survey_rate:.1f} situations/s "
+            "in one process, reading included"
+        )
     else:
         lines.append("CommonRoad: not measured (install the extra 'commonroad')")
     if math.isfinite(result.lane_change_time):
@@ -51,11 +56,11 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
             f"20 moving road users: 27 lane changes {result.lane_change_time * 1e3:.2f} ms; "
             f"1,000 supplied trajectories of 50 samples {result.trajectories_time * 1e3:.1f} ms"
         )
-    lines += ["", f"{'goal':<18} {'measured':>12} {'target':>12}  verdict"]
+    lines += ["", f"{'goal':<20} {'measured':>12} {'target':>12}  verdict"]
     for goal in result.goals:
         sign = ">=" if goal.at_least else "<="
         lines.append(
-            f"{goal.name:<18} {goal.measured:>9.3g} {goal.unit:<2} {sign} {goal.target:>6g} "
+            f"{goal.name:<20} {goal.measured:>9.3g} {goal.unit:<2} {sign} {goal.target:>6g} "
             f"{goal.unit:<2}  {verdict[goal.name]}"
         )
     missed = [goal.name for goal in result.goals if not goal.met]

@@ -68,7 +68,7 @@ from starlette.responses import FileResponse, JSONResponse, Response
 from starlette.routing import Mount, Route
 from starlette.staticfiles import StaticFiles
 
-from escs._io import json_ready
+from escs._io import EXAMPLES, json_ready
 from escs._rules import Bound, Real, Rules, Whole, check_fields
 from escs._validation import InputError, check_limit, shown
 from escs.decision.batch import evaluate
@@ -110,9 +110,6 @@ _CORES = max(1, len(os.sched_getaffinity(0)))  # plans that may run at once
 
 STATIC = Path(__file__).with_name("static")
 
-_PACKAGED = Path(__file__).resolve().parents[1] / "examples"  # in an installed wheel
-EXAMPLES = _PACKAGED if _PACKAGED.is_dir() else Path(__file__).resolve().parents[3] / "examples"
-"""The example scenarios (the page lists what is there)."""
 
 _PATH_POINTS = 40  # points drawn per candidate path
 

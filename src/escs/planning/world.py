@@ -449,8 +449,11 @@ class Obstacle:
     def _anchor(self) -> tuple[float, float]:
         """Reference point of a standing box or outline: its centre [m]."""
         if self.outline is not None:
-            corners = np.asarray(self.outline, dtype=np.float64)
-            return float(corners[:, 0].mean()), float(corners[:, 1].mean())
+            n = len(self.outline)  # a few points: plain floats, summed in NumPy's order
+            return (
+                sum(float(p[0]) for p in self.outline) / n,
+                sum(float(p[1]) for p in self.outline) / n,
+            )
         x0, x1, y0, y1 = self.box
         return 0.5 * (x0 + x1), 0.5 * (y0 + y1)
 
@@ -490,7 +493,10 @@ class Obstacle:
     def world_outline(self) -> FloatArray:
         """Its polygon in the world at the start (first pose) [m]."""
         local = self.local_outline()
-        _, x, y, h = self.knots(1.0)[0]
+        if self.trajectory is not None:  # its first pose, without unwrapping the rest
+            _, x, y, h = (float(v) for v in self.trajectory[0])
+        else:
+            _, x, y, h = self.knots(1.0)[0]
         dx, dy = rotated(local[:, 0], local[:, 1], math.cos(h), math.sin(h))
         return np.stack([x + dx, y + dy], -1)
 
