@@ -140,7 +140,11 @@ def test_the_limits_table_prints_each_constant_it_names():
         if len(cells) != 4 or not line.startswith("| "):
             continue
         limit, where = cells[1], cells[2]
-        for name in re.findall(r"\bMAX_[A-Z_]+\b", where):
+        named = re.findall(r"\bMAX_[A-Z_]+\b", where)
+        parts = [part.strip() for part in limit.split(";")]
+        for k, name in enumerate(named):
+            # "10,000; 1,000,000" beside two constants: each its own part, in order.
+            cell = parts[k] if len(named) > 1 and len(parts) == len(named) else limit
             values = constants.get(name)
             assert values, f"docs/limits.md names {name}, which no module defines"
             assert len(set(values)) == 1, f"{name} has several values"
@@ -148,8 +152,8 @@ def test_the_limits_table_prints_each_constant_it_names():
             for number in value if isinstance(value, tuple) else (value,):
                 forms = _shown(number)
                 assert any(
-                    re.search(rf"(?<!\d)(?<!\d[.,]){re.escape(f)}(?!\d|[.,]\d)", limit)
+                    re.search(rf"(?<!\d)(?<!\d[.,]){re.escape(f)}(?!\d|[.,]\d)", cell)
                     for f in forms
-                ), f"docs/limits.md says {limit!r} for {name} = {value!r}"
+                ), f"docs/limits.md says {cell!r} for {name} = {value!r}"
             checked += 1
     assert checked >= 40

@@ -262,6 +262,9 @@ class Whole(Rule):
             and (high is None or value <= high)
         ):
             return  # the common case, without arrays
+        top = MAX_COUNT if high is None else int(high)
+        if type(value) is int and not self.people and value > top:  # however large
+            raise InputError.of(field, value, f"must be a whole number in {self.minimum}..{top}")
         check_count(
             field, value, minimum=self.minimum, maximum=None if high is None else int(high)
         )

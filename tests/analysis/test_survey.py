@@ -221,3 +221,121 @@ def test_a_file_that_changed_since_is_refused(tmp_path):
     survey_module._document.cache_clear()
     with pytest.raises(InputError, match=r"^Invalid scenario road\.xml: it changed since"):
         run_survey(survey, tmp_path / "o", progress=False)
+
+
+def test_a_survey_and_a_sweep_never_share_a_folder(tmp_path):
+    from escs.analysis.sweep import parse_grid, run_sweep
+
+    grid = parse_grid("[grid]\nspeed = [10.0, 20.0]\n")
+    run_sweep(grid, tmp_path / "sweep", progress=False)
+    survey = plan_survey([HIGHWAY], policies=("utilitarian",))
+    with pytest.raises(InputError, match=r"it holds the parts of an escs sweep, not of a survey"):
+        run_survey(survey, tmp_path / "sweep", progress=False)
+    run_survey(survey, tmp_path / "survey", progress=False)
+    with pytest.raises(InputError, match=r"it holds the parts of an escs survey, not of a sweep"):
+        run_sweep(grid, tmp_path / "survey", progress=False)
+
+
+def test_a_running_survey_is_named_by_a_sweep_that_finds_it(tmp_path):
+    from escs.analysis.sweep import parse_grid, run_sweep
+    from escs.analysis.sweep.store import _locked
+
+    grid = parse_grid("[grid]\nspeed = [10.0]\n")
+    with (
+        _locked(tmp_path, wait=False, kind="survey"),
+        pytest.raises(InputError, match=r"another escs survey \(pid \d+"),
+    ):
+        run_sweep(grid, tmp_path, progress=False)
+
+
+@pytest.mark.parametrize(
+    "change",
+    [
+        {"chosen": None},
+        {"chosen": -7},
+        {"status": "skipped"},
+        {"severity": "harm"},
+        {"speed": float("nan")},
+        {"unavoidable": None},
+        {"candidates": None},
+        {"cost": float("inf")},
+        {"ego_int32": True},
+    ],
+    ids=lambda c: next(iter(c)),
+)
+def test_a_part_with_any_value_no_plan_gives_is_repaired(change, small, local, tmp_path):
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    out = tmp_path / "out"
+    shutil.copytree(local_folder(small, tmp_path), out)
+    path = out / "part-000000.parquet"
+    rows = pq.read_table(path).to_pylist()
+    k = next(i for i, r in enumerate(rows) if r["status"] == PLANNED)
+    if "ego_int32" in change:
+        table = pq.read_table(path)
+        table = table.set_column(2, "ego", table["ego"].cast(pa.int32()))
+    else:
+        rows[k].update(change)
+        table = pa.Table.from_pylist(rows, schema=survey_module._schema())
+    pq.write_table(table, path)
+    assert check_part(small, 0, out) is not None
+    result = run_survey(small, out, progress=False)
+    assert result.computed == 1
+    assert survey_rows(out).equals(local)
+
+
+@pytest.mark.parametrize(
+    ("call", "message"),
+    [
+        (lambda: plan_survey(iter([HIGHWAY])), r"^Invalid files <.*: must be a sequence of paths"),
+        (lambda: plan_survey([1]), r"^Invalid files\[0\] 1: must be a path"),
+        (lambda: plan_survey([HIGHWAY, HIGHWAY]), r"^Invalid files\[1\] .*: is given twice"),
+        (lambda: plan_survey([HIGHWAY], policies=None), r"^Invalid policies None: must be an"),
+        (
+            lambda: survey_module.Survey(
+                files=("a.xml",), digests=("0",), situations=((3, "vehicle", 1, 0),)
+            ),
+            r"^Invalid situations\[0\] \(3, 'vehicle', 1, 0\): must be \(file index in 0\.\.0",
+        ),
+        (
+            lambda: survey_module.Survey(
+                files=("a.xml",), digests=("0",), situations=((0, "bogus", 1, 0),)
+            ),
+            r"^Invalid situations\[0\]",
+        ),
+        (
+            lambda: survey_module.Survey(files=(1,), digests=("0",), situations=()),
+            r"^Invalid files\[0\] 1: must be a path and its digest, text",
+        ),
+        (
+            lambda: situation_of(read_commonroad(HIGHWAY), ego=363, at="3"),
+            r"^Invalid at '3' in USA_US101-3_3_T-1\.xml: must be a whole time step",
+        ),
+        (
+            lambda: situation_of(read_commonroad(HIGHWAY), options=5),
+            r"^Invalid options 5 for USA_US101-3_3_T-1\.xml: must be a mapping",
+        ),
+        (lambda: situation_of("x.xml"), r"^Invalid document 'x\.xml': must be a CommonRoadDoc"),
+    ],
+)
+def test_bad_calls_are_input_errors(call, message):
+    with pytest.raises(InputError, match=message):
+        call()
+
+
+def test_files_without_a_situation_are_refused_before_anything_is_written(tmp_path):
+    bare = tmp_path / "bare.xml"
+    text = HIGHWAY.read_text()
+    start, end = text.index("<planningProblem"), text.index("</planningProblem>")
+    bare.write_text(text[:start] + text[end + len("</planningProblem>") :])
+    with pytest.raises(InputError, match=r"^Invalid files 'bare\.xml': hold no planning problem"):
+        plan_survey([bare])
+    assert len(plan_survey([bare], egos="all").situations) > 0
+
+
+def test_every_is_no_part_of_a_survey_of_planning_problems():
+    a = plan_survey([HIGHWAY], every=3, policies=("utilitarian",))
+    b = plan_survey([HIGHWAY], every=7, policies=("utilitarian",))
+    assert a.fingerprint() == b.fingerprint()
+    assert plan_survey([HIGHWAY], egos="all", every=2.0).every == 2

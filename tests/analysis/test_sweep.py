@@ -429,7 +429,11 @@ def test_two_studies_started_together_never_mix(tmp_path):
     won, lost = (first, second) if outcomes[0][0] == 0 else (second, first)
     message = next(err for status, err in outcomes if status == 2)
     assert message.count("\n") == 1
-    assert "another escs sweep" in message or "holds the chunks of a different study" in message
+    assert (
+        "another escs sweep" in message
+        or "another escs run (a process that has not said" in message  # not yet written
+        or "holds the chunks of a different study" in message
+    )
     study = load_grid(won)
     assert json.loads((out / "_study.json").read_text())["fingerprint"] == study.fingerprint()
     table = read_dataset(out)

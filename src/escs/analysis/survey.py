@@ -164,11 +164,20 @@ class Survey:
 
     def __post_init__(self) -> None:
         check_fields(self)
+        object.__setattr__(self, "every", int(self.every))  # 2.0 is 2, in the record too
+        for name in ("files", "digests", "situations"):
+            if not isinstance(getattr(self, name), tuple):
+                raise InputError.of(name, getattr(self, name), "must be a tuple")
         check_limit("files", len(self.files), MAX_SURVEY_FILES, what="files")
         check_limit("situations", len(self.situations), MAX_SITUATIONS, minimum=0,
                     what="situations")  # fmt: skip
+        for k, (file, digest) in enumerate(zip(self.files, self.digests, strict=False)):
+            if not isinstance(file, str) or not isinstance(digest, str):
+                raise InputError.of(f"files[{k}]", file, "must be a path and its digest, text")
         if len(self.digests) != len(self.files):
             raise InputError.of("digests", len(self.digests), "must be one per file")
+        check_limit("offset", self.offset, MAX_SITUATIONS, minimum=0, what="situations")
+        _check_situations(self.situations, len(self.files))
         check_limit("survey parts", self.chunks, MAX_CHUNKS, minimum=0, what="parts")
 
     @property
@@ -187,7 +196,8 @@ class Survey:
             "files": [Path(f).name for f in self.files],
             "digests": list(self.digests),
             "egos": self.egos,
-            "every": self.every,
+            # A planning problem has one situation: its every is no part of the survey.
+            "every": self.every if self.egos == "all" else None,
             "policies": list(self.policies),
             "severity": self.severity,
             "situations": len(self.situations),
@@ -205,9 +215,20 @@ class Survey:
         return self.situations[start : start + self.chunk_size]
 
     def piece(self, index: int) -> Survey:
-        """The survey of part ``index`` alone, to send to a worker."""
-        start = index * self.chunk_size
-        return replace(self, situations=self.chunk(index), offset=start)
+        """The survey of part ``index`` alone, to send to a worker.
+
+        Its situations and the files they read, nothing more.
+        """
+        chunk = self.chunk(index)
+        used = sorted({situation[0] for situation in chunk})
+        renumbered = {old: new for new, old in enumerate(used)}
+        return replace(
+            self,
+            files=tuple(self.files[k] for k in used),
+            digests=tuple(self.digests[k] for k in used),
+            situations=tuple((renumbered[f], *rest) for f, *rest in chunk),  # type: ignore[misc]
+            offset=index * self.chunk_size,
+        )
 
     def table(self, index: int) -> Any:
         """Plan part ``index``: a pyarrow Table of its rows."""
@@ -227,16 +248,23 @@ class Survey:
             planned = _plan_situation(document, ego_kind, ego, step, self.severity)
         except InputError as error:
             # Nothing was planned: null where a plan would have said something.
-            skipped = (str(error), None, 0, None, None, None, None, None, None, None, 0, 0, None)
+            skipped = (str(error), *([None] * 12))
             return [(*key, policy, self.severity, *skipped) for policy in self.policies]
         return [(*key, policy, self.severity, *_row(planned.with_policy(policy)))
                 for policy in self.policies]  # fmt: skip
 
     def fault(self, index: int, table: Any) -> str | None:
-        """What is wrong with a written part, or None."""
+        """What is wrong with a written part, or None.
+
+        A part is trusted when it has the dataset's columns and types, holds
+        exactly its situations' rows (the keys of every row checked), the
+        survey's severity in every row, one status per situation, and in
+        every planned row the values a plan gives (a chosen index within the
+        candidates, finite numbers); a skipped row holds none of them.
+        """
         import pyarrow.compute as pc
 
-        if table.column_names != list(SURVEY_COLUMNS):
+        if table.schema != _schema():
             return "columns differ from the dataset's"
         chunk = self.chunk(index)
         expected = len(chunk) * len(self.policies)
@@ -251,17 +279,67 @@ class Survey:
         written = list(zip(*(table[n].to_pylist() for n in names), strict=True))
         if written != keys:
             return "its rows are not its part's situations"
-        if table["status"].null_count:
+        if table["severity"].to_pylist() != [self.severity] * expected:
+            return "column severity is not the survey's"
+        status = table["status"].to_pylist()
+        if None in status:
             return "column status holds a missing value"
+        policies = len(self.policies)
+        if any(len(set(status[k : k + policies])) != 1 for k in range(0, expected, policies)):
+            return "column status differs between the policies of one situation"
         planned = pc.equal(table["status"], PLANNED)
-        cost = pc.filter(table["cost"], planned)
-        if cost.null_count or (len(cost) and not pc.all(pc.is_finite(cost)).as_py()):
-            return "column cost holds a missing or non-finite value where planned"
-        chosen = pc.filter(table["chosen"], planned)
-        counts = pc.filter(table["candidates"], planned)
-        if len(chosen) and not pc.all(pc.less(chosen, counts)).as_py():
-            return "column chosen holds an index beyond the candidates"
+        rows = table.filter(planned)
+        for name in _PLANNED_COLUMNS:
+            if rows[name].null_count:
+                return f"column {name} holds a missing value where planned"
+        for name in ("speed", "cost", "worst_off"):
+            if len(rows) and not pc.all(pc.is_finite(rows[name])).as_py():
+                return f"column {name} holds a non-finite value where planned"
+        chosen, counts = rows["chosen"], rows["candidates"]
+        if len(rows) and not (
+            pc.all(pc.greater_equal(chosen, 0)).as_py()
+            and pc.all(pc.less(chosen, counts)).as_py()
+            and pc.all(pc.greater(rows["speed"], 0)).as_py()
+        ):
+            return "column chosen or speed holds a value no plan gives"
+        skipped = table.filter(pc.invert(planned))
+        for name in (*_PLANNED_COLUMNS, "steering_deg"):
+            if skipped[name].null_count != len(skipped):
+                return f"column {name} holds a value where nothing was planned"
         return None
+
+
+_PLANNED_COLUMNS = (
+    "speed", "candidates", "unavoidable", "chosen", "chosen_name", "cost", "worst_off",
+    "contact_kind", "contacts", "people_at_risk", "reason",
+)  # fmt: skip
+"""The columns every planned row fills (``steering_deg`` is null for a trajectory)."""
+
+_EGO_KINDS = ("planning_problem", "vehicle")
+
+
+def _check_situations(situations: tuple[Any, ...], files: int) -> None:
+    """Each situation: ``(file index, ego kind, ego id, step)``."""
+    from escs.planning.commonroad import MAX_TIME_STEP
+
+    for k, situation in enumerate(situations):
+        ok = isinstance(situation, tuple) and len(situation) == 4
+        if ok:
+            file, kind, ego, step = situation
+            whole = all(isinstance(v, int) and not isinstance(v, bool) for v in (file, ego, step))
+            ok = (
+                whole
+                and 0 <= file < files
+                and kind in _EGO_KINDS
+                and 0 <= ego < 2**63
+                and 0 <= step <= MAX_TIME_STEP
+            )
+        if not ok:
+            rule = (
+                f"must be (file index in 0..{files - 1}, one of {', '.join(_EGO_KINDS)}, an "
+                f"id >= 0, a time step in 0..{MAX_TIME_STEP:,})"
+            )
+            raise InputError.of(f"situations[{k}]", situation, rule)
 
 
 def _schema() -> Any:
@@ -380,11 +458,24 @@ def plan_survey(
         breaks a limit (the message names the file), or the survey holds more
         situations than :data:`MAX_SITUATIONS`.
     """
-    require("commonroad", "scenario", str(files[0]) if files else "")
     if isinstance(files, str | Path) or not isinstance(files, Sequence):
         raise InputError.of("files", files, "must be a sequence of paths")
     check_limit("files", len(files), MAX_SURVEY_FILES, what="files")
-    chosen = tuple(policies) if not isinstance(policies, str) else (policies,)
+    names: dict[str, Path] = {}
+    for k, file in enumerate(files):
+        if not isinstance(file, str | Path):
+            raise InputError.of(f"files[{k}]", file, "must be a path")
+        # Rows name their file: two files of one name could not be told apart.
+        name = Path(file).name
+        if name in names:
+            same = names[name].resolve() == Path(file).resolve()
+            rule = "is given twice" if same else f"has the name of another file ({names[name]})"
+            raise InputError.of(f"files[{k}]", str(file), rule)
+        names[name] = Path(file)
+    require("commonroad", "scenario", str(files[0]))
+    if isinstance(policies, str) or not isinstance(policies, Iterable):
+        raise InputError.of("policies", policies, "must be an iterable of policy names")
+    chosen = tuple(policies)
     # The options first: a bad one is named before any file is read.
     Survey(files=("-",), digests=("-",), egos=egos, every=every, policies=chosen,
            severity=severity, situations=(), chunk_size=chunk_size)  # fmt: skip
@@ -407,6 +498,13 @@ def plan_survey(
             ]
         situations.extend(found)
         check_limit("situations", len(situations), MAX_SITUATIONS, minimum=0, what="situations")
+    if not situations:
+        rule = (
+            "hold no planning problem; --egos all surveys their recorded vehicles"
+            if egos == "problem"
+            else "hold no recorded vehicle with a state"
+        )
+        raise InputError.of("files", ", ".join(names), rule)
     return Survey(
         files=tuple(str(f) for f in files),
         digests=tuple(digests),

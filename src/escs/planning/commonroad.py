@@ -581,9 +581,10 @@ class CommonRoadSituation:
         The CommonRoad vehicle type planned, and declared in a solution.
     problems : object or None
         The commonroad-io ``PlanningProblemSet`` of the file, if any.
-    edges : numpy.ndarray
+    edges : numpy.ndarray or None
         The boundary of the lanelets' union as segments ``(n, 2, 2)``, in the
-        scenario's frame [m].
+        scenario's frame [m]; None to compute it from :attr:`lanelets` when
+        needed.
     """
 
     scenario: PlanScenario
@@ -598,7 +599,7 @@ class CommonRoadSituation:
     commonroad: Any
     vehicle_type: str = DEFAULT_VEHICLE_TYPE
     problems: Any = None
-    edges: FloatArray = field(default_factory=lambda: np.zeros((0, 2, 2)), repr=False)
+    edges: FloatArray | None = field(default=None, repr=False)
 
     def with_candidates(self, candidates: Sequence[Trajectory]) -> CommonRoadSituation:
         """The same road with these trajectories as its only candidates.
@@ -640,7 +641,10 @@ class CommonRoadSituation:
     def _boundary_within(self, reach: float) -> tuple[Obstacle, ...]:
         """The obstacles, the road's edge within ``reach`` [m]."""
         kept = tuple(o for o in self.scenario.obstacles if o.kind != "road_boundary")
-        edge = _boundary(self.edges, self.origin, self.scenario.vehicle.length, reach)
+        edges = _edges(self.lanelets) if self.edges is None and self.lanelets else self.edges
+        if edges is None:
+            edges = np.zeros((0, 2, 2))
+        edge = _boundary(edges, self.origin, self.scenario.vehicle.length, reach)
         if len(kept) + len(edge) > MAX_OBSTACLES:
             raise InputError(
                 f"Invalid candidates for {self.source}: they reach {reach:.0f} m, where "
@@ -1138,12 +1142,6 @@ def load_commonroad(
         the obstacle), or the vehicle does not move; the one-line message
         names the file, the element and the rule.
     """
-    name = Path(path).name
-    planning_problem = _whole(
-        "planning problem", planning_problem, name, "a whole number >= 0 (a planning problem id)"
-    )
-    ego = _whole("ego", ego, name, "a whole number >= 0 (a dynamic obstacle id)")
-    at = _whole("at", at, name, f"a whole time step in 0..{MAX_TIME_STEP:,}", MAX_TIME_STEP)
     return situation_of(
         read_commonroad(path),
         planning_problem=planning_problem,
@@ -1252,10 +1250,25 @@ def situation_of(
 ) -> CommonRoadSituation:
     """Put the ESCS into a CommonRoad file already read.
 
-    The parameters and errors of :func:`load_commonroad`, given checked
-    whole numbers (``planning_problem``, ``ego``, ``at``).
+    The parameters and errors of :func:`load_commonroad`, for a file that
+    :func:`read_commonroad` read.
     """
-    commonroad, problems, name = document.commonroad, document.problems, document.name
+    if not isinstance(document, CommonRoadDocument):
+        raise InputError(
+            f"Invalid document {shown(document)}: must be a CommonRoadDocument (read_commonroad)."
+        )
+    name = document.name
+    planning_problem = _whole(
+        "planning problem", planning_problem, name, "a whole number >= 0 (a planning problem id)"
+    )
+    ego = _whole("ego", ego, name, "a whole number >= 0 (a dynamic obstacle id)")
+    at = _whole("at", at, name, f"a whole time step in 0..{MAX_TIME_STEP:,}", MAX_TIME_STEP)
+    if options is not None and not isinstance(options, Mapping):
+        raise InputError(
+            f"Invalid options {shown(options)} for {name}: must be a mapping of PlanScenario "
+            "fields."
+        )
+    commonroad, problems = document.commonroad, document.problems
     dt = float(commonroad.dt)
     problem_ids = sorted(problems.planning_problem_dict) if problems is not None else []
     options = dict(options or {})

@@ -34,12 +34,19 @@ _SUMMARY = "_summary.json"
 _LOCK = ".escs-sweep.lock"
 
 
-def _holder(fd: int) -> str:
-    """Who holds the lock, from what it wrote into the lock file."""
-    with contextlib.suppress(OSError, ValueError, TypeError):
+def _holder(fd: int) -> tuple[str, str]:
+    """Who holds the lock and what it runs, from the lock file.
+
+    A note without its kind is a sweep's (as escs wrote them before surveys).
+    """
+    with contextlib.suppress(OSError, ValueError, TypeError, KeyError):
         data = json.loads(os.pread(fd, 4096, 0).decode("utf-8"))
-        return f"pid {int(data['pid'])} on {str(data['host'])!r} since {data['since']!s}"
-    return "a process that has not said who it is yet"
+        kind = data.get("kind", "sweep")
+        return (
+            f"pid {int(data['pid'])} on {str(data['host'])!r} since {data['since']!s}",
+            kind if kind in ("sweep", "survey") else "run",
+        )
+    return "a process that has not said who it is yet", "run"
 
 
 def _open_lock(directory: Path) -> tuple[int, bool]:
@@ -93,12 +100,15 @@ def _locked(directory: Path, *, wait: bool, kind: str = "sweep") -> Iterator[Non
                 raise InputError(
                     f"Invalid out {str(directory)!r}: cannot lock it ({error.strerror or error})."
                 ) from None
+            who, what = _holder(fd)
             raise InputError(
-                f"Invalid out {str(directory)!r}: another escs {kind} ({_holder(fd)}) is "
+                f"Invalid out {str(directory)!r}: another escs {what} ({who}) is "
                 "writing there; wait for it (--wait) or use another folder."
             ) from None
         since = datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds")
-        note = json.dumps({"pid": os.getpid(), "host": socket.gethostname(), "since": since})
+        note = json.dumps(
+            {"pid": os.getpid(), "host": socket.gethostname(), "since": since, "kind": kind}
+        )
         try:
             os.ftruncate(fd, 0)
             os.pwrite(fd, note.encode("utf-8"), 0)
@@ -132,7 +142,9 @@ def _unwritable_is_input(directory: Path) -> Iterator[None]:
 def _prepare(study: Job, directory: Path) -> None:
     """Under the lock: the folder holds this job or none."""
     manifest = directory / _MANIFEST
-    wanted = {"fingerprint": study.fingerprint(), "study": study.record()}
+    wanted: dict[str, Any] = {"fingerprint": study.fingerprint(), "study": study.record()}
+    if study.kind != "sweep":  # a sweep's record is as it always was
+        wanted["kind"] = study.kind
     if manifest.exists() or manifest.is_symlink():
         existing: Any = None
         if manifest.is_file() and manifest.stat().st_size <= MAX_FILE_BYTES:
@@ -142,6 +154,12 @@ def _prepare(study: Job, directory: Path) -> None:
             raise InputError(
                 f"Invalid out {str(directory)!r}: its {_MANIFEST} is not a study record "
                 f"written by escs {study.kind}; use a new folder."
+            )
+        held = existing.get("kind", "sweep")
+        if held != study.kind:
+            raise InputError(
+                f"Invalid out {str(directory)!r}: it holds the parts of an escs {held}, not "
+                f"of a {study.kind}; use a new folder."
             )
         if existing.get("fingerprint") != wanted["fingerprint"]:
             raise InputError(
