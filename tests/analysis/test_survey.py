@@ -218,7 +218,7 @@ def test_a_file_that_changed_since_is_refused(tmp_path):
     shutil.copy(HIGHWAY, copy)
     survey = plan_survey([copy], policies=("utilitarian",))
     copy.write_bytes(copy.read_bytes().replace(b"</commonRoad>", b"<!-- changed --></commonRoad>"))
-    survey_module._document.cache_clear()
+    survey_module._DOCUMENTS.clear()  # as a new process would
     with pytest.raises(InputError, match=r"^Invalid scenario road\.xml: it changed since"):
         run_survey(survey, tmp_path / "o", progress=False)
 

@@ -555,7 +555,7 @@ def _real_times(
         ratios.append(statistics.median(plans) / statistics.median(checks))
 
     def surveyed() -> int:
-        survey._document.cache_clear()  # reading the files is part of a survey
+        survey._DOCUMENTS.clear()  # reading the files is part of a survey
         job = survey.plan_survey(files, egos="all", every=every)
         for index in range(job.chunks):
             job.table(index)

@@ -25,7 +25,6 @@ Examples
 
 from __future__ import annotations
 
-import functools
 import hashlib
 import itertools
 import json
@@ -390,18 +389,38 @@ def _row(plan: Any) -> tuple[Any, ...]:
     )
 
 
-@functools.lru_cache(maxsize=4)
+_DOCUMENTS: dict[tuple[str, str], Any] = {}
+"""The files this process read last, by path and digest (a few kept)."""
+
+_KEPT = 4
+
+
+def _keep(path: str, document: Any) -> Any:
+    """Remember a file read, dropping the oldest beyond :data:`_KEPT`."""
+    _DOCUMENTS[(path, document.digest)] = document
+    while len(_DOCUMENTS) > _KEPT:
+        del _DOCUMENTS[next(iter(_DOCUMENTS))]
+    return document
+
+
 def _document(path: str, digest: str) -> Any:
-    """A CommonRoad file read once per worker (the last few kept)."""
+    """A CommonRoad file read once per worker (the last few kept).
+
+    The local backend plans in the process that listed the situations,
+    which read the files already.
+    """
     from escs.planning.commonroad import read_commonroad
 
+    known = _DOCUMENTS.get((path, digest))
+    if known is not None:
+        return known
     document = read_commonroad(path)
     if document.digest != digest:
         raise InputError(
             f"Invalid scenario {Path(path).name}: it changed since the survey was made; "
             "make the survey again (a new folder)."
         )
-    return document
+    return _keep(path, document)
 
 
 def _plan_situation(document: Any, ego_kind: str, ego: int, step: int, severity: str) -> Any:
@@ -484,7 +503,7 @@ def plan_survey(
     situations: list[Situation] = []
     digests = []
     for k, file in enumerate(files):
-        document = read_commonroad(file)
+        document = _keep(str(file), read_commonroad(file))
         digests.append(document.digest)
         if egos == "problem":
             found = [(k, "planning_problem", p, _start(document, p))

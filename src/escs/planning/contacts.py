@@ -193,7 +193,7 @@ def _bodies(bodies: Sequence[Obstacle], horizon: float, *, whole: bool = False) 
 
     m = len(bodies)
     outlines, sizes = _outlines(bodies)
-    knots_list = [o.knots(horizon) for o in bodies]
+    knots_list = _knots(bodies, horizon)
     offsets = np.zeros(m + 1, dtype=np.int64)
     np.cumsum([len(k) for k in knots_list], out=offsets[1:])
     knots = np.concatenate(knots_list)  # one after another, never padded to the longest
@@ -208,6 +208,79 @@ def _bodies(bodies: Sequence[Obstacle], horizon: float, *, whole: bool = False) 
             radius = float(np.hypot(outline[: sizes[k], 0], outline[: sizes[k], 1]).max())
             bound[k] = _point_speeds(poses[: reached + 1], radius).max() * (1.0 + 1e-12)
     return Bodies(outlines, sizes, knots, offsets, bound, _swept(knots, offsets, outlines))
+
+
+def _knots(bodies: Sequence[Obstacle], horizon: float) -> list[FloatArray]:
+    """Every body's knots, their headings unwrapped at once.
+
+    As :meth:`~escs.planning.world.Obstacle.knots` gives them.
+
+    A recorded heading is unwrapped (:func:`numpy.unwrap`) only where it
+    jumps by pi or more: elsewhere unwrapping leaves it as it is, so the
+    headings of all the recordings are read in one pass.
+    """
+    raw = [
+        np.asarray(o.trajectory, dtype=np.float64) if o.trajectory is not None else None
+        for o in bodies
+    ]
+    recorded = [r for r in raw if r is not None]
+    if recorded:
+        headings = np.concatenate([r[:, 3] for r in recorded])
+        jumps = np.abs(np.diff(headings)) >= math.pi
+        starts = np.cumsum([0] + [len(r) for r in recorded])
+        jumps[starts[1:-1] - 1] = False  # from one recording to the next is no jump
+        counts = np.add.reduceat(np.r_[jumps, False], starts[:-1])
+        for k in np.flatnonzero(counts).tolist():
+            recorded[k][:, 3] = np.unwrap(recorded[k][:, 3])
+    return [o.knots(horizon) if r is None else r for o, r in zip(bodies, raw, strict=True)]
+
+
+def _arc_boxes(
+    gammas: FloatArray, wheelbase: float, start: tuple[float, float], stop: float, reach: float
+) -> FloatArray:
+    """The box each braking arc's body never leaves [m].
+
+    ``(x_min, x_max, y_min, y_max)`` per arc.
+
+    The broad phase of the arcs: the rear axle drives the circle of
+    :func:`~escs.kernel.formulas.path_point` from ``start`` (heading 0) to the
+    stopping distance ``stop`` and stands there; every point of the body
+    stays within ``reach`` of it.  The circle's extremes lie at its ends or
+    where its heading is a multiple of 90 degrees; a body whose whole motion
+    misses the box is never searched against the arc.
+    """
+    kappa = np.array([formulas.curvature(float(g), wheelbase) for g in gammas])
+    end = kappa * stop  # the heading at rest
+    quarter = 0.5 * math.pi
+    most = int(np.ceil(np.abs(end).max(initial=0.0) / quarter)) + 1
+    turns = np.arange(-most, most + 1) * quarter
+    headings = np.concatenate(
+        [
+            np.zeros((kappa.size, 1)),
+            end[:, None],
+            np.broadcast_to(turns, (kappa.size, turns.size)),
+        ],
+        axis=1,
+    )
+    inside = (headings >= np.minimum(end, 0.0)[:, None]) & (
+        headings <= np.maximum(end, 0.0)[:, None]
+    )
+    curved = kappa != 0.0
+    safe = np.where(curved, kappa, 1.0)[:, None]
+    with np.errstate(over="ignore", invalid="ignore"):  # a tiny curvature's far turns: unused
+        x = np.where(curved[:, None], np.sin(headings) / safe, 0.0)
+        y = np.where(curved[:, None], 2.0 * np.sin(0.5 * headings) ** 2 / safe, 0.0)
+    x[~curved, 1] = stop  # a straight path: from the start to rest
+    x, y = np.where(inside, x, np.nan), np.where(inside, y, np.nan)
+    grow = reach * (1.0 + 1e-9) + 1e-9 * (stop + abs(start[0]) + abs(start[1]))  # rounding
+    return np.column_stack(
+        [
+            start[0] + np.nanmin(x, axis=1) - grow,
+            start[0] + np.nanmax(x, axis=1) + grow,
+            start[1] + np.nanmin(y, axis=1) - grow,
+            start[1] + np.nanmax(y, axis=1) + grow,
+        ]
+    )
 
 
 def _swept(knots: FloatArray, offsets: npt.NDArray[np.int64], shapes: FloatArray) -> FloatArray:
@@ -284,10 +357,10 @@ def _merge_moving(
     x0, y0 = vehicle.start
     body = vehicle_corners(0.0, 0.0, 0.0, vehicle)  # about the rear axle
     reach = float(np.hypot(body[:, 0], body[:, 1]).max())
-    unbounded = np.tile([-np.inf, np.inf, -np.inf, np.inf], (n, 1))
+    boxes = _arc_boxes(gammas, vehicle.wheelbase, (x0, y0), _stop_length(scenario), reach)
     ego = Ego(
         True, gammas, np.zeros((1, 5)), np.zeros(n + 1, dtype=np.int64), body, reach,
-        np.zeros(n), np.zeros((n, 3)), np.full(n, horizon), unbounded, np.array([x0, y0, 0.0]),
+        np.zeros(n), np.zeros((n, 3)), np.full(n, horizon), boxes, np.array([x0, y0, 0.0]),
         np.concatenate([[float(scenario.speed)], law]), vehicle.wheelbase,
         np.zeros(n, dtype=np.bool_),
     )  # fmt: skip

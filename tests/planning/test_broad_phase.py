@@ -1,0 +1,108 @@
+"""The broad phase: pruning what can never meet changes no result."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from escs import Obstacle, PlanScenario, Road, plan
+from escs.kernel import formulas
+from escs.planning import contacts
+
+
+@pytest.mark.parametrize("degrees", [-10.0, -3.0, -0.01, 0.0, 0.01, 2.5, 10.0])
+@pytest.mark.parametrize("stop", [0.0, 1.0, 30.0, 140.0])
+def test_an_arcs_box_holds_every_point_of_its_path(degrees, stop):
+    wheelbase, reach, start = 2.7, 3.1, (-3.8, 0.2)
+    gamma = math.radians(degrees)
+    (box,) = contacts._arc_boxes(np.array([gamma]), wheelbase, start, stop, reach)
+    s = np.linspace(0.0, stop, 20_001)
+    points = np.array([formulas.path_point(float(d), gamma, wheelbase)[:2] for d in s])
+    x, y = start[0] + points[:, 0], start[1] + points[:, 1]
+    assert box[0] <= x.min() - reach
+    assert box[1] >= x.max() + reach
+    assert box[2] <= y.min() - reach
+    assert box[3] >= y.max() + reach
+    # and no looser than the path's own extremes (the sampling's spacing aside)
+    spacing = stop / 20_000 + 1e-6
+    assert box[0] >= x.min() - reach - spacing
+    assert box[1] <= x.max() + reach + spacing
+    assert box[2] >= y.min() - reach - spacing
+    assert box[3] <= y.max() + reach + spacing
+
+
+def _unbounded(gammas, wheelbase, start, stop, reach):
+    return np.tile([-np.inf, np.inf, -np.inf, np.inf], (len(gammas), 1))
+
+
+KINDS = ["car", "truck", "bicycle", "pedestrians", "barrier", "unknown"]
+BODY = st.tuples(
+    st.sampled_from(KINDS),
+    st.floats(-60.0, 120.0),
+    st.floats(-40.0, 40.0),
+    st.floats(-math.pi, math.pi),
+    st.floats(0.0, 20.0),
+)
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    speed=st.floats(3.0, 35.0),
+    bodies=st.lists(BODY, min_size=1, max_size=6),
+    angles=st.lists(st.floats(-0.1745, 0.1745), min_size=1, max_size=9, unique=True),
+    walled=st.booleans(),
+)
+def test_pruning_changes_no_result(speed, bodies, angles, walled):
+    obstacles = []
+    for kind, x, y, heading, moving in bodies:
+        if kind == "barrier":
+            obstacles.append(Obstacle(kind=kind, x=x, depth=1.0, y_min=y, y_max=y + 3.0))
+        else:
+            go = (
+                0.0
+                if kind in ("unknown",)
+                else (min(moving, 2.0) if kind == "pedestrians" else moving)
+            )
+            obstacles.append(Obstacle(kind=kind, centre=(x, y), heading=heading, speed=go))
+    scenario = PlanScenario(
+        speed=speed,
+        occupants=1,
+        obstacles=tuple(o for o in obstacles if _clear_at_start(o)),
+        steering_angles=tuple(sorted(angles)),
+        road=Road(left="barrier", right="barrier") if walled else Road(),
+        friction=math.inf,
+    )
+    pruned = plan(scenario)
+    original = contacts._arc_boxes
+    contacts._arc_boxes = _unbounded
+    try:
+        whole = plan(PlanScenario(**{f: getattr(scenario, f) for f in _FIELDS}))
+    finally:
+        contacts._arc_boxes = original
+    assert pruned.chosen == whole.chosen
+    for a, b in zip(pruned.candidates, whole.candidates, strict=True):
+        assert (a.outcome, a.obstacle, a.cost, a.worst_off) == (
+            b.outcome,
+            b.obstacle,
+            b.cost,
+            b.worst_off,
+        )
+        assert a.path_length == b.path_length
+        assert [(c.kind, c.obstacle, c.time) for c in a.contacts] == [
+            (c.kind, c.obstacle, c.time) for c in b.contacts
+        ]
+
+
+_FIELDS = ("speed", "occupants", "obstacles", "steering_angles", "road", "friction")
+
+
+def _clear_at_start(obstacle):
+    """Not touching the vehicle at the start (the planner refuses that)."""
+    corners = obstacle.world_outline()
+    return (
+        corners[:, 0].min() > 1.0
+        or np.abs(corners[:, 1]).min() > 2.5
+        or corners[:, 0].max() < -6.0
+    )
