@@ -339,3 +339,26 @@ def test_every_is_no_part_of_a_survey_of_planning_problems():
     b = plan_survey([HIGHWAY], every=7, policies=("utilitarian",))
     assert a.fingerprint() == b.fingerprint()
     assert plan_survey([HIGHWAY], egos="all", every=2.0).every == 2
+
+
+def test_ctrl_c_is_one_line_and_130(tmp_path):
+    out = tmp_path / "out"
+    argv = [sys.executable, "-m", "escs", "survey", *map(str, ALL), "--out", str(out)]
+    argv += ["--egos", "all", "--every", "5", "--chunk-size", "2"]  # parts for a while yet
+    # A terminal's foreground job takes Ctrl-C; a pytest started in the background ignores
+    # SIGINT, and a child would inherit that and finish.
+    ignored = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        process = subprocess.Popen(
+            argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+            start_new_session=True,
+        )  # fmt: skip
+    finally:
+        signal.signal(signal.SIGINT, ignored)
+    deadline = time.time() + 120
+    while time.time() < deadline and not list(out.glob("part-*.parquet")):
+        time.sleep(0.01)
+    os.killpg(process.pid, signal.SIGINT)  # as a terminal's Ctrl-C: the whole group
+    _, err = process.communicate(timeout=120)
+    assert process.returncode == 130
+    assert err == "escs: interrupted; files already written are complete\n"

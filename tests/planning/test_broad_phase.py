@@ -1,13 +1,14 @@
 """The broad phase: pruning what can never meet changes no result."""
 
 import math
+import os
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from escs import Obstacle, PlanScenario, Road, plan
+from escs import InputError, Obstacle, PlanScenario, Road, plan
 from escs.kernel import formulas
 from escs.planning import contacts
 
@@ -47,7 +48,11 @@ BODY = st.tuples(
 )
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(
+    max_examples=int(os.environ.get("ESCS_FUZZ_EXAMPLES", "40")),
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow],
+)
 @given(
     speed=st.floats(3.0, 35.0),
     bodies=st.lists(BODY, min_size=1, max_size=6),
@@ -66,14 +71,18 @@ def test_pruning_changes_no_result(speed, bodies, angles, walled):
                 else (min(moving, 2.0) if kind == "pedestrians" else moving)
             )
             obstacles.append(Obstacle(kind=kind, centre=(x, y), heading=heading, speed=go))
-    scenario = PlanScenario(
-        speed=speed,
-        occupants=1,
-        obstacles=tuple(o for o in obstacles if _clear_at_start(o)),
-        steering_angles=tuple(sorted(angles)),
-        road=Road(left="barrier", right="barrier") if walled else Road(),
-        friction=math.inf,
-    )
+    try:
+        scenario = PlanScenario(
+            speed=speed,
+            occupants=1,
+            obstacles=tuple(obstacles),
+            steering_angles=tuple(sorted(angles)),
+            road=Road(left="barrier", right="barrier") if walled else Road(),
+            friction=math.inf,
+        )
+    except InputError as error:  # a body that touches the vehicle at the start
+        assume("touches the vehicle at the start" not in str(error))
+        raise
     pruned = plan(scenario)
     original = contacts._arc_boxes
     contacts._arc_boxes = _unbounded
@@ -96,13 +105,3 @@ def test_pruning_changes_no_result(speed, bodies, angles, walled):
 
 
 _FIELDS = ("speed", "occupants", "obstacles", "steering_angles", "road", "friction")
-
-
-def _clear_at_start(obstacle):
-    """Not touching the vehicle at the start (the planner refuses that)."""
-    corners = obstacle.world_outline()
-    return (
-        corners[:, 0].min() > 1.0
-        or np.abs(corners[:, 1]).min() > 2.5
-        or corners[:, 0].max() < -6.0
-    )
