@@ -249,7 +249,10 @@ def _arc_boxes(
     where its heading is a multiple of 90 degrees; a body whose whole motion
     misses the box is never searched against the arc.
     """
-    kappa = np.array([formulas.curvature(float(g), wheelbase) for g in gammas])
+    from escs.kernel.compiled import curvature_arrays
+
+    kappa = np.empty(len(gammas))
+    curvature_arrays(np.ascontiguousarray(gammas, dtype=np.float64), wheelbase, kappa)
     end = kappa * stop  # the heading at rest
     quarter = 0.5 * math.pi
     most = int(np.ceil(np.abs(end).max(initial=0.0) / quarter)) + 1
