@@ -362,3 +362,22 @@ def test_ctrl_c_is_one_line_and_130(tmp_path):
     _, err = process.communicate(timeout=120)
     assert process.returncode == 130
     assert err == "escs: interrupted; files already written are complete\n"
+
+
+@pytest.mark.parametrize("kind", ["symlink", "fifo", "hardlink"])
+def test_a_report_target_that_is_not_ours_is_refused_before_any_plan(kind, tmp_path, capsys):
+    out = tmp_path / "o"
+    out.mkdir()
+    target, kept = out / "_survey.png", tmp_path / "kept"
+    kept.write_text("keep")
+    if kind == "symlink":
+        target.symlink_to(kept)
+    elif kind == "fifo":
+        os.mkfifo(target)
+    else:
+        os.link(kept, target)
+    argv = ["survey", str(HIGHWAY), "--out", str(out), "--policies", "maximin", "--report"]
+    assert main(argv) == 2
+    assert "Invalid out" in capsys.readouterr().err
+    assert not list(out.glob("part-*"))  # nothing planned
+    assert kept.read_text() == "keep"

@@ -51,8 +51,11 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
             ),
             file=sys.stderr,
         )
-    if args.report:
+    if args.report:  # the figure's target is checked before any plan, as the dataset's
         require("matplotlib", "report", args.out)
+        from escs._io import check_targets
+
+        check_targets(Path(args.out), ["_survey.png"])
     result = run_survey(survey, args.out, **backend_options(args))
     summary = result.summary
     figure_path = _figure(result) if args.report else None
