@@ -40,6 +40,7 @@ import numpy as np
 from escs._rules import Each, Options, Rules, Satisfies, Size, Whole, check_fields
 from escs._validation import MAX_CHUNKS, InputError, check_limit, require, shown
 from escs.analysis.sweep.grid import Backend
+from escs.analysis.sweep.run import SweepResult
 from escs.decision.policies import POLICIES, POLICY_RULE
 from escs.kernel.formulas import SEVERITY_MODELS, SeverityModel
 
@@ -544,33 +545,20 @@ def _start(document: Any, problem: int) -> int:
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
-class SurveyResult:
-    """What :func:`run_survey` did.
+class SurveyResult(SweepResult):
+    """What :func:`run_survey` did: a sweep's record and situations.
 
     Attributes
     ----------
-    directory : pathlib.Path
-        The dataset folder.
-    situations, rows, chunks : int
-        Situations, rows and parts of the survey.
-    computed : int
-        Parts computed by this run (the others were already there).
-    summary : dict
-        Shares, disagreements and costs (also ``_summary.json``).
-    repaired : dict of str to str
-        Damaged or stray part files found, and what was done.
-    retries : int
-        Times a worker died and its parts were run again.
+    situations : int
+        Situations of the survey (``rows`` is situations x policies).
+
+    The rest as :class:`~escs.analysis.sweep.run.SweepResult`: the folder,
+    rows, parts (``chunks``), parts computed now, the summary (shares,
+    disagreements and costs), repaired parts and retries.
     """
 
-    directory: Path
     situations: int
-    rows: int
-    chunks: int
-    computed: int
-    summary: dict[str, Any]
-    repaired: dict[str, str]
-    retries: int = 0
 
 
 def run_survey(
