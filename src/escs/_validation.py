@@ -469,9 +469,12 @@ def check_scalar(name: str, value: Any, unit: str = "") -> float:
     TypeError
         If ``value`` is not a real scalar.
     """
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+    if type(value) is float:  # the common case, without the abstract class's check
+        result = value
+    elif isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise InputError.of(name, value, "must be a real number", unit)
-    result = float(value)
+    else:
+        result = float(value)
     if not math.isfinite(result):
         raise InputError.of(name, result, "must be finite", unit)
     return result

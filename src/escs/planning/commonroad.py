@@ -77,6 +77,7 @@ from escs.planning.planner import (
     PlanScenario,
     steering_grid,
 )
+from escs.planning.scenario import first_touching
 from escs.planning.trajectory import MAX_COORDINATE, Trajectory
 
 __all__ = [
@@ -776,12 +777,59 @@ def _near(points: FloatArray, steps: Any) -> FloatArray:
     return points
 
 
+@dataclass(frozen=True, slots=True)
+class _Track:
+    """A rectangle's recorded states, in time, as arrays.
+
+    ``steps`` their time steps, ``centres`` their positions (the file's
+    frame) [m], ``headings`` their orientations [rad], ``exact`` whether
+    each is a point with a heading (:func:`_exact`).
+    """
+
+    steps: npt.NDArray[np.int64]
+    centres: FloatArray
+    headings: FloatArray
+    exact: npt.NDArray[np.bool_]
+
+
+def _track(obstacle: Any) -> _Track | None:
+    """The states of an obstacle that follows a trajectory with a rectangle.
+
+    None for any other obstacle (:func:`_obstacle` takes it its own way).
+    """
+    prediction = getattr(obstacle, "prediction", None)
+    if getattr(prediction, "trajectory", None) is None:
+        return None
+    if type(obstacle.obstacle_shape).__name__ != "Rectangle":
+        return None
+    states = _states(obstacle)
+    exact = np.array([_exact(s) for s in states], dtype=np.bool_)
+    return _Track(
+        steps=np.array([int(s.time_step) for s in states], dtype=np.int64),
+        centres=np.array(
+            [s.position[:2] if e else (0.0, 0.0) for s, e in zip(states, exact, strict=True)],
+            dtype=np.float64,
+        ).reshape(-1, 2),
+        headings=np.array(
+            [float(s.orientation) if e else 0.0 for s, e in zip(states, exact, strict=True)],
+            dtype=np.float64,
+        ),
+        exact=exact,
+    )
+
+
 def _obstacle(
-    obstacle: Any, origin: tuple[float, float, float], length: float, start: int, dt: float
+    obstacle: Any,
+    origin: tuple[float, float, float],
+    length: float,
+    start: int,
+    dt: float,
+    track: _Track | None = None,
 ) -> Obstacle | None:
     """One CommonRoad obstacle in the vehicle's frame.
 
     None for one whose occupancy is taken step by step (:func:`_occupancies`).
+    ``track`` is its :func:`_track`, if read before.
     """
     role = _role(obstacle)
     kind = _kind(obstacle)
@@ -819,34 +867,28 @@ def _obstacle(
     if last < start:
         return None
     shape = obstacle.obstacle_shape
-    states = [s for s in _states(obstacle) if int(s.time_step) >= start]
-    followed = getattr(obstacle.prediction, "trajectory", None) is not None
-    if followed and type(shape).__name__ == "Rectangle" and all(_exact(s) for s in states):
-        # One pass over the states: the centres moved into the frame together.
-        centres = _to_frame(
-            np.array([s.position[:2] for s in states], dtype=np.float64), origin, length
-        )
-        _near(centres, [int(s.time_step) for s in states])
-        poses = [
-            (
-                (int(state.time_step) - start) * dt,
-                float(centre[0]),
-                float(centre[1]),
-                float(state.orientation) - origin[2],
-            )
-            for state, centre in zip(states, centres, strict=True)
-        ]
-        if len(poses) == 1:
-            poses.append((poses[0][0] + dt, *poses[0][1:]))  # there for one step
-        return Obstacle(
-            kind=kind,  # type: ignore[arg-type]
-            trajectory=tuple(poses),
-            length=float(shape.length),
-            width=float(shape.width),
-            label=label,
-            count=people,
-        )
-    return None  # uncertain or not a rectangle: see _occupancies
+    track = _track(obstacle) if track is None else track
+    if track is None:
+        return None  # not a rectangle following a trajectory: see _occupancies
+    kept = track.steps >= start
+    if not track.exact[kept].all():
+        return None  # uncertain: see _occupancies
+    steps = track.steps[kept]
+    # The states as arrays: the centres moved into the frame together.
+    centres = _near(_to_frame(track.centres[kept], origin, length), steps)
+    poses = np.column_stack(
+        [(steps - start) * dt, centres, track.headings[kept] - origin[2]]
+    ).tolist()
+    if len(poses) == 1:
+        poses.append([poses[0][0] + dt, *poses[0][1:]])  # there for one step
+    return Obstacle(
+        kind=kind,  # type: ignore[arg-type]
+        trajectory=tuple(map(tuple, poses)),
+        length=float(shape.length),
+        width=float(shape.width),
+        label=label,
+        count=people,
+    )
 
 
 def _occupied(obstacle: Any, start: int, room: int) -> list[tuple[int, int, Any]]:
@@ -978,18 +1020,19 @@ def _boundary(
         0,
         1,
     )
-    near = np.hypot(*(a + t[:, None] * d - centre).T) <= reach
-    segments = []
-    for k in np.flatnonzero(near).tolist():
-        ends = _to_frame(edges[k], origin, length)
-        if not np.all(np.abs(ends) <= WORLD):
-            # A long straight edge: cut to three reaches of the start, which keeps
-            # its point nearest to any place within reach (and so every contact).
-            ends = _to_frame(_clip(a[k], b[k], centre, 3 * reach), origin, length)
-        if np.allclose(ends[0], ends[1]):
-            continue
-        segments.append(Obstacle(kind="road_boundary", outline=(tuple(ends[0]), tuple(ends[1]))))
-    return segments
+    near = np.flatnonzero(np.hypot(*(a + t[:, None] * d - centre).T) <= reach)
+    ends = _to_frame(edges[near], origin, length)  # (segment, end, axis), all at once
+    for j in np.flatnonzero(~(np.abs(ends) <= WORLD).all(axis=(1, 2))).tolist():
+        # A long straight edge: cut to three reaches of the start, which keeps its point
+        # nearest to any place within reach (and so every contact).
+        k = int(near[j])
+        ends[j] = _to_frame(_clip(a[k], b[k], centre, 3 * reach), origin, length)
+    # np.allclose's test, per segment: ends that coincide are no segment.
+    same = (np.abs(ends[:, 0] - ends[:, 1]) <= 1e-8 + 1e-5 * np.abs(ends[:, 1])).all(axis=1)
+    return [
+        Obstacle(kind="road_boundary", outline=((x0, y0), (x1, y1)))
+        for (x0, y0), (x1, y1) in ends[~same].tolist()
+    ]
 
 
 def _clip(a: FloatArray, b: FloatArray, centre: FloatArray, radius: float) -> FloatArray:
@@ -1064,32 +1107,6 @@ def _whole(field: str, value: Any, name: str, rule: str, maximum: int | None = N
     if number is None or number < 0 or (maximum is not None and number > maximum):
         raise InputError(f"Invalid {field} {shown(value)} in {name}: must be {rule}.")
     return number
-
-
-def _first_touching(parts: list[Obstacle], draft: PlanScenario) -> Obstacle | None:
-    """The first of ``parts`` touching the vehicle at the start.
-
-    ``draft`` (valid, one candidate, no obstacle) refuses a part only for
-    touching; a whole prefix is tried at a time, halved until one remains.
-    """
-    if not parts or not _touches_at_start(parts, draft):
-        return None
-    low, high = 0, len(parts)  # parts[:high] touches, parts[:low] does not
-    while high - low > 1:
-        middle = (low + high) // 2
-        if _touches_at_start(parts[:middle], draft):
-            high = middle
-        else:
-            low = middle
-    return parts[high - 1]
-
-
-def _touches_at_start(parts: list[Obstacle], draft: PlanScenario) -> bool:
-    try:
-        replace(draft, obstacles=tuple(parts))
-    except InputError:
-        return True
-    return False
 
 
 def load_commonroad(
@@ -1173,6 +1190,10 @@ class CommonRoadDocument:
     problems: Any = field(repr=False)
     digest: str = ""
     _edges: list[FloatArray] = field(default_factory=list, repr=False, compare=False)
+    _lanelets: list[tuple[FloatArray, ...]] = field(
+        default_factory=list, repr=False, compare=False
+    )
+    _tracks: dict[int, _Track | None] = field(default_factory=dict, repr=False, compare=False)
 
     @property
     def edges(self) -> FloatArray:
@@ -1181,12 +1202,28 @@ class CommonRoadDocument:
         Computed when first read, once for every situation of the file.
         """
         if not self._edges:
-            lanelets = [
-                np.asarray(lanelet.polygon.vertices, dtype=np.float64)
-                for lanelet in self.commonroad.lanelet_network.lanelets
-            ]
+            lanelets = self.lanelets
             self._edges.append(_edges(lanelets) if lanelets else np.zeros((0, 2, 2)))
         return self._edges[0]
+
+    @property
+    def lanelets(self) -> tuple[FloatArray, ...]:
+        """Each lanelet's polygon, in the file's frame [m]; read once."""
+        if not self._lanelets:
+            self._lanelets.append(
+                tuple(
+                    np.asarray(lanelet.polygon.vertices, dtype=np.float64)
+                    for lanelet in self.commonroad.lanelet_network.lanelets
+                )
+            )
+        return self._lanelets[0]
+
+    def track(self, obstacle: Any) -> _Track | None:
+        """A recorded obstacle's states as arrays (:func:`_track`); read once."""
+        label = int(obstacle.obstacle_id)
+        if label not in self._tracks:
+            self._tracks[label] = _track(obstacle)
+        return self._tracks[label]
 
     @property
     def planning_problems(self) -> tuple[int, ...]:
@@ -1372,7 +1409,7 @@ def situation_of(
         if _gone(recorded, step):
             continue
         try:
-            item = _obstacle(recorded, origin, vehicle.length, step, dt)
+            item = _obstacle(recorded, origin, vehicle.length, step, dt, document.track(recorded))
             if item is not None:
                 parts = [item]
             else:
@@ -1383,10 +1420,7 @@ def situation_of(
         obstacles.extend(parts)
         if parts and getattr(recorded, "prediction", None) is not None:
             ends.append(_recorded(recorded)[1])
-    lanelets = tuple(
-        np.asarray(lanelet.polygon.vertices, dtype=np.float64)
-        for lanelet in commonroad.lanelet_network.lanelets
-    )
+    lanelets = document.lanelets
     parameters = replace(PAPER, vehicle=vehicle)
     fields: dict[str, Any] = {
         "name": f"{commonroad.scenario_id}",
@@ -1415,8 +1449,9 @@ def situation_of(
     # A vehicle that starts across the road's edge is refused, like one an obstacle touches:
     # dropping the edge would hide every later departure from the road, and keeping it
     # would give every path a contact at 0 m.
-    across = _first_touching(boundary, draft)
-    if across is not None:
+    touched = first_touching(boundary, vehicle, draft.clearance)
+    if touched is not None:
+        across = boundary[touched]
         assert across.outline is not None
         (x0, y0), (x1, y1) = across.outline
         raise InputError(
@@ -1431,8 +1466,9 @@ def situation_of(
             f"must be <= {MAX_OBSTACLES:,} (the documented limit)."
         )
     there = [o for o in obstacles if o.trajectory is None or o.trajectory[0][0] == 0.0]
-    touching = _first_touching(there, draft)
-    if touching is not None:
+    touched = first_touching(there, vehicle, draft.clearance)
+    if touched is not None:
+        touching = there[touched]
         raise InputError(
             f"Invalid ego start in {name}: obstacle {touching.label} already touches the vehicle "
             f"at step {step}; the ESCS starts clear of every obstacle."

@@ -206,7 +206,8 @@ def _bodies(bodies: Sequence[Obstacle], horizon: float, *, whole: bool = False) 
             if whole:
                 reached = len(poses) - 1
             radius = float(np.hypot(outline[: sizes[k], 0], outline[: sizes[k], 1]).max())
-            bound[k] = _point_speeds(poses[: reached + 1], radius).max() * (1.0 + 1e-12)
+            step = np.diff(poses[: reached + 1], axis=0)  # poses unwrapped already
+            bound[k] = _point_speeds(step, radius).max() * (1.0 + 1e-12)
     return Bodies(outlines, sizes, knots, offsets, bound, _swept(knots, offsets, outlines))
 
 

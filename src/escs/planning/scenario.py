@@ -400,19 +400,13 @@ class PlanScenario:
                 (f"road.{side}", f"its {side} edge wall touches", wall)
                 for side, wall in zip(walled, self.road.edge_obstacles(self.lane), strict=True)
             ]
-        if standing:
-            from escs.kernel.contact import polygon_gaps
-
-            outlines, sizes = _outlines([body for *_, body in standing], at_start=True)
-            gaps = np.empty(len(standing))
-            start = vehicle_corners(*self.vehicle.start, 0.0, self.vehicle)
-            polygon_gaps(start, outlines, sizes, gaps)
-            if np.any(gaps <= self.clearance):
-                name, what, _ = standing[int(np.flatnonzero(gaps <= self.clearance)[0])]
-                raise InputError(
-                    f"Invalid {name}: {what} the vehicle at the start; the vehicle must start "
-                    "clear of every obstacle and of the road's walls."
-                )
+        touching = first_touching([body for *_, body in standing], self.vehicle, self.clearance)
+        if touching is not None:
+            name, what, _ = standing[touching]
+            raise InputError(
+                f"Invalid {name}: {what} the vehicle at the start; the vehicle must start "
+                "clear of every obstacle and of the road's walls."
+            )
         self._check_starts()
         edges = () if self.road is None else self.road.edge_obstacles(self.lane)
         object.__setattr__(self, "_bodies", self.obstacles + edges)
@@ -489,6 +483,23 @@ class PlanScenario:
 def _centred_body(vehicle: Vehicle) -> FloatArray:
     """The vehicle's corners about its centre [m]."""
     return vehicle_corners(-vehicle.middle, 0.0, 0.0, vehicle)
+
+
+def first_touching(bodies: Sequence[Obstacle], vehicle: Vehicle, clearance: float) -> int | None:
+    """Index of the first body within ``clearance`` of the vehicle at the start.
+
+    Each body is taken where it is at its first pose; None if every one is
+    clear of the vehicle by more than ``clearance`` [m].
+    """
+    if not bodies:
+        return None
+    from escs.kernel.contact import polygon_gaps
+
+    outlines, sizes = _outlines(bodies, at_start=True)
+    gaps = np.empty(len(bodies))
+    polygon_gaps(vehicle_corners(*vehicle.start, 0.0, vehicle), outlines, sizes, gaps)
+    near = np.flatnonzero(gaps <= clearance)
+    return int(near[0]) if len(near) else None
 
 
 def _outlines(

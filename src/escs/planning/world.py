@@ -167,6 +167,11 @@ def _pairs(
     name: str, value: Any, width: int, limit: int, unit: str
 ) -> tuple[tuple[float, ...], ...]:
     """Rows of ``width`` finite numbers, at most ``limit`` of them."""
+    return tuple(map(tuple, _rows(name, value, width, limit, unit).tolist()))
+
+
+def _rows(name: str, value: Any, width: int, limit: int, unit: str) -> FloatArray:
+    """:func:`_pairs` as an array (a new one: the caller may change it)."""
     try:
         count = len(value)
     except TypeError:
@@ -187,7 +192,7 @@ def _pairs(
     if bad.any():
         k, j = (int(i) for i in np.argwhere(bad)[0])
         check_range(f"{name}[{k}]", float(rows[k, j]), -WORLD, WORLD, unit)
-    return tuple(map(tuple, rows.tolist()))
+    return rows if rows is not value else rows.copy()
 
 
 def _pairs_slowly(name: str, value: Any, width: int, limit: int) -> None:
@@ -363,33 +368,33 @@ class Obstacle:
                 "a constant speed."
             )
         if form == "trajectory":
-            poses = _pairs("trajectory", self.trajectory, 4, MAX_KNOTS, "s, m, m, rad")
-            if len(poses) < 2:
+            table = _rows("trajectory", self.trajectory, 4, MAX_KNOTS, "s, m, m, rad")
+            if len(table) < 2:
                 raise InputError(
-                    f"Invalid trajectory {shown([list(p) for p in poses])}: needs two poses at "
+                    f"Invalid trajectory {shown(table.tolist())}: needs two poses at "
                     "least (a body that stands still is given by its centre)."
                 )
-            table = np.asarray(poses)
             times = table[:, 0]
             if times[0] < 0:
                 raise InputError(
                     f"Invalid trajectory[0] time {shown(times[0])}: must be >= 0 [s]."
                 )
-            spans = np.diff(times)
+            step = _steps(table)
+            spans = step[:, 0]
             if not (spans > 0).all():
                 k = int(np.flatnonzero(~(spans > 0))[0]) + 1
                 raise InputError(
                     f"Invalid trajectory[{k}] time {shown(times[k])}: times must increase "
                     f"(the one before is {shown(times[k - 1])}) [s]."
                 )
-            paces = np.hypot(np.diff(table[:, 1]), np.diff(table[:, 2]))
+            paces = np.hypot(step[:, 1], step[:, 2])
             if not (paces <= MAX_BODY_SPEED * spans).all():
                 k = int(np.flatnonzero(~(paces <= MAX_BODY_SPEED * spans))[0])
                 raise InputError(
                     f"Invalid trajectory[{k + 1}]: moves {paces[k]:g} m in {spans[k]:g} s, "
                     f"faster than {MAX_BODY_SPEED:g} m/s."
                 )
-            object.__setattr__(self, "trajectory", poses)
+            object.__setattr__(self, "trajectory", tuple(map(tuple, table.tolist())))
         if self.outline is not None:
             if self.length is not None or self.width is not None:
                 raise InputError(
@@ -410,12 +415,10 @@ class Obstacle:
                 raise InputError.of(name, value, rule)
         if self.road_user.rigid and not self.road_user.vulnerable and self.count:
             raise InputError.of("count", self.count, f"a {self.kind} holds no people")
-        if self.trajectory is not None:  # no point of it, turning too, faster than the limit
+        if form == "trajectory":  # no point of it, turning too, faster than the limit
             outline = self.local_outline()
             radius = float(np.hypot(outline[:, 0], outline[:, 1]).max())
-            motion = np.asarray(self.trajectory)
-            motion[:, 3] = np.unwrap(motion[:, 3])
-            speeds = _point_speeds(motion, radius)
+            speeds = _point_speeds(step, radius)
             if not (speeds <= MAX_BODY_SPEED).all():
                 k = int(np.flatnonzero(~(speeds <= MAX_BODY_SPEED))[0])
                 raise InputError(
@@ -501,10 +504,23 @@ class Obstacle:
         return np.stack([x + dx, y + dy], -1)
 
 
-def _point_speeds(poses: FloatArray, radius: float) -> FloatArray:
+def _point_speeds(step: FloatArray, radius: float) -> FloatArray:
     """The fastest point within ``radius`` on each segment [m/s].
 
-    Translation of the reference point plus the turn rate times the radius.
+    ``step`` holds the differences of successive poses, the headings
+    unwrapped (:func:`_steps`): the translation of the reference point plus
+    the turn rate times the radius.
+    """
+    return (np.hypot(step[:, 1], step[:, 2]) + np.abs(step[:, 3]) * radius) / step[:, 0]
+
+
+def _steps(poses: FloatArray) -> FloatArray:
+    """Differences of successive poses ``(t, x, y, heading)``, unwrapped.
+
+    A heading is unwrapped (:func:`numpy.unwrap`) only if it jumps by pi or
+    more somewhere: elsewhere unwrapping leaves its steps as they are.
     """
     step = np.diff(poses, axis=0)
-    return (np.hypot(step[:, 1], step[:, 2]) + np.abs(step[:, 3]) * radius) / step[:, 0]
+    if not (np.abs(step[:, 3]) < math.pi).all():
+        step[:, 3] = np.diff(np.unwrap(poses[:, 3]))
+    return step
