@@ -59,3 +59,24 @@ def assert_never_later(candidate, firsts, slack):
     k = candidate.obstacle
     assert k is not None
     assert firsts[k] <= candidate.time + slack or math.isinf(firsts[k])
+
+
+def darting(rng, kind="car"):
+    """A recorded body whose velocity changes sharply at every knot.
+
+    Each segment (0.2-0.8 s) it crawls or darts (0.2 to 25 m/s) in a new
+    direction, turning as it goes: a search that stepped by one segment's
+    velocity past that segment's end would miss what the next one hits.
+    """
+    from escs import Obstacle
+
+    n = int(rng.integers(3, 7))
+    t = np.concatenate([[0.0], np.cumsum(rng.uniform(0.2, 0.8, n - 1))])
+    x, y = np.empty(n), np.empty(n)
+    x[0], y[0] = rng.uniform(8.0, 30.0), rng.uniform(-8.0, 8.0)
+    heading = np.cumsum(rng.normal(0.0, 0.6, n))
+    for k in range(1, n):
+        speed, direction = rng.choice([0.2, 1.0, 8.0, 25.0]), rng.uniform(-math.pi, math.pi)
+        x[k] = x[k - 1] + speed * (t[k] - t[k - 1]) * math.cos(direction)
+        y[k] = y[k - 1] + speed * (t[k] - t[k - 1]) * math.sin(direction)
+    return Obstacle(kind=kind, trajectory=np.column_stack([t, x, y, heading]).tolist())

@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from brute import assert_never_later, first_touch, polygons
+from brute import assert_never_later, darting, first_touch, polygons
 from escs import InputError, Obstacle, PlanScenario, Road, plan
 from escs.parameters import PAPER
 from escs.planning.planner import figure_1_scenario
@@ -109,6 +109,21 @@ def test_random_trajectories_never_miss_what_brute_force_at_0_1_ms_finds(seed):
     for candidate, trajectory in zip(result.candidates, trajectories, strict=True):
         firsts = [_brute_first(trajectory, b, clearance=clearance) for b in bodies]
         # One sample after, or a graze within the search's resolution of touching.
+        assert_never_later(candidate, firsts, slack=1e-4 + 1e-5)
+
+
+# Seeds 1, 7, 28 and 39 caught a search that stepped past a body's segment end.
+@pytest.mark.parametrize("seed", [0, 1, 7, 28, 39])
+def test_trajectories_never_miss_bodies_that_change_velocity_at_their_knots(seed):
+    rng = np.random.default_rng(200 + seed)
+    bodies = [b for b in (darting(rng) for _ in range(8)) if _clear(b)]
+    # Straight braking ones too, sampled sparsely: one velocity's step runs past many knots.
+    trajectories = [_random_trajectory(rng) for _ in range(6)] + [
+        _straight(deceleration=float(rng.uniform(0, 9)), samples=3, duration=2.2) for _ in range(6)
+    ]
+    result = plan(_scenario(bodies, road=None), candidates=trajectories)
+    for candidate, trajectory in zip(result.candidates, trajectories, strict=True):
+        firsts = [_brute_first(trajectory, b) for b in bodies]
         assert_never_later(candidate, firsts, slack=1e-4 + 1e-5)
 
 

@@ -100,7 +100,9 @@ def test_exact_contact_property(gamma, x, depth, y, width):
             corners = vehicle_corners(px, py, kappa * s, SHAPE)
             assert separation(corners, np.broadcast_to(box, (s.size, 4))).min() <= 1e-9
     else:
-        assert 0.0 <= expected - exact <= 2.5e-3
+        # Never after the sweep's first overlap, but for rounding (found by Hypothesis: a
+        # contact at 1 + 2e-16 m that the sweep samples at 1 m exactly).
+        assert -1e-12 <= expected - exact <= 2.5e-3
         # At the exact contact the gap is zero.
         kappa = np.tan(gamma) / SHAPE.wheelbase
         x0, y0 = SHAPE.start

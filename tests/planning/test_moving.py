@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from brute import assert_never_later, first_touch
+from brute import assert_never_later, darting, first_touch
 from brute import polygons as _polygons
 from escs import InputError, Obstacle, PlanScenario, Road, plan
 from escs.kernel import formulas as f
@@ -111,6 +111,30 @@ def test_first_contacts_never_miss_what_brute_force_at_0_1_ms_finds(seed):
         firsts = [_brute_first(result.scenario, candidate.steering_angle, o) for o in users]
         # A real contact: brute force finds it within one sample after.
         assert_never_later(candidate, firsts, slack=1e-4 + 1e-6)
+
+
+# Seed 3 caught a search that stepped past a body's segment end.
+@pytest.mark.parametrize("seed", range(4))
+def test_bodies_that_change_velocity_at_their_knots_are_never_missed(seed):
+    # The search steps by a body's velocity on its segment until that segment ends: a body
+    # that crawls, then darts at the path, is found as brute force finds it.
+    rng = np.random.default_rng(100 + seed)
+    users = []
+    while len(users) < 6:
+        candidate = darting(rng, kind=str(rng.choice(["car", "bicycle", "pedestrians"])))
+        try:
+            _scenario([candidate])
+        except InputError:
+            continue
+        users.append(candidate)
+    angles = tuple(np.radians([-10.0, -5.0, -2.0, 0.0, 2.0, 5.0, 10.0]))
+    result = plan(_scenario(users, angles=angles))
+    hits = 0
+    for candidate in result.candidates:
+        firsts = [_brute_first(result.scenario, candidate.steering_angle, o) for o in users]
+        assert_never_later(candidate, firsts, slack=1e-4 + 1e-6)
+        hits += candidate.outcome == "contact"
+    assert hits  # the scenes do test contacts
 
 
 def test_a_graze_shorter_than_a_tenth_of_a_millisecond_is_found():

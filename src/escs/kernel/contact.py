@@ -320,6 +320,17 @@ def _body_pose(
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
+def _segment_end(knots: Any, start: int, end: int, time: float) -> float:  # pragma: no cover
+    """When body ``start:end`` leaves its velocity at ``time`` [s].
+
+    The end of its segment there; ``inf`` for a body that stands (one knot).
+    """
+    if end - start == 1:
+        return math.inf
+    return float(knots[trajectories.segment(knots, start, end - 1, time) + 1, 0])
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
 def _between(
     knots: Any, lo: int, time: float
 ) -> tuple[float, float, float, float, float, float, float]:  # pragma: no cover - compiled
@@ -523,18 +534,21 @@ def _gap_at(
 ) -> tuple[bool, float, float, float, int]:  # pragma: no cover - compiled
     """Presence of body ``b``, gap, axis and face owner.
 
-    ``state`` (8,) receives the vehicle's :func:`_ego_at` at ``time``;
-    ``faces`` holds the local edge normals of the vehicle (row 0) and of
-    every body (rows ``1 + b``), and the turned ones of the vehicle and of
-    body ``b`` (the last two rows).
+    ``state`` (12,) receives the vehicle's :func:`_ego_at` at ``time``, then
+    the body's velocity ``(vx, vy, yaw rate)`` and the end of the segment it
+    keeps it on (``inf`` for a body that stands); ``faces`` holds the local
+    edge normals of the vehicle (row 0) and of every body (rows ``1 + b``),
+    and the turned ones of the vehicle and of body ``b`` (the last two rows).
     """
     start, end = bodies.offsets[b], bodies.offsets[b + 1]
-    present, bx, by, bh, _, _, _ = _body_pose(bodies.knots, start, end, time)
+    present, bx, by, bh, bvx, bvy, byaw = _body_pose(bodies.knots, start, end, time)
     if not present:
         return False, math.inf, 1.0, 0.0, 0
     x, y, h, speed, vx, vy, yaw, until = _ego_at(ego, c, time)
     state[0], state[1], state[2], state[3] = x, y, h, speed
     state[4], state[5], state[6], state[7] = vx, vy, yaw, until
+    state[8], state[9], state[10] = bvx, bvy, byaw
+    state[11] = _segment_end(bodies.knots, start, end, time)
     size = bodies.sizes[b]
     turned_own, turned_other = faces[-2], faces[-1]
     _place_faces(ego.body, faces[0], 4, x, y, h, own, turned_own)
@@ -680,7 +694,7 @@ def moving_contacts(
     """
     own = ego.body.copy()
     other = bodies.outlines[0].copy()
-    state = np.empty(8)
+    state = np.empty(12)
     count, points = bodies.outlines.shape[0], bodies.outlines.shape[1]
     faces = np.zeros((count + 3, max(points, 4), 2))
     _normals(ego.body, 4, faces[0])
@@ -774,6 +788,12 @@ def moving_contacts(
                     step, rate = _safe_step(
                         gap, speed, h, ux, uy, curvature, ego.reach, bodies.bound[b]
                     )
+                    # Until the body's segment ends, it closes along the axis at most at
+                    # its own velocity's rate there: a longer step, as safe.
+                    closing = abs(state[8] * ux + state[9] * uy) + abs(state[10]) * reaches[b]
+                    if closing < bodies.bound[b]:
+                        local, _ = _safe_step(gap, speed, h, ux, uy, curvature, ego.reach, closing)
+                        step = max(step, min(local, state[11] - t))
                     after = t + step
                 else:
                     directional, plain, rate = _segment_step(
@@ -786,6 +806,14 @@ def moving_contacts(
                     if after >= end and not ego.straight[c]:
                         after = end
                     after = max(after, t + plain)
+                    closing = abs(state[8] * ux + state[9] * uy) + abs(state[10]) * reaches[b]
+                    if closing < bodies.bound[b]:  # the body's own rate, until its segment ends
+                        local, _, _ = _segment_step(
+                            gap, vx, vy, yaw, ux, uy, ego.reach, closing, ego.spread[c]
+                        )
+                        if not ego.straight[c]:
+                            local = min(local, end - t)
+                        after = max(after, t + min(local, state[11] - t))
                 if gap <= rate * tolerance:
                     hit = True  # within the resolution of touching
                     break

@@ -793,7 +793,7 @@ class _Track:
 
 
 def _track(obstacle: Any) -> _Track | None:
-    """The states of an obstacle that follows a trajectory with a rectangle.
+    """The states of a rectangle that follows a trajectory.
 
     None for any other obstacle (:func:`_obstacle` takes it its own way).
     """
@@ -1219,7 +1219,7 @@ class CommonRoadDocument:
         return self._lanelets[0]
 
     def track(self, obstacle: Any) -> _Track | None:
-        """A recorded obstacle's states as arrays (:func:`_track`); read once."""
+        """An obstacle's states as arrays (:func:`_track`), read once."""
         label = int(obstacle.obstacle_id)
         if label not in self._tracks:
             self._tracks[label] = _track(obstacle)

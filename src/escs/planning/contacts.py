@@ -197,17 +197,21 @@ def _bodies(bodies: Sequence[Obstacle], horizon: float, *, whole: bool = False) 
     offsets = np.zeros(m + 1, dtype=np.int64)
     np.cumsum([len(k) for k in knots_list], out=offsets[1:])
     knots = np.concatenate(knots_list)  # one after another, never padded to the longest
-    bound = np.zeros(m)
-    for k, (poses, outline) in enumerate(zip(knots_list, outlines, strict=True)):
-        if len(poses) > 1:
-            # The fastest point over the segments the plan can reach (those that begin
-            # before the vehicle stops), not over the whole recording.
-            reached = max(1, int(np.searchsorted(poses[:, 0], horizon, side="right")))
-            if whole:
-                reached = len(poses) - 1
-            radius = float(np.hypot(outline[: sizes[k], 0], outline[: sizes[k], 1]).max())
-            step = np.diff(poses[: reached + 1], axis=0)  # poses unwrapped already
-            bound[k] = _point_speeds(step, radius).max() * (1.0 + 1e-12)
+    # The fastest point over the segments the plan can reach (those that begin before
+    # the vehicle stops, the first always), not over the whole recording; every
+    # body's segments at once, the rows between two bodies left out.
+    radius = np.hypot(outlines[..., 0], outlines[..., 1]).max(axis=1)  # padded with 0
+    owner = np.repeat(np.arange(m), np.diff(offsets))[:-1]  # the body of each row's segment
+    step = np.diff(knots, axis=0)
+    speeds = np.full(len(knots), -np.inf)  # one row more: every body's range holds one
+    ends = offsets[1:-1] - 1  # a body's last knot, to the next body's first: no segment
+    counted = np.ones(len(step), dtype=np.bool_)
+    counted[ends] = False
+    if not whole:
+        counted &= (knots[:-1, 0] <= horizon) | np.isin(np.arange(len(step)), offsets[:-1])
+    speeds[:-1][counted] = _point_speeds(step[counted], radius[owner[counted]])
+    bound = np.maximum.reduceat(speeds, offsets[:-1]) * (1.0 + 1e-12)
+    bound[np.diff(offsets) < 2] = 0.0  # one knot: it stands
     return Bodies(outlines, sizes, knots, offsets, bound, _swept(knots, offsets, outlines))
 
 

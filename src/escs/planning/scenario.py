@@ -486,7 +486,7 @@ def _centred_body(vehicle: Vehicle) -> FloatArray:
 
 
 def first_touching(bodies: Sequence[Obstacle], vehicle: Vehicle, clearance: float) -> int | None:
-    """Index of the first body within ``clearance`` of the vehicle at the start.
+    """Which body the vehicle starts within ``clearance`` of, if any.
 
     Each body is taken where it is at its first pose; None if every one is
     clear of the vehicle by more than ``clearance`` [m].

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, ClassVar, Literal, get_args
 
 import numpy as np
@@ -171,7 +171,7 @@ def _pairs(
 
 
 def _rows(name: str, value: Any, width: int, limit: int, unit: str) -> FloatArray:
-    """:func:`_pairs` as an array (a new one: the caller may change it)."""
+    """:func:`_pairs` as a new array (the caller may change it)."""
     try:
         count = len(value)
     except TypeError:
@@ -308,6 +308,7 @@ class Obstacle:
     mass: float | None = None
     stiffness: float | None = None
     label: str | int | None = None
+    _local: FloatArray | None = field(default=None, init=False, repr=False, compare=False)
 
     RULES: ClassVar[Rules] = {
         "kind": Options(OBSTACLE_KINDS),
@@ -461,7 +462,18 @@ class Obstacle:
         return 0.5 * (x0 + x1), 0.5 * (y0 + y1)
 
     def local_outline(self) -> FloatArray:
-        """Polygon about its reference point, counter-clockwise [m]."""
+        """Polygon about its reference point, counter-clockwise [m].
+
+        Computed once (every plan reads it several times), read-only.
+        """
+        if self._local is None:
+            local = self._outline_about_reference()
+            local.setflags(write=False)
+            object.__setattr__(self, "_local", local)
+        assert self._local is not None
+        return self._local
+
+    def _outline_about_reference(self) -> FloatArray:
         if self.outline is not None:
             corners = np.asarray(self.outline, dtype=np.float64)
             if self.trajectory is not None:
@@ -515,7 +527,7 @@ def _point_speeds(step: FloatArray, radius: float) -> FloatArray:
 
 
 def _steps(poses: FloatArray) -> FloatArray:
-    """Differences of successive poses ``(t, x, y, heading)``, unwrapped.
+    """Differences of successive poses, headings unwrapped.
 
     A heading is unwrapped (:func:`numpy.unwrap`) only if it jumps by pi or
     more somewhere: elsewhere unwrapping leaves its steps as they are.
