@@ -102,8 +102,54 @@ def _fields(result):
     return {f.name: getattr(result, f.name) for f in dataclasses.fields(result)}
 
 
+def test_scaling_plans_beside_the_checker_and_their_goal():
+    pytest.importorskip("commonroad_dc")
+    (point,) = bench._scaling(1, movers=(5,), candidates=(11,))
+    assert (point.movers, point.candidates) == (5, 11)
+    assert 0 < point.first <= point.every * 3  # first contacts only: no more work
+    assert point.checker > 0
+    large = bench.Scaling(200, 1001, 0.04, 0.5, 0.2)
+    measured = BenchResult(**{**_fields(_result(0.7)), "scaling": (point, large)})
+    goals = {g.name: g for g in measured.goals}
+    assert goals["plan_200_movers_1001"].measured == pytest.approx(40.0)
+    assert goals["plan_200_movers_1001"].met  # at most 50 ms
+    assert measured.to_dict()["scaling"][1] == {
+        "movers": 200, "candidates": 1001, "first": 0.04, "every": 0.5, "checker": 0.2,
+    }  # fmt: skip
+    assert "plan_200_movers_1001" not in {g.name for g in _result(0.7).goals}
+
+
+def test_bench_prints_and_plots_the_scaling_plans(monkeypatch, tmp_path):
+    pytest.importorskip("matplotlib")
+    pytest.importorskip("commonroad_dc")
+    points = tuple(
+        bench.Scaling(movers, size, 1e-3 * movers, 3e-3 * movers, 2e-3 * movers)
+        for movers in (20, 200)
+        for size in (81, 1001)
+    )
+    monkeypatch.setattr(
+        bench,
+        "run_bench",
+        lambda *a, **k: BenchResult(**{**_fields(_result(0.7)), "scaling": points}),
+    )
+    out = io.StringIO()
+    target = tmp_path / "scaling.png"
+    assert main(["bench", "--scenarios", "1000", "--plot", str(target)], stdout=out) == 0
+    assert target.read_bytes().startswith(b"\x89PNG")
+    text = out.getvalue()
+    assert "    200      1,001       200.0 ms       600.0 ms   400.0 ms" in text
+    assert "plan_200_movers_1001" in text
+
+
+def test_bench_refuses_a_bad_plot_before_measuring(monkeypatch, capsys, tmp_path):
+    monkeypatch.setattr(bench, "run_bench", lambda *a, **k: pytest.fail("measured"))
+    assert main(["bench", "--plot", str(tmp_path / "scaling.gif")], stdout=io.StringIO()) == 2
+    assert capsys.readouterr().err.startswith("escs: error: Invalid plot ")
+
+
 def test_runs_small_and_warms_up(monkeypatch):
     monkeypatch.setattr(bench, "_real_times", lambda repeats: (math.nan, math.nan))  # above
+    monkeypatch.setattr(bench, "_scaling", lambda repeats: ())  # above
     batches = []
 
     def counted(speed, *args, **kwargs):

@@ -426,6 +426,7 @@ def test_bench_command(monkeypatch):
 
     # The real scenarios' part is timed in tests/analysis/test_bench.py, on one file.
     monkeypatch.setattr(bench, "_real_times", lambda repeats: (float("nan"), float("nan")))
+    monkeypatch.setattr(bench, "_scaling", lambda repeats: ())
     status, text = run(
         "bench", "--scenarios", "2000", "--repeats", "1", "--no-reference", "--json"
     )

@@ -47,10 +47,44 @@ from escs.planning.planner import (
 )
 from escs.planning.trajectory import Trajectory
 
-__all__ = ["MAX_REPEATS", "BenchResult", "Goal", "run_bench"]
+__all__ = ["MAX_REPEATS", "BenchResult", "Goal", "Scaling", "run_bench"]
 
 MAX_REPEATS = 1000
 """Most repeats of one measurement."""
+
+
+SCALING_MOVERS = (20, 50, 200)
+"""Moving road users of the synthetic roads :attr:`BenchResult.scaling` plans."""
+
+SCALING_CANDIDATES = (81, 1001)
+"""Candidates (steering grids over +-10 degrees) of those plans."""
+
+
+@dataclass(frozen=True, slots=True)
+class Scaling:
+    """One size of plan on a synthetic road, beside the checker.
+
+    Attributes
+    ----------
+    movers, candidates : int
+        Moving road users (:func:`~escs.planning.commonroad.synthetic_scenario`)
+        and candidates.
+    first : float
+        Median time of ``escs plan`` costing each candidate's first contact
+        (``contacts = "first"``) [s].
+    every : float
+        Median time of ``escs plan`` with every contact until rest and what
+        hits the stopped vehicle (``contacts = "all"``, the default) [s].
+    checker : float
+        Median time of the drivability checker's batched queries for the
+        same trajectories (the first contact of each, and nothing else) [s].
+    """
+
+    movers: int
+    candidates: int
+    first: float
+    every: float
+    checker: float
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -156,6 +190,10 @@ class BenchResult:
         Situations a second of a survey of the shipped real scenarios (every
         recorded vehicle every 20 steps, three policies) in this one process,
         reading the files included (NaN without the ``commonroad`` extra).
+    scaling : tuple of Scaling
+        Plans of :data:`SCALING_MOVERS` moving road users with
+        :data:`SCALING_CANDIDATES` candidates, beside the checker (empty
+        without the ``commonroad`` extra).
     busy : bool
         Whether another process kept a core busy while measuring.
     """
@@ -180,6 +218,7 @@ class BenchResult:
     trajectories_time: float = float("nan")
     real_ratio: float = float("nan")
     survey_rate: float = float("nan")
+    scaling: tuple[Scaling, ...] = ()
     busy: bool = False
 
     def to_dict(self) -> dict[str, Any]:
@@ -207,6 +246,16 @@ class BenchResult:
                 "trajectories_time": self.trajectories_time,
                 "real_ratio": self.real_ratio,
                 "survey_rate": self.survey_rate,
+                "scaling": [
+                    {
+                        "movers": point.movers,
+                        "candidates": point.candidates,
+                        "first": point.first,
+                        "every": point.every,
+                        "checker": point.checker,
+                    }
+                    for point in self.scaling
+                ],
                 "goals": [goal.to_dict() for goal in self.goals],
                 "met": self.met,
             }
@@ -266,6 +315,16 @@ class BenchResult:
         if np.isfinite(self.real_ratio):
             goals.append(
                 Goal(name="plan_real_vs_checker", measured=self.real_ratio, target=0.5, unit="x")
+            )
+        largest = [p for p in self.scaling if (p.movers, p.candidates) == (200, 1001)]
+        if largest:
+            goals.append(
+                Goal(
+                    name="plan_200_movers_1001",
+                    measured=1e3 * largest[0].first,
+                    target=50.0,
+                    unit="ms",
+                )
             )
         if np.isfinite(self.survey_rate):
             goals.append(
@@ -408,6 +467,7 @@ def _measure(scenarios: int, repeats: int, reference: bool) -> BenchResult:
     commonroad_time, checker_time = _commonroad_times(repeats)
     lane_change_time, trajectories_time = _trajectory_times(repeats)
     real_ratio, survey_rate = _real_times(repeats)
+    scaling = _scaling(repeats)
     one = Scenario(speed=20.0, occupants=2, pedestrians=2)
     decide(one)
     decisions = [_seconds(lambda: decide(one)) for _ in range(max(repeats * 200, 500))]
@@ -432,7 +492,60 @@ def _measure(scenarios: int, repeats: int, reference: bool) -> BenchResult:
         trajectories_time=trajectories_time,
         real_ratio=real_ratio,
         survey_rate=survey_rate,
+        scaling=scaling,
     )
+
+
+def _scaling(
+    repeats: int,
+    movers: Sequence[int] = SCALING_MOVERS,
+    candidates: Sequence[int] = SCALING_CANDIDATES,
+) -> tuple[Scaling, ...]:
+    """Plans of synthetic roads of growing size, beside the checker."""
+    import importlib.util
+    import tempfile
+
+    if importlib.util.find_spec("commonroad_dc") is None:
+        return ()
+    from escs.planning.commonroad import (
+        checker_first_steps,
+        checker_obstacles,
+        read_commonroad,
+        situation_of,
+        synthetic_scenario,
+    )
+
+    points = []
+    with tempfile.TemporaryDirectory() as folder:
+        for count in movers:
+            document = read_commonroad(
+                synthetic_scenario(Path(folder) / f"movers-{count}.xml", moving=count)
+            )
+            for size in candidates:
+                grid = steering_grid(-10.0, 10.0, 20.0 / (size - 1))
+                road = situation_of(document, options={"steering_angles": grid})
+                first = replace(road.scenario, contacts="first")
+                result = plan(first)
+                plan(road.scenario)
+                prepared = checker_obstacles(road)
+                checker_first_steps(road, result, prepared=prepared)
+                firsts, everys, checks = [], [], []
+                for _ in range(max(repeats, 3)):  # alternate: a busy moment slows all three
+                    firsts.append(_seconds(lambda: plan(first)))  # noqa: B023
+                    everys.append(_seconds(lambda: plan(road.scenario)))  # noqa: B023
+                    checks.append(
+                        _seconds(lambda: checker_first_steps(road, result, prepared=prepared))  # noqa: B023
+                    )
+                points.append(
+                    Scaling(
+                        count,
+                        len(grid),
+                        statistics.median(firsts),
+                        statistics.median(everys),
+                        statistics.median(checks),
+                    )
+                )
+    return tuple(points)
 
 
 def _movers(rng: np.random.Generator, count: int) -> tuple[Obstacle, ...]:

@@ -7,10 +7,11 @@ import io
 import json
 import re
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any, NoReturn, TextIO
 
-from escs._io import read_text, read_toml
-from escs._validation import InputError, printable, shown
+from escs._io import check_targets, read_text, read_toml
+from escs._validation import InputError, printable, require, shown
 from escs.parameters import (
     CONVENTIONS,
     MODEL_TABLES,
@@ -237,3 +238,40 @@ def repair_notes(repaired: dict[str, str], retries: int, parts: str) -> list[str
             f"{'retry' if retries == 1 else 'retries'})"
         )
     return notes
+
+
+_PLOT_FORMATS = ("png", "svg", "pdf")
+
+
+def plot_target(text: str) -> tuple[Path, str]:
+    """The file ``--plot`` names and the format its suffix names.
+
+    Checked before any work: a .png, .svg or .pdf file that may be written
+    (matplotlib installed, no link or device there).
+    """
+    target = Path(text)
+    suffix = target.suffix.lower().removeprefix(".")
+    if not text.strip() or target.is_dir() or text.endswith(("/", "\\")):
+        raise InputError(f"Invalid plot {text!r}: must name a .png, .svg or .pdf file.")
+    if suffix not in _PLOT_FORMATS:
+        raise InputError(
+            f"Invalid plot {text!r}: the suffix must be .png, .svg or .pdf (the format written)."
+        )
+    require("matplotlib", "plot", text)
+    check_targets(target.parent, [target.name], field="plot")
+    return target, suffix
+
+
+def save_figure(figure: Any, target: Path, suffix: str, given: str) -> None:
+    """Write ``figure`` to ``target`` in ``suffix``'s format, safely."""
+    from escs._io import write_bytes
+
+    buffer = io.BytesIO()
+    metadata = {"Date": None} if suffix == "svg" else None  # the same bytes on every run
+    figure.savefig(buffer, format=suffix, dpi=120, metadata=metadata)
+    try:
+        write_bytes(target, buffer.getvalue(), field="plot")
+    except OSError as error:
+        raise InputError(
+            f"Invalid plot {given!r}: cannot write there ({error.strerror or error})."
+        ) from None

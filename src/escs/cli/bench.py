@@ -6,8 +6,11 @@ import argparse
 import math
 from typing import Any, TextIO
 
+from escs._validation import require
 from escs.cli._common import (
+    plot_target,
     print_json,
+    save_figure,
     whole_number,
 )
 
@@ -18,10 +21,18 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
     """Run ``escs bench``; return the exit status."""
     from escs.analysis.bench import run_bench  # compiles the batch kernel on first use
 
+    plot = None
+    if args.plot is not None:  # before any work: the scaling plans need CommonRoad
+        plot = plot_target(args.plot)
+        require("commonroad_dc", "plot", args.plot)
     result = run_bench(
         args.scenarios, repeats=args.repeats, reference=not args.no_reference, busy=args.busy
     )
     status = 1 if args.check and not result.met else 0
+    if plot is not None:
+        from escs.viz.plots import scaling_figure
+
+        save_figure(scaling_figure(result.scaling).figure, *plot, args.plot)
     if args.json:
         print_json(result.to_dict(), out)
         return status
@@ -51,6 +62,18 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
         )
     else:
         lines.append("CommonRoad: not measured (install the extra 'commonroad')")
+    if result.scaling:
+        lines += [
+            "",
+            "Synthetic CommonRoad road, escs beside the drivability checker (medians):",
+            f"{'movers':>7} {'candidates':>10} {'first contact':>14} {'every contact':>14} "
+            f"{'checker':>10}",
+        ]
+        lines += [
+            f"{p.movers:>7,} {p.candidates:>10,} {p.first * 1e3:>11.1f} ms "
+            f"{p.every * 1e3:>11.1f} ms {p.checker * 1e3:>7.1f} ms"
+            for p in result.scaling
+        ]
     if math.isfinite(result.lane_change_time):
         lines.append(
             f"20 moving road users: 27 lane changes {result.lane_change_time * 1e3:.2f} ms; "
@@ -101,6 +124,12 @@ def add(commands: Any) -> None:
         "--busy",
         action="store_true",
         help="keep one core busy with another process while measuring",
+    )
+    p.add_argument(
+        "--plot",
+        metavar="FILE",
+        help="draw the scaling plans beside the checker (.png, .svg or .pdf; needs the "
+        "'commonroad' and 'report' extras)",
     )
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(run=run)

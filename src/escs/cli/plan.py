@@ -4,17 +4,18 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import io
 import math
 from pathlib import Path
 from typing import Any, TextIO
 
 from escs._io import check_targets
-from escs._validation import InputError, printable, require, shown
+from escs._validation import InputError, printable, shown
 from escs.cli._common import (
     people_phrase,
+    plot_target,
     print_json,
     real_number,
+    save_figure,
     whole_number,
 )
 from escs.decision.stages import stage_name
@@ -128,24 +129,6 @@ def _format_plan(result: Plan) -> str:
     )
 
 
-_PLOT_FORMATS = ("png", "svg", "pdf")
-
-
-def _plot_target(text: str) -> tuple[Path, str]:
-    """The file ``--plot`` names and the format its suffix names."""
-    target = Path(text)
-    suffix = target.suffix.lower().removeprefix(".")
-    if not text.strip() or target.is_dir() or text.endswith(("/", "\\")):
-        raise InputError(f"Invalid plot {text!r}: must name a .png, .svg or .pdf file.")
-    if suffix not in _PLOT_FORMATS:
-        raise InputError(
-            f"Invalid plot {text!r}: the suffix must be .png, .svg or .pdf (the format written)."
-        )
-    require("matplotlib", "plot", text)
-    check_targets(target.parent, [target.name], field="plot")
-    return target, suffix
-
-
 def _plan_options(args: argparse.Namespace, step: float) -> dict[str, Any]:
     """PlanScenario fields from ``--config``, then the flags."""
     from escs.planning.scenario_file import load_options, plan_options
@@ -157,23 +140,9 @@ def _plan_options(args: argparse.Namespace, step: float) -> dict[str, Any]:
     return options
 
 
-def _save_figure(figure: Any, target: Path, suffix: str, given: str) -> None:
-    from escs._io import write_bytes
-
-    buffer = io.BytesIO()
-    metadata = {"Date": None} if suffix == "svg" else None  # the same bytes on every run
-    figure.savefig(buffer, format=suffix, dpi=120, metadata=metadata)
-    try:
-        write_bytes(target, buffer.getvalue(), field="plot")
-    except OSError as error:
-        raise InputError(
-            f"Invalid plot {given!r}: cannot write there ({error.strerror or error})."
-        ) from None
-
-
 def run(args: argparse.Namespace, out: TextIO) -> int:
     """Run ``escs plan``; return the exit status."""
-    plot = _plot_target(args.plot) if args.plot is not None else None
+    plot = plot_target(args.plot) if args.plot is not None else None
     if args.write_solution is not None:
         solution = Path(args.write_solution)
         if (
@@ -244,7 +213,7 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
         from escs.viz.plots import commonroad_figure, plan_figure  # matplotlib only when asked
 
         figure = commonroad_figure(road, result) if road is not None else plan_figure(result)
-        _save_figure(figure.figure, *plot, args.plot)
+        save_figure(figure.figure, *plot, args.plot)
     if args.json:
         data = result.to_dict()
         if road is not None:

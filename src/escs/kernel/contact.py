@@ -477,7 +477,8 @@ class Found(NamedTuple):
     Attributes
     ----------
     time : (C, B)
-        Time of first contact, ``inf`` if none [s].
+        Time of first contact, ``inf`` if none (or, in a search for each
+        candidate's first contact only, if later than that) [s].
     point, normal : (C, B, 2)
         The touching vertex [m] and the unit normal of the contacted face,
         from the vehicle towards the body.
@@ -671,6 +672,8 @@ def moving_contacts(
     tolerance: float,
     budget: Any,
     found: Any,
+    order: Any,
+    first_only: bool,
 ) -> None:  # pragma: no cover - compiled
     """First contact of every candidate with every body.
 
@@ -691,6 +694,15 @@ def moving_contacts(
         early and the outputs are incomplete (the caller refuses the plan).
     found : Found
         Written: the first contact of every pair.
+    order : (B,) int64
+        The bodies in the order searched, each once (those likely touched
+        first, first).
+    first_only : bool
+        Only each candidate's first contact is wanted: a pair is searched
+        only until the earliest contact its candidate has so far (give or
+        take twice ``tolerance``); a later one is left at ``inf``.  Every
+        pair whose contact is a candidate's first, ties too, is found as
+        by the whole search: the steps before a contact never pass it.
     """
     own = ego.body.copy()
     other = bodies.outlines[0].copy()
@@ -707,8 +719,10 @@ def moving_contacts(
             )
     for c in range(found.time.shape[0]):
         curvature = f.curvature(ego.steering[c], ego.wheelbase) if ego.arcs else 0.0
-        horizon = ego.horizon[c]
-        for b in range(bodies.outlines.shape[0]):
+        best = math.inf  # the candidate's earliest contact so far
+        for j in range(count):
+            b = order[j]
+            horizon = min(ego.horizon[c], best + 2.0 * tolerance) if first_only else ego.horizon[c]
             first, last_knot = bodies.offsets[b], bodies.offsets[b + 1] - 1
             appears = bodies.knots[first, 0] if last_knot > first else 0.0
             found.time[c, b] = math.inf
@@ -728,7 +742,9 @@ def moving_contacts(
                 continue  # they never come near each other
             # A trajectory may begin later (the motion after an impact).
             t = 0.0 if ego.arcs else ego.knots[ego.offsets[c], 0]
-            if t > 0.0:  # where the body is from then on: gone past, say
+            if t > 0.0 or horizon < ego.horizon[c]:
+                # Where the body is from then on (gone past, say), until then (the
+                # candidate's earliest contact so far).
                 there, bx0, bx1, by0, by1 = _body_box(bodies, b, reaches[b], t, horizon)
                 if not there or (
                     ego.box[c, 0] > bx1 + clearance
@@ -842,3 +858,4 @@ def moving_contacts(
             found.other[c, b, 0], found.other[c, b, 1], found.other[c, b, 2] = bx, by, bh
             found.velocity[c, b, 0] = vx - yaw * (py - by)
             found.velocity[c, b, 1] = vy + yaw * (px - bx)
+            best = min(best, t)

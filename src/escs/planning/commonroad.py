@@ -59,7 +59,7 @@ import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 from xml.parsers import expat
 
 import numpy as np
@@ -876,14 +876,13 @@ def _obstacle(
     steps = track.steps[kept]
     # The states as arrays: the centres moved into the frame together.
     centres = _near(_to_frame(track.centres[kept], origin, length), steps)
-    poses = np.column_stack(
-        [(steps - start) * dt, centres, track.headings[kept] - origin[2]]
-    ).tolist()
+    poses = np.column_stack([(steps - start) * dt, centres, track.headings[kept] - origin[2]])
     if len(poses) == 1:
-        poses.append([poses[0][0] + dt, *poses[0][1:]])  # there for one step
+        poses = np.vstack([poses, poses])
+        poses[1, 0] += dt  # there for one step
     return Obstacle(
         kind=kind,  # type: ignore[arg-type]
-        trajectory=tuple(map(tuple, poses)),
+        trajectory=cast(Any, poses),  # an array: read as it is, kept as a tuple
         length=float(shape.length),
         width=float(shape.width),
         label=label,

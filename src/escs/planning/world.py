@@ -309,6 +309,7 @@ class Obstacle:
     stiffness: float | None = None
     label: str | int | None = None
     _local: FloatArray | None = field(default=None, init=False, repr=False, compare=False)
+    _world: FloatArray | None = field(default=None, init=False, repr=False, compare=False)
 
     RULES: ClassVar[Rules] = {
         "kind": Options(OBSTACLE_KINDS),
@@ -506,7 +507,18 @@ class Obstacle:
         )
 
     def world_outline(self) -> FloatArray:
-        """Its polygon in the world at the start (first pose) [m]."""
+        """Its polygon in the world at the start (first pose) [m].
+
+        Computed once, read-only.
+        """
+        if self._world is None:
+            world = self._placed_at_start()
+            world.setflags(write=False)
+            object.__setattr__(self, "_world", world)
+        assert self._world is not None
+        return self._world
+
+    def _placed_at_start(self) -> FloatArray:
         local = self.local_outline()
         if self.trajectory is not None:  # its first pose, without unwrapping the rest
             _, x, y, h = (float(v) for v in self.trajectory[0])

@@ -25,6 +25,7 @@ from matplotlib.cm import ScalarMappable
 from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 from matplotlib.patches import Polygon, Rectangle
+from matplotlib.ticker import FuncFormatter, LogLocator, NullLocator
 
 from escs._validation import check_count, check_positive
 from escs.analysis.study import PAPER_OCCUPANTS, PAPER_PEDESTRIANS, PAPER_SPEEDS
@@ -62,6 +63,7 @@ __all__ = [
     "injury_table",
     "paper_figures",
     "plan_figure",
+    "scaling_figure",
     "survey_figure",
     "sweep_map",
     "trajectories",
@@ -1085,3 +1087,45 @@ def survey_figure(summary: dict[str, Any], table: Any) -> Plot:
     figure.suptitle(title)
     data = {"unavoidable": unavoidable, "disagreement": dict(pairs), "costs": costs}
     return Plot("survey", title, figure, data)
+
+
+def scaling_figure(points: Sequence[Any]) -> Plot:
+    """Time per plan by road users and candidates, and the checker.
+
+    Parameters
+    ----------
+    points : sequence of escs.analysis.bench.Scaling
+        The measurements (:attr:`escs.analysis.bench.BenchResult.scaling`).
+
+    Returns
+    -------
+    Plot
+        ``data[candidates]``: ``(movers, first, every, checker)`` per size
+        of road [s], one entry per number of candidates.
+    """
+    figure = _figure(9.0, 3.6)
+    sizes = sorted({p.candidates for p in points})
+    axes = figure.subplots(1, max(len(sizes), 1), squeeze=False)[0]
+    data: dict[str, Any] = {}
+    for ax, size in zip(axes, sizes, strict=False):
+        row = sorted((p for p in points if p.candidates == size), key=lambda p: p.movers)
+        movers = [p.movers for p in row]
+        series = {
+            "escs, first contact": [1e3 * p.first for p in row],
+            "escs, every contact": [1e3 * p.every for p in row],
+            "drivability checker": [1e3 * p.checker for p in row],
+        }
+        for (label, values), style in zip(series.items(), ("o-", "s--", "^:"), strict=True):
+            ax.plot(movers, values, style, label=label)
+        ax.set(xscale="log", yscale="log", xlabel="moving road users",
+               ylabel="time per plan [ms]", title=f"{size:,} candidates")  # fmt: skip
+        ax.set_xticks(movers, [f"{m:,}" for m in movers])
+        ax.xaxis.set_minor_locator(NullLocator())
+        ax.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+        ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+        ax.yaxis.set_minor_locator(NullLocator())
+        ax.legend(fontsize=7)
+        data[str(size)] = [(p.movers, p.first, p.every, p.checker) for p in row]
+    title = "Planning time on a synthetic CommonRoad road (medians, one run)"
+    figure.suptitle(title)
+    return Plot("scaling", title, figure, data)
