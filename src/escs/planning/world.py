@@ -8,7 +8,7 @@ outlines, moving or recorded bodies), with the limits that bound them.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any, ClassVar, Literal, get_args
 
@@ -467,12 +467,7 @@ class Obstacle:
 
         Computed once (every plan reads it several times), read-only.
         """
-        if self._local is None:
-            local = self._outline_about_reference()
-            local.setflags(write=False)
-            object.__setattr__(self, "_local", local)
-        assert self._local is not None
-        return self._local
+        return self._kept("_local", self._outline_about_reference)
 
     def _outline_about_reference(self) -> FloatArray:
         if self.outline is not None:
@@ -511,12 +506,16 @@ class Obstacle:
 
         Computed once, read-only.
         """
-        if self._world is None:
-            world = self._placed_at_start()
-            world.setflags(write=False)
-            object.__setattr__(self, "_world", world)
-        assert self._world is not None
-        return self._world
+        return self._kept("_world", self._placed_at_start)
+
+    def _kept(self, slot: str, compute: Callable[[], FloatArray]) -> FloatArray:
+        """``compute()`` the first time, kept read-only in ``slot``."""
+        kept: FloatArray | None = getattr(self, slot)
+        if kept is None:
+            kept = compute()
+            kept.setflags(write=False)
+            object.__setattr__(self, slot, kept)
+        return kept
 
     def _placed_at_start(self) -> FloatArray:
         local = self.local_outline()
