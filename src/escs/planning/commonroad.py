@@ -967,10 +967,18 @@ def _occupancies(
     kind = _kind(obstacle)
     label = int(obstacle.obstacle_id)
     people = 1 if kind == "pedestrians" else None
-    parts = []
-    for low, high, shape in spans:
-        step = max(low, start)
-        corners = _near(_to_frame(_vertices(shape), origin, length), step)
+    parts: list[Obstacle] = []
+    if not spans:
+        return parts
+    # Every occupancy's vertices moved into the frame at once, then taken apart.
+    shapes = [_vertices(shape) for _, _, shape in spans]
+    steps = [max(low, start) for low, _, _ in spans]
+    sizes = [len(points) for points in shapes]
+    moved = _near(
+        _to_frame(np.concatenate(shapes), origin, length), np.repeat(steps, sizes).tolist()
+    )
+    pieces = np.split(moved, np.cumsum(sizes)[:-1])
+    for (_, high, _), step, corners in zip(spans, steps, pieces, strict=True):
         centre = corners.mean(axis=0)
         x, y = float(centre[0]), float(centre[1])
         t0 = (step - start) * dt
