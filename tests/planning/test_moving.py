@@ -113,11 +113,10 @@ def test_first_contacts_never_miss_what_brute_force_at_0_1_ms_finds(seed):
         assert_never_later(candidate, firsts, slack=1e-4 + 1e-6)
 
 
-# Seed 3 caught a search that stepped past a body's segment end.
+# Seed 3 caught a search that stepped by one segment's velocity past its end.
 @pytest.mark.parametrize("seed", range(4))
 def test_bodies_that_change_velocity_at_their_knots_are_never_missed(seed):
-    # The search steps by a body's velocity on its segment until that segment ends: a body
-    # that crawls, then darts at the path, is found as brute force finds it.
+    # A body that crawls, then darts at the path, is found as brute force finds it.
     rng = np.random.default_rng(100 + seed)
     users = []
     while len(users) < 6:
