@@ -297,9 +297,11 @@ class BenchResult:
             Goal(name="import_vs_numpy", measured=self.import_ratio, target=2.0, unit="x"),
             Goal(name="decide_process", measured=self.process_time, target=0.4, unit="s"),
         ]
+        largest = [p.first for p in self.scaling if (p.movers, p.candidates) == (200, 1001)]
         for name, measured, target in (
             ("plan_lane_change", self.lane_change_time, 3.0),
             ("plan_trajectories", self.trajectories_time, 30.0),
+            ("plan_200_movers_1001", largest[0] if largest else math.nan, 50.0),
         ):
             if np.isfinite(measured):
                 goals.append(Goal(name=name, measured=1e3 * measured, target=target, unit="ms"))
@@ -315,16 +317,6 @@ class BenchResult:
         if np.isfinite(self.real_ratio):
             goals.append(
                 Goal(name="plan_real_vs_checker", measured=self.real_ratio, target=0.5, unit="x")
-            )
-        largest = [p for p in self.scaling if (p.movers, p.candidates) == (200, 1001)]
-        if largest:
-            goals.append(
-                Goal(
-                    name="plan_200_movers_1001",
-                    measured=1e3 * largest[0].first,
-                    target=50.0,
-                    unit="ms",
-                )
             )
         if np.isfinite(self.survey_rate):
             goals.append(
