@@ -30,15 +30,47 @@ def gaps(a, b):
     return best
 
 
+def grown(local, clearance):
+    """A convex polygon grown by ``clearance`` on every side, counter-clockwise.
+
+    The intersection (SciPy's half-space intersection, not the mitres escs
+    writes) of the half-planes bounded by the polygon's support lines moved
+    out by ``clearance``: along its faces' normals, and along the normals
+    that split each corner's turn into equal turns of at most 90 degrees.
+    """
+    from scipy.spatial import ConvexHull, HalfspaceIntersection
+
+    if clearance == 0.0:
+        return local
+    edges = np.roll(local, -1, axis=0) - local
+    angles = np.arctan2(-edges[:, 0], edges[:, 1])  # each face's outward normal
+    directions = []
+    for k in range(len(local)):
+        turn = (angles[k] - angles[k - 1]) % (2 * math.pi)
+        if turn > 1.5 * math.pi:
+            turn = 0.0  # collinear faces, rounded
+        pieces = max(math.ceil(turn / (0.5 * math.pi) - 1e-9), 1)
+        directions += [angles[k - 1] + turn * j / pieces for j in range(1, pieces + 1)]
+    normals = np.column_stack([np.cos(directions), np.sin(directions)])
+    support = (local @ normals.T).max(axis=0) + clearance
+    inside = local.mean(axis=0)
+    planes = np.column_stack([normals, -support])
+    corners = HalfspaceIntersection(planes, inside).intersections
+    return corners[ConvexHull(corners).vertices]  # counter-clockwise in 2-D
+
+
 def first_touch(ego, obstacle, times, horizon, clearance=0.0):
-    """First of ``times`` at which the ego's (T, 4, 2) polygons come within ``clearance``."""
+    """First of ``times`` at which the ego's (T, 4, 2) polygons come within ``clearance``.
+
+    Within: touching the obstacle grown by ``clearance`` (:func:`grown`).
+    """
     knots = obstacle.knots(horizon)
     there = np.ones(times.size, dtype=bool)
     if len(knots) > 1:
         there = (times >= knots[0, 0]) & (times <= knots[-1, 0])
     poses = [np.interp(times, knots[:, 0], knots[:, k]) for k in (1, 2, 3)]
-    other = polygons(obstacle.local_outline(), *poses)
-    touching = (gaps(ego, other) <= clearance) & there
+    other = polygons(grown(obstacle.local_outline(), clearance), *poses)
+    touching = (gaps(ego, other) <= 0.0) & there
     return float(times[np.argmax(touching)]) if touching.any() else math.inf
 
 

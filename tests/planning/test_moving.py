@@ -54,7 +54,10 @@ def _law(scenario):
 
 
 def _brute_first(scenario, gamma, obstacle, step=1e-4, window=None):
-    """First sampled time at which the two overlap, ``inf`` if none."""
+    """First sampled time at which the two overlap, ``inf`` if none.
+
+    Overlap with the obstacle grown by the scenario's clearance.
+    """
     from escs.kernel.compiled import braking_at_times
 
     law = _law(scenario)
@@ -74,7 +77,7 @@ def _brute_first(scenario, gamma, obstacle, step=1e-4, window=None):
          [VEHICLE.front, VEHICLE.width / 2], [-VEHICLE.rear_overhang, VEHICLE.width / 2]]
     )  # fmt: skip
     ego = _polygons(body, x0 + x, y0 + y, h)
-    return first_touch(ego, obstacle, times, horizon)
+    return first_touch(ego, obstacle, times, horizon, scenario.clearance)
 
 
 def _random_users(rng, n):
@@ -111,6 +114,43 @@ def test_first_contacts_never_miss_what_brute_force_at_0_1_ms_finds(seed):
         firsts = [_brute_first(result.scenario, candidate.steering_angle, o) for o in users]
         # A real contact: brute force finds it within one sample after.
         assert_never_later(candidate, firsts, slack=1e-4 + 1e-6)
+
+
+def test_a_large_clearance_never_lets_the_search_step_over_an_earlier_contact():
+    # Found by a review: the search compared face gaps with the clearance while its
+    # steps only kept the Euclidean distance above it, so turning faces closed the gap
+    # faster than the steps allowed, and the first contact (with the second car, at
+    # 0.111 s) came out at 0.267 s with the first car.
+    cars = [
+        Obstacle(kind="car", centre=(27.96, 0.0), heading=0.3),
+        Obstacle(kind="car", centre=(20.0, 23.0), heading=0.05),
+    ]
+    scenario = _scenario(cars, angles=(math.radians(5.0),), clearance=20.0, contacts="first")
+    candidate = plan(scenario).candidates[0]
+    firsts = [_brute_first(scenario, candidate.steering_angle, o) for o in cars]
+    assert candidate.obstacle == int(np.argmin(firsts))
+    assert_never_later(candidate, firsts, slack=1e-4 + 1e-6)
+
+
+@pytest.mark.parametrize("seed", range(4))
+@pytest.mark.parametrize("clearance", [0.4, 3.0, 12.0])
+def test_turning_bodies_within_a_clearance_are_found_as_brute_force_finds_them(seed, clearance):
+    rng = np.random.default_rng(300 + seed)
+    users = []
+    while len(users) < 4:
+        candidate = darting(rng, kind=str(rng.choice(["car", "truck", "bicycle"])))
+        try:
+            _scenario([candidate], clearance=clearance)
+        except InputError:
+            continue
+        users.append(candidate)
+    angles = tuple(np.radians([-10.0, -3.0, 0.0, 4.0, 10.0]))
+    result = plan(_scenario(users, angles=angles, clearance=clearance, contacts="first"))
+    for candidate in result.candidates:
+        firsts = [_brute_first(result.scenario, candidate.steering_angle, o) for o in users]
+        # A grown body's corners swing fast: the pass within the search's resolution of
+        # touching (the closing-rate bound times 1 us) is a few microseconds before it.
+        assert_never_later(candidate, firsts, slack=1e-4 + 1e-5)
 
 
 # Seed 3 caught a search that stepped by one segment's velocity past its end.

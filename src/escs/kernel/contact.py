@@ -43,6 +43,7 @@ __all__ = [
     "Found",
     "box_normals",
     "contact_axes",
+    "grown_outlines",
     "moving_contacts",
     "pair_gaps",
     "polygon_gaps",
@@ -263,6 +264,63 @@ def polygon_gaps(corners: Any, outlines: Any, sizes: Any, gaps: Any) -> None:  #
     """Separating-axis gap of 4 corners to each polygon [m]."""
     for b in range(outlines.shape[0]):
         gaps[b] = _sat(corners, 4, outlines[b], sizes[b])[0]
+
+
+@numba.njit(cache=True, nogil=True)
+def grown_outlines(
+    outlines: Any, sizes: Any, clearance: float
+) -> tuple[Any, Any]:  # pragma: no cover - compiled
+    """Every polygon grown by ``clearance`` on every side.
+
+    Each face moves out by ``clearance`` along its normal.  A corner where
+    the boundary turns by ``phi`` is split into ``ceil(phi / 90 deg)``
+    equal turns, and each is a mitre: the meeting point of the two moved
+    faces, at most ``clearance * sqrt(2)`` from the corner.  So a box
+    grows into the box ``clearance`` larger on every side, a segment into
+    a rectangle with square ends, and the grown polygon holds every point
+    within ``clearance`` of the polygon, none farther than ``clearance *
+    sqrt(2)``.  Returns the padded polygons (B, P + 4, 2), counter-clockwise
+    like the inputs, and their sizes (B,); ``clearance`` 0 returns copies.
+    """
+    count = outlines.shape[0]
+    if clearance == 0.0:
+        return outlines.copy(), sizes.copy()
+    out = np.zeros((count, outlines.shape[1] + 4, 2))
+    counts = np.zeros(count, dtype=np.int64)
+    quarter = 0.5 * math.pi
+    for b in range(count):
+        size = sizes[b]
+        ring = np.empty((size, 2))  # the distinct vertices, in order
+        n = 0
+        for k in range(size):
+            j = k + 1 if k + 1 < size else 0
+            if outlines[b, k, 0] != outlines[b, j, 0] or outlines[b, k, 1] != outlines[b, j, 1]:
+                ring[n, 0], ring[n, 1] = outlines[b, k, 0], outlines[b, k, 1]
+                n += 1
+        normals = np.empty((n, 2))
+        _normals(ring, n, normals)
+        m = 0
+        for k in range(n):
+            ax, ay = normals[k - 1, 0], normals[k - 1, 1]  # the face into corner k
+            bx, by = normals[k, 0], normals[k, 1]  # the face out of it
+            turn = math.atan2(ax * by - ay * bx, ax * bx + ay * by)
+            if turn < -quarter:
+                turn = math.pi  # a half turn (a segment's end) whose sign rounding flipped
+            pieces = max(math.ceil(max(turn, 0.0) / quarter - 1e-9), 0)
+            px, py = ax, ay
+            for piece in range(1, pieces + 1):
+                if piece == pieces:
+                    qx, qy = bx, by
+                else:
+                    angle = turn * piece / pieces
+                    qx, qy = f.rotated(ax, ay, math.cos(angle), math.sin(angle))
+                scale = clearance / (1.0 + px * qx + py * qy)
+                out[b, m, 0] = ring[k, 0] + scale * (px + qx)
+                out[b, m, 1] = ring[k, 1] + scale * (py + qy)
+                m += 1
+                px, py = qx, qy
+        counts[b] = m
+    return out, counts
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
@@ -612,7 +670,7 @@ def _body_box(
 
 @numba.njit(cache=True, nogil=True, inline="always")
 def _next_near(
-    ego: Any, c: int, bodies: Any, b: int, radius: float, clearance: float, time: float
+    ego: Any, c: int, bodies: Any, b: int, radius: float, time: float
 ) -> float:  # pragma: no cover - compiled
     """When candidate ``c`` may next come near body ``b`` [s].
 
@@ -620,12 +678,12 @@ def _next_near(
     ends and every point of its body within ``ego.reach`` of it; the body
     stays within the box of its own path over the segment's time
     (:func:`_body_box`, ``radius`` its reach).  A segment whose ends' box,
-    grown by the reach and ``clearance``, misses that box holds no contact:
+    grown by the reach, misses that box holds no contact:
     the search skips it.  Returns ``inf`` when no later segment comes near.
     """
     first, last = ego.offsets[c], ego.offsets[c + 1] - 1
     knots = ego.knots
-    grow = ego.reach + clearance
+    grow = ego.reach
     whole = bodies.box[b]  # where the body is ever: the cheap test first
     k = trajectories.segment(knots, first, last, time)
     while k < last:
@@ -653,7 +711,6 @@ def moving_contacts(
     ego: Any,
     bodies: Any,
     skip: Any,
-    clearance: float,
     tolerance: float,
     budget: Any,
     found: Any,
@@ -668,8 +725,6 @@ def moving_contacts(
         What they may touch.
     skip : (C, B) bool
         Pairs not to search (a body the candidate has hit already).
-    clearance : float
-        A pass closer than this counts as a contact [m].
     tolerance : float
         Resolution in time [s].
     budget : (1,) int64
@@ -706,10 +761,10 @@ def moving_contacts(
             found.speed[c, b] = math.nan
             if (
                 skip[c, b]
-                or ego.box[c, 0] > bodies.box[b, 1] + clearance
-                or bodies.box[b, 0] > ego.box[c, 1] + clearance
-                or ego.box[c, 2] > bodies.box[b, 3] + clearance
-                or bodies.box[b, 2] > ego.box[c, 3] + clearance
+                or ego.box[c, 0] > bodies.box[b, 1]
+                or bodies.box[b, 0] > ego.box[c, 1]
+                or ego.box[c, 2] > bodies.box[b, 3]
+                or bodies.box[b, 2] > ego.box[c, 3]
             ):
                 continue  # they never come near each other
             # A trajectory may begin later (the motion after an impact).
@@ -717,10 +772,10 @@ def moving_contacts(
             if t > 0.0:  # where the body is from then on: gone past, say
                 there, bx0, bx1, by0, by1 = _body_box(bodies, b, reaches[b], t, horizon)
                 if not there or (
-                    ego.box[c, 0] > bx1 + clearance
-                    or bx0 > ego.box[c, 1] + clearance
-                    or ego.box[c, 2] > by1 + clearance
-                    or by0 > ego.box[c, 3] + clearance
+                    ego.box[c, 0] > bx1
+                    or bx0 > ego.box[c, 1]
+                    or ego.box[c, 2] > by1
+                    or by0 > ego.box[c, 3]
                 ):
                     continue
             last = -1.0  # the latest time known apart, -1 if none
@@ -728,7 +783,7 @@ def moving_contacts(
             hit = False
             while True:
                 if not ego.arcs:
-                    t = _next_near(ego, c, bodies, b, reaches[b], clearance, t)
+                    t = _next_near(ego, c, bodies, b, reaches[b], t)
                 if t > horizon:
                     break
                 budget[0] -= 1
@@ -742,7 +797,6 @@ def moving_contacts(
                         t, last = appears, -1.0  # it appears later
                         continue
                     break  # its recording ended
-                gap -= clearance
                 if gap <= 0.0:
                     if last < 0.0:
                         axis_x, axis_y, axis_owner = ux, uy, owner  # touching when it appears
@@ -755,7 +809,7 @@ def moving_contacts(
                         _, g_mid, mx, my, m_owner = _gap_at(
                             mid, ego, c, bodies, b, own, other, state, faces
                         )
-                        if g_mid <= clearance:
+                        if g_mid <= 0.0:
                             t = mid
                         else:
                             last, axis_x, axis_y, axis_owner = mid, mx, my, m_owner

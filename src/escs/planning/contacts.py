@@ -182,17 +182,20 @@ def _arc_contacts(scenario: PlanScenario) -> _Contacts:
     return _merge_moving(scenario, contacts, np.flatnonzero(~aligned))
 
 
-def _bodies(bodies: Sequence[Obstacle], horizon: float, *, whole: bool = False) -> Bodies:
+def _bodies(
+    bodies: Sequence[Obstacle], horizon: float, clearance: float, *, whole: bool = False
+) -> Bodies:
     """The bodies for the contact search, up to ``horizon``.
 
-    A recorded body's speed bound covers the segments that begin before
-    ``horizon``, or, ``whole``, its whole recording (a search that may run
-    past ``horizon``).
+    Each is grown by ``clearance`` [m] on every side, so a contact with it
+    is a pass within the clearance.  A recorded body's speed bound covers
+    the segments that begin before ``horizon``, or, ``whole``, its whole
+    recording (a search that may run past ``horizon``).
     """
     from escs.kernel.contact import Bodies
 
     m = len(bodies)
-    outlines, sizes = _outlines(bodies)
+    outlines, sizes = _outlines(bodies, clearance=clearance)
     knots_list = _knots(bodies, horizon)
     offsets = np.zeros(m + 1, dtype=np.int64)
     np.cumsum([len(k) for k in knots_list], out=offsets[1:])
@@ -334,8 +337,8 @@ def _search(
     if budget is None:
         budget = np.array([MAX_STEPS], dtype=np.int64)
     moving_contacts(
-        ego, bodies, np.ascontiguousarray(skip), float(scenario.clearance),
-        formulas.CONTACT_TIME_TOLERANCE, budget, found,
+        ego, bodies, np.ascontiguousarray(skip), formulas.CONTACT_TIME_TOLERANCE, budget,
+        found,
     )  # fmt: skip
     if budget[0] < 0:
         raise InputError(
@@ -361,7 +364,7 @@ def _merge_moving(
     horizon = formulas.stop_time(float(scenario.speed), *law.tolist())
     if scenario.contacts == "all":  # once stopped, it is still a body until the end
         horizon = max(horizon, scenario.end)
-    record = _bodies(bodies, horizon)
+    record = _bodies(bodies, horizon, scenario.clearance)
     x0, y0 = vehicle.start
     body = vehicle_corners(0.0, 0.0, 0.0, vehicle)  # about the rear axle
     reach = float(np.hypot(body[:, 0], body[:, 1]).max())
@@ -464,7 +467,7 @@ def _trajectory_contacts(scenario: PlanScenario) -> _Contacts:
         samples.spread * (1.0 + 1e-12), horizon, _swept(knots, offsets, body), np.zeros(3),
         np.zeros(8), vehicle.wheelbase, np.zeros(n, dtype=np.bool_),
     )  # fmt: skip
-    found = _search(scenario, ego, _bodies(bodies, float(horizon.max())))
+    found = _search(scenario, ego, _bodies(bodies, float(horizon.max()), scenario.clearance))
     first = np.argmin(found.time, axis=1)
     rows = np.arange(n)
     time = found.time[rows, first]

@@ -238,9 +238,11 @@ class PlanScenario:
         vehicle: the velocity changes ``(1 + e) mu v / m`` that the risk and
         harm models read, 0..1 (the deformations do not depend on it).
     clearance : float, optional
-        Safety margin: obstacles are grown by it on every side, so a path
-        that passes closer than this counts as a contact (at the grown
-        boundary, a conservative impact speed); 0 by default [m].
+        Safety margin: every body, the road's edges too, is grown by it on
+        every side (faces moved out, corners mitred:
+        :func:`~escs.kernel.contact.grown_outlines`), so a path that passes
+        closer than this counts as a contact (at the grown boundary, a
+        conservative impact speed); 0 by default [m].
     contacts : {"all", "first"}, optional
         Follow every path through its contacts until rest and after it
         (``"all"``): each impact changes the vehicle's velocity by a planar
@@ -488,29 +490,39 @@ def _centred_body(vehicle: Vehicle) -> FloatArray:
 def first_touching(bodies: Sequence[Obstacle], vehicle: Vehicle, clearance: float) -> int | None:
     """Which body the vehicle starts within ``clearance`` of, if any.
 
-    Each body is taken where it is at its first pose; None if every one is
-    clear of the vehicle by more than ``clearance`` [m].
+    Each body is taken where it is at its first pose, grown by
+    ``clearance`` [m] as the contact search grows it; None if the vehicle
+    touches none.
     """
     if not bodies:
         return None
     from escs.kernel.contact import polygon_gaps
 
-    outlines, sizes = _outlines(bodies, at_start=True)
+    outlines, sizes = _outlines(bodies, at_start=True, clearance=clearance)
     gaps = np.empty(len(bodies))
     polygon_gaps(vehicle_corners(*vehicle.start, 0.0, vehicle), outlines, sizes, gaps)
-    near = np.flatnonzero(gaps <= clearance)
+    near = np.flatnonzero(gaps <= 0.0)
     return int(near[0]) if len(near) else None
 
 
 def _outlines(
-    obstacles: Sequence[Obstacle], *, at_start: bool = False
+    obstacles: Sequence[Obstacle], *, at_start: bool = False, clearance: float = 0.0
 ) -> tuple[FloatArray, npt.NDArray[np.int64]]:
-    """Padded polygons and their sizes."""
+    """Padded polygons and their sizes, grown by ``clearance`` [m].
+
+    The clearance grows each polygon on every side
+    (:func:`~escs.kernel.contact.grown_outlines`): a contact with the grown
+    polygon is a pass within the clearance.
+    """
     shapes = [o.world_outline() if at_start else o.local_outline() for o in obstacles]
     sizes = np.array([len(p) for p in shapes], dtype=np.int64)
     padded = np.zeros((len(shapes), int(sizes.max(initial=1)), 2))
     for k, shape in enumerate(shapes):
         padded[k, : len(shape)] = shape
+    if clearance > 0.0:
+        from escs.kernel.contact import grown_outlines
+
+        padded, sizes = grown_outlines(padded, sizes, float(clearance))
     return padded, sizes
 
 
@@ -572,8 +584,8 @@ def _scenario_end(scenario: PlanScenario) -> float:
             continue
         if not body_.speed or body_.centre is None:
             continue  # it stands: it never runs into a stopped vehicle
-        outline = body_.local_outline()
-        size = float(np.hypot(outline[:, 0], outline[:, 1]).max())
+        outline, _ = _outlines([body_], clearance=scenario.clearance)
+        size = float(np.hypot(outline[0, :, 0], outline[0, :, 1]).max())
         velocity = body_.speed * np.array([math.cos(body_.heading), math.sin(body_.heading)])
         leaves = math.inf
         for axis in range(2):

@@ -248,7 +248,7 @@ def _record(scenario: PlanScenario, until: float) -> Bodies:
     if cached is None or cached[0] < horizon:
         cached = scenario._cache["bodies"] = (
             horizon,
-            _bodies(scenario.bodies, horizon, whole=True),
+            _bodies(scenario.bodies, horizon, scenario.clearance, whole=True),
         )
     return cast("Bodies", cached[1])
 
@@ -277,8 +277,12 @@ def _still_touching(
     corners = vehicle_corners(
         x - vehicle.middle * np.cos(h), y - vehicle.middle * np.sin(h), h, vehicle
     )
-    outlines, sizes = _outlines([scenario.bodies[k] for k in before[both].tolist()], at_start=True)
+    outlines, sizes = _outlines(
+        [scenario.bodies[k] for k in before[both].tolist()],
+        at_start=True,
+        clearance=scenario.clearance,
+    )
     gaps = np.empty(both.size)
     pair_gaps(np.ascontiguousarray(corners), outlines, sizes, gaps)
-    out[both] = gaps <= SUSTAINED_GAP + scenario.clearance
+    out[both] = gaps <= SUSTAINED_GAP
     return out
