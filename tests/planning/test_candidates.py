@@ -112,7 +112,7 @@ def test_random_trajectories_never_miss_what_brute_force_at_0_1_ms_finds(seed):
         assert_never_later(candidate, firsts, slack=1e-4 + 1e-5)
 
 
-# Seeds 1, 7, 28 and 39 caught a search that stepped by one segment's velocity past its end.
+# Seeds 1, 7, 28 and 39 caught a search that stepped past a body's segment end.
 @pytest.mark.parametrize("seed", [0, 1, 7, 28, 39])
 def test_trajectories_never_miss_bodies_that_change_velocity_at_their_knots(seed):
     rng = np.random.default_rng(200 + seed)

@@ -153,10 +153,11 @@ def test_turning_bodies_within_a_clearance_are_found_as_brute_force_finds_them(s
         assert_never_later(candidate, firsts, slack=1e-4 + 1e-5)
 
 
-# Seed 3 caught a search that stepped by one segment's velocity past its end.
+# Seed 3 caught a search that stepped past a body's segment end.
 @pytest.mark.parametrize("seed", range(4))
 def test_bodies_that_change_velocity_at_their_knots_are_never_missed(seed):
-    # A body that crawls, then darts at the path, is found as brute force finds it.
+    # The search steps by a body's velocity on its segment until that segment ends: a body
+    # that crawls, then darts at the path, is found as brute force finds it.
     rng = np.random.default_rng(100 + seed)
     users = []
     while len(users) < 6:

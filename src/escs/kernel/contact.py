@@ -378,6 +378,17 @@ def _body_pose(
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
+def _segment_end(knots: Any, start: int, end: int, time: float) -> float:  # pragma: no cover
+    """When body ``start:end`` leaves its velocity at ``time`` [s].
+
+    The end of its segment there; ``inf`` for a body that stands (one knot).
+    """
+    if end - start == 1:
+        return math.inf
+    return float(knots[trajectories.segment(knots, start, end - 1, time) + 1, 0])
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
 def _between(
     knots: Any, lo: int, time: float
 ) -> tuple[float, float, float, float, float, float, float]:  # pragma: no cover - compiled
@@ -524,7 +535,8 @@ class Found(NamedTuple):
     Attributes
     ----------
     time : (C, B)
-        Time of first contact, ``inf`` if none [s].
+        Time of first contact, ``inf`` if none (or, in a search for each
+        candidate's first contact only, if later than that) [s].
     point, normal : (C, B, 2)
         The touching vertex [m] and the unit normal of the contacted face,
         from the vehicle towards the body.
@@ -581,18 +593,21 @@ def _gap_at(
 ) -> tuple[bool, float, float, float, int]:  # pragma: no cover - compiled
     """Presence of body ``b``, gap, axis and face owner.
 
-    ``state`` (8,) receives the vehicle's :func:`_ego_at` at ``time``;
-    ``faces`` holds the local edge normals of the vehicle (row 0) and of
-    every body (rows ``1 + b``), and the turned ones of the vehicle and of
-    body ``b`` (the last two rows).
+    ``state`` (12,) receives the vehicle's :func:`_ego_at` at ``time``, then
+    the body's velocity ``(vx, vy, yaw rate)`` and the end of the segment it
+    keeps it on (``inf`` for a body that stands); ``faces`` holds the local
+    edge normals of the vehicle (row 0) and of every body (rows ``1 + b``),
+    and the turned ones of the vehicle and of body ``b`` (the last two rows).
     """
     start, end = bodies.offsets[b], bodies.offsets[b + 1]
-    present, bx, by, bh, _, _, _ = _body_pose(bodies.knots, start, end, time)
+    present, bx, by, bh, bvx, bvy, byaw = _body_pose(bodies.knots, start, end, time)
     if not present:
         return False, math.inf, 1.0, 0.0, 0
     x, y, h, speed, vx, vy, yaw, until = _ego_at(ego, c, time)
     state[0], state[1], state[2], state[3] = x, y, h, speed
     state[4], state[5], state[6], state[7] = vx, vy, yaw, until
+    state[8], state[9], state[10] = bvx, bvy, byaw
+    state[11] = _segment_end(bodies.knots, start, end, time)
     size = bodies.sizes[b]
     turned_own, turned_other = faces[-2], faces[-1]
     _place_faces(ego.body, faces[0], 4, x, y, h, own, turned_own)
@@ -714,6 +729,8 @@ def moving_contacts(
     tolerance: float,
     budget: Any,
     found: Any,
+    order: Any,
+    first_only: bool,
 ) -> None:  # pragma: no cover - compiled
     """First contact of every candidate with every body.
 
@@ -732,10 +749,19 @@ def moving_contacts(
         early and the outputs are incomplete (the caller refuses the plan).
     found : Found
         Written: the first contact of every pair.
+    order : (B,) int64
+        The bodies in the order searched, each once (those likely touched
+        first, first).
+    first_only : bool
+        Only each candidate's first contact is wanted: a pair is searched
+        only until the earliest contact its candidate has so far (give or
+        take twice ``tolerance``); a later one is left at ``inf``.  Every
+        pair whose contact is a candidate's first, ties too, is found as
+        by the whole search: the steps before a contact never pass it.
     """
     own = ego.body.copy()
     other = bodies.outlines[0].copy()
-    state = np.empty(8)
+    state = np.empty(12)
     count, points = bodies.outlines.shape[0], bodies.outlines.shape[1]
     faces = np.zeros((count + 3, max(points, 4), 2))
     _normals(ego.body, 4, faces[0])
@@ -748,8 +774,10 @@ def moving_contacts(
             )
     for c in range(found.time.shape[0]):
         curvature = f.curvature(ego.steering[c], ego.wheelbase) if ego.arcs else 0.0
-        horizon = ego.horizon[c]
-        for b in range(bodies.outlines.shape[0]):
+        best = math.inf  # the candidate's earliest contact so far
+        for j in range(count):
+            b = order[j]
+            horizon = min(ego.horizon[c], best + 2.0 * tolerance) if first_only else ego.horizon[c]
             first, last_knot = bodies.offsets[b], bodies.offsets[b + 1] - 1
             appears = bodies.knots[first, 0] if last_knot > first else 0.0
             found.time[c, b] = math.inf
@@ -769,7 +797,9 @@ def moving_contacts(
                 continue  # they never come near each other
             # A trajectory may begin later (the motion after an impact).
             t = 0.0 if ego.arcs else ego.knots[ego.offsets[c], 0]
-            if t > 0.0:  # where the body is from then on: gone past, say
+            if t > 0.0 or horizon < ego.horizon[c]:
+                # Where the body is from then on (gone past, say), until then (the
+                # candidate's earliest contact so far).
                 there, bx0, bx1, by0, by1 = _body_box(bodies, b, reaches[b], t, horizon)
                 if not there or (
                     ego.box[c, 0] > bx1
@@ -828,6 +858,12 @@ def moving_contacts(
                     step, rate = _safe_step(
                         gap, speed, h, ux, uy, curvature, ego.reach, bodies.bound[b]
                     )
+                    # Until the body's segment ends, it closes along the axis at most at
+                    # its own velocity's rate there: a longer step, as safe.
+                    closing = abs(state[8] * ux + state[9] * uy) + abs(state[10]) * reaches[b]
+                    if closing < bodies.bound[b]:
+                        local, _ = _safe_step(gap, speed, h, ux, uy, curvature, ego.reach, closing)
+                        step = max(step, min(local, state[11] - t))
                     after = t + step
                 else:
                     directional, plain, rate = _segment_step(
@@ -840,6 +876,14 @@ def moving_contacts(
                     if after >= end and not ego.straight[c]:
                         after = end
                     after = max(after, t + plain)
+                    closing = abs(state[8] * ux + state[9] * uy) + abs(state[10]) * reaches[b]
+                    if closing < bodies.bound[b]:  # the body's own rate, until its segment ends
+                        local, _, _ = _segment_step(
+                            gap, vx, vy, yaw, ux, uy, ego.reach, closing, ego.spread[c]
+                        )
+                        if not ego.straight[c]:
+                            local = min(local, end - t)
+                        after = max(after, t + min(local, state[11] - t))
                 if gap <= rate * tolerance:
                     hit = True  # within the resolution of touching
                     break
@@ -868,3 +912,4 @@ def moving_contacts(
             found.other[c, b, 0], found.other[c, b, 1], found.other[c, b, 2] = bx, by, bh
             found.velocity[c, b, 0] = vx - yaw * (py - by)
             found.velocity[c, b, 1] = vy + yaw * (px - bx)
+            best = min(best, t)

@@ -336,9 +336,16 @@ def _search(
     )  # fmt: skip
     if budget is None:
         budget = np.array([MAX_STEPS], dtype=np.int64)
+    # Only each candidate's first contact is read: the bodies nearest where the
+    # candidates start are searched first, and the others only until that contact.
+    where = ego.start[:2] if ego.arcs else ego.knots[ego.offsets[:-1], 1:3].mean(axis=0)
+    box = bodies.box
+    dx = np.maximum(np.maximum(box[:, 0] - where[0], where[0] - box[:, 1]), 0.0)
+    dy = np.maximum(np.maximum(box[:, 2] - where[1], where[1] - box[:, 3]), 0.0)
+    order = np.argsort(np.hypot(dx, dy), kind="stable").astype(np.int64)
     moving_contacts(
         ego, bodies, np.ascontiguousarray(skip), formulas.CONTACT_TIME_TOLERANCE, budget,
-        found,
+        found, order, True,
     )  # fmt: skip
     if budget[0] < 0:
         raise InputError(
