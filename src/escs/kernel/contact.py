@@ -772,21 +772,31 @@ def moving_contacts(
             reaches[b] = max(
                 reaches[b], math.hypot(bodies.outlines[b, k, 0], bodies.outlines[b, k, 1])
             )
+    found.time[:] = math.inf  # no contact, until one is found
+    found.point[:], found.normal[:], found.velocity[:] = math.nan, math.nan, 0.0
+    found.pose[:], found.other[:], found.speed[:] = math.nan, math.nan, math.nan
+    # Every arc starts from the same pose: each body's gap then is computed once.
+    known = np.zeros(count, dtype=np.bool_)
+    at_start = np.empty((count, 5))
+    started = np.empty((count, state.size))
+    first_hit = -1
     for c in range(found.time.shape[0]):
         curvature = f.curvature(ego.steering[c], ego.wheelbase) if ego.arcs else 0.0
         best = math.inf  # the candidate's earliest contact so far
-        for j in range(count):
-            b = order[j]
+        hint = first_hit  # the body the candidate before met first: likely this one's too
+        first_hit = -1
+        for j in range(-1, count):
+            if j < 0:
+                if hint < 0 or not first_only:
+                    continue
+                b = hint
+            else:
+                b = order[j]
+                if b == hint and first_only:
+                    continue  # searched first
             horizon = min(ego.horizon[c], best + 2.0 * tolerance) if first_only else ego.horizon[c]
             first, last_knot = bodies.offsets[b], bodies.offsets[b + 1] - 1
             appears = bodies.knots[first, 0] if last_knot > first else 0.0
-            found.time[c, b] = math.inf
-            for k in range(2):
-                found.point[c, b, k], found.normal[c, b, k] = math.nan, math.nan
-                found.velocity[c, b, k] = 0.0
-            for k in range(3):
-                found.pose[c, b, k], found.other[c, b, k] = math.nan, math.nan
-            found.speed[c, b] = math.nan
             if (
                 skip[c, b]
                 or ego.box[c, 0] > bodies.box[b, 1]
@@ -819,9 +829,19 @@ def moving_contacts(
                 budget[0] -= 1
                 if budget[0] < 0:
                     return  # the caller refuses the plan: over MAX_STEPS
-                present, gap, ux, uy, owner = _gap_at(
-                    t, ego, c, bodies, b, own, other, state, faces
-                )
+                if ego.arcs and t == 0.0 and known[b]:
+                    present, gap = at_start[b, 0] > 0.0, at_start[b, 1]
+                    ux, uy, owner = at_start[b, 2], at_start[b, 3], int(at_start[b, 4])
+                    state[:] = started[b]
+                else:
+                    present, gap, ux, uy, owner = _gap_at(
+                        t, ego, c, bodies, b, own, other, state, faces
+                    )
+                    if ego.arcs and t == 0.0:
+                        known[b] = True
+                        at_start[b, 0], at_start[b, 1] = 1.0 if present else 0.0, gap
+                        at_start[b, 2], at_start[b, 3], at_start[b, 4] = ux, uy, owner
+                        started[b] = state
                 if not present:
                     if t < appears:
                         t, last = appears, -1.0  # it appears later
@@ -912,4 +932,5 @@ def moving_contacts(
             found.other[c, b, 0], found.other[c, b, 1], found.other[c, b, 2] = bx, by, bh
             found.velocity[c, b, 0] = vx - yaw * (py - by)
             found.velocity[c, b, 1] = vy + yaw * (px - bx)
-            best = min(best, t)
+            if t < best:
+                best, first_hit = t, b

@@ -227,19 +227,17 @@ def _knots(bodies: Sequence[Obstacle], horizon: float) -> list[FloatArray]:
     jumps by pi or more: elsewhere unwrapping leaves it as it is, so the
     headings of all the recordings are read in one pass.
     """
-    raw = [
-        np.asarray(o.trajectory, dtype=np.float64) if o.trajectory is not None else None
-        for o in bodies
-    ]
-    recorded = [r for r in raw if r is not None]
+    raw = [o.poses() for o in bodies]  # read-only: unwrapped copies replace them
+    recorded = [(k, r) for k, r in enumerate(raw) if r is not None]
     if recorded:
-        headings = np.concatenate([r[:, 3] for r in recorded])
+        headings = np.concatenate([r[:, 3] for _, r in recorded])
         jumps = np.abs(np.diff(headings)) >= math.pi
-        starts = np.cumsum([0] + [len(r) for r in recorded])
+        starts = np.cumsum([0] + [len(r) for _, r in recorded])
         jumps[starts[1:-1] - 1] = False  # from one recording to the next is no jump
         counts = np.add.reduceat(np.r_[jumps, False], starts[:-1])
-        for k in np.flatnonzero(counts).tolist():
-            recorded[k][:, 3] = np.unwrap(recorded[k][:, 3])
+        for j in np.flatnonzero(counts).tolist():
+            k = recorded[j][0]
+            raw[k] = bodies[k].knots(horizon)
     return [o.knots(horizon) if r is None else r for o, r in zip(bodies, raw, strict=True)]
 
 

@@ -310,6 +310,7 @@ class Obstacle:
     label: str | int | None = None
     _local: FloatArray | None = field(default=None, init=False, repr=False, compare=False)
     _world: FloatArray | None = field(default=None, init=False, repr=False, compare=False)
+    _poses: FloatArray | None = field(default=None, init=False, repr=False, compare=False)
 
     RULES: ClassVar[Rules] = {
         "kind": Options(OBSTACLE_KINDS),
@@ -397,6 +398,9 @@ class Obstacle:
                     f"faster than {MAX_BODY_SPEED:g} m/s."
                 )
             object.__setattr__(self, "trajectory", tuple(map(tuple, table.tolist())))
+            poses = np.array(table, dtype=np.float64)  # the same numbers, as an array
+            poses.setflags(write=False)
+            object.__setattr__(self, "_poses", poses)
         if self.outline is not None:
             if self.length is not None or self.width is not None:
                 raise InputError(
@@ -484,10 +488,14 @@ class Obstacle:
             [[-half_l, -half_w], [half_l, -half_w], [half_l, half_w], [-half_l, half_w]]
         )
 
+    def poses(self) -> FloatArray | None:
+        """Its :attr:`trajectory` as a read-only (N, 4) array; None without one."""
+        return self._poses
+
     def knots(self, horizon: float) -> FloatArray:
         """Poses ``(t, x, y, heading)`` of its reference point."""
-        if self.trajectory is not None:
-            poses = np.asarray(self.trajectory, dtype=np.float64)
+        if self._poses is not None:
+            poses = self._poses.copy()
             poses[:, 3] = np.unwrap(poses[:, 3])
             return poses
         if self.centre is None:
