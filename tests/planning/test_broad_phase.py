@@ -105,3 +105,46 @@ def test_pruning_changes_no_result(speed, bodies, angles, walled):
 
 
 _FIELDS = ("speed", "occupants", "obstacles", "steering_angles", "road", "friction")
+
+
+def test_bodies_no_candidate_comes_near_change_nothing_and_are_never_searched(monkeypatch):
+    from escs.kernel.contact import MAX_STEPS
+
+    rng = np.random.default_rng(7)
+    near = [
+        Obstacle(kind="car", centre=(float(x), float(y)), heading=float(h), speed=float(v))
+        for x, y, h, v in zip(
+            rng.uniform(12, 60, 8), rng.uniform(-6, 6, 8), rng.uniform(-1, 1, 8),
+            rng.uniform(0, 10, 8), strict=True,
+        )
+    ]  # fmt: skip
+    far = [  # ahead beyond every path's reach, driving on away from it
+        Obstacle(kind="truck", centre=(float(x), float(y)), heading=0.0, speed=5.0)
+        for x, y in zip(rng.uniform(400, 900, 200), rng.uniform(-20, 20, 200), strict=True)
+    ]
+    steps = []
+    search = contacts._search
+
+    def counted(scenario, ego, bodies, skip=None, budget=None):
+        budget = np.array([MAX_STEPS], dtype=np.int64) if budget is None else budget
+        before = int(budget[0])
+        found = search(scenario, ego, bodies, skip, budget)
+        steps.append(before - int(budget[0]))
+        return found
+
+    monkeypatch.setattr(contacts, "_search", counted)
+    angles = tuple(np.radians(np.linspace(-10, 10, 41)))
+    plans, spent = [], []
+    for bodies in (near, near + far):
+        steps.clear()
+        plans.append(
+            plan(PlanScenario(speed=20.0, occupants=1, obstacles=tuple(bodies),
+                              steering_angles=angles, road=None, friction=math.inf))
+        )  # fmt: skip
+        spent.append(list(steps))
+    assert spent[0] == spent[1]  # the far ones cost no step of any search
+    assert sum(spent[0]) > 0
+    for a, b in zip(*(p.candidates for p in plans), strict=True):
+        assert (a.outcome, a.obstacle, a.cost, a.path_length) == (
+            b.outcome, b.obstacle, b.cost, b.path_length,
+        )  # fmt: skip

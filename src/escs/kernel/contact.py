@@ -530,27 +530,29 @@ class Bodies(NamedTuple):
 
 
 class Found(NamedTuple):
-    """First contact of every candidate with every body (outputs).
+    """First contact of every candidate (outputs).
 
     Attributes
     ----------
-    time : (C, B)
-        Time of first contact, ``inf`` if none (or, in a search for each
-        candidate's first contact only, if later than that) [s].
-    point, normal : (C, B, 2)
+    time : (C,)
+        Time of the candidate's first contact, ``inf`` if none [s].
+    body : (C,) int64
+        The body it touches (of equal times, the lowest index), -1 if none.
+    point, normal : (C, 2)
         The touching vertex [m] and the unit normal of the contacted face,
         from the vehicle towards the body.
-    pose : (C, B, 3)
+    pose : (C, 3)
         The vehicle's reference pose at contact ``(x, y, heading)``.
-    speed : (C, B)
+    speed : (C,)
         The vehicle's speed at contact [m/s].
-    velocity : (C, B, 2)
+    velocity : (C, 2)
         The body's velocity at the touching vertex [m/s].
-    other : (C, B, 3)
+    other : (C, 3)
         The body's reference pose at contact ``(x, y, heading)``.
     """
 
     time: Any
+    body: Any
     point: Any
     normal: Any
     pose: Any
@@ -730,9 +732,13 @@ def moving_contacts(
     budget: Any,
     found: Any,
     order: Any,
-    first_only: bool,
 ) -> None:  # pragma: no cover - compiled
-    """First contact of every candidate with every body.
+    """First contact of every candidate, with any of the bodies.
+
+    Each pair is searched only until the candidate's earliest contact so
+    far (give or take twice ``tolerance``): the steps before a contact
+    never pass it, so the first contact, ties too, is the one the whole
+    search of every pair finds.
 
     Parameters
     ----------
@@ -748,16 +754,12 @@ def moving_contacts(
         Steps left; lowered by every step.  Below zero, the search stopped
         early and the outputs are incomplete (the caller refuses the plan).
     found : Found
-        Written: the first contact of every pair.
-    order : (B,) int64
-        The bodies in the order searched, each once (those likely touched
-        first, first).
-    first_only : bool
-        Only each candidate's first contact is wanted: a pair is searched
-        only until the earliest contact its candidate has so far (give or
-        take twice ``tolerance``); a later one is left at ``inf``.  Every
-        pair whose contact is a candidate's first, ties too, is found as
-        by the whole search: the steps before a contact never pass it.
+        Written: the first contact of every candidate.
+    order : (N,) int64
+        The bodies searched, each once, in that order (those likely touched
+        first, first; the body the candidate before touched first goes
+        before them); the others are never searched (no candidate comes
+        near them).
     """
     own = ego.body.copy()
     other = bodies.outlines[0].copy()
@@ -772,7 +774,7 @@ def moving_contacts(
             reaches[b] = max(
                 reaches[b], math.hypot(bodies.outlines[b, k, 0], bodies.outlines[b, k, 1])
             )
-    found.time[:] = math.inf  # no contact, until one is found
+    found.time[:], found.body[:] = math.inf, -1  # no contact, until one is found
     found.point[:], found.normal[:], found.velocity[:] = math.nan, math.nan, 0.0
     found.pose[:], found.other[:], found.speed[:] = math.nan, math.nan, math.nan
     # Every arc starts from the same pose: each body's gap then is computed once.
@@ -785,16 +787,16 @@ def moving_contacts(
         best = math.inf  # the candidate's earliest contact so far
         hint = first_hit  # the body the candidate before met first: likely this one's too
         first_hit = -1
-        for j in range(-1, count):
+        for j in range(-1, order.shape[0]):
             if j < 0:
-                if hint < 0 or not first_only:
+                if hint < 0:
                     continue
                 b = hint
             else:
                 b = order[j]
-                if b == hint and first_only:
+                if b == hint:
                     continue  # searched first
-            horizon = min(ego.horizon[c], best + 2.0 * tolerance) if first_only else ego.horizon[c]
+            horizon = min(ego.horizon[c], best + 2.0 * tolerance)
             first, last_knot = bodies.offsets[b], bodies.offsets[b + 1] - 1
             appears = bodies.knots[first, 0] if last_knot > first else 0.0
             if (
@@ -909,8 +911,8 @@ def moving_contacts(
                     break
                 last = t
                 t = after
-            if not hit:
-                continue
+            if not hit or t > best or (t == best and b > found.body[c]):
+                continue  # not the candidate's first (of equal times, the lowest body's)
             x, y, h, speed, ex, ey, _, _ = _ego_at(ego, c, t)
             if ego.arcs:
                 ex, ey = speed * math.cos(h), speed * math.sin(h)
@@ -924,13 +926,12 @@ def moving_contacts(
                 own, other, size, ex - vx, ey - vy, slack, faces, axis_x, axis_y, axis_owner
             )
             px, py = _support(own, 4, other, size, axis_x, axis_y, axis_owner)
-            found.time[c, b] = t
-            found.point[c, b, 0], found.point[c, b, 1] = px, py
-            found.normal[c, b, 0], found.normal[c, b, 1] = axis_x, axis_y
-            found.pose[c, b, 0], found.pose[c, b, 1], found.pose[c, b, 2] = x, y, h
-            found.speed[c, b] = speed
-            found.other[c, b, 0], found.other[c, b, 1], found.other[c, b, 2] = bx, by, bh
-            found.velocity[c, b, 0] = vx - yaw * (py - by)
-            found.velocity[c, b, 1] = vy + yaw * (px - bx)
-            if t < best:
-                best, first_hit = t, b
+            found.time[c], found.body[c] = t, b
+            found.point[c, 0], found.point[c, 1] = px, py
+            found.normal[c, 0], found.normal[c, 1] = axis_x, axis_y
+            found.pose[c, 0], found.pose[c, 1], found.pose[c, 2] = x, y, h
+            found.speed[c] = speed
+            found.other[c, 0], found.other[c, 1], found.other[c, 2] = bx, by, bh
+            found.velocity[c, 0] = vx - yaw * (py - by)
+            found.velocity[c, 1] = vy + yaw * (px - bx)
+            best, first_hit = t, b

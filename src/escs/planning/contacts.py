@@ -318,7 +318,7 @@ def _search(
     skip: npt.NDArray[np.bool_] | None = None,
     budget: npt.NDArray[np.int64] | None = None,
 ) -> Found:
-    """Run the contact search; refuse a plan over its step budget.
+    """Each candidate's first contact; refuse a plan over its step budget.
 
     ``skip`` (C, B) marks the pairs not to search; ``budget`` (1,) holds
     the steps left when searches share one (the rounds after contacts).
@@ -329,21 +329,30 @@ def _search(
     if skip is None:
         skip = np.zeros((n, m), dtype=np.bool_)
     found = Found(
-        np.empty((n, m)), np.empty((n, m, 2)), np.empty((n, m, 2)), np.empty((n, m, 3)),
-        np.empty((n, m)), np.empty((n, m, 2)), np.empty((n, m, 3)),
+        np.empty(n), np.empty(n, dtype=np.int64), np.empty((n, 2)), np.empty((n, 2)),
+        np.empty((n, 3)), np.empty(n), np.empty((n, 2)), np.empty((n, 3)),
     )  # fmt: skip
     if budget is None:
         budget = np.array([MAX_STEPS], dtype=np.int64)
     # Only each candidate's first contact is read: the bodies nearest where the
     # candidates start are searched first, and the others only until that contact.
+    # A body whose box misses the box of every candidate's is never visited.
     where = ego.start[:2] if ego.arcs else ego.knots[ego.offsets[:-1], 1:3].mean(axis=0)
-    box = bodies.box
+    box, reach = bodies.box, ego.box
     dx = np.maximum(np.maximum(box[:, 0] - where[0], where[0] - box[:, 1]), 0.0)
     dy = np.maximum(np.maximum(box[:, 2] - where[1], where[1] - box[:, 3]), 0.0)
     order = np.argsort(np.hypot(dx, dy), kind="stable").astype(np.int64)
+    if n:
+        apart = (
+            (box[:, 0] > reach[:, 1].max())
+            | (box[:, 1] < reach[:, 0].min())
+            | (box[:, 2] > reach[:, 3].max())
+            | (box[:, 3] < reach[:, 2].min())
+        )
+        order = order[~apart[order]]
     moving_contacts(
         ego, bodies, np.ascontiguousarray(skip), formulas.CONTACT_TIME_TOLERANCE, budget,
-        found, order, True,
+        found, order,
     )  # fmt: skip
     if budget[0] < 0:
         raise InputError(
@@ -381,10 +390,7 @@ def _merge_moving(
         np.zeros(n, dtype=np.bool_),
     )  # fmt: skip
     found = _search(scenario, ego, record)
-    time, point, normal, velocity = found.time, found.point, found.normal, found.velocity
-    first = np.argmin(time, axis=1)
-    rows = np.arange(n)
-    t_moving = time[rows, first]
+    first, t_moving = found.body, found.time
     # The time of each box contact, to compare.
     t_box = np.full(n, np.inf)
     boxed = contacts.obstacle >= 0
@@ -411,10 +417,10 @@ def _merge_moving(
     return contacts._replace(
         obstacle=np.where(pick, which[first], contacts.obstacle),
         path_length=np.where(pick, np.where(t_moving > 0.0, distance, 0.0), contacts.path_length),
-        point=np.where(pick[:, None], point[rows, first], contacts.point),
-        normal=np.where(pick[:, None], normal[rows, first], contacts.normal),
-        velocity=np.where(pick[:, None], velocity[rows, first], contacts.velocity),
-        pose=np.where(pick[:, None], found.other[rows, first], contacts.pose),
+        point=np.where(pick[:, None], found.point, contacts.point),
+        normal=np.where(pick[:, None], found.normal, contacts.normal),
+        velocity=np.where(pick[:, None], found.velocity, contacts.velocity),
+        pose=np.where(pick[:, None], found.other, contacts.pose),
         time=np.where(pick, t_moving, contacts.time),
     )
 
@@ -473,9 +479,7 @@ def _trajectory_contacts(scenario: PlanScenario) -> _Contacts:
         np.zeros(8), vehicle.wheelbase, np.zeros(n, dtype=np.bool_),
     )  # fmt: skip
     found = _search(scenario, ego, _bodies(bodies, float(horizon.max()), scenario.clearance))
-    first = np.argmin(found.time, axis=1)
-    rows = np.arange(n)
-    time = found.time[rows, first]
+    first, time = found.body, found.time
     hit = np.isfinite(time)
     if not hit.any():
         return contacts
@@ -487,11 +491,11 @@ def _trajectory_contacts(scenario: PlanScenario) -> _Contacts:
     return contacts._replace(
         obstacle=np.where(hit, first, -1),
         path_length=length,
-        point=np.where(hit[:, None], found.point[rows, first], np.nan),
-        normal=np.where(hit[:, None], found.normal[rows, first], np.nan),
-        velocity=np.where(hit[:, None], found.velocity[rows, first], 0.0),
-        pose=np.where(hit[:, None], found.other[rows, first], np.nan),
-        speed=np.where(hit, found.speed[rows, first], np.nan),
+        point=np.where(hit[:, None], found.point, np.nan),
+        normal=np.where(hit[:, None], found.normal, np.nan),
+        velocity=np.where(hit[:, None], found.velocity, 0.0),
+        pose=np.where(hit[:, None], found.other, np.nan),
+        speed=np.where(hit, found.speed, np.nan),
         time=np.where(hit, time, np.nan),
-        ego=np.where(hit[:, None], found.pose[rows, first], np.nan),
+        ego=np.where(hit[:, None], found.pose, np.nan),
     )

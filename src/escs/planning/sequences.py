@@ -155,32 +155,28 @@ def _follow(scenario: PlanScenario, first: _Touch) -> _Followed:
         )  # fmt: skip
         done = hit[touch.candidate]
         record = _record(scenario, float(ego.horizon.max()))
-        found = _search(scenario, ego, record, done, budget)
-        times = np.where(done, np.inf, found.time)
-        rows = np.arange(n)
-        nearest = np.argmin(times, axis=1)
-        when = times[rows, nearest]
+        found = _search(scenario, ego, record, done, budget)  # never a pair of ``done``
+        when = found.time
         runs.append((touch.candidate, knots, offsets, when))
         on = np.isfinite(when)
         if not on.any():
             break
         index = np.flatnonzero(on)
-        nearest = nearest[index]
         moved = np.hypot(
-            found.pose[index, nearest, 0] - touch.ego[index, 0],
-            found.pose[index, nearest, 1] - touch.ego[index, 1],
+            found.pose[index, 0] - touch.ego[index, 0],
+            found.pose[index, 1] - touch.ego[index, 1],
         )
         touch = _Touch(
             touch.candidate[index],
-            nearest,
+            found.body[index],
             when[index],
             touch.path_length[index] + moved,
-            found.point[index, nearest],
-            found.normal[index, nearest],
-            found.velocity[index, nearest],
-            found.other[index, nearest],
-            found.pose[index, nearest],
-            np.maximum(found.speed[index, nearest], 0.0),
+            found.point[index],
+            found.normal[index],
+            found.velocity[index],
+            found.other[index],
+            found.pose[index],
+            np.maximum(found.speed[index], 0.0),
             np.arctan2(after[index, 1], after[index, 0]),
         )
         sustained.append(_still_touching(scenario, touch, last, fixed.boundary))
