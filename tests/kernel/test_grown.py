@@ -72,3 +72,21 @@ def test_grown_polygons_match_an_independent_half_space_intersection(seed, point
             assert _distance(probe, mine) <= 1e-9 * scale
     farthest = max(_distance(v, polygon) for v in mine)
     assert farthest <= clearance * math.sqrt(2) * (1 + 1e-9)
+
+
+def test_a_point_grows_into_the_square_around_it():
+    # A body of zero size (denormal length and width) must not vanish (found by a review).
+    point = np.array([[1.0, 2.0], [1.0, 2.0], [1.0, 2.0], [1.0, 2.0]])
+    assert _grow(point, 0.5).tolist() == [[0.5, 1.5], [1.5, 1.5], [1.5, 2.5], [0.5, 2.5]]
+
+
+@pytest.mark.parametrize(
+    "polygon",
+    [
+        [[0.0, 0.0], [0.0, 1.0], [1.0, 1.0], [1.0, 0.0]],  # clockwise
+        [[math.cos(a), math.sin(a)] for a in np.radians([90, 234, 18, 162, 306])],  # a star
+    ],
+)
+def test_polygons_that_are_not_convex_and_counter_clockwise_are_refused(polygon):
+    with pytest.raises(ValueError, match="convex polygon, counter-clockwise"):
+        _grow(np.array(polygon), 0.5)

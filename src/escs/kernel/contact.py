@@ -279,8 +279,11 @@ def grown_outlines(
     grows into the box ``clearance`` larger on every side, a segment into
     a rectangle with square ends, and the grown polygon holds every point
     within ``clearance`` of the polygon, none farther than ``clearance *
-    sqrt(2)``.  Returns the padded polygons (B, P + 4, 2), counter-clockwise
-    like the inputs, and their sizes (B,); ``clearance`` 0 returns copies.
+    sqrt(2)``; a single point grows into the square of side ``2 clearance``.
+    ``outlines`` (B, P, 2) with ``sizes`` (B,) must be convex and
+    counter-clockwise, as :class:`~escs.planning.world.Obstacle`'s are
+    (ValueError otherwise).  Returns the padded polygons (B, P + 4, 2),
+    counter-clockwise, and their sizes (B,); ``clearance`` 0 returns copies.
     """
     count = outlines.shape[0]
     if clearance == 0.0:
@@ -297,8 +300,15 @@ def grown_outlines(
             if outlines[b, k, 0] != outlines[b, j, 0] or outlines[b, k, 1] != outlines[b, j, 1]:
                 ring[n, 0], ring[n, 1] = outlines[b, k, 0], outlines[b, k, 1]
                 n += 1
+        if n == 0:  # one point: the square of side 2 clearance around it
+            for k, (sx, sy) in enumerate(((-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0))):
+                out[b, k, 0] = outlines[b, 0, 0] + sx * clearance
+                out[b, k, 1] = outlines[b, 0, 1] + sy * clearance
+            counts[b] = 4
+            continue
         normals = np.empty((n, 2))
         _normals(ring, n, normals)
+        total = 0.0  # the boundary's whole turn: 2 pi when convex and counter-clockwise
         m = 0
         for k in range(n):
             ax, ay = normals[k - 1, 0], normals[k - 1, 1]  # the face into corner k
@@ -306,7 +316,10 @@ def grown_outlines(
             turn = math.atan2(ax * by - ay * bx, ax * bx + ay * by)
             if turn < -quarter:
                 turn = math.pi  # a half turn (a segment's end) whose sign rounding flipped
+            total += max(turn, 0.0)
             pieces = max(math.ceil(max(turn, 0.0) / quarter - 1e-9), 0)
+            if m + pieces > out.shape[1]:
+                break  # not convex: refused below
             px, py = ax, ay
             for piece in range(1, pieces + 1):
                 if piece == pieces:
@@ -319,6 +332,11 @@ def grown_outlines(
                 out[b, m, 1] = ring[k, 1] + scale * (py + qy)
                 m += 1
                 px, py = qx, qy
+        if abs(total - 2.0 * math.pi) > 1e-6:
+            raise ValueError(
+                "Invalid outline for grown_outlines: must be a convex polygon, "
+                "counter-clockwise (as Obstacle's outlines are)."
+            )
         counts[b] = m
     return out, counts
 

@@ -622,7 +622,8 @@ class CommonRoadSituation:
         cx, cy, _ = self.origin
         # The road's edge as far as any candidate goes (the arcs' reach was kept on load).
         reach = max(float(np.hypot(t.x - cx, t.y - cy).max()) for t in candidates)
-        boundary = self._boundary_within(reach + length + _REACH_MARGIN)
+        grown = math.sqrt(2.0) * self.scenario.clearance  # how far a grown segment reaches
+        boundary = self._boundary_within(reach + length + _REACH_MARGIN + grown)
         local = []
         for trajectory in candidates:
             points = _to_frame(np.stack([trajectory.x, trajectory.y], -1), self.origin, length)
@@ -1448,9 +1449,11 @@ def situation_of(
         )
     except InputError as error:
         raise InputError(f"{error} ({name})") from None
-    reach = draft.stop_time * speed + vehicle.length + _REACH_MARGIN
+    # As far as the vehicle goes, and the edge's segments grown by the clearance reach.
+    margin = vehicle.length + _REACH_MARGIN + math.sqrt(2.0) * draft.clearance
+    reach = draft.stop_time * speed + margin
     if fields.get("maneuvers", "arcs") != "arcs":  # lane changes brake gently too
-        reach = max(reach, lane_change_reach(draft) + vehicle.length + _REACH_MARGIN)
+        reach = max(reach, lane_change_reach(draft) + margin)
     edges = document.edges
     boundary = _boundary(edges, origin, vehicle.length, reach) if lanelets else []
     # A vehicle that starts across the road's edge is refused, like one an obstacle touches:
