@@ -318,10 +318,11 @@ def _search(
     skip: npt.NDArray[np.bool_] | None = None,
     budget: npt.NDArray[np.int64] | None = None,
 ) -> Found:
-    """Each candidate's first contact; refuse a plan over its step budget.
+    """Each candidate's first contact, within the step budget.
 
     ``skip`` (C, B) marks the pairs not to search; ``budget`` (1,) holds
-    the steps left when searches share one (the rounds after contacts).
+    the steps left when searches share one (the rounds after contacts).  A
+    plan over the budget is refused (InputError).
     """
     from escs.kernel.contact import MAX_STEPS, Found, moving_contacts
 

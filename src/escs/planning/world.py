@@ -489,7 +489,7 @@ class Obstacle:
         )
 
     def poses(self) -> FloatArray | None:
-        """Its :attr:`trajectory` as a read-only (N, 4) array; None without one."""
+        """Its :attr:`trajectory` as a read-only (N, 4) array, or None."""
         return self._poses
 
     def knots(self, horizon: float) -> FloatArray:
