@@ -85,6 +85,8 @@ def test_a_point_grows_into_the_square_around_it():
     [
         [[0.0, 0.0], [0.0, 1.0], [1.0, 1.0], [1.0, 0.0]],  # clockwise
         [[math.cos(a), math.sin(a)] for a in np.radians([90, 234, 18, 162, 306])],  # a star
+        [[0.0, 0.0], [0.0, 1.0], [1.0, 0.0]],  # a clockwise right triangle (a review's find)
+        [[0.0, 0.0], [0.5, 0.866], [2.5, 0.866], [2.0, 0.0]],  # a clockwise parallelogram
     ],
 )
 def test_polygons_that_are_not_convex_and_counter_clockwise_are_refused(polygon):

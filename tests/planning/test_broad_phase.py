@@ -148,3 +148,54 @@ def test_bodies_no_candidate_comes_near_change_nothing_and_are_never_searched(mo
         assert (a.outcome, a.obstacle, a.cost, a.path_length) == (
             b.outcome, b.obstacle, b.cost, b.path_length,
         )  # fmt: skip
+
+
+def test_the_order_of_the_bodies_never_decides_a_pass_within_the_resolution():
+    # Found by a review: a pass closer than the search's resolution counts as a contact
+    # while the gap is still positive (5 um here), and a box test cut at the candidate's
+    # earliest contact so far dropped it when another body had been searched first.
+    from escs.kernel.contact import Bodies, Ego, Found, moving_contacts
+
+    def standing(x, y):
+        return [[0.0, x, y, 0.0, 0.0], [2.0, x, y, 0.0, 0.0]]
+
+    body = np.array([[-1.0, -0.5], [1.0, -0.5], [1.0, 0.5], [-1.0, 0.5]])
+    ego = Ego(
+        False, np.zeros(2), np.array(standing(0.0, -0.3) + standing(0.0, 0.0)),
+        np.array([0, 2, 4]), body, float(np.hypot(1.0, 0.5)), np.zeros(2), np.zeros((2, 3)),
+        np.array([2.0, 2.0]), np.array([[-1.0, 1.0, -0.8, 0.2], [-1.0, 1.0, -0.5, 0.5]]),
+        np.zeros(3), np.zeros(8), 2.7, np.ones(2, dtype=np.bool_),
+    )  # fmt: skip
+    s, over = 0.3, 0.5 + 0.3 + 5e-6  # a diamond whose lowest vertex stops 5 um above
+    near = [[0.0, 0.0, over + 5.0, 0.0], [0.5, 0.0, over, 0.0], [0.7, 0.0, over, 0.0],
+            [1.0, 10.0, 5.0, 0.0], [3.0, 10.0, -20.0, 0.0]]  # fmt: skip
+    late = [[0.0, -5.2, 0.0, 0.0], [1.0, -0.2, 0.0, 0.0]]  # a square, touching at 0.8 s
+    diamond = [[0.0, -s], [s, 0.0], [0.0, s], [-s, 0.0]]
+    square = [[-0.2, -0.2], [0.2, -0.2], [0.2, 0.2], [-0.2, 0.2]]
+    outlines = np.array([diamond, square])
+    knots = np.array(near + late)
+    speeds = []
+    for k in (np.array(near), np.array(late)):
+        step = np.diff(k, axis=0)
+        speeds.append(float((np.hypot(step[:, 1], step[:, 2]) / step[:, 0]).max()))
+    boxes = [
+        [k[:, 1].min() - r, k[:, 1].max() + r, k[:, 2].min() - r, k[:, 2].max() + r]
+        for k, r in ((np.array(near), s), (np.array(late), math.hypot(0.2, 0.2)))
+    ]
+    bodies = Bodies(
+        outlines, np.array([4, 4]), knots, np.array([0, len(near), len(near) + len(late)]),
+        np.array(speeds) * 1.01, np.array(boxes),
+    )  # fmt: skip
+    firsts = []
+    for order in ([0, 1], [1, 0]):
+        found = Found(
+            np.empty(2), np.empty(2, dtype=np.int64), np.empty((2, 2)), np.empty((2, 2)),
+            np.empty((2, 3)), np.empty(2), np.empty((2, 2)), np.empty((2, 3)),
+        )  # fmt: skip
+        moving_contacts(
+            ego, bodies, np.zeros((2, 2), dtype=np.bool_), formulas.CONTACT_TIME_TOLERANCE,
+            np.array([10**8]), found, np.array(order),
+        )  # fmt: skip
+        firsts.append([(float(t), int(b)) for t, b in zip(found.time, found.body, strict=True)])
+    assert firsts[0] == firsts[1]
+    assert firsts[0][1] == (0.5, 0)  # the pass within the resolution, at 0.5 s, is first

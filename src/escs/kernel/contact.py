@@ -313,11 +313,16 @@ def grown_outlines(
         for k in range(n):
             ax, ay = normals[k - 1, 0], normals[k - 1, 1]  # the face into corner k
             bx, by = normals[k, 0], normals[k, 1]  # the face out of it
-            turn = math.atan2(ax * by - ay * bx, ax * bx + ay * by)
-            if turn < -quarter:
-                turn = math.pi  # a half turn (a segment's end) whose sign rounding flipped
-            total += max(turn, 0.0)
-            pieces = max(math.ceil(max(turn, 0.0) / quarter - 1e-9), 0)
+            if n == 2:
+                turn = math.pi  # a segment's end: a half turn, whatever rounding says
+            else:
+                turn = math.atan2(ax * by - ay * bx, ax * bx + ay * by)
+                if turn < -1e-9:
+                    total = math.nan  # turns the other way: not convex, or clockwise
+                    break
+                turn = max(turn, 0.0)  # collinear faces, rounded
+            total += turn
+            pieces = max(math.ceil(turn / quarter - 1e-9), 0)
             if m + pieces > out.shape[1]:
                 break  # not convex: refused below
             px, py = ax, ay
@@ -332,7 +337,7 @@ def grown_outlines(
                 out[b, m, 1] = ring[k, 1] + scale * (py + qy)
                 m += 1
                 px, py = qx, qy
-        if abs(total - 2.0 * math.pi) > 1e-6:
+        if not abs(total - 2.0 * math.pi) <= 1e-6:
             raise ValueError(
                 "Invalid outline for grown_outlines: must be a convex polygon, "
                 "counter-clockwise (as Obstacle's outlines are)."
@@ -829,8 +834,14 @@ def moving_contacts(
             t = 0.0 if ego.arcs else ego.knots[ego.offsets[c], 0]
             if t > 0.0 or horizon < ego.horizon[c]:
                 # Where the body is from then on (gone past, say), until then (the
-                # candidate's earliest contact so far).
-                there, bx0, bx1, by0, by1 = _body_box(bodies, b, reaches[b], t, horizon)
+                # candidate's earliest contact so far), grown by the closest pass the
+                # search counts as touching, so that the order of the bodies never
+                # decides whether such a pass is found.
+                fastest = (  # no point of the vehicle moves faster [m/s]
+                    ego.law[0] * (1.0 + abs(curvature) * ego.reach) if ego.arcs else ego.bound[c]
+                )
+                grow = tolerance * (fastest + bodies.bound[b]) + _FLUSH
+                there, bx0, bx1, by0, by1 = _body_box(bodies, b, reaches[b] + grow, t, horizon)
                 if not there or (
                     ego.box[c, 0] > bx1
                     or bx0 > ego.box[c, 1]
