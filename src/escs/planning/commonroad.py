@@ -978,16 +978,20 @@ def _occupancies(
     moved = _near(
         _to_frame(np.concatenate(shapes), origin, length), np.repeat(steps, sizes).tolist()
     )
-    pieces = np.split(moved, np.cumsum(sizes)[:-1])
-    for (_, high, _), step, corners in zip(spans, steps, pieces, strict=True):
-        centre = corners.mean(axis=0)
-        x, y = float(centre[0]), float(centre[1])
+    # Each occupancy about its centre, the mean of its vertices (each by NumPy's mean:
+    # a sum over all at once rounds differently), all taken about them at once.
+    firsts = np.cumsum([0, *sizes[:-1]])
+    centres = np.array([piece.mean(axis=0) for piece in np.split(moved, firsts[1:])])
+    about = (moved - np.repeat(centres, sizes, axis=0)).tolist()
+    for (_, high, _), step, first, size, (x, y) in zip(
+        spans, steps, firsts.tolist(), sizes, centres.tolist(), strict=True
+    ):
         t0 = (step - start) * dt
         t1 = t0 + dt if high == step else (high + 1 - start) * dt
         parts.append(
             Obstacle(
                 kind=kind,  # type: ignore[arg-type]
-                outline=tuple(map(tuple, corners - centre)),
+                outline=tuple(map(tuple, about[first : first + size])),
                 trajectory=((t0, x, y, 0.0), (t1, x, y, 0.0)),
                 label=label,
                 count=people,

@@ -8,7 +8,7 @@ outlines, moving or recorded bodies), with the limits that bound them.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import Any, ClassVar, Literal, get_args
 
@@ -215,20 +215,18 @@ def _convex_hull(points: Sequence[tuple[float, float]]) -> list[tuple[float, flo
     if len(unique) <= 2:
         return unique
 
-    def cross(o: tuple[float, float], a: tuple[float, float], b: tuple[float, float]) -> float:
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+    def chain(ordered: Iterable[tuple[float, float]]) -> list[tuple[float, float]]:
+        out: list[tuple[float, float]] = []
+        for q in ordered:
+            while len(out) >= 2:  # drop the last point unless q turns left of it
+                (ox, oy), (ax, ay) = out[-2], out[-1]
+                if (ax - ox) * (q[1] - oy) - (ay - oy) * (q[0] - ox) > 0:
+                    break
+                out.pop()
+            out.append(q)
+        return out
 
-    lower: list[tuple[float, float]] = []
-    for q in unique:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], q) <= 0:
-            lower.pop()
-        lower.append(q)
-    upper: list[tuple[float, float]] = []
-    for q in reversed(unique):
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], q) <= 0:
-            upper.pop()
-        upper.append(q)
-    return lower[:-1] + upper[:-1]
+    return chain(unique)[:-1] + chain(reversed(unique))[:-1]
 
 
 def _check_label(field: str, label: Any) -> None:
