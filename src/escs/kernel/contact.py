@@ -384,31 +384,21 @@ def _place_faces(
 @numba.njit(cache=True, nogil=True, inline="always")
 def _body_pose(
     knots: Any, start: int, end: int, time: float
-) -> tuple[bool, float, float, float, float, float, float]:  # pragma: no cover - compiled
+) -> tuple[bool, float, float, float, float, float, float, float]:  # pragma: no cover
     """Pose and velocity at ``time`` of the body in ``start:end``.
 
     Returns whether it is there (within its recording), its pose
-    ``(x, y, heading)`` and velocity ``(vx, vy, yaw rate)``; a single knot
-    stands still for ever.
+    ``(x, y, heading)``, velocity ``(vx, vy, yaw rate)`` and when it leaves
+    that velocity (the end of its segment there) [s]; a single knot stands
+    still for ever (``inf``).
     """
     if end - start == 1:
-        return True, knots[start, 1], knots[start, 2], knots[start, 3], 0.0, 0.0, 0.0
+        return True, knots[start, 1], knots[start, 2], knots[start, 3], 0.0, 0.0, 0.0, math.inf
     if time < knots[start, 0] or time > knots[end - 1, 0]:
-        return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, math.inf
     lo = trajectories.segment(knots, start, end - 1, time)
     x, y, h, vx, vy, yaw, _ = _between(knots, lo, time)
-    return True, x, y, h, vx, vy, yaw
-
-
-@numba.njit(cache=True, nogil=True, inline="always")
-def _segment_end(knots: Any, start: int, end: int, time: float) -> float:  # pragma: no cover
-    """When body ``start:end`` leaves its velocity at ``time`` [s].
-
-    The end of its segment there; ``inf`` for a body that stands (one knot).
-    """
-    if end - start == 1:
-        return math.inf
-    return float(knots[trajectories.segment(knots, start, end - 1, time) + 1, 0])
+    return True, x, y, h, vx, vy, yaw, float(knots[lo + 1, 0])
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
@@ -625,14 +615,14 @@ def _gap_at(
     and the turned ones of the vehicle and of body ``b`` (the last two rows).
     """
     start, end = bodies.offsets[b], bodies.offsets[b + 1]
-    present, bx, by, bh, bvx, bvy, byaw = _body_pose(bodies.knots, start, end, time)
+    present, bx, by, bh, bvx, bvy, byaw, leaves = _body_pose(bodies.knots, start, end, time)
     if not present:
         return False, math.inf, 1.0, 0.0, 0
     x, y, h, speed, vx, vy, yaw, until = _ego_at(ego, c, time)
     state[0], state[1], state[2], state[3] = x, y, h, speed
     state[4], state[5], state[6], state[7] = vx, vy, yaw, until
     state[8], state[9], state[10] = bvx, bvy, byaw
-    state[11] = _segment_end(bodies.knots, start, end, time)
+    state[11] = leaves
     size = bodies.sizes[b]
     turned_own, turned_other = faces[-2], faces[-1]
     _place_faces(ego.body, faces[0], 4, x, y, h, own, turned_own)
@@ -807,6 +797,9 @@ def moving_contacts(
     first_hit = -1
     for c in range(found.time.shape[0]):
         curvature = f.curvature(ego.steering[c], ego.wheelbase) if ego.arcs else 0.0
+        fastest = (  # no point of the vehicle moves faster [m/s]
+            ego.law[0] * (1.0 + abs(curvature) * ego.reach) if ego.arcs else ego.bound[c]
+        )
         best = math.inf  # the candidate's earliest contact so far
         hint = first_hit  # the body the candidate before met first: likely this one's too
         first_hit = -1
@@ -837,9 +830,6 @@ def moving_contacts(
                 # candidate's earliest contact so far), grown by the closest pass the
                 # search counts as touching, so that the order of the bodies never
                 # decides whether such a pass is found.
-                fastest = (  # no point of the vehicle moves faster [m/s]
-                    ego.law[0] * (1.0 + abs(curvature) * ego.reach) if ego.arcs else ego.bound[c]
-                )
                 grow = tolerance * (fastest + bodies.bound[b]) + _FLUSH
                 there, bx0, bx1, by0, by1 = _body_box(bodies, b, reaches[b] + grow, t, horizon)
                 if not there or (
@@ -947,7 +937,7 @@ def moving_contacts(
                 ex, ey = speed * math.cos(h), speed * math.sin(h)
             _place(ego.body, 4, x, y, h, own)
             start, end = bodies.offsets[b], bodies.offsets[b + 1]
-            _, bx, by, bh, vx, vy, yaw = _body_pose(bodies.knots, start, end, t)
+            _, bx, by, bh, vx, vy, yaw, _ = _body_pose(bodies.knots, start, end, t)
             size = bodies.sizes[b]
             _place(bodies.outlines[b], size, bx, by, bh, other)
             slack = _FLUSH + tolerance * (abs(speed) + math.hypot(vx, vy) + 1.0)

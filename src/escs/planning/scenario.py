@@ -577,15 +577,13 @@ def _scenario_end(scenario: PlanScenario) -> float:
     body = _centred_body(vehicle)
     radius = driven + float(np.hypot(body[:, 0], body[:, 1]).max())
     centre = np.array([vehicle.start[0] + vehicle.middle, vehicle.start[1]])
-    last = 0.0
-    for body_ in scenario.bodies:
-        if body_.trajectory is not None:
-            last = max(last, float(body_.trajectory[-1][0]))
-            continue
-        if not body_.speed or body_.centre is None:
-            continue  # it stands: it never runs into a stopped vehicle
-        outline, _ = _outlines([body_], clearance=scenario.clearance)
-        size = float(np.hypot(outline[0, :, 0], outline[0, :, 1]).max())
+    last = max([float(o.trajectory[-1][0]) for o in scenario.bodies if o.trajectory], default=0.0)
+    # What stands never runs into a stopped vehicle; a road user at a constant speed leaves.
+    movers = [o for o in scenario.bodies if not o.trajectory and o.speed and o.centre is not None]
+    grown, _ = _outlines(movers, clearance=scenario.clearance)  # padded with 0
+    sizes = np.hypot(grown[..., 0], grown[..., 1]).max(axis=1).tolist()
+    for body_, size in zip(movers, sizes, strict=True):
+        assert body_.centre is not None
         velocity = body_.speed * np.array([math.cos(body_.heading), math.sin(body_.heading)])
         leaves = math.inf
         for axis in range(2):
