@@ -59,7 +59,7 @@ import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, cast
+from typing import Any
 from xml.parsers import expat
 
 import numpy as np
@@ -79,6 +79,13 @@ from escs.planning.planner import (
 )
 from escs.planning.scenario import first_touching
 from escs.planning.trajectory import MAX_COORDINATE, Trajectory
+from escs.planning.world import (
+    _BodyError,
+    _convex_hull,
+    recorded_rectangles,
+    road_segments,
+    standing_pieces,
+)
 
 __all__ = [
     "DEFAULT_VEHICLE_TYPE",
@@ -722,18 +729,19 @@ def _recorded(obstacle: Any) -> tuple[int, int]:
     return spans[0][0], max(last for _, last in spans)
 
 
-def _gone(obstacle: Any, start: int) -> bool:
+def _gone(obstacle: Any, start: int, span: tuple[int, int]) -> bool:
     """Whether a recorded obstacle has left before the start step.
 
     One with no prediction stands for ever if static (or environment), is
     recorded at its first step only if dynamic, and is nothing if phantom.
+    ``span`` is its :func:`_recorded`.
     """
     role = _role(obstacle)
     if getattr(obstacle, "prediction", None) is None:
         if role == "phantom":
             return True
-        return role not in ("static", "environment") and _recorded(obstacle)[0] < start
-    return _recorded(obstacle)[1] < start
+        return role not in ("static", "environment") and span[0] < start
+    return span[1] < start
 
 
 def _states(obstacle: Any) -> list[Any]:
@@ -826,11 +834,15 @@ def _obstacle(
     start: int,
     dt: float,
     track: _Track | None = None,
-) -> Obstacle | None:
+    span: tuple[int, int] | None = None,
+) -> Obstacle | FloatArray | None:
     """One CommonRoad obstacle in the vehicle's frame.
 
-    None for one whose occupancy is taken step by step (:func:`_occupancies`).
-    ``track`` is its :func:`_track`, if read before.
+    A rectangle following exact states comes back as its poses ``(t, x, y,
+    heading)`` from ``start`` (an array; :func:`situation_of` makes all
+    of them obstacles at once); None for one whose occupancy is taken step
+    by step (:func:`_occupied`). ``track`` is its :func:`_track` and
+    ``span`` its :func:`_recorded`, if read before.
     """
     role = _role(obstacle)
     kind = _kind(obstacle)
@@ -841,7 +853,7 @@ def _obstacle(
     if role == "environment":
         shape, first, last = obstacle.obstacle_shape, 0, 0  # in the scenario's frame
     else:
-        first, last = _recorded(obstacle)
+        first, last = _recorded(obstacle) if span is None else span
         standing = getattr(obstacle, "prediction", None) is None and first <= start
         shape = obstacle.occupancy_at_time(first).shape if role == "static" or standing else None
     if shape is not None:
@@ -867,13 +879,12 @@ def _obstacle(
         )
     if last < start:
         return None
-    shape = obstacle.obstacle_shape
     track = _track(obstacle) if track is None else track
     if track is None:
-        return None  # not a rectangle following a trajectory: see _occupancies
+        return None  # not a rectangle following a trajectory: see _occupied
     kept = track.steps >= start
     if not track.exact[kept].all():
-        return None  # uncertain: see _occupancies
+        return None  # uncertain: see _occupied
     steps = track.steps[kept]
     # The states as arrays: the centres moved into the frame together.
     centres = _near(_to_frame(track.centres[kept], origin, length), steps)
@@ -881,17 +892,28 @@ def _obstacle(
     if len(poses) == 1:
         poses = np.vstack([poses, poses])
         poses[1, 0] += dt  # there for one step
+    return poses
+
+
+def _template(obstacle: Any, sized: bool) -> Obstacle:
+    """An obstacle's kind, size (a rectangle's, if ``sized``), id and people.
+
+    Checked as an :class:`Obstacle` at the frame's origin; the builders of
+    :mod:`escs.planning.world` give it its places.
+    """
+    kind = _kind(obstacle)
+    shape = obstacle.obstacle_shape if sized else None  # a phantom obstacle has none
     return Obstacle(
         kind=kind,  # type: ignore[arg-type]
-        trajectory=cast(Any, poses),  # an array: read as it is, kept as a tuple
-        length=float(shape.length),
-        width=float(shape.width),
-        label=label,
-        count=people,
+        centre=(0.0, 0.0),
+        length=None if shape is None else float(shape.length),
+        width=None if shape is None else float(shape.width),
+        label=int(obstacle.obstacle_id),
+        count=1 if kind == "pedestrians" else None,
     )
 
 
-def _occupied(obstacle: Any, start: int, room: int) -> list[tuple[int, int, Any]]:
+def _occupied(obstacle: Any) -> list[tuple[int, int, Any]]:
     """Each occupancy of an obstacle: first and last step, shape.
 
     One pass over the prediction's time steps, keeping at each step the
@@ -899,13 +921,8 @@ def _occupied(obstacle: Any, start: int, room: int) -> list[tuple[int, int, Any]
     step, else the first; none before the initial state, nor after a
     trajectory's last state.  An occupancy over an interval of steps is kept
     whole.  Only then are the shapes taken (commonroad-io computes a
-    trajectory's occupancies from its states, one each, in order).
-
-    Raises
-    ------
-    InputError
-        If more than ``room`` occupancies are left (each becomes an obstacle
-        of the plan).
+    trajectory's occupancies from its states, one each, in order).  In the
+    order of their steps.
     """
     prediction = getattr(obstacle, "prediction", None)
     trajectory = getattr(prediction, "trajectory", None)
@@ -930,14 +947,7 @@ def _occupied(obstacle: Any, start: int, room: int) -> list[tuple[int, int, Any]
         else:
             spans.append((low if first is None else max(low, first), high, index))
     spans.extend((step, step, index) for step, index in exact.items())
-    spans = sorted((span for span in spans if span[1] >= start), key=lambda span: span[:2])
-    if len(spans) > room:
-        raise InputError(  # load_commonroad names the obstacle and the file
-            f"its {len(spans):,} occupancies from step {start}, each an obstacle of the plan (it "
-            "is not a rectangle following exact states), bring the plan to "
-            f"{MAX_OBSTACLES - room + len(spans):,} obstacles; must be <= {MAX_OBSTACLES:,} (the "
-            "documented limit)."
-        )
+    spans.sort(key=lambda span: span[:2])
     occupancies = prediction.occupancy_set if prediction is not None and times else []
     return [
         (
@@ -949,55 +959,109 @@ def _occupied(obstacle: Any, start: int, room: int) -> list[tuple[int, int, Any]
     ]
 
 
+@dataclass(frozen=True, slots=True)
+class _Pieces:
+    """An obstacle's occupancies (:func:`_occupied`), in the file's frame.
+
+    ``lows``, ``highs`` their first and last steps; ``means`` the mean of
+    each one's vertices [m]; ``hulls`` the convex hulls about them,
+    concatenated, ``sizes`` each hull's vertices.
+    """
+
+    lows: npt.NDArray[np.int64]
+    highs: npt.NDArray[np.int64]
+    means: FloatArray
+    hulls: FloatArray
+    sizes: npt.NDArray[np.int64]
+
+
+def _pieces(obstacle: Any) -> _Pieces:
+    """An obstacle's occupancies, read once (:class:`_Pieces`)."""
+    spans = _occupied(obstacle)
+    shapes = [_vertices(shape) for _, _, shape in spans]
+    means = np.array([points.mean(axis=0) for points in shapes]).reshape(-1, 2)
+    hulls = [
+        _convex_hull([(x, y) for x, y in (points - mean).tolist()])
+        for points, mean in zip(shapes, means, strict=True)
+    ]
+    return _Pieces(
+        lows=np.array([low for low, _, _ in spans], dtype=np.int64),
+        highs=np.array([high for _, high, _ in spans], dtype=np.int64),
+        means=means,
+        hulls=np.array([point for hull in hulls for point in hull], dtype=np.float64).reshape(
+            -1, 2
+        ),
+        sizes=np.array([len(hull) for hull in hulls], dtype=np.int64),
+    )
+
+
 def _occupancies(
-    obstacle: Any,
-    spans: list[tuple[int, int, Any]],
+    pieces: Sequence[_Pieces],
     origin: tuple[float, float, float],
     length: float,
     start: int,
     dt: float,
-) -> list[Obstacle]:
-    """An obstacle by its occupancy at each step.
+    before: npt.NDArray[np.int64],
+) -> tuple[npt.NDArray[np.int64], FloatArray, npt.NDArray[np.int64], FloatArray]:
+    """Obstacles by their occupancy at each step, in the vehicle's frame.
 
     For uncertain positions, set-based predictions and shapes other than a
-    rectangle: the convex hull of the occupancy of step ``k`` (from
-    :func:`_occupied`) stands from ``k`` to ``k + 1``, that of an interval of
-    steps ``[a, b]`` from ``a`` to ``b + 1``; it encloses every place the file
-    allows at those steps.
+    rectangle: the convex hull of the occupancy of step ``k`` stands from
+    ``k`` to ``k + 1``, that of an interval of steps ``[a, b]`` from ``a``
+    to ``b + 1``; it encloses every place the file allows at those steps.
+    ``before`` holds the plan's other obstacles before each, for the limit
+    :data:`~escs._validation.MAX_OBSTACLES`.
+
+    Returns
+    -------
+    counts : ndarray
+        Occupancies left at ``start``, of each obstacle.
+    points, sizes, windows : ndarray
+        Their polygons about their vertices' means (concatenated), each
+        one's points, and each one's ``(t0, t1, x, y)``, for
+        :func:`~escs.planning.world.standing_pieces`.
+
+    Raises
+    ------
+    _BodyError
+        For the first obstacle that brings the plan beyond the limit, or
+        with a polygon beyond the planner's world.
     """
-    kind = _kind(obstacle)
-    label = int(obstacle.obstacle_id)
-    people = 1 if kind == "pedestrians" else None
-    parts: list[Obstacle] = []
-    if not spans:
-        return parts
-    # Every occupancy's vertices moved into the frame at once, then taken apart.
-    shapes = [_vertices(shape) for _, _, shape in spans]
-    steps = [max(low, start) for low, _, _ in spans]
-    sizes = [len(points) for points in shapes]
-    moved = _near(
-        _to_frame(np.concatenate(shapes), origin, length), np.repeat(steps, sizes).tolist()
-    )
-    # Each occupancy about its centre, the mean of its vertices (each by NumPy's mean:
-    # a sum over all at once rounds differently), all taken about them at once.
-    firsts = np.cumsum([0, *sizes[:-1]])
-    centres = np.array([piece.mean(axis=0) for piece in np.split(moved, firsts[1:])])
-    about = (moved - np.repeat(centres, sizes, axis=0)).tolist()
-    for (_, high, _), step, first, size, (x, y) in zip(
-        spans, steps, firsts.tolist(), sizes, centres.tolist(), strict=True
-    ):
-        t0 = (step - start) * dt
-        t1 = t0 + dt if high == step else (high + 1 - start) * dt
-        parts.append(
-            Obstacle(
-                kind=kind,  # type: ignore[arg-type]
-                outline=tuple(map(tuple, about[first : first + size])),
-                trajectory=((t0, x, y, 0.0), (t1, x, y, 0.0)),
-                label=label,
-                count=people,
-            )
+    lows, highs, means, hulls, sizes = (
+        np.concatenate(parts)
+        for parts in zip(
+            *((p.lows, p.highs, p.means, p.hulls, p.sizes) for p in pieces), strict=True
         )
-    return parts
+    )
+    owner = np.repeat(np.arange(len(pieces)), [len(p.lows) for p in pieces])
+    kept = highs >= start
+    counts = np.bincount(owner[kept], minlength=len(pieces))
+    total = before + np.cumsum(counts)  # the plan's obstacles up to each
+    for k in np.flatnonzero(total > MAX_OBSTACLES)[:1].tolist():
+        raise _BodyError(
+            f"its {counts[k]:,} occupancies from step {start}, each an obstacle of the plan (it "
+            "is not a rectangle following exact states), bring the plan to "
+            f"{total[k]:,} obstacles; must be <= {MAX_OBSTACLES:,} (the documented limit).",
+            index=k,
+        )
+    steps = np.maximum(lows[kept], start)
+    highs = highs[kept]
+    centres = _to_frame(means[kept], origin, length)
+    # The hulls turned into the frame about their means, then checked where they lie.
+    dx, dy = hulls[np.repeat(kept, sizes)].T
+    sizes = sizes[kept]
+    c, s = math.cos(origin[2]), math.sin(origin[2])
+    about = np.stack([c * dx + s * dy, -s * dx + c * dy], axis=-1)
+    at = np.repeat(steps, sizes)
+    try:
+        _near(about + np.repeat(centres, sizes, axis=0), at)
+    except InputError as error:
+        far = ~(np.abs(about + np.repeat(centres, sizes, axis=0)) <= WORLD).all(axis=1)
+        index = int(np.repeat(owner[kept], sizes)[int(np.argmax(far))])
+        raise _BodyError(str(error), index=index) from None
+    t0 = (steps - start) * dt
+    t1 = np.where(highs == steps, t0 + dt, (highs + 1 - start) * dt)
+    return counts, about, sizes, np.column_stack([t0, t1, centres])
 
 
 def _edges(lanelets: Sequence[FloatArray]) -> FloatArray:
@@ -1041,10 +1105,7 @@ def _boundary(
         ends[j] = _to_frame(_clip(a[k], b[k], centre, 3 * reach), origin, length)
     # np.allclose's test, per segment: ends that coincide are no segment.
     same = (np.abs(ends[:, 0] - ends[:, 1]) <= 1e-8 + 1e-5 * np.abs(ends[:, 1])).all(axis=1)
-    return [
-        Obstacle(kind="road_boundary", outline=((x0, y0), (x1, y1)))
-        for (x0, y0), (x1, y1) in ends[~same].tolist()
-    ]
+    return road_segments(ends[~same])
 
 
 def _clip(a: FloatArray, b: FloatArray, centre: FloatArray, radius: float) -> FloatArray:
@@ -1206,6 +1267,11 @@ class CommonRoadDocument:
         default_factory=list, repr=False, compare=False
     )
     _tracks: dict[int, _Track | None] = field(default_factory=dict, repr=False, compare=False)
+    _pieces: dict[int, _Pieces] = field(default_factory=dict, repr=False, compare=False)
+    _spans: dict[int, tuple[int, int]] = field(default_factory=dict, repr=False, compare=False)
+    _templates: dict[tuple[int, bool], Obstacle] = field(
+        default_factory=dict, repr=False, compare=False
+    )
 
     @property
     def edges(self) -> FloatArray:
@@ -1236,6 +1302,27 @@ class CommonRoadDocument:
         if label not in self._tracks:
             self._tracks[label] = _track(obstacle)
         return self._tracks[label]
+
+    def span(self, obstacle: Any) -> tuple[int, int]:
+        """An obstacle's first and last recorded step (:func:`_recorded`), read once."""
+        label = int(obstacle.obstacle_id)
+        if label not in self._spans:
+            self._spans[label] = _recorded(obstacle)
+        return self._spans[label]
+
+    def pieces(self, obstacle: Any) -> _Pieces:
+        """An obstacle's occupancies (:func:`_pieces`), read once."""
+        label = int(obstacle.obstacle_id)
+        if label not in self._pieces:
+            self._pieces[label] = _pieces(obstacle)
+        return self._pieces[label]
+
+    def template(self, obstacle: Any, *, sized: bool) -> Obstacle:
+        """An obstacle's kind, size and people (:func:`_template`), checked once."""
+        key = (int(obstacle.obstacle_id), sized)
+        if key not in self._templates:
+            self._templates[key] = _template(obstacle, sized)
+        return self._templates[key]
 
     @property
     def planning_problems(self) -> tuple[int, ...]:
@@ -1286,6 +1373,95 @@ def read_commonroad(path: str | Path) -> CommonRoadDocument:
         )
     commonroad, problems = _read(reader, data, name)
     return CommonRoadDocument(name, commonroad, problems, hashlib.sha256(data).hexdigest())
+
+
+def _situated(
+    document: CommonRoadDocument,
+    ego: int | None,
+    origin: tuple[float, float, float],
+    length: float,
+    step: int,
+    dt: float,
+) -> tuple[list[Obstacle], list[int]]:
+    """The file's obstacles in the vehicle's frame at ``step``, in order.
+
+    Also the last recorded step of each predicted one kept.  Moving
+    rectangles and occupancies are made obstacles all at once, from what
+    the document read once (:func:`~escs.planning.world.recorded_rectangles`,
+    :func:`~escs.planning.world.standing_pieces`).
+
+    Raises
+    ------
+    InputError
+        Naming the obstacle and the file, for one that cannot be planned with.
+    """
+    name = document.name
+
+    def named(recorded: Any, error: InputError) -> InputError:
+        label = int(recorded.obstacle_id)
+        return InputError(f"Invalid obstacle {label} in {name}: {error.detail}")
+
+    # In the file's order: an obstacle, a moving rectangle's poses, or None (occupancies).
+    entries: list[tuple[Any, Obstacle | FloatArray | None]] = []
+    for recorded in document.commonroad.obstacles:
+        if ego is not None and int(recorded.obstacle_id) == ego:
+            continue
+        span = document.span(recorded)
+        if _gone(recorded, step, span):
+            continue
+        try:
+            item = _obstacle(recorded, origin, length, step, dt, document.track(recorded), span)
+            if not isinstance(item, Obstacle):
+                document.template(recorded, sized=item is not None)  # its fields checked
+        except InputError as error:
+            raise named(recorded, error) from None
+        entries.append((recorded, item))
+    moving = [(recorded, item) for recorded, item in entries if isinstance(item, np.ndarray)]
+    try:
+        rectangles = recorded_rectangles(
+            [document.template(recorded, sized=True) for recorded, _ in moving],
+            [poses for _, poses in moving],
+        )
+    except _BodyError as error:
+        raise named(moving[error.index][0], error) from None
+    taken = [recorded for recorded, item in entries if item is None]
+    counts: list[int] = []
+    built: list[Obstacle] = []
+    if taken:
+        # The bodies before each taken obstacle that are not occupancies, for the limit.
+        before = np.cumsum([item is not None for _, item in entries])[
+            [k for k, (_, item) in enumerate(entries) if item is None]
+        ]
+        try:
+            found, points, sizes, windows = _occupancies(
+                [document.pieces(recorded) for recorded in taken], origin, length, step, dt, before
+            )
+        except _BodyError as error:
+            raise named(taken[error.index], error) from None
+        counts = found.tolist()
+        templates = [document.template(recorded, sized=False) for recorded in taken]
+        owners = np.repeat(np.arange(len(taken)), found).tolist()
+        try:
+            built = standing_pieces([templates[k] for k in owners], points, sizes, windows)
+        except _BodyError as error:
+            raise named(taken[owners[error.index]], error) from None
+    made: list[Obstacle] = []
+    ends: list[int] = []
+    following, taking, at = iter(rectangles), iter(counts), 0
+    for recorded, item in entries:
+        if isinstance(item, Obstacle):
+            made.append(item)
+        elif item is not None:
+            made.append(next(following))
+        else:
+            count = next(taking)
+            made.extend(built[at : at + count])
+            at += count
+            if not count:
+                continue
+        if getattr(recorded, "prediction", None) is not None:
+            ends.append(document.span(recorded)[1])
+    return made, ends
 
 
 def situation_of(
@@ -1412,26 +1588,7 @@ def situation_of(
         float(start_state.position[1]),
         float(start_state.orientation),
     )
-    obstacles: list[Obstacle] = []
-    ends: list[int] = []
-    for recorded in commonroad.obstacles:
-        label = int(recorded.obstacle_id)
-        if ego is not None and label == ego:
-            continue
-        if _gone(recorded, step):
-            continue
-        try:
-            item = _obstacle(recorded, origin, vehicle.length, step, dt, document.track(recorded))
-            if item is not None:
-                parts = [item]
-            else:
-                spans = _occupied(recorded, step, MAX_OBSTACLES - len(obstacles))
-                parts = _occupancies(recorded, spans, origin, vehicle.length, step, dt)
-        except InputError as error:
-            raise InputError(f"Invalid obstacle {label} in {name}: {error.detail}") from None
-        obstacles.extend(parts)
-        if parts and getattr(recorded, "prediction", None) is not None:
-            ends.append(_recorded(recorded)[1])
+    obstacles, ends = _situated(document, ego, origin, vehicle.length, step, dt)
     lanelets = document.lanelets
     parameters = replace(PAPER, vehicle=vehicle)
     fields: dict[str, Any] = {

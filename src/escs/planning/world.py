@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Iterable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from typing import Any, ClassVar, Literal, get_args
 
 import numpy as np
@@ -62,6 +62,7 @@ WORLD = 10_000.0
 """Largest distance of an obstacle's edge from the vehicle's start, per axis [m]."""
 
 FloatArray = npt.NDArray[np.float64]
+IntArray = npt.NDArray[np.int64]
 Kind = Literal[
     "barrier",
     "pedestrians",
@@ -370,31 +371,10 @@ class Obstacle:
             )
         if form == "trajectory":
             table = _rows("trajectory", self.trajectory, 4, MAX_KNOTS, "s, m, m, rad")
-            if len(table) < 2:
-                raise InputError(
-                    f"Invalid trajectory {shown(table.tolist())}: needs two poses at "
-                    "least (a body that stands still is given by its centre)."
-                )
-            times = table[:, 0]
-            if times[0] < 0:
-                raise InputError(
-                    f"Invalid trajectory[0] time {shown(times[0])}: must be >= 0 [s]."
-                )
-            step = _steps(table)
-            spans = step[:, 0]
-            if not (spans > 0).all():
-                k = int(np.flatnonzero(~(spans > 0))[0]) + 1
-                raise InputError(
-                    f"Invalid trajectory[{k}] time {shown(times[k])}: times must increase "
-                    f"(the one before is {shown(times[k - 1])}) [s]."
-                )
-            paces = np.hypot(step[:, 1], step[:, 2])
-            if not (paces <= MAX_BODY_SPEED * spans).all():
-                k = int(np.flatnonzero(~(paces <= MAX_BODY_SPEED * spans))[0])
-                raise InputError(
-                    f"Invalid trajectory[{k + 1}]: moves {paces[k]:g} m in {spans[k]:g} s, "
-                    f"faster than {MAX_BODY_SPEED:g} m/s."
-                )
+            try:
+                step, owner = _trajectory_steps([table])
+            except _BodyError as error:
+                raise InputError(str(error)) from None
             object.__setattr__(self, "trajectory", tuple(map(tuple, table.tolist())))
             poses = np.array(table, dtype=np.float64)  # the same numbers, as an array
             poses.setflags(write=False)
@@ -421,15 +401,10 @@ class Obstacle:
             raise InputError.of("count", self.count, f"a {self.kind} holds no people")
         if form == "trajectory":  # no point of it, turning too, faster than the limit
             outline = self.local_outline()
-            radius = float(np.hypot(outline[:, 0], outline[:, 1]).max())
-            speeds = _point_speeds(step, radius)
-            if not (speeds <= MAX_BODY_SPEED).all():
-                k = int(np.flatnonzero(~(speeds <= MAX_BODY_SPEED))[0])
-                raise InputError(
-                    f"Invalid trajectory[{k + 1}]: a point of the body {radius:.3g} m from its "
-                    f"reference moves at {speeds[k]:.4g} m/s, turning, faster than "
-                    f"{MAX_BODY_SPEED:g} m/s."
-                )
+            try:
+                _check_turning(step, owner, [float(np.hypot(outline[:, 0], outline[:, 1]).max())])
+            except _BodyError as error:
+                raise InputError(str(error)) from None
 
     @property
     def road_user(self) -> RoadUserClass:
@@ -533,23 +508,398 @@ class Obstacle:
         return np.stack([x + dx, y + dy], -1)
 
 
-def _point_speeds(step: FloatArray, radius: float) -> FloatArray:
+def _point_speeds(step: FloatArray, radius: float | FloatArray) -> FloatArray:
     """The fastest point within ``radius`` on each segment [m/s].
 
     ``step`` holds the differences of successive poses, the headings
-    unwrapped (:func:`_steps`): the translation of the reference point plus
+    unwrapped (:func:`_trajectory_steps`): the translation of the reference point plus
     the turn rate times the radius.
     """
     return (np.hypot(step[:, 1], step[:, 2]) + np.abs(step[:, 3]) * radius) / step[:, 0]
 
 
-def _steps(poses: FloatArray) -> FloatArray:
-    """Differences of successive poses, headings unwrapped.
+class _BodyError(InputError):
+    """A bad body among many: ``index`` is its place in the batch."""
 
-    A heading is unwrapped (:func:`numpy.unwrap`) only if it jumps by pi or
-    more somewhere: elsewhere unwrapping leaves its steps as they are.
+    def __init__(self, message: str, *, index: int = 0, **parts: Any) -> None:
+        super().__init__(message, **parts)
+        self.index = index
+
+
+def _trajectory_steps(tables: Sequence[FloatArray]) -> tuple[FloatArray, IntArray]:
+    """Every trajectory's steps, checked, and each step's table.
+
+    ``tables`` are (N, 4) pose tables, each already within the world; each
+    must have two poses at least, times from 0 on that increase, and no
+    step faster than :data:`MAX_BODY_SPEED`.  One table is one obstacle's
+    check; many are checked at once, by the same rules.
+
+    Raises
+    ------
+    _BodyError
+        For the first table that breaks a rule, with its index.
     """
-    step = np.diff(poses, axis=0)
-    if not (np.abs(step[:, 3]) < math.pi).all():
-        step[:, 3] = np.diff(np.unwrap(poses[:, 3]))
-    return step
+    sizes = np.fromiter(map(len, tables), dtype=np.int64, count=len(tables))
+    for k in np.flatnonzero(sizes < 2)[:1].tolist():
+        raise _BodyError(
+            f"Invalid trajectory {shown(tables[k].tolist())}: needs two poses at least (a body "
+            "that stands still is given by its centre).",
+            index=k,
+        )
+    rows = tables[0] if len(tables) == 1 else np.concatenate(tables)
+    firsts = np.cumsum(sizes) - sizes
+    for k in np.flatnonzero(rows[firsts, 0] < 0)[:1].tolist():
+        raise _BodyError(
+            f"Invalid trajectory[0] time {shown(tables[k][0, 0])}: must be >= 0 [s].", index=k
+        )
+    step = np.diff(rows, axis=0)
+    if len(tables) > 1:  # no step from one table to the next
+        kept = np.ones(len(step), dtype=np.bool_)
+        kept[firsts[1:] - 1] = False
+        step = step[kept]
+    owner = np.repeat(np.arange(len(tables)), sizes - 1)
+    begins = firsts - np.arange(len(tables))  # each table's first step
+    jumps = ~(np.abs(step[:, 3]) < math.pi)
+    for k in np.unique(owner[jumps]).tolist():  # unwrapped only where it jumps by pi
+        step[begins[k] : begins[k] + sizes[k] - 1, 3] = np.diff(np.unwrap(tables[k][:, 3]))
+    spans = step[:, 0]
+    for j in np.flatnonzero(~(spans > 0))[:1].tolist():
+        k, i = int(owner[j]), j - int(begins[owner[j]]) + 1
+        times = tables[k][:, 0]
+        raise _BodyError(
+            f"Invalid trajectory[{i}] time {shown(times[i])}: times must increase (the one "
+            f"before is {shown(times[i - 1])}) [s].",
+            index=k,
+        )
+    paces = np.hypot(step[:, 1], step[:, 2])
+    for j in np.flatnonzero(~(paces <= MAX_BODY_SPEED * spans))[:1].tolist():
+        k, i = int(owner[j]), j - int(begins[owner[j]])
+        raise _BodyError(
+            f"Invalid trajectory[{i + 1}]: moves {paces[j]:g} m in {spans[j]:g} s, faster than "
+            f"{MAX_BODY_SPEED:g} m/s.",
+            index=k,
+        )
+    return step, owner
+
+
+def _check_turning(step: FloatArray, owner: IntArray, radii: Sequence[float]) -> None:
+    """No point of a body, turning too, faster than :data:`MAX_BODY_SPEED`.
+
+    ``step`` and ``owner`` are :func:`_trajectory_steps`'; ``radii`` each
+    body's reach from its reference point [m].
+
+    Raises
+    ------
+    _BodyError
+        For the first body that does, with its index.
+    """
+    reach = np.asarray(radii, dtype=np.float64)
+    speeds = _point_speeds(step, reach[owner])
+    for j in np.flatnonzero(~(speeds <= MAX_BODY_SPEED))[:1].tolist():
+        k = int(owner[j])
+        i = j - int(np.searchsorted(owner, k))
+        raise _BodyError(
+            f"Invalid trajectory[{i + 1}]: a point of the body {reach[k]:.3g} m from its "
+            f"reference moves at {speeds[j]:.4g} m/s, turning, faster than "
+            f"{MAX_BODY_SPEED:g} m/s.",
+            index=k,
+        )
+
+
+# Many obstacles at once, for a reader that places the same bodies again and again (a
+# CommonRoad file's road users, situation after situation): each body's kind, size and
+# people are checked once, in a template (an Obstacle), and each new place by the rules
+# of Obstacle.__post_init__, for all bodies at once.
+
+_FIELDS = tuple(f.name for f in fields(Obstacle))
+
+
+def _copy_at(template: Obstacle, place: dict[str, Any]) -> Obstacle:
+    """``template`` with the fields of ``place``, unchecked (see the builders)."""
+    other: Obstacle = object.__new__(Obstacle)
+    for name in _FIELDS:
+        object.__setattr__(other, name, place[name] if name in place else getattr(template, name))
+    return other
+
+
+def _read_only(array: FloatArray) -> FloatArray:
+    array.setflags(write=False)
+    return array
+
+
+def _within_world(rows: FloatArray, sizes: Sequence[int] | IntArray, name: str, unit: str) -> None:
+    """Every value of the concatenated tables within :data:`WORLD`.
+
+    Raises
+    ------
+    _BodyError
+        Naming the first value that is not (``name[row]``) and its table.
+    """
+    bad = ~(np.abs(rows) <= WORLD)  # NaN too
+    if bad.any():
+        row, column = (int(i) for i in np.argwhere(bad.reshape(len(rows), -1))[0])
+        ends = np.cumsum(sizes)
+        k = int(np.searchsorted(ends, row, side="right"))
+        try:
+            check_range(
+                f"{name}[{row - int(ends[k]) + sizes[k]}]",
+                float(rows.reshape(len(rows), -1)[row, column]),
+                -WORLD,
+                WORLD,
+                unit,
+            )
+        except InputError as error:
+            raise _BodyError(str(error), index=k) from None
+
+
+def recorded_rectangles(
+    templates: Sequence[Obstacle], tables: Sequence[FloatArray]
+) -> list[Obstacle]:
+    """Rectangles that follow recorded poses, checked all at once.
+
+    Each is ``Obstacle(trajectory=tables[k], ...)`` with the kind, size,
+    label and people of ``templates[k]`` (a rectangle given by its centre,
+    checked when it was made).
+
+    Parameters
+    ----------
+    templates : sequence of Obstacle
+        Rectangles given by a centre.
+    tables : sequence of ndarray
+        Each body's (N, 4) poses ``(t, x, y, heading)`` [s, m, m, rad].
+
+    Raises
+    ------
+    _BodyError
+        An :class:`~escs.InputError` that names the first body breaking a
+        rule of :class:`Obstacle` (its ``index``).
+    """
+    if not tables:
+        return []
+    sizes = [len(table) for table in tables]
+    for k, size in enumerate(sizes):
+        if size > MAX_KNOTS:
+            try:
+                check_limit("trajectory length", size, MAX_KNOTS, minimum=1, what="rows")
+            except InputError as error:
+                raise _BodyError(str(error), index=k) from None
+    _within_world(np.concatenate(tables), sizes, "trajectory", "s, m, m, rad")
+    step, owner = _trajectory_steps(tables)
+    outlines = [template.local_outline() for template in templates]
+    _check_turning(step, owner, [float(np.hypot(o[:, 0], o[:, 1]).max()) for o in outlines])
+    # Each body where its first pose puts it, all at once (Obstacle.world_outline).
+    local = np.stack(outlines)
+    first = np.array([table[0] for table in tables])
+    c, s = np.cos(first[:, 3])[:, None], np.sin(first[:, 3])[:, None]
+    dx, dy = rotated(local[:, :, 0], local[:, :, 1], c, s)
+    world = np.stack([first[:, 1:2] + dx, first[:, 2:3] + dy], axis=-1)
+    return [
+        _copy_at(
+            template,
+            {
+                "centre": None,
+                "trajectory": tuple(map(tuple, table.tolist())),
+                "_poses": _read_only(np.array(table, dtype=np.float64)),
+                "_local": outline,
+                "_world": _read_only(placed),
+            },
+        )
+        for template, table, outline, placed in zip(
+            templates, tables, outlines, world, strict=True
+        )
+    ]
+
+
+def convex_hulls(points: FloatArray, sizes: IntArray) -> tuple[FloatArray, IntArray]:
+    """Each polygon's convex hull, as :class:`Obstacle` takes an outline.
+
+    The hull of :func:`_convex_hull` (counter-clockwise from the lowest
+    point, by x then y), with a short way for polygons already strictly
+    convex and counter-clockwise (every corner turns left, and the corners'
+    turns add up to one turn): they are only turned to start there.
+
+    Parameters
+    ----------
+    points : ndarray
+        The polygons' points, concatenated, (N, 2) [m].
+    sizes : ndarray
+        Points of each polygon, >= 1.
+
+    Returns
+    -------
+    hulls, sizes : ndarray
+        The hulls' points, concatenated, and the points of each.
+    """
+    if not len(sizes):
+        return np.zeros((0, 2)), np.zeros(0, dtype=np.int64)
+    ends = np.cumsum(sizes)
+    firsts = ends - sizes
+    owner = np.repeat(np.arange(len(sizes)), sizes)
+    # Each point's successor and predecessor within its polygon.
+    index = np.arange(len(points))
+    after = index + 1
+    after[ends - 1] = firsts
+    before = index - 1
+    before[firsts] = ends - 1
+    o, a, q = points[before], points, points[after]
+    turns = (a[:, 0] - o[:, 0]) * (q[:, 1] - o[:, 1]) - (a[:, 1] - o[:, 1]) * (q[:, 0] - o[:, 0])
+    # Left at every corner, and once round (a star's corners turn left too).
+    e, f = a - o, q - a
+    angles = np.arctan2(e[:, 0] * f[:, 1] - e[:, 1] * f[:, 0], np.einsum("ij,ij->i", e, f))
+    convex = np.logical_and.reduceat(turns > 0, firsts)
+    convex &= (np.add.reduceat(angles, firsts) < 3 * math.pi) & (sizes >= 3)
+    # Each convex one turned to start at its lowest point (by x, then y).
+    lowest = np.lexsort((points[:, 1], points[:, 0], owner))[firsts]
+    shift = (lowest - firsts)[owner]
+    turned = firsts[owner] + (index - firsts[owner] + shift) % sizes[owner]
+    if convex.all():
+        return points[turned], np.asarray(sizes, dtype=np.int64)
+    hulls, counts = [], []
+    for k, (first, end) in enumerate(zip(firsts.tolist(), ends.tolist(), strict=True)):
+        if convex[k]:
+            hull = points[turned[first:end]]
+        else:
+            hull = np.array(
+                _convex_hull([(x, y) for x, y in points[first:end].tolist()]), dtype=np.float64
+            ).reshape(-1, 2)
+        hulls.append(hull)
+        counts.append(len(hull))
+    return np.concatenate(hulls), np.array(counts, dtype=np.int64)
+
+
+def standing_pieces(
+    templates: Sequence[Obstacle], points: FloatArray, sizes: IntArray, windows: FloatArray
+) -> list[Obstacle]:
+    """Polygons that each stand at a place for a while, checked at once.
+
+    Each is ``Obstacle(outline=polygon, trajectory=((t0, x, y, 0), (t1, x,
+    y, 0)))`` with the kind, label and people of ``templates[k]``
+    (obstacles given by a centre, without a size, checked when they were
+    made): the occupancy of a road user over a time window.
+
+    Parameters
+    ----------
+    templates : sequence of Obstacle
+        Obstacles given by a centre, without a size of their own.
+    points : ndarray
+        The polygons' points about their places, concatenated, (N, 2) [m];
+        each one's convex hull is kept (:func:`convex_hulls`).
+    sizes : ndarray
+        Points of each polygon.
+    windows : ndarray
+        ``(t0, t1, x, y)`` of each [s, s, m, m].
+
+    Raises
+    ------
+    _BodyError
+        An :class:`~escs.InputError` that names the first body breaking a
+        rule of :class:`Obstacle` (its ``index``).
+    """
+    if not len(sizes):
+        return []
+    for k in np.flatnonzero(np.asarray(sizes) > MAX_OUTLINE)[:1].tolist():
+        try:
+            check_limit("outline length", int(sizes[k]), MAX_OUTLINE, minimum=1, what="rows")
+        except InputError as error:
+            raise _BodyError(str(error), index=k) from None
+    _within_world(points, sizes, "outline", "m")
+    hulls, counts = convex_hulls(points, sizes)
+    for k in np.flatnonzero(counts < 2)[:1].tolist():
+        first = int(np.sum(sizes[:k]))
+        raise _BodyError(
+            f"Invalid outline {shown(points[first : first + sizes[k]].tolist())}: needs two "
+            "distinct points at least.",
+            index=k,
+        )
+    t0, t1, x, y = np.asarray(windows, dtype=np.float64).T
+    zero = np.zeros_like(x)
+    poses = np.stack([np.stack([t0, x, y, zero], -1), np.stack([t1, x, y, zero], -1)], 1)
+    _within_world(poses.reshape(-1, 4), [2] * len(poses), "trajectory", "s, m, m, rad")
+    step, owner = _trajectory_steps(list(poses))
+    owners = np.repeat(np.arange(len(counts)), counts)
+    reach = np.zeros(len(counts))
+    np.maximum.at(reach, owners, np.hypot(hulls[:, 0], hulls[:, 1]))
+    _check_turning(step, owner, reach.tolist())
+    # Obstacle.world_outline: each polygon at its first pose, heading 0.
+    placed = _read_only(np.column_stack([x[owners] + hulls[:, 0], y[owners] + hulls[:, 1]]))
+    local = _read_only(hulls)
+    _read_only(poses)
+    splits = np.cumsum(counts)[:-1]
+    return [
+        _copy_at(
+            template,
+            {
+                "centre": None,
+                "length": None,
+                "width": None,
+                "outline": tuple(map(tuple, corners)),
+                "trajectory": (tuple(table[0]), tuple(table[1])),
+                "_poses": pose,
+                "_local": here,
+                "_world": there,
+            },
+        )
+        for template, corners, table, pose, here, there in zip(
+            templates,
+            _pieces_of(hulls.tolist(), counts),
+            poses.tolist(),
+            poses,
+            np.split(local, splits),
+            np.split(placed, splits),
+            strict=True,
+        )
+    ]
+
+
+def _pieces_of(rows: list[Any], sizes: IntArray) -> list[list[Any]]:
+    """A list cut into pieces of ``sizes``."""
+    ends = np.cumsum(sizes).tolist()
+    return [rows[end - size : end] for end, size in zip(ends, sizes.tolist(), strict=True)]
+
+
+def road_segments(ends: FloatArray) -> list[Obstacle]:
+    """Road-boundary segments, checked at once.
+
+    Each is ``Obstacle(kind="road_boundary", outline=ends[k])``.
+
+    Parameters
+    ----------
+    ends : ndarray
+        (N, 2, 2): each segment's two ends ``(x, y)`` [m], distinct.
+
+    Raises
+    ------
+    _BodyError
+        An :class:`~escs.InputError` that names the first segment breaking
+        a rule of :class:`Obstacle` (its ``index``).
+    """
+    if not len(ends):
+        return []
+    _within_world(ends.reshape(-1, 2), [2] * len(ends), "outline", "m")
+    a, b = ends[:, 0], ends[:, 1]
+    for k in np.flatnonzero((a == b).all(axis=1))[:1].tolist():
+        raise _BodyError(
+            f"Invalid outline {shown(ends[k].tolist())}: needs two distinct points at least.",
+            index=k,
+        )
+    # Each from its lower end (by x, then y), as its convex hull lists them.
+    swap = (a[:, 0] > b[:, 0]) | ((a[:, 0] == b[:, 0]) & (a[:, 1] > b[:, 1]))
+    low = np.where(swap[:, None], b, a)
+    high = np.where(swap[:, None], a, b)
+    # Obstacle.local_outline and world_outline: about its middle, where it stands.
+    middle = (low + high) / 2
+    local = np.stack([low - middle, high - middle], 1)
+    world = np.stack([middle + local[:, 0], middle + local[:, 1]], 1)
+    template = _SEGMENT
+    return [
+        _copy_at(
+            template,
+            {"outline": ((x0, y0), (x1, y1)), "_local": _read_only(here), "_world": _read_only(w)},
+        )
+        for (x0, y0, x1, y1), here, w in zip(
+            np.concatenate([low, high], 1).tolist(), local, world, strict=True
+        )
+    ]
+
+
+_SEGMENT = Obstacle(kind="road_boundary", outline=((0.0, 0.0), (1.0, 0.0)))
