@@ -896,7 +896,9 @@ def _obstacle(
 
 
 def _template(obstacle: Any, sized: bool) -> Obstacle:
-    """An obstacle's kind, size (a rectangle's, if ``sized``), id and people.
+    """An obstacle's kind, size, id and people, checked.
+
+    The size is the rectangle's if ``sized``.
 
     Checked as an :class:`Obstacle` at the frame's origin; the builders of
     :mod:`escs.planning.world` give it its places.
@@ -961,7 +963,9 @@ def _occupied(obstacle: Any) -> list[tuple[int, int, Any]]:
 
 @dataclass(frozen=True, slots=True)
 class _Pieces:
-    """An obstacle's occupancies (:func:`_occupied`), in the file's frame.
+    """An obstacle's occupancies, in the file's frame.
+
+    As :func:`_occupied` reads them.
 
     ``lows``, ``highs`` their first and last steps; ``means`` the mean of
     each one's vertices [m]; ``hulls`` the convex hulls about them,
@@ -1003,7 +1007,9 @@ def _occupancies(
     dt: float,
     before: npt.NDArray[np.int64],
 ) -> tuple[npt.NDArray[np.int64], FloatArray, npt.NDArray[np.int64], FloatArray]:
-    """Obstacles by their occupancy at each step, in the vehicle's frame.
+    """Obstacles by their occupancy at each step.
+
+    In the vehicle's frame.
 
     For uncertain positions, set-based predictions and shapes other than a
     rectangle: the convex hull of the occupancy of step ``k`` stands from
@@ -1304,7 +1310,7 @@ class CommonRoadDocument:
         return self._tracks[label]
 
     def span(self, obstacle: Any) -> tuple[int, int]:
-        """An obstacle's first and last recorded step (:func:`_recorded`), read once."""
+        """An obstacle's first and last step (:func:`_recorded`)."""
         label = int(obstacle.obstacle_id)
         if label not in self._spans:
             self._spans[label] = _recorded(obstacle)
@@ -1318,7 +1324,7 @@ class CommonRoadDocument:
         return self._pieces[label]
 
     def template(self, obstacle: Any, *, sized: bool) -> Obstacle:
-        """An obstacle's kind, size and people (:func:`_template`), checked once."""
+        """An obstacle's :func:`_template`, checked once."""
         key = (int(obstacle.obstacle_id), sized)
         if key not in self._templates:
             self._templates[key] = _template(obstacle, sized)
@@ -1383,7 +1389,9 @@ def _situated(
     step: int,
     dt: float,
 ) -> tuple[list[Obstacle], list[int]]:
-    """The file's obstacles in the vehicle's frame at ``step``, in order.
+    """The file's obstacles at ``step``, in order.
+
+    In the vehicle's frame.
 
     Also the last recorded step of each predicted one kept.  Moving
     rectangles and occupancies are made obstacles all at once, from what

@@ -583,10 +583,11 @@ def _trajectory_steps(tables: Sequence[FloatArray]) -> tuple[FloatArray, IntArra
 
 
 def _check_turning(step: FloatArray, owner: IntArray, radii: Sequence[float]) -> None:
-    """No point of a body, turning too, faster than :data:`MAX_BODY_SPEED`.
+    """No point of a body faster than :data:`MAX_BODY_SPEED`.
 
-    ``step`` and ``owner`` are :func:`_trajectory_steps`'; ``radii`` each
-    body's reach from its reference point [m].
+    Each point of each body, its turning included: ``step`` and ``owner``
+    are :func:`_trajectory_steps`'; ``radii`` each body's reach from its
+    reference point [m].
 
     Raises
     ------
@@ -615,7 +616,10 @@ _FIELDS = tuple(f.name for f in fields(Obstacle))
 
 
 def _copy_at(template: Obstacle, place: dict[str, Any]) -> Obstacle:
-    """``template`` with the fields of ``place``, unchecked (see the builders)."""
+    """``template`` with the fields of ``place``, unchecked.
+
+    Only the builders below call it; they check the place.
+    """
     other: Obstacle = object.__new__(Obstacle)
     for name in _FIELDS:
         object.__setattr__(other, name, place[name] if name in place else getattr(template, name))
@@ -711,7 +715,7 @@ def recorded_rectangles(
 
 
 def convex_hulls(points: FloatArray, sizes: IntArray) -> tuple[FloatArray, IntArray]:
-    """Each polygon's convex hull, as :class:`Obstacle` takes an outline.
+    """Each polygon's convex hull, as :class:`Obstacle` takes it.
 
     The hull of :func:`_convex_hull` (counter-clockwise from the lowest
     point, by x then y), with a short way for polygons already strictly
@@ -770,7 +774,7 @@ def convex_hulls(points: FloatArray, sizes: IntArray) -> tuple[FloatArray, IntAr
 def standing_pieces(
     templates: Sequence[Obstacle], points: FloatArray, sizes: IntArray, windows: FloatArray
 ) -> list[Obstacle]:
-    """Polygons that each stand at a place for a while, checked at once.
+    """Polygons that stand at a place for a while, checked at once.
 
     Each is ``Obstacle(outline=polygon, trajectory=((t0, x, y, 0), (t1, x,
     y, 0)))`` with the kind, label and people of ``templates[k]``
