@@ -38,6 +38,12 @@ def _unbounded(gammas, wheelbase, start, stop, reach):
     return np.tile([-np.inf, np.inf, -np.inf, np.inf], (len(gammas), 1))
 
 
+FUZZ = settings(
+    max_examples=int(os.environ.get("ESCS_FUZZ_EXAMPLES", "40")),
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow],
+)
+ANGLES = st.lists(st.floats(-0.1745, 0.1745), min_size=1, max_size=9, unique=True)
 KINDS = ["car", "truck", "bicycle", "pedestrians", "barrier", "unknown"]
 BODY = st.tuples(
     st.sampled_from(KINDS),
@@ -48,15 +54,11 @@ BODY = st.tuples(
 )
 
 
-@settings(
-    max_examples=int(os.environ.get("ESCS_FUZZ_EXAMPLES", "40")),
-    deadline=None,
-    suppress_health_check=[HealthCheck.too_slow],
-)
+@FUZZ
 @given(
     speed=st.floats(3.0, 35.0),
     bodies=st.lists(BODY, min_size=1, max_size=6),
-    angles=st.lists(st.floats(-0.1745, 0.1745), min_size=1, max_size=9, unique=True),
+    angles=ANGLES,
     walled=st.booleans(),
 )
 def test_pruning_changes_no_result(speed, bodies, angles, walled):
@@ -194,8 +196,162 @@ def test_the_order_of_the_bodies_never_decides_a_pass_within_the_resolution():
         )  # fmt: skip
         moving_contacts(
             ego, bodies, np.zeros((2, 2), dtype=np.bool_), formulas.CONTACT_TIME_TOLERANCE,
-            np.array([10**8]), found, np.array(order),
+            np.array([10**8]), found, np.array(order), 0.0, 0,
         )  # fmt: skip
         firsts.append([(float(t), int(b)) for t, b in zip(found.time, found.body, strict=True)])
     assert firsts[0] == firsts[1]
     assert firsts[0][1] == (0.5, 0)  # the pass within the resolution, at 0.5 s, is first
+
+
+# The broad phase's windows of time: each motion's box within each window, and the plans
+# with and without them.
+
+
+def _arc_ego(gammas, speed=20.0, start=(-3.8, 0.2, 0.0)):
+    from escs.kernel.contact import Ego
+
+    scenario = PlanScenario(speed=speed, occupants=1, obstacles=(), steering_angles=(0.0,))
+    law = contacts._braking_law(scenario)
+    n = len(gammas)
+    return Ego(
+        True, np.asarray(gammas, dtype=np.float64), np.zeros((1, 5)),
+        np.zeros(n + 1, dtype=np.int64), np.zeros((4, 2)), 3.1, np.zeros(n), np.zeros((n, 3)),
+        np.full(n, 60.0), np.zeros((n, 4)), np.array(start), np.concatenate([[speed], law]),
+        scenario.vehicle.wheelbase, np.zeros(n, dtype=np.bool_),
+    )  # fmt: skip
+
+
+@pytest.mark.parametrize("heading", [0.0, 0.7, -2.9])
+def test_an_arcs_windows_hold_every_point_it_reaches_in_them(heading):
+    from escs.kernel.contact import _ego_pose, arc_windows
+
+    gammas = np.radians([-10.0, -2.0, -0.01, 0.0, 0.3, 4.0, 10.0])
+    ego = _arc_ego(gammas, speed=30.0, start=(-3.8, 0.2, heading))
+    stop = formulas.stop_time(*ego.law.tolist())
+    windows = 8
+    grid = stop / windows
+    boxes = np.empty((len(gammas), windows + 1, 4))
+    arc_windows(ego, grid, boxes)
+    for c, gamma in enumerate(gammas):
+        for k in range(windows + 1):
+            end = (k + 1) * grid if k < windows else stop * 3
+            times = np.linspace(k * grid, end, 2_001)
+            points = np.array(
+                [_ego_pose(t, gamma, ego.wheelbase, ego.start, ego.law) for t in times]
+            )
+            x, y = points[:, 0], points[:, 1]
+            box = boxes[c, k]
+            assert box[0] <= x.min() - ego.reach
+            assert box[1] >= x.max() + ego.reach
+            assert box[2] <= y.min() - ego.reach
+            assert box[3] >= y.max() + ego.reach
+            # no looser than the path within the window, the sampling's spacing aside
+            spacing = 30.0 * (end - k * grid) / 2_000 + 1e-6
+            assert box[0] >= x.min() - ego.reach - spacing
+            assert box[3] <= y.max() + ego.reach + spacing
+
+
+def test_a_recorded_bodys_windows_hold_it_where_it_is_and_nothing_where_it_is_not():
+    from escs.kernel.contact import knot_windows
+
+    rng = np.random.default_rng(3)
+    tables = [
+        np.array([[0.0, 5.0, 1.0, 0.0]]),  # stands for ever
+        np.column_stack([np.sort(rng.uniform(1.3, 2.9, 6)), *rng.uniform(-9, 9, (3, 6))]),
+        np.column_stack([np.linspace(0.0, 9.0, 40), *rng.uniform(-30, 30, (3, 40))]),
+        np.array([[0.41, 2.0, 2.0, 0.0], [0.52, 2.0, 2.0, 0.0]]),  # an occupancy
+    ]
+    knots = np.concatenate(tables)
+    offsets = np.cumsum([0] + [len(t) for t in tables])
+    radius = np.array([0.5, 1.0, 2.0, 0.0])
+    windows, grid = 10, 0.5
+    boxes = np.empty((len(tables), windows + 1, 4))
+    knot_windows(knots, offsets, radius, grid, boxes)
+    for b, table in enumerate(tables):
+        for k in range(windows + 1):
+            lo, hi = k * grid, ((k + 1) * grid if k < windows else 20.0)
+            times = np.linspace(lo, hi, 501)
+            if len(table) > 1:
+                times = times[(times >= table[0, 0]) & (times <= table[-1, 0])]
+            box = boxes[b, k]
+            if not len(times):
+                assert box[0] > box[1]
+                assert box[2] > box[3]
+                continue
+            x = np.interp(times, table[:, 0], table[:, 1])
+            y = np.interp(times, table[:, 0], table[:, 2])
+            assert box[0] <= x.min() - radius[b]
+            assert box[1] >= x.max() + radius[b]
+            assert box[2] <= y.min() - radius[b]
+            assert box[3] >= y.max() + radius[b]
+
+
+MOVER = st.tuples(
+    st.sampled_from(["car", "truck", "bicycle", "pedestrians"]),
+    st.floats(-20.0, 90.0),
+    st.floats(-15.0, 15.0),
+    st.floats(-math.pi, math.pi),
+    st.floats(0.0, 15.0),
+    st.floats(0.0, 4.0),  # appears
+    st.floats(0.1, 6.0),  # for so long
+)
+
+
+@FUZZ
+@given(
+    speed=st.floats(3.0, 35.0),
+    movers=st.lists(MOVER, min_size=1, max_size=8),
+    angles=ANGLES,
+    supplied=st.booleans(),
+    every=st.booleans(),
+)
+def test_windows_of_time_change_no_result(speed, movers, angles, supplied, every):
+    from escs.planning.trajectory import Trajectory
+
+    obstacles = []
+    for kind, x, y, heading, moving, appears, lasting in movers:
+        go = min(moving, 2.0) if kind == "pedestrians" else moving
+        times = np.linspace(appears, appears + lasting, 6)
+        track = [
+            (float(t), x + go * math.cos(heading) * t, y + go * math.sin(heading) * t, heading)
+            for t in times
+        ]
+        if kind == "pedestrians":  # an occupancy, standing for a while
+            obstacles.append(
+                Obstacle(kind=kind, outline=((-1, -1), (1, -1), (0, 1)), trajectory=track[:2])
+            )
+        else:
+            obstacles.append(Obstacle(kind=kind, trajectory=track))
+    candidates = ()
+    if supplied:
+        t = np.linspace(0.0, 3.0, 31)
+        draft = PlanScenario(speed=speed, occupants=1, obstacles=(), steering_angles=(0.0,))
+        x0 = draft.vehicle.start[0] + draft.vehicle.middle
+        candidates = (
+            Trajectory(
+                time=t, x=x0 + speed * t * (1.0 - t / 6.0), y=0.4 * t**2, orientation=0.27 * t,
+                velocity=speed * (1.0 - t / 3.0),
+            ),
+        )  # fmt: skip
+    try:
+        scenario = PlanScenario(
+            speed=speed,
+            occupants=1,
+            obstacles=tuple(obstacles),
+            steering_angles=tuple(sorted(angles)),
+            candidates=candidates,
+            road=None,
+            friction=math.inf,
+            contacts="all" if every else "first",
+        )
+    except InputError as error:  # a body that touches the vehicle at the start
+        assume("touches" not in str(error))
+        raise
+    windowed = plan(scenario)
+    whole_ = contacts.WINDOWS
+    contacts.WINDOWS = 0
+    try:
+        whole = plan(scenario)
+    finally:
+        contacts.WINDOWS = whole_
+    assert windowed.to_dict() == whole.to_dict()

@@ -736,6 +736,114 @@ def _next_near(
     return math.inf
 
 
+@numba.njit(cache=True, nogil=True, inline="always")
+def _meet_in_windows(
+    ego: Any, body: Any, grid: float, lo: float, hi: float, grow: float
+) -> bool:  # pragma: no cover - compiled
+    """Whether two bodies' boxes meet in a window between ``lo`` and ``hi``.
+
+    ``ego`` and ``body`` (W, 4) are their boxes by window
+    (:func:`arc_windows`, :func:`knot_windows`), met within ``grow`` [m].
+    """
+    last = ego.shape[0] - 1
+    first = min(int(lo / grid), last)
+    end = last if not hi < last * grid else min(int(hi / grid), last)
+    for k in range(first, end + 1):
+        if not (
+            ego[k, 0] - grow > body[k, 1]
+            or body[k, 0] - grow > ego[k, 1]
+            or ego[k, 2] - grow > body[k, 3]
+            or body[k, 2] - grow > ego[k, 3]
+        ):
+            return True
+    return False
+
+
+@numba.njit(cache=True, nogil=True)
+def arc_windows(ego: Any, grid: float, out: Any) -> None:  # pragma: no cover - compiled
+    """The box each arc's body never leaves in each window of time [m].
+
+    Window ``k`` of ``out`` (C, W, 4) is ``[k grid, (k + 1) grid]``, the
+    last one ``[(W - 1) grid, inf)``.  The rear axle drives the circle of
+    :func:`~escs.kernel.formulas.path_point` from ``ego.start`` as far as
+    the braking law takes it within the window; the circle's extremes lie at
+    the window's ends or where the heading is a multiple of 90 degrees, and
+    every point of the body stays within ``ego.reach`` of the axle.  Rows
+    ``(x_min, x_max, y_min, y_max)``.
+    """
+    windows = out.shape[1]
+    law = ego.law
+    x0, y0, h0 = ego.start[0], ego.start[1], ego.start[2]
+    cos0, sin0 = math.cos(h0), math.sin(h0)
+    # The distance driven at each window's end: the same law for every arc.
+    distance = np.empty(windows + 1)
+    for k in range(windows + 1):
+        t = k * grid if k < windows else math.inf
+        distance[k] = f.braking_at_time(
+            law[0], t, law[1], law[2], law[3], law[4], law[5], law[6], law[7]
+        )[0]
+    quarter = 0.5 * math.pi
+    for c in range(out.shape[0]):
+        gamma = ego.steering[c]
+        kappa = f.curvature(gamma, ego.wheelbase)
+        x, y, _ = f.path_point(distance[0], gamma, ego.wheelbase)
+        x, y = f.rotated(x, y, cos0, sin0)
+        for k in range(windows):
+            lo, hi = distance[k], max(distance[k], distance[k + 1])
+            bx0, bx1, by0, by1 = x0 + x, x0 + x, y0 + y, y0 + y  # where the window starts
+            x, y, _ = f.path_point(hi, gamma, ego.wheelbase)  # and ends: the next one's start
+            x, y = f.rotated(x, y, cos0, sin0)
+            bx0, bx1 = min(bx0, x0 + x), max(bx1, x0 + x)
+            by0, by1 = min(by0, y0 + y), max(by1, y0 + y)
+            if kappa != 0.0:  # where the heading turns through a multiple of 90 degrees
+                a, b = h0 + kappa * lo, h0 + kappa * hi
+                turns = range(math.ceil(min(a, b) / quarter), math.floor(max(a, b) / quarter) + 1)
+                for n in turns:
+                    tx, ty, _ = f.path_point((n * quarter - h0) / kappa, gamma, ego.wheelbase)
+                    tx, ty = f.rotated(tx, ty, cos0, sin0)
+                    bx0, bx1 = min(bx0, x0 + tx), max(bx1, x0 + tx)
+                    by0, by1 = min(by0, y0 + ty), max(by1, y0 + ty)
+            grow = ego.reach * (1.0 + 1e-9) + 1e-9 * (hi + abs(x0) + abs(y0))  # rounding
+            out[c, k, 0], out[c, k, 1] = bx0 - grow, bx1 + grow
+            out[c, k, 2], out[c, k, 3] = by0 - grow, by1 + grow
+
+
+@numba.njit(cache=True, nogil=True)
+def knot_windows(
+    knots: Any, offsets: Any, radius: Any, grid: float, out: Any
+) -> None:  # pragma: no cover - compiled
+    """The box each recorded body never leaves in each window of time [m].
+
+    The windows of :func:`arc_windows`.  Body ``b`` follows ``knots[:, :3]``
+    ``(t, x, y)`` in rows ``offsets[b]:offsets[b + 1]``, linearly between
+    them, and is there only within them (one knot: it stands for ever);
+    every point of it stays within ``radius[b]`` of its reference point.
+    A window it is not in holds an empty box (``inf, -inf, inf, -inf``).
+    """
+    windows = out.shape[1]
+    for b in range(out.shape[0]):
+        start, end = offsets[b], offsets[b + 1] - 1
+        r = radius[b]
+        j = start  # the last knot at or before the window's start
+        for k in range(windows):
+            lo = k * grid
+            hi = (k + 1) * grid if k < windows - 1 else math.inf
+            if end > start and (knots[start, 0] > hi or knots[end, 0] < lo):
+                out[b, k, 0], out[b, k, 1] = math.inf, -math.inf
+                out[b, k, 2], out[b, k, 3] = math.inf, -math.inf
+                continue
+            while j < end and knots[j + 1, 0] <= lo:
+                j += 1
+            bx0, bx1, by0, by1 = knots[j, 1], knots[j, 1], knots[j, 2], knots[j, 2]
+            i = j
+            while i < end and knots[i, 0] < hi:  # up to the first knot at or past its end
+                i += 1
+                bx0, bx1 = min(bx0, knots[i, 1]), max(bx1, knots[i, 1])
+                by0, by1 = min(by0, knots[i, 2]), max(by1, knots[i, 2])
+            out[b, k, 0], out[b, k, 1] = bx0 - r, bx1 + r
+            out[b, k, 2], out[b, k, 3] = by0 - r, by1 + r
+
+
 @numba.njit(cache=True, nogil=True)
 def moving_contacts(
     ego: Any,
@@ -745,6 +853,8 @@ def moving_contacts(
     budget: Any,
     found: Any,
     order: Any,
+    grid: float,
+    windows: int,
 ) -> None:  # pragma: no cover - compiled
     """First contact of every candidate, with any of the bodies.
 
@@ -773,6 +883,12 @@ def moving_contacts(
         first, first; the body the candidate before touched first goes
         before them); the others are never searched (no candidate comes
         near them).
+    grid, windows : float, int
+        The windows of time of the broad phase: window ``k`` is ``[k grid,
+        (k + 1) grid]`` for ``k < windows``, and one more after them
+        (:func:`arc_windows`, :func:`knot_windows`); ``grid`` 0 for none.  A
+        pair whose boxes stay apart in every window before the candidate's
+        horizon is never searched.
     """
     own = ego.body.copy()
     other = bodies.outlines[0].copy()
@@ -787,6 +903,18 @@ def moving_contacts(
             reaches[b] = max(
                 reaches[b], math.hypot(bodies.outlines[b, k, 0], bodies.outlines[b, k, 1])
             )
+    # Where each candidate and each body is in each window of time.
+    shape = windows + 1 if grid > 0.0 else 1
+    ego_windows = np.empty((found.time.shape[0], shape, 4))
+    body_windows = np.empty((count, shape, 4))
+    if grid > 0.0:
+        if ego.arcs:
+            arc_windows(ego, grid, ego_windows)
+        else:
+            knot_windows(
+                ego.knots, ego.offsets, np.full(found.time.shape[0], ego.reach), grid, ego_windows
+            )
+        knot_windows(bodies.knots, bodies.offsets, reaches, grid, body_windows)
     found.time[:], found.body[:] = math.inf, -1  # no contact, until one is found
     found.point[:], found.normal[:], found.velocity[:] = math.nan, math.nan, 0.0
     found.pose[:], found.other[:], found.speed[:] = math.nan, math.nan, math.nan
@@ -825,6 +953,15 @@ def moving_contacts(
                 continue  # they never come near each other
             # A trajectory may begin later (the motion after an impact).
             t = 0.0 if ego.arcs else ego.knots[ego.offsets[c], 0]
+            if grid > 0.0 and not _meet_in_windows(
+                ego_windows[c],
+                body_windows[b],
+                grid,
+                t,
+                horizon,
+                tolerance * (fastest + bodies.bound[b]) + _FLUSH,
+            ):
+                continue  # never near each other at the same time
             if t > 0.0 or horizon < ego.horizon[c]:
                 # Where the body is from then on (gone past, say), until then (the
                 # candidate's earliest contact so far), grown by the closest pass the

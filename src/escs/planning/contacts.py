@@ -311,6 +311,25 @@ def _swept(knots: FloatArray, offsets: npt.NDArray[np.int64], shapes: FloatArray
     )
 
 
+WINDOWS = 32
+"""Windows of time the broad phase bounds each motion over (0: none)."""
+
+
+def _grid(ego: Ego) -> float:
+    """The length of the broad phase's windows of time [s].
+
+    :data:`WINDOWS` equal windows up to the end of the candidates' motion
+    (an arc's rest, a trajectory's last sample), and one after it
+    (:func:`~escs.kernel.contact.moving_contacts`); 0: no windows.
+    """
+    if ego.arcs:
+        span = formulas.stop_time(*ego.law.tolist())
+    else:
+        span = float(ego.knots[ego.offsets[1:] - 1, 0].max(initial=0.0))
+    span = min(span, float(ego.horizon.max(initial=0.0)))
+    return span / WINDOWS if WINDOWS and span > 0.0 else 0.0
+
+
 def _search(
     scenario: PlanScenario,
     ego: Ego,
@@ -353,7 +372,7 @@ def _search(
         order = order[~apart[order]]
     moving_contacts(
         ego, bodies, np.ascontiguousarray(skip), formulas.CONTACT_TIME_TOLERANCE, budget,
-        found, order,
+        found, order, _grid(ego), WINDOWS,
     )  # fmt: skip
     if budget[0] < 0:
         raise InputError(
