@@ -1089,20 +1089,83 @@ def _edges(lanelets: Sequence[FloatArray]) -> FloatArray:
     return np.concatenate(pieces)
 
 
+class EdgeIndex:
+    """The road's edge, its segments found near a point quickly.
+
+    A k-d tree (:class:`scipy.spatial.cKDTree`) of points along every
+    segment, at most ``spacing`` apart: a segment within ``r`` of a point
+    has one of its points within ``r + spacing / 2``, so a query of that
+    radius finds every such segment (and a few more, which the exact
+    distance then drops).  Built once per file; a query costs about the
+    segments near it, not all of the file's.
+
+    Parameters
+    ----------
+    edges : ndarray
+        (N, 2, 2): the segments' ends [m] (:func:`_edges`).
+    smallest : int, optional
+        Fewer segments are not indexed: measuring them all is as fast.
+    """
+
+    def __init__(self, edges: FloatArray, smallest: int = 1_000) -> None:
+        self.edges = edges
+        self.tree: Any = None
+        self.spacing = EDGE_SPACING
+        self.owner = np.zeros(0, dtype=np.int64)
+        if len(edges) < smallest:
+            return
+        from scipy.spatial import cKDTree
+
+        a, b = edges[:, 0], edges[:, 1]
+        lengths = np.hypot(*(b - a).T)
+        # Points at most EDGE_SPACING apart, fewer on a file whose edge is very long.
+        self.spacing = max(EDGE_SPACING, float(lengths.sum()) / MAX_EDGE_POINTS)
+        pieces = np.ceil(lengths / self.spacing).astype(np.int64)
+        counts = pieces + 1
+        self.owner = np.repeat(np.arange(len(edges)), counts)
+        along = np.arange(len(self.owner)) - np.repeat(np.cumsum(counts) - counts, counts)
+        share = along / np.repeat(np.maximum(pieces, 1), counts)
+        points = a[self.owner] + share[:, None] * (b - a)[self.owner]
+        self.tree = cKDTree(points.reshape(-1, 2))
+
+    def near(self, centre: FloatArray, reach: float) -> npt.NDArray[np.int64]:
+        """Every segment within ``reach`` of ``centre``, and a few more, in order."""
+        if self.tree is None:
+            return np.arange(len(self.edges))
+        found = self.tree.query_ball_point(centre, reach + 0.5 * self.spacing + 1e-6)
+        return np.unique(self.owner[np.asarray(found, dtype=np.int64)])
+
+
+EDGE_SPACING = 10.0
+"""Largest spacing of the points that index the road's edge [m]."""
+
+MAX_EDGE_POINTS = 2_000_000
+"""Most points that index a file's road edge (the spacing grows beyond)."""
+
+
 def _boundary(
-    edges: FloatArray, origin: tuple[float, float, float], length: float, reach: float
+    edges: FloatArray,
+    origin: tuple[float, float, float],
+    length: float,
+    reach: float,
+    index: EdgeIndex | None = None,
 ) -> list[Obstacle]:
-    """The boundary's segments (:func:`_edges`) within reach."""
+    """The boundary's segments (:func:`_edges`) within reach.
+
+    ``index``, an :class:`EdgeIndex` of ``edges``, finds them without
+    measuring every segment's distance.
+    """
     a, b = edges[:, 0], edges[:, 1]
     centre = np.array(origin[:2])
     # Distance of each segment from the start, to keep what is reachable.
-    d = b - a
+    near = np.arange(len(edges)) if index is None else index.near(centre, reach)
+    a0, d = a[near], b[near] - a[near]
     t = np.clip(
-        np.einsum("ij,ij->i", centre - a, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-12),
+        np.einsum("ij,ij->i", centre - a0, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-12),
         0,
         1,
     )
-    near = np.flatnonzero(np.hypot(*(a + t[:, None] * d - centre).T) <= reach)
+    near = near[np.hypot(*(a0 + t[:, None] * d - centre).T) <= reach]
     ends = _to_frame(edges[near], origin, length)  # (segment, end, axis), all at once
     for j in np.flatnonzero(~(np.abs(ends) <= WORLD).all(axis=(1, 2))).tolist():
         # A long straight edge: cut to three reaches of the start, which keeps its point
@@ -1269,6 +1332,7 @@ class CommonRoadDocument:
     problems: Any = field(repr=False)
     digest: str = ""
     _edges: list[FloatArray] = field(default_factory=list, repr=False, compare=False)
+    _index: list[EdgeIndex] = field(default_factory=list, repr=False, compare=False)
     _lanelets: list[tuple[FloatArray, ...]] = field(
         default_factory=list, repr=False, compare=False
     )
@@ -1289,6 +1353,13 @@ class CommonRoadDocument:
             lanelets = self.lanelets
             self._edges.append(_edges(lanelets) if lanelets else np.zeros((0, 2, 2)))
         return self._edges[0]
+
+    @property
+    def edge_index(self) -> EdgeIndex:
+        """The :class:`EdgeIndex` of :attr:`edges`, built once."""
+        if not self._index:
+            self._index.append(EdgeIndex(self.edges))
+        return self._index[0]
 
     @property
     def lanelets(self) -> tuple[FloatArray, ...]:
@@ -1624,7 +1695,9 @@ def situation_of(
     if fields.get("maneuvers", "arcs") != "arcs":  # lane changes brake gently too
         reach = max(reach, lane_change_reach(draft) + margin)
     edges = document.edges
-    boundary = _boundary(edges, origin, vehicle.length, reach) if lanelets else []
+    boundary = (
+        _boundary(edges, origin, vehicle.length, reach, document.edge_index) if lanelets else []
+    )
     # A vehicle that starts across the road's edge is refused, like one an obstacle touches:
     # dropping the edge would hide every later departure from the road, and keeping it
     # would give every path a contact at 0 m.
