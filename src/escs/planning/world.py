@@ -615,15 +615,33 @@ def _check_turning(step: FloatArray, owner: IntArray, radii: Sequence[float]) ->
 _FIELDS = tuple(f.name for f in fields(Obstacle))
 
 
-def _copy_at(template: Obstacle, place: dict[str, Any]) -> Obstacle:
-    """``template`` with the fields of ``place``, unchecked.
+def _copies(templates: Sequence[Obstacle], **places: Any) -> list[Obstacle]:
+    """Each template with the fields of its place, unchecked.
 
-    Only the builders below call it; they check the place.
+    ``places`` holds, for each field changed, one value per template, or
+    one value (not a list) for all of them.  Only the builders below call
+    it; they check the places.
     """
-    other: Obstacle = object.__new__(Obstacle)
-    for name in _FIELDS:
-        object.__setattr__(other, name, place[name] if name in place else getattr(template, name))
-    return other
+    changed = [name for name in _FIELDS if name in places]
+    kept = [name for name in _FIELDS if name not in places]
+    columns = [
+        places[name] if isinstance(places[name], list) else [places[name]] * len(templates)
+        for name in changed
+    ]
+    setter, make = object.__setattr__, object.__new__
+    known: dict[int, list[Any]] = {}  # each template's fields kept, read once
+    built = []
+    for template, *values in zip(templates, *columns, strict=True):
+        base = known.get(id(template))
+        if base is None:
+            base = known[id(template)] = [getattr(template, name) for name in kept]
+        other: Obstacle = make(Obstacle)
+        for name, value in zip(kept, base, strict=True):
+            setter(other, name, value)
+        for name, value in zip(changed, values, strict=True):
+            setter(other, name, value)
+        built.append(other)
+    return built
 
 
 def _read_only(array: FloatArray) -> FloatArray:
@@ -697,21 +715,14 @@ def recorded_rectangles(
     c, s = np.cos(first[:, 3])[:, None], np.sin(first[:, 3])[:, None]
     dx, dy = rotated(local[:, :, 0], local[:, :, 1], c, s)
     world = np.stack([first[:, 1:2] + dx, first[:, 2:3] + dy], axis=-1)
-    return [
-        _copy_at(
-            template,
-            {
-                "centre": None,
-                "trajectory": tuple(map(tuple, table.tolist())),
-                "_poses": _read_only(np.array(table, dtype=np.float64)),
-                "_local": outline,
-                "_world": _read_only(placed),
-            },
-        )
-        for template, table, outline, placed in zip(
-            templates, tables, outlines, world, strict=True
-        )
-    ]
+    return _copies(
+        templates,
+        centre=None,
+        trajectory=[tuple(map(tuple, table.tolist())) for table in tables],
+        _poses=[_read_only(np.array(table, dtype=np.float64)) for table in tables],
+        _local=outlines,
+        _world=[_read_only(placed) for placed in world],
+    )
 
 
 def convex_hulls(points: FloatArray, sizes: IntArray) -> tuple[FloatArray, IntArray]:
@@ -828,37 +839,20 @@ def standing_pieces(
     placed = _read_only(np.column_stack([x[owners] + hulls[:, 0], y[owners] + hulls[:, 1]]))
     local = _read_only(hulls)
     _read_only(poses)
-    splits = np.cumsum(counts)[:-1]
-    return [
-        _copy_at(
-            template,
-            {
-                "centre": None,
-                "length": None,
-                "width": None,
-                "outline": tuple(map(tuple, corners)),
-                "trajectory": (tuple(table[0]), tuple(table[1])),
-                "_poses": pose,
-                "_local": here,
-                "_world": there,
-            },
-        )
-        for template, corners, table, pose, here, there in zip(
-            templates,
-            _pieces_of(hulls.tolist(), counts),
-            poses.tolist(),
-            poses,
-            np.split(local, splits),
-            np.split(placed, splits),
-            strict=True,
-        )
-    ]
-
-
-def _pieces_of(rows: list[Any], sizes: IntArray) -> list[list[Any]]:
-    """A list cut into pieces of ``sizes``."""
-    ends = np.cumsum(sizes).tolist()
-    return [rows[end - size : end] for end, size in zip(ends, sizes.tolist(), strict=True)]
+    ends = np.cumsum(counts).tolist()
+    spans = list(zip([0, *ends[:-1]], ends, strict=True))
+    corners = hulls.tolist()
+    return _copies(
+        templates,
+        centre=None,
+        length=None,
+        width=None,
+        outline=[tuple(map(tuple, corners[a:b])) for a, b in spans],
+        trajectory=[(tuple(first), tuple(then)) for first, then in poses.tolist()],
+        _poses=list(poses),
+        _local=[local[a:b] for a, b in spans],
+        _world=[placed[a:b] for a, b in spans],
+    )
 
 
 def road_segments(ends: FloatArray) -> list[Obstacle]:
@@ -894,16 +888,16 @@ def road_segments(ends: FloatArray) -> list[Obstacle]:
     middle = (low + high) / 2
     local = np.stack([low - middle, high - middle], 1)
     world = np.stack([middle + local[:, 0], middle + local[:, 1]], 1)
-    template = _SEGMENT
-    return [
-        _copy_at(
-            template,
-            {"outline": ((x0, y0), (x1, y1)), "_local": _read_only(here), "_world": _read_only(w)},
-        )
-        for (x0, y0, x1, y1), here, w in zip(
-            np.concatenate([low, high], 1).tolist(), local, world, strict=True
-        )
-    ]
+    _read_only(local)
+    _read_only(world)
+    return _copies(
+        [_SEGMENT] * len(low),
+        outline=[
+            ((x0, y0), (x1, y1)) for x0, y0, x1, y1 in np.concatenate([low, high], 1).tolist()
+        ],
+        _local=list(local),
+        _world=list(world),
+    )
 
 
 _SEGMENT = Obstacle(kind="road_boundary", outline=((0.0, 0.0), (1.0, 0.0)))
