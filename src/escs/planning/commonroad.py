@@ -835,14 +835,14 @@ def _obstacle(
     dt: float,
     track: _Track | None = None,
     span: tuple[int, int] | None = None,
-) -> Obstacle | FloatArray | None:
+) -> Obstacle | tuple[_Track, npt.NDArray[np.bool_]] | None:
     """One CommonRoad obstacle in the vehicle's frame.
 
-    A rectangle following exact states comes back as its poses ``(t, x, y,
-    heading)`` from ``start`` (an array; :func:`situation_of` makes all
-    of them obstacles at once); None for one whose occupancy is taken step
-    by step (:func:`_occupied`). ``track`` is its :func:`_track` and
-    ``span`` its :func:`_recorded`, if read before.
+    A rectangle following exact states comes back as its track and the
+    states kept from ``start`` (:func:`_poses` moves all of them at once);
+    None for one whose occupancy is taken step by step (:func:`_occupied`).
+    ``track`` is its :func:`_track` and ``span`` its :func:`_recorded`, if
+    read before.
     """
     role = _role(obstacle)
     kind = _kind(obstacle)
@@ -885,13 +885,52 @@ def _obstacle(
     kept = track.steps >= start
     if not track.exact[kept].all():
         return None  # uncertain: see _occupied
-    steps = track.steps[kept]
-    # The states as arrays: the centres moved into the frame together.
-    centres = _near(_to_frame(track.centres[kept], origin, length), steps)
-    poses = np.column_stack([(steps - start) * dt, centres, track.headings[kept] - origin[2]])
-    if len(poses) == 1:
-        poses = np.vstack([poses, poses])
-        poses[1, 0] += dt  # there for one step
+    return track, kept
+
+
+def _poses(
+    tracks: Sequence[tuple[_Track, npt.NDArray[np.bool_]]],
+    origin: tuple[float, float, float],
+    length: float,
+    start: int,
+    dt: float,
+) -> list[FloatArray]:
+    """Rectangles' states from ``start`` as poses ``(t, x, y, heading)``.
+
+    Each track's kept states (:func:`_obstacle`), in the vehicle's frame,
+    all moved at once; a rectangle with one state left is there for one
+    step.
+
+    Raises
+    ------
+    _BodyError
+        For the first rectangle beyond the planner's world.
+    """
+    if not tracks:
+        return []
+    steps = np.concatenate([track.steps[kept] for track, kept in tracks])
+    sizes = [int(np.count_nonzero(kept)) for _, kept in tracks]
+    centres = _to_frame(
+        np.concatenate([track.centres[kept] for track, kept in tracks]), origin, length
+    )
+    ends = np.cumsum(sizes).tolist()
+    spans = list(zip([0, *ends[:-1]], ends, strict=True))
+    if not (np.abs(centres) <= WORLD).all():
+        for k, (a, b) in enumerate(spans):
+            try:
+                _near(centres[a:b], steps[a:b])
+            except InputError as error:
+                raise _BodyError(str(error), index=k) from None
+    headings = np.concatenate([track.headings[kept] for track, kept in tracks]) - origin[2]
+    table = np.column_stack([(steps - start) * dt, centres, headings])
+    poses = []
+    for a, b in spans:
+        if b - a == 1:  # there for one step
+            twice = table[[a, a]]
+            twice[1, 0] += dt
+            poses.append(twice)
+        else:
+            poses.append(table[a:b])
     return poses
 
 
@@ -1480,8 +1519,8 @@ def _situated(
         label = int(recorded.obstacle_id)
         return InputError(f"Invalid obstacle {label} in {name}: {error.detail}")
 
-    # In the file's order: an obstacle, a moving rectangle's poses, or None (occupancies).
-    entries: list[tuple[Any, Obstacle | FloatArray | None]] = []
+    # In the file's order: an obstacle, a moving rectangle's track, or None (occupancies).
+    entries: list[tuple[Any, Obstacle | tuple[_Track, npt.NDArray[np.bool_]] | None]] = []
     for recorded in document.commonroad.obstacles:
         if ego is not None and int(recorded.obstacle_id) == ego:
             continue
@@ -1495,11 +1534,11 @@ def _situated(
         except InputError as error:
             raise named(recorded, error) from None
         entries.append((recorded, item))
-    moving = [(recorded, item) for recorded, item in entries if isinstance(item, np.ndarray)]
+    moving = [(recorded, item) for recorded, item in entries if isinstance(item, tuple)]
     try:
         rectangles = recorded_rectangles(
             [document.template(recorded, sized=True) for recorded, _ in moving],
-            [poses for _, poses in moving],
+            _poses([track for _, track in moving], origin, length, step, dt),
         )
     except _BodyError as error:
         raise named(moving[error.index][0], error) from None
