@@ -740,7 +740,7 @@ def _next_near(
 def _meet_in_windows(
     ego: Any, body: Any, grid: float, lo: float, hi: float, grow: float
 ) -> bool:  # pragma: no cover - compiled
-    """Whether two bodies' boxes meet in a window between ``lo`` and ``hi``.
+    """Whether two boxes meet in a window from ``lo`` to ``hi``.
 
     ``ego`` and ``body`` (W, 4) are their boxes by window
     (:func:`arc_windows`, :func:`knot_windows`), met within ``grow`` [m].
@@ -761,10 +761,11 @@ def _meet_in_windows(
 
 @numba.njit(cache=True, nogil=True)
 def arc_windows(ego: Any, grid: float, out: Any) -> None:  # pragma: no cover - compiled
-    """The box each arc's body never leaves in each window of time [m].
+    """Each arc's box in each window of time [m].
 
-    Window ``k`` of ``out`` (C, W, 4) is ``[k grid, (k + 1) grid]``, the
-    last one ``[(W - 1) grid, inf)``.  The rear axle drives the circle of
+    The box its body never leaves there.  Window ``k`` of ``out`` (C, W, 4)
+    is ``[k grid, (k + 1) grid]``, the last one ``[(W - 1) grid, inf)``.
+    The rear axle drives the circle of
     :func:`~escs.kernel.formulas.path_point` from ``ego.start`` as far as
     the braking law takes it within the window; the circle's extremes lie at
     the window's ends or where the heading is a multiple of 90 degrees, and
@@ -812,11 +813,12 @@ def arc_windows(ego: Any, grid: float, out: Any) -> None:  # pragma: no cover - 
 def knot_windows(
     knots: Any, offsets: Any, radius: Any, grid: float, out: Any
 ) -> None:  # pragma: no cover - compiled
-    """The box each recorded body never leaves in each window of time [m].
+    """Each recorded body's box in each window of time [m].
 
-    The windows of :func:`arc_windows`.  Body ``b`` follows ``knots[:, :3]``
-    ``(t, x, y)`` in rows ``offsets[b]:offsets[b + 1]``, linearly between
-    them, and is there only within them (one knot: it stands for ever);
+    The box it never leaves there, in the windows of :func:`arc_windows`.
+    Body ``b`` follows ``knots[:, :3]`` ``(t, x, y)`` in rows
+    ``offsets[b]:offsets[b + 1]``, linearly between them, and is there only
+    within them (one knot: it stands for ever);
     every point of it stays within ``radius[b]`` of its reference point.
     A window it is not in holds an empty box (``inf, -inf, inf, -inf``).
     """

@@ -89,9 +89,11 @@ from escs.planning.world import (
 
 __all__ = [
     "DEFAULT_VEHICLE_TYPE",
+    "EDGE_SPACING",
     "MAX_BOUND_POINTS",
     "MAX_COMMONROAD_BYTES",
     "MAX_COORDINATE",
+    "MAX_EDGE_POINTS",
     "MAX_LANELETS",
     "MAX_LANELET_POINTS",
     "MAX_ORIENTATION",
@@ -103,6 +105,7 @@ __all__ = [
     "VEHICLE_TYPES",
     "CommonRoadDocument",
     "CommonRoadSituation",
+    "EdgeIndex",
     "checker_first_steps",
     "checker_obstacles",
     "load_commonroad",
@@ -895,11 +898,11 @@ def _poses(
     start: int,
     dt: float,
 ) -> list[FloatArray]:
-    """Rectangles' states from ``start`` as poses ``(t, x, y, heading)``.
+    """Rectangles' states from ``start``, as poses.
 
-    Each track's kept states (:func:`_obstacle`), in the vehicle's frame,
-    all moved at once; a rectangle with one state left is there for one
-    step.
+    Poses ``(t, x, y, heading)`` of each track's kept states
+    (:func:`_obstacle`), in the vehicle's frame, all moved at once; a
+    rectangle with one state left is there for one step.
 
     Raises
     ------
@@ -1168,7 +1171,10 @@ class EdgeIndex:
         self.tree = cKDTree(points.reshape(-1, 2))
 
     def near(self, centre: FloatArray, reach: float) -> npt.NDArray[np.int64]:
-        """Every segment within ``reach`` of ``centre``, and a few more, in order."""
+        """The segments within ``reach`` of ``centre``, and a few more.
+
+        Their indices, in the order of :attr:`edges`.
+        """
         if self.tree is None:
             return np.arange(len(self.edges))
         found = self.tree.query_ball_point(centre, reach + 0.5 * self.spacing + 1e-6)
