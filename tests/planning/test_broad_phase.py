@@ -355,3 +355,51 @@ def test_windows_of_time_change_no_result(speed, movers, angles, supplied, every
     finally:
         contacts.WINDOWS = whole_
     assert windowed.to_dict() == whole.to_dict()
+
+
+def test_a_corner_pass_the_search_counts_as_touching_survives_every_box_test():
+    # Found by a review: where a corner passes a corner, the separating-axis gap the search
+    # compares with its resolution is shorter than the boxes' distance (by cos 22 degrees
+    # here), so box tests that allowed only the resolution dropped a pass it counts as a
+    # contact: the windows of time, and the box cut at the candidate's earliest contact
+    # (which then depended on the order of the bodies).
+    from escs.kernel.contact import Bodies, Ego, Found, moving_contacts
+
+    length, width = 4.5, 1.8
+    body = np.array([[-2.25, -0.9], [2.25, -0.9], [2.25, 0.9], [-2.25, 0.9]])
+    reach = math.hypot(length / 2, width / 2)
+    corner = math.atan2(width, length)  # turned so that a corner points along +x
+    stands = np.array([[0.0, 0.0, 0.0, -corner, 0.0], [10.0, 0.0, 0.0, -corner, 0.0]])
+    ego = Ego(
+        False, np.zeros(1), stands, np.array([0, 2]), body, reach, np.zeros(1),
+        np.zeros((1, 3)), np.array([10.0]), np.array([[-reach, reach, -reach, reach]]),
+        np.zeros(3), np.zeros(8), 2.7, np.zeros(1, dtype=np.bool_),
+    )  # fmt: skip
+    tip = 0.3  # a diamond, its tip towards the vehicle's corner, a pass 0.166 mm away
+    x = reach + 1.66e-4 + tip
+    passing = [[0.0, x, -30.0, 0.0], [4.9, x, 0.0, 0.0], [5.0, x, 0.0, 0.0],
+               [5.3125, x, 50.0, 0.0], [8.0, 0.0, 50.0, 0.0]]  # fmt: skip
+    coming = [[0.0, -30.0, 0.0, 0.0], [5.2, -1.4, 0.0, 0.0]]  # a square that hits at 4.98 s
+    square = [[-0.2, -0.2], [0.2, -0.2], [0.2, 0.2], [-0.2, 0.2]]
+    outlines = np.array([[[0.0, -tip], [tip, 0.0], [0.0, tip], [-tip, 0.0]], square])
+    knots = np.array(passing + coming)
+    bounds, boxes = [], []
+    for k, r in ((np.array(passing), tip), (np.array(coming), math.hypot(0.2, 0.2))):
+        step = np.diff(k, axis=0)
+        bounds.append(float((np.hypot(step[:, 1], step[:, 2]) / step[:, 0]).max()) * 1.000001)
+        boxes.append([k[:, 1].min() - r, k[:, 1].max() + r, k[:, 2].min() - r, k[:, 2].max() + r])
+    bodies = Bodies(outlines, np.array([4, 4]), knots, np.array([0, 5, 7]), np.array(bounds),
+                    np.array(boxes))  # fmt: skip
+    firsts = set()
+    for order in ([0, 1], [1, 0]):
+        for grid, windows in ((0.0, 0), (10.0 / 32, 32)):
+            found = Found(
+                np.empty(1), np.empty(1, dtype=np.int64), np.empty((1, 2)), np.empty((1, 2)),
+                np.empty((1, 3)), np.empty(1), np.empty((1, 2)), np.empty((1, 3)),
+            )  # fmt: skip
+            moving_contacts(
+                ego, bodies, np.zeros((1, 2), dtype=np.bool_), formulas.CONTACT_TIME_TOLERANCE,
+                np.array([10**8]), found, np.array(order), grid, windows,
+            )  # fmt: skip
+            firsts.add((float(found.time[0]), int(found.body[0])))
+    assert firsts == {(4.9, 0)}  # the pass, counted as touching at 4.9 s, whatever the order

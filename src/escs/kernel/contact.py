@@ -737,6 +737,20 @@ def _next_near(
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
+def _near_pass(tolerance: float, fastest: float, bound: float) -> float:  # pragma: no cover
+    """How far apart two bodies' boxes may be when the search counts a touch [m].
+
+    The search counts a pass as touching where the separating-axis gap is at
+    most the closing rate (at most ``fastest + bound``) times ``tolerance``.
+    The vehicle is a rectangle, so at a corner that gap is at least the
+    distance over sqrt(2): twice the rate times the tolerance, and the
+    faces' :data:`_FLUSH`, bound the distance of every pass it counts.  A
+    box test of the broad phase that allows this never drops one.
+    """
+    return 2.0 * tolerance * (fastest + bound) + _FLUSH
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
 def _meet_in_windows(
     ego: Any, body: Any, grid: float, lo: float, hi: float, grow: float
 ) -> bool:  # pragma: no cover - compiled
@@ -945,31 +959,26 @@ def moving_contacts(
             horizon = min(ego.horizon[c], best + 2.0 * tolerance)
             first, last_knot = bodies.offsets[b], bodies.offsets[b + 1] - 1
             appears = bodies.knots[first, 0] if last_knot > first else 0.0
+            # Every box test allows the farthest pass the search counts as touching, so
+            # that no such pass is dropped, whatever the order of the bodies.
+            grow = _near_pass(tolerance, fastest, bodies.bound[b])
             if (
                 skip[c, b]
-                or ego.box[c, 0] > bodies.box[b, 1]
-                or bodies.box[b, 0] > ego.box[c, 1]
-                or ego.box[c, 2] > bodies.box[b, 3]
-                or bodies.box[b, 2] > ego.box[c, 3]
+                or ego.box[c, 0] - grow > bodies.box[b, 1]
+                or bodies.box[b, 0] - grow > ego.box[c, 1]
+                or ego.box[c, 2] - grow > bodies.box[b, 3]
+                or bodies.box[b, 2] - grow > ego.box[c, 3]
             ):
                 continue  # they never come near each other
             # A trajectory may begin later (the motion after an impact).
             t = 0.0 if ego.arcs else ego.knots[ego.offsets[c], 0]
             if grid > 0.0 and not _meet_in_windows(
-                ego_windows[c],
-                body_windows[b],
-                grid,
-                t,
-                horizon,
-                tolerance * (fastest + bodies.bound[b]) + _FLUSH,
+                ego_windows[c], body_windows[b], grid, t, horizon, grow
             ):
                 continue  # never near each other at the same time
             if t > 0.0 or horizon < ego.horizon[c]:
                 # Where the body is from then on (gone past, say), until then (the
-                # candidate's earliest contact so far), grown by the closest pass the
-                # search counts as touching, so that the order of the bodies never
-                # decides whether such a pass is found.
-                grow = tolerance * (fastest + bodies.bound[b]) + _FLUSH
+                # candidate's earliest contact so far).
                 there, bx0, bx1, by0, by1 = _body_box(bodies, b, reaches[b] + grow, t, horizon)
                 if not there or (
                     ego.box[c, 0] > bx1

@@ -343,7 +343,8 @@ def _search(
     the steps left when searches share one (the rounds after contacts).  A
     plan over the budget is refused (InputError).
     """
-    from escs.kernel.contact import MAX_STEPS, Found, moving_contacts
+    from escs.kernel.compiled import curvature_arrays
+    from escs.kernel.contact import MAX_STEPS, Found, _near_pass, moving_contacts
 
     n, m = ego.horizon.size, bodies.sizes.size
     if skip is None:
@@ -363,11 +364,19 @@ def _search(
     dy = np.maximum(np.maximum(box[:, 2] - where[1], where[1] - box[:, 3]), 0.0)
     order = np.argsort(np.hypot(dx, dy), kind="stable").astype(np.int64)
     if n:
+        # Within the farthest pass any pair counts as touching (the kernel's own test).
+        if ego.arcs:
+            kappa = np.empty(n)
+            curvature_arrays(np.ascontiguousarray(ego.steering), ego.wheelbase, kappa)
+            fastest = float(ego.law[0]) * (1.0 + float(np.abs(kappa).max()) * ego.reach)
+        else:
+            fastest = float(ego.bound.max())
+        grow = _near_pass(formulas.CONTACT_TIME_TOLERANCE, fastest, float(bodies.bound.max()))
         apart = (
-            (box[:, 0] > reach[:, 1].max())
-            | (box[:, 1] < reach[:, 0].min())
-            | (box[:, 2] > reach[:, 3].max())
-            | (box[:, 3] < reach[:, 2].min())
+            (box[:, 0] - grow > reach[:, 1].max())
+            | (box[:, 1] + grow < reach[:, 0].min())
+            | (box[:, 2] - grow > reach[:, 3].max())
+            | (box[:, 3] + grow < reach[:, 2].min())
         )
         order = order[~apart[order]]
     moving_contacts(
