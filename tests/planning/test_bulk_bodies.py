@@ -241,3 +241,49 @@ def test_a_segment_of_one_point_or_beyond_the_world_is_refused_and_named():
     with pytest.raises(_BodyError, match=r"outline\[1\]") as caught:
         road_segments(ends)
     assert caught.value.index == 1
+
+
+# Found by a review: a builder checked each rule over every body before the next rule, so it
+# named a later body, or a later rule of one body, than the constructor one at a time does.
+
+
+def test_the_first_bad_body_in_order_is_named_with_its_first_broken_rule():
+    templates, tables = _tables(5, 3)
+    tables = [t.copy() for t in tables]
+    tables[1][1, 1] = tables[1][0, 1] + 500.0  # too fast
+    tables[2][1, 2] = WORLD * 2  # beyond the world: a rule checked before the speed
+    alone = _refusal(lambda: _one_by_one(templates[1:2], tables[1:2]))
+    with pytest.raises(_BodyError) as caught:
+        recorded_rectangles(templates, tables)
+    assert (caught.value.index, str(caught.value)) == (1, alone)
+    # one piece with a window before the start and an outline of one point: the window first
+    pieces, outlines, windows = _pieces(2, 3)
+    outlines[0], windows[0] = np.zeros((3, 2)), np.array([-1.0, 0.5, 3.0, 4.0])
+    alone = _refusal(lambda: _piece(pieces[0], outlines[0], windows[0]))
+    sizes = np.array([len(o) for o in outlines])
+    with pytest.raises(_BodyError) as caught:
+        standing_pieces(pieces, np.concatenate(outlines), sizes, windows)
+    assert (caught.value.index, str(caught.value)) == (0, alone)
+
+
+def test_no_field_of_a_template_but_its_kind_size_and_people_is_copied():
+    turned = Obstacle(kind="car", centre=(0.0, 0.0), heading=0.5, speed=3.0, length=4.0, width=2.0)
+    table = np.array([[0.0, 1.0, 2.0, 0.0], [1.0, 2.0, 2.0, 0.0]])
+    (built,) = recorded_rectangles([turned], [table])
+    assert built == Obstacle(kind="car", trajectory=table, length=4.0, width=2.0)
+    assert (built.heading, built.speed, built.centre) == (0.0, 0.0, None)
+
+
+def test_empty_tables_and_outlines_are_refused_as_alone():
+    template = Obstacle(kind="car", centre=(0.0, 0.0), length=4.0, width=2.0)
+    alone = _refusal(lambda: Obstacle(kind="car", trajectory=np.zeros((0, 4)), length=4, width=2))
+    with pytest.raises(_BodyError) as caught:
+        recorded_rectangles([template], [np.zeros((0, 4))])
+    assert str(caught.value) == alone
+    people = Obstacle(kind="pedestrians", centre=(0.0, 0.0), count=1)
+    for sizes in ([0, 3], [3, 0]):
+        points = np.ones((3, 2)) * [[0.0], [1.0], [2.0]]
+        windows = np.array([[0.0, 0.1, 1.0, 1.0], [0.0, 0.1, 5.0, 5.0]])
+        with pytest.raises(_BodyError, match="outline length 0") as caught:
+            standing_pieces([people, people], points, np.array(sizes), windows)
+        assert caught.value.index == sizes.index(0)

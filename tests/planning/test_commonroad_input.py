@@ -617,3 +617,30 @@ def test_the_default_type_is_the_one_the_solution_declares(tmp_path):
     solution = tmp_path / "solution.xml"
     assert main(["plan", str(path), "--write-solution", str(solution)], stdout=io.StringIO()) == 0
     assert 'benchmark_id="KS2:SM1:' in solution.read_text()  # VehicleType.BMW_320i is 2
+
+
+def test_of_two_bad_obstacles_the_first_in_the_files_order_is_named():
+    # Found by a review: the obstacles made all at once were checked rule by rule, so a
+    # later obstacle beyond the planner's world was named before an earlier one too fast.
+    import numpy as np
+
+    path = Path(__file__).resolve().parents[2] / "examples" / "commonroad"
+    document = cr.read_commonroad(path / "USA_US101-3_3_T-1.xml")
+    moving = [
+        o for o in document.commonroad.obstacles
+        if getattr(getattr(o, "prediction", None), "trajectory", None) is not None
+    ]  # fmt: skip
+    ego, step = moving[0], int(moving[0].prediction.trajectory.state_list[0].time_step)
+    first, then = [
+        o for o in moving[1:]
+        if o.prediction.trajectory.initial_time_step <= step + 2
+        and o.prediction.trajectory.final_state.time_step > step + 5
+    ][:2]  # fmt: skip
+    order = [int(o.obstacle_id) for o in document.commonroad.obstacles]
+    assert order.index(int(first.obstacle_id)) < order.index(int(then.obstacle_id))
+    for obstacle, jump in ((first, 500.0), (then, 20_000.0)):  # too fast; beyond the world
+        states = obstacle.prediction.trajectory.state_list
+        state = next(s for s in states if s.time_step > step + 2)
+        state.position = np.add(state.position, [jump, 0.0])
+    with pytest.raises(InputError, match=rf"^Invalid obstacle {first.obstacle_id} in .*faster"):
+        cr.situation_of(document, ego=int(ego.obstacle_id), at=step)

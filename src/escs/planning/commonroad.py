@@ -1505,9 +1505,7 @@ def _situated(
     step: int,
     dt: float,
 ) -> tuple[list[Obstacle], list[int]]:
-    """The file's obstacles at ``step``, in order.
-
-    In the vehicle's frame.
+    """The file's obstacles in the vehicle's frame at ``step``, in order.
 
     Also the last recorded step of each predicted one kept.  Moving
     rectangles and occupancies are made obstacles all at once, from what
@@ -1517,8 +1515,25 @@ def _situated(
     Raises
     ------
     InputError
-        Naming the obstacle and the file, for one that cannot be planned with.
+        Naming the first obstacle in the file's order that cannot be planned
+        with, as one at a time would.
     """
+    try:
+        return _situated_at_once(document, ego, origin, length, step, dt)
+    except InputError:
+        _situated_one_by_one(document, ego, origin, length, step, dt)  # the first refusal
+        raise
+
+
+def _situated_at_once(
+    document: CommonRoadDocument,
+    ego: int | None,
+    origin: tuple[float, float, float],
+    length: float,
+    step: int,
+    dt: float,
+) -> tuple[list[Obstacle], list[int]]:
+    """:func:`_situated`, all at once: a refusal names some bad obstacle."""
     name = document.name
 
     def named(recorded: Any, error: InputError) -> InputError:
@@ -1586,6 +1601,46 @@ def _situated(
         if getattr(recorded, "prediction", None) is not None:
             ends.append(document.span(recorded)[1])
     return made, ends
+
+
+def _situated_one_by_one(
+    document: CommonRoadDocument,
+    ego: int | None,
+    origin: tuple[float, float, float],
+    length: float,
+    step: int,
+    dt: float,
+) -> None:
+    """Raise the refusal of the first obstacle, in the file's order, that fails.
+
+    Each obstacle is made alone, by the builders of :func:`_situated`.
+    """
+    name = document.name
+    count = 0  # the plan's obstacles so far, for the limit
+    for recorded in document.commonroad.obstacles:
+        if ego is not None and int(recorded.obstacle_id) == ego:
+            continue
+        span = document.span(recorded)
+        if _gone(recorded, step, span):
+            continue
+        try:
+            item = _obstacle(recorded, origin, length, step, dt, document.track(recorded), span)
+            if isinstance(item, Obstacle):
+                count += 1
+                continue
+            template = document.template(recorded, sized=item is not None)
+            if item is not None:
+                recorded_rectangles([template], _poses([item], origin, length, step, dt))
+                count += 1
+                continue
+            found, points, sizes, windows = _occupancies(
+                [document.pieces(recorded)], origin, length, step, dt, np.array([count])
+            )
+            standing_pieces([template] * int(found[0]), points, sizes, windows)
+            count += int(found[0])
+        except InputError as error:
+            label = int(recorded.obstacle_id)
+            raise InputError(f"Invalid obstacle {label} in {name}: {error.detail}") from None
 
 
 def situation_of(

@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field, fields
-from typing import Any, ClassVar, Literal, get_args
+from typing import Any, ClassVar, Literal, NoReturn, get_args
 
 import numpy as np
 import numpy.typing as npt
@@ -615,15 +615,23 @@ def _check_turning(step: FloatArray, owner: IntArray, radii: Sequence[float]) ->
 _FIELDS = tuple(f.name for f in fields(Obstacle))
 
 
-def _copies(templates: Sequence[Obstacle], **places: Any) -> list[Obstacle]:
-    """Each template with the fields of its place, unchecked.
+_KEPT = ("kind", "length", "width", "count", "mass", "stiffness", "label")
+"""What a template gives its copies: the rest is their place's, or the default."""
 
-    ``places`` holds, for each field changed, one value per template, or
-    one value (not a list) for all of them.  Only the builders below call
-    it; they check the places.
+_DEFAULTS = {f.name: f.default for f in fields(Obstacle) if f.name not in _KEPT}
+
+
+def _copies(templates: Sequence[Obstacle], **places: Any) -> list[Obstacle]:
+    """Each template's kind, size and people at its place, unchecked.
+
+    ``places`` holds, for each field of the place, one value per template,
+    or one value (not a list) for all of them; the fields neither gives
+    take their defaults.  Only the builders below call it; they check the
+    places.
     """
     changed = [name for name in _FIELDS if name in places]
-    kept = [name for name in _FIELDS if name not in places]
+    kept = [name for name in _FIELDS if name in _KEPT and name not in places]
+    unset = [(name, _DEFAULTS[name]) for name in _FIELDS if name not in _KEPT + tuple(places)]
     columns = [
         places[name] if isinstance(places[name], list) else [places[name]] * len(templates)
         for name in changed
@@ -638,10 +646,29 @@ def _copies(templates: Sequence[Obstacle], **places: Any) -> list[Obstacle]:
         other: Obstacle = make(Obstacle)
         for name, value in zip(kept, base, strict=True):
             setter(other, name, value)
+        for name, value in unset:
+            setter(other, name, value)
         for name, value in zip(changed, values, strict=True):
             setter(other, name, value)
         built.append(other)
     return built
+
+
+def _first_alone(
+    templates: Sequence[Obstacle], places: Iterable[dict[str, Any]], error: _BodyError
+) -> NoReturn:
+    """Raise the refusal of the first body :class:`Obstacle` refuses alone.
+
+    A builder that finds a bad body reports, as the constructor would, the
+    first body in order and its first broken rule; ``error`` (the builder's
+    own) only if the constructor refuses none.
+    """
+    for k, (template, place) in enumerate(zip(templates, places, strict=False)):
+        try:
+            Obstacle(**{name: getattr(template, name) for name in _KEPT}, **place)
+        except InputError as refusal:
+            raise _BodyError(str(refusal), index=k) from None
+    raise error
 
 
 def _read_only(array: FloatArray) -> FloatArray:
@@ -698,21 +725,23 @@ def recorded_rectangles(
     """
     if not tables:
         return []
-    sizes = [len(table) for table in tables]
-    for k, size in enumerate(sizes):
-        if size > MAX_KNOTS:
-            try:
-                check_limit("trajectory length", size, MAX_KNOTS, minimum=1, what="rows")
-            except InputError as error:
-                raise _BodyError(str(error), index=k) from None
-    _within_world(np.concatenate(tables), sizes, "trajectory", "s, m, m, rad")
-    step, owner = _trajectory_steps(tables)
     outlines = [template.local_outline() for template in templates]
-    _check_turning(step, owner, [float(np.hypot(o[:, 0], o[:, 1]).max()) for o in outlines])
-    # Each body where its first pose puts it, all at once (Obstacle.world_outline).
+    try:
+        sizes = [len(table) for table in tables]
+        if not 2 <= min(sizes) <= max(sizes) <= MAX_KNOTS:
+            raise _BodyError("a trajectory's length out of range")
+        _within_world(np.concatenate(tables), sizes, "trajectory", "s, m, m, rad")
+        step, owner = _trajectory_steps(tables)
+        _check_turning(step, owner, [float(np.hypot(o[:, 0], o[:, 1]).max()) for o in outlines])
+    except _BodyError as error:
+        _first_alone(templates, ({"trajectory": table} for table in tables), error)
+    # Each body where its first pose puts it, all at once (Obstacle.world_outline; the
+    # turn's cosine and sine as it takes them).
     local = np.stack(outlines)
     first = np.array([table[0] for table in tables])
-    c, s = np.cos(first[:, 3])[:, None], np.sin(first[:, 3])[:, None]
+    turns = first[:, 3].tolist()
+    c = np.array([math.cos(h) for h in turns])[:, None]
+    s = np.array([math.sin(h) for h in turns])[:, None]
     dx, dy = rotated(local[:, :, 0], local[:, :, 1], c, s)
     world = np.stack([first[:, 1:2] + dx, first[:, 2:3] + dy], axis=-1)
     return _copies(
@@ -812,29 +841,33 @@ def standing_pieces(
     """
     if not len(sizes):
         return []
-    for k in np.flatnonzero(np.asarray(sizes) > MAX_OUTLINE)[:1].tolist():
-        try:
-            check_limit("outline length", int(sizes[k]), MAX_OUTLINE, minimum=1, what="rows")
-        except InputError as error:
-            raise _BodyError(str(error), index=k) from None
-    _within_world(points, sizes, "outline", "m")
-    hulls, counts = convex_hulls(points, sizes)
-    for k in np.flatnonzero(counts < 2)[:1].tolist():
-        first = int(np.sum(sizes[:k]))
-        raise _BodyError(
-            f"Invalid outline {shown(points[first : first + sizes[k]].tolist())}: needs two "
-            "distinct points at least.",
-            index=k,
-        )
     t0, t1, x, y = np.asarray(windows, dtype=np.float64).T
     zero = np.zeros_like(x)
     poses = np.stack([np.stack([t0, x, y, zero], -1), np.stack([t1, x, y, zero], -1)], 1)
-    _within_world(poses.reshape(-1, 4), [2] * len(poses), "trajectory", "s, m, m, rad")
-    step, owner = _trajectory_steps(list(poses))
-    owners = np.repeat(np.arange(len(counts)), counts)
-    reach = np.zeros(len(counts))
-    np.maximum.at(reach, owners, np.hypot(hulls[:, 0], hulls[:, 1]))
-    _check_turning(step, owner, reach.tolist())
+    try:
+        if not 1 <= int(np.min(sizes)) <= int(np.max(sizes)) <= MAX_OUTLINE:
+            raise _BodyError("an outline's length out of range")
+        _within_world(poses.reshape(-1, 4), [2] * len(poses), "trajectory", "s, m, m, rad")
+        step, owner = _trajectory_steps(list(poses))
+        _within_world(points, sizes, "outline", "m")
+        hulls, counts = convex_hulls(points, sizes)
+        if not (counts >= 2).all():
+            raise _BodyError("an outline of fewer than two distinct points")
+        owners = np.repeat(np.arange(len(counts)), counts)
+        reach = np.zeros(len(counts))
+        np.maximum.at(reach, owners, np.hypot(hulls[:, 0], hulls[:, 1]))
+        _check_turning(step, owner, reach.tolist())
+    except _BodyError as error:
+        counted = np.asarray(sizes).tolist()
+        places = zip(np.cumsum(counted).tolist(), counted, poses.tolist(), strict=True)
+        _first_alone(
+            templates,
+            (
+                {"outline": points[end - size : end], "trajectory": tuple(map(tuple, table))}
+                for end, size, table in places
+            ),
+            error,
+        )
     # Obstacle.world_outline: each polygon at its first pose, heading 0.
     placed = _read_only(np.column_stack([x[owners] + hulls[:, 0], y[owners] + hulls[:, 1]]))
     local = _read_only(hulls)
@@ -873,13 +906,13 @@ def road_segments(ends: FloatArray) -> list[Obstacle]:
     """
     if not len(ends):
         return []
-    _within_world(ends.reshape(-1, 2), [2] * len(ends), "outline", "m")
     a, b = ends[:, 0], ends[:, 1]
-    for k in np.flatnonzero((a == b).all(axis=1))[:1].tolist():
-        raise _BodyError(
-            f"Invalid outline {shown(ends[k].tolist())}: needs two distinct points at least.",
-            index=k,
-        )
+    try:
+        _within_world(ends.reshape(-1, 2), [2] * len(ends), "outline", "m")
+        if (a == b).all(axis=1).any():
+            raise _BodyError("a segment of one point")
+    except _BodyError as error:
+        _first_alone([_SEGMENT] * len(ends), ({"outline": e} for e in ends), error)
     # Each from its lower end (by x, then y), as its convex hull lists them.
     swap = (a[:, 0] > b[:, 0]) | ((a[:, 0] == b[:, 0]) & (a[:, 1] > b[:, 1]))
     low = np.where(swap[:, None], b, a)
