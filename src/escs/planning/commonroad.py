@@ -56,7 +56,7 @@ import math
 import numbers
 import threading
 import warnings
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -1525,6 +1525,18 @@ def _situated(
         raise
 
 
+def _present(
+    document: CommonRoadDocument, ego: int | None, step: int
+) -> Iterator[tuple[Any, tuple[int, int]]]:
+    """The file's obstacles at ``step``, the ego's aside, and their spans."""
+    for recorded in document.commonroad.obstacles:
+        if ego is not None and int(recorded.obstacle_id) == ego:
+            continue
+        span = document.span(recorded)
+        if not _gone(recorded, step, span):
+            yield recorded, span
+
+
 def _situated_at_once(
     document: CommonRoadDocument,
     ego: int | None,
@@ -1542,12 +1554,7 @@ def _situated_at_once(
 
     # In the file's order: an obstacle, a moving rectangle's track, or None (occupancies).
     entries: list[tuple[Any, Obstacle | tuple[_Track, npt.NDArray[np.bool_]] | None]] = []
-    for recorded in document.commonroad.obstacles:
-        if ego is not None and int(recorded.obstacle_id) == ego:
-            continue
-        span = document.span(recorded)
-        if _gone(recorded, step, span):
-            continue
+    for recorded, span in _present(document, ego, step):
         try:
             item = _obstacle(recorded, origin, length, step, dt, document.track(recorded), span)
             if not isinstance(item, Obstacle):
@@ -1617,12 +1624,7 @@ def _situated_one_by_one(
     """
     name = document.name
     count = 0  # the plan's obstacles so far, for the limit
-    for recorded in document.commonroad.obstacles:
-        if ego is not None and int(recorded.obstacle_id) == ego:
-            continue
-        span = document.span(recorded)
-        if _gone(recorded, step, span):
-            continue
+    for recorded, span in _present(document, ego, step):
         try:
             item = _obstacle(recorded, origin, length, step, dt, document.track(recorded), span)
             if isinstance(item, Obstacle):
