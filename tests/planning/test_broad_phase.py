@@ -403,3 +403,36 @@ def test_a_corner_pass_the_search_counts_as_touching_survives_every_box_test():
             )  # fmt: skip
             firsts.add((float(found.time[0]), int(found.body[0])))
     assert firsts == {(4.9, 0)}  # the pass, counted as touching at 4.9 s, whatever the order
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_a_scenario_plans_the_same_every_time(seed):
+    # Found by a review: the rounds after contacts reused the bodies the plan before had
+    # built for a later horizon, whose moving bodies' knots round otherwise.
+    from escs.kernel.contact import _ego_pose
+
+    rng = np.random.default_rng(seed)
+    speed = float(rng.uniform(8.0, 30.0))
+    angles = tuple(np.radians(np.linspace(-10.0, 10.0, 9)).tolist())
+    draft = PlanScenario(speed=speed, occupants=1, obstacles=(), steering_angles=(0.0,))
+    law = np.concatenate([[speed], contacts._braking_law(draft)])
+    stop = formulas.stop_time(*law.tolist())
+    vehicle = draft.vehicle
+    obstacles = []
+    for _ in range(8):  # each through a path at some moment, at a constant speed
+        at, gamma = float(rng.uniform(0.0, stop * 1.3)), float(rng.choice(angles))
+        x, y, h, _ = _ego_pose(at, gamma, vehicle.wheelbase, np.array([*vehicle.start, 0.0]), law)
+        moving, heading = float(rng.uniform(0.0, 15.0)), float(rng.uniform(-math.pi, math.pi))
+        x += vehicle.middle * math.cos(h) - moving * math.cos(heading) * at + rng.normal(0, 2)
+        y += vehicle.middle * math.sin(h) - moving * math.sin(heading) * at + rng.normal(0, 2)
+        obstacles.append(Obstacle(kind="car", centre=(x, y), heading=heading, speed=moving))
+    try:
+        scenario = PlanScenario(
+            speed=speed, occupants=1, obstacles=tuple(obstacles), steering_angles=angles,
+            road=None, friction=math.inf, horizon=0.5 * stop,  # the slides run past the end
+        )  # fmt: skip
+    except InputError as error:
+        assert "touches the vehicle at the start" in str(error)  # noqa: PT017
+        return
+    first = plan(scenario).to_dict()
+    assert plan(scenario).to_dict() == first

@@ -130,6 +130,9 @@ def _follow(scenario: PlanScenario, first: _Touch) -> _Followed:
 
     count = len(scenario.steering_angles) + len(scenario.candidates)
     fixed = _fixed(scenario)
+    # Every plan builds the bodies for its rounds afresh (_record): one built for a later
+    # horizon by the plan before would give its moving bodies' knots other rounding.
+    scenario._cache.pop("bodies", None)
     hit = np.zeros((count, len(scenario.bodies)), dtype=np.bool_)
     rounds: list[_Touch] = []
     sustained: list[npt.NDArray[np.bool_]] = []
@@ -233,7 +236,7 @@ def _last_motion(
 
 
 def _record(scenario: PlanScenario, until: float) -> Bodies:
-    """Every body for the searches after contacts (cached).
+    """Every body for the searches after contacts (cached for the plan).
 
     A road user at a constant speed keeps it while the vehicle slides on
     (past the scenario's end too); a recorded one is there within its
