@@ -738,7 +738,7 @@ def _next_near(
 
 @numba.njit(cache=True, nogil=True, inline="always")
 def _near_pass(tolerance: float, fastest: float, bound: float) -> float:  # pragma: no cover
-    """How far apart two bodies' boxes may be when the search counts a touch [m].
+    """The farthest apart two counted as touching may be [m].
 
     The search counts a pass as touching where the separating-axis gap is at
     most the closing rate (at most ``fastest + bound``) times ``tolerance``.

@@ -1505,7 +1505,9 @@ def _situated(
     step: int,
     dt: float,
 ) -> tuple[list[Obstacle], list[int]]:
-    """The file's obstacles in the vehicle's frame at ``step``, in order.
+    """The file's obstacles at ``step``, in order.
+
+    In the vehicle's frame.
 
     Also the last recorded step of each predicted one kept.  Moving
     rectangles and occupancies are made obstacles all at once, from what
@@ -1528,7 +1530,10 @@ def _situated(
 def _present(
     document: CommonRoadDocument, ego: int | None, step: int
 ) -> Iterator[tuple[Any, tuple[int, int]]]:
-    """The file's obstacles at ``step``, the ego's aside, and their spans."""
+    """The file's obstacles at ``step`` and their spans.
+
+    The ego's aside.
+    """
     for recorded in document.commonroad.obstacles:
         if ego is not None and int(recorded.obstacle_id) == ego:
             continue
@@ -1545,7 +1550,10 @@ def _situated_at_once(
     step: int,
     dt: float,
 ) -> tuple[list[Obstacle], list[int]]:
-    """:func:`_situated`, all at once: a refusal names some bad obstacle."""
+    """:func:`_situated`, all at once.
+
+    A refusal names some bad obstacle, not always the first.
+    """
     name = document.name
 
     def named(recorded: Any, error: InputError) -> InputError:
@@ -1618,7 +1626,9 @@ def _situated_one_by_one(
     step: int,
     dt: float,
 ) -> None:
-    """Raise the refusal of the first obstacle, in the file's order, that fails.
+    """Raise the refusal of the first obstacle that fails.
+
+    In the file's order.
 
     Each obstacle is made alone, by the builders of :func:`_situated`.
     """

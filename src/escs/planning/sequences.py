@@ -236,7 +236,9 @@ def _last_motion(
 
 
 def _record(scenario: PlanScenario, until: float) -> Bodies:
-    """Every body for the searches after contacts (cached for the plan).
+    """Every body for the searches after contacts.
+
+    Cached for the plan.
 
     A road user at a constant speed keeps it while the vehicle slides on
     (past the scenario's end too); a recorded one is there within its

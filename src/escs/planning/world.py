@@ -657,7 +657,9 @@ def _copies(templates: Sequence[Obstacle], **places: Any) -> list[Obstacle]:
 def _first_alone(
     templates: Sequence[Obstacle], places: Iterable[dict[str, Any]], error: _BodyError
 ) -> NoReturn:
-    """Raise the refusal of the first body :class:`Obstacle` refuses alone.
+    """Raise the first refusal of the bodies made alone.
+
+    As :class:`Obstacle` refuses them.
 
     A builder that finds a bad body reports, as the constructor would, the
     first body in order and its first broken rule; ``error`` (the builder's
