@@ -130,9 +130,6 @@ def _follow(scenario: PlanScenario, first: _Touch) -> _Followed:
 
     count = len(scenario.steering_angles) + len(scenario.candidates)
     fixed = _fixed(scenario)
-    # Every plan builds the bodies for its rounds afresh (_record): one built for a later
-    # horizon by the plan before would give its moving bodies' knots other rounding.
-    scenario._cache.pop("bodies", None)
     hit = np.zeros((count, len(scenario.bodies)), dtype=np.bool_)
     rounds: list[_Touch] = []
     sustained: list[npt.NDArray[np.bool_]] = []
@@ -238,20 +235,19 @@ def _last_motion(
 def _record(scenario: PlanScenario, until: float) -> Bodies:
     """Every body for the searches after contacts.
 
-    Cached for the plan.
+    Cached by horizon.
 
     A road user at a constant speed keeps it while the vehicle slides on
     (past the scenario's end too); a recorded one is there within its
     recording, its speed bounded over the whole of it; what stands, stands.
     """
     horizon = max(until, scenario.end)
-    cached = scenario._cache.get("bodies")
-    if cached is None or cached[0] < horizon:
-        cached = scenario._cache["bodies"] = (
-            horizon,
-            _bodies(scenario.bodies, horizon, scenario.clearance, whole=True),
-        )
-    return cast("Bodies", cached[1])
+    # By horizon: bodies built for a later one would give the moving bodies' knots other
+    # rounding, and a plan would then depend on the plans before it.
+    known = scenario._cache.setdefault("bodies", {})
+    if horizon not in known:
+        known[horizon] = _bodies(scenario.bodies, horizon, scenario.clearance, whole=True)
+    return cast("Bodies", known[horizon])
 
 
 def _still_touching(
