@@ -8,8 +8,10 @@ outlines, moving or recorded bodies), with the limits that bound them.
 from __future__ import annotations
 
 import math
+from collections import deque
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field, fields
+from itertools import repeat
 from typing import Any, ClassVar, Literal, NoReturn, get_args
 
 import numpy as np
@@ -636,20 +638,18 @@ def _copies(templates: Sequence[Obstacle], **places: Any) -> list[Obstacle]:
         places[name] if isinstance(places[name], list) else [places[name]] * len(templates)
         for name in changed
     ]
+    names = [*kept, *(name for name, _ in unset), *changed]
+    defaults = [value for _, value in unset]
     setter, make = object.__setattr__, object.__new__
-    known: dict[int, list[Any]] = {}  # each template's fields kept, read once
+    known: dict[int, list[Any]] = {}  # each template's fields kept, and the defaults
     built = []
     for template, *values in zip(templates, *columns, strict=True):
         base = known.get(id(template))
         if base is None:
-            base = known[id(template)] = [getattr(template, name) for name in kept]
+            base = known[id(template)] = [getattr(template, name) for name in kept] + defaults
         other: Obstacle = make(Obstacle)
-        for name, value in zip(kept, base, strict=True):
-            setter(other, name, value)
-        for name, value in unset:
-            setter(other, name, value)
-        for name, value in zip(changed, values, strict=True):
-            setter(other, name, value)
+        # Every slot set in one pass (map, not a loop of statements: a body costs ~2 us).
+        deque(map(setter, repeat(other), names, [*base, *values]), maxlen=0)
         built.append(other)
     return built
 
