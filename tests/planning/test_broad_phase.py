@@ -152,11 +152,25 @@ def test_bodies_no_candidate_comes_near_change_nothing_and_are_never_searched(mo
         )  # fmt: skip
 
 
+def _first_contacts(ego, bodies, order, grid=0.0, windows=0):
+    """The kernel's first contact of each candidate, bodies searched in ``order``."""
+    from escs.kernel.contact import Found, moving_contacts
+
+    count = ego.horizon.size
+    found = Found.empty(count)
+    skip = np.zeros((count, bodies.sizes.size), dtype=np.bool_)
+    moving_contacts(
+        ego, bodies, skip, formulas.CONTACT_TIME_TOLERANCE, np.array([10**8]), found,
+        np.array(order), grid, windows,
+    )  # fmt: skip
+    return tuple((float(t), int(b)) for t, b in zip(found.time, found.body, strict=True))
+
+
 def test_the_order_of_the_bodies_never_decides_a_pass_within_the_resolution():
     # Found by a review: a pass closer than the search's resolution counts as a contact
     # while the gap is still positive (5 um here), and a box test cut at the candidate's
     # earliest contact so far dropped it when another body had been searched first.
-    from escs.kernel.contact import Bodies, Ego, Found, moving_contacts
+    from escs.kernel.contact import Bodies, Ego
 
     def standing(x, y):
         return [[0.0, x, y, 0.0, 0.0], [2.0, x, y, 0.0, 0.0]]
@@ -188,17 +202,7 @@ def test_the_order_of_the_bodies_never_decides_a_pass_within_the_resolution():
         outlines, np.array([4, 4]), knots, np.array([0, len(near), len(near) + len(late)]),
         np.array(speeds) * 1.01, np.array(boxes),
     )  # fmt: skip
-    firsts = []
-    for order in ([0, 1], [1, 0]):
-        found = Found(
-            np.empty(2), np.empty(2, dtype=np.int64), np.empty((2, 2)), np.empty((2, 2)),
-            np.empty((2, 3)), np.empty(2), np.empty((2, 2)), np.empty((2, 3)),
-        )  # fmt: skip
-        moving_contacts(
-            ego, bodies, np.zeros((2, 2), dtype=np.bool_), formulas.CONTACT_TIME_TOLERANCE,
-            np.array([10**8]), found, np.array(order), 0.0, 0,
-        )  # fmt: skip
-        firsts.append([(float(t), int(b)) for t, b in zip(found.time, found.body, strict=True)])
+    firsts = [_first_contacts(ego, bodies, order) for order in ([0, 1], [1, 0])]
     assert firsts[0] == firsts[1]
     assert firsts[0][1] == (0.5, 0)  # the pass within the resolution, at 0.5 s, is first
 
@@ -363,7 +367,7 @@ def test_a_corner_pass_the_search_counts_as_touching_survives_every_box_test():
     # here), so box tests that allowed only the resolution dropped a pass it counts as a
     # contact: the windows of time, and the box cut at the candidate's earliest contact
     # (which then depended on the order of the bodies).
-    from escs.kernel.contact import Bodies, Ego, Found, moving_contacts
+    from escs.kernel.contact import Bodies, Ego
 
     length, width = 4.5, 1.8
     body = np.array([[-2.25, -0.9], [2.25, -0.9], [2.25, 0.9], [-2.25, 0.9]])
@@ -390,19 +394,12 @@ def test_a_corner_pass_the_search_counts_as_touching_survives_every_box_test():
         boxes.append([k[:, 1].min() - r, k[:, 1].max() + r, k[:, 2].min() - r, k[:, 2].max() + r])
     bodies = Bodies(outlines, np.array([4, 4]), knots, np.array([0, 5, 7]), np.array(bounds),
                     np.array(boxes))  # fmt: skip
-    firsts = set()
-    for order in ([0, 1], [1, 0]):
-        for grid, windows in ((0.0, 0), (10.0 / 32, 32)):
-            found = Found(
-                np.empty(1), np.empty(1, dtype=np.int64), np.empty((1, 2)), np.empty((1, 2)),
-                np.empty((1, 3)), np.empty(1), np.empty((1, 2)), np.empty((1, 3)),
-            )  # fmt: skip
-            moving_contacts(
-                ego, bodies, np.zeros((1, 2), dtype=np.bool_), formulas.CONTACT_TIME_TOLERANCE,
-                np.array([10**8]), found, np.array(order), grid, windows,
-            )  # fmt: skip
-            firsts.add((float(found.time[0]), int(found.body[0])))
-    assert firsts == {(4.9, 0)}  # the pass, counted as touching at 4.9 s, whatever the order
+    firsts = {
+        _first_contacts(ego, bodies, order, grid, windows)
+        for order in ([0, 1], [1, 0])
+        for grid, windows in ((0.0, 0), (10.0 / 32, 32))
+    }
+    assert firsts == {((4.9, 0),)}  # the pass, counted as touching at 4.9 s, whatever the order
 
 
 @pytest.mark.parametrize("seed", range(12))

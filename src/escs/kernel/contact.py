@@ -573,6 +573,30 @@ class Found(NamedTuple):
     velocity: Any
     other: Any
 
+    @classmethod
+    def empty(cls, count: int) -> Found:
+        """Outputs for ``count`` candidates, to be written."""
+        return cls(
+            np.empty(count), np.empty(count, dtype=np.int64), np.empty((count, 2)),
+            np.empty((count, 2)), np.empty((count, 3)), np.empty(count), np.empty((count, 2)),
+            np.empty((count, 3)),
+        )  # fmt: skip
+
+
+@numba.njit(cache=True, nogil=True)
+def fastest_points(ego: Any, out: Any) -> None:  # pragma: no cover - compiled
+    """The speed no point of each candidate's vehicle exceeds [m/s].
+
+    An arc's: its initial speed times ``1 + |curvature| reach`` (the turn
+    about the rear axle); a trajectory's: ``ego.bound``.
+    """
+    for c in range(out.shape[0]):
+        if ego.arcs:
+            curvature = f.curvature(ego.steering[c], ego.wheelbase)
+            out[c] = ego.law[0] * (1.0 + abs(curvature) * ego.reach)
+        else:
+            out[c] = ego.bound[c]
+
 
 @numba.njit(cache=True, nogil=True, inline="always")
 def _ego_at(
@@ -939,11 +963,11 @@ def moving_contacts(
     at_start = np.empty((count, 5))
     started = np.empty((count, state.size))
     first_hit = -1
+    speeds = np.empty(found.time.shape[0])
+    fastest_points(ego, speeds)
     for c in range(found.time.shape[0]):
         curvature = f.curvature(ego.steering[c], ego.wheelbase) if ego.arcs else 0.0
-        fastest = (  # no point of the vehicle moves faster [m/s]
-            ego.law[0] * (1.0 + abs(curvature) * ego.reach) if ego.arcs else ego.bound[c]
-        )
+        fastest = speeds[c]  # no point of the vehicle moves faster [m/s]
         best = math.inf  # the candidate's earliest contact so far
         hint = first_hit  # the body the candidate before met first: likely this one's too
         first_hit = -1

@@ -343,16 +343,12 @@ def _search(
     the steps left when searches share one (the rounds after contacts).  A
     plan over the budget is refused (InputError).
     """
-    from escs.kernel.compiled import curvature_arrays
-    from escs.kernel.contact import MAX_STEPS, Found, _near_pass, moving_contacts
+    from escs.kernel.contact import MAX_STEPS, Found, _near_pass, fastest_points, moving_contacts
 
     n, m = ego.horizon.size, bodies.sizes.size
     if skip is None:
         skip = np.zeros((n, m), dtype=np.bool_)
-    found = Found(
-        np.empty(n), np.empty(n, dtype=np.int64), np.empty((n, 2)), np.empty((n, 2)),
-        np.empty((n, 3)), np.empty(n), np.empty((n, 2)), np.empty((n, 3)),
-    )  # fmt: skip
+    found = Found.empty(n)
     if budget is None:
         budget = np.array([MAX_STEPS], dtype=np.int64)
     # Only each candidate's first contact is read: the bodies nearest where the
@@ -365,13 +361,11 @@ def _search(
     order = np.argsort(np.hypot(dx, dy), kind="stable").astype(np.int64)
     if n:
         # Within the farthest pass any pair counts as touching (the kernel's own test).
-        if ego.arcs:
-            kappa = np.empty(n)
-            curvature_arrays(np.ascontiguousarray(ego.steering), ego.wheelbase, kappa)
-            fastest = float(ego.law[0]) * (1.0 + float(np.abs(kappa).max()) * ego.reach)
-        else:
-            fastest = float(ego.bound.max())
-        grow = _near_pass(formulas.CONTACT_TIME_TOLERANCE, fastest, float(bodies.bound.max()))
+        speeds = np.empty(n)
+        fastest_points(ego, speeds)
+        grow = _near_pass(
+            formulas.CONTACT_TIME_TOLERANCE, float(speeds.max()), float(bodies.bound.max())
+        )
         apart = (
             (box[:, 0] - grow > reach[:, 1].max())
             | (box[:, 1] + grow < reach[:, 0].min())
