@@ -59,7 +59,7 @@ import warnings
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 from xml.parsers import expat
 
 import numpy as np
@@ -1520,11 +1520,24 @@ def _situated(
         Naming the first obstacle in the file's order that cannot be planned
         with, as one at a time would.
     """
+    frame = _Frame(origin, length, step, dt)
     try:
-        return _situated_at_once(document, ego, origin, length, step, dt)
+        return _situated_at_once(document, ego, frame)
     except InputError:
-        _situated_one_by_one(document, ego, origin, length, step, dt)  # the first refusal
+        _situated_one_by_one(document, ego, frame)  # the first refusal
         raise
+
+
+class _Frame(NamedTuple):
+    """The vehicle's frame at a step.
+
+    Its start pose, its length [m], the step and its length [s].
+    """
+
+    origin: tuple[float, float, float]
+    length: float
+    step: int
+    dt: float
 
 
 def _present(
@@ -1543,17 +1556,13 @@ def _present(
 
 
 def _situated_at_once(
-    document: CommonRoadDocument,
-    ego: int | None,
-    origin: tuple[float, float, float],
-    length: float,
-    step: int,
-    dt: float,
+    document: CommonRoadDocument, ego: int | None, frame: _Frame
 ) -> tuple[list[Obstacle], list[int]]:
     """:func:`_situated`, all at once.
 
     A refusal names some bad obstacle, not always the first.
     """
+    origin, length, step, dt = frame
     name = document.name
 
     def named(recorded: Any, error: InputError) -> InputError:
@@ -1618,20 +1627,14 @@ def _situated_at_once(
     return made, ends
 
 
-def _situated_one_by_one(
-    document: CommonRoadDocument,
-    ego: int | None,
-    origin: tuple[float, float, float],
-    length: float,
-    step: int,
-    dt: float,
-) -> None:
+def _situated_one_by_one(document: CommonRoadDocument, ego: int | None, frame: _Frame) -> None:
     """Raise the refusal of the first obstacle that fails.
 
     In the file's order.
 
     Each obstacle is made alone, by the builders of :func:`_situated`.
     """
+    origin, length, step, dt = frame
     name = document.name
     count = 0  # the plan's obstacles so far, for the limit
     for recorded, span in _present(document, ego, step):
