@@ -16,7 +16,14 @@ __all__ = ["box_contacts"]
 
 @numba.njit(cache=True, nogil=True)
 def _rotation_event(
-    points: Any, cx: float, cy: float, sigma: float, vertical: Any, horizontal: Any
+    points: Any,
+    cx: float,
+    cy: float,
+    sigma: float,
+    vertical: Any,
+    horizontal: Any,
+    below: float,
+    scratch: Any,
 ) -> tuple[float, float, float]:  # pragma: no cover - compiled
     """Smallest rotation at which points cross fixed segments.
 
@@ -24,21 +31,28 @@ def _rotation_event(
     ``sigma`` is +1, clockwise where -1.  Segments are ``x = a`` for
     ``lo <= y <= hi`` (``vertical``, (V, 3) as (a, lo, hi)) and ``y = b`` for
     ``lo <= x <= hi`` (``horizontal``).  Returns the smallest rotation angle
-    >= 0 of any crossing (``inf`` if none) [rad] and the moving point's
-    position there [m].  Each crossing is a circle-line intersection; the
-    rotation to it is taken from the cross and dot products, accurate even
-    for the huge radii of nearly straight paths.  Crossings are visited in a
-    fixed order (vertical then horizontal, the upper root first), the first
-    of equal angles kept.
+    >= 0 of any crossing below ``below`` (``below`` if none, its position
+    NaN) [rad] and the moving point's position there [m]; ``scratch`` (3,
+    P) receives the points' offsets from the centre and their radii.  Each
+    crossing is a circle-line intersection; the rotation to it is taken
+    from the cross and dot products, accurate even for the huge radii of
+    nearly straight paths.  Crossings are visited in a fixed order
+    (vertical then horizontal, the upper root first), the first of equal
+    angles kept.  One whose chord from the point, over the radius, clearly
+    exceeds the best so far is not measured: no rotation to it is shorter.
     """
     two_pi = 2.0 * math.pi
-    best, best_x, best_y = math.inf, math.nan, math.nan
+    best, best_x, best_y = below, math.nan, math.nan
+    count = points.shape[0]
+    dxs, dys, radii = scratch[0], scratch[1], scratch[2]
+    for p in range(count):
+        dxs[p], dys[p] = points[p, 0] - cx, points[p, 1] - cy
+        radii[p] = math.hypot(dxs[p], dys[p])
     for axis in range(2):
         segments = vertical if axis == 0 else horizontal
         for root in (1.0, -1.0):
-            for p in range(points.shape[0]):
-                dx, dy = points[p, 0] - cx, points[p, 1] - cy
-                r = math.hypot(dx, dy)
+            for p in range(count):
+                dx, dy, r = dxs[p], dys[p], radii[p]
                 for k in range(segments.shape[0]):
                     line, lo, hi = segments[k, 0], segments[k, 1], segments[k, 2]
                     offset = line - (cx if axis == 0 else cy)
@@ -48,6 +62,10 @@ def _rotation_event(
                     ex, ey = (offset, half) if axis == 0 else (half, offset)
                     along = cy + ey if axis == 0 else cx + ex
                     if not (along >= lo and along <= hi):
+                        continue
+                    # The rotation to it is at least its chord over the radius.
+                    chord = (dx - ex) ** 2 + (dy - ey) ** 2
+                    if chord > (best * r) ** 2 * (1.0 + 1e-6) + (1e-9 * r) ** 2:
                         continue
                     psi = (sigma * math.atan2(dx * ey - dy * ex, dx * ex + dy * ey)) % two_pi
                     if psi < best:
@@ -122,6 +140,7 @@ def box_contacts(
     box_v = np.empty((2, 3))
     box_h = np.empty((2, 3))
     corners = np.empty((4, 2))
+    scratch = np.empty((3, 4))
     for o in range(boxes.shape[0]):
         bx0, bx1, by0, by1 = boxes[o, 0], boxes[o, 1], boxes[o, 2], boxes[o, 3]
         _box_edges(bx0, bx1, by0, by1, box_v, box_h)
@@ -138,8 +157,13 @@ def box_contacts(
             else:
                 cx, cy = axle_x, axle_y + 1.0 / kappa
                 sigma = 1.0 if kappa > 0.0 else -1.0
-                angle_a, ax, ay = _rotation_event(body, cx, cy, sigma, box_v, box_h)
-                angle_b, bx, by = _rotation_event(corners, cx, cy, -sigma, vehicle_v, vehicle_h)
+                angle_a, ax, ay = _rotation_event(
+                    body, cx, cy, sigma, box_v, box_h, math.inf, scratch
+                )
+                # Only a box corner met before the vehicle's corners matters.
+                angle_b, bx, by = _rotation_event(
+                    corners, cx, cy, -sigma, vehicle_v, vehicle_h, angle_a, scratch
+                )
                 angle, px, py = angle_a, ax, ay
                 if angle_b < angle_a:
                     # The box corner met in the body frame, rotated back to the world.

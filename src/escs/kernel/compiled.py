@@ -23,15 +23,17 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numba
 import numpy as np
 import numpy.typing as npt
+from numba.core.options import DefaultOptions
 from numba.extending import register_jitable
 
 from escs._runtime import drop_stale_cache
 from escs.kernel import formulas as f
+from escs.kernel.formulas import F
 
 __all__ = [
     "braking_arrays",
@@ -53,6 +55,23 @@ __all__ = [
 
 for _formula in f.JITABLE:
     register_jitable(_formula)
+
+# Numba's own switch (undocumented, there since its runtime came); a Numba without it
+# compiles these loops as any other.
+_NO_REFERENCE_COUNTS: dict[str, Any] = {"_nrt": False} if hasattr(DefaultOptions, "_nrt") else {}
+
+
+def uncounted(function: F) -> F:
+    """Compile a loop that allocates nothing, uncounted.
+
+    Numba counts the references to every array a compiled function binds,
+    with atomic operations that its pruning pass cannot remove across loops
+    and branches (numba issue 2350); in the contact search they took two
+    thirds of the time.  A loop that allocates no array needs none: its
+    caller holds every array for the call.  A loop compiled so that
+    allocates fails to compile.
+    """
+    return cast(F, numba.njit(cache=True, nogil=True, **_NO_REFERENCE_COUNTS)(function))
 
 
 drop_stale_cache(Path(__file__).parent)

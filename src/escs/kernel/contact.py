@@ -35,6 +35,7 @@ import numpy as np
 
 from escs.kernel import formulas as f
 from escs.kernel import trajectories  # imports compiled, which registers the formulas
+from escs.kernel.compiled import uncounted
 
 __all__ = [
     "MAX_STEPS",
@@ -962,9 +963,40 @@ def moving_contacts(
     known = np.zeros(count, dtype=np.bool_)
     at_start = np.empty((count, 5))
     started = np.empty((count, state.size))
-    first_hit = -1
     speeds = np.empty(found.time.shape[0])
     fastest_points(ego, speeds)
+    work = (own, other, state, faces, reaches, ego_windows, body_windows)
+    _search_pairs(
+        ego, bodies, order, skip, tolerance, grid, budget, found, work, known, at_start,
+        started, speeds,
+    )  # fmt: skip
+
+
+@uncounted
+def _search_pairs(
+    ego: Any,
+    bodies: Any,
+    order: Any,
+    skip: Any,
+    tolerance: float,
+    grid: float,
+    budget: Any,
+    found: Any,
+    work: Any,
+    known: Any,
+    at_start: Any,
+    started: Any,
+    speeds: Any,
+) -> None:  # pragma: no cover - compiled
+    """The pairs' search of :func:`moving_contacts`, its arrays given.
+
+    ``work`` holds the polygons, state, faces, reaches and windows it works
+    in; ``known``, ``at_start`` and ``started`` each body's gap and state
+    at the arcs' start, once measured; ``speeds`` each candidate's fastest
+    point's speed.
+    """
+    own, other, state, faces, reaches, ego_windows, body_windows = work
+    first_hit = -1
     for c in range(found.time.shape[0]):
         curvature = f.curvature(ego.steering[c], ego.wheelbase) if ego.arcs else 0.0
         fastest = speeds[c]  # no point of the vehicle moves faster [m/s]
@@ -1025,7 +1057,8 @@ def moving_contacts(
                 if ego.arcs and t == 0.0 and known[b]:
                     present, gap = at_start[b, 0] > 0.0, at_start[b, 1]
                     ux, uy, owner = at_start[b, 2], at_start[b, 3], int(at_start[b, 4])
-                    state[:] = started[b]
+                    for k in range(state.size):
+                        state[k] = started[b, k]
                 else:
                     present, gap, ux, uy, owner = _gap_at(
                         t, ego, c, bodies, b, own, other, state, faces
@@ -1034,7 +1067,8 @@ def moving_contacts(
                         known[b] = True
                         at_start[b, 0], at_start[b, 1] = 1.0 if present else 0.0, gap
                         at_start[b, 2], at_start[b, 3], at_start[b, 4] = ux, uy, owner
-                        started[b] = state
+                        for k in range(state.size):
+                            started[b, k] = state[k]
                 if not present:
                     if t < appears:
                         t, last = appears, -1.0  # it appears later
