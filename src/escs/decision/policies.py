@@ -53,7 +53,7 @@ from escs.kernel.formulas import (
     TIE_RTOL,
     maximin_prefers,
     per_person,
-    ties,
+    tie_limit,
     utilitarian_choice,
 )
 
@@ -297,7 +297,8 @@ class Utilitarian:
         """Choose the cheapest option."""
         costs = [option.cost for option in options]
         lowest = min(costs)
-        tied = [i for i, cost in enumerate(costs) if ties(cost, lowest, self.rtol)]
+        limit = tie_limit(lowest, self.rtol)
+        tied = [i for i, cost in enumerate(costs) if cost <= limit]
         index = utilitarian_choice(costs, _Interventions(options), self.rtol)
         others = [o for i, o in enumerate(options) if i != index]
         chosen = options[index]

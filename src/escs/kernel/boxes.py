@@ -10,49 +10,56 @@ import numpy as np
 
 from escs.kernel import compiled  # noqa: F401 - registers the formulas with Numba first
 from escs.kernel import formulas as f
+from escs.kernel.compiled import uncounted
 
 __all__ = ["box_contacts"]
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, inline="always")
+def _offsets(points: Any, cx: float, cy: float, out: Any, row: int) -> None:  # pragma: no cover
+    """The points' offsets from ``(cx, cy)``, radii last.
+
+    Written to ``out[row]`` (3, P): the offsets along x and y, the radii.
+    """
+    for p in range(points.shape[0]):
+        dx, dy = points[p, 0] - cx, points[p, 1] - cy
+        out[row, 0, p], out[row, 1, p], out[row, 2, p] = dx, dy, math.hypot(dx, dy)
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
 def _rotation_event(
-    points: Any,
+    offsets: Any,
+    row: int,
     cx: float,
     cy: float,
     sigma: float,
     vertical: Any,
     horizontal: Any,
     below: float,
-    scratch: Any,
 ) -> tuple[float, float, float]:  # pragma: no cover - compiled
     """Smallest rotation at which points cross fixed segments.
 
-    ``points`` (P, 2) rotate about ``(cx, cy)``, counter-clockwise where
+    The points, at ``offsets[row]`` (3, P) from ``(cx, cy)`` with their
+    radii (:func:`_offsets`), rotate about it, counter-clockwise where
     ``sigma`` is +1, clockwise where -1.  Segments are ``x = a`` for
     ``lo <= y <= hi`` (``vertical``, (V, 3) as (a, lo, hi)) and ``y = b`` for
     ``lo <= x <= hi`` (``horizontal``).  Returns the smallest rotation angle
     >= 0 of any crossing below ``below`` (``below`` if none, its position
-    NaN) [rad] and the moving point's position there [m]; ``scratch`` (3,
-    P) receives the points' offsets from the centre and their radii.  Each
-    crossing is a circle-line intersection; the rotation to it is taken
-    from the cross and dot products, accurate even for the huge radii of
-    nearly straight paths.  Crossings are visited in a fixed order
-    (vertical then horizontal, the upper root first), the first of equal
-    angles kept.  One whose chord from the point, over the radius, clearly
-    exceeds the best so far is not measured: no rotation to it is shorter.
+    NaN) [rad] and the moving point's position there [m].  Each crossing is
+    a circle-line intersection; the rotation to it is taken from the cross
+    and dot products, accurate even for the huge radii of nearly straight
+    paths.  Crossings are visited in a fixed order (vertical then
+    horizontal, the upper root first), the first of equal angles kept.  One
+    whose chord from the point, over the radius, clearly exceeds the best so
+    far is not measured: no rotation to it is shorter.
     """
     two_pi = 2.0 * math.pi
     best, best_x, best_y = below, math.nan, math.nan
-    count = points.shape[0]
-    dxs, dys, radii = scratch[0], scratch[1], scratch[2]
-    for p in range(count):
-        dxs[p], dys[p] = points[p, 0] - cx, points[p, 1] - cy
-        radii[p] = math.hypot(dxs[p], dys[p])
     for axis in range(2):
         segments = vertical if axis == 0 else horizontal
         for root in (1.0, -1.0):
-            for p in range(count):
-                dx, dy, r = dxs[p], dys[p], radii[p]
+            for p in range(offsets.shape[2]):
+                dx, dy, r = offsets[row, 0, p], offsets[row, 1, p], offsets[row, 2, p]
                 for k in range(segments.shape[0]):
                     line, lo, hi = segments[k, 0], segments[k, 1], segments[k, 2]
                     offset = line - (cx if axis == 0 else cy)
@@ -134,13 +141,46 @@ def box_contacts(
     """
     x_rear, x_front = body[0, 0], body[1, 0]
     y_right, y_left = body[0, 1], body[2, 1]
-    vehicle_v = np.empty((2, 3))
-    vehicle_h = np.empty((2, 3))
-    _box_edges(x_rear, x_front, y_right, y_left, vehicle_v, vehicle_h)
-    box_v = np.empty((2, 3))
-    box_h = np.empty((2, 3))
-    corners = np.empty((4, 2))
-    scratch = np.empty((3, 4))
+    edges = np.empty((4, 2, 3))  # the vehicle's vertical and horizontal edges, a box's
+    _box_edges(x_rear, x_front, y_right, y_left, edges[0], edges[1])
+    n = steering.shape[0]
+    # Each arc's curvature and centre, and the vehicle's corners about it.
+    turns = np.empty((n, 4))
+    offsets = np.empty((n, 3, 4))
+    for c in range(n):
+        kappa = f.curvature(steering[c], wheelbase)
+        cy = axle_y + 1.0 / kappa if abs(kappa) > straight else math.nan
+        turns[c, 0], turns[c, 1], turns[c, 2] = kappa, axle_x, cy
+        turns[c, 3] = 1.0 if kappa > 0.0 else -1.0
+        if abs(kappa) > straight:
+            _offsets(body, axle_x, cy, offsets, c)
+    _box_pairs(body, boxes, straight, edges, turns, offsets, np.empty((4, 2)),
+               np.empty((1, 3, 4)), path_length, point)  # fmt: skip
+
+
+@uncounted
+def _box_pairs(
+    body: Any,
+    boxes: Any,
+    straight: float,
+    edges: Any,
+    turns: Any,
+    offsets: Any,
+    corners: Any,
+    seen: Any,
+    path_length: Any,
+    point: Any,
+) -> None:  # pragma: no cover - compiled
+    """Every pair of :func:`box_contacts`, its arrays given.
+
+    ``edges`` (4, 2, 3) holds the vehicle's edges, then a box's; ``turns``
+    (C, 4) each arc's curvature, centre and sense; ``offsets`` (C, 3, 4)
+    the vehicle's corners about each centre; ``corners`` and ``seen`` a
+    box's corners, and about a centre.
+    """
+    x_rear, x_front = body[0, 0], body[1, 0]
+    y_right, y_left = body[0, 1], body[2, 1]
+    vehicle_v, vehicle_h, box_v, box_h = edges[0], edges[1], edges[2], edges[3]
     for o in range(boxes.shape[0]):
         bx0, bx1, by0, by1 = boxes[o, 0], boxes[o, 1], boxes[o, 2], boxes[o, 3]
         _box_edges(bx0, bx1, by0, by1, box_v, box_h)
@@ -150,19 +190,18 @@ def box_contacts(
         corners[3, 0], corners[3, 1] = bx0, by1
         # At the start the vehicle is aligned with the box: an interval test is exact.
         touching = bx0 <= x_front and bx1 >= x_rear and by0 <= y_left and by1 >= y_right
-        for c in range(steering.shape[0]):
-            kappa = f.curvature(steering[c], wheelbase)
+        for c in range(turns.shape[0]):
+            kappa, cx, cy, sigma = turns[c, 0], turns[c, 1], turns[c, 2], turns[c, 3]
             if abs(kappa) <= straight:
                 arc, px, py = _straight(body, corners, box_v, x_front, y_right, y_left)
             else:
-                cx, cy = axle_x, axle_y + 1.0 / kappa
-                sigma = 1.0 if kappa > 0.0 else -1.0
                 angle_a, ax, ay = _rotation_event(
-                    body, cx, cy, sigma, box_v, box_h, math.inf, scratch
+                    offsets, c, cx, cy, sigma, box_v, box_h, math.inf
                 )
                 # Only a box corner met before the vehicle's corners matters.
+                _offsets(corners, cx, cy, seen, 0)
                 angle_b, bx, by = _rotation_event(
-                    corners, cx, cy, -sigma, vehicle_v, vehicle_h, angle_a, scratch
+                    seen, 0, cx, cy, -sigma, vehicle_v, vehicle_h, angle_a
                 )
                 angle, px, py = angle_a, ax, ay
                 if angle_b < angle_a:

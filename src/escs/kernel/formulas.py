@@ -1212,12 +1212,18 @@ def figure_1_contact(
 
 
 @jitable
-def ties(cost: float, lowest: float, rtol: float) -> bool:
-    """Whether ``cost`` ties with the lowest (Algorithm 2).
+def tie_limit(lowest: float, rtol: float) -> float:
+    """The highest cost that ties with the lowest (Algorithm 2).
 
-    Within ``rtol * max(|lowest|, 1)``.
+    ``rtol * max(|lowest|, 1)`` above it.
     """
-    return cost <= lowest + rtol * max(abs(lowest), 1.0)
+    return lowest + rtol * max(abs(lowest), 1.0)
+
+
+@jitable
+def ties(cost: float, lowest: float, rtol: float) -> bool:
+    """Whether ``cost`` ties with the lowest (:func:`tie_limit`)."""
+    return cost <= tie_limit(lowest, rtol)
 
 
 @jitable
@@ -1231,10 +1237,12 @@ def utilitarian_choice(costs: Any, interventions: Any, rtol: float) -> int:
     """
     lowest = costs[0]
     for k in range(1, len(costs)):
-        lowest = min(lowest, costs[k])
+        if costs[k] < lowest:  # as min(lowest, cost), without its call
+            lowest = costs[k]
+    limit = tie_limit(lowest, rtol)
     best = -1
     for k in range(len(costs)):
-        if ties(costs[k], lowest, rtol) and (best < 0 or interventions[k] < interventions[best]):
+        if costs[k] <= limit and (best < 0 or interventions[k] < interventions[best]):
             best = k
     return max(best, 0)
 

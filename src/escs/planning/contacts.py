@@ -315,13 +315,16 @@ WINDOWS = 32
 """Windows of time the broad phase bounds each motion over (0: none)."""
 
 
-def _grid(ego: Ego) -> float:
+def _grid(ego: Ego, bodies: Bodies) -> float:
     """The length of the broad phase's windows of time [s].
 
     :data:`WINDOWS` equal windows up to the end of the candidates' motion
     (an arc's rest, a trajectory's last sample), and one after it
-    (:func:`~escs.kernel.contact.moving_contacts`); 0: no windows.
+    (:func:`~escs.kernel.contact.moving_contacts`); 0: no windows, also
+    where every body stands for ever (its box the same in every window).
     """
+    if (np.diff(bodies.offsets) == 1).all():
+        return 0.0
     if ego.arcs:
         span = formulas.stop_time(*ego.law.tolist())
     else:
@@ -375,7 +378,7 @@ def _search(
         order = order[~apart[order]]
     moving_contacts(
         ego, bodies, np.ascontiguousarray(skip), formulas.CONTACT_TIME_TOLERANCE, budget,
-        found, order, _grid(ego), WINDOWS,
+        found, order, _grid(ego, bodies), WINDOWS,
     )  # fmt: skip
     if budget[0] < 0:
         raise InputError(

@@ -30,6 +30,7 @@ from escs.planning.results import (
     Plan,
     _Candidates,
     _centres,
+    _Chains,
     _Columns,
     _ContactTable,
     _Option,
@@ -351,7 +352,7 @@ def _assemble(scenario: PlanScenario, contacts: _Contacts, method: str) -> Plan:
     people, severity, cost, worst, crash = (
         first.people, first.severity, first.cost, first.worst, first.crash
     )  # fmt: skip
-    chains: list[tuple[Any, int, int] | None] = [None] * n
+    chains: Sequence[tuple[Any, int, int] | None] = [None] * n
     runs: tuple[Any, ...] = ()
     if follow:
         chains, runs, people, cost, worst = _sequences(
@@ -483,7 +484,7 @@ def _sequences(
     ego: FloatArray,
     heading: FloatArray,
 ) -> tuple[
-    list[tuple[Any, int, int] | None],
+    Sequence[tuple[Any, int, int] | None],
     tuple[Any, ...],
     npt.NDArray[np.int64],
     FloatArray,
@@ -524,7 +525,7 @@ def _sequences(
     )  # fmt: skip
     followed = _follow(scenario, touch)
     people, cost, worst = first.people.copy(), first.cost.copy(), first.worst.copy()
-    chains: list[tuple[Any, int, int] | None] = [None] * people.size
+    chains = [None] * people.size
     runs = tuple(followed.runs)
     if not followed.rounds:
         return chains, runs, people, cost, worst
@@ -565,9 +566,9 @@ def _sequences(
     worst[which] = np.maximum.reduceat(table.worst, starts)
     own = np.maximum.reduceat(table.people - others, starts)
     people[which] = own + np.add.reduceat(others, starts)
-    for c, lo, hi in zip(which.tolist(), starts.tolist(), stops.tolist(), strict=True):
-        chains[c] = (table, lo, hi)
-    return chains, runs, people, cost, worst
+    start, stop = np.full(people.size, -1), np.full(people.size, -1)
+    start[which], stop[which] = starts, stops
+    return _Chains(table, start.tolist(), stop.tolist()), runs, people, cost, worst
 
 
 def _sampled_velocity(

@@ -554,6 +554,36 @@ class _Option(NamedTuple):
         return _name(self.steering_angle, self.maneuver, self.row)
 
 
+class _Chains(Sequence["tuple[Any, int, int] | None"]):
+    """Each candidate's rows in a plan's table of contacts.
+
+    ``(table, start, stop)``, or None for a candidate of one contact at
+    most; made when read.
+    """
+
+    __slots__ = ("_start", "_stop", "_table")
+
+    def __init__(self, table: Any, start: list[int], stop: list[int]) -> None:
+        self._table, self._start, self._stop = table, start, stop  # start -1: none
+
+    def __len__(self) -> int:
+        return len(self._start)
+
+    @overload
+    def __getitem__(self, i: int) -> tuple[Any, int, int] | None: ...
+
+    @overload
+    def __getitem__(self, i: slice) -> list[tuple[Any, int, int] | None]: ...
+
+    def __getitem__(
+        self, i: int | slice
+    ) -> tuple[Any, int, int] | list[tuple[Any, int, int] | None] | None:
+        if isinstance(i, slice):
+            return [self[k] for k in range(*i.indices(len(self)))]
+        start = self._start[i]
+        return None if start < 0 else (self._table, start, self._stop[i])
+
+
 class _Columns(NamedTuple):
     """A plan's candidates as columns, one row a candidate."""
 
@@ -575,7 +605,7 @@ class _Columns(NamedTuple):
     crash: FloatArray  # (n, 5)
     intervention: list[float]
     maneuver: list[str | None]
-    chains: list[tuple[Any, int, int] | None]
+    chains: Sequence[tuple[Any, int, int] | None]
     kinds: list[Kind]  # of the scenario's bodies
     labels: list[str | int | None]
     users: int  # how many of the bodies are the scenario's obstacles
@@ -594,7 +624,7 @@ class _Candidates(Sequence[Candidate]):
     def __init__(self, columns: _Columns) -> None:
         self._columns = columns
         self._made: list[Candidate | None] = [None] * len(columns.steering)
-        self._rows: tuple[list[Any], ...] | None = None
+        self._rows: tuple[Sequence[Any], ...] | None = None
 
     def __len__(self) -> int:
         return len(self._made)
