@@ -300,9 +300,10 @@ class Utilitarian:
         limit = tie_limit(lowest, self.rtol)
         tied = [i for i, cost in enumerate(costs) if cost <= limit]
         index = utilitarian_choice(costs, _Interventions(options), self.rtol)
-        others = [o for i, o in enumerate(options) if i != index]
+        rest = [k for k in range(len(costs)) if k != index]  # in order: min keeps the first
+        others = [options[k] for k in rest] if len(rest) <= 2 else []
         chosen = options[index]
-        if not others:
+        if not rest:
             reason = f"utilitarian: {chosen.name} is the only option (cost {_fmt(chosen.cost)})"
         elif len(tied) > 1:
             least = "steering angle" if chosen.steering_angle is not None else "intervention"
@@ -310,14 +311,14 @@ class Utilitarian:
                 f"utilitarian: tie at cost {_fmt(lowest)}; keeps the smallest {least} "
                 f"({chosen.name})"
             )
-        elif len(others) <= 2:
+        elif others:
             comparison = ", ".join(f"{o.name} {_fmt(o.cost)}" for o in others)
             reason = (
                 f"utilitarian: {chosen.name} has the lowest cost ({_fmt(chosen.cost)} "
                 f"< {comparison})"
             )
         else:
-            runner_up = min(others, key=lambda o: o.cost)
+            runner_up = options[min(rest, key=costs.__getitem__)]
             reason = (
                 f"utilitarian: {chosen.name} has the lowest cost of {len(options)} "
                 f"({_fmt(chosen.cost)}; next {runner_up.name} {_fmt(runner_up.cost)})"

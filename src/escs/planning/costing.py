@@ -387,7 +387,7 @@ def _assemble(scenario: PlanScenario, contacts: _Contacts, method: str) -> Plan:
             stop_length=contacts.stop_length,
             friction=needs.tolist() + contacts.demand[arcs:].tolist(),
             crash=crash,
-            intervention=[abs(a) for a in angles] + sharpest.tolist(),
+            intervention=np.abs(np.asarray(angles, dtype=np.float64)).tolist() + sharpest.tolist(),
             maneuver=[None] * arcs + [t.name or f"trajectory {k}" for k, t in enumerate(supplied)],
             chains=chains,
             kinds=[o.kind for o in bodies],

@@ -673,7 +673,7 @@ class _Candidates(Sequence[Candidate]):
                 c.worst.tolist(),
                 c.intervention,
                 c.friction,
-                [f <= limit for f in c.friction],
+                (np.asarray(c.friction) <= limit).tolist(),
                 strict=True,
             )
         ]

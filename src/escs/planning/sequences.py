@@ -138,13 +138,14 @@ def _follow(scenario: PlanScenario, first: _Touch) -> _Followed:
     last = np.full(count, -1)  # the body each candidate touched last
     budget = np.array([MAX_STEPS], dtype=np.int64)  # for every round together
     touch = first
+    before = _velocity(touch)
     for _ in range(MAX_CONTACTS - 1):
         if not touch.candidate.size:
             break
         hit[touch.candidate, touch.obstacle] = True
         last[touch.candidate] = touch.obstacle
         n = touch.candidate.size
-        knots, offsets, box, after = _slides(scenario, fixed, touch)
+        knots, offsets, box, after = _slides(scenario, fixed, touch, before)
         spread = np.zeros((n, 3))
         spread[:, :2] = np.abs(after) * (1.0 + 1e-12)
         ego = Ego(
@@ -182,12 +183,13 @@ def _follow(scenario: PlanScenario, first: _Touch) -> _Followed:
         sustained.append(_still_touching(scenario, touch, last, fixed.boundary))
         # A touch that does not close (a corner sliding onto the flush face of the next
         # body) is no collision: no impulse follows from it, and it costs nothing.
-        relative = _velocity(touch) - touch.velocity
+        before = _velocity(touch)
+        relative = before - touch.velocity
         closing = relative[:, 0] * touch.normal[:, 0] + relative[:, 1] * touch.normal[:, 1]
         glancing.append(closing <= formulas.STANDSTILL_SPEED)
         rounds.append(touch)
     else:  # MAX_CONTACTS reached: the motion after the last contact, not searched
-        _last_motion(scenario, fixed, touch, runs)
+        _last_motion(scenario, fixed, touch, before, runs)
     return _Followed(rounds, sustained, glancing, runs)
 
 
@@ -198,15 +200,15 @@ def _velocity(touch: _Touch) -> FloatArray:
 
 
 def _slides(
-    scenario: PlanScenario, fixed: _Fixed, touch: _Touch
+    scenario: PlanScenario, fixed: _Fixed, touch: _Touch, before: FloatArray
 ) -> tuple[FloatArray, npt.NDArray[np.int64], FloatArray, FloatArray]:
     """Each contact's impulse and the slide after it.
 
+    ``before`` is the vehicle's velocity at each contact (:func:`_velocity`).
     Refuses a round whose slides need more than the documented samples.
     """
     from escs.kernel.after import after_impacts
 
-    before = _velocity(touch)
     knots, offsets, box, after = after_impacts(
         np.column_stack([touch.time, touch.ego]), before, touch.velocity,
         np.ascontiguousarray(_normals(scenario, touch, before)), fixed.masses[touch.obstacle],
@@ -225,10 +227,11 @@ def _last_motion(
     scenario: PlanScenario,
     fixed: _Fixed,
     touch: _Touch,
+    before: FloatArray,
     runs: list[tuple[npt.NDArray[np.int64], FloatArray, npt.NDArray[np.int64], FloatArray]],
 ) -> None:
     """The slide after the last contact followed, to rest."""
-    knots, offsets, _, _ = _slides(scenario, fixed, touch)
+    knots, offsets, _, _ = _slides(scenario, fixed, touch, before)
     runs.append((touch.candidate, knots, offsets, np.full(touch.candidate.size, np.inf)))
 
 
