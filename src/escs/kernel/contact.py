@@ -48,6 +48,7 @@ __all__ = [
     "moving_contacts",
     "pair_gaps",
     "polygon_gaps",
+    "search_order",
 ]
 
 
@@ -597,6 +598,59 @@ def fastest_points(ego: Any, out: Any) -> None:  # pragma: no cover - compiled
             out[c] = ego.law[0] * (1.0 + abs(curvature) * ego.reach)
         else:
             out[c] = ego.bound[c]
+
+
+@numba.njit(cache=True, nogil=True)
+def search_order(ego: Any, bodies: Any, tolerance: float, order: Any) -> int:  # pragma: no cover
+    """The bodies in the order the search visits them; how many.
+
+    Nearest first to where the candidates start (the arcs' common start, or
+    the mean of the trajectories' first samples), by that point's distance
+    from each body's box, ties in the bodies' order.  A body whose box,
+    grown by the farthest pass the search counts as touching
+    (:func:`_near_pass`), misses the box of every candidate's is left out.
+    Writes the bodies searched into ``order`` (B,) and returns how many.
+    """
+    n, m = ego.horizon.shape[0], bodies.box.shape[0]
+    if ego.arcs:
+        wx, wy = ego.start[0], ego.start[1]
+    elif n:
+        wx, wy = 0.0, 0.0
+        for c in range(n):  # in order, as NumPy's mean along the candidates
+            wx += ego.knots[ego.offsets[c], 1]
+            wy += ego.knots[ego.offsets[c], 2]
+        wx, wy = wx / n, wy / n
+    else:
+        wx, wy = math.nan, math.nan
+    box, reach = bodies.box, ego.box
+    distance = np.empty(m)
+    for b in range(m):
+        dx = max(max(box[b, 0] - wx, wx - box[b, 1]), 0.0)
+        dy = max(max(box[b, 2] - wy, wy - box[b, 3]), 0.0)
+        distance[b] = math.hypot(dx, dy)
+    ranked = np.argsort(distance, kind="mergesort")  # stable
+    grow, x0, x1, y0, y1 = 0.0, math.inf, -math.inf, math.inf, -math.inf
+    if n:
+        # Within the farthest pass any pair counts as touching (the search's own test).
+        speeds = np.empty(n)
+        fastest_points(ego, speeds)
+        grow = _near_pass(tolerance, speeds.max(), bodies.bound.max())
+        for c in range(n):
+            x0, x1 = min(x0, reach[c, 0]), max(x1, reach[c, 1])
+            y0, y1 = min(y0, reach[c, 2]), max(y1, reach[c, 3])
+    count = 0
+    for j in range(m):
+        b = ranked[j]
+        if n and (
+            box[b, 0] - grow > x1
+            or box[b, 1] + grow < x0
+            or box[b, 2] - grow > y1
+            or box[b, 3] + grow < y0
+        ):
+            continue
+        order[count] = b
+        count += 1
+    return count
 
 
 @numba.njit(cache=True, nogil=True, inline="always")

@@ -22,7 +22,7 @@ from escs._validation import (
 )
 from escs.kernel import formulas
 from escs.parameters import ROAD_USERS, RoadUserClass
-from escs.planning.geometry import first_contact, vehicle_corners
+from escs.planning.geometry import _rest_corners, first_contact
 from escs.planning.scenario import (
     PlanScenario,
     _braking_law,
@@ -129,7 +129,7 @@ def _box_details(scenario: PlanScenario, contacts: _Contacts) -> _Contacts:
         np.asarray(scenario.steering_angles)[index],
         np.ascontiguousarray(contacts.path_length[index]),
         vehicle.wheelbase,
-        vehicle_corners(0.0, 0.0, 0.0, vehicle),
+        _rest_corners(vehicle),
         np.array([*vehicle.start, 0.0]),
         boxes,
         faces,
@@ -346,7 +346,7 @@ def _search(
     the steps left when searches share one (the rounds after contacts).  A
     plan over the budget is refused (InputError).
     """
-    from escs.kernel.contact import MAX_STEPS, Found, _near_pass, fastest_points, moving_contacts
+    from escs.kernel.contact import MAX_STEPS, Found, moving_contacts, search_order
 
     n, m = ego.horizon.size, bodies.sizes.size
     if skip is None:
@@ -357,25 +357,8 @@ def _search(
     # Only each candidate's first contact is read: the bodies nearest where the
     # candidates start are searched first, and the others only until that contact.
     # A body whose box misses the box of every candidate's is never visited.
-    where = ego.start[:2] if ego.arcs else ego.knots[ego.offsets[:-1], 1:3].mean(axis=0)
-    box, reach = bodies.box, ego.box
-    dx = np.maximum(np.maximum(box[:, 0] - where[0], where[0] - box[:, 1]), 0.0)
-    dy = np.maximum(np.maximum(box[:, 2] - where[1], where[1] - box[:, 3]), 0.0)
-    order = np.argsort(np.hypot(dx, dy), kind="stable").astype(np.int64)
-    if n:
-        # Within the farthest pass any pair counts as touching (the kernel's own test).
-        speeds = np.empty(n)
-        fastest_points(ego, speeds)
-        grow = _near_pass(
-            formulas.CONTACT_TIME_TOLERANCE, float(speeds.max()), float(bodies.bound.max())
-        )
-        apart = (
-            (box[:, 0] - grow > reach[:, 1].max())
-            | (box[:, 1] + grow < reach[:, 0].min())
-            | (box[:, 2] - grow > reach[:, 3].max())
-            | (box[:, 3] + grow < reach[:, 2].min())
-        )
-        order = order[~apart[order]]
+    order = np.empty(m, dtype=np.int64)
+    order = order[: search_order(ego, bodies, formulas.CONTACT_TIME_TOLERANCE, order)]
     moving_contacts(
         ego, bodies, np.ascontiguousarray(skip), formulas.CONTACT_TIME_TOLERANCE, budget,
         found, order, _grid(ego, bodies), WINDOWS,
@@ -406,7 +389,7 @@ def _merge_moving(
         horizon = max(horizon, scenario.end)
     record = _bodies(bodies, horizon, scenario.clearance)
     x0, y0 = vehicle.start
-    body = vehicle_corners(0.0, 0.0, 0.0, vehicle)  # about the rear axle
+    body = _rest_corners(vehicle)  # about the rear axle
     reach = float(np.hypot(body[:, 0], body[:, 1]).max())
     boxes = _arc_boxes(gammas, vehicle.wheelbase, (x0, y0), _stop_length(scenario), reach)
     ego = Ego(

@@ -123,7 +123,7 @@ def _impacts(
     law = scenario.parameters.longitudinal
     arcs = len(scenario.steering_angles)
     hit = contacts.obstacle >= 0
-    speed = np.where(hit, np.nan_to_num(contacts.speed), 0.0)
+    speed = np.where(hit & ~np.isnan(contacts.speed), contacts.speed, 0.0)  # finite where known
     geometric, time = speed.copy(), contacts.time.copy()
     if arcs:
         bodies = scenario.bodies

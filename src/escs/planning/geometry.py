@@ -30,6 +30,7 @@ Examples
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -72,6 +73,20 @@ def vehicle_corners(
     )
     dx, dy = rotated(body[:, 0], body[:, 1], np.cos(th)[..., None], np.sin(th)[..., None])
     return np.stack([px[..., None] + dx, py[..., None] + dy], axis=-1)
+
+
+def _rest_corners(vehicle: Vehicle) -> FloatArray:
+    """The vehicle's corners about its rear axle, heading along x [m].
+
+    :func:`vehicle_corners` at the origin, worked out once per vehicle (a
+    fresh copy each call).
+    """
+    return _corners_at_origin(vehicle).copy()
+
+
+@functools.lru_cache(maxsize=64)
+def _corners_at_origin(vehicle: Vehicle) -> FloatArray:
+    return vehicle_corners(0.0, 0.0, 0.0, vehicle)
 
 
 def separation(corners: FloatArray, boxes: FloatArray) -> FloatArray:
@@ -172,7 +187,7 @@ def first_contact(steering_angles: FloatArray, boxes: FloatArray, *, vehicle: Ve
     gamma = np.ascontiguousarray(steering_angles, dtype=np.float64).reshape(-1)
     obstacles = np.ascontiguousarray(boxes, dtype=np.float64).reshape(-1, 4)
     x0, y0 = vehicle.start
-    body = vehicle_corners(x0, y0, 0.0, vehicle)  # (4, 2), world at the start
+    body = _rest_corners(vehicle) + np.array([x0, y0])  # (4, 2), world at the start
     path_length = np.empty((gamma.size, obstacles.shape[0]))
     point = np.empty((gamma.size, obstacles.shape[0], 2))
     box_contacts(gamma, vehicle.wheelbase, body, x0, y0, obstacles, _STRAIGHT, path_length, point)

@@ -539,16 +539,20 @@ def _braking_law(scenario: PlanScenario) -> FloatArray:
 
 
 def _stop_length(scenario: PlanScenario) -> float:
-    law = scenario.parameters.longitudinal
-    return formulas.braking(
-        float(scenario.speed),
-        1.0,
-        scenario.mass,
-        law.force,
-        law.drag_coefficient,
-        law.gain,
-        law.max_deceleration,
-    )[3]
+    """The distance braked to rest [m] (cached)."""
+    known = scenario._cache.get("stop_length")
+    if known is None:
+        law = scenario.parameters.longitudinal
+        known = scenario._cache["stop_length"] = formulas.braking(
+            float(scenario.speed),
+            1.0,
+            scenario.mass,
+            law.force,
+            law.drag_coefficient,
+            law.gain,
+            law.max_deceleration,
+        )[3]
+    return float(known)
 
 
 def _stop_time(scenario: PlanScenario) -> float:
