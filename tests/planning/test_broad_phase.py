@@ -433,3 +433,87 @@ def test_a_scenario_plans_the_same_every_time(seed):
         return
     first = plan(scenario).to_dict()
     assert plan(scenario).to_dict() == first
+
+
+def _numpy_order(ego, bodies):
+    """The search's order of bodies as NumPy wrote it before it was compiled."""
+    from escs.kernel.contact import _near_pass, fastest_points
+
+    n = ego.horizon.size
+    where = ego.start[:2] if ego.arcs else ego.knots[ego.offsets[:-1], 1:3].mean(axis=0)
+    box, reach = bodies.box, ego.box
+    dx = np.maximum(np.maximum(box[:, 0] - where[0], where[0] - box[:, 1]), 0.0)
+    dy = np.maximum(np.maximum(box[:, 2] - where[1], where[1] - box[:, 3]), 0.0)
+    order = np.argsort(np.hypot(dx, dy), kind="stable").astype(np.int64)
+    speeds = np.empty(n)
+    fastest_points(ego, speeds)
+    grow = _near_pass(
+        formulas.CONTACT_TIME_TOLERANCE, float(speeds.max()), float(bodies.bound.max())
+    )
+    apart = (
+        (box[:, 0] - grow > reach[:, 1].max())
+        | (box[:, 1] + grow < reach[:, 0].min())
+        | (box[:, 2] - grow > reach[:, 3].max())
+        | (box[:, 3] + grow < reach[:, 2].min())
+    )
+    return order[~apart[order]]
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_the_compiled_order_of_bodies_is_numpys(seed, monkeypatch):
+    # escs.kernel.contact.search_order: nearest first, ties in the bodies' order, far
+    # ones left out; for arcs, for trajectories and for the rounds after contacts.
+    from escs.kernel import contact
+    from escs.planning.trajectory import Trajectory
+
+    rng = np.random.default_rng(seed)
+    seen = []
+    search = contact.moving_contacts
+
+    def recorded(ego, bodies, skip, tolerance, budget, found, order, grid, windows):
+        seen.append((ego, bodies, np.array(order)))
+        search(ego, bodies, skip, tolerance, budget, found, order, grid, windows)
+
+    monkeypatch.setattr(contact, "moving_contacts", recorded)
+    movers = tuple(
+        Obstacle(kind=str(kind), centre=(float(x), float(y)), heading=float(h), speed=float(v))
+        for kind, x, y, h, v in zip(
+            rng.choice(["car", "truck", "bicycle", "pedestrians"], 12),
+            np.round(rng.uniform(8, 400, 12)), np.round(rng.uniform(-9, 9, 12)),
+            rng.uniform(-3, 3, 12), rng.uniform(0, 12, 12), strict=True,
+        )
+    )  # fmt: skip
+    t = np.linspace(0.0, 2.5, 26)
+    swerve = Trajectory(
+        time=t, x=-2.15 + 15.0 * t, y=0.5 * t**2, orientation=0.3 * t, velocity=15.0 - 2.0 * t
+    )
+    scenario = PlanScenario(
+        speed=15.0, occupants=1, obstacles=movers, steering_angles=(-0.1, 0.0, 0.12),
+        candidates=(swerve,), road=Road(left="barrier", right="barrier"),
+    )  # fmt: skip
+    plan(scenario)
+    assert len(seen) >= 2  # the arcs, the trajectory, and the rounds after contacts
+    for ego, bodies, order in seen:
+        np.testing.assert_array_equal(order, _numpy_order(ego, bodies))
+
+
+def test_bodies_that_stand_for_ever_get_no_windows_of_time():
+    scenario = PlanScenario(
+        speed=15.0, occupants=1, steering_angles=(0.0,),
+        obstacles=(Obstacle(kind="car", centre=(30.0, 0.0), heading=0.0, speed=0.0),),
+    )  # fmt: skip
+    standing = contacts._bodies(scenario.bodies, 5.0, 0.0)
+    moving = contacts._bodies(
+        (Obstacle(kind="car", centre=(30.0, 0.0), heading=0.0, speed=3.0),), 5.0, 0.0
+    )
+    from escs.kernel.contact import Ego
+
+    n = 1
+    ego = Ego(
+        True, np.zeros(n), np.zeros((1, 5)), np.zeros(n + 1, dtype=np.int64),
+        np.zeros((4, 2)), 1.0, np.zeros(n), np.zeros((n, 3)), np.full(n, 3.0),
+        np.zeros((n, 4)), np.zeros(3), np.array([15.0, 1400, 1.0, 1.0, 1.0, 8.0, 0.0, 0.0]),
+        2.5, np.zeros(n, dtype=np.bool_),
+    )  # fmt: skip
+    assert contacts._grid(ego, standing) == 0.0
+    assert contacts._grid(ego, moving) > 0.0

@@ -1,5 +1,7 @@
 """Exact first contact (circle-line events) against a brute-force sweep."""
 
+import math
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -135,3 +137,75 @@ def test_nearly_straight_paths_keep_precision(gamma):
     box = np.array([[2.0, 3.0, 0.0, 1.0]])
     exact = first_contact(np.array([gamma]), box, vehicle=SHAPE).path_length[0, 0]
     assert exact == pytest.approx(2.0, abs=1e-6)
+
+
+def _unpruned_event(points, cx, cy, sigma, vertical, horizontal):
+    """Every crossing of ``_rotation_event`` measured, none skipped (the reference)."""
+    best, best_x, best_y = math.inf, math.nan, math.nan
+    for axis, segments in enumerate((vertical, horizontal)):
+        for root in (1.0, -1.0):
+            for px, py in points:
+                dx, dy = px - cx, py - cy
+                r = float(np.hypot(dx, dy))  # the C library's, as the kernel's
+                for line, lo, hi in segments:
+                    offset = line - (cx if axis == 0 else cy)
+                    if not (abs(offset) <= r and r > 0.0):
+                        continue
+                    half = root * math.sqrt(max((r - offset) * (r + offset), 0.0))
+                    ex, ey = (offset, half) if axis == 0 else (half, offset)
+                    along = cy + ey if axis == 0 else cx + ex
+                    if not (lo <= along <= hi):
+                        continue
+                    psi = (sigma * math.atan2(dx * ey - dy * ex, dx * ex + dy * ey)) % (
+                        2 * math.pi
+                    )
+                    if psi < best:
+                        best = psi
+                        best_x, best_y = (line, along) if axis == 0 else (along, line)
+    return best, best_x, best_y
+
+
+def _unpruned_contact(gamma, box):
+    """The first contact of a curved arc with a box, every crossing measured."""
+    x0, y0 = SHAPE.start
+    body = vehicle_corners(x0, y0, 0.0, SHAPE)
+    kappa = math.tan(gamma) / SHAPE.wheelbase
+    cx, cy, sigma = x0, y0 + 1.0 / kappa, 1.0 if kappa > 0 else -1.0
+    bx0, bx1, by0, by1 = box
+    corners = [(bx0, by0), (bx1, by0), (bx1, by1), (bx0, by1)]
+    own = [(body[0, 0], body[0, 1], body[2, 1]), (body[1, 0], body[0, 1], body[2, 1])]
+    own_h = [(body[0, 1], body[0, 0], body[1, 0]), (body[2, 1], body[0, 0], body[1, 0])]
+    a = _unpruned_event(
+        body, cx, cy, sigma, [(bx0, by0, by1), (bx1, by0, by1)], [(by0, bx0, bx1), (by1, bx0, bx1)]
+    )
+    b = _unpruned_event(corners, cx, cy, -sigma, own, own_h)
+    angle, px, py = a
+    if b[0] < a[0]:
+        phi = sigma * b[0]
+        dx, dy = b[1] - cx, b[2] - cy
+        c, s = math.cos(phi), math.sin(phi)
+        angle, px, py = b[0], cx + (dx * c - dy * s), cy + (dx * s + dy * c)
+    arc = angle / abs(kappa)
+    touching = bx0 <= body[1, 0] and bx1 >= body[0, 0] and by0 <= body[2, 1] and by1 >= body[0, 1]
+    arc = 0.0 if touching else arc
+    return arc, (px, py) if math.isfinite(arc) else (math.nan, math.nan)
+
+
+def test_the_crossings_left_unmeasured_change_no_contact():
+    # The kernel skips a crossing whose chord already exceeds the best rotation, and seeks
+    # a box corner only before the vehicle's: the same contact, bit for bit, as measuring
+    # every crossing. Boxes on a whole-metre grid give flush faces and equal rotations.
+    rng = np.random.default_rng(19)
+    for k in range(400):
+        x, y = rng.uniform(-8, 30), rng.uniform(-12, 12)
+        box = np.array([x, x + rng.uniform(0.05, 15), y, y + rng.uniform(0.05, 15)])
+        if k % 4 == 0:
+            box = np.round(box)
+        gammas = np.concatenate([rng.uniform(-0.6, 0.6, 6), [1e-9, -1e-7, 0.15, -0.15]])
+        contact = first_contact(gammas, box[None], vehicle=SHAPE)
+        for i, gamma in enumerate(gammas):
+            arc, point = _unpruned_contact(float(gamma), box)
+            assert contact.path_length[i, 0] == arc or (
+                np.isinf(arc) and np.isinf(contact.path_length[i, 0])
+            ), (k, i)
+            np.testing.assert_array_equal(contact.point[i, 0], point)
