@@ -495,25 +495,3 @@ def test_the_compiled_order_of_bodies_is_numpys(seed, monkeypatch):
     assert len(seen) >= 2  # the arcs, the trajectory, and the rounds after contacts
     for ego, bodies, order in seen:
         np.testing.assert_array_equal(order, _numpy_order(ego, bodies))
-
-
-def test_bodies_that_stand_for_ever_get_no_windows_of_time():
-    scenario = PlanScenario(
-        speed=15.0, occupants=1, steering_angles=(0.0,),
-        obstacles=(Obstacle(kind="car", centre=(30.0, 0.0), heading=0.0, speed=0.0),),
-    )  # fmt: skip
-    standing = contacts._bodies(scenario.bodies, 5.0, 0.0)
-    moving = contacts._bodies(
-        (Obstacle(kind="car", centre=(30.0, 0.0), heading=0.0, speed=3.0),), 5.0, 0.0
-    )
-    from escs.kernel.contact import Ego
-
-    n = 1
-    ego = Ego(
-        True, np.zeros(n), np.zeros((1, 5)), np.zeros(n + 1, dtype=np.int64),
-        np.zeros((4, 2)), 1.0, np.zeros(n), np.zeros((n, 3)), np.full(n, 3.0),
-        np.zeros((n, 4)), np.zeros(3), np.array([15.0, 1400, 1.0, 1.0, 1.0, 8.0, 0.0, 0.0]),
-        2.5, np.zeros(n, dtype=np.bool_),
-    )  # fmt: skip
-    assert contacts._grid(ego, standing) == 0.0
-    assert contacts._grid(ego, moving) > 0.0

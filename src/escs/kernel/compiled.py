@@ -67,9 +67,12 @@ def uncounted(function: F) -> F:
     Numba counts the references to every array a compiled function binds,
     with atomic operations that its pruning pass cannot remove across loops
     and branches (numba issue 2350); in the contact search they took two
-    thirds of the time.  A loop that allocates no array needs none: its
-    caller holds every array for the call.  A loop compiled so that
-    allocates fails to compile.
+    thirds of the time.  A loop that needs none: allocates no array (Numba
+    refuses to compile one that does), returns nothing, and calls only
+    helpers Numba inlines into it and the kernel's scalar formulas (a callee
+    compiled on its own would inherit the missing counts, for every caller;
+    ``tests/kernel/test_uncounted.py`` holds all three).  Its caller holds
+    every array for the call.
     """
     return cast(F, numba.njit(cache=True, nogil=True, **_NO_REFERENCE_COUNTS)(function))
 

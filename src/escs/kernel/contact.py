@@ -122,7 +122,7 @@ def _sat(
     return _sat_faces(a, normals_a, size_a, b, normals_b, size_b)
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, inline="always")
 def _support(
     a: Any, size_a: int, b: Any, size_b: int, ux: float, uy: float, owner: int
 ) -> tuple[float, float]:  # pragma: no cover - compiled
@@ -159,7 +159,7 @@ def _support(
     return along * tx + across * ux, along * ty + across * uy
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, inline="always")
 def _least_approach(
     a: Any,
     b: Any,
@@ -361,7 +361,7 @@ def _ego_pose(
     return start[0] + x, start[1] + y, start[2] + h, speed
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, inline="always")
 def _place(
     local: Any, size: int, x: float, y: float, heading: float, out: Any
 ) -> None:  # pragma: no cover - compiled

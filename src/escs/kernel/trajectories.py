@@ -91,7 +91,7 @@ def trajectory_arrays(
         demand[c], sharpest[c], bound[c] = worst, sharp, fastest
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, inline="always")
 def segment(knots: Any, lo: int, hi: int, time: float) -> int:  # pragma: no cover - compiled
     """The row that begins the segment holding ``time``.
 

@@ -315,16 +315,13 @@ WINDOWS = 32
 """Windows of time the broad phase bounds each motion over (0: none)."""
 
 
-def _grid(ego: Ego, bodies: Bodies) -> float:
+def _grid(ego: Ego) -> float:
     """The length of the broad phase's windows of time [s].
 
     :data:`WINDOWS` equal windows up to the end of the candidates' motion
     (an arc's rest, a trajectory's last sample), and one after it
-    (:func:`~escs.kernel.contact.moving_contacts`); 0: no windows, also
-    where every body stands for ever (its box the same in every window).
+    (:func:`~escs.kernel.contact.moving_contacts`); 0: no windows.
     """
-    if (np.diff(bodies.offsets) == 1).all():
-        return 0.0
     if ego.arcs:
         span = formulas.stop_time(*ego.law.tolist())
     else:
@@ -361,7 +358,7 @@ def _search(
     order = order[: search_order(ego, bodies, formulas.CONTACT_TIME_TOLERANCE, order)]
     moving_contacts(
         ego, bodies, np.ascontiguousarray(skip), formulas.CONTACT_TIME_TOLERANCE, budget,
-        found, order, _grid(ego, bodies), WINDOWS,
+        found, order, _grid(ego), WINDOWS,
     )  # fmt: skip
     if budget[0] < 0:
         raise InputError(
