@@ -38,9 +38,11 @@ def _reached(function, seen):
     """Every function Numba compiles into ``function``, through the helpers it inlines."""
     for name, value in _calls(function):
         if isinstance(value, numba.core.registry.CPUDispatcher):
+            if value.targetoptions.get("_nrt") is True or not _NO_REFERENCE_COUNTS:
+                continue  # compiled on its own, counted whoever calls it first (counted)
             assert value.targetoptions.get("inline") == "always", (
                 f"{function.__qualname__} calls {name}, which Numba compiles on its own: it "
-                "would inherit the caller's lack of reference counts (make it inline)"
+                "would inherit the caller's lack of reference counts (make it counted)"
             )
             if value.py_func not in seen:
                 seen.add(value.py_func)

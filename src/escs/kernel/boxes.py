@@ -10,7 +10,7 @@ import numpy as np
 
 from escs.kernel import compiled  # noqa: F401 - registers the formulas with Numba first
 from escs.kernel import formulas as f
-from escs.kernel.compiled import uncounted
+from escs.kernel.compiled import counted, uncounted
 
 __all__ = ["box_contacts"]
 
@@ -81,7 +81,7 @@ def _rotation_event(
     return best, best_x, best_y
 
 
-@numba.njit(cache=True, nogil=True, inline="always")
+@counted
 def _box_edges(
     x0: float, x1: float, y0: float, y1: float, vertical: Any, horizontal: Any
 ) -> None:  # pragma: no cover - compiled
@@ -92,7 +92,7 @@ def _box_edges(
     horizontal[1, 0], horizontal[1, 1], horizontal[1, 2] = y1, x0, x1
 
 
-@numba.njit(cache=True, nogil=True, inline="always")
+@counted
 def _straight(
     body: Any, corners: Any, box_v: Any, x_front: float, y_right: float, y_left: float
 ) -> tuple[float, float, float]:  # pragma: no cover - compiled

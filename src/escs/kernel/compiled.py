@@ -59,6 +59,17 @@ for _formula in f.JITABLE:
 # Numba's own switch (undocumented, there since its runtime came); a Numba without it
 # compiles these loops as any other.
 _NO_REFERENCE_COUNTS: dict[str, Any] = {"_nrt": False} if hasattr(DefaultOptions, "_nrt") else {}
+_REFERENCE_COUNTS: dict[str, Any] = {"_nrt": True} if _NO_REFERENCE_COUNTS else {}
+
+
+def counted(function: F) -> F:
+    """Compile a helper of :func:`uncounted` loops, counted.
+
+    A helper Numba compiles on its own takes its first caller's flags, and
+    keeps them for every later caller; said explicitly, the reference
+    counts are not taken from an :func:`uncounted` caller.
+    """
+    return cast(F, numba.njit(cache=True, nogil=True, **_REFERENCE_COUNTS)(function))
 
 
 def uncounted(function: F) -> F:
@@ -69,10 +80,10 @@ def uncounted(function: F) -> F:
     and branches (numba issue 2350); in the contact search they took two
     thirds of the time.  A loop that needs none: allocates no array (Numba
     refuses to compile one that does), returns nothing, and calls only
-    helpers Numba inlines into it and the kernel's scalar formulas (a callee
-    compiled on its own would inherit the missing counts, for every caller;
-    ``tests/kernel/test_uncounted.py`` holds all three).  Its caller holds
-    every array for the call.
+    helpers Numba inlines into it, helpers compiled :func:`counted` and the
+    kernel's scalar formulas (any other callee would inherit the missing
+    counts, for every caller; ``tests/kernel/test_uncounted.py`` holds all
+    three).  Its caller holds every array for the call.
     """
     return cast(F, numba.njit(cache=True, nogil=True, **_NO_REFERENCE_COUNTS)(function))
 

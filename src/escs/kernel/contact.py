@@ -35,7 +35,7 @@ import numpy as np
 
 from escs.kernel import formulas as f
 from escs.kernel import trajectories  # imports compiled, which registers the formulas
-from escs.kernel.compiled import uncounted
+from escs.kernel.compiled import counted, uncounted
 
 __all__ = [
     "MAX_STEPS",
@@ -122,7 +122,7 @@ def _sat(
     return _sat_faces(a, normals_a, size_a, b, normals_b, size_b)
 
 
-@numba.njit(cache=True, nogil=True, inline="always")
+@counted
 def _support(
     a: Any, size_a: int, b: Any, size_b: int, ux: float, uy: float, owner: int
 ) -> tuple[float, float]:  # pragma: no cover - compiled
@@ -159,7 +159,7 @@ def _support(
     return along * tx + across * ux, along * ty + across * uy
 
 
-@numba.njit(cache=True, nogil=True, inline="always")
+@counted
 def _least_approach(
     a: Any,
     b: Any,
