@@ -141,6 +141,8 @@ def test_nearly_straight_paths_keep_precision(gamma):
 
 def _unpruned_event(points, cx, cy, sigma, vertical, horizontal):
     """Every crossing of ``_rotation_event`` measured, none skipped (the reference)."""
+    from escs.kernel.boxes import _crossing, _turn
+
     best, best_x, best_y = math.inf, math.nan, math.nan
     for axis, segments in enumerate((vertical, horizontal)):
         for root in (1.0, -1.0):
@@ -149,16 +151,8 @@ def _unpruned_event(points, cx, cy, sigma, vertical, horizontal):
                 r = float(np.hypot(dx, dy))  # the C library's, as the kernel's
                 for line, lo, hi in segments:
                     offset = line - (cx if axis == 0 else cy)
-                    if not (abs(offset) <= r and r > 0.0):
-                        continue
-                    half = root * math.sqrt(max((r - offset) * (r + offset), 0.0))
-                    ex, ey = (offset, half) if axis == 0 else (half, offset)
-                    along = cy + ey if axis == 0 else cx + ex
-                    if not (lo <= along <= hi):
-                        continue
-                    psi = (sigma * math.atan2(dx * ey - dy * ex, dx * ex + dy * ey)) % (
-                        2 * math.pi
-                    )
+                    meets, ex, ey, along = _crossing.py_func(offset, r, root, axis, cx, cy, lo, hi)
+                    psi = _turn.py_func(dx, dy, ex, ey, sigma) if meets else math.inf
                     if psi < best:
                         best = psi
                         best_x, best_y = (line, along) if axis == 0 else (along, line)

@@ -27,6 +27,37 @@ def _offsets(points: Any, cx: float, cy: float, out: Any, row: int) -> None:  # 
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
+def _crossing(
+    offset: float, r: float, root: float, axis: int, cx: float, cy: float, lo: float, hi: float
+) -> tuple[bool, float, float, float]:  # pragma: no cover - compiled
+    """Where a circle meets a segment ``offset`` from its centre.
+
+    The circle of radius ``r`` about ``(cx, cy)``; the segment's line is
+    ``x = cx + offset`` (``axis`` 0) or ``y = cy + offset`` (1), from ``lo``
+    to ``hi`` along it; ``root`` +1 or -1 picks the intersection.  Returns
+    whether they meet there, the point from the centre and its place along
+    the line.
+    """
+    if not (abs(offset) <= r and r > 0.0):
+        return False, 0.0, 0.0, 0.0
+    half = root * math.sqrt(max((r - offset) * (r + offset), 0.0))
+    ex, ey = (offset, half) if axis == 0 else (half, offset)
+    along = cy + ey if axis == 0 else cx + ex
+    return along >= lo and along <= hi, ex, ey, along
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _turn(dx: float, dy: float, ex: float, ey: float, sigma: float) -> float:  # pragma: no cover
+    """The rotation from ``(dx, dy)`` to ``(ex, ey)`` [rad].
+
+    In ``[0, 2 pi)``, counter-clockwise where ``sigma`` is +1, from the
+    cross and dot products: accurate even for the huge radii of nearly
+    straight paths.
+    """
+    return (sigma * math.atan2(dx * ey - dy * ex, dx * ex + dy * ey)) % (2.0 * math.pi)
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
 def _rotation_event(
     offsets: Any,
     row: int,
@@ -46,14 +77,12 @@ def _rotation_event(
     ``lo <= x <= hi`` (``horizontal``).  Returns the smallest rotation angle
     >= 0 of any crossing below ``below`` (``below`` if none, its position
     NaN) [rad] and the moving point's position there [m].  Each crossing is
-    a circle-line intersection; the rotation to it is taken from the cross
-    and dot products, accurate even for the huge radii of nearly straight
-    paths.  Crossings are visited in a fixed order (vertical then
-    horizontal, the upper root first), the first of equal angles kept.  One
+    a circle-line intersection (:func:`_crossing`, :func:`_turn`).
+    Crossings are visited in a fixed order (vertical then horizontal, the
+    upper root first), the first of equal angles kept.  One
     whose chord from the point, over the radius, clearly exceeds the best so
     far is not measured: no rotation to it is shorter.
     """
-    two_pi = 2.0 * math.pi
     best, best_x, best_y = below, math.nan, math.nan
     for axis in range(2):
         segments = vertical if axis == 0 else horizontal
@@ -63,18 +92,14 @@ def _rotation_event(
                 for k in range(segments.shape[0]):
                     line, lo, hi = segments[k, 0], segments[k, 1], segments[k, 2]
                     offset = line - (cx if axis == 0 else cy)
-                    if not (abs(offset) <= r and r > 0.0):
-                        continue
-                    half = root * math.sqrt(max((r - offset) * (r + offset), 0.0))
-                    ex, ey = (offset, half) if axis == 0 else (half, offset)
-                    along = cy + ey if axis == 0 else cx + ex
-                    if not (along >= lo and along <= hi):
+                    meets, ex, ey, along = _crossing(offset, r, root, axis, cx, cy, lo, hi)
+                    if not meets:
                         continue
                     # The rotation to it is at least its chord over the radius.
                     chord = (dx - ex) ** 2 + (dy - ey) ** 2
                     if chord > (best * r) ** 2 * (1.0 + 1e-6) + (1e-9 * r) ** 2:
                         continue
-                    psi = (sigma * math.atan2(dx * ey - dy * ex, dx * ex + dy * ey)) % two_pi
+                    psi = _turn(dx, dy, ex, ey, sigma)
                     if psi < best:
                         best = psi
                         best_x, best_y = (line, along) if axis == 0 else (along, line)
