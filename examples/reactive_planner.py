@@ -15,6 +15,7 @@ harmful.  Nothing is written but a temporary copy of the scenario for --block.
 from __future__ import annotations
 
 import argparse
+import gc
 import tempfile
 import warnings
 from pathlib import Path
@@ -84,6 +85,10 @@ def main(argv: list[str] | None = None) -> int:
         f"{chosen.outcome if chosen.outcome != 'contact' else chosen.contact_kind}, "
         f"cost {chosen.cost:.4g}, friction {chosen.friction_demand:.2f}"
     )
+    # The planner's collision objects sit in reference cycles: collected now, not left to
+    # the interpreter's exit, where commonroad-drivability-checker reports them as leaks.
+    del result, bundle, road, chosen
+    gc.collect()
     return 0
 
 
