@@ -2,7 +2,8 @@
 
 A Markdown block fenced as ``console`` shows commands, each on a line that
 starts with ``$ ``, and below each the output it prints (standard output
-and standard error together, as a terminal shows them).  Every command runs
+and standard error together, as a terminal shows them), or nothing: then it
+must exit with status 0.  Every command runs
 with ``bash`` in the document's own folder, beside links to the repository's
 ``examples`` and ``src``, with this interpreter's ``escs`` and ``python``
 first on the ``PATH``; its output must equal the one shown.
@@ -53,8 +54,8 @@ def _text(lines: list[str]) -> str:
     return text + "\n" if text else ""
 
 
-def run(command: str, folder: Path) -> str:
-    """What ``command`` prints in ``folder``, both streams as a terminal shows them."""
+def run(command: str, folder: Path) -> tuple[int, str]:
+    """``command``'s exit status in ``folder``, and what it prints (both streams)."""
     env = dict(os.environ)
     env["PATH"] = os.pathsep.join([str(Path(sys.executable).parent), env.get("PATH", "")])
     env.pop("CI", None)  # as a reader runs it
@@ -69,7 +70,7 @@ def run(command: str, folder: Path) -> str:
         timeout=TIMEOUT,
         check=False,
     )
-    return _text(done.stdout.splitlines())
+    return done.returncode, _text(done.stdout.splitlines())
 
 
 def matches(shown: str, printed: str) -> bool:
@@ -85,7 +86,9 @@ class ConsoleParser(CodeBlockParser):
     def evaluate(self, example: Example) -> str | None:
         folder = Path(example.namespace["folder"])
         for command, shown in commands(str(example.parsed)):
-            printed = run(command, folder)
+            status, printed = run(command, folder)
+            if not shown and status != 0:  # shown without output: it must succeed
+                return f"$ {command}\nexited with status {status}:\n{printed}"
             if shown and not matches(shown, printed):
                 difference = _CHECKER.output_difference(
                     doctest.Example(command, shown), printed, doctest.ELLIPSIS

@@ -421,7 +421,7 @@ def test_fit_stiffness_missing_file(tmp_path, capsys):
     assert "does not exist." in capsys.readouterr().err
 
 
-def test_bench_command(monkeypatch):
+def test_bench_command(monkeypatch, capsys):
     from escs.analysis import bench
 
     # The real scenarios' part is timed in tests/analysis/test_bench.py, on one file.
@@ -435,6 +435,58 @@ def test_bench_command(monkeypatch):
     assert data["evaluate_ratio"] > 0
     assert data["reference_time"] is None
     assert data["busy"] is False  # the text of a result: test_bench.py
+    # Each part said as it starts, on standard error, terminal or not.
+    said = capsys.readouterr().err.splitlines()
+    assert said[0] == "escs bench: measuring the batch evaluator beside a copy of the same bytes"
+    assert len(said) >= 5
+    assert all(line.startswith("escs bench: measuring ") for line in said)
+
+
+@pytest.mark.parametrize(
+    ("measured", "target", "met", "shown"),
+    [
+        (50.04, 50.0, False, "50.04"),  # not "50 us <= 50 us NOT MET"
+        (50.00004, 50.0, False, "50.00004"),
+        (49.96, 50.0, True, "50"),
+        (0.8531, 0.5, False, "0.853"),
+    ],
+)
+def test_bench_never_shows_a_missed_goal_equal_to_its_target(measured, target, met, shown):
+    from escs.cli.bench import _measured
+
+    assert _measured(measured, target, met) == shown
+
+
+def test_counts_are_singular_for_one():
+    from escs.cli._common import count_phrase
+
+    assert count_phrase(1, "chunk") == "1 chunk"
+    assert count_phrase(0, "part") == "0 parts"
+    assert count_phrase(1200, "row") == "1,200 rows"
+
+
+def test_a_robustness_run_without_a_seed_says_the_seed_that_repeats_it():
+    from escs.analysis.robustness import analyse
+
+    argv = ["robustness", "--speed", "20", "--occupants", "2", "--pedestrians", "2"]
+    status, text = run(*argv, "--samples", "2000", "--stiffness-rsd", "0.2")
+    assert status == 0
+    title = text.splitlines()[0]
+    assert "seed None" not in title
+    seed = int(title.split("seed ")[1].split(" ")[0])
+    assert title.endswith(f"seed {seed} drawn: --seed repeats it)")
+    again = run(*argv, "--samples", "2000", "--stiffness-rsd", "0.2", "--seed", str(seed))[1]
+    assert again.splitlines()[1:] == text.splitlines()[1:]  # the same run
+    result = analyse(20.0, 2, 2, samples=2000, stiffness_rsd=0.2)
+    assert isinstance(result.seed, int)
+    assert analyse(20.0, 2, 2, samples=2000, stiffness_rsd=0.2, seed=result.seed) == result
+
+
+def test_the_plan_decision_names_a_kind_as_the_table_does():
+    status, text = run("plan", str(ROOT_EXAMPLES / "walled.toml"))
+    assert status == 0
+    assert "road_boundary" not in text
+    assert text.splitlines()[-1].startswith("Decision: +10.00 deg (+0.1745 rad), road boundary,")
 
 
 # --- issue 8: fit, plan input (helper) ---

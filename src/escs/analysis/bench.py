@@ -363,7 +363,12 @@ def _seconds(call: Callable[[], object]) -> float:
 
 
 def run_bench(
-    scenarios: int = 1 << 22, *, repeats: int = 5, reference: bool = True, busy: bool = False
+    scenarios: int = 1 << 22,
+    *,
+    repeats: int = 5,
+    reference: bool = True,
+    busy: bool = False,
+    progress: Callable[[str], None] | None = None,
 ) -> BenchResult:
     """Measure batch throughput against a plain copy, and the planner.
 
@@ -379,6 +384,9 @@ def run_bench(
     busy : bool, optional
         Keep one core busy with another process while measuring, as on a
         shared machine.
+    progress : callable, optional
+        Called with the name of each part before it is measured (``escs
+        bench`` prints them: a run takes a minute).
 
     Returns
     -------
@@ -399,15 +407,20 @@ def run_bench(
     if busy:
         spinner = subprocess.Popen([sys.executable, "-c", "while True: pass"])
     try:
-        return replace(_measure(scenarios, repeats, reference), busy=busy)
+        return replace(
+            _measure(scenarios, repeats, reference, progress or (lambda _: None)), busy=busy
+        )
     finally:
         if spinner is not None:
             spinner.kill()
             spinner.wait()
 
 
-def _measure(scenarios: int, repeats: int, reference: bool) -> BenchResult:
+def _measure(
+    scenarios: int, repeats: int, reference: bool, say: Callable[[str], None]
+) -> BenchResult:
     threads = numba.get_num_threads()
+    say("the batch evaluator beside a copy of the same bytes")
     rng = np.random.default_rng(2026)
     speed = rng.uniform(1.0, 40.0, scenarios)
     occupants = rng.integers(0, 6, scenarios)
@@ -438,6 +451,7 @@ def _measure(scenarios: int, repeats: int, reference: bool) -> BenchResult:
         many_times.append(_seconds(batch))
     ratio = statistics.median(c / b for c, b in zip(copy_times, batch_times, strict=True))
     speedup = statistics.median(b / m for b, m in zip(batch_times, many_times, strict=True))
+    say("plans of Figure 1: 41 and 1,001 candidates, and between walls")
     scenario = figure_1_scenario()
     plan(scenario)
     plans = [_seconds(lambda: plan(scenario)) for _ in range(max(repeats * 40, 50))]
@@ -452,14 +466,20 @@ def _measure(scenarios: int, repeats: int, reference: bool) -> BenchResult:
     reference_time = float("nan")
     same_choice = None
     if reference:  # seconds a run: no untimed run first
+        say("plan_reference, the integrator")
         reference_time = statistics.median(
             _seconds(lambda: plan_reference(scenario)) for _ in range(min(repeats, 3))
         )
         same_choice = plan(scenario).chosen == plan_reference(scenario).chosen
+    say("CommonRoad: escs beside the drivability checker")
     commonroad_time, checker_time = _commonroad_times(repeats)
+    say("lane changes and supplied trajectories")
     lane_change_time, trajectories_time = _trajectory_times(repeats)
+    say("real CommonRoad scenarios, and a survey of them")
     real_ratio, survey_rate = _real_times(repeats)
+    say("synthetic roads of growing size, beside the checker")
     scaling = _scaling(repeats)
+    say("decide, import escs, and escs decide as a process")
     one = Scenario(speed=20.0, occupants=2, pedestrians=2)
     decide(one)
     decisions = [_seconds(lambda: decide(one)) for _ in range(max(repeats * 200, 500))]

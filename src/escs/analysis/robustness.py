@@ -110,8 +110,9 @@ class Robustness:
         One entry per uncertain input, most influential first.
     confidence : float
         Confidence level of the intervals.
-    seed : int or None
-        Seed of the random generator.
+    seed : int
+        Seed of the random generator: the one given, or the one drawn when
+        none was (the same seed repeats the run).
     convention : str
         The convention used.
     uncertainty : dict
@@ -131,7 +132,7 @@ class Robustness:
     regret_interval: tuple[float, float]
     sensitivity: tuple[Sensitivity, ...]
     confidence: float
-    seed: int | None
+    seed: int
     convention: Convention
     uncertainty: dict[str, float] = field(default_factory=dict)
     policy: str = "utilitarian"
@@ -286,7 +287,8 @@ def analyse(
     stiffness_rsd : float, optional
         Relative standard deviation of the crash stiffness, 0..1.
     seed : int, optional
-        Seed; the same seed gives the same result.
+        Seed; the same seed gives the same result.  Without one a seed is
+        drawn from the operating system's entropy and kept in the result.
     convention : {"corrected", "published"}, optional
         Convention of the costs.
     confidence : float, optional
@@ -368,6 +370,8 @@ def analyse(
     z = NormalDist().inv_cdf(0.5 + level / 2)
     uncertain = [name for name in INPUTS if spread[name] > 0]
     runs = 1 + len(uncertain)
+    if seed is None:  # drawn, and kept, so that the run can be repeated
+        seed = int(np.random.SeedSequence().generate_state(1)[0])
     streams = np.random.SeedSequence(seed).spawn(runs)
     show = progress if progress is not None else (samples * runs >= 2_000_000)
     with tqdm(

@@ -117,8 +117,9 @@ def print_json(data: Any, out: TextIO) -> None:
     out.write(text + "\n")
 
 
-def people_phrase(count: float, noun: str) -> str:
-    return f"{int(count)} {noun}{'' if int(count) == 1 else 's'}"
+def count_phrase(count: float, noun: str) -> str:
+    """``count`` and ``noun``, plural unless one: ``"1 chunk"``, ``"1,200 chunks"``."""
+    return f"{int(count):,} {noun}{'' if int(count) == 1 else 's'}"
 
 
 def add_model_argument(p: argparse.ArgumentParser) -> None:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 from typing import Any, TextIO
 
 from escs._validation import require
@@ -17,6 +18,24 @@ from escs.cli._common import (
 __all__ = ["add", "run"]
 
 
+def _progress(part: str) -> None:
+    """Each part as it starts, on standard error: a run takes a minute."""
+    print(f"escs bench: measuring {part}", file=sys.stderr, flush=True)
+
+
+def _measured(measured: float, target: float, met: bool) -> str:
+    """A measurement with the digits that tell it from its target.
+
+    Three significant digits, more where a missed goal would read as equal
+    to its target (``50 us <= 50 us NOT MET``).
+    """
+    for digits in range(3, 10):
+        text = f"{measured:.{digits}g}"
+        if met or float(text) != target:
+            return text
+    return repr(measured)
+
+
 def run(args: argparse.Namespace, out: TextIO) -> int:
     """Run ``escs bench``; return the exit status."""
     from escs.analysis.bench import run_bench  # compiles the batch kernel on first use
@@ -26,7 +45,11 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
         plot = plot_target(args.plot)
         require("commonroad_dc", "plot", args.plot)
     result = run_bench(
-        args.scenarios, repeats=args.repeats, reference=not args.no_reference, busy=args.busy
+        args.scenarios,
+        repeats=args.repeats,
+        reference=not args.no_reference,
+        busy=args.busy,
+        progress=_progress,
     )
     status = 1 if args.check and not result.met else 0
     if plot is not None:
@@ -83,7 +106,8 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
     for goal in result.goals:
         sign = ">=" if goal.at_least else "<="
         lines.append(
-            f"{goal.name:<20} {goal.measured:>9.3g} {goal.unit:<2} {sign} {goal.target:>6g} "
+            f"{goal.name:<20} {_measured(goal.measured, goal.target, goal.met):>9} {goal.unit:<2} "
+            f"{sign} {goal.target:>6g} "
             f"{goal.unit:<2}  {verdict[goal.name]}"
         )
     missed = [goal.name for goal in result.goals if not goal.met]

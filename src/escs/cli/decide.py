@@ -9,8 +9,8 @@ from escs.cli._common import (
     add_model_argument,
     add_scenario_arguments,
     add_severity_argument,
+    count_phrase,
     model_of,
-    people_phrase,
     print_json,
     real_number,
 )
@@ -29,8 +29,8 @@ def _format_decision(decision: Decision) -> str:
     mass = float(s.parameters.vehicle.laden_mass(s.occupants))
     table = decision_table(decision).text()
     scenario = (
-        f"Scenario: initial speed {s.speed:g} m/s, {people_phrase(s.occupants, 'occupant')} "
-        f"({mass:g} kg), {people_phrase(s.pedestrians, 'pedestrian')}; barrier "
+        f"Scenario: initial speed {s.speed:g} m/s, {count_phrase(s.occupants, 'occupant')} "
+        f"({mass:g} kg), {count_phrase(s.pedestrians, 'pedestrian')}; barrier "
         f"{s.barrier_distance:g} m ahead, pedestrians {s.pedestrian_distance:g} m along the "
         f"path steered at {s.steering_angle:g} rad"
     )

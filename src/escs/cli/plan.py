@@ -11,7 +11,7 @@ from typing import Any, TextIO
 from escs._io import check_targets
 from escs._validation import InputError, printable, shown
 from escs.cli._common import (
-    people_phrase,
+    count_phrase,
     plot_target,
     print_json,
     real_number,
@@ -37,10 +37,15 @@ def _course(candidate: Candidate) -> str:
     return f"{candidate.steering_angle:+.4f} rad"
 
 
+def _kind_name(kind: str) -> str:
+    """A kind of body as the text shows it: ``road boundary``."""
+    return kind.replace("_", " ")
+
+
 def _contact_name(candidate: Candidate) -> str:
     """What a candidate hits first, as a table shows it."""
     if candidate.contact_kind == "road_boundary":
-        return "road boundary"
+        return _kind_name(candidate.contact_kind)
     name = f"{candidate.contact_kind} #{candidate.obstacle}"
     if candidate.label is not None:
         name += f" ({candidate.label})"  # the table escapes it
@@ -107,7 +112,7 @@ def _format_plan(result: Plan) -> str:
         f"Plan: {printable(s.name, lines=False)}  (convention: {s.convention}, policy: "
         f"{result.policy}, severity: {stage_name(s.severity)}, distance: {s.distance_mode})\n"
         "Vehicle: "
-        f"{s.speed:g} m/s, {people_phrase(s.occupants, 'occupant')}"
+        f"{s.speed:g} m/s, {count_phrase(s.occupants, 'occupant')}"
         + (f", lane {s.lane} of {s.road.lanes}" if s.road is not None else "")
         + f"; {len(s.obstacles)} obstacles; stops after "
         f"{result.chosen_candidate.stop_length:.2f} m; friction "
@@ -122,9 +127,10 @@ def _format_plan(result: Plan) -> str:
     )
     table = Table("plan", title, columns, tuple(rows)).text()
     decision = result.chosen_candidate
+    outcome = decision.outcome if decision.outcome != "contact" else decision.contact_kind
     return (
         f"{table}\n\nDecision: {printable(decision.name, lines=False)} ({_course(decision)}), "
-        f"{decision.outcome if decision.outcome != 'contact' else decision.contact_kind}, "
+        f"{_kind_name(str(outcome))}, "
         f"cost {decision.cost:.4g} -- {printable(result.reason, lines=False)}"
     )
 

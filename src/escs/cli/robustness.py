@@ -47,6 +47,7 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
         print_json(result.to_dict(), out)
         return 0
     percent = round(100 * result.confidence)
+    drawn = " drawn: --seed repeats it" if args.seed is None else ""
     rows = [
         (name, result.probabilities[name], *result.intervals[name], result.nominal_costs[name])
         for name in ("barrier", "pedestrians")
@@ -55,7 +56,7 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
         "robustness",
         f"Robustness of the {result.policy} decision  (convention: {result.convention}, "
         f"severity: {result.severity}, "
-        f"{result.samples:,} samples, seed {result.seed})",
+        f"{result.samples:,} samples, seed {result.seed}{drawn})",
         (
             Column("option", "option"),
             Column("probability", "probability", ".4f", "right"),

@@ -12,6 +12,7 @@ from escs._validation import InputError, printable, require
 from escs.cli._common import (
     add_backend_arguments,
     backend_options,
+    count_phrase,
     print_json,
     repair_notes,
     whole_number,
@@ -101,8 +102,8 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
         notes.append(f"Figures: {figure_path}")
     table = Table(
         "survey",
-        f"Survey: {result.rows:,} rows in {result.chunks:,} "
-        f"{'part' if result.chunks == 1 else 'parts'} ({result.computed:,} planned now, "
+        f"Survey: {count_phrase(result.rows, 'row')} in {count_phrase(result.chunks, 'part')} "
+        f"({result.computed:,} planned now, "
         f"{result.chunks - result.computed:,} already there) -> {result.directory}",
         (
             Column("policy", "policy"),

@@ -13,6 +13,7 @@ from escs._validation import InputError, printable
 from escs.cli._common import (
     add_backend_arguments,
     backend_options,
+    count_phrase,
     print_json,
     repair_notes,
 )
@@ -34,8 +35,9 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
     if sys.stderr.isatty():  # said before it starts, beside the progress bar
         print(
             printable(
-                f"escs sweep: {study.rows:,} rows in {study.chunks:,} chunks of at most "
-                f"{study.chunk_size:,} rows -> {args.out}"
+                f"escs sweep: {count_phrase(study.rows, 'row')} in "
+                f"{count_phrase(study.chunks, 'chunk')} of at most "
+                f"{count_phrase(study.chunk_size, 'row')} -> {args.out}"
             ),
             file=sys.stderr,
         )
@@ -87,7 +89,8 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
         )
     table = Table(
         "sweep",
-        f"Sweep: {result.rows:,} rows in {result.chunks} chunks ({result.computed} computed now, "
+        f"Sweep: {count_phrase(result.rows, 'row')} in {count_phrase(result.chunks, 'chunk')} "
+        f"({result.computed} computed now, "
         f"{result.chunks - result.computed} already there) -> {result.directory}",
         (
             Column("group", "convention/policy"),
