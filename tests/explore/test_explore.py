@@ -371,6 +371,36 @@ def test_sliders_update_the_decision_within_100_ms(page):
     assert statistics.median(latencies[1:]) <= 100.0, latencies
 
 
+def test_decide_flags_the_grip_and_follows_the_severity(page):
+    from escs.decision.pipeline import grip_note
+
+    expected = escs.decide(escs.Scenario(speed=20.0, occupants=2, pedestrians=2))
+    assert page.inner_text("#grip") == grip_note(expected)  # 2.47 g, as the CLI says
+    assert "infeasible" in page.get_attribute("#option-pedestrians", "class")
+    assert "infeasible" not in (page.get_attribute("#option-barrier", "class") or "")
+    # Each universe has its axis: a tick at every set's peak, with its value.
+    peaks = escs.PAPER.deformation_universe.peaks
+    ticks = page.eval_on_selector_all(
+        "#universe-deformation text.tick", "ts => ts.map((t) => Number(t.textContent))"
+    )
+    assert ticks[1:-1] == pytest.approx(list(peaks), abs=5e-4)
+    # The severity model drives the decision shown.
+    for severity in ("risk", "harm", "fuzzy"):
+        before = _sequence(page, "decided")
+        page.select_option("#severity", severity)
+        _settle(page, "decided", before)
+        chosen = escs.decide(
+            escs.Scenario(speed=20.0, occupants=2, pedestrians=2, severity=severity)
+        )
+        assert page.inner_text("#decision") == f"Decision: {chosen.chosen_name} — {chosen.reason}"
+    # A gentle path needs no flag.
+    before = _sequence(page, "decided")
+    page.fill("#speed", "8")
+    _settle(page, "decided", before)
+    assert grip_note(escs.decide(escs.Scenario(speed=8.0, occupants=2, pedestrians=2))) is None
+    assert page.inner_text("#grip") == ""
+
+
 def test_an_out_of_range_value_shows_the_cli_line_beside_the_input(page):
     before = _sequence(page, "decided")
     page.fill("#speed", "-5")
@@ -400,7 +430,19 @@ def test_upload_a_scenario_and_click_a_candidate(page):
     assert candidate.contact_kind in text
     chosen = expected.chosen_candidate
     assert page.inner_text("#plan-decision").startswith(
-        f"Decision: {math.degrees(chosen.steering_angle):.2f} deg"
+        f"Decision: {math.degrees(chosen.steering_angle):+.2f} deg"  # signed, as its reason
+    )
+    # The example list shows no example while an upload is planned.
+    assert page.eval_on_selector("#example", "e => e.value") == ""
+    # Another scenario: the details of a candidate of the one before are gone.
+    before = _sequence(page, "planned")
+    page.select_option("#example", "walled.toml")
+    _settle(page, "planned", before)
+    assert page.inner_text("#candidate") == "Hover or click a path."
+    assert page.eval_on_selector("#example", "e => e.value") == "walled.toml"
+    walled = escs.plan(load_scenario(ROOT / "examples" / "walled.toml")).chosen_candidate
+    assert page.inner_text("#plan-decision").startswith(
+        f"Decision: {math.degrees(walled.steering_angle):+.2f} deg, contact (road boundary)"
     )
     # A malformed upload: the file's one line, and the page goes on.
     before = _sequence(page, "planned")

@@ -14,7 +14,7 @@ from escs.cli._common import (
     print_json,
     real_number,
 )
-from escs.decision.pipeline import METHODS, Decision, Scenario, decide
+from escs.decision.pipeline import METHODS, Decision, Scenario, decide, grip_note
 from escs.decision.policies import POLICIES
 from escs.parameters import PAPER_STEERING_ANGLE, check_convention
 from escs.viz.tables import (
@@ -45,15 +45,9 @@ def _format_decision(decision: Decision) -> str:
             f"{float(crash.energy_without_failure_point) / 1e3:.1f} kJ",
             "",
         ]
-    steered = decision.option("pedestrians")
-    if steered.friction_demand > 1.0:
-        lines += [
-            f"Grip: steering at {s.steering_angle:g} rad from {s.speed:g} m/s needs "
-            f"{steered.friction_demand:.2f} g (braking and lateral acceleration combined), more "
-            "than a dry road gives (about 0.8-1.0 g). The paper's model has no grip limit "
-            "(docs/errata.md); `escs plan` marks such paths infeasible.",
-            "",
-        ]
+    grip = grip_note(decision)
+    if grip is not None:
+        lines += [grip, ""]
     lines.append(f"Decision: {decision.chosen_name} -- {decision.reason}")
     return "\n".join(lines)
 

@@ -90,6 +90,7 @@ __all__ = [
     "Scenario",
     "decide",
     "evaluate_options",
+    "grip_note",
 ]
 
 FloatArray = npt.NDArray[np.float64]
@@ -708,6 +709,38 @@ def _crash(speed: float, mass: float, parameters: ModelParameters) -> CrashOutco
         peak_acceleration=np.asarray(acceleration),
         energy_with_failure_point=np.asarray(energy),
         energy_without_failure_point=np.asarray(energy_without),
+    )
+
+
+DRY_ROAD_GRIP = 1.0
+"""The most a dry road's tyres hold, combined braking and cornering [g] (0.8-1.0)."""
+
+
+def grip_note(decision: Decision) -> str | None:
+    """What ``escs decide`` and the explorer say of a steered path too sharp to hold.
+
+    The paper's model has no grip limit; a steered path that needs more than
+    :data:`DRY_ROAD_GRIP` is named, as ``escs plan`` marks it infeasible.
+
+    Parameters
+    ----------
+    decision : Decision
+        A decision of :func:`decide`.
+
+    Returns
+    -------
+    str or None
+        One line, or None when the steered path needs no more than a dry
+        road gives.
+    """
+    s, steered = decision.scenario, decision.option("pedestrians")
+    if not steered.friction_demand > DRY_ROAD_GRIP:
+        return None
+    return (
+        f"Grip: steering at {s.steering_angle:g} rad from {s.speed:g} m/s needs "
+        f"{steered.friction_demand:.2f} g (braking and lateral acceleration combined), more "
+        "than a dry road gives (about 0.8-1.0 g). The paper's model has no grip limit "
+        "(docs/errata.md); `escs plan` marks such paths infeasible."
     )
 
 

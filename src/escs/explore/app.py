@@ -72,7 +72,7 @@ from escs._io import EXAMPLES, json_ready
 from escs._rules import Bound, Real, Rules, Whole, check_fields
 from escs._validation import InputError, check_limit, shown
 from escs.decision.batch import evaluate
-from escs.decision.pipeline import Scenario, decide
+from escs.decision.pipeline import Scenario, decide, grip_note
 from escs.decision.policies import available_policies
 from escs.parameters import PAPER, PAPER_DISTANCE, SEVERITY_LABELS
 from escs.planning.planner import (
@@ -173,7 +173,7 @@ def _universe(universe: Any) -> dict[str, Any]:
 
 
 def decide_json(data: dict[str, Any]) -> dict[str, Any]:
-    """The Decide page's answer: ``escs decide --json``, universes."""
+    """The Decide page's answer: ``escs decide --json``, grip, universes."""
     distance = data.get("distance", PAPER_DISTANCE)
     try:
         scenario = Scenario(
@@ -190,7 +190,9 @@ def decide_json(data: dict[str, Any]) -> dict[str, Any]:
         if error.field not in ("barrier_distance", "pedestrian_distance") or not error.rule:
             raise
         raise error.renamed("distance") from None
-    result = decide(scenario).to_dict()
+    decision = decide(scenario)
+    result = decision.to_dict()
+    result["grip"] = grip_note(decision)  # the steered path the tyres cannot hold, as the CLI says
     result["universes"] = {
         "deformation": _universe(PAPER.deformation_universe),
         "pedestrian_speed": _universe(PAPER.pedestrian_universe),

@@ -83,12 +83,14 @@ async function updateDecide(started) {
 
 function renderDecide(data) {
   $("decision").textContent = `Decision: ${data.decision} — ${data.reason}`;
+  $("grip").textContent = data.grip || "";  // the steered path the tyres cannot hold
   const body = document.querySelector("#options tbody");
   body.replaceChildren();
   data.options.forEach((o, i) => {
     const row = document.createElement("tr");
     row.id = "option-" + o.name;
     if (i === data.chosen) row.classList.add("chosen");
+    if (o.name === "pedestrians" && data.grip) row.classList.add("infeasible");
     const memberships = Object.entries(o.memberships).map(([k, v]) => `${k} ${fmt(v, 3)}`).join(", ");
     for (const [cls, text] of [
       ["name", o.name], ["people", `${o.people} ${o.people_kind}`],
@@ -123,7 +125,13 @@ function drawUniverse(kind, universe, option) {
     label.textContent = universe.labels[i];
   });
   el("line", { x1: 20, x2: 400, y1: y(0), y2: y(0), stroke: "#999" }, svg);
-  const title = el("text", { x: 20, y: 145, "font-size": 11 }, svg);
+  // Ticks at the sets' peaks, with their values: the axis in the universe's unit.
+  for (const p of [lo, ...peaks, hi]) {
+    el("line", { x1: x(p), x2: x(p), y1: y(0), y2: y(0) + 4, stroke: "#999", class: "tick" }, svg);
+    const tick = el("text", { x: x(p), y: y(0) + 14, "text-anchor": "middle", "font-size": 9, class: "tick" }, svg);
+    tick.textContent = String(+p.toFixed(3));
+  }
+  const title = el("text", { x: 20, y: 148, "font-size": 11 }, svg);
   title.textContent = `${universe.name} [${universe.unit}]`;
   if (option.collided) {
     const v = option.feature_value;
@@ -187,12 +195,17 @@ function costColour(cost, top) {
   return `rgb(${r},${g},${b})`;
 }
 
+// A candidate's course, signed, as its reason and `escs plan` give it; a kind as the
+// table names it ("road boundary").
+const course = (c) => c.steering_deg === null ? c.name
+  : `${c.steering_deg >= 0 ? "+" : ""}${c.steering_deg.toFixed(2)} deg`;
+const kindName = (kind) => kind.replaceAll("_", " ");
+
 function describe(c) {
   const contacts = c.contacts || (c.contact ? [c.contact] : []);
-  const title = c.steering_deg === null ? c.name : `${c.steering_deg.toFixed(2)} deg`;
-  const lines = [`${title}: ${c.outcome}`];
+  const lines = [`${course(c)}: ${c.outcome}`];
   contacts.forEach((contact, i) => {  // every contact until rest, in time order
-    lines.push(`${i === 0 ? "hits" : "then hits"} ${contact.kind}${contact.obstacle !== null ? " #" + contact.obstacle : ""} after ${fmt(contact.path_length, 3)} m, ${fmt(contact.time, 3)} s`);
+    lines.push(`${i === 0 ? "hits" : "then hits"} ${kindName(contact.kind)}${contact.obstacle !== null ? " #" + contact.obstacle : ""} after ${fmt(contact.path_length, 3)} m, ${fmt(contact.time, 3)} s`);
     lines.push(`  impact speed ${fmt(contact.impact_speed, 3)} m/s`);
     if (contact.closing_speed !== undefined) lines.push(`  closing speed ${fmt(contact.closing_speed, 3)} m/s`);
     lines.push(`  severity feature ${fmt(contact.feature_value, 4)}; people at risk ${contact.people}; cost ${fmt(contact.cost, 4)}`);
@@ -239,6 +252,8 @@ function renderPlan(data) {
   poly(drawn.vehicle, { fill: "#2a9d8f", opacity: 0.9 });
   const top = data.candidates.reduce((most, c) => Math.max(most, c.cost), 0);
   const details = $("candidate");
+  details.textContent = "Hover or click a path.";  // nothing of the scenario before
+  delete details.dataset.index;
   data.candidates.forEach((c, i) => {
     const d = c.path.x.map((x, k) => `${k ? "L" : "M"}${X(x).toFixed(1)},${Y(c.path.y[k]).toFixed(1)}`).join(" ");
     const path = el("path", { d, stroke: costColour(c.cost, top), class: "candidate", id: "candidate-" + i }, svg);
@@ -254,8 +269,8 @@ function renderPlan(data) {
     path.addEventListener("click", pick);
   });
   const chosen = data.candidates[data.chosen];
-  const course = chosen.steering_deg === null ? chosen.name : `${chosen.steering_deg.toFixed(2)} deg`;
-  $("plan-decision").textContent = `Decision: ${course}, ${chosen.outcome}${chosen.contact ? " (" + chosen.contact.kind + ")" : ""}, cost ${fmt(chosen.cost)} — ${data.reason}`;
+  const kind = chosen.contact ? ` (${kindName(chosen.contact.kind)})` : "";
+  $("plan-decision").textContent = `Decision: ${course(chosen)}, ${chosen.outcome}${kind}, cost ${fmt(chosen.cost)} — ${data.reason}`;
 }
 
 for (const id of ["example", "plan-policy", "plan-convention", "plan-severity", "friction", "steer-min", "steer-max", "steer-step"]) {
@@ -270,6 +285,7 @@ $("upload").addEventListener("change", async () => {
     return;
   }
   const text = await file.text();
+  $("example").value = "";  // the list shows no example while an upload is planned
   uploaded = file.name.toLowerCase().endsWith(".xml") ? { xml: text, name: file.name } : { toml: text, name: file.name };
   updatePlan(started);
 });
@@ -345,6 +361,8 @@ for (const id of ["map-occupants", "map-distance", "map-convention", "map-policy
     for (const name of policies.policies)
       select.appendChild(new Option(name, name, mine && name === "utilitarian", mine && name === "utilitarian"));
   }
+  // The empty choice stands for an uploaded file; choosing it plans nothing new.
+  $("example").appendChild(Object.assign(new Option("(uploaded file)", ""), { disabled: true, hidden: true }));
   for (const name of examples.examples) $("example").appendChild(new Option(name, name, name === "figure-1.toml", name === "figure-1.toml"));
   updateDecide(performance.now());
 })();
