@@ -644,3 +644,118 @@ def test_of_two_bad_obstacles_the_first_in_the_files_order_is_named():
         state.position = np.add(state.position, [jump, 0.0])
     with pytest.raises(InputError, match=rf"^Invalid obstacle {first.obstacle_id} in .*faster"):
         cr.situation_of(document, ego=int(ego.obstacle_id), at=step)
+
+
+# 7. CommonRoad's protobuf format (.pb), told apart from XML by suffix and content.
+
+
+def _as_protobuf(xml, target):
+    """``xml`` written by commonroad-io in its protobuf format, to ``target``."""
+    import warnings
+
+    from commonroad.common.file_reader import CommonRoadFileReader
+    from commonroad.common.file_writer import CommonRoadFileWriter, OverwriteExistingFile
+    from commonroad.common.util import FileFormat
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        scenario, problems = CommonRoadFileReader(str(xml)).open()
+        CommonRoadFileWriter(scenario, problems, file_format=FileFormat.PROTOBUF).write_to_file(
+            str(target), OverwriteExistingFile.ALWAYS
+        )
+    return target
+
+
+@pytest.mark.parametrize("name", ["USA_Lanker-1_1_T-1.xml", "USA_US101-3_3_S-1.xml"])
+def test_a_protobuf_scenario_plans_as_its_xml_does(tmp_path, name):
+    from commonroad.common.writer.file_writer_interface import precision
+
+    from escs.planning.planner import plan
+
+    xml = next(p for p in SCENARIOS if p.name == name)
+    pb = _as_protobuf(xml, tmp_path / (xml.stem + ".PB"))  # any case of the suffix
+    before = precision.decimals
+    situation = load_commonroad(pb, ego=None)
+    assert precision.decimals == before  # commonroad-io's writers keep their precision
+    assert situation.source == pb.name
+    assert plan(situation.scenario).to_dict() == plan(load_commonroad(xml).scenario).to_dict()
+    document = cr.read_commonroad(pb)
+    import hashlib
+
+    assert document.digest == hashlib.sha256(pb.read_bytes()).hexdigest()  # the file's own
+
+
+def test_a_protobuf_scenario_plans_from_the_command_line(tmp_path, capsys):
+    pb = _as_protobuf(LANKER, tmp_path / "lanker.pb")
+    assert main(["plan", str(pb), "--json"]) == 0
+    assert '"file": "lanker.pb"' in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    ("name", "content", "message"),
+    [
+        ("x.pb", b"", "Invalid scenario x.pb: empty; a .pb file must hold a CommonRoad scenario "
+         "in protobuf format."),
+        ("x.pb", b'\xef\xbb\xbf <?xml version="1.0"?><commonRoad/>', "Invalid scenario x.pb: XML "
+         "text; a .pb file must hold a CommonRoad scenario in protobuf format (name an XML "
+         "scenario .xml)."),
+        ("x.pb", b"\xff\xfe\x00garbage\x01", "Invalid scenario x.pb: not a CommonRoad scenario in "
+         "protobuf format"),
+        ("x.pb", b"\x08\x01", "Invalid scenario x.pb: not a CommonRoad scenario in protobuf "
+         "format"),
+        ("x.xml", b"\x0a\x02\x08\x01", "Invalid scenario x.xml: not a CommonRoad scenario (not "
+         "XML text; one in protobuf format is read from a .pb file)."),
+    ],
+)  # fmt: skip
+def test_a_file_of_the_wrong_kind_says_what_was_expected(tmp_path, capsys, name, content, message):
+    path = tmp_path / name
+    path.write_bytes(content)
+    assert _one_line(path, capsys).startswith(f"escs: error: {message}")
+
+
+def test_a_protobuf_scenario_is_counted_before_it_is_built(tmp_path, monkeypatch, capsys):
+    pb = _as_protobuf(LANKER, tmp_path / "lanker.pb")
+    built = []
+    from commonroad.common.reader import file_reader_protobuf
+
+    def spy(*args, **kwargs):
+        built.append(1)
+        raise AssertionError("built before it was counted")
+
+    monkeypatch.setattr(file_reader_protobuf.CommonRoadFactory, "create_from_message", spy)
+    for limit, value, what in [
+        ("MAX_LANELETS", 1, "lanelets; must be <= 1 (the documented limit)."),
+        ("MAX_OBSTACLES", 2, "obstacles (static, dynamic, environment and phantom together); "
+         "must be <= 2"),
+        ("MAX_KNOTS", 3, "states of dynamic obstacle"),
+        ("MAX_BOUND_POINTS", 2, "points of lanelet"),
+    ]:  # fmt: skip
+        with monkeypatch.context() as patch:
+            patch.setattr(cr, limit, value)
+            with pytest.raises(InputError, match=re.escape(what)):
+                load_commonroad(pb)
+    assert not built
+
+
+def test_a_protobuf_scenario_meets_the_xml_surveys_bounds(tmp_path):
+    from commonroad.scenario_definition.protobuf_format.generated_scripts import commonroad_pb2
+
+    message = commonroad_pb2.CommonRoad()
+    message.ParseFromString(_as_protobuf(LANKER, tmp_path / "a.pb").read_bytes())
+    message.lanelets[0].left_bound.points[0].x = 1e300  # beyond MAX_COORDINATE
+    (tmp_path / "far.pb").write_bytes(message.SerializeToString())
+    with pytest.raises(InputError, match=r"^Invalid lanelet \d+ in far\.pb: leftBound/point"):
+        load_commonroad(tmp_path / "far.pb")
+
+
+def test_a_protobuf_scenario_is_bounded_in_bytes_and_as_xml(tmp_path, monkeypatch):
+    pb = _as_protobuf(LANKER, tmp_path / "lanker.pb")
+    size = pb.stat().st_size
+    with monkeypatch.context() as patch:
+        patch.setattr(cr, "MAX_PROTOBUF_BYTES", size - 1)
+        with pytest.raises(InputError, match=rf"{size:,} bytes; a CommonRoad file in protobuf"):
+            load_commonroad(pb)
+    with monkeypatch.context() as patch:  # what it becomes meets the XML's limit
+        patch.setattr(cr, "MAX_COMMONROAD_BYTES", 2 * size)
+        with pytest.raises(InputError, match=r"bytes as XML; must be <= "):
+            load_commonroad(pb)

@@ -29,6 +29,9 @@ from escs.viz.tables import (
 
 __all__ = ["add", "run"]
 
+COMMONROAD_SUFFIXES = (".xml", ".pb")
+"""Scenario files read as CommonRoad's (XML, protobuf); any other is TOML."""
+
 
 def _course(candidate: Candidate) -> str:
     """``+0.1484 rad`` for an arc, the intervention for a trajectory."""
@@ -160,7 +163,7 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
                 "folder nor the scenario read."
             )
         check_targets(solution.parent, [solution.name], field="write-solution")
-    commonroad = Path(args.file).suffix.lower() == ".xml"
+    commonroad = Path(args.file).suffix.lower() in COMMONROAD_SUFFIXES
     options = _plan_options(args, 0.25 if commonroad else 0.5)
     supplied = None
     if args.candidates is not None:
@@ -198,8 +201,8 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
         ):
             if value is not None:
                 raise InputError(
-                    f"Invalid {flag} {shown(value)}: it goes with a CommonRoad scenario (.xml), "
-                    f"not {Path(args.file).name}."
+                    f"Invalid {flag} {shown(value)}: it goes with a CommonRoad scenario "
+                    f"(.xml, .pb), not {Path(args.file).name}."
                 )
         scenario = with_options(load_scenario(args.file), options)
         if supplied is not None:
@@ -276,12 +279,12 @@ def add(commands: Any) -> None:
     p = commands.add_parser(
         "plan",
         help="plan among any number of candidate paths from a scenario file (TOML or CommonRoad "
-        "XML)",
+        "XML or protobuf)",
     )
     p.add_argument(
         "file",
         metavar="SCENARIO",
-        help="scenario file: TOML (see examples/) or CommonRoad XML (extra 'commonroad')",
+        help="scenario file: TOML (see examples/), or CommonRoad .xml or .pb (extra 'commonroad')",
     )
     p.add_argument(
         "--plot",

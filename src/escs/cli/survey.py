@@ -146,7 +146,12 @@ def add(commands: Any) -> None:
         "survey",
         help="every situation of CommonRoad scenarios, planned, into a Parquet dataset",
     )
-    p.add_argument("files", nargs="+", metavar="SCENARIO.xml", help="CommonRoad scenarios")
+    p.add_argument(
+        "files",
+        nargs="+",
+        metavar="SCENARIO.xml",
+        help="CommonRoad scenarios (XML, or protobuf .pb)",
+    )
     p.add_argument("--out", required=True, metavar="DIR", help="dataset folder (resumable)")
     p.add_argument(
         "--egos",

@@ -36,6 +36,13 @@ whole number in ``0..MAX_TIME_STEP``, and a ``timeStepSize`` outside
 ``(0, MAX_TIME_STEP_SIZE]``.  Within those limits a file loads in a few
 seconds (docs/limits.md).
 
+A scenario in CommonRoad's protobuf format (a ``.pb`` file, told apart from
+XML by its suffix and its content; at most :data:`MAX_PROTOBUF_BYTES`) is
+parsed as a message first and its sizes counted against the same limits;
+commonroad-io then builds it and writes it as XML with every digit kept, and
+that XML takes the survey above and is read, so both formats meet every
+check of one reader.
+
 commonroad-io 2024.3 cannot read two files at once: its XML reader keeps
 the speed limits of 2018b lanelets in a class attribute,
 ``LaneletFactory._speed_limits``, emptied when a read starts and iterated
@@ -49,6 +56,7 @@ it quiets are process-wide too, so those are changed under it only.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import hashlib
 import logging
@@ -144,7 +152,13 @@ a person (docs/roads.md).  So does a phantom obstacle, which has no type.
 """
 
 MAX_COMMONROAD_BYTES = 8 << 20
-"""Largest CommonRoad file read [bytes]: 8 MiB."""
+"""Largest CommonRoad file read [bytes]: 8 MiB (of XML; a protobuf file's XML too)."""
+MAX_PROTOBUF_BYTES = 1 << 20
+"""Largest CommonRoad file in protobuf format [bytes]: 1 MiB.
+
+Protobuf holds about seven times as much as XML in the same bytes (the
+shipped files); a file at this limit becomes about 7 MB of XML.
+"""
 MAX_LANELETS = 5_000
 """Most lanelets of one CommonRoad file."""
 MAX_BOUND_POINTS = 100_000
@@ -493,32 +507,185 @@ class _Survey:
             )
 
 
+PROTOBUF_SUFFIX = ".pb"
+"""The suffix of CommonRoad's protobuf files; any other is read as XML."""
+
+
+def _is_protobuf(file: Path, data: bytes, name: str) -> bool:
+    """Whether the file holds CommonRoad's protobuf format, by suffix and content.
+
+    Raises
+    ------
+    InputError
+        If a ``.pb`` file is empty or holds XML, or an XML file holds no text.
+    """
+    xml = data.lstrip(b"\xef\xbb\xbf \t\r\n")[:1] == b"<"
+    if file.suffix.lower() == PROTOBUF_SUFFIX:
+        if not data:
+            raise InputError(
+                f"Invalid scenario {name}: empty; a .pb file must hold a CommonRoad scenario "
+                "in protobuf format."
+            )
+        if xml:
+            raise InputError(
+                f"Invalid scenario {name}: XML text; a .pb file must hold a CommonRoad scenario "
+                "in protobuf format (name an XML scenario .xml)."
+            )
+        return True
+    if not xml:
+        raise InputError(
+            f"Invalid scenario {name}: not a CommonRoad scenario (not XML text; one in "
+            f"protobuf format is read from a {PROTOBUF_SUFFIX} file)."
+        )
+    return False
+
+
+def _protobuf_sizes(message: Any, name: str) -> None:
+    """The sizes of a protobuf scenario, counted against the XML reader's limits.
+
+    Before commonroad-io builds anything: the lanelets, the obstacles and the
+    planning problems, each bound's points and all of them, each obstacle's
+    states or occupancies, and every polygon's points.
+    """
+
+    def limit(what: str, count: int, most: int) -> None:
+        if count > most:
+            raise InputError(
+                f"Invalid scenario {name}: {count:,} {what}; must be <= {most:,} (the "
+                "documented limit)."
+            )
+
+    limit("lanelets", len(message.lanelets), MAX_LANELETS)
+    obstacles = (
+        len(message.static_obstacles) + len(message.dynamic_obstacles)
+        + len(message.environment_obstacles) + len(message.phantom_obstacles)
+    )  # fmt: skip
+    limit(_COUNTED["obstacle"], obstacles, MAX_OBSTACLES)
+    limit("planning problems", len(message.planning_problems), MAX_PLANNING_PROBLEMS)
+    points = 0
+    for lanelet in message.lanelets:
+        for bound in (lanelet.left_bound, lanelet.right_bound):
+            limit(f"points of lanelet {lanelet.lanelet_id}'s bound", len(bound.points),
+                  MAX_BOUND_POINTS)  # fmt: skip
+            points += len(bound.points)
+    limit("points of the lanelets' bounds", points, MAX_LANELET_POINTS)
+    corners = [0]
+
+    def shape(each: Any) -> None:  # a shape group holds shapes; each polygon counts
+        if each.HasField("polygon"):
+            limit("points of one polygon", len(each.polygon.vertices), MAX_POLYGON_POINTS)
+            corners[0] += len(each.polygon.vertices)
+        for inner in each.shape_group.shapes:
+            shape(inner)
+
+    for obstacle in message.dynamic_obstacles:
+        states = obstacle.trajectory_prediction.trajectory.states
+        limit(f"states of dynamic obstacle {obstacle.dynamic_obstacle_id}", len(states), MAX_KNOTS)
+        for state in states:
+            shape(state.shape)
+        sets = [obstacle.set_based_prediction]
+        for occupancies in (s.occupancy_set.occupancies for s in sets):
+            limit(f"occupancies of dynamic obstacle {obstacle.dynamic_obstacle_id}",
+                  len(occupancies), MAX_KNOTS)  # fmt: skip
+            for occupancy in occupancies:
+                shape(occupancy.shape)
+        shape(obstacle.shape)
+    for phantom in message.phantom_obstacles:
+        occupancies = phantom.prediction.occupancy_set.occupancies
+        limit(f"occupancies of phantom obstacle {phantom.obstacle_id}", len(occupancies),
+              MAX_KNOTS)  # fmt: skip
+        for occupancy in occupancies:
+            shape(occupancy.shape)
+    for standing in message.static_obstacles:
+        shape(standing.shape)
+    for environment in message.environment_obstacles:
+        shape(environment.obstacle_shape)
+    limit("points of the obstacles' polygons", corners[0], MAX_LANELET_POINTS)
+
+
+def _protobuf_as_xml(data: bytes, name: str) -> bytes:
+    """A protobuf scenario as commonroad-io writes it in XML, every digit kept.
+
+    Its sizes are counted first (:func:`_protobuf_sizes`); the XML then takes
+    the survey and the reader of every XML file.
+    """
+    from commonroad.common.reader.file_reader_protobuf import CommonRoadFactory
+    from commonroad.common.writer import file_writer_xml
+    from commonroad.common.writer.file_writer_interface import precision
+    from commonroad.scenario_definition.protobuf_format.generated_scripts import (
+        commonroad_pb2,
+    )
+    from google.protobuf.message import DecodeError
+
+    message = commonroad_pb2.CommonRoad()
+    try:
+        message.ParseFromString(data)
+    except (DecodeError, RuntimeError, ValueError) as error:
+        raise InputError(
+            f"Invalid scenario {name}: not a CommonRoad scenario in protobuf format "
+            f"({shown(str(error) or type(error).__name__, 120)})."
+        ) from None
+    if not message.HasField("information"):
+        raise InputError(
+            f"Invalid scenario {name}: not a CommonRoad scenario in protobuf format (it holds "
+            "no scenario information)."
+        )
+    _protobuf_sizes(message, name)
+    try:
+        with _quietly():
+            decimals = precision.decimals  # process-wide: the solution writer's too
+            try:
+                scenario, problems = CommonRoadFactory.create_from_message(message, False)
+                # repr's digits (the shortest that read back the same double) are kept
+                writer = file_writer_xml.XMLFileWriter(scenario, problems, decimal_precision=30)
+                writer._write_header()
+                writer._add_all_objects_from_scenario()
+                writer._add_all_planning_problems_from_planning_problem_set()
+                xml: bytes = writer._dump()
+            finally:
+                precision.decimals = decimals
+    except Exception as error:
+        raise _unreadable(name, error) from None
+    return xml
+
+
+@contextlib.contextmanager
+def _quietly() -> Iterator[None]:
+    """commonroad-io at work: under its lock, its warnings and its logger quiet."""
+    quiet = logging.getLogger("commonroad")
+    with _COMMONROAD_LOCK, warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # e.g. scenario ids that do not parse
+        level = quiet.level
+        quiet.setLevel(logging.ERROR)  # e.g. "Unknown country: Default traffic sign IDs"
+        try:
+            yield
+        finally:
+            quiet.setLevel(level)
+
+
+def _unreadable(name: str, error: Exception) -> InputError:
+    """What commonroad-io said when it could not read a file, in one line."""
+    text = str(error)
+    reason = text.splitlines()[0][:200] if text.strip() else type(error).__name__
+    return InputError(
+        f"Invalid scenario {name}: not a CommonRoad scenario commonroad-io can read ({reason})."
+    )
+
+
 def _read(reader: Any, data: bytes, name: str) -> tuple[Any, Any]:
     """The scenario and planning problems of the surveyed bytes."""
     from commonroad.common.util import FileFormat
 
-    quiet = logging.getLogger("commonroad")
     try:
-        with _COMMONROAD_LOCK, warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # e.g. scenario ids that do not parse
-            level = quiet.level
-            quiet.setLevel(logging.ERROR)  # e.g. "Unknown country: Default traffic sign IDs"
-            try:
-                scenario, problems = reader.CommonRoadFileReader(
-                    data, file_format=FileFormat.XML
-                ).open()
-            finally:
-                quiet.setLevel(level)
+        with _quietly():
+            scenario, problems = reader.CommonRoadFileReader(
+                data, file_format=FileFormat.XML
+            ).open()
     except Exception as error:
         where = _schema_error(data)  # a line and an element to name, where the schema says
         if where is not None:
             raise InputError(f"Invalid scenario {name}: {where}.") from None
-        text = str(error)
-        reason = text.splitlines()[0][:200] if text.strip() else type(error).__name__
-        raise InputError(
-            f"Invalid scenario {name}: not a CommonRoad scenario commonroad-io can read "
-            f"({reason})."
-        ) from None
+        raise _unreadable(name, error) from None
     return scenario, problems
 
 
@@ -1484,6 +1651,19 @@ def read_commonroad(path: str | Path) -> CommonRoadDocument:
     file = Path(path)
     name = file.name
     data = _read_bytes(file, path, name)
+    digest = hashlib.sha256(data).hexdigest()  # of the file as it is
+    if _is_protobuf(file, data, name):
+        if len(data) > MAX_PROTOBUF_BYTES:
+            raise InputError(
+                f"Invalid scenario {name}: {len(data):,} bytes; a CommonRoad file in protobuf "
+                f"format must be <= {MAX_PROTOBUF_BYTES:,} (the documented limit)."
+            )
+        data = _protobuf_as_xml(data, name)
+        if len(data) > MAX_COMMONROAD_BYTES:
+            raise InputError(
+                f"Invalid scenario {name}: {len(data):,} bytes as XML; must be <= "
+                f"{MAX_COMMONROAD_BYTES:,} (the documented limit of a CommonRoad file)."
+            )
     survey = _Survey(name)
     survey.feed(data)
     from commonroad import SUPPORTED_COMMONROAD_VERSIONS
@@ -1494,7 +1674,7 @@ def read_commonroad(path: str | Path) -> CommonRoadDocument:
             f"{', '.join(sorted(SUPPORTED_COMMONROAD_VERSIONS))} (those commonroad-io reads)."
         )
     commonroad, problems = _read(reader, data, name)
-    return CommonRoadDocument(name, commonroad, problems, hashlib.sha256(data).hexdigest())
+    return CommonRoadDocument(name, commonroad, problems, digest)
 
 
 def _situated(
