@@ -12,6 +12,7 @@ import urllib.error
 import urllib.request
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 pytest.importorskip("starlette", reason="install the 'explore' extra: pip install -e '.[test]'")
@@ -654,3 +655,135 @@ def test_a_foreign_page_in_the_browser_cannot_make_the_explorer_work(browser, se
         context.close()
         foreign.shutdown()
         foreign.server_close()
+
+
+# --- the Plan page: time, view, export ------------------------------------------------------
+
+
+def _plan_page(page, example):
+    page.click("#tab-plan")
+    page.wait_for_function("Number(document.body.dataset.planned || 0) > 0")
+    before = _sequence(page, "planned")
+    page.select_option("#example", example)
+    _settle(page, "planned", before)
+
+
+def _at(page, t):
+    page.eval_on_selector(
+        "#plan-time", f"e => {{ e.value = {t}; e.dispatchEvent(new Event('input')); }}"
+    )
+    assert float(page.evaluate("document.body.dataset.drawnAt")) == pytest.approx(t, abs=1e-9)
+
+
+def _centre(page, selector):
+    """The mean of a polygon's corners, in the drawing's pixels."""
+    points = page.get_attribute(selector, "points").split()
+    corners = [tuple(map(float, p.split(","))) for p in points]
+    return (
+        sum(x for x, _ in corners) / len(corners),
+        sum(y for _, y in corners) / len(corners),
+    )
+
+
+def test_the_plans_time_moves_every_road_user_and_the_vehicle(page):
+    _plan_page(page, "crossing.toml")
+    scenario = load_scenario(ROOT / "examples" / "crossing.toml")
+    result = escs.plan(scenario)
+    _at(page, 0.0)
+    starts = [_centre(page, f"#obstacle-{k}") for k in range(len(scenario.obstacles))]
+    _at(page, 1.0)
+    for k, obstacle in enumerate(scenario.obstacles):
+        # Where escs has it at 1 s: its knots, linear between them, its polygon placed there.
+        knots = obstacle.knots(scenario.end)
+        x, y, h = (float(np.interp(1.0, knots[:, 0], knots[:, j])) for j in (1, 2, 3))
+        c, s = math.cos(h), math.sin(h)
+        corners = [(x + c * u - s * v, y + s * u + c * v) for u, v in obstacle.local_outline()]
+        mx = sum(p[0] for p in corners) / len(corners)
+        my = sum(p[1] for p in corners) / len(corners)
+        drawn = _centre(page, f"#obstacle-{k}")
+        assert drawn[0] == pytest.approx(page.evaluate(f"scene.X({mx})"), abs=0.02)
+        assert drawn[1] == pytest.approx(page.evaluate(f"scene.Y({my})"), abs=0.02)
+        if len(knots) > 1:
+            assert drawn != starts[k], obstacle.kind  # it moved
+    # The vehicle is where its chosen motion puts it at that time.
+    motion = result.motions(0.05)[result.chosen]
+    k = motion["time"].index(min(motion["time"], key=lambda t: abs(t - 0.5)))
+    _at(page, motion["time"][k])
+    x, y = _centre(page, "#plan-ego")
+    assert x == pytest.approx(page.evaluate(f"scene.X({motion['x'][k]})"), abs=0.05)
+    assert y == pytest.approx(page.evaluate(f"scene.Y({motion['y'][k]})"), abs=0.05)
+    # A contact is marked at its time and place, not before.
+    first = result.chosen_candidate.contacts[0]
+    _at(page, first.time - 0.01)
+    assert page.locator("#plan-contacts circle.contact").count() == 0
+    _at(page, first.time + 0.01)
+    marks = page.locator("#plan-contacts circle.contact")
+    assert marks.count() == 1
+    assert float(marks.first.get_attribute("cx")) == pytest.approx(
+        page.evaluate(f"scene.X({first.point[0]})"), abs=1e-6
+    )
+    # Play runs the time on, and pauses.
+    _at(page, 0.0)
+    page.click("#plan-play")
+    page.wait_for_function("Number(document.body.dataset.drawnAt) > 0.2")
+    page.click("#plan-play")
+    paused = float(page.evaluate("document.body.dataset.drawnAt"))
+    page.wait_for_timeout(200)
+    assert float(page.evaluate("document.body.dataset.drawnAt")) == paused
+
+
+def test_the_plan_has_axes_a_legend_labels_and_zoom(page):
+    _plan_page(page, "crossing.toml")
+    ticks = page.eval_on_selector_all("#plan-axes text", "ts => ts.map((t) => t.textContent)")
+    assert len(ticks) >= 4
+    assert all(t.endswith(" m") for t in ticks)
+    assert page.locator("#plan-legend li").count() == 8
+    assert "car" in page.eval_on_selector("#label-0", "t => t.textContent")
+    assert page.eval_on_selector("#obstacle-0 title", "t => t.textContent").startswith("car ")
+    # The wheel zooms about the pointer, a drag pans, Fit shows the scene again.
+    page.hover("#plan-svg")
+    page.mouse.wheel(0, -100)
+    page.wait_for_function(
+        "document.getElementById('plan-svg').getAttribute('viewBox') !== '0 0 800 420'"
+    )
+    width = float(page.get_attribute("#plan-svg", "viewBox").split()[2])
+    assert width == pytest.approx(640.0)
+    box = page.locator("#plan-svg").bounding_box()
+    page.mouse.move(box["x"] + 400, box["y"] + 200)
+    page.mouse.down()
+    page.mouse.move(box["x"] + 300, box["y"] + 200)
+    page.mouse.up()
+    assert float(page.get_attribute("#plan-svg", "viewBox").split()[2]) == pytest.approx(640.0)
+    page.click("#plan-fit")
+    assert page.get_attribute("#plan-svg", "viewBox") == "0 0 800 420"
+
+
+def test_the_plan_exports_its_figure_its_json_and_a_solution(page, tmp_path):
+    _plan_page(page, "walled.toml")
+    assert page.is_disabled("#export-solution")  # a TOML scenario has no planning problem
+    with page.expect_download() as download:
+        page.click("#export-json")
+    exported = json.loads(Path(download.value.path()).read_text(encoding="utf-8"))
+    expected = escs.plan(load_scenario(ROOT / "examples" / "walled.toml")).to_dict()
+    assert exported["chosen"] == expected["chosen"]
+    assert exported["reason"] == expected["reason"]
+    assert "drawn" not in exported
+    with page.expect_download() as download:
+        page.click("#export-svg")
+    assert download.value.suggested_filename.endswith(".svg")
+    svg = Path(download.value.path()).read_text(encoding="utf-8")
+    assert svg.startswith("<svg")
+    assert 'id="plan-ego"' in svg
+    with page.expect_download() as download:
+        page.click("#export-png")
+    assert Path(download.value.path()).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # A CommonRoad scenario: the solution escs plan --write-solution writes.
+    _plan_page(page, "USA_Lanker-1_1_T-1.xml")
+    assert not page.is_disabled("#export-solution")
+    with page.expect_download() as download:
+        page.click("#export-solution")
+    assert download.value.suggested_filename == "USA_Lanker-1_1_T-1-solution.xml"
+    from commonroad.common.solution import CommonRoadSolutionReader
+
+    solution = CommonRoadSolutionReader.open(str(download.value.path()))
+    assert solution.planning_problem_solutions[0].planning_problem_id == 1215

@@ -261,23 +261,36 @@ def plan_json(data: dict[str, Any]) -> dict[str, Any]:
     for row, motion in zip(out["candidates"], motions, strict=True):
         keep = list(range(len(motion["time"])))  # through every contact, to rest
         keep = keep[:: max(1, len(keep) // _PATH_POINTS)] + keep[-1:]  # enough to draw
-        row["path"] = {"x": [motion["x"][i] for i in keep], "y": [motion["y"][i] for i in keep]}
+        row["path"] = {
+            key: [motion[name][i] for i in keep]
+            for key, name in (("t", "time"), ("x", "x"), ("y", "y"), ("h", "orientation"))
+        }  # the centre's pose at each time, to move the vehicle along it
     out["decision"] = out["candidates"][result.chosen]
     vehicle = scenario.vehicle
     from escs.planning.geometry import vehicle_corners
 
+    horizon = max(
+        [scenario.end, *(row["path"]["t"][-1] for row in out["candidates"] if row["path"]["t"])]
+    )
     drawn = {
         "obstacles": [
             {
                 "kind": o.kind,
                 "label": o.label,
-                "outline": o.world_outline().tolist(),
+                "outline": o.world_outline().tolist(),  # at its first pose
                 "people": o.people,
+                # Its polygon about its reference point, and that point's poses (t, x, y,
+                # heading), linear between them; a recorded body is there within them only.
+                "shape": o.local_outline().tolist(),
+                "knots": o.knots(horizon)[:, :4].tolist(),
+                "recorded": o.trajectory is not None,
             }
             for o in scenario.obstacles
-            if o.trajectory is None or o.trajectory[0][0] == 0.0
         ],
         "vehicle": vehicle_corners(*vehicle.start, 0.0, vehicle).tolist(),
+        "vehicle_size": [vehicle.length, vehicle.width],
+        "commonroad": road is not None,  # a solution can be exported
+        "horizon": horizon,
         "road": None,
         "lanelets": [],
     }
@@ -297,6 +310,22 @@ def plan_json(data: dict[str, Any]) -> dict[str, Any]:
         ]
     out["drawn"] = drawn
     return out
+
+
+def solution_json(data: dict[str, Any]) -> dict[str, str]:
+    """The CommonRoad solution of the plan the Plan page shows (its inputs)."""
+    from escs.planning.commonroad import solution_xml
+
+    scenario, road = _scenario_from(data)
+    if road is None:
+        raise InputError(
+            "Invalid request: a CommonRoad solution needs a CommonRoad scenario, not "
+            f"{shown(data.get('name') or data.get('example') or 'a TOML file')}."
+        )
+    options = plan_options(data, step=0.25)
+    road = dataclasses.replace(road, scenario=with_options(scenario, options))
+    stem = Path(road.source).stem or "scenario"
+    return {"name": f"{stem}-solution.xml", "solution": solution_xml(road, plan(road.scenario))}
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -554,6 +583,7 @@ def create_app(*, host: str = "127.0.0.1", port: int = 8050) -> Any:
             Route("/api/examples", _answer(lambda _: {"examples": list(_examples())})),
             Route("/api/policies", _answer(lambda _: {"policies": available_policies()})),
             Route("/api/plan", _answer(_Planned(plan_json)), methods=["POST"]),
+            Route("/api/solution", _answer(_Planned(solution_json)), methods=["POST"]),
             Route("/api/map", _answer(map_json), methods=["POST"]),
             Mount("/static", StaticFiles(directory=STATIC), name="static"),
         ]

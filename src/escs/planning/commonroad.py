@@ -2173,8 +2173,26 @@ def write_solution(road: CommonRoadSituation, result: Plan, path: str | Path) ->
     """Write the chosen trajectory as a CommonRoad solution file.
 
     A kinematic single-track (KS) trajectory of the chosen candidate, for the
-    planning problem used (or the file's first); written to a temporary
-    name and renamed.
+    planning problem used (or the file's first) (:func:`solution_xml`);
+    written to a temporary name and renamed.
+
+    Raises
+    ------
+    ValueError
+        If the scenario has no planning problem to solve.
+    """
+    from escs._io import write_text
+
+    text = solution_xml(road, result)
+    target = Path(path)
+    write_text(target, text, field="write-solution")
+    return target
+
+
+def solution_xml(road: CommonRoadSituation, result: Plan) -> str:
+    """The chosen trajectory as a CommonRoad solution, its XML text.
+
+    What :func:`write_solution` writes (the explorer offers it for download).
 
     Raises
     ------
@@ -2192,8 +2210,6 @@ def write_solution(road: CommonRoadSituation, result: Plan, path: str | Path) ->
     )
     from commonroad.scenario.state import KSState
     from commonroad.scenario.trajectory import Trajectory as CommonRoadTrajectory
-
-    from escs._io import write_text
 
     if road.planning_problem is None:
         raise InputError(
@@ -2236,9 +2252,7 @@ def write_solution(road: CommonRoadSituation, result: Plan, path: str | Path) ->
             )
         ],
     )
-    target = Path(path)
-    write_text(target, CommonRoadSolutionWriter(solution).dump(), field="write-solution")
-    return target
+    return str(CommonRoadSolutionWriter(solution).dump())
 
 
 def synthetic_scenario(

@@ -216,9 +216,13 @@ function describe(c) {
   return lines.join("\n");
 }
 
+// The scene as the plan drew it: its transform from metres to the drawing, and its time.
+let scene = null;
+
 function renderPlan(data) {
   const svg = $("plan-svg");
   svg.replaceChildren();
+  svg.setAttribute("viewBox", "0 0 800 420");  // fitted to the new scene
   const drawn = data.drawn;
   const points = [];
   for (const c of data.candidates) c.path.x.forEach((x, i) => points.push([x, c.path.y[i]]));
@@ -230,7 +234,8 @@ function renderPlan(data) {
   if (drawn.road) { y0 = Math.min(y0, drawn.road.edges[0] - 1); y1 = Math.max(y1, drawn.road.edges[1] + 1); }
   const scale = Math.min(800 / (x1 - x0), 420 / (y1 - y0));
   const X = (x) => (x - x0) * scale, Y = (y) => 420 - (y - y0) * scale;
-  const poly = (pts, attrs) => el("polygon", { points: pts.map((p) => `${X(p[0])},${Y(p[1])}`).join(" "), ...attrs }, svg);
+  const pts = (list) => list.map((p) => `${X(p[0]).toFixed(2)},${Y(p[1]).toFixed(2)}`).join(" ");
+  const poly = (list, attrs, parent = svg) => el("polygon", { points: pts(list), ...attrs }, parent);
   for (const lanelet of drawn.lanelets) poly(lanelet, { fill: "#eee", stroke: "#ccc", "stroke-width": 0.5 });
   if (drawn.road) {
     drawn.road.lanes.forEach((y, i) => {
@@ -240,16 +245,7 @@ function renderPlan(data) {
         "stroke-width": wall ? 4 : edge ? 2 : 1, "stroke-dasharray": edge ? "" : "6 4" }, svg);
     });
   }
-  for (const o of drawn.obstacles) {
-    if (o.kind === "road_boundary") {
-      el("polyline", { points: o.outline.map((p) => `${X(p[0])},${Y(p[1])}`).join(" "), stroke: "#333", "stroke-width": 1.5, fill: "none" }, svg);
-      continue;
-    }
-    const colour = o.kind === "barrier" || o.kind === "unknown" ? "#444"
-      : ["pedestrians", "bicycle", "motorcycle"].includes(o.kind) ? "#e63946" : "#457b9d";
-    poly(o.outline, { fill: colour, opacity: 0.85, class: "obstacle" });
-  }
-  poly(drawn.vehicle, { fill: "#2a9d8f", opacity: 0.9 });
+  drawAxes(svg, X, Y, scale, [x0, x1, y0, y1]);
   const top = data.candidates.reduce((most, c) => Math.max(most, c.cost), 0);
   const details = $("candidate");
   details.textContent = "Hover or click a path.";  // nothing of the scenario before
@@ -264,14 +260,193 @@ function renderPlan(data) {
       path.classList.add("selected");
       details.textContent = describe(c);
       details.dataset.index = String(i);
+      scene.followed = i;
+      drawAt(scene.time);
     };
     path.addEventListener("mouseenter", pick);
     path.addEventListener("click", pick);
   });
+  // What moves: every body and the vehicle, drawn at the slider's time.
+  const moving = el("g", { id: "plan-moving" }, svg);
+  const bodies = drawn.obstacles.map((o, i) => {
+    if (o.kind === "road_boundary") {
+      el("polyline", { points: pts(o.outline), stroke: "#333", "stroke-width": 1.5, fill: "none", class: "boundary" }, svg);
+      return null;
+    }
+    const colour = o.kind === "barrier" || o.kind === "unknown" ? "#444"
+      : ["pedestrians", "bicycle", "motorcycle"].includes(o.kind) ? "#e63946" : "#457b9d";
+    const shape = poly(o.outline, { fill: colour, opacity: 0.85, class: "obstacle", id: "obstacle-" + i }, moving);
+    const name = o.label !== null && o.label !== undefined ? String(o.label) : `#${i}`;
+    const title = el("title", {}, shape);
+    title.textContent = `${kindName(o.kind)} ${name}: ${o.people} ${o.people === 1 ? "person" : "people"}, ${o.knots.length > 1 ? (o.recorded ? "recorded" : "moving") : "standing"}`;
+    const label = el("text", { class: "label", "text-anchor": "middle", id: "label-" + i }, moving);
+    label.textContent = `${kindName(o.kind)} ${name}`;
+    return { o, shape, label };
+  }).filter((b) => b !== null);
+  const ego = el("polygon", { id: "plan-ego", fill: "#2a9d8f", opacity: 0.9 }, moving);
+  const marks = el("g", { id: "plan-contacts" }, moving);
+  scene = { data, X, Y, pts, bodies, ego, marks, time: 0, followed: data.chosen, scale };
+  const slider = $("plan-time");
+  slider.max = String(drawn.horizon);
+  slider.step = "any";  // any time, not a grid's
+  $("export-solution").disabled = !drawn.commonroad;
+  drawAt(0);
   const chosen = data.candidates[data.chosen];
   const kind = chosen.contact ? ` (${kindName(chosen.contact.kind)})` : "";
   $("plan-decision").textContent = `Decision: ${course(chosen)}, ${chosen.outcome}${kind}, cost ${fmt(chosen.cost)} — ${data.reason}`;
 }
+
+// Metres along the bottom and the left of the fitted scene, a tick every round number.
+function drawAxes(svg, X, Y, scale, [x0, x1, y0, y1]) {
+  const axis = el("g", { class: "axis", id: "plan-axes" }, svg);
+  const raw = 70 / scale;  // metres between ticks about 70 pixels apart
+  const power = 10 ** Math.floor(Math.log10(raw));
+  const step = [1, 2, 5, 10].map((m) => m * power).find((m) => m >= raw);
+  const ticks = (lo, hi) => { const out = []; for (let v = Math.ceil(lo / step) * step; v <= hi; v += step) out.push(+v.toFixed(6)); return out; };
+  for (const v of ticks(x0, x1)) {
+    el("line", { x1: X(v), x2: X(v), y1: 420, y2: 414, stroke: "#888" }, axis);
+    el("text", { x: X(v), y: 411, "text-anchor": "middle" }, axis).textContent = `${v} m`;
+  }
+  for (const v of ticks(y0, y1)) {
+    el("line", { x1: 0, x2: 6, y1: Y(v), y2: Y(v), stroke: "#888" }, axis);
+    el("text", { x: 8, y: Y(v) + 3 }, axis).textContent = `${v} m`;
+  }
+  axis.dataset.step = String(step);
+}
+
+function interpolate(knots, t, recorded) {
+  // The pose (x, y, heading) at time t on knots (t, x, y, heading), linear between them;
+  // null where a recorded body is not there.
+  const first = knots[0], last = knots[knots.length - 1];
+  if (recorded && knots.length > 1 && (t < first[0] || t > last[0])) return null;
+  if (t <= first[0]) return first.slice(1);
+  if (t >= last[0]) return last.slice(1);
+  let k = 0;
+  while (knots[k + 1][0] < t) k += 1;
+  const a = knots[k], b = knots[k + 1], w = (t - a[0]) / (b[0] - a[0]);
+  return [1, 2, 3].map((j) => a[j] + w * (b[j] - a[j]));
+}
+
+function placed(shape, [x, y, h]) {
+  const c = Math.cos(h), s = Math.sin(h);
+  return shape.map(([u, v]) => [x + c * u - s * v, y + s * u + c * v]);
+}
+
+function drawAt(t) {
+  if (!scene) return;
+  scene.time = t;
+  const { data, X, Y, pts } = scene;
+  for (const { o, shape, label } of scene.bodies) {
+    const pose = interpolate(o.knots, t, o.recorded);
+    shape.style.display = label.style.display = pose ? "" : "none";
+    if (!pose) continue;
+    const outline = placed(o.shape, pose);
+    shape.setAttribute("points", pts(outline));
+    const cx = outline.reduce((sum, p) => sum + p[0], 0) / outline.length;
+    const cy = outline.reduce((sum, p) => sum + p[1], 0) / outline.length;
+    label.setAttribute("x", X(cx).toFixed(1));
+    label.setAttribute("y", (Y(cy) - 6).toFixed(1));
+  }
+  const c = data.candidates[scene.followed];
+  const path = c.path;
+  const knots = path.t.map((time, k) => [time, path.x[k], path.y[k], path.h[k]]);
+  const [length, width] = data.drawn.vehicle_size;
+  const body = [[length / 2, -width / 2], [length / 2, width / 2], [-length / 2, width / 2], [-length / 2, -width / 2]];
+  scene.ego.setAttribute("points", pts(placed(body, interpolate(knots, t, false))));
+  scene.marks.replaceChildren();
+  for (const contact of c.contacts || (c.contact ? [c.contact] : [])) {
+    if (contact.time === null || contact.time > t) continue;  // not yet
+    const mark = el("circle", { cx: X(contact.point[0]), cy: Y(contact.point[1]), r: 5, fill: "#f1c40f", stroke: "#333", class: "contact" }, scene.marks);
+    el("title", {}, mark).textContent = `${kindName(contact.kind)} at ${fmt(contact.time, 3)} s, ${fmt(contact.impact_speed, 3)} m/s`;
+  }
+  $("plan-time").value = String(t);
+  $("plan-time-label").textContent = `${t.toFixed(2)} s`;
+  document.body.dataset.drawnAt = String(t);
+}
+
+let playing = null;
+function play() {
+  if (playing !== null) { cancelAnimationFrame(playing); playing = null; $("plan-play").textContent = "Play"; return; }
+  if (!scene) return;
+  const horizon = scene.data.drawn.horizon;
+  const from = scene.time >= horizon ? 0 : scene.time, started = performance.now();
+  $("plan-play").textContent = "Pause";
+  const frame = (now) => {
+    const t = Math.min(from + (now - started) / 1000, horizon);  // real time
+    drawAt(t);
+    if (t < horizon) playing = requestAnimationFrame(frame);
+    else { playing = null; $("plan-play").textContent = "Play"; }
+  };
+  playing = requestAnimationFrame(frame);
+}
+$("plan-play").addEventListener("click", play);
+$("plan-time").addEventListener("input", () => drawAt(Number($("plan-time").value)));
+
+// Zoom about the pointer with the wheel, pan with a drag, fit with the button.
+function viewBox() { return $("plan-svg").getAttribute("viewBox").split(" ").map(Number); }
+$("plan-svg").addEventListener("wheel", (event) => {
+  event.preventDefault();
+  const svg = $("plan-svg"), [vx, vy, vw, vh] = viewBox(), box = svg.getBoundingClientRect();
+  const px = vx + ((event.clientX - box.left) / box.width) * vw, py = vy + ((event.clientY - box.top) / box.height) * vh;
+  const k = event.deltaY > 0 ? 1.25 : 0.8;
+  svg.setAttribute("viewBox", [px - (px - vx) * k, py - (py - vy) * k, vw * k, vh * k].map((v) => v.toFixed(3)).join(" "));
+}, { passive: false });
+let dragged = null;
+$("plan-svg").addEventListener("pointerdown", (event) => { dragged = [event.clientX, event.clientY, viewBox()]; });
+window.addEventListener("pointerup", () => { dragged = null; });
+$("plan-svg").addEventListener("pointermove", (event) => {
+  if (!dragged) return;
+  const svg = $("plan-svg"), box = svg.getBoundingClientRect(), [x, y, [vx, vy, vw, vh]] = dragged;
+  const dx = ((event.clientX - x) / box.width) * vw, dy = ((event.clientY - y) / box.height) * vh;
+  svg.setAttribute("viewBox", [vx - dx, vy - dy, vw, vh].map((v) => v.toFixed(3)).join(" "));
+});
+$("plan-fit").addEventListener("click", () => $("plan-svg").setAttribute("viewBox", "0 0 800 420"));
+
+// Export: the figure as drawn, the plan's JSON, and the CommonRoad solution.
+function download(name, blob) {
+  const link = document.createElement("a");
+  link.href = URL.createObjectURL(blob);
+  link.download = name;
+  link.click();
+  setTimeout(() => URL.revokeObjectURL(link.href), 1000);
+}
+function figure() {
+  const copy = $("plan-svg").cloneNode(true);
+  copy.setAttribute("xmlns", SVG);
+  copy.setAttribute("width", "800");
+  copy.setAttribute("height", "420");
+  const style = el("style", {}, null);
+  style.textContent = "path.candidate{fill:none;stroke-width:1.4}path.candidate.chosen{stroke:black;stroke-width:3.5}path.candidate.infeasible{stroke-dasharray:3 3}text{font:10px sans-serif}";
+  copy.insertBefore(style, copy.firstChild);
+  return new XMLSerializer().serializeToString(copy);
+}
+const stem = () => (scene && scene.data.name ? String(scene.data.name) : "plan").replace(/[^\w.-]+/g, "_");
+$("export-svg").addEventListener("click", () => download(`${stem()}.svg`, new Blob([figure()], { type: "image/svg+xml" })));
+$("export-png").addEventListener("click", () => {
+  const image = new Image(), canvas = document.createElement("canvas");
+  canvas.width = 1600; canvas.height = 840;
+  image.onload = () => {
+    const context = canvas.getContext("2d");
+    context.fillStyle = "white"; context.fillRect(0, 0, canvas.width, canvas.height);
+    context.drawImage(image, 0, 0, canvas.width, canvas.height);
+    canvas.toBlob((blob) => download(`${stem()}.png`, blob), "image/png");
+  };
+  image.src = "data:image/svg+xml;charset=utf-8," + encodeURIComponent(figure());
+});
+$("export-json").addEventListener("click", () => {
+  if (!scene) return;
+  const plan = { ...scene.data };
+  delete plan.drawn;  // what the page draws; the rest is `escs plan --json`
+  download(`${stem()}.json`, new Blob([JSON.stringify(plan, null, 1)], { type: "application/json" }));
+});
+$("export-solution").addEventListener("click", async () => {
+  try {
+    const answer = await post("/api/solution", planInputs());
+    download(answer.name, new Blob([answer.solution], { type: "application/xml" }));
+  } catch (error) {
+    $("plan-error").textContent = error.message;
+  }
+});
 
 for (const id of ["example", "plan-policy", "plan-convention", "plan-severity", "friction", "steer-min", "steer-max", "steer-step"]) {
   $(id).addEventListener("change", () => { if (id === "example") { uploaded = null; $("upload").value = ""; } updatePlan(performance.now()); });
