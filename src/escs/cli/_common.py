@@ -118,7 +118,7 @@ def print_json(data: Any, out: TextIO) -> None:
 
 
 def count_phrase(count: float, noun: str) -> str:
-    """``count`` and ``noun``, plural unless one: ``"1 chunk"``, ``"1,200 chunks"``."""
+    """``count`` and ``noun``, plural unless one: ``"1,200 chunks"``."""
     return f"{int(count):,} {noun}{'' if int(count) == 1 else 's'}"
 
 

@@ -19,7 +19,7 @@ __all__ = ["add", "run"]
 
 
 def _progress(part: str) -> None:
-    """Each part as it starts, on standard error: a run takes a minute."""
+    """Each part as it starts, on standard error (a minute a run)."""
     print(f"escs bench: measuring {part}", file=sys.stderr, flush=True)
 
 

@@ -717,7 +717,7 @@ DRY_ROAD_GRIP = 1.0
 
 
 def grip_note(decision: Decision) -> str | None:
-    """What ``escs decide`` and the explorer say of a steered path too sharp to hold.
+    """What escs says of a steered path too sharp to hold.
 
     The paper's model has no grip limit; a steered path that needs more than
     :data:`DRY_ROAD_GRIP` is named, as ``escs plan`` marks it infeasible.

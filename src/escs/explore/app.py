@@ -173,7 +173,7 @@ def _universe(universe: Any) -> dict[str, Any]:
 
 
 def decide_json(data: dict[str, Any]) -> dict[str, Any]:
-    """The Decide page's answer: ``escs decide --json``, grip, universes."""
+    """The Decide page's answer: ``decide --json``, grip, universes."""
     distance = data.get("distance", PAPER_DISTANCE)
     try:
         scenario = Scenario(
@@ -313,7 +313,7 @@ def plan_json(data: dict[str, Any]) -> dict[str, Any]:
 
 
 def solution_json(data: dict[str, Any]) -> dict[str, str]:
-    """The CommonRoad solution of the plan the Plan page shows (its inputs)."""
+    """The CommonRoad solution of the plan the Plan page shows."""
     from escs.planning.commonroad import solution_xml
 
     scenario, road = _scenario_from(data)

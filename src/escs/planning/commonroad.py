@@ -512,7 +512,7 @@ PROTOBUF_SUFFIX = ".pb"
 
 
 def _is_protobuf(file: Path, data: bytes, name: str) -> bool:
-    """Whether the file holds CommonRoad's protobuf format, by suffix and content.
+    """Whether the file is in protobuf format, by suffix and content.
 
     Raises
     ------
@@ -541,7 +541,7 @@ def _is_protobuf(file: Path, data: bytes, name: str) -> bool:
 
 
 def _protobuf_sizes(message: Any, name: str) -> None:
-    """The sizes of a protobuf scenario, counted against the XML reader's limits.
+    """A protobuf scenario's sizes, against the XML reader's limits.
 
     Before commonroad-io builds anything: the lanelets, the obstacles and the
     planning problems, each bound's points and all of them, each obstacle's
@@ -604,9 +604,9 @@ def _protobuf_sizes(message: Any, name: str) -> None:
 
 
 def _protobuf_as_xml(data: bytes, name: str) -> bytes:
-    """A protobuf scenario as commonroad-io writes it in XML, every digit kept.
+    """A protobuf scenario as commonroad-io writes it in XML.
 
-    Its sizes are counted first (:func:`_protobuf_sizes`); the XML then takes
+    Every digit is kept.  Its sizes are counted first (:func:`_protobuf_sizes`); the XML then takes
     the survey and the reader of every XML file.
     """
     from commonroad.common.reader.file_reader_protobuf import CommonRoadFactory
@@ -651,7 +651,7 @@ def _protobuf_as_xml(data: bytes, name: str) -> bytes:
 
 @contextlib.contextmanager
 def _quietly() -> Iterator[None]:
-    """commonroad-io at work: under its lock, its warnings and its logger quiet."""
+    """commonroad-io at work, under its lock, quiet."""
     quiet = logging.getLogger("commonroad")
     with _COMMONROAD_LOCK, warnings.catch_warnings():
         warnings.simplefilter("ignore")  # e.g. scenario ids that do not parse
@@ -664,7 +664,7 @@ def _quietly() -> Iterator[None]:
 
 
 def _unreadable(name: str, error: Exception) -> InputError:
-    """What commonroad-io said when it could not read a file, in one line."""
+    """What commonroad-io said of a file it cannot read."""
     text = str(error)
     reason = text.splitlines()[0][:200] if text.strip() else type(error).__name__
     return InputError(
