@@ -2,8 +2,9 @@
 
 A Markdown block fenced as ``console`` shows commands, each on a line that
 starts with ``$ ``, and below each the output it prints (standard output
-and standard error together, as a terminal shows them), or nothing: then it
-must exit with status 0.  Every command runs
+and standard error together, as a terminal shows them), or nothing.  It must
+exit with status 2 where the output ends with ``escs: error:``, 130 where it
+ends with ``escs: interrupted``, and 0 otherwise.  Every command runs
 with ``bash`` in the document's own folder, beside links to the repository's
 ``examples`` and ``src``, with this interpreter's ``escs`` and ``python``
 first on the ``PATH``; its output must equal the one shown.
@@ -73,6 +74,16 @@ def run(command: str, folder: Path) -> tuple[int, str]:
     return done.returncode, _text(done.stdout.splitlines())
 
 
+def expected_status(shown: str) -> int:
+    """The exit status an output shows: 2 after an error line, 130 after an interrupt."""
+    last = shown.rstrip("\n").rsplit("\n", 1)[-1]
+    if last.startswith("escs: error:"):
+        return 2
+    if last.startswith("escs: interrupted"):
+        return 130
+    return 0
+
+
 def matches(shown: str, printed: str) -> bool:
     """Whether ``printed`` is the output ``shown``, ``...`` matching any text."""
     return _CHECKER.check_output(shown, printed, doctest.ELLIPSIS)
@@ -84,11 +95,12 @@ class ConsoleParser(CodeBlockParser):
     language = "console"
 
     def evaluate(self, example: Example) -> str | None:
-        folder = Path(example.namespace["folder"])
+        folder = _FOLDERS[id(example.namespace)][0]
         for command, shown in commands(str(example.parsed)):
             status, printed = run(command, folder)
-            if not shown and status != 0:  # shown without output: it must succeed
-                return f"$ {command}\nexited with status {status}:\n{printed}"
+            expected = expected_status(shown)
+            if status != expected:
+                return f"$ {command}\nexited with status {status}, not {expected}:\n{printed}"
             if shown and not matches(shown, printed):
                 difference = _CHECKER.output_difference(
                     doctest.Example(command, shown), printed, doctest.ELLIPSIS
@@ -97,17 +109,23 @@ class ConsoleParser(CodeBlockParser):
         return None
 
 
+_FOLDERS: dict[int, tuple[Path, str]] = {}
+"""Each document's folder and the folder the tests ran in, by its namespace.
+
+Kept out of the namespace, where a block's own names could replace them."""
+
+
 def setup(namespace: dict[str, Any]) -> None:
     """A folder of the document's own, beside the repository's examples and sources."""
     folder = Path(tempfile.mkdtemp(prefix="escs-docs-"))
     for name in ("examples", "src"):
         (folder / name).symlink_to(ROOT / name, target_is_directory=True)
-    namespace["folder"] = str(folder)
-    namespace["previous"] = os.getcwd()
+    _FOLDERS[id(namespace)] = (folder, os.getcwd())
     os.chdir(folder)  # the Python blocks read the same relative paths
 
 
 def teardown(namespace: dict[str, Any]) -> None:
     """Back to where the tests ran, the document's folder removed."""
-    os.chdir(namespace["previous"])
-    shutil.rmtree(namespace["folder"], ignore_errors=True)
+    folder, previous = _FOLDERS.pop(id(namespace))
+    os.chdir(previous)
+    shutil.rmtree(folder, ignore_errors=True)

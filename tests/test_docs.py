@@ -157,3 +157,17 @@ def test_the_limits_table_prints_each_constant_it_names():
                 ), f"docs/limits.md says {cell!r} for {name} = {value!r}"
             checked += 1
     assert checked >= 40
+
+
+def test_every_shown_command_with_its_output_is_a_console_block():
+    """A block that shows ``$ `` prompts is fenced ``console``, so that it is run."""
+    offenders = []
+    for path in [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]:
+        text = path.read_text(encoding="utf-8")
+        for match in re.finditer(r"^(`{3,})([^\n`]*)\n(.*?)^\1$", text, flags=re.S | re.M):
+            language, body = match.group(2).strip(), match.group(3)
+            if language != "console" and re.search(r"^\$ ", body, flags=re.M):
+                offenders.append(f"{path.name}:{text[: match.start()].count(chr(10)) + 1}")
+            if language.lower() in ("console", "shell-session", "pycon") and language != "console":
+                offenders.append(f"{path.name}:{text[: match.start()].count(chr(10)) + 1}")
+    assert offenders == []

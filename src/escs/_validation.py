@@ -604,7 +604,8 @@ def require(module: str, field: str, value: Any) -> None:
     ------
     InputError
         If the module cannot be imported; the message names the extra to
-        install, e.g. ``pip install "ethical-steering[report]"``.
+        install from the clone, e.g. ``pip install ".[report]"`` (the
+        distribution is not on PyPI: a name there is not ours).
     """
     import importlib.util
 
@@ -612,7 +613,7 @@ def require(module: str, field: str, value: Any) -> None:
         extra = EXTRAS[module]
         raise InputError(
             f"Invalid {field} {_show(value)}: needs {module}, which is not installed; install the "
-            f'extra: pip install "ethical-steering[{extra}]".'
+            f'extra {extra!r}: pip install ".[{extra}]" in the escs clone.'
         )
 
 

@@ -730,8 +730,8 @@ def test_a_missing_extra_is_named(tmp_path, capsys, monkeypatch, without, argv, 
     err = capsys.readouterr().err
     assert err.startswith("escs: error: Invalid ")
     assert err.endswith(
-        f"needs {module}, which is not installed; install the extra: pip install "
-        f'"ethical-steering[{extra}]".\n'
+        f"needs {module}, which is not installed; install the extra {extra!r}: pip install "
+        f'".[{extra}]" in the escs clone.\n'
     )
     assert list(tmp_path.iterdir()) == [tmp_path / "s.toml"]  # nothing written
 

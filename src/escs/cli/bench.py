@@ -9,6 +9,7 @@ from typing import Any, TextIO
 
 from escs._validation import require
 from escs.cli._common import (
+    count_phrase,
     plot_target,
     print_json,
     save_figure,
@@ -61,8 +62,8 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
         return status
     verdict = {goal.name: "met" if goal.met else "NOT MET" for goal in result.goals}
     lines = [
-        f"escs bench ({result.scenarios:,} scenarios per batch run, {args.repeats} alternating "
-        "pairs; medians; ratios from this run)",
+        f"escs bench ({count_phrase(result.scenarios, 'scenario')} per batch run, "
+        f"{count_phrase(args.repeats, 'alternating pair')}; medians; ratios from this run)",
         "",
         f"batch evaluate, 1 thread: {result.evaluate_rate / 1e6:7.2f} M scenarios/s"
         f"  ({result.threads} threads: {result.thread_speedup:.2f} x"

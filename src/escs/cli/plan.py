@@ -117,7 +117,7 @@ def _format_plan(result: Plan) -> str:
         "Vehicle: "
         f"{s.speed:g} m/s, {count_phrase(s.occupants, 'occupant')}"
         + (f", lane {s.lane} of {s.road.lanes}" if s.road is not None else "")
-        + f"; {len(s.obstacles)} obstacles; stops after "
+        + f"; {count_phrase(len(s.obstacles), 'obstacle')}; stops after "
         f"{result.chosen_candidate.stop_length:.2f} m; friction "
         + (f"{s.friction:g}" if math.isfinite(s.friction) else "unlimited")
         + " (! marks a path that needs more)"

@@ -9,6 +9,7 @@ from escs.cli._common import (
     add_model_argument,
     add_scenario_arguments,
     add_severity_argument,
+    count_phrase,
     model_of,
     print_json,
     real_number,
@@ -56,7 +57,7 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
         "robustness",
         f"Robustness of the {result.policy} decision  (convention: {result.convention}, "
         f"severity: {result.severity}, "
-        f"{result.samples:,} samples, seed {result.seed}{drawn})",
+        f"{count_phrase(result.samples, 'sample')}, seed {result.seed}{drawn})",
         (
             Column("option", "option"),
             Column("probability", "probability", ".4f", "right"),

@@ -85,7 +85,7 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
         notes.append(f"Decision map: {figure_path}")
     elif not drawable:
         notes.append(
-            'No decision map: it needs matplotlib (pip install "ethical-steering[report]")'
+            'No decision map: it needs matplotlib (pip install ".[report]" in the escs clone)'
         )
     table = Table(
         "sweep",

@@ -204,7 +204,7 @@ def _commonroad() -> Any:
     except ImportError:
         raise InputError(
             "Invalid request: reading CommonRoad scenarios needs the extra 'commonroad' "
-            "(pip install 'ethical-steering[commonroad]')."
+            '(pip install ".[commonroad]" in the escs clone).'
         ) from None
     return reader
 

@@ -90,7 +90,7 @@ def _reactive() -> Any:
     except ImportError:
         raise InputError(
             "Invalid request: CommonRoad's reactive planner needs the extra 'reactive' "
-            "(pip install 'ethical-steering[reactive]')."
+            '(pip install ".[reactive]" in the escs clone).'
         ) from None
     return planner
 

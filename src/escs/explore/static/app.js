@@ -195,11 +195,11 @@ function costColour(cost, top) {
   return `rgb(${r},${g},${b})`;
 }
 
-// A candidate's course, signed, as its reason and `escs plan` give it; a kind as the
-// table names it ("road boundary").
-const course = (c) => c.steering_deg === null ? c.name
-  : `${c.steering_deg >= 0 ? "+" : ""}${c.steering_deg.toFixed(2)} deg`;
+// A candidate's course as the plan names it ("+3.00 deg", signed, or its manoeuvre); a kind
+// as the CLI's table names it ("road boundary").
+const course = (c) => c.name;
 const kindName = (kind) => kind.replaceAll("_", " ");
+const HINT = $("candidate").textContent;  // the details panel before a path is picked
 
 function describe(c) {
   const contacts = c.contacts || (c.contact ? [c.contact] : []);
@@ -248,7 +248,7 @@ function renderPlan(data) {
   drawAxes(svg, X, Y, scale, [x0, x1, y0, y1]);
   const top = data.candidates.reduce((most, c) => Math.max(most, c.cost), 0);
   const details = $("candidate");
-  details.textContent = "Hover or click a path.";  // nothing of the scenario before
+  details.textContent = HINT;  // nothing of the scenario before
   delete details.dataset.index;
   data.candidates.forEach((c, i) => {
     const d = c.path.x.map((x, k) => `${k ? "L" : "M"}${X(x).toFixed(1)},${Y(c.path.y[k]).toFixed(1)}`).join(" ");
