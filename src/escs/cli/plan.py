@@ -20,7 +20,7 @@ from escs.cli._common import (
 )
 from escs.decision.stages import stage_name
 from escs.planning.planner import Candidate, Plan, plan
-from escs.planning.scenario_file import load_scenario, with_options
+from escs.planning.scenario_file import load_scenario, steering_step, with_options
 from escs.viz.tables import (
     COST_HEADERS,
     Column,
@@ -28,9 +28,6 @@ from escs.viz.tables import (
 )
 
 __all__ = ["add", "run"]
-
-COMMONROAD_SUFFIXES = (".xml", ".pb")
-"""Scenario files read as CommonRoad's (XML, protobuf); any other is TOML."""
 
 
 def _course(candidate: Candidate) -> str:
@@ -163,8 +160,10 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
                 "folder nor the scenario read."
             )
         check_targets(solution.parent, [solution.name], field="write-solution")
-    commonroad = Path(args.file).suffix.lower() in COMMONROAD_SUFFIXES
-    options = _plan_options(args, 0.25 if commonroad else 0.5)
+    from escs.planning.commonroad import SUFFIXES  # needs no extra: commonroad-io on use
+
+    commonroad = Path(args.file).suffix.lower() in SUFFIXES
+    options = _plan_options(args, steering_step(commonroad))
     supplied = None
     if args.candidates is not None:
         from escs.planning.trajectory import load_candidates

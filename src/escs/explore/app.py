@@ -81,7 +81,12 @@ from escs.planning.planner import (
     figure_1_scenario,
     plan,
 )
-from escs.planning.scenario_file import parse_scenario, plan_options, with_options
+from escs.planning.scenario_file import (
+    parse_scenario,
+    plan_options,
+    steering_step,
+    with_options,
+)
 
 __all__ = [
     "BODY_SECONDS",
@@ -250,11 +255,21 @@ def _safe_name(name: Any) -> str:
     return f"{stem or 'upload'}.xml"
 
 
+def _planned_scenario(data: dict[str, Any]) -> tuple[PlanScenario, Any]:
+    """The Plan page's scenario, its form's options applied.
+
+    Also its CommonRoad road with that scenario, or None.
+    """
+    scenario, road = _scenario_from(data)
+    scenario = with_options(scenario, plan_options(data, step=steering_step(road is not None)))
+    if road is not None:
+        road = dataclasses.replace(road, scenario=scenario)
+    return scenario, road
+
+
 def plan_json(data: dict[str, Any]) -> dict[str, Any]:
     """The Plan page's answer: the plan and what to draw."""
-    scenario, road = _scenario_from(data)
-    options = plan_options(data, step=0.5 if road is None else 0.25)
-    scenario = with_options(scenario, options)
+    scenario, road = _planned_scenario(data)
     result: Plan = plan(scenario)
     out = result.to_dict()
     motions = result.motions(0.05)
@@ -316,14 +331,12 @@ def solution_json(data: dict[str, Any]) -> dict[str, str]:
     """The CommonRoad solution of the plan the Plan page shows."""
     from escs.planning.commonroad import solution_xml
 
-    scenario, road = _scenario_from(data)
+    _, road = _planned_scenario(data)
     if road is None:
         raise InputError(
             "Invalid request: a CommonRoad solution needs a CommonRoad scenario, not "
             f"{shown(data.get('name') or data.get('example') or 'a TOML file')}."
         )
-    options = plan_options(data, step=0.25)
-    road = dataclasses.replace(road, scenario=with_options(scenario, options))
     stem = Path(road.source).stem or "scenario"
     return {"name": f"{stem}-solution.xml", "solution": solution_xml(road, plan(road.scenario))}
 

@@ -509,6 +509,8 @@ class _Survey:
 
 PROTOBUF_SUFFIX = ".pb"
 """The suffix of CommonRoad's protobuf files; any other is read as XML."""
+SUFFIXES = (".xml", PROTOBUF_SUFFIX)
+"""The suffixes the command line reads as CommonRoad scenarios (any other as TOML)."""
 
 
 def _is_protobuf(file: Path, data: bytes, name: str) -> bool:

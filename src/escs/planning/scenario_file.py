@@ -578,6 +578,14 @@ def load_options(path: str | Path) -> dict[str, Any]:
 _LOOSE = ("occupants", "policy", "convention", "severity", "impact", "maneuvers")
 
 
+def steering_step(commonroad: bool) -> float:
+    """The steering grid's step where none is given [deg].
+
+    0.25 on a CommonRoad road (81 candidates from -10 to 10), 0.5 elsewhere (41).
+    """
+    return 0.25 if commonroad else 0.5
+
+
 def plan_options(values: Mapping[str, Any], *, step: float = 0.5) -> dict[str, Any]:
     """PlanScenario fields from loose values: flags or a web form.
 
