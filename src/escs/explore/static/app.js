@@ -416,7 +416,14 @@ function figure() {
   copy.setAttribute("width", "800");
   copy.setAttribute("height", "420");
   const style = el("style", {}, null);
-  style.textContent = "path.candidate{fill:none;stroke-width:1.4}path.candidate.chosen{stroke:black;stroke-width:3.5}path.candidate.infeasible{stroke-dasharray:3 3}text{font:10px sans-serif}";
+  // The page's own rules for the drawing, so that the file looks as the page does.
+  const rules = [];
+  for (const sheet of document.styleSheets) {
+    for (const rule of sheet.cssRules) {
+      if (rule.selectorText && rule.selectorText.startsWith("#plan-svg ")) rules.push(rule.cssText.replace(/^#plan-svg /, ""));
+    }
+  }
+  style.textContent = rules.join("\n") + "\ntext { font-family: sans-serif; }";
   copy.insertBefore(style, copy.firstChild);
   return new XMLSerializer().serializeToString(copy);
 }
