@@ -169,7 +169,12 @@ def _raw(server, method, path, headers, body=b""):
 @pytest.mark.parametrize("host", ["evil.example", "evil.example:{port}", "127.0.0.1:1", ""])
 def test_a_foreign_host_is_refused_so_dns_rebinding_reads_nothing(server, host):
     port = server.rsplit(":", 1)[1]
-    for method, path in (("GET", "/"), ("GET", "/api/examples"), ("POST", "/api/decide")):
+    for method, path in (
+        ("GET", "/"),
+        ("GET", "/api/examples"),
+        ("POST", "/api/decide"),
+        ("POST", "/api/solution"),
+    ):
         headers = {"Host": host.format(port=port), "Content-Type": "application/json"}
         status, data = _raw(server, method, path, headers, b"{}")
         assert status == 421
@@ -193,10 +198,18 @@ def test_costly_requests_come_only_from_the_page(server, headers, status, start)
     host = server.removeprefix("http://")
     sent = {"Host": host, "Content-Type": "application/json", **headers}
     body = json.dumps({"example": "gap.toml"}).encode()
-    for path in ("/api/plan", "/api/decide", "/api/map"):
+    for path in ("/api/plan", "/api/decide", "/api/map", "/api/solution"):
         answer, data = _raw(server, "POST", path, sent, body)
         assert answer == status
         assert data["error"].startswith(start)
+
+
+def test_a_solution_needs_a_commonroad_scenario(server):
+    status, data = _post(f"{server}/api/solution", {"example": "gap.toml"})
+    assert status == 400
+    assert data["error"] == (
+        "Invalid request: a CommonRoad solution needs a CommonRoad scenario, not 'gap.toml'."
+    )
 
 
 def test_the_page_itself_and_plain_clients_are_answered(server):

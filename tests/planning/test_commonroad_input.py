@@ -759,3 +759,16 @@ def test_a_protobuf_scenario_is_bounded_in_bytes_and_as_xml(tmp_path, monkeypatc
         patch.setattr(cr, "MAX_COMMONROAD_BYTES", 2 * size)
         with pytest.raises(InputError, match=r"bytes as XML; must be <= "):
             load_commonroad(pb)
+
+
+def test_a_protobuf_scenario_is_read_as_a_regular_file_only(tmp_path):
+    import os
+
+    pb = _as_protobuf(LANKER, tmp_path / "real.pb")
+    os.mkfifo(tmp_path / "fifo.pb")  # never waited on
+    with pytest.raises(InputError, match=r"^Invalid scenario fifo\.pb: not a regular file"):
+        load_commonroad(tmp_path / "fifo.pb")
+    (tmp_path / "link.pb").symlink_to(pb)  # read, as an XML file's link is; nothing is written
+    os.link(pb, tmp_path / "hard.pb")
+    assert load_commonroad(tmp_path / "link.pb").scenario == load_commonroad(pb).scenario
+    assert load_commonroad(tmp_path / "hard.pb").source == "hard.pb"

@@ -62,6 +62,7 @@ import hashlib
 import logging
 import math
 import numbers
+import re
 import threading
 import warnings
 from collections.abc import Iterator, Mapping, Sequence
@@ -507,6 +508,8 @@ class _Survey:
             )
 
 
+_XML_START = re.compile(rb"(?:\xef\xbb\xbf)?[ \t\r\n]*<")
+"""How an XML document begins: a byte-order mark and white space at most, then markup."""
 PROTOBUF_SUFFIX = ".pb"
 """The suffix of CommonRoad's protobuf files; any other is read as XML."""
 SUFFIXES = (".xml", PROTOBUF_SUFFIX)
@@ -521,7 +524,7 @@ def _is_protobuf(file: Path, data: bytes, name: str) -> bool:
     InputError
         If a ``.pb`` file is empty or holds XML, or an XML file holds no text.
     """
-    xml = data.lstrip(b"\xef\xbb\xbf \t\r\n")[:1] == b"<"
+    xml = _XML_START.match(data) is not None  # the start alone, not a copy of the file
     if file.suffix.lower() == PROTOBUF_SUFFIX:
         if not data:
             raise InputError(
