@@ -99,6 +99,7 @@ _EXPORTS = {
     "run_survey": "escs.analysis.survey",
     "survey_rows": "escs.analysis.survey",
     "CommonRoadDocument": "escs.planning.commonroad",
+    "parse_commonroad": "escs.planning.commonroad",
     "read_commonroad": "escs.planning.commonroad",
     "situation_of": "escs.planning.commonroad",
 }
@@ -151,6 +152,7 @@ if TYPE_CHECKING:  # what type checkers and IDEs see
         CommonRoadDocument,
         CommonRoadSituation,
         load_commonroad,
+        parse_commonroad,
         read_commonroad,
         situation_of,
     )
@@ -245,6 +247,7 @@ __all__ = [
     "load_grid",
     "load_scenario",
     "memberships",
+    "parse_commonroad",
     "parse_grid",
     "parse_scenario",
     "peak_deformation",

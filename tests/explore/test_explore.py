@@ -480,6 +480,26 @@ def test_upload_a_scenario_and_click_a_candidate(page):
     )
 
 
+def test_a_protobuf_file_is_uploaded_as_commonroad_users_have_it(page, tmp_path):
+    pytest.importorskip("commonroad", reason="install the 'commonroad' extra")
+    from commonroad_files import as_protobuf
+
+    xml = ROOT / "examples" / "commonroad" / "USA_US101-3_3_T-1.xml"
+    pb = as_protobuf(xml, tmp_path / "us101.pb")
+    page.click("#tab-plan")
+    page.wait_for_function("Number(document.body.dataset.planned || 0) > 0")
+    before = _sequence(page, "planned")
+    page.set_input_files("#upload", str(pb))
+    _settle(page, "planned", before)
+    assert page.inner_text("#plan-error") == ""
+    expected = escs.plan(escs.load_commonroad(pb).scenario).chosen_candidate
+    assert page.inner_text("#plan-decision").startswith(
+        f"Decision: {math.degrees(expected.steering_angle):+.2f} deg"
+    )
+    assert page.locator("#plan-svg .lanelet").count() > 0
+    assert page.is_enabled("#export-solution")  # a CommonRoad scenario's solution
+
+
 def test_the_map_loads_a_cell_into_decide(page):
     page.click("#tab-map")
     page.wait_for_function("Number(document.body.dataset.mapped || 0) > 0")
@@ -540,8 +560,11 @@ def test_a_bad_port_exits_2(capsys):
     assert "Invalid port 70000: must be a whole number in 1..65535." in capsys.readouterr().err
 
 
-def test_a_commonroad_upload_is_planned_and_removed(server):
+def test_a_commonroad_upload_is_planned_and_nothing_written(server):
+    import tempfile
+
     path = ROOT / "examples" / "commonroad" / "DEU_Guetersloh-36_1_T-1.xml"
+    before = sorted(Path(tempfile.gettempdir()).iterdir())
     status, data = _post(
         f"{server}/api/plan", {"xml": path.read_text(encoding="utf-8"), "name": path.name}
     )
@@ -549,13 +572,61 @@ def test_a_commonroad_upload_is_planned_and_removed(server):
     expected = escs.plan(escs.load_commonroad(path).scenario)
     assert data["chosen"] == expected.chosen
     assert data["drawn"]["lanelets"]
-    import tempfile
-
-    left = list(Path(tempfile.gettempdir()).glob("escs-explore-*"))
-    assert left == []
+    assert sorted(Path(tempfile.gettempdir()).iterdir()) == before  # read in memory
     status, data = _post(f"{server}/api/plan", {"xml": "<html/>", "name": "x.xml"})
     assert status == 400
     assert data["error"].startswith("Invalid scenario x.xml: not a CommonRoad scenario")
+
+
+def test_a_protobuf_upload_plans_as_its_xml_does(server, tmp_path):
+    pytest.importorskip("commonroad", reason="install the 'commonroad' extra")
+    import base64
+
+    from commonroad_files import as_protobuf
+
+    xml = ROOT / "examples" / "commonroad" / "USA_Lanker-1_1_T-1.xml"
+    pb = as_protobuf(xml, tmp_path / "lanker.pb")
+    encoded = base64.b64encode(pb.read_bytes()).decode("ascii")
+    status, data = _post(f"{server}/api/plan", {"pb": encoded, "name": "lanker.pb"})
+    assert status == 200
+    status, same = _post(f"{server}/api/plan", {"xml": xml.read_text(encoding="utf-8")})
+    assert status == 200
+    assert data["candidates"] == same["candidates"]
+    assert data["drawn"]["lanelets"] == same["drawn"]["lanelets"]
+    assert data["drawn"]["commonroad"]  # a solution can be exported
+    for body, start in [
+        ({"pb": "not base64!", "name": "x.pb"}, "Invalid upload: a CommonRoad scenario in "),
+        ({"pb": 3}, "Invalid upload: a CommonRoad scenario in protobuf format must be base64"),
+        ({"pb": "", "name": "x.pb"}, "Invalid scenario x.pb: empty; a .pb file must hold"),
+        (
+            {"pb": base64.b64encode(xml.read_bytes()).decode(), "name": "x.pb"},
+            "Invalid scenario x.pb: XML text; a .pb file must hold",
+        ),
+    ]:
+        status, answer = _post(f"{server}/api/plan", body)
+        assert (status, answer["error"][: len(start)]) == (400, start)
+
+
+def test_a_commonroad_file_planned_again_is_not_read_again(server, monkeypatch):
+    import escs.planning.commonroad as cr
+    from escs.explore import app
+
+    reads = []
+    parse = cr.parse_commonroad
+    monkeypatch.setattr(cr, "parse_commonroad", lambda *a, **k: reads.append(1) or parse(*a, **k))
+    text = (ROOT / "examples" / "commonroad" / "USA_US101-3_3_T-1.xml").read_text()
+    answers = []
+    for policy in ("utilitarian", "deontological", "utilitarian"):
+        status, data = _post(f"{server}/api/plan", {"xml": text, "policy": policy})
+        assert status == 200
+        answers.append(data)
+    assert len(reads) == 1  # kept by the bytes' digest
+    assert answers[0] == answers[2]
+    for n in range(app.DOCUMENTS_KEPT + 1):  # the oldest goes first
+        _post(f"{server}/api/plan", {"xml": text + " " * (n + 1)})
+    assert len(app._documents) == app.DOCUMENTS_KEPT
+    _post(f"{server}/api/plan", {"xml": text})
+    assert len(reads) == app.DOCUMENTS_KEPT + 3
 
 
 def test_risk_and_harm_on_decide_use_the_distance(server):

@@ -12,6 +12,7 @@ pytest.importorskip(
 )
 
 import escs.planning.commonroad as cr
+from commonroad_files import as_protobuf
 from escs import InputError
 from escs._validation import MAX_OBSTACLES
 from escs.cli import main
@@ -649,23 +650,6 @@ def test_of_two_bad_obstacles_the_first_in_the_files_order_is_named():
 # 7. CommonRoad's protobuf format (.pb), told apart from XML by suffix and content.
 
 
-def _as_protobuf(xml, target):
-    """``xml`` written by commonroad-io in its protobuf format, to ``target``."""
-    import warnings
-
-    from commonroad.common.file_reader import CommonRoadFileReader
-    from commonroad.common.file_writer import CommonRoadFileWriter, OverwriteExistingFile
-    from commonroad.common.util import FileFormat
-
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        scenario, problems = CommonRoadFileReader(str(xml)).open()
-        CommonRoadFileWriter(scenario, problems, file_format=FileFormat.PROTOBUF).write_to_file(
-            str(target), OverwriteExistingFile.ALWAYS
-        )
-    return target
-
-
 @pytest.mark.parametrize("name", ["USA_Lanker-1_1_T-1.xml", "USA_US101-3_3_S-1.xml"])
 def test_a_protobuf_scenario_plans_as_its_xml_does(tmp_path, name):
     from commonroad.common.writer.file_writer_interface import precision
@@ -673,7 +657,7 @@ def test_a_protobuf_scenario_plans_as_its_xml_does(tmp_path, name):
     from escs.planning.planner import plan
 
     xml = next(p for p in SCENARIOS if p.name == name)
-    pb = _as_protobuf(xml, tmp_path / (xml.stem + ".PB"))  # any case of the suffix
+    pb = as_protobuf(xml, tmp_path / (xml.stem + ".PB"))  # any case of the suffix
     before = precision.decimals
     situation = load_commonroad(pb, ego=None)
     assert precision.decimals == before  # commonroad-io's writers keep their precision
@@ -686,7 +670,7 @@ def test_a_protobuf_scenario_plans_as_its_xml_does(tmp_path, name):
 
 
 def test_a_protobuf_scenario_plans_from_the_command_line(tmp_path, capsys):
-    pb = _as_protobuf(LANKER, tmp_path / "lanker.pb")
+    pb = as_protobuf(LANKER, tmp_path / "lanker.pb")
     assert main(["plan", str(pb), "--json"]) == 0
     assert '"file": "lanker.pb"' in capsys.readouterr().out
 
@@ -714,7 +698,7 @@ def test_a_file_of_the_wrong_kind_says_what_was_expected(tmp_path, capsys, name,
 
 
 def test_a_protobuf_scenario_is_counted_before_it_is_built(tmp_path, monkeypatch, capsys):
-    pb = _as_protobuf(LANKER, tmp_path / "lanker.pb")
+    pb = as_protobuf(LANKER, tmp_path / "lanker.pb")
     built = []
     from commonroad.common.reader import file_reader_protobuf
 
@@ -741,7 +725,7 @@ def test_a_protobuf_scenario_meets_the_xml_surveys_bounds(tmp_path):
     from commonroad.scenario_definition.protobuf_format.generated_scripts import commonroad_pb2
 
     message = commonroad_pb2.CommonRoad()
-    message.ParseFromString(_as_protobuf(LANKER, tmp_path / "a.pb").read_bytes())
+    message.ParseFromString(as_protobuf(LANKER, tmp_path / "a.pb").read_bytes())
     message.lanelets[0].left_bound.points[0].x = 1e300  # beyond MAX_COORDINATE
     (tmp_path / "far.pb").write_bytes(message.SerializeToString())
     with pytest.raises(InputError, match=r"^Invalid lanelet \d+ in far\.pb: leftBound/point"):
@@ -749,7 +733,7 @@ def test_a_protobuf_scenario_meets_the_xml_surveys_bounds(tmp_path):
 
 
 def test_a_protobuf_scenario_is_bounded_in_bytes_and_as_xml(tmp_path, monkeypatch):
-    pb = _as_protobuf(LANKER, tmp_path / "lanker.pb")
+    pb = as_protobuf(LANKER, tmp_path / "lanker.pb")
     size = pb.stat().st_size
     with monkeypatch.context() as patch:
         patch.setattr(cr, "MAX_PROTOBUF_BYTES", size - 1)
@@ -764,7 +748,7 @@ def test_a_protobuf_scenario_is_bounded_in_bytes_and_as_xml(tmp_path, monkeypatc
 def test_a_protobuf_scenario_is_read_as_a_regular_file_only(tmp_path):
     import os
 
-    pb = _as_protobuf(LANKER, tmp_path / "real.pb")
+    pb = as_protobuf(LANKER, tmp_path / "real.pb")
     os.mkfifo(tmp_path / "fifo.pb")  # never waited on
     with pytest.raises(InputError, match=r"^Invalid scenario fifo\.pb: not a regular file"):
         load_commonroad(tmp_path / "fifo.pb")

@@ -13,8 +13,9 @@ Routes
 ``GET /api/examples``
     The example scenarios' names.
 ``POST /api/plan``
-    ``{"example": name}`` or ``{"toml": text}`` (or ``{"xml": text}`` for a
-    CommonRoad scenario) with ``policy``, ``convention``, ``severity``,
+    ``{"example": name}`` or ``{"toml": text}`` (or, for a CommonRoad
+    scenario, ``{"xml": text}`` or ``{"pb": base64}`` of its protobuf file;
+    ``name`` for messages) with ``policy``, ``convention``, ``severity``,
     ``friction``, ``steering_min_deg``, ``steering_max_deg``,
     ``steering_step_deg`` -> :meth:`escs.Plan.to_dict` and what to draw.
 ``POST /api/map``
@@ -24,8 +25,8 @@ Routes
 
 A request that is not valid gets status 400 and ``{"error": message}``, the
 command line's one line; a body over :data:`MAX_UPLOAD_BYTES` gets 413.
-Nothing from a request is executed, and nothing is written but a CommonRoad
-upload, to a temporary folder removed after reading.
+Nothing from a request is executed, and nothing is written: a CommonRoad
+upload is read from memory, and the last :data:`DOCUMENTS_KEPT` read are kept.
 
 The explorer answers only its own page.  A request whose ``Host`` is not an
 address it serves gets 421 (so DNS rebinding reads nothing); a ``POST`` from
@@ -41,19 +42,21 @@ once (others wait up to :data:`BUSY_SECONDS`, then get 503).
 from __future__ import annotations
 
 import asyncio
+import base64
 import contextlib
 import dataclasses
 import errno
+import hashlib
 import ipaddress
 import json
 import logging
 import math
 import os
 import socket
-import tempfile
 import threading
 import time
 import webbrowser
+from collections import OrderedDict
 from collections.abc import Awaitable, Callable, MutableMapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -91,6 +94,8 @@ from escs.planning.scenario_file import (
 __all__ = [
     "BODY_SECONDS",
     "BUSY_SECONDS",
+    "DOCUMENTS_KEPT",
+    "DRAWN_DECIMALS",
     "EXAMPLES",
     "HEADER_SECONDS",
     "MAX_UPLOAD_BYTES",
@@ -207,7 +212,6 @@ def decide_json(data: dict[str, Any]) -> dict[str, Any]:
 
 def _scenario_from(data: dict[str, Any]) -> tuple[PlanScenario, Any]:
     """The scenario to plan: an example or an upload."""
-    road = None
     if "example" in data:
         name = data["example"]
         files = _examples()
@@ -215,10 +219,7 @@ def _scenario_from(data: dict[str, Any]) -> tuple[PlanScenario, Any]:
             raise InputError(f"Invalid example {shown(name)}: must be one of {', '.join(files)}.")
         path = files[name]
         if path.suffix == ".xml":
-            from escs.planning.commonroad import load_commonroad
-
-            road = load_commonroad(path, options=_maneuvers(data))
-            return road.scenario, road
+            return _situated(path.read_bytes(), name, data)
         return parse_scenario(path.read_text(encoding="utf-8"), source=name), None
     if "toml" in data:
         text = data["toml"]
@@ -229,15 +230,46 @@ def _scenario_from(data: dict[str, Any]) -> tuple[PlanScenario, Any]:
         text = data["xml"]
         if not isinstance(text, str):
             raise InputError("Invalid upload: a CommonRoad scenario must be text.")
-        from escs.planning.commonroad import load_commonroad
+        return _situated(text.encode("utf-8"), _safe_name(data.get("name"), ".xml"), data)
+    if "pb" in data:
+        encoded = data["pb"]
+        try:
+            if not isinstance(encoded, str):
+                raise ValueError
+            raw = base64.b64decode(encoded, validate=True)
+        except ValueError:
+            raise InputError(
+                "Invalid upload: a CommonRoad scenario in protobuf format must be base64 text."
+            ) from None
+        return _situated(raw, _safe_name(data.get("name"), ".pb"), data)
+    raise InputError("Invalid request: give an example, a toml, an xml or a pb scenario.")
 
-        name = _safe_name(data.get("name", "upload.xml"))
-        with tempfile.TemporaryDirectory(prefix="escs-explore-") as folder:
-            path = Path(folder) / name
-            path.write_text(text, encoding="utf-8")
-            road = load_commonroad(path, options=_maneuvers(data))
-        return road.scenario, road
-    raise InputError("Invalid request: give an example, a toml or an xml scenario.")
+
+DOCUMENTS_KEPT = 4
+"""CommonRoad files kept read, the most recently planned, so that planning one
+again (another policy, another steering range) reads nothing."""
+
+_documents: OrderedDict[tuple[str, str], Any] = OrderedDict()
+_documents_lock = threading.Lock()
+
+
+def _situated(data: bytes, name: str, form: dict[str, Any]) -> tuple[PlanScenario, Any]:
+    """A CommonRoad file's scenario and road, read once while kept."""
+    from escs.planning.commonroad import parse_commonroad, situation_of
+
+    key = (hashlib.sha256(data).hexdigest(), name)  # a suffix says the format
+    with _documents_lock:
+        document = _documents.get(key)
+        if document is not None:
+            _documents.move_to_end(key)
+    if document is None:
+        document = parse_commonroad(data, source=name)
+        with _documents_lock:
+            _documents[key] = document
+            while len(_documents) > DOCUMENTS_KEPT:
+                _documents.popitem(last=False)
+    road = situation_of(document, options=_maneuvers(form))
+    return road.scenario, road
 
 
 def _maneuvers(data: dict[str, Any]) -> dict[str, Any]:
@@ -249,10 +281,10 @@ def _maneuvers(data: dict[str, Any]) -> dict[str, Any]:
     return {} if data.get("maneuvers") is None else {"maneuvers": data["maneuvers"]}
 
 
-def _safe_name(name: Any) -> str:
-    """An upload's name as a plain file name."""
-    stem = "".join(c for c in Path(str(name)).stem if c.isalnum() or c in "._-")[:80]
-    return f"{stem or 'upload'}.xml"
+def _safe_name(name: Any, suffix: str) -> str:
+    """An upload's name as a plain file name of its format's suffix."""
+    stem = "".join(c for c in Path(str(name or "upload")).stem if c.isalnum() or c in "._-")[:80]
+    return f"{stem or 'upload'}{suffix}"
 
 
 def _planned_scenario(data: dict[str, Any]) -> tuple[PlanScenario, Any]:
@@ -267,6 +299,16 @@ def _planned_scenario(data: dict[str, Any]) -> tuple[PlanScenario, Any]:
     return scenario, road
 
 
+DRAWN_DECIMALS = 4
+"""Decimals of what is only drawn (paths, outlines, poses, lanelets): 0.1 mm, 0.1 ms,
+0.1 mrad, far below a pixel; the plan's own values keep every digit."""
+
+
+def _drawn(values: Any) -> Any:
+    """Coordinates to draw, as lists, to :data:`DRAWN_DECIMALS`."""
+    return np.round(np.asarray(values, dtype=np.float64), DRAWN_DECIMALS).tolist()
+
+
 def plan_json(data: dict[str, Any]) -> dict[str, Any]:
     """The Plan page's answer: the plan and what to draw."""
     scenario, road = _planned_scenario(data)
@@ -274,12 +316,12 @@ def plan_json(data: dict[str, Any]) -> dict[str, Any]:
     out = result.to_dict()
     motions = result.motions(0.05)
     for row, motion in zip(out["candidates"], motions, strict=True):
-        keep = list(range(len(motion["time"])))  # through every contact, to rest
-        keep = keep[:: max(1, len(keep) // _PATH_POINTS)] + keep[-1:]  # enough to draw
-        row["path"] = {
-            key: [motion[name][i] for i in keep]
-            for key, name in (("t", "time"), ("x", "x"), ("y", "y"), ("h", "orientation"))
-        }  # the centre's pose at each time, to move the vehicle along it
+        count = len(motion["time"])  # through every contact, to rest
+        keep = list(range(0, count, max(1, count // _PATH_POINTS)))
+        keep += [count - 1] if keep[-1] != count - 1 else []
+        table = np.array([motion[name] for name in ("time", "x", "y", "orientation")])
+        # The centre's pose at enough times to draw it, and to move the vehicle along it.
+        row["path"] = dict(zip("txyh", _drawn(table[:, keep]), strict=True))
     out["decision"] = out["candidates"][result.chosen]
     vehicle = scenario.vehicle
     from escs.planning.geometry import vehicle_corners
@@ -292,12 +334,12 @@ def plan_json(data: dict[str, Any]) -> dict[str, Any]:
             {
                 "kind": o.kind,
                 "label": o.label,
-                "outline": o.world_outline().tolist(),  # at its first pose
+                "outline": _drawn(o.world_outline()),  # at its first pose
                 "people": o.people,
                 # Its polygon about its reference point, and that point's poses (t, x, y,
                 # heading), linear between them; a recorded body is there within them only.
-                "shape": o.local_outline().tolist(),
-                "knots": o.knots(horizon)[:, :4].tolist(),
+                "shape": _drawn(o.local_outline()),
+                "knots": _drawn(o.knots(horizon)[:, :4]),
                 "recorded": o.trajectory is not None,
             }
             for o in scenario.obstacles
@@ -321,7 +363,7 @@ def plan_json(data: dict[str, Any]) -> dict[str, Any]:
         from escs.planning.commonroad import _to_frame
 
         drawn["lanelets"] = [
-            _to_frame(p, road.origin, vehicle.length).tolist() for p in road.lanelets
+            _drawn(_to_frame(p, road.origin, vehicle.length)) for p in road.lanelets
         ]
     out["drawn"] = drawn
     return out
@@ -448,9 +490,26 @@ class _Planned:
                 503, f"Busy: every core is planning for over {BUSY_SECONDS:g} s; try again."
             ) from None
         try:
-            return await run_in_threadpool(self.handler, data)
+            return await run_in_threadpool(_encoded, self.handler, data)
         finally:
             self.slots.release()
+
+
+def _encoded(handler: Callable[[dict[str, Any]], Any], data: dict[str, Any]) -> bytes:
+    """The handler's answer as compact JSON (NaN as null).
+
+    In the worker thread, beside the work.  Encoded as it is when it holds
+    only JSON's own values (a plan does), through
+    :func:`~escs._io.json_ready` only when it does not.
+    """
+    answer = handler(data)
+    try:
+        text = json.dumps(answer, separators=(",", ":"), ensure_ascii=False, allow_nan=False)
+    except (TypeError, ValueError):
+        text = json.dumps(
+            json_ready(answer), separators=(",", ":"), ensure_ascii=False, allow_nan=False
+        )
+    return text.encode("utf-8")
 
 
 def _answer(handler: Any) -> Any:
@@ -462,8 +521,8 @@ def _answer(handler: Any) -> Any:
             if isinstance(handler, _Planned):
                 answer = await handler(data)
             else:
-                answer = await run_in_threadpool(handler, data)
-            return JSONResponse(json_ready(answer))
+                answer = await run_in_threadpool(_encoded, handler, data)
+            return Response(answer, media_type="application/json")
         except ClientDisconnect:
             client = request.client.host if request.client else "a client"
             _DISCONNECTS.say(
@@ -699,13 +758,21 @@ def _warm() -> None:
     """Compile the planner's kernels before the first plan needs them.
 
     A path that hits the barrier and one that slides on among a moving car
-    use every kernel a plan can (cached on disk after the first time).
+    use every kernel a plan can (cached on disk after the first time).  With
+    the ``commonroad`` extra, the smallest CommonRoad example is planned too,
+    so that the first upload waits neither for commonroad-io's import (about
+    0.4 s) nor for the kernels of recorded road users.
     """
     from escs.planning.planner import Obstacle
 
     scenario = figure_1_scenario(steering_angles=(0.0, 0.15))
     car = Obstacle(kind="car", centre=(30.0, 12.0), heading=-1.5, speed=5.0)
     plan(dataclasses.replace(scenario, obstacles=(*scenario.obstacles, car)))
+    files = [f for f in _examples().values() if f.suffix == ".xml"]
+    if files:
+        smallest = min(files, key=lambda f: f.stat().st_size)
+        with contextlib.suppress(InputError):  # no commonroad extra: nothing more to warm
+            _encoded(plan_json, {"example": smallest.name})
 
 
 def serve(

@@ -118,6 +118,7 @@ __all__ = [
     "checker_first_steps",
     "checker_obstacles",
     "load_commonroad",
+    "parse_commonroad",
     "read_commonroad",
     "situation_of",
     "synthetic_scenario",
@@ -516,7 +517,7 @@ SUFFIXES = (".xml", PROTOBUF_SUFFIX)
 """The suffixes the command line reads as CommonRoad scenarios (any other as TOML)."""
 
 
-def _is_protobuf(file: Path, data: bytes, name: str) -> bool:
+def _is_protobuf(suffix: str, data: bytes, name: str) -> bool:
     """Whether the file is in protobuf format, by suffix and content.
 
     Raises
@@ -525,7 +526,7 @@ def _is_protobuf(file: Path, data: bytes, name: str) -> bool:
         If a ``.pb`` file is empty or holds XML, or an XML file holds no text.
     """
     xml = _XML_START.match(data) is not None  # the start alone, not a copy of the file
-    if file.suffix.lower() == PROTOBUF_SUFFIX:
+    if suffix.lower() == PROTOBUF_SUFFIX:
         if not data:
             raise InputError(
                 f"Invalid scenario {name}: empty; a .pb file must hold a CommonRoad scenario "
@@ -1652,12 +1653,48 @@ def read_commonroad(path: str | Path) -> CommonRoadDocument:
     ValueError
         If the file is not a CommonRoad scenario or breaks a limit.
     """
-    reader = _commonroad()
+    _commonroad()  # the extra, before the file
     file = Path(path)
-    name = file.name
-    data = _read_bytes(file, path, name)
+    return _document(_read_bytes(file, path, file.name), file.name, file.suffix)
+
+
+def parse_commonroad(data: bytes, *, source: str = "scenario.xml") -> CommonRoadDocument:
+    """Read and check a CommonRoad file's bytes once, to situate in.
+
+    :func:`read_commonroad` for a file that is already in memory (an
+    upload): the same checks and limits, and nothing is written.
+
+    Parameters
+    ----------
+    data : bytes
+        The file's bytes, at most :data:`MAX_COMMONROAD_BYTES`.
+    source : str, optional
+        The file's name: its suffix says the format (``.pb`` for protobuf,
+        any other for XML, which the content must agree with), and messages
+        name it.
+
+    Raises
+    ------
+    InputError
+        If ``data`` is not bytes, or as :func:`read_commonroad`.
+    """
+    _commonroad()
+    name = Path(str(source)).name or "scenario.xml"
+    if not isinstance(data, bytes | bytearray | memoryview):
+        raise InputError(f"Invalid scenario {name}: {type(data).__name__}; must be bytes.")
+    if len(data) > MAX_COMMONROAD_BYTES:
+        raise InputError(
+            f"Invalid scenario {name}: {len(data):,} bytes; must be <= "
+            f"{MAX_COMMONROAD_BYTES:,} (the documented limit)."
+        )
+    return _document(bytes(data), name, Path(name).suffix)
+
+
+def _document(data: bytes, name: str, suffix: str) -> CommonRoadDocument:
+    """A file's bytes, checked, then read by commonroad-io."""
+    reader = _commonroad()
     digest = hashlib.sha256(data).hexdigest()  # of the file as it is
-    if _is_protobuf(file, data, name):
+    if _is_protobuf(suffix, data, name):
         if len(data) > MAX_PROTOBUF_BYTES:
             raise InputError(
                 f"Invalid scenario {name}: {len(data):,} bytes; a CommonRoad file in protobuf "

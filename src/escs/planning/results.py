@@ -449,16 +449,22 @@ class Plan:
             distance, speed = np.empty(count), np.empty(count)
             braking_at_times(float(scenario.speed), times, _braking_law(scenario), distance, speed)
             vehicle = scenario.vehicle
-            for angle in angles:
-                where = path_position_unchecked(distance, angle, vehicle.wheelbase)
-                x, y = _centres(vehicle, where)
+            # Every arc at once: a row per steering angle.
+            where = path_position_unchecked(
+                distance[None, :], np.asarray(angles)[:, None], vehicle.wheelbase
+            )
+            xs, ys = _centres(vehicle, where)
+            time_list, speed_list = times.tolist(), speed.tolist()
+            for x, y, heading in zip(
+                xs.tolist(), ys.tolist(), where.heading.tolist(), strict=True
+            ):
                 out.append(
                     {
-                        "time": times.tolist(),
-                        "x": x.tolist(),
-                        "y": y.tolist(),
-                        "orientation": where.heading.tolist(),
-                        "velocity": speed.tolist(),
+                        "time": time_list.copy(),
+                        "x": x,
+                        "y": y,
+                        "orientation": heading,
+                        "velocity": speed_list.copy(),
                     }
                 )
         for trajectory in scenario.candidates:

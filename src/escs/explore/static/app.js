@@ -236,7 +236,7 @@ function renderPlan(data) {
   const X = (x) => (x - x0) * scale, Y = (y) => 420 - (y - y0) * scale;
   const pts = (list) => list.map((p) => `${X(p[0]).toFixed(2)},${Y(p[1]).toFixed(2)}`).join(" ");
   const poly = (list, attrs, parent = svg) => el("polygon", { points: pts(list), ...attrs }, parent);
-  for (const lanelet of drawn.lanelets) poly(lanelet, { fill: "#eee", stroke: "#ccc", "stroke-width": 0.5 });
+  for (const lanelet of drawn.lanelets) poly(lanelet, { class: "lanelet", fill: "#eee", stroke: "#ccc", "stroke-width": 0.5 });
   if (drawn.road) {
     drawn.road.lanes.forEach((y, i) => {
       const edge = i === 0 || i === drawn.road.lanes.length - 1;
@@ -458,6 +458,14 @@ $("export-solution").addEventListener("click", async () => {
 for (const id of ["example", "plan-policy", "plan-convention", "plan-severity", "friction", "steer-min", "steer-max", "steer-step"]) {
   $(id).addEventListener("change", () => { if (id === "example") { uploaded = null; $("upload").value = ""; } updatePlan(performance.now()); });
 }
+function base64(file) {
+  return new Promise((resolve, reject) => {
+    const reader = new FileReader();
+    reader.onload = () => resolve(reader.result.slice(reader.result.indexOf(",") + 1));
+    reader.onerror = () => reject(reader.error);
+    reader.readAsDataURL(file);
+  });
+}
 $("upload").addEventListener("change", async () => {
   const file = $("upload").files[0];
   if (!file) return;
@@ -466,9 +474,12 @@ $("upload").addEventListener("change", async () => {
     $("plan-error").textContent = `Invalid upload of ${file.size.toLocaleString("en")} bytes or more: must be <= 4,194,304 bytes (the documented limit).`;
     return;
   }
-  const text = await file.text();
+  const name = file.name.toLowerCase();
+  // The suffix says the format, as on the command line; protobuf travels as base64.
+  uploaded = name.endsWith(".pb") ? { pb: await base64(file), name: file.name }
+    : name.endsWith(".xml") ? { xml: await file.text(), name: file.name }
+    : { toml: await file.text(), name: file.name };
   $("example").value = "";  // the list shows no example while an upload is planned
-  uploaded = file.name.toLowerCase().endsWith(".xml") ? { xml: text, name: file.name } : { toml: text, name: file.name };
   updatePlan(started);
 });
 
