@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import socket
@@ -522,6 +523,45 @@ def test_the_map_loads_a_cell_into_decide(page):
     assert page.inner_text("#option-barrier td.cost") == f"{expected.options[0].cost:.4f}"
 
 
+def test_a_plans_two_options_open_in_decide(page):
+    _plan_page(page, "figure-1.toml")
+    result = escs.plan(load_scenario(ROOT / "examples" / "figure-1.toml"))
+    straight = next(c for c in result.candidates if c.steering_angle == 0.0)
+    oblique = next(
+        c for c in result.candidates if c.contact_kind == "barrier" and c is not straight
+    )
+    page.eval_on_selector(
+        f"#candidate-{oblique.index}", "e => e.dispatchEvent(new MouseEvent('click'))"
+    )
+    assert page.locator("#to-decide").count() == 0  # hit at an angle: not the paper's crash
+    steered = next(c for c in result.candidates if c.contact_kind == "pedestrians")
+    page.eval_on_selector(
+        f"#candidate-{steered.index}", "e => e.dispatchEvent(new MouseEvent('click'))"
+    )
+    before = _sequence(page, "decided")
+    page.click("#to-decide")
+    _settle(page, "decided", before)
+    assert page.is_visible("#page-decide")
+    assert float(page.input_value("#pedestrian-distance")) == steered.path_length
+    assert float(page.input_value("#steering-angle")) == steered.steering_angle
+    # Decide gives both paths' numbers as the plan has them.
+    for name, path in (("barrier", straight), ("pedestrians", steered)):
+        assert page.inner_text(f"#option-{name} td.impact") == f"{path.impact_speed:.4f}"
+        assert page.inner_text(f"#option-{name} td.cost") == f"{path.cost:.4f}"
+    assert page.inner_text("#decision").startswith("Decision: pedestrians")
+    # A map's cell is at one distance and the paper's angle again.
+    page.click("#tab-map")
+    page.wait_for_function("Number(document.body.dataset.mapped || 0) > 0")
+    before = _sequence(page, "decided")
+    page.eval_on_selector(
+        'rect.cell[data-speed="16"][data-pedestrians="3"]',
+        "e => e.dispatchEvent(new MouseEvent('click'))",
+    )
+    _settle(page, "decided", before)
+    assert page.input_value("#pedestrian-distance") == ""
+    assert page.input_value("#steering-angle") == ""
+
+
 def test_escs_explore_serves_on_loopback_and_says_so():
     import subprocess
     import sys
@@ -558,6 +598,54 @@ def test_a_bad_port_exits_2(capsys):
 
     assert main(["explore", "--no-browser", "--port", "70000"]) == 2
     assert "Invalid port 70000: must be a whole number in 1..65535." in capsys.readouterr().err
+
+
+def test_each_candidate_of_figure_1s_two_options_carries_decides_form(server):
+    status, data = _post(f"{server}/api/plan", {"example": "figure-1.toml", "severity": "harm"})
+    assert status == 200
+    scenario = load_scenario(ROOT / "examples" / "figure-1.toml")
+    result = escs.plan(dataclasses.replace(scenario, severity="harm"))
+    linked = [i for i, row in enumerate(data["candidates"]) if row["decide"] is not None]
+    assert linked == [c.index for c in result.candidates if result.dilemma(c.index)]
+    assert linked
+    straight = next(c for c in result.candidates if c.steering_angle == 0.0)
+    for i in linked:
+        form = data["candidates"][i]["decide"]
+        assert form["severity"] == "harm"
+        status, decided = _post(f"{server}/api/decide", form)  # what the link asks
+        assert status == 200
+        pair = (straight, result.candidates[i] if i != straight.index else None)
+        assert decided["options"][0]["cost"] == pytest.approx(pair[0].cost, rel=1e-9)
+        if pair[1] is not None:
+            assert decided["options"][1]["cost"] == pytest.approx(pair[1].cost, rel=1e-9)
+    status, data = _post(f"{server}/api/plan", {"example": "crossing.toml"})
+    assert all(row["decide"] is None for row in data["candidates"])
+
+
+def test_decide_takes_the_pedestrians_distance_and_the_steering_angle(server):
+    body = {"speed": 20, "occupants": 2, "pedestrians": 2, "distance": 10}
+    status, data = _post(
+        f"{server}/api/decide", {**body, "pedestrian_distance": 12.5, "steering_angle": -0.1}
+    )
+    assert status == 200
+    expected = escs.decide(
+        escs.Scenario(
+            speed=20.0,
+            occupants=2,
+            pedestrians=2,
+            barrier_distance=10.0,
+            pedestrian_distance=12.5,
+            steering_angle=-0.1,
+        )
+    )
+    assert data == {**data, **json.loads(json.dumps(escs._io.json_ready(expected.to_dict())))}
+    for extra, start in [
+        ({"distance": -1}, "Invalid distance -1.0: must be"),
+        ({"pedestrian_distance": -1}, "Invalid pedestrian_distance -1.0: must be"),
+        ({"steering_angle": 0.5}, "Invalid steering_angle 0.5: must be"),
+    ]:
+        status, answer = _post(f"{server}/api/decide", {**body, **extra})
+        assert (status, answer["error"][: len(start)]) == (400, start)
 
 
 def test_a_commonroad_upload_is_planned_and_nothing_written(server):

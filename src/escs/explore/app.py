@@ -7,7 +7,8 @@ Routes
     from ``/static/`` by the application itself: nothing comes from a CDN.
 ``POST /api/decide``
     ``{"speed", "distance", "occupants", "pedestrians", "convention",
-    "policy", "severity"}`` -> :meth:`escs.Decision.to_dict` (what ``escs
+    "policy", "severity"}`` and, optionally, ``"pedestrian_distance"`` and
+    ``"steering_angle"`` -> :meth:`escs.Decision.to_dict` (what ``escs
     decide --json`` prints, under any severity model) and the fuzzy
     universes to draw.
 ``GET /api/examples``
@@ -17,7 +18,9 @@ Routes
     scenario, ``{"xml": text}`` or ``{"pb": base64}`` of its protobuf file;
     ``name`` for messages) with ``policy``, ``convention``, ``severity``,
     ``friction``, ``steering_min_deg``, ``steering_max_deg``,
-    ``steering_step_deg`` -> :meth:`escs.Plan.to_dict` and what to draw.
+    ``steering_step_deg`` -> :meth:`escs.Plan.to_dict` and what to draw;
+    each candidate's ``decide`` is Decide's form for its two options
+    (:meth:`escs.Plan.dilemma`), or null.
 ``POST /api/map``
     ``{"occupants", "distance", "convention", "policy", "severity",
     "speeds": [lo, hi, step], "pedestrians": hi}`` -> the policy's decision
@@ -77,7 +80,7 @@ from escs._validation import InputError, check_limit, shown
 from escs.decision.batch import evaluate
 from escs.decision.pipeline import Scenario, decide, grip_note
 from escs.decision.policies import available_policies
-from escs.parameters import PAPER, PAPER_DISTANCE, SEVERITY_LABELS
+from escs.parameters import PAPER, PAPER_DISTANCE, PAPER_STEERING_ANGLE, SEVERITY_LABELS
 from escs.planning.planner import (
     Plan,
     PlanScenario,
@@ -183,21 +186,28 @@ def _universe(universe: Any) -> dict[str, Any]:
 
 
 def decide_json(data: dict[str, Any]) -> dict[str, Any]:
-    """The Decide page's answer: ``decide --json``, grip, universes."""
+    """The Decide page's answer: ``decide --json``, grip, universes.
+
+    ``distance`` is both paths' unless ``pedestrian_distance`` is given,
+    as on the command line; ``steering_angle`` is the steered path's [rad].
+    """
     distance = data.get("distance", PAPER_DISTANCE)
+    apart = "pedestrian_distance" in data
     try:
         scenario = Scenario(
             speed=data.get("speed", 20.0),
             occupants=data.get("occupants", 2),
             pedestrians=data.get("pedestrians", 2),
             barrier_distance=distance,
-            pedestrian_distance=distance,
+            pedestrian_distance=data.get("pedestrian_distance", distance),
+            steering_angle=data.get("steering_angle", PAPER_STEERING_ANGLE),
             convention=data.get("convention", "corrected"),
             policy=data.get("policy", "utilitarian"),
             severity=data.get("severity", "fuzzy"),
         )
-    except InputError as error:  # the form's one distance is both paths'
-        if error.field not in ("barrier_distance", "pedestrian_distance") or not error.rule:
+    except InputError as error:  # the form's one distance is both paths' unless apart
+        named = ("barrier_distance",) if apart else ("barrier_distance", "pedestrian_distance")
+        if error.field not in named or not error.rule:
             raise
         raise error.renamed("distance") from None
     decision = decide(scenario)
@@ -322,6 +332,9 @@ def plan_json(data: dict[str, Any]) -> dict[str, Any]:
         table = np.array([motion[name] for name in ("time", "x", "y", "orientation")])
         # The centre's pose at enough times to draw it, and to move the vehicle along it.
         row["path"] = dict(zip("txyh", _drawn(table[:, keep]), strict=True))
+    for index, row in enumerate(out["candidates"]):
+        one = len(row["contacts"]) == 1 and row["contact"]["kind"] in ("barrier", "pedestrians")
+        row["decide"] = _decide_form(result, index) if one else None  # others have none
     out["decision"] = out["candidates"][result.chosen]
     vehicle = scenario.vehicle
     from escs.planning.geometry import vehicle_corners
@@ -367,6 +380,35 @@ def plan_json(data: dict[str, Any]) -> dict[str, Any]:
         ]
     out["drawn"] = drawn
     return out
+
+
+def _decide_form(result: Plan, index: int) -> dict[str, Any] | None:
+    """Decide's form for a candidate's two options, or None.
+
+    Those of :meth:`~escs.planning.results.Plan.dilemma`; None also where
+    the form cannot hold them (a model other than the paper's car, a policy
+    or stage given as a callable).
+    """
+    dilemma = result.dilemma(index)
+    if (
+        dilemma is None
+        or dilemma.parameters != PAPER
+        or dilemma.crash != "lumped"
+        or not isinstance(dilemma.policy, str)
+        or not isinstance(dilemma.severity, str)
+    ):
+        return None
+    return {
+        "speed": dilemma.speed,
+        "occupants": dilemma.occupants,
+        "pedestrians": dilemma.pedestrians,
+        "distance": dilemma.barrier_distance,
+        "pedestrian_distance": dilemma.pedestrian_distance,
+        "steering_angle": dilemma.steering_angle,
+        "convention": dilemma.convention,
+        "policy": dilemma.policy,
+        "severity": dilemma.severity,
+    }
 
 
 def solution_json(data: dict[str, Any]) -> dict[str, str]:

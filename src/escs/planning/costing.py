@@ -126,16 +126,9 @@ def _impacts(
     speed = np.where(hit & ~np.isnan(contacts.speed), contacts.speed, 0.0)  # finite where known
     geometric, time = speed.copy(), contacts.time.copy()
     if arcs:
-        bodies = scenario.bodies
         index = np.where(hit[:arcs], contacts.obstacle[:arcs], 0)
-        near = np.array([o.x if o.aligned else 0.0 for o in bodies] or [0.0])[index]
         length = np.where(hit[:arcs], contacts.path_length[:arcs], np.nan)
-        if scenario.distance_mode == "along_path":
-            # The paper's distance: the obstacle's x ahead of the front; an obstacle
-            # beside or behind the front (x <= 0, a side wall) keeps its geometric one.
-            paper = np.where(near > 0, near, np.maximum(np.nan_to_num(length, nan=1.0), 1e-12))
-        else:
-            paper = np.full(arcs, np.nan)
+        paper = braked_over(scenario, index, length)
         braking = np.array([law.force, law.drag_coefficient, law.gain, law.max_deceleration])
         arc_impacts(
             np.ascontiguousarray(length), np.ascontiguousarray(paper, dtype=np.float64),
@@ -147,6 +140,34 @@ def _impacts(
         searched = contacts.time[:arcs]
         time[:arcs] = np.where(np.isfinite(searched), searched, time[:arcs])
     return speed, geometric, time
+
+
+def braked_over(
+    scenario: PlanScenario, body: npt.NDArray[np.int64], length: FloatArray
+) -> FloatArray:
+    """The distance each arc brakes over to its contact [m], or NaN.
+
+    NaN where it is the path length to the contact (``geometric``).  Under
+    ``along_path``, the paper's (§2.5, fact 1): the body's ``x`` ahead of
+    the front; a body beside or behind the front (``x <= 0``, a side wall)
+    keeps its geometric one.
+
+    Parameters
+    ----------
+    scenario : PlanScenario
+        What is planned.
+    body : numpy.ndarray
+        The index of each contact's body in :attr:`PlanScenario.bodies`.
+    length : numpy.ndarray
+        Each contact's path length [m].
+    """
+    if scenario.distance_mode != "along_path":
+        return np.full(len(length), np.nan)
+    near = np.array([o.x if o.aligned else 0.0 for o in scenario.bodies] or [0.0])[body]
+    distance: FloatArray = np.where(
+        near > 0, near, np.maximum(np.nan_to_num(length, nan=1.0), 1e-12)
+    )
+    return distance
 
 
 class _Costs(NamedTuple):

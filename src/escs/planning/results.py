@@ -6,15 +6,17 @@ import dataclasses
 import math
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Literal, NamedTuple, overload
+from typing import TYPE_CHECKING, Any, Literal, NamedTuple, overload
 
 import numpy as np
 import numpy.typing as npt
 
 from escs._validation import (
+    InputError,
     check_limit,
     check_positive,
     check_scalar,
+    shown,
 )
 from escs.decision.policies import POLICY_RULE, PolicyLike, policy_name
 from escs.decision.stages import stage_name
@@ -27,6 +29,9 @@ from escs.parameters import (
 from escs.planning.scenario import PlanScenario, _braking_law
 from escs.planning.trajectory import Trajectory
 from escs.planning.world import MAX_KNOTS, FloatArray, Kind
+
+if TYPE_CHECKING:
+    from escs.decision.pipeline import Scenario
 
 __all__ = [
     "Candidate",
@@ -357,6 +362,105 @@ class Plan:
         """The chosen candidate."""
         return self.candidates[self.chosen]
 
+    def dilemma(self, index: int) -> Scenario | None:
+        """Figure 1's two options that a candidate is one of, or None.
+
+        The dilemma :func:`~escs.decision.pipeline.decide` weighs: brake
+        straight on into a barrier, or steer into pedestrians.  Candidate
+        ``index`` is one of its options when its only contact is with
+        pedestrians and the straight path (the arc at 0 rad) hits a barrier
+        and nothing else, or when it is that straight path (then with the
+        pedestrians' path of the smallest steering angle).
+
+        Parameters
+        ----------
+        index : int
+            The candidate.
+
+        Returns
+        -------
+        Scenario or None
+            The plan's speed, occupants, convention, policy, severity, crash
+            and parameters, the pedestrians hit, both paths' lengths to their
+            contacts and the steered path's angle; None unless
+            :func:`~escs.decision.pipeline.decide` gives both candidates'
+            impact speeds and costs (to 1e-9, relative), so that a path the
+            paper's model does not describe (a barrier hit obliquely, a group
+            that walks, a trajectory) has none.
+
+        Examples
+        --------
+        >>> from escs import figure_1_scenario, plan
+        >>> result = plan(figure_1_scenario())
+        >>> straight = next(c.index for c in result.candidates if c.steering_angle == 0.0)
+        >>> dilemma = result.dilemma(straight)
+        >>> dilemma.pedestrians, dilemma.barrier_distance, round(dilemma.pedestrian_distance, 3)
+        (2, 10.0, 10.065)
+        """
+        from escs.decision.pipeline import Scenario, decide
+
+        count = len(self.candidates)
+        if isinstance(index, bool) or not isinstance(index, int) or not -count <= index < count:
+            raise InputError(
+                f"Invalid index {shown(index)}: must be a candidate's, 0..{count - 1}."
+            )
+        candidate = self.candidates[index]
+        if candidate.steering_angle != 0.0 and _only(candidate, "pedestrians") is None:
+            return None  # neither option
+        straight = next((c for c in self.candidates if c.steering_angle == 0.0), None)
+        if straight is None or _only(straight, "barrier") is None:
+            return None
+        if candidate is straight:
+            steered = [c for c in self.candidates if _only(c, "pedestrians") is not None]
+            if not steered:
+                return None
+            candidate = min(steered, key=lambda c: abs(c.steering_angle or 0.0))
+        pedestrians = _only(candidate, "pedestrians")
+        barrier = _only(straight, "barrier")
+        if (
+            pedestrians is None
+            or pedestrians.obstacle is None
+            or barrier is None
+            or candidate.steering_angle is None
+        ):
+            return None
+        s = self.scenario
+        from escs.planning.costing import braked_over
+
+        hit = np.array([barrier.obstacle or 0, pedestrians.obstacle])
+        length = np.array([barrier.path_length, pedestrians.path_length])
+        braked = braked_over(s, hit, length)
+        distances = np.where(np.isnan(braked), length, braked).tolist()  # what speeds use
+        try:
+            dilemma = Scenario(
+                speed=s.speed,
+                occupants=s.occupants,
+                pedestrians=s.obstacles[pedestrians.obstacle].people,  # not the occupants
+                barrier_distance=distances[0],
+                pedestrian_distance=distances[1],
+                steering_angle=candidate.steering_angle,
+                convention=s.convention,
+                policy=s.policy,
+                severity=s.severity,
+                crash=s.crash,
+                parameters=s.parameters,
+            )
+        except InputError:  # beyond what the paper's two options take
+            return None
+        decision = decide(dilemma)
+        pairs = [
+            (decision.option("barrier"), barrier),
+            (decision.option("pedestrians"), pedestrians),
+        ]
+        for option, contact in pairs:
+            for mine, theirs in (
+                (option.impact_speed, contact.impact_speed),
+                (option.cost, contact.cost),
+            ):
+                if not math.isclose(mine, theirs, rel_tol=1e-9, abs_tol=1e-12):
+                    return None
+        return dilemma
+
     def with_policy(self, policy: PolicyLike) -> Plan:
         """The same candidates, chosen by another policy.
 
@@ -508,6 +612,14 @@ class Plan:
             "chosen": self.chosen,
             "reason": self.reason,
         }
+
+
+def _only(candidate: Candidate, kind: str) -> Contact | None:
+    """The candidate's contact when it is its only one, of ``kind``."""
+    contacts = candidate.contacts
+    if len(contacts) != 1 or contacts[0].kind != kind or contacts[0].path_length is None:
+        return None
+    return contacts[0]
 
 
 def _slot_writer() -> Any:
@@ -754,8 +866,9 @@ def _through(
     # The heading continues from the one before (the motion after keeps it unwrapped).
     table = np.concatenate([table, knots]) if table.size else knots.copy()
     if end is None:  # until it comes to rest: not standing on to the scenario's end
-        while len(table) > 2 and np.array_equal(table[-1, 1:], table[-2, 1:]):
-            table = table[:-1]
+        standing = np.all(table[1:, 1:] == table[:-1, 1:], axis=1)[::-1]  # as the one before
+        run = len(standing) if standing.all() else int(np.argmin(standing))
+        table = table[: max(len(table) - run, 2)]
     last = float(table[-1, 0]) if end is None else min(float(end), float(table[-1, 0]))
     if resample:
         count = check_limit("samples", int(last / step) + 1, MAX_KNOTS, what="samples")

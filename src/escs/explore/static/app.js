@@ -57,11 +57,28 @@ function show(tab) {
 let decideSequence = 0;
 function decideInputs() {
   const read = (id) => numberOrText($(id).value);
-  return {
+  const inputs = {
     speed: read("speed"), distance: read("distance"), occupants: read("occupants"),
     pedestrians: read("pedestrians"), convention: $("convention").value,
     policy: $("policy").value, severity: $("severity").value,
   };
+  // Empty: the pedestrians at the distance, steered at the paper's angle.
+  if (read("pedestrian-distance") !== "") inputs.pedestrian_distance = read("pedestrian-distance");
+  if (read("steering-angle") !== "") inputs.steering_angle = read("steering-angle");
+  return inputs;
+}
+
+// Loads a situation into Decide's form (a map's cell, a plan's two options) and decides it.
+function decideThis(form) {
+  for (const id of ["speed", "distance", "occupants", "pedestrians"]) {
+    $(id).value = form[id];
+    $(id + "-range").value = form[id];
+  }
+  $("pedestrian-distance").value = form.pedestrian_distance ?? "";
+  $("steering-angle").value = form.steering_angle ?? "";
+  for (const id of ["convention", "policy", "severity"]) $(id).value = form[id];
+  show("decide");
+  updateDecide(performance.now());
 }
 
 async function updateDecide(started) {
@@ -260,6 +277,15 @@ function renderPlan(data) {
       path.classList.add("selected");
       details.textContent = describe(c);
       details.dataset.index = String(i);
+      if (c.decide) {  // Figure 1's two options, which Decide weighs with the paper's model
+        const link = document.createElement("button");
+        link.type = "button";
+        link.id = "to-decide";
+        link.textContent = "Decide these two options";
+        link.title = "the straight path into the barrier, or this one into the pedestrians";
+        link.addEventListener("click", () => decideThis(c.decide));
+        details.append(document.createElement("br"), link);
+      }
       scene.followed = i;
       drawAt(scene.time);
     };
@@ -517,18 +543,11 @@ function renderMap(data) {
       class: "cell", "data-speed": data.speeds[i], "data-pedestrians": data.pedestrians[j] }, svg);
     const tip = el("title", {}, cell);
     tip.textContent = `${data.speeds[i]} m/s, ${data.pedestrians[j]} pedestrians: ${steer ? "pedestrians" : "barrier"} (costs ${fmt(data.cost_barrier[i][j], 2)} / ${fmt(data.cost_pedestrians[i][j], 2)})`;
-    cell.addEventListener("click", () => {
-      for (const [id, value] of [["speed", data.speeds[i]], ["pedestrians", data.pedestrians[j]],
-        ["occupants", data.occupants], ["distance", data.distance]]) {
-        $(id).value = value;
-        $(id + "-range").value = value;
-      }
-      $("convention").value = data.convention;
-      $("policy").value = data.policy;  // the map's policy and severity
-      $("severity").value = data.severity;
-      show("decide");
-      updateDecide(performance.now());
-    });
+    cell.addEventListener("click", () => decideThis({  // with the map's policy and severity
+      speed: data.speeds[i], pedestrians: data.pedestrians[j], occupants: data.occupants,
+      distance: data.distance, convention: data.convention, policy: data.policy,
+      severity: data.severity,
+    }));
   }
   // The flip boundary: edges between cells of different decisions.
   for (let i = 0; i < n; i++) for (let j = 0; j < m; j++) {
