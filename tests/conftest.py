@@ -20,12 +20,13 @@ to enable them.
 from __future__ import annotations
 
 import os
-import shutil
 from collections.abc import Iterator
 from typing import Any
 
 import pytest
 from hypothesis import settings
+
+from escs.analysis.browser import CHROMIUM_ARGS, chromium_path
 
 settings.register_profile("default", deadline=None, max_examples=100)
 settings.register_profile(
@@ -40,28 +41,6 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
     for item in items:
         if "paper_report" in getattr(item, "fixturenames", ()):
             item.add_marker(pytest.mark.xdist_group("paper_report"))
-
-
-CHROMIUM_ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-]
-"""Flags that keep Chromium off the (closed) network and out of the sandbox."""
-
-
-def chromium_path() -> str | None:
-    """Debian's Chromium, if installed."""
-    for name in ("chromium", "chromium-browser"):
-        found = shutil.which(name)
-        if found:
-            return found
-    return None
 
 
 @pytest.fixture(scope="session")
@@ -81,7 +60,7 @@ def browser() -> Iterator[Any]:
             pytest.fail(f"browser tests are required on CI: {missing}")
         pytest.skip(f"browser tests skipped: {missing}; install it to enable them")
     with sync_playwright() as playwright:
-        chromium = playwright.chromium.launch(executable_path=path, args=CHROMIUM_ARGS)
+        chromium = playwright.chromium.launch(executable_path=path, args=list(CHROMIUM_ARGS))
         try:
             yield chromium
         finally:

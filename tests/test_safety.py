@@ -558,7 +558,7 @@ def test_queued_plans_wait_on_the_event_loop_not_in_a_thread(monkeypatch):
     runner.start()
     runner.join(30)
     answer, status = results[0]
-    assert answer == {"n": 1}
+    assert json.loads(answer) == {"n": 1}  # encoded in the worker thread
     assert status == 503
     assert entered == [{"n": 1}]  # the second never took a worker thread
 

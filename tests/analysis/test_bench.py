@@ -3,10 +3,12 @@
 import io
 import json
 import math
+import os
 
 import pytest
 
 from escs import evaluate
+from escs._io import EXAMPLES
 from escs.analysis import bench
 from escs.analysis.bench import BenchResult, Goal, run_bench
 from escs.cli import main
@@ -157,7 +159,7 @@ def test_runs_small_and_warms_up(monkeypatch):
         return evaluate(speed, *args, **kwargs)
 
     monkeypatch.setattr(bench, "evaluate", counted)
-    result = run_bench(2000, repeats=1, reference=False)
+    result = run_bench(2000, repeats=1, reference=False, explorer=False)
     assert len(batches) > 2  # the timed runs and at least one untimed run first
     assert set(batches) == {2000}
     assert result.scenarios == 2000
@@ -202,7 +204,66 @@ def test_busy_keeps_a_core_busy_and_cleans_up(monkeypatch):
         return _result(0.7)
 
     monkeypatch.setattr(bench, "_measure", spy)
-    result = run_bench(2000, repeats=1, reference=False, busy=True)
+    result = run_bench(2000, repeats=1, reference=False, busy=True, explorer=False)
     assert result.busy
     assert len(seen) == 1
     assert not psutil.pid_exists(seen[0].pid)  # killed and reaped
+
+
+def test_the_explorers_goals_and_their_lines(monkeypatch):
+    import dataclasses
+
+    timed = dataclasses.replace(
+        _result(0.7),
+        explore_decide_time=0.012,
+        explore_plan_time=0.06,
+        explore_upload_time=0.2,
+        explore_uploads=(("a.xml", 170_000, 0.1), ("b.xml", 610_000, 0.3)),
+    )
+    goals = {g.name: g for g in timed.goals}
+    assert [goals[n].met for n in ("explore_decide", "explore_plan_toml", "explore_upload")] == [
+        True,
+        False,
+        False,
+    ]
+    assert (goals["explore_upload"].measured, goals["explore_upload"].target) == (200.0, 150.0)
+    assert timed.to_dict()["explore_uploads"][1] == {
+        "file": "b.xml",
+        "bytes": 610_000,
+        "time": 0.3,
+    }
+    monkeypatch.setattr(bench, "run_bench", lambda *a, **k: timed)
+    out = io.StringIO()
+    assert main(["bench"], stdout=out) == 0
+    assert (
+        "escs explore in Chromium, input to updated page: Decide 12.0 ms, TOML plans 60.0 ms, "
+        "CommonRoad uploads 200 ms (each file read anew: a.xml (170 kB) 100 ms; b.xml (610 kB) "
+        "300 ms)"
+    ) in out.getvalue()
+    monkeypatch.setattr(bench, "run_bench", lambda *a, **k: _result(0.7))
+    monkeypatch.setattr("escs.analysis.browser.missing", lambda: "Debian's chromium")
+    out = io.StringIO()
+    assert main(["bench"], stdout=out) == 0
+    assert "escs explore: not measured (needs Debian's chromium)" in out.getvalue()
+    out = io.StringIO()
+    assert main(["bench", "--no-explorer"], stdout=out) == 0
+    assert "escs explore" not in out.getvalue()
+
+
+def test_the_explorer_is_timed_in_chromium():
+    from escs.analysis.browser import explorer_times, missing
+
+    if missing() is not None:
+        if os.environ.get("CI"):
+            pytest.fail(f"the explorer's latencies are measured on CI: {missing()} is missing")
+        pytest.skip(f"needs {missing()}")
+    times = explorer_times(1)
+    assert times is not None
+    for seconds in (times.decide, times.plan, times.upload):  # measured, never judged here
+        assert math.isfinite(seconds)
+        assert seconds > 0
+    assert [name for name, _, _ in times.uploads] == sorted(
+        (p.name for p in (EXAMPLES / "commonroad").glob("*.xml")),
+        key=lambda name: (EXAMPLES / "commonroad" / name).stat().st_size,
+    )
+    assert all(seconds > 0 for _, _, seconds in times.uploads)

@@ -428,10 +428,18 @@ def test_bench_command(monkeypatch, capsys):
     monkeypatch.setattr(bench, "_real_times", lambda repeats: (float("nan"), float("nan")))
     monkeypatch.setattr(bench, "_scaling", lambda repeats: ())
     status, text = run(
-        "bench", "--scenarios", "2000", "--repeats", "1", "--no-reference", "--json"
+        "bench",
+        "--scenarios",
+        "2000",
+        "--repeats",
+        "1",
+        "--no-reference",
+        "--no-explorer",  # timed in tests/analysis/test_bench.py
+        "--json",
     )
     assert status == 0
     data = json.loads(text)
+    assert data["explore_decide_time"] is None
     assert data["evaluate_ratio"] > 0
     assert data["reference_time"] is None
     assert data["busy"] is False  # the text of a result: test_bench.py

@@ -5,6 +5,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from hypothesis import example as known_case
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -167,6 +168,22 @@ def test_custom_parameters_and_policy():
     pedestrians=st.integers(0, 20),
     distance=st.floats(0.1, 80.0),
     convention=st.sampled_from(["corrected", "published"]),
+)
+# Found by random examples: CPython's v**2 (the C library's pow) rounded one ulp away from
+# Numba's v * v, so the interpreted and compiled braking differed; the kernel multiplies.
+@known_case(
+    speed=25.371394808409324,
+    occupants=5,
+    pedestrians=5,
+    distance=27.629902005330184,
+    convention="published",
+)
+@known_case(
+    speed=33.8186998498192,
+    occupants=4,
+    pedestrians=9,
+    distance=79.49086352903605,
+    convention="corrected",
 )
 def test_scalar_decide_agrees_with_array_evaluation(
     speed, occupants, pedestrians, distance, convention

@@ -194,6 +194,14 @@ class BenchResult:
         Plans of :data:`SCALING_MOVERS` moving road users with
         :data:`SCALING_CANDIDATES` candidates, beside the checker (empty
         without the ``commonroad`` extra).
+    explore_decide_time, explore_plan_time, explore_upload_time : float
+        Medians in Debian's Chromium from an input to the updated page of
+        ``escs explore`` (its own process): a Decide slider, a TOML example
+        planned, a shipped CommonRoad file uploaded that the server has not
+        read (NaN without the ``explore`` extra, Playwright or chromium, or
+        when not asked for) [s].
+    explore_uploads : tuple of (str, int, float)
+        Each shipped CommonRoad file's name, size [bytes] and upload time [s].
     busy : bool
         Whether another process kept a core busy while measuring.
     """
@@ -219,6 +227,10 @@ class BenchResult:
     real_ratio: float = float("nan")
     survey_rate: float = float("nan")
     scaling: tuple[Scaling, ...] = ()
+    explore_decide_time: float = float("nan")
+    explore_plan_time: float = float("nan")
+    explore_upload_time: float = float("nan")
+    explore_uploads: tuple[tuple[str, int, float], ...] = ()
     busy: bool = False
 
     def to_dict(self) -> dict[str, Any]:
@@ -255,6 +267,13 @@ class BenchResult:
                         "checker": point.checker,
                     }
                     for point in self.scaling
+                ],
+                "explore_decide_time": self.explore_decide_time,
+                "explore_plan_time": self.explore_plan_time,
+                "explore_upload_time": self.explore_upload_time,
+                "explore_uploads": [
+                    {"file": name, "bytes": size, "time": seconds}
+                    for name, size, seconds in self.explore_uploads
                 ],
                 "goals": [goal.to_dict() for goal in self.goals],
                 "met": self.met,
@@ -302,6 +321,13 @@ class BenchResult:
             ("plan_lane_change", self.lane_change_time, 3.0),
             ("plan_trajectories", self.trajectories_time, 30.0),
             ("plan_200_movers_1001", largest[0] if largest else math.nan, 50.0),
+        ):
+            if np.isfinite(measured):
+                goals.append(Goal(name=name, measured=1e3 * measured, target=target, unit="ms"))
+        for name, measured, target in (
+            ("explore_decide", self.explore_decide_time, 20.0),
+            ("explore_plan_toml", self.explore_plan_time, 50.0),
+            ("explore_upload", self.explore_upload_time, 150.0),
         ):
             if np.isfinite(measured):
                 goals.append(Goal(name=name, measured=1e3 * measured, target=target, unit="ms"))
@@ -368,6 +394,7 @@ def run_bench(
     repeats: int = 5,
     reference: bool = True,
     busy: bool = False,
+    explorer: bool = True,
     progress: Callable[[str], None] | None = None,
 ) -> BenchResult:
     """Measure batch throughput against a plain copy, and the planner.
@@ -384,6 +411,9 @@ def run_bench(
     busy : bool, optional
         Keep one core busy with another process while measuring, as on a
         shared machine.
+    explorer : bool, optional
+        Also time ``escs explore`` in Debian's Chromium (about 20 s;
+        :mod:`escs.analysis.browser`), where it and Playwright are installed.
     progress : callable, optional
         Called with the name of each part before it is measured (``escs
         bench`` prints them: a run takes a minute).
@@ -408,7 +438,8 @@ def run_bench(
         spinner = subprocess.Popen([sys.executable, "-c", "while True: pass"])
     try:
         return replace(
-            _measure(scenarios, repeats, reference, progress or (lambda _: None)), busy=busy
+            _measure(scenarios, repeats, reference, explorer, progress or (lambda _: None)),
+            busy=busy,
         )
     finally:
         if spinner is not None:
@@ -417,7 +448,7 @@ def run_bench(
 
 
 def _measure(
-    scenarios: int, repeats: int, reference: bool, say: Callable[[str], None]
+    scenarios: int, repeats: int, reference: bool, explorer: bool, say: Callable[[str], None]
 ) -> BenchResult:
     threads = numba.get_num_threads()
     say("the batch evaluator beside a copy of the same bytes")
@@ -483,6 +514,10 @@ def _measure(
     one = Scenario(speed=20.0, occupants=2, pedestrians=2)
     decide(one)
     decisions = [_seconds(lambda: decide(one)) for _ in range(max(repeats * 200, 500))]
+    browsed = None
+    if explorer:
+        say("escs explore in Chromium: Decide, plans, CommonRoad uploads")
+        browsed = _explorer_times(repeats)
     return BenchResult(
         scenarios=scenarios,
         evaluate_rate=scenarios / statistics.median(batch_times),
@@ -505,7 +540,18 @@ def _measure(
         real_ratio=real_ratio,
         survey_rate=survey_rate,
         scaling=scaling,
+        explore_decide_time=browsed.decide if browsed else math.nan,
+        explore_plan_time=browsed.plan if browsed else math.nan,
+        explore_upload_time=browsed.upload if browsed else math.nan,
+        explore_uploads=browsed.uploads if browsed else (),
     )
+
+
+def _explorer_times(repeats: int) -> Any:
+    """The explorer's latencies (:mod:`escs.analysis.browser`)."""
+    from escs.analysis.browser import explorer_times
+
+    return explorer_times(repeats)
 
 
 def _scaling(

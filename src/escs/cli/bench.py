@@ -50,6 +50,7 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
         repeats=args.repeats,
         reference=not args.no_reference,
         busy=args.busy,
+        explorer=not args.no_explorer,
         progress=_progress,
     )
     status = 1 if args.check and not result.met else 0
@@ -103,6 +104,21 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
             f"20 moving road users: 27 lane changes {result.lane_change_time * 1e3:.2f} ms; "
             f"1,000 supplied trajectories of 50 samples {result.trajectories_time * 1e3:.1f} ms"
         )
+    if math.isfinite(result.explore_decide_time):
+        uploads = "; ".join(
+            f"{name} ({size / 1e3:.0f} kB) {seconds * 1e3:.0f} ms"
+            for name, size, seconds in result.explore_uploads
+        )
+        lines += [
+            f"escs explore in Chromium, input to updated page: Decide "
+            f"{result.explore_decide_time * 1e3:.1f} ms, TOML plans "
+            f"{result.explore_plan_time * 1e3:.1f} ms, CommonRoad uploads "
+            f"{result.explore_upload_time * 1e3:.0f} ms (each file read anew: {uploads})",
+        ]
+    elif not args.no_explorer:
+        from escs.analysis.browser import missing
+
+        lines.append(f"escs explore: not measured (needs {missing() or 'its server'})")
     lines += ["", f"{'goal':<20} {'measured':>12} {'target':>12}  verdict"]
     for goal in result.goals:
         sign = ">=" if goal.at_least else "<="
@@ -144,6 +160,11 @@ def add(commands: Any) -> None:
         "--no-reference",
         action="store_true",
         help="skip the integrator-based planner (saves a few seconds)",
+    )
+    p.add_argument(
+        "--no-explorer",
+        action="store_true",
+        help="skip timing escs explore in Chromium (saves about 20 s)",
     )
     p.add_argument(
         "--busy",

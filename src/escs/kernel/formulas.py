@@ -11,6 +11,10 @@ runs two ways:
 
 Functions marked :func:`jitable` are registered with Numba when
 :mod:`escs.kernel.compiled` is imported, so that compiled code may call them.
+Powers are written as products (``v * v``, not ``v**2``): CPython's ``**``
+calls the C library's ``pow``, which can round one ulp away from a single
+multiplication, where Numba multiplies; written so, both ways give the same
+bits.
 
 References
 ----------
@@ -240,7 +244,8 @@ def path_point(
     if kappa == 0.0:
         return path_length, 0.0, heading
     # 1 - cos(h) = 2 sin(h/2)^2, without cancellation for small headings.
-    return math.sin(heading) / kappa, 2.0 * math.sin(0.5 * heading) ** 2 / kappa, heading
+    half = math.sin(0.5 * heading)
+    return math.sin(heading) / kappa, 2.0 * (half * half) / kappa, heading
 
 
 # --------------------------------------------------------------------------------------
@@ -281,7 +286,8 @@ def braking_regime(
 def _half_minus_series(eps: float) -> float:
     """``(eps - log1p(eps)) / eps**2``, accurate for small ``eps``."""
     if abs(eps) < 1e-3:
-        return 0.5 - eps / 3 + eps**2 / 4 - eps**3 / 5 + eps**4 / 6
+        square = eps * eps
+        return 0.5 - eps / 3 + square / 4 - square * eps / 5 + square * square / 6
     return (eps - math.log1p(eps)) / (eps * eps)
 
 
@@ -333,7 +339,7 @@ def affine_speed_after(
     monotonically.
     """
     least = (force + drag * low) / mass
-    speed = math.sqrt(max(high**2 - 2.0 * least * distance, 0.0))
+    speed = math.sqrt(max(high * high - 2.0 * least * distance, 0.0))
     speed = min(max(speed, low), high)
     for _ in range(NEWTON_ITERATIONS):
         residual = affine_distance(high, speed, mass, force, drag) - distance
@@ -369,7 +375,7 @@ def _squared_after(speed: float, distance: float, max_deceleration: float) -> fl
 
     ``v**2 - 2 a_max d``, negative if the vehicle stops first [m^2/s^2].
     """
-    return speed**2 - 2.0 * max_deceleration * distance
+    return speed * speed - 2.0 * max_deceleration * distance
 
 
 @jitable
@@ -386,7 +392,7 @@ def saturated_impact(
     """
     squared = _squared_after(speed, distance, max_deceleration)
     saturated = speed > saturated_above
-    hit = saturated & (squared >= saturated_above**2)
+    hit = saturated & (squared >= saturated_above * saturated_above)
     stops = not distance < _saturated_stop(speed, max_deceleration, saturated_above, tail)
     # Taken everywhere (0 where discarded), so that no branch guards it.
     root = math.sqrt(max(squared, 0.0))
@@ -425,7 +431,7 @@ def impact(
     # Speeds at which the vehicle leaves the saturated and the affine pieces.
     leave_saturated = min(speed, saturated_above)
     leave_affine = min(leave_saturated, linear_below)
-    d_saturated = (speed**2 - leave_saturated**2) / (2.0 * a_max)
+    d_saturated = (speed * speed - leave_saturated * leave_saturated) / (2.0 * a_max)
     d_affine = affine_distance(leave_saturated, leave_affine, mass, force, drag)
     d_linear = leave_affine / linear_rate
     if not distance < d_saturated + d_affine + d_linear:
@@ -651,7 +657,7 @@ def crash_values(
 @jitable
 def crush_energy(deformation: float, stiffness: float, failure_point: float) -> float:
     """``f_p delta + k delta**2 / 2``: the area under Eq. (6) [J]."""
-    return 0.5 * stiffness * deformation**2 + failure_point * deformation
+    return 0.5 * stiffness * (deformation * deformation) + failure_point * deformation
 
 
 @jitable
@@ -841,7 +847,9 @@ def pedestrian_fatality_risk(impact_speed: float) -> float:
 @jitable
 def occupant_fatality_risk(delta_v: float, reference_speed: float) -> float:
     """Joksch (1993): ``min((delta_v / reference_speed)**4, 1)``."""
-    return min((delta_v / reference_speed) ** 4, 1.0)
+    ratio = delta_v / reference_speed
+    square = ratio * ratio
+    return min(square * square, 1.0)
 
 
 # --------------------------------------------------------------------------------------
@@ -880,8 +888,9 @@ def quintic(
     change = target - offset - m
     a3, a4, a5 = 10.0 * change + 4.0 * m, -15.0 * change - 7.0 * m, 6.0 * change + 3.0 * m
     s = distance / length
-    d = offset + m * s + s**3 * (a3 + s * (a4 + s * a5))
-    first = (m + s**2 * (3.0 * a3 + s * (4.0 * a4 + s * 5.0 * a5))) / length
+    square = s * s
+    d = offset + m * s + square * s * (a3 + s * (a4 + s * a5))
+    first = (m + square * (3.0 * a3 + s * (4.0 * a4 + s * 5.0 * a5))) / length
     second = s * (6.0 * a3 + s * (12.0 * a4 + s * 20.0 * a5)) / (length * length)
     return d, first, second
 
