@@ -393,7 +393,11 @@ def test_decide_flags_the_grip_and_follows_the_severity(page):
     from escs.decision.pipeline import grip_note
 
     expected = escs.decide(escs.Scenario(speed=20.0, occupants=2, pedestrians=2))
-    assert page.inner_text("#grip") == grip_note(expected)  # 2.47 g, as the CLI says
+    # 2.47 g, as the CLI says it; its `quoted` command set as code, not with backticks.
+    assert page.inner_text("#grip") == grip_note(expected).replace("`", "")
+    assert page.eval_on_selector_all("#grip code", "cs => cs.map((c) => c.textContent)") == [
+        "escs plan"
+    ]
     assert "infeasible" in page.get_attribute("#option-pedestrians", "class")
     assert "infeasible" not in (page.get_attribute("#option-barrier", "class") or "")
     # Each universe has its axis: a tick at every set's peak, with its value.

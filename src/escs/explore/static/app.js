@@ -35,6 +35,16 @@ async function post(url, body) {
   return data;
 }
 
+// The command line's text, its `quoted` names set as code (as text, never as markup).
+function withCode(node, text) {
+  node.replaceChildren(...text.split("`").map((part, i) => {
+    if (i % 2 === 0) return document.createTextNode(part);
+    const code = document.createElement("code");
+    code.textContent = part;
+    return code;
+  }));
+}
+
 function numberOrText(text) {
   const trimmed = String(text).trim();
   if (trimmed === "") return trimmed;
@@ -100,7 +110,7 @@ async function updateDecide(started) {
 
 function renderDecide(data) {
   $("decision").textContent = `Decision: ${data.decision} — ${data.reason}`;
-  $("grip").textContent = data.grip || "";  // the steered path the tyres cannot hold
+  withCode($("grip"), data.grip || "");  // the steered path the tyres cannot hold
   const body = document.querySelector("#options tbody");
   body.replaceChildren();
   data.options.forEach((o, i) => {
