@@ -488,6 +488,12 @@ def test_a_robustness_run_without_a_seed_says_the_seed_that_repeats_it():
     result = analyse(20.0, 2, 2, samples=2000, stiffness_rsd=0.2)
     assert isinstance(result.seed, int)
     assert analyse(20.0, 2, 2, samples=2000, stiffness_rsd=0.2, seed=result.seed) == result
+    # Nothing uncertain: no seed to speak of, and every sample the nominal scenario.
+    zero = ["--speed-sd", "0", "--distance-sd", "0", "--mass-sd", "0", "--stiffness-rsd", "0"]
+    status, text = run(*argv, "--samples", "100", *zero)
+    assert status == 0
+    assert text.splitlines()[0].endswith("100 samples, nothing uncertain)")
+    assert "No input is uncertain (every sd is 0)." in text
 
 
 def test_the_plan_decision_names_a_kind_as_the_table_does():

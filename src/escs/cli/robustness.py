@@ -49,6 +49,8 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
         return 0
     percent = round(100 * result.confidence)
     drawn = " drawn: --seed repeats it" if args.seed is None else ""
+    # A seed matters only where something is drawn: with every sd 0 each sample is nominal.
+    seed = f"seed {result.seed}{drawn}" if result.sensitivity else "nothing uncertain"
     rows = [
         (name, result.probabilities[name], *result.intervals[name], result.nominal_costs[name])
         for name in ("barrier", "pedestrians")
@@ -57,7 +59,7 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
         "robustness",
         f"Robustness of the {result.policy} decision  (convention: {result.convention}, "
         f"severity: {result.severity}, "
-        f"{count_phrase(result.samples, 'sample')}, seed {result.seed}{drawn})",
+        f"{count_phrase(result.samples, 'sample')}, {seed})",
         (
             Column("option", "option"),
             Column("probability", "probability", ".4f", "right"),
