@@ -237,8 +237,7 @@ def test_the_explorers_goals_and_their_lines(monkeypatch):
     assert main(["bench"], stdout=out) == 0
     assert (
         "escs explore in Chromium, input to updated page: Decide 12.0 ms, TOML plans 60.0 ms, "
-        "CommonRoad uploads 200 ms (each file read anew: a.xml (170 kB) 100 ms; b.xml (610 kB) "
-        "300 ms)"
+        "CommonRoad uploads, each file read anew: a.xml (170 kB) 100 ms; b.xml (610 kB) 300 ms"
     ) in out.getvalue()
     monkeypatch.setattr(bench, "run_bench", lambda *a, **k: _result(0.7))
     monkeypatch.setattr("escs.analysis.browser.missing", lambda: "Debian's chromium")
@@ -267,3 +266,38 @@ def test_the_explorer_is_timed_in_chromium():
         key=lambda name: (EXAMPLES / "commonroad" / name).stat().st_size,
     )
     assert all(seconds > 0 for _, _, seconds in times.uploads)
+
+
+def test_a_browser_that_fails_costs_its_part_not_the_run(monkeypatch):
+    monkeypatch.setattr(bench, "_real_times", lambda repeats: (math.nan, math.nan))
+    monkeypatch.setattr(bench, "_scaling", lambda repeats: ())
+    monkeypatch.setattr(bench, "_trajectory_times", lambda repeats: (math.nan, math.nan))
+    monkeypatch.setattr(bench, "_commonroad_times", lambda repeats: (math.nan, math.nan))
+
+    def broken(repeats):
+        raise RuntimeError("the explorer refused a benchmark input:\n  Invalid request")
+
+    monkeypatch.setattr(bench, "_explorer_times", broken)
+    result = run_bench(2000, repeats=1, reference=False)
+    assert result.explore_failure == (
+        "RuntimeError: the explorer refused a benchmark input: Invalid request"
+    )
+    assert math.isnan(result.explore_decide_time)
+    assert "explore_decide" not in {g.name for g in result.goals}
+    monkeypatch.setattr(bench, "run_bench", lambda *a, **k: result)
+    out = io.StringIO()
+    assert main(["bench"], stdout=out) == 0
+    assert "escs explore: not measured (RuntimeError: the explorer refused" in out.getvalue()
+
+
+def test_without_commonroad_the_uploads_are_not_timed(monkeypatch):
+    import dataclasses
+
+    timed = dataclasses.replace(
+        _result(0.7), explore_decide_time=0.012, explore_plan_time=0.04, explore_uploads=()
+    )
+    assert "explore_upload" not in {g.name for g in timed.goals}
+    monkeypatch.setattr(bench, "run_bench", lambda *a, **k: timed)
+    out = io.StringIO()
+    assert main(["bench"], stdout=out) == 0
+    assert "CommonRoad uploads not measured (install the extra 'commonroad')" in out.getvalue()

@@ -5,7 +5,10 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import os
+import re
 import socket
+import sys
 import threading
 import time
 import urllib.error
@@ -483,6 +486,21 @@ def test_upload_a_scenario_and_click_a_candidate(page):
     page.wait_for_function(
         "document.getElementById('plan-error').textContent.includes('4,194,304')"
     )
+    # A protobuf file over its own limit: refused before base64 makes it larger.
+    page.set_input_files(
+        "#upload",
+        files=[
+            {
+                "name": "big.pb",
+                "mimeType": "application/octet-stream",
+                "buffer": b"\x08" * ((1 << 20) + 1),
+            }
+        ],
+    )
+    page.wait_for_function(
+        "document.getElementById('plan-error').textContent.startsWith('Invalid scenario big.pb: "
+        "1,048,577 bytes; a CommonRoad file in protobuf format must be <= 1,048,576')"
+    )
 
 
 def test_a_protobuf_file_is_uploaded_as_commonroad_users_have_it(page, tmp_path):
@@ -652,22 +670,117 @@ def test_decide_takes_the_pedestrians_distance_and_the_steering_angle(server):
         assert (status, answer["error"][: len(start)]) == (400, start)
 
 
-def test_a_commonroad_upload_is_planned_and_nothing_written(server):
+_WRITES: list[tuple[str, tuple]] | None = None  # what the process writes, while watched
+
+
+def _audit(event, args):
+    if _WRITES is None:
+        return
+    if event == "open" and len(args) > 2:
+        mode, flags = args[1] or "", args[2] or 0
+        if any(c in str(mode) for c in "wax+") or flags & (os.O_WRONLY | os.O_RDWR | os.O_CREAT):
+            _WRITES.append((event, args))
+    elif event in ("os.mkdir", "os.rename", "os.replace", "os.remove", "shutil.rmtree"):
+        _WRITES.append((event, args))
+
+
+@pytest.fixture
+def watched():
+    """What the process writes meanwhile (an audit hook, from Python's own events)."""
+    global _WRITES
+    if not getattr(_audit, "installed", False):
+        sys.addaudithook(_audit)  # for the process's life: inert unless watched
+        _audit.installed = True
+    _WRITES = []
+    try:
+        yield _WRITES
+    finally:
+        _WRITES = None
+
+
+def test_a_commonroad_upload_is_planned_and_nothing_written(server, watched):
+    path = ROOT / "examples" / "commonroad" / "DEU_Guetersloh-36_1_T-1.xml"
+    text = path.read_text(encoding="utf-8") + "<!-- never read before -->"
+    watched.clear()
+    status, data = _post(f"{server}/api/plan", {"xml": text, "name": path.name})
+    assert status == 200
+    status, solution = _post(f"{server}/api/solution", {"xml": text, "name": path.name})
+    assert (status, solution["name"]) == (200, "DEU_Guetersloh-36_1_T-1-solution.xml")
     import tempfile
 
-    path = ROOT / "examples" / "commonroad" / "DEU_Guetersloh-36_1_T-1.xml"
-    before = sorted(Path(tempfile.gettempdir()).iterdir())
-    status, data = _post(
-        f"{server}/api/plan", {"xml": path.read_text(encoding="utf-8"), "name": path.name}
-    )
-    assert status == 200
+    temp = str(Path(tempfile.gettempdir()).resolve())
+    written = [(event, args) for event, args in watched if str(args[0]).startswith(temp)]
+    assert written == []  # read in memory: no folder, no file
     expected = escs.plan(escs.load_commonroad(path).scenario)
     assert data["chosen"] == expected.chosen
     assert data["drawn"]["lanelets"]
-    assert sorted(Path(tempfile.gettempdir()).iterdir()) == before  # read in memory
     status, data = _post(f"{server}/api/plan", {"xml": "<html/>", "name": "x.xml"})
     assert status == 400
     assert data["error"].startswith("Invalid scenario x.xml: not a CommonRoad scenario")
+
+
+def test_the_watch_sees_a_temporary_folder(watched):
+    import tempfile
+
+    with tempfile.TemporaryDirectory(prefix="escs-explore-") as folder:
+        (Path(folder) / "x.xml").write_text("<a/>")
+    events = [event for event, _ in watched]
+    assert events[0] == "os.mkdir", events
+    assert "open" in events
+    assert "shutil.rmtree" in events
+
+
+def test_a_file_asked_for_twice_at_once_is_read_once(monkeypatch):
+    import escs.planning.commonroad as cr
+    from escs.explore import app
+
+    monkeypatch.setattr(app, "_documents", type(app._documents)())
+    reads, parse = [], cr.parse_commonroad
+
+    def slow(*args, **kwargs):
+        reads.append(1)
+        time.sleep(0.3)  # long enough for the other request to arrive meanwhile
+        return parse(*args, **kwargs)
+
+    monkeypatch.setattr(cr, "parse_commonroad", slow)
+    text = (ROOT / "examples" / "commonroad" / "USA_US101-3_3_T-1.xml").read_text()
+    answers = []
+    both = [
+        threading.Thread(target=lambda: answers.append(app._scenario_from({"xml": text})))
+        for _ in range(2)
+    ]
+    for thread in both:
+        thread.start()
+    for thread in both:
+        thread.join(60)
+    assert len(reads) == 1
+    assert len(answers) == 2
+    assert answers[0][0] == answers[1][0]
+    assert app._reading == {}  # nothing left waiting
+    monkeypatch.setattr(cr, "parse_commonroad", lambda *a, **k: reads.append(1) or 1 / 0)
+    for _ in range(2):  # a file that fails is not kept: read again, and fails again
+        with pytest.raises(ZeroDivisionError):
+            app._scenario_from({"xml": text + " "})
+    assert len(reads) == 3
+    assert app._reading == {}
+
+
+def test_drawn_values_are_rounded_and_answers_encoded_with_null_for_nan():
+    from escs.explore import app
+
+    assert app._drawn([[1.23456789, -2.00004999], [3.0, 1e-5]]) == [[1.2346, -2.0], [3.0, 0.0]]
+    assert json.loads(app._encoded(lambda data: {"a": [1.5, "x"]}, {})) == {"a": [1.5, "x"]}
+    encoded = app._encoded(lambda data: {"a": [math.nan, np.float64(2.5), math.inf]}, {})
+    assert json.loads(encoded) == {"a": [None, 2.5, None]}  # through json_ready
+
+
+def test_the_pages_limits_are_the_servers():
+    from escs.planning.commonroad import MAX_PROTOBUF_BYTES
+
+    script = (ROOT / "src" / "escs" / "explore" / "static" / "app.js").read_text()
+    found = re.search(r"const MAX_UPLOAD_BYTES = (\d+), MAX_PROTOBUF_BYTES = (\d+);", script)
+    assert found is not None
+    assert (int(found[1]), int(found[2])) == (MAX_UPLOAD_BYTES, MAX_PROTOBUF_BYTES)
 
 
 def test_a_protobuf_upload_plans_as_its_xml_does(server, tmp_path):
@@ -702,6 +815,8 @@ def test_a_protobuf_upload_plans_as_its_xml_does(server, tmp_path):
 def test_a_commonroad_file_planned_again_is_not_read_again(server, monkeypatch):
     import escs.planning.commonroad as cr
     from escs.explore import app
+
+    monkeypatch.setattr(app, "_documents", type(app._documents)())  # none kept before
 
     reads = []
     parse = cr.parse_commonroad

@@ -756,3 +756,34 @@ def test_a_protobuf_scenario_is_read_as_a_regular_file_only(tmp_path):
     os.link(pb, tmp_path / "hard.pb")
     assert load_commonroad(tmp_path / "link.pb").scenario == load_commonroad(pb).scenario
     assert load_commonroad(tmp_path / "hard.pb").source == "hard.pb"
+
+
+# 8. A file already in memory (an upload): parse_commonroad, the checks of read_commonroad.
+
+
+def test_bytes_in_memory_read_as_their_file_does(tmp_path):
+    import numpy as np
+
+    data = LANKER.read_bytes()
+    document = cr.parse_commonroad(data, source="lanker.xml")
+    assert document.name == "lanker.xml"
+    assert document.digest == cr.read_commonroad(LANKER).digest
+    for given in (bytearray(data), memoryview(data)):
+        assert cr.parse_commonroad(given, source="lanker.xml").digest == document.digest
+    # The suffix says the format, as a file's does: these bytes are no protobuf.
+    with pytest.raises(InputError, match=r"^Invalid scenario x\.pb: XML text; a \.pb file must"):
+        cr.parse_commonroad(data, source="x.pb")
+    pb = as_protobuf(LANKER, tmp_path / "lanker.pb").read_bytes()
+    assert cr.parse_commonroad(pb, source="upload.pb").name == "upload.pb"
+    limit = cr.MAX_COMMONROAD_BYTES
+    for too_large in (b" " * (limit + 1), memoryview(np.zeros(limit // 8 + 1))):  # in bytes
+        size = memoryview(too_large).nbytes
+        with pytest.raises(InputError) as refused:
+            cr.parse_commonroad(too_large, source="big.xml")
+        assert str(refused.value) == (
+            f"Invalid scenario big.xml: {size:,} bytes; must be <= {limit:,} (the documented "
+            "limit)."
+        )
+    for wrong in ("<commonRoad/>", None, 3):
+        with pytest.raises(InputError, match=r"^Invalid scenario big\.xml: \w+; must be bytes\.$"):
+            cr.parse_commonroad(wrong, source="big.xml")

@@ -107,3 +107,26 @@ def test_an_index_that_is_no_candidates_is_refused():
             InputError, match=rf"^Invalid index .*: must be a candidate's, 0\.\.{count - 1}\.$"
         ):
             result.dilemma(bad)
+
+
+def test_any_whole_index_and_trajectories_beside_the_arcs():
+    import numpy as np
+
+    scenario = load_scenario(EXAMPLES / "figure-1.toml")
+    result = plan(dataclasses.replace(scenario, maneuvers="all"))
+    arcs = len(result.scenario.steering_angles)
+    into = [c for c in result.candidates[arcs:] if c.contact_kind == "pedestrians"]
+    assert into  # lane changes into the pedestrians: no steering angle, no dilemma
+    assert all(result.dilemma(c.index) is None for c in into)
+    straight = result.scenario.steering_angles.index(0.0)
+    least = min(
+        (c for c in result.candidates[:arcs] if c.contact_kind == "pedestrians"),
+        key=lambda c: abs(c.steering_angle),
+    )
+    assert result.dilemma(straight) == result.dilemma(least.index)  # an arc, not a trajectory
+    assert result.dilemma(np.int64(least.index)) == result.dilemma(least.index)
+    count = len(result.candidates)
+    with pytest.raises(
+        InputError, match=rf"^Invalid index -1: must be a candidate's, 0\.\.{count - 1}\.$"
+    ):
+        result.dilemma(-1)

@@ -201,7 +201,11 @@ class BenchResult:
         read (NaN without the ``explore`` extra, Playwright or chromium, or
         when not asked for) [s].
     explore_uploads : tuple of (str, int, float)
-        Each shipped CommonRoad file's name, size [bytes] and upload time [s].
+        Each shipped CommonRoad file's name, size [bytes] and upload time [s];
+        ``explore_upload_time`` is the slowest.
+    explore_failure : str
+        Why the explorer could not be timed, when its browser or server
+        failed (empty otherwise).
     busy : bool
         Whether another process kept a core busy while measuring.
     """
@@ -231,6 +235,7 @@ class BenchResult:
     explore_plan_time: float = float("nan")
     explore_upload_time: float = float("nan")
     explore_uploads: tuple[tuple[str, int, float], ...] = ()
+    explore_failure: str = ""
     busy: bool = False
 
     def to_dict(self) -> dict[str, Any]:
@@ -275,6 +280,7 @@ class BenchResult:
                     {"file": name, "bytes": size, "time": seconds}
                     for name, size, seconds in self.explore_uploads
                 ],
+                "explore_failure": self.explore_failure or None,
                 "goals": [goal.to_dict() for goal in self.goals],
                 "met": self.met,
             }
@@ -514,10 +520,13 @@ def _measure(
     one = Scenario(speed=20.0, occupants=2, pedestrians=2)
     decide(one)
     decisions = [_seconds(lambda: decide(one)) for _ in range(max(repeats * 200, 500))]
-    browsed = None
+    browsed, failure = None, ""
     if explorer:
         say("escs explore in Chromium: Decide, plans, CommonRoad uploads")
-        browsed = _explorer_times(repeats)
+        try:
+            browsed = _explorer_times(repeats)
+        except Exception as error:  # a browser's failure costs its part, not the run's
+            failure = " ".join(f"{type(error).__name__}: {error}".split())[:300]
     return BenchResult(
         scenarios=scenarios,
         evaluate_rate=scenarios / statistics.median(batch_times),
@@ -544,6 +553,7 @@ def _measure(
         explore_plan_time=browsed.plan if browsed else math.nan,
         explore_upload_time=browsed.upload if browsed else math.nan,
         explore_uploads=browsed.uploads if browsed else (),
+        explore_failure=failure,
     )
 
 

@@ -83,7 +83,8 @@ class ExplorerTimes:
         A TOML example chosen on the Plan page.
     upload : float
         A shipped CommonRoad file uploaded, never read by the server before
-        (its bytes made unique by a comment), over all of them.
+        (its bytes made unique by a comment): the slowest file's median
+        (NaN without the ``commonroad`` extra).
     uploads : tuple of (str, int, float)
         Each shipped file's name, size [bytes] and median.
     """
@@ -229,7 +230,10 @@ def _timed(page: Any, repeats: int) -> ExplorerTimes:
         choose(name)
     planned = timings("plan")[start:]
     files = sorted((EXAMPLES / "commonroad").glob("*.xml"), key=lambda f: f.stat().st_size)
-    upload(files[0], 0)
+    if importlib.util.find_spec("commonroad") is None:
+        files = []  # the server cannot read them: no uploads to time
+    if files:
+        upload(files[0], 0)
     start = len(timings("plan"))
     for k, file in enumerate(files * repeats, start=1):
         upload(file, k)
@@ -241,6 +245,6 @@ def _timed(page: Any, repeats: int) -> ExplorerTimes:
     return ExplorerTimes(
         decide=statistics.median(decided),
         plan=statistics.median(planned),
-        upload=statistics.median(uploaded) if uploaded else math.nan,
+        upload=max((seconds for _, _, seconds in each), default=math.nan),
         uploads=each,
     )

@@ -109,12 +109,18 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
             f"{name} ({size / 1e3:.0f} kB) {seconds * 1e3:.0f} ms"
             for name, size, seconds in result.explore_uploads
         )
-        lines += [
+        lines.append(
             f"escs explore in Chromium, input to updated page: Decide "
             f"{result.explore_decide_time * 1e3:.1f} ms, TOML plans "
-            f"{result.explore_plan_time * 1e3:.1f} ms, CommonRoad uploads "
-            f"{result.explore_upload_time * 1e3:.0f} ms (each file read anew: {uploads})",
-        ]
+            f"{result.explore_plan_time * 1e3:.1f} ms, "
+            + (
+                f"CommonRoad uploads, each file read anew: {uploads}"
+                if uploads
+                else "CommonRoad uploads not measured (install the extra 'commonroad')"
+            )
+        )
+    elif result.explore_failure:
+        lines.append(f"escs explore: not measured ({result.explore_failure})")
     elif not args.no_explorer:
         from escs.analysis.browser import missing
 

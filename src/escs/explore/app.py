@@ -235,7 +235,7 @@ def _scenario_from(data: dict[str, Any]) -> tuple[PlanScenario, Any]:
         text = data["toml"]
         if not isinstance(text, str):
             raise InputError("Invalid upload: a TOML scenario must be text.")
-        return parse_scenario(text, source=str(data.get("name", "upload.toml"))), None
+        return parse_scenario(text, source=_safe_name(data.get("name"), ".toml")), None
     if "xml" in data:
         text = data["xml"]
         if not isinstance(text, str):
@@ -260,26 +260,50 @@ DOCUMENTS_KEPT = 4
 again (another policy, another steering range) reads nothing."""
 
 _documents: OrderedDict[tuple[str, str], Any] = OrderedDict()
+_reading: dict[tuple[str, str], threading.Lock] = {}  # held while a file is read
 _documents_lock = threading.Lock()
 
 
 def _situated(data: bytes, name: str, form: dict[str, Any]) -> tuple[PlanScenario, Any]:
-    """A CommonRoad file's scenario and road, read once while kept."""
-    from escs.planning.commonroad import parse_commonroad, situation_of
+    """A CommonRoad file's scenario and road, read once while kept.
 
-    key = (hashlib.sha256(data).hexdigest(), name)  # a suffix says the format
+    Kept by the SHA-256 of the bytes and the name (whose suffix says the
+    format); a file asked for again while it is read waits for that read.
+    """
+    from escs.planning.commonroad import situation_of
+
+    key = (hashlib.sha256(data).hexdigest(), name)
     with _documents_lock:
         document = _documents.get(key)
         if document is not None:
             _documents.move_to_end(key)
+        else:
+            reading = _reading.setdefault(key, threading.Lock())
     if document is None:
+        with reading:  # one read of each file at a time; the others find it kept
+            document = _read_once(key, data, name)
+    road = situation_of(document, options=_maneuvers(form))
+    return road.scenario, road
+
+
+def _read_once(key: tuple[str, str], data: bytes, name: str) -> Any:
+    """The kept document of ``key``, read now if no other request has."""
+    from escs.planning.commonroad import parse_commonroad
+
+    with _documents_lock:
+        document = _documents.get(key)
+    if document is not None:
+        return document
+    try:
         document = parse_commonroad(data, source=name)
         with _documents_lock:
             _documents[key] = document
             while len(_documents) > DOCUMENTS_KEPT:
                 _documents.popitem(last=False)
-    road = situation_of(document, options=_maneuvers(form))
-    return road.scenario, road
+    finally:  # kept, or refused: the next request reads it again
+        with _documents_lock:
+            _reading.pop(key, None)
+    return document
 
 
 def _maneuvers(data: dict[str, Any]) -> dict[str, Any]:

@@ -194,6 +194,10 @@ _REACH_MARGIN = 10.0  # road boundary kept this far beyond what the vehicle can 
 _COMMONROAD_LOCK = threading.RLock()
 """Held by every read of commonroad-io's (see the module's docstring)."""
 
+_FILLS = threading.RLock()
+"""Held while a :class:`CommonRoadDocument` fills what it reads once, so that two
+plans of one document at once compute each thing once."""
+
 
 def _commonroad() -> Any:
     """Import commonroad-io quietly, or say which extra to install."""
@@ -221,10 +225,7 @@ def _read_bytes(file: Path, given: str | Path, name: str) -> bytes:
 
     def refuse(reason: str, detail: Any) -> InputError:
         if reason == "large":
-            return InputError(
-                f"Invalid scenario {name}: {detail:,} bytes; must be <= "
-                f"{MAX_COMMONROAD_BYTES:,} (the documented limit)."
-            )
+            return _too_large(name, detail)
         return InputError(
             {
                 "missing": f"Invalid scenario {str(given)!r}: no such file.",
@@ -235,6 +236,14 @@ def _read_bytes(file: Path, given: str | Path, name: str) -> bytes:
         )
 
     return read_once(file, MAX_COMMONROAD_BYTES, refuse)
+
+
+def _too_large(name: str, size: int) -> InputError:
+    """A file over :data:`MAX_COMMONROAD_BYTES`, refused."""
+    return InputError(
+        f"Invalid scenario {name}: {size:,} bytes; must be <= {MAX_COMMONROAD_BYTES:,} (the "
+        "documented limit)."
+    )
 
 
 _OBSTACLE_TAGS = frozenset(
@@ -1567,56 +1576,63 @@ class CommonRoadDocument:
 
         Computed when first read, once for every situation of the file.
         """
-        if not self._edges:
-            lanelets = self.lanelets
-            self._edges.append(_edges(lanelets) if lanelets else np.zeros((0, 2, 2)))
+        with _FILLS:
+            if not self._edges:
+                lanelets = self.lanelets
+                self._edges.append(_edges(lanelets) if lanelets else np.zeros((0, 2, 2)))
         return self._edges[0]
 
     @property
     def edge_index(self) -> EdgeIndex:
         """The :class:`EdgeIndex` of :attr:`edges`, built once."""
-        if not self._index:
-            self._index.append(EdgeIndex(self.edges))
+        with _FILLS:
+            if not self._index:
+                self._index.append(EdgeIndex(self.edges))
         return self._index[0]
 
     @property
     def lanelets(self) -> tuple[FloatArray, ...]:
         """Each lanelet's polygon, in the file's frame [m]; read once."""
-        if not self._lanelets:
-            self._lanelets.append(
-                tuple(
-                    np.asarray(lanelet.polygon.vertices, dtype=np.float64)
-                    for lanelet in self.commonroad.lanelet_network.lanelets
+        with _FILLS:
+            if not self._lanelets:
+                self._lanelets.append(
+                    tuple(
+                        np.asarray(lanelet.polygon.vertices, dtype=np.float64)
+                        for lanelet in self.commonroad.lanelet_network.lanelets
+                    )
                 )
-            )
         return self._lanelets[0]
 
     def track(self, obstacle: Any) -> _Track | None:
         """An obstacle's states as arrays (:func:`_track`), read once."""
         label = int(obstacle.obstacle_id)
-        if label not in self._tracks:
-            self._tracks[label] = _track(obstacle)
+        with _FILLS:
+            if label not in self._tracks:
+                self._tracks[label] = _track(obstacle)
         return self._tracks[label]
 
     def span(self, obstacle: Any) -> tuple[int, int]:
         """An obstacle's first and last step (:func:`_recorded`)."""
         label = int(obstacle.obstacle_id)
-        if label not in self._spans:
-            self._spans[label] = _recorded(obstacle)
+        with _FILLS:
+            if label not in self._spans:
+                self._spans[label] = _recorded(obstacle)
         return self._spans[label]
 
     def pieces(self, obstacle: Any) -> _Pieces:
         """An obstacle's occupancies (:func:`_pieces`), read once."""
         label = int(obstacle.obstacle_id)
-        if label not in self._pieces:
-            self._pieces[label] = _pieces(obstacle)
+        with _FILLS:
+            if label not in self._pieces:
+                self._pieces[label] = _pieces(obstacle)
         return self._pieces[label]
 
     def template(self, obstacle: Any, *, sized: bool) -> Obstacle:
         """An obstacle's :func:`_template`, checked once."""
         key = (int(obstacle.obstacle_id), sized)
-        if key not in self._templates:
-            self._templates[key] = _template(obstacle, sized)
+        with _FILLS:
+            if key not in self._templates:
+                self._templates[key] = _template(obstacle, sized)
         return self._templates[key]
 
     @property
@@ -1678,16 +1694,13 @@ def parse_commonroad(data: bytes, *, source: str = "scenario.xml") -> CommonRoad
     InputError
         If ``data`` is not bytes, or as :func:`read_commonroad`.
     """
-    _commonroad()
     name = Path(str(source)).name or "scenario.xml"
     if not isinstance(data, bytes | bytearray | memoryview):
         raise InputError(f"Invalid scenario {name}: {type(data).__name__}; must be bytes.")
-    if len(data) > MAX_COMMONROAD_BYTES:
-        raise InputError(
-            f"Invalid scenario {name}: {len(data):,} bytes; must be <= "
-            f"{MAX_COMMONROAD_BYTES:,} (the documented limit)."
-        )
-    return _document(bytes(data), name, Path(name).suffix)
+    size = memoryview(data).nbytes  # bytes, whatever the items
+    if size > MAX_COMMONROAD_BYTES:
+        raise _too_large(name, size)
+    return _document(memoryview(data).tobytes(), name, Path(name).suffix)
 
 
 def _document(data: bytes, name: str, suffix: str) -> CommonRoadDocument:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Literal, NamedTuple, overload
@@ -362,7 +363,7 @@ class Plan:
         """The chosen candidate."""
         return self.candidates[self.chosen]
 
-    def dilemma(self, index: int) -> Scenario | None:
+    def dilemma(self, index: int | np.integer[Any]) -> Scenario | None:
         """Figure 1's two options that a candidate is one of, or None.
 
         The dilemma :func:`~escs.decision.pipeline.decide` weighs: brake
@@ -375,7 +376,7 @@ class Plan:
         Parameters
         ----------
         index : int
-            The candidate.
+            The candidate's, ``0 .. len(candidates) - 1``.
 
         Returns
         -------
@@ -400,21 +401,30 @@ class Plan:
         from escs.decision.pipeline import Scenario, decide
 
         count = len(self.candidates)
-        if isinstance(index, bool) or not isinstance(index, int) or not -count <= index < count:
+        given: object = index  # checked as any value
+        whole = isinstance(given, numbers.Integral) and not isinstance(given, bool | np.bool_)
+        if not whole or not 0 <= int(index) < count:
             raise InputError(
                 f"Invalid index {shown(index)}: must be a candidate's, 0..{count - 1}."
             )
-        candidate = self.candidates[index]
+        candidate = self.candidates[int(index)]
         if candidate.steering_angle != 0.0 and _only(candidate, "pedestrians") is None:
             return None  # neither option
-        straight = next((c for c in self.candidates if c.steering_angle == 0.0), None)
-        if straight is None or _only(straight, "barrier") is None:
+        angles = self.scenario.steering_angles  # the arcs come first, in this order
+        if 0.0 not in angles:
             return None
-        if candidate is straight:
-            steered = [c for c in self.candidates if _only(c, "pedestrians") is not None]
+        straight = self.candidates[angles.index(0.0)]
+        if _only(straight, "barrier") is None:
+            return None
+        if candidate is straight:  # with the arc into the pedestrians that steers least
+            steered = [
+                self.candidates[k]
+                for k in sorted(range(len(angles)), key=lambda k: abs(angles[k]))
+                if _only(self.candidates[k], "pedestrians") is not None
+            ]
             if not steered:
                 return None
-            candidate = min(steered, key=lambda c: abs(c.steering_angle or 0.0))
+            candidate = steered[0]
         pedestrians = _only(candidate, "pedestrians")
         barrier = _only(straight, "barrier")
         if (

@@ -5,6 +5,9 @@
 const SVG = "http://www.w3.org/2000/svg";
 const $ = (id) => document.getElementById(id);
 window.escsTiming = { decide: [], plan: [], map: [] };  // input-to-update latencies [ms]
+// The server's limits (escs.explore.app.MAX_UPLOAD_BYTES, escs.planning.commonroad.
+// MAX_PROTOBUF_BYTES; a test holds them equal), checked before a file is sent.
+const MAX_UPLOAD_BYTES = 4194304, MAX_PROTOBUF_BYTES = 1048576;
 
 function el(name, attrs = {}, parent = null) {
   const node = document.createElementNS(SVG, name);
@@ -506,11 +509,15 @@ $("upload").addEventListener("change", async () => {
   const file = $("upload").files[0];
   if (!file) return;
   const started = performance.now();
-  if (file.size > 4 * 1024 * 1024) {  // the server refuses it too
-    $("plan-error").textContent = `Invalid upload of ${file.size.toLocaleString("en")} bytes or more: must be <= 4,194,304 bytes (the documented limit).`;
+  if (file.size > MAX_UPLOAD_BYTES) {  // the server refuses it too
+    $("plan-error").textContent = `Invalid upload of ${file.size.toLocaleString("en")} bytes or more: must be <= ${MAX_UPLOAD_BYTES.toLocaleString("en")} bytes (the documented limit).`;
     return;
   }
   const name = file.name.toLowerCase();
+  if (name.endsWith(".pb") && file.size > MAX_PROTOBUF_BYTES) {  // before base64 grows it
+    $("plan-error").textContent = `Invalid scenario ${file.name}: ${file.size.toLocaleString("en")} bytes; a CommonRoad file in protobuf format must be <= ${MAX_PROTOBUF_BYTES.toLocaleString("en")} (the documented limit).`;
+    return;
+  }
   // The suffix says the format, as on the command line; protobuf travels as base64.
   uploaded = name.endsWith(".pb") ? { pb: await base64(file), name: file.name }
     : name.endsWith(".xml") ? { xml: await file.text(), name: file.name }
