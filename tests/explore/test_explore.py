@@ -557,9 +557,20 @@ def test_a_plans_two_options_open_in_decide(page):
     )
     assert page.locator("#to-decide").count() == 0  # hit at an angle: not the paper's crash
     steered = next(c for c in result.candidates if c.contact_kind == "pedestrians")
+    # A click on the background lets hover show other paths again.
+    page.eval_on_selector("#plan-svg", "e => e.dispatchEvent(new MouseEvent('click'))")
+    page.eval_on_selector(
+        f"#candidate-{steered.index}", "e => e.dispatchEvent(new MouseEvent('mouseenter'))"
+    )
+    assert page.inner_text("#candidate").startswith(steered.name)
     page.eval_on_selector(
         f"#candidate-{steered.index}", "e => e.dispatchEvent(new MouseEvent('click'))"
     )
+    # Clicked, it stays shown while the pointer crosses other paths on its way to the button.
+    page.eval_on_selector(
+        f"#candidate-{oblique.index}", "e => e.dispatchEvent(new MouseEvent('mouseenter'))"
+    )
+    assert page.inner_text("#candidate").startswith(steered.name)
     before = _sequence(page, "decided")
     page.click("#to-decide")
     _settle(page, "decided", before)

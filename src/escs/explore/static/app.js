@@ -285,7 +285,11 @@ function renderPlan(data) {
     const path = el("path", { d, stroke: costColour(c.cost, top), class: "candidate", id: "candidate-" + i }, svg);
     if (i === data.chosen) path.classList.add("chosen");
     if (!c.feasible) path.classList.add("infeasible");
-    const pick = () => {
+    // Hover shows a path; a click keeps it shown (and its button reachable) until another
+    // path is clicked or the background is.
+    const pick = (click) => {
+      if (!click && scene.pinned !== null) return;
+      if (click) scene.pinned = i;
       for (const p of svg.querySelectorAll("path.selected")) p.classList.remove("selected");
       path.classList.add("selected");
       details.textContent = describe(c);
@@ -302,8 +306,8 @@ function renderPlan(data) {
       scene.followed = i;
       drawAt(scene.time);
     };
-    path.addEventListener("mouseenter", pick);
-    path.addEventListener("click", pick);
+    path.addEventListener("mouseenter", () => pick(false));
+    path.addEventListener("click", () => pick(true));
   });
   // What moves: every body and the vehicle, drawn at the slider's time.
   const moving = el("g", { id: "plan-moving" }, svg);
@@ -324,7 +328,7 @@ function renderPlan(data) {
   }).filter((b) => b !== null);
   const ego = el("polygon", { id: "plan-ego", fill: "#2a9d8f", opacity: 0.9 }, moving);
   const marks = el("g", { id: "plan-contacts" }, moving);
-  scene = { data, X, Y, pts, bodies, ego, marks, time: 0, followed: data.chosen, scale };
+  scene = { data, X, Y, pts, bodies, ego, marks, time: 0, followed: data.chosen, scale, pinned: null };
   const slider = $("plan-time");
   slider.max = String(drawn.horizon);
   slider.step = "any";  // any time, not a grid's
@@ -440,6 +444,9 @@ $("plan-svg").addEventListener("pointermove", (event) => {
   svg.setAttribute("viewBox", [vx - dx, vy - dy, vw, vh].map((v) => v.toFixed(3)).join(" "));
 });
 $("plan-fit").addEventListener("click", () => $("plan-svg").setAttribute("viewBox", "0 0 800 420"));
+$("plan-svg").addEventListener("click", (event) => {  // the background: hover shows paths again
+  if (scene && !event.target.classList.contains("candidate")) scene.pinned = null;
+});
 
 // Export: the figure as drawn, the plan's JSON, and the CommonRoad solution.
 function download(name, blob) {
