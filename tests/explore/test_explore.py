@@ -1073,6 +1073,8 @@ def test_the_plan_exports_its_figure_its_json_and_a_solution(page, tmp_path):
     assert exported["chosen"] == expected["chosen"]
     assert exported["reason"] == expected["reason"]
     assert "drawn" not in exported
+    for row, plain in zip(exported["candidates"], expected["candidates"], strict=True):
+        assert set(row) == {*plain, "path", "decide"}  # escs plan --json's, and the page's two
     with page.expect_download() as download:
         page.click("#export-svg")
     assert download.value.suggested_filename.endswith(".svg")
