@@ -357,8 +357,7 @@ def plan_json(data: dict[str, Any]) -> dict[str, Any]:
         # The centre's pose at enough times to draw it, and to move the vehicle along it.
         row["path"] = dict(zip("txyh", _drawn(table[:, keep]), strict=True))
     for index, row in enumerate(out["candidates"]):
-        one = len(row["contacts"]) == 1 and row["contact"]["kind"] in ("barrier", "pedestrians")
-        row["decide"] = _decide_form(result, index) if one else None  # others have none
+        row["decide"] = _decide_form(result, index)  # None at once for most
     out["decision"] = out["candidates"][result.chosen]
     vehicle = scenario.vehicle
     from escs.planning.geometry import vehicle_corners
