@@ -785,6 +785,33 @@ def test_drawn_values_are_rounded_and_answers_encoded_with_null_for_nan():
     assert json.loads(encoded) == {"a": [None, 2.5, None]}  # through json_ready
 
 
+def test_an_example_replaced_by_a_pipe_or_a_link_is_read_as_any_file(monkeypatch, tmp_path):
+    """A FIFO is refused at once, not waited on; a link is read as the file it names."""
+    from escs.explore import app
+
+    shipped = ROOT / "examples"
+    os.mkfifo(tmp_path / "pipe.toml")
+    (tmp_path / "commonroad").mkdir()
+    os.mkfifo(tmp_path / "commonroad" / "pipe.xml")
+    (tmp_path / "linked.toml").symlink_to(shipped / "gap.toml")
+    os.link(shipped / "commonroad" / "USA_US101-3_3_T-1.xml", tmp_path / "commonroad" / "hard.xml")
+    monkeypatch.setattr(app, "EXAMPLES", tmp_path)
+    started = time.monotonic()
+    for name, start in [
+        ("pipe.toml", "Invalid file "),
+        ("pipe.xml", "Invalid scenario pipe.xml: not a regular file"),
+    ]:
+        with pytest.raises(escs.InputError) as refused:
+            app.plan_json({"example": name})
+        assert str(refused.value).startswith(start), str(refused.value)
+        assert "must be a regular file" in str(refused.value)
+        assert "\n" not in str(refused.value)
+    assert time.monotonic() - started < 10  # refused, never waited on
+    linked = app.plan_json({"example": "linked.toml"})
+    assert linked["chosen"] == escs.plan(load_scenario(shipped / "gap.toml")).chosen
+    assert app.plan_json({"example": "hard.xml"})["drawn"]["commonroad"]
+
+
 def test_the_pages_limits_are_the_servers():
     from escs.planning.commonroad import MAX_PROTOBUF_BYTES
 

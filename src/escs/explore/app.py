@@ -88,6 +88,7 @@ from escs.planning.planner import (
     plan,
 )
 from escs.planning.scenario_file import (
+    load_scenario,
     parse_scenario,
     plan_options,
     steering_step,
@@ -227,10 +228,12 @@ def _scenario_from(data: dict[str, Any]) -> tuple[PlanScenario, Any]:
         files = _examples()
         if not isinstance(name, str) or name not in files:
             raise InputError(f"Invalid example {shown(name)}: must be one of {', '.join(files)}.")
-        path = files[name]
+        path = files[name]  # read once, bounded, a pipe or device refused: as any file
         if path.suffix == ".xml":
-            return _situated(path.read_bytes(), name, data)
-        return parse_scenario(path.read_text(encoding="utf-8"), source=name), None
+            from escs.planning.commonroad import _read_bytes
+
+            return _situated(_read_bytes(path, path, name), name, data)
+        return load_scenario(path), None
     if "toml" in data:
         text = data["toml"]
         if not isinstance(text, str):
