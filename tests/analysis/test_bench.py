@@ -18,6 +18,7 @@ def _result(ratio: float, plan_time: float = 1e-4, reference_time: float = 1.0) 
     return BenchResult(
         scenarios=1000,
         evaluate_rate=ratio * 1e8,
+        fresh_rate=ratio * 0.8e8,
         copy_rate=1e8,
         evaluate_ratio=ratio,
         threads=2,

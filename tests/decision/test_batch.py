@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from escs import InputError, _runtime
+from escs import InputError, _runtime, _validation
 from escs.decision.batch import Evaluation, evaluate
 from escs.decision.pipeline import OPTION_NAMES, Scenario, decide
 from escs.parameters import PAPER, LongitudinalControl
@@ -547,3 +547,33 @@ def test_inputs_that_do_not_broadcast_are_named():
         evaluate([20.0, 25.0], 2, 2, [])
     with pytest.raises(InputError, match=r"^Invalid speed \[20, \[1\]\]: must be numeric\.$"):
         evaluate([20, [1]], 2, 2)  # ragged
+
+
+@pytest.mark.parametrize(
+    "dtype",
+    [np.int8, np.int16, np.int32, np.int64, np.uint8, np.uint16, np.uint32, np.uint64, np.float32],
+)
+def test_counts_of_every_dtype_cost_as_floats(dtype):
+    # Integer counts are narrowed to int32 before the vectorised pass
+    # converts them (kernel.batch._count): the costs are those of the same
+    # counts as float64, bit for bit.
+    rng = np.random.default_rng(11)
+    n = 5000
+    speed, distance = rng.uniform(1.0, 40.0, n), rng.uniform(1.0, 60.0, n)
+    occupants, pedestrians = rng.integers(0, 6, n), rng.integers(0, 10, n)
+    expected = evaluate(speed, occupants.astype(float), pedestrians.astype(float), distance)
+    result = evaluate(speed, occupants.astype(dtype), pedestrians.astype(dtype), distance)
+    for field in ("cost_barrier", "cost_pedestrians", "decision"):
+        np.testing.assert_array_equal(getattr(result, field), getattr(expected, field))
+
+
+@pytest.mark.parametrize("dtype", [np.int64, np.uint64])
+@pytest.mark.parametrize("count", [2**31 - 1, 2**31, 2**32 + 1, 2**40 + 2])
+def test_counts_beyond_int32_are_refused_not_wrapped(dtype, count):
+    # 2**32 + 1 would be 1 if narrowed by truncation; it is clamped, and out
+    # of range (MAX_COUNT is below the clamp).
+    assert _validation.MAX_COUNT < 2**31 - 1
+    pedestrians = np.full(3000, 2, dtype=dtype)
+    pedestrians[1234] = count
+    with pytest.raises(InputError, match=rf"^Invalid pedestrians {count}: must be a whole"):
+        evaluate(np.full(3000, 20.0), 1, pedestrians, 5.0)

@@ -140,9 +140,12 @@ class BenchResult:
         Scenarios per batch run.
     evaluate_rate : float
         Median scenarios per second through :func:`escs.decision.batch.evaluate`
-        with one thread.
+        with one thread, into outputs written before (``out=``).
+    fresh_rate : float
+        The same into new outputs, whose pages the system zeroes first.
     copy_rate : float
-        Median scenarios per second at which NumPy copies the same bytes.
+        Median scenarios per second at which NumPy copies the same bytes,
+        into arrays written before.
     evaluate_ratio : float
         Median over alternating pairs of the batch rate with one thread over
         the copy rate (goal >= 0.6).
@@ -212,6 +215,7 @@ class BenchResult:
 
     scenarios: int
     evaluate_rate: float
+    fresh_rate: float
     copy_rate: float
     evaluate_ratio: float
     threads: int
@@ -244,6 +248,7 @@ class BenchResult:
             {
                 "scenarios": self.scenarios,
                 "evaluate_rate": self.evaluate_rate,
+                "fresh_rate": self.fresh_rate,
                 "copy_rate": self.copy_rate,
                 "evaluate_ratio": self.evaluate_ratio,
                 "threads": self.threads,
@@ -472,17 +477,21 @@ def _measure(
         for source, target in pairs:
             np.copyto(target, source)
 
-    def batch() -> None:
+    def batch() -> None:  # into outputs written before, as the copy writes
+        evaluate(speed, occupants, pedestrians, distance, out=outputs)
+
+    def fresh() -> None:  # into new outputs: the system zeroes their pages first
         evaluate(speed, occupants, pedestrians, distance)
 
     copy()  # untimed: touches every output page once
     batch()
-    copy_times, batch_times, many_times = [], [], []
+    copy_times, batch_times, many_times, fresh_times = [], [], [], []
     for _ in range(repeats):  # alternate, so that noise slows both sides alike
         copy_times.append(_seconds(copy))
         numba.set_num_threads(1)  # the copy runs on one core; so does this batch
         try:
             batch_times.append(_seconds(batch))
+            fresh_times.append(_seconds(fresh))
         finally:
             numba.set_num_threads(threads)
         many_times.append(_seconds(batch))
@@ -530,6 +539,7 @@ def _measure(
     return BenchResult(
         scenarios=scenarios,
         evaluate_rate=scenarios / statistics.median(batch_times),
+        fresh_rate=scenarios / statistics.median(fresh_times),
         copy_rate=scenarios / statistics.median(copy_times),
         evaluate_ratio=ratio,
         threads=threads,

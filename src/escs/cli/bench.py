@@ -71,6 +71,8 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
         f"{'; another process keeps a core busy' if args.busy else ''})",
         f"numpy copy, same bytes: {result.copy_rate / 1e6:9.2f} M scenarios/s",
         f"ratio                 : {100 * result.evaluate_ratio:9.1f} %",
+        f"batch into new outputs: {result.fresh_rate / 1e6:9.2f} M scenarios/s"
+        " (the system zeroes their pages first)",
     ]
     if not args.no_reference:
         lines.append(f"plan_reference, 41 paths: {result.reference_time * 1e3:9.1f} ms")

@@ -6,6 +6,7 @@ import math
 from typing import Any, NamedTuple
 
 import numba
+import numba.extending
 import numpy as np
 import numpy.typing as npt
 
@@ -92,9 +93,50 @@ class Universe(NamedTuple):
     spacing: float
 
 
+def _count(value: Any) -> tuple[float, bool]:  # pragma: no cover - compiled
+    """A count as read from its array, as a float, and whether it is whole.
+
+    Compiled by :func:`_count_compiled`: an integer is whole, and is clamped
+    into int32 before it is converted, as AVX2 converts int32 to float64 in
+    vector registers but int64 one element at a time (measured: the batch
+    loop vectorises only so).  A count above ``2**31 - 1`` is out of range
+    either way (``MAX_COUNT`` is 10**9), and a negative one stays negative.
+    """
+    number = float(value)
+    return number, number == math.floor(number)
+
+
+@numba.extending.overload(_count)
+def _count_compiled(value: Any) -> Any:
+    """:func:`_count` for the value's type."""
+    if value in numba.types.signed_domain:
+
+        def signed(value: Any) -> tuple[float, bool]:
+            return float(np.int32(min(max(value, -1), 2147483647))), True
+
+        return signed
+    if isinstance(value, numba.types.Integer):
+
+        def unsigned(value: Any) -> tuple[float, bool]:
+            return float(np.int32(min(value, 2147483647))), True
+
+        return unsigned
+
+    def real(value: Any) -> tuple[float, bool]:
+        number = float(value)
+        return number, number == math.floor(number)
+
+    return real
+
+
+@numba.njit(cache=True, nogil=True)
+def _within(value: float, low: float, high: float) -> bool:  # pragma: no cover - compiled
+    return math.isfinite(value) & (low <= value) & (value <= high)
+
+
 @numba.njit(cache=True, nogil=True)
 def _whole(value: float, low: float, high: float) -> bool:  # pragma: no cover - compiled
-    return math.isfinite(value) & (low <= value) & (value <= high) & (value == math.floor(value))
+    return _within(value, low, high) & (value == math.floor(value))
 
 
 @numba.njit(cache=True, nogil=True)
@@ -132,10 +174,21 @@ def _first_bad(
 
 @numba.njit(cache=True, nogil=True)
 def _in_range(
-    v0: float, n_o: float, n_p: float, d_b: float, d_p: float, m: float, k: float, limits: Any
+    v0: float,
+    n_o: float,
+    n_p: float,
+    whole: bool,
+    d_b: float,
+    d_p: float,
+    m: float,
+    k: float,
+    limits: Any,
 ) -> bool:  # pragma: no cover - compiled
-    """Whether :func:`_first_bad` finds nothing, without branches."""
-    counts = _whole(n_o, 0.0, limits.seats) & _whole(n_p, 0.0, limits.max_count)
+    """Whether :func:`_first_bad` finds nothing, without branches.
+
+    ``whole`` says that both counts are whole numbers (:func:`_count`).
+    """
+    counts = _within(n_o, 0.0, limits.seats) & _within(n_p, 0.0, limits.max_count) & whole
     return (
         _speed(v0, limits) & counts & _positive(d_b) & _positive(d_p) & _positive(m) & _positive(k)
     )
@@ -171,8 +224,8 @@ def regime_table(law: BrakingLaw, vehicle: LadenVehicle, seats: int) -> npt.NDAr
 
 
 @numba.njit(cache=True, nogil=True)
-def _pick(values: Any, index: int) -> Any:  # pragma: no cover - compiled
-    """``values[index]`` (index in range), by selection.
+def _pick(values: Any, index: float) -> Any:  # pragma: no cover - compiled
+    """``values[index]`` (a whole index in range, of any type), by selection.
 
     The same as indexing a tuple, but with no bounds check and no branch,
     so that loops calling it vectorise.
@@ -301,16 +354,16 @@ def _common_cases(
     saturate = not published
     marked = False
     for j in range(speed.size):
-        v0, n_o = float(speed[j]), float(occupants[j])
+        v0 = float(speed[j])
+        (n_o, whole_o), (n_p, whole_p) = _count(occupants[j]), _count(pedestrians[j])
         d_b = float(barrier_distance[j])
         d_p = d_b if pedestrian_distance is None else float(pedestrian_distance[j])
         m = f.laden_mass(vehicle.base_mass, vehicle.occupant_mass, n_o)
-        # The counts as read: integer arrays need no test for whole numbers.
-        counts = occupants[j], pedestrians[j]
-        valid = _in_range(v0, *counts, d_b, d_p, m, vehicle.stiffness, limits)
-        # Whole numbers in range where valid: safe to index with (and no
-        # conversion at all from integer arrays).
-        row, people = (int(counts[0]), int(counts[1])) if valid else (0, 0)
+        whole = whole_o & whole_p
+        valid = _in_range(v0, n_o, n_p, whole, d_b, d_p, m, vehicle.stiffness, limits)
+        # Whole numbers in range where valid, kept as floats: selection
+        # compares them, and the costs multiply them, with no conversion.
+        row, people = (n_o, n_p) if valid else (0.0, 0.0)
         # Selected from tuples, not loaded from the table: a load at an index
         # might alias the outputs, and a tuple index out of the compiler's
         # bounds may raise; either keeps the loop from vectorising.

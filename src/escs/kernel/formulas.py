@@ -55,6 +55,7 @@ __all__ = [
     "STEERING_TOLERANCE",
     "TIE_RTOL",
     "WEIGHTS",
+    "WEIGHT_FACTORS",
     "affine_distance",
     "affine_speed_after",
     "affine_time",
@@ -124,6 +125,9 @@ SETS = 5
 
 WEIGHTS: tuple[int, ...] = tuple(math.factorial(n) ** 2 for n in range(1, SETS + 1))
 """Weight ``(n!)**2`` of the set with ID number ``n`` (Eqs. 19-20, Table 6)."""
+
+WEIGHT_FACTORS: tuple[float, ...] = tuple(float(weight) for weight in WEIGHTS)
+""":data:`WEIGHTS` as floats, as the cost multiplies them (exact)."""
 
 EXCHANGED_SEGMENT = 2
 """Segment C-B, whose deformation weights the printed tables exchange (fact 5)."""
@@ -756,17 +760,38 @@ def membership(
     holding the value (Eq. 9: lower < v <= upper); the end segments extend
     beyond the universe.  ``saturate`` clips
     the memberships to [0, 1] (the corrected convention); otherwise they
-    extrapolate (the published one).  The two always sum to 1.
+    extrapolate (the published one).  The two always sum to 1.  The upper
+    peak is selected, not indexed, so that compiled loops vectorise it (an
+    index becomes a jump table).
     """
     count = 0
     for peak in peaks:
         if peak < value:
             count += 1
     segment = min(max(count - 1, 0), SETS - 2)
-    lower = (peaks[segment + 1] - value) / spacing  # Eqs. (14)-(15)
-    if saturate:
-        lower = min(max(lower, 0.0), 1.0)
+    upper = peaks[SETS - 1]
+    for position in range(SETS - 2, 0, -1):
+        upper = peaks[position] if not peaks[position] < value else upper
+    lower = (upper - value) / spacing  # Eqs. (14)-(15)
+    clipped = min(max(lower, 0.0), 1.0)
+    lower = clipped if saturate else lower
     return segment, lower, 1.0 - lower  # Eqs. (16)-(17)
+
+
+@jitable
+def _adjacent(values: Any, segment: int, exchanged: bool) -> tuple[Any, Any]:
+    """``values[segment]`` and ``values[segment + 1]``, swapped if exchanged.
+
+    Summed from the steps between values, not indexed, so that compiled
+    loops vectorise it (an index becomes a jump table); exact for the
+    weights, which are whole numbers.
+    """
+    low, high = values[0], values[1]
+    for position in range(1, SETS - 1):
+        past = segment >= position
+        low += (values[position] - values[position - 1]) * past
+        high += (values[position + 1] - values[position]) * past
+    return (high if exchanged else low), (low if exchanged else high)
 
 
 @jitable
@@ -776,23 +801,22 @@ def weights(segment: int, exchanged: bool) -> tuple[int, int]:
     ``exchanged`` weights the lower set by the higher set's weight and vice
     versa, as the printed C-B deformation rows do (fact 5).
     """
-    low, high = WEIGHTS[segment], WEIGHTS[segment + 1]
-    if exchanged:
-        return high, low
+    low: int
+    high: int
+    low, high = _adjacent(WEIGHTS, segment, exchanged)
     return low, high
 
 
 @jitable
 def feature_cost(
-    lower: float, higher: float, weight_low: int, weight_high: int, people: int
+    lower: float, higher: float, weight_low: float, weight_high: float, people: float
 ) -> float:
     """Cost ``(N_h mu_h + N_l mu_l) * people`` (Eqs. 21-23).
 
     Exactly 0 for nobody (fact 9).
     """
-    if people == 0:
-        return 0.0
-    return (weight_high * higher + weight_low * lower) * people
+    cost = (weight_high * higher + weight_low * lower) * people
+    return cost if people != 0 else 0.0
 
 
 @jitable
@@ -808,7 +832,7 @@ def exchanged_segment(published: bool, deformation: bool) -> int:
 @jitable
 def fuzzy_cost(
     value: float,
-    people: int,
+    people: float,
     peaks: tuple[float, ...],
     spacing: float,
     saturate: bool,
@@ -823,7 +847,10 @@ def fuzzy_cost(
     segment, lower, higher = membership(value, peaks, spacing, saturate)
     exchanged = segment == exchange
     weight_low, weight_high = weights(segment, exchanged)
-    cost = feature_cost(lower, higher, weight_low, weight_high, people)
+    # The same weights as floats, which compiled loops multiply without a
+    # conversion from int64 (AVX2 converts those one element at a time).
+    low, high = _adjacent(WEIGHT_FACTORS, segment, exchanged)
+    cost = feature_cost(lower, higher, low, high, people)
     return segment, lower, higher, weight_low, weight_high, exchanged, cost
 
 
