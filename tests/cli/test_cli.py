@@ -832,3 +832,31 @@ def test_decide_and_robustness_take_a_car(tmp_path, capsys):
             err = capsys.readouterr().err
             assert err.startswith(f"escs: error: {message}")
             assert err.count("\n") == 1
+
+
+def test_a_command_imports_its_own_module_only():
+    # escs decide starts without what other commands need: Numba, Dask, the
+    # survey's and the explorer's modules (the decide_process goal).
+    code = (
+        "import sys, io\n"
+        "from escs.cli import main\n"
+        "main(['decide', '--speed', '20', '--occupants', '1', '--pedestrians', '2'],"
+        " stdout=io.StringIO())\n"
+        "print(sorted(m for m in ('numba', 'dask', 'escs.cli.survey', 'escs.cli.explore')"
+        " if m in sys.modules))\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert done.stdout.strip() == "[]"
+
+
+def test_help_lists_every_command_in_order(capsys):
+    import escs.cli
+    from escs.cli import COMMANDS
+
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    listing = capsys.readouterr().out
+    assert "{" + ",".join(COMMANDS) + "}" in listing
+    for name, module in COMMANDS.items():
+        assert getattr(escs.cli, module).__name__ == f"escs.cli.{module}"
+        assert f"\n    {name} " in listing

@@ -1,9 +1,9 @@
 """The ``escs`` command line: :func:`main`; a module per command.
 
-Each command's module (``decide``, ``study``, ``reproduce``, ``fit``
-for ``fit-stiffness``, ``plan``, ``robustness``, ``sweep``, ``bench``,
-``survey``, ``explore``) holds its arguments (``add``), its run (``run``) and its text;
-:mod:`escs.cli._common` what they share.
+Each command's module (:data:`COMMANDS`) holds its arguments (``add``), its
+run (``run``) and its text; :mod:`escs.cli._common` what they share.  A
+command imports its own module only, so that ``escs decide`` starts without
+what ``escs survey`` needs (Numba, Dask); ``escs --help`` imports them all.
 
 Bad input exits with status 2 and one line on standard error that names the
 field, the value and the rule — the same text the library raises.
@@ -19,31 +19,43 @@ Examples
 from __future__ import annotations
 
 import argparse
+import importlib
 import sys
 from collections.abc import Sequence
+from types import ModuleType
 from typing import TextIO
 
 from escs import __version__
 from escs._status import INTERRUPTED
 from escs._validation import InputError, RunError, printable
-from escs.cli import (
-    bench,
-    decide,
-    explore,
-    fit,
-    plan,
-    reproduce,
-    robustness,
-    study,
-    survey,
-    sweep,
-)
 from escs.cli._common import Parser, Printable, UsageError
 
-__all__ = ["main", "printable"]
+__all__ = ["COMMANDS", "main", "printable"]
+
+COMMANDS: dict[str, str] = {
+    "decide": "decide",
+    "study": "study",
+    "reproduce": "reproduce",
+    "fit-stiffness": "fit",
+    "plan": "plan",
+    "robustness": "robustness",
+    "sweep": "sweep",
+    "survey": "survey",
+    "bench": "bench",
+    "explore": "explore",
+}
+"""Each command and its module in :mod:`escs.cli`, in the order ``--help`` lists them."""
 
 
-def _parser() -> argparse.ArgumentParser:
+def __getattr__(name: str) -> ModuleType:
+    """A command's module, imported when first asked for (``escs.cli.plan``)."""
+    if name in COMMANDS.values():
+        return importlib.import_module(f"{__name__}.{name}")
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def _parser(argv: Sequence[str]) -> argparse.ArgumentParser:
+    """The parser: of the command ``argv`` names only, or of every command."""
     parser = Parser(
         prog="escs",
         description="Ethical Steering Control System of Pickering & Burnham: predict the "
@@ -51,19 +63,9 @@ def _parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"escs {__version__}")
     commands = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
-    for add in (
-        decide.add,
-        study.add,
-        reproduce.add,
-        fit.add,
-        plan.add,
-        robustness.add,
-        sweep.add,
-        survey.add,
-        bench.add,
-        explore.add,
-    ):
-        add(commands)
+    named = [argv[0]] if argv and argv[0] in COMMANDS else list(COMMANDS)
+    for name in named:
+        __getattr__(COMMANDS[name]).add(commands, name)
     return parser
 
 
@@ -90,8 +92,9 @@ def main(argv: Sequence[str] | None = None, *, stdout: TextIO | None = None) -> 
         input, 130 on Ctrl-C.
     """
     out = Printable(stdout if stdout is not None else sys.stdout)
+    arguments = list(sys.argv[1:] if argv is None else argv)
     try:
-        args = _parser().parse_args(argv)
+        args = _parser(arguments).parse_args(arguments)
         status: int = args.run(args, out)
     except UsageError as error:
         return _fail(str(error))

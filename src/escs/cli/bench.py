@@ -146,9 +146,9 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
     return status
 
 
-def add(commands: Any) -> None:
+def add(commands: Any, name: str) -> None:
     """Add ``bench`` and its arguments to the subcommands."""
-    p = commands.add_parser("bench", help="measure the speed goals (ratios within one run)")
+    p = commands.add_parser(name, help="measure the speed goals (ratios within one run)")
     p.add_argument(
         "--scenarios",
         type=whole_number("scenarios"),

@@ -76,9 +76,9 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
     return 0
 
 
-def add(commands: Any) -> None:
+def add(commands: Any, name: str) -> None:
     """Add ``decide`` and its arguments to the subcommands."""
-    p = commands.add_parser("decide", help="decide one scenario of Figure 1, with explanation")
+    p = commands.add_parser(name, help="decide one scenario of Figure 1, with explanation")
     add_scenario_arguments(p, "")
     p.add_argument(
         "--barrier-distance",

@@ -35,10 +35,10 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
     return 0
 
 
-def add(commands: Any) -> None:
+def add(commands: Any, name: str) -> None:
     """Add ``explore`` and its arguments to the subcommands."""
     p = commands.add_parser(
-        "explore", help="explore decisions, plans and the decision map in a browser"
+        name, help="explore decisions, plans and the decision map in a browser"
     )
     p.add_argument(
         "--host",

@@ -28,10 +28,10 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
     return 0
 
 
-def add(commands: Any) -> None:
+def add(commands: Any, name: str) -> None:
     """Add ``fit-stiffness`` and its arguments to the subcommands."""
     p = commands.add_parser(
-        "fit-stiffness",
+        name,
         help="fit the crash model's failure point and stiffness (Eqs. 6-7) to a CSV file",
     )
     p.add_argument(

@@ -273,10 +273,10 @@ def _commonroad_json(road: Any, result: Plan, data: dict[str, Any]) -> dict[str,
     return data
 
 
-def add(commands: Any) -> None:
+def add(commands: Any, name: str) -> None:
     """Add ``plan`` and its arguments to the subcommands."""
     p = commands.add_parser(
-        "plan",
+        name,
         help="plan among any number of candidate paths from a scenario file (TOML or CommonRoad "
         "XML or protobuf)",
     )

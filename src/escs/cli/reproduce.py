@@ -92,11 +92,9 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
     return 0
 
 
-def add(commands: Any) -> None:
+def add(commands: Any, name: str) -> None:
     """Add ``reproduce`` and its arguments to the subcommands."""
-    p = commands.add_parser(
-        "reproduce", help="every printed value of the paper beside the computed one"
-    )
+    p = commands.add_parser(name, help="every printed value of the paper beside the computed one")
     p.add_argument(
         "--convention",
         default="both",

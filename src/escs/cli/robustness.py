@@ -90,11 +90,9 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
     return 0
 
 
-def add(commands: Any) -> None:
+def add(commands: Any, name: str) -> None:
     """Add ``robustness`` and its arguments to the subcommands."""
-    p = commands.add_parser(
-        "robustness", help="how sure a decision is when its inputs are only estimates"
-    )
+    p = commands.add_parser(name, help="how sure a decision is when its inputs are only estimates")
     add_scenario_arguments(p, "nominal ")
     p.add_argument(
         "--samples",

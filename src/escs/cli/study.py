@@ -42,9 +42,9 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
     return 0
 
 
-def add(commands: Any) -> None:
+def add(commands: Any, name: str) -> None:
     """Add ``study`` and its arguments to the subcommands."""
-    p = commands.add_parser("study", help="the paper's parameter study (Tables 8-11) on any grid")
+    p = commands.add_parser(name, help="the paper's parameter study (Tables 8-11) on any grid")
     p.add_argument(
         "--speeds",
         nargs="+",

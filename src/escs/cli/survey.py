@@ -137,13 +137,13 @@ def _figure(result: Any) -> Path:
         ) from None
 
 
-def add(commands: Any) -> None:
+def add(commands: Any, name: str) -> None:
     """Add ``survey`` and its arguments to the subcommands."""
     from escs.analysis.survey import EGO_MODES
     from escs.kernel.formulas import SEVERITY_MODELS
 
     p = commands.add_parser(
-        "survey",
+        name,
         help="every situation of CommonRoad scenarios, planned, into a Parquet dataset",
     )
     p.add_argument(

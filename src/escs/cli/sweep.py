@@ -105,10 +105,10 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
     return 0
 
 
-def add(commands: Any) -> None:
+def add(commands: Any, name: str) -> None:
     """Add ``sweep`` and its arguments to the subcommands."""
     p = commands.add_parser(
-        "sweep",
+        name,
         help="a large grid study into a resumable Parquet dataset (local, processes, dask)",
     )
     p.add_argument("file", metavar="STUDY.toml", help="study file with a [grid] table")

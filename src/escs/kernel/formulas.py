@@ -846,10 +846,10 @@ def fuzzy_cost(
     """
     segment, lower, higher = membership(value, peaks, spacing, saturate)
     exchanged = segment == exchange
-    weight_low, weight_high = weights(segment, exchanged)
-    # The same weights as floats, which compiled loops multiply without a
+    # The weights as floats, which compiled loops multiply without a
     # conversion from int64 (AVX2 converts those one element at a time).
     low, high = _adjacent(WEIGHT_FACTORS, segment, exchanged)
+    weight_low, weight_high = int(low), int(high)  # exact: whole numbers
     cost = feature_cost(lower, higher, low, high, people)
     return segment, lower, higher, weight_low, weight_high, exchanged, cost
 
