@@ -549,14 +549,12 @@ def test_inputs_that_do_not_broadcast_are_named():
         evaluate([20, [1]], 2, 2)  # ragged
 
 
-@pytest.mark.parametrize(
-    "dtype",
-    [np.int8, np.int16, np.int32, np.int64, np.uint8, np.uint16, np.uint32, np.uint64, np.float32],
-)
-def test_counts_of_every_dtype_cost_as_floats(dtype):
+@pytest.mark.parametrize("dtype", [np.int64, np.uint64])
+def test_integer_counts_cost_as_floats(dtype):
     # Integer counts are narrowed to int32 before the vectorised pass
-    # converts them (kernel.batch._count): the costs are those of the same
-    # counts as float64, bit for bit.
+    # converts them (kernel.batch._count), signed or not: the costs are those
+    # of the same counts as float64, bit for bit.  (Each dtype compiles the
+    # batch anew, a few seconds each: the two branches of _count only.)
     rng = np.random.default_rng(11)
     n = 5000
     speed, distance = rng.uniform(1.0, 40.0, n), rng.uniform(1.0, 60.0, n)
@@ -572,8 +570,9 @@ def test_counts_of_every_dtype_cost_as_floats(dtype):
 def test_counts_beyond_int32_are_refused_not_wrapped(dtype, count):
     # 2**32 + 1 would be 1 if narrowed by truncation; it is clamped, and out
     # of range (MAX_COUNT is below the clamp).
+    # The arrays of test_integer_counts_cost_as_floats: its compiled batch.
     assert _validation.MAX_COUNT < 2**31 - 1
-    pedestrians = np.full(3000, 2, dtype=dtype)
+    occupants, pedestrians = np.full(3000, 1, dtype=dtype), np.full(3000, 2, dtype=dtype)
     pedestrians[1234] = count
     with pytest.raises(InputError, match=rf"^Invalid pedestrians {count}: must be a whole"):
-        evaluate(np.full(3000, 20.0), 1, pedestrians, 5.0)
+        evaluate(np.full(3000, 20.0), occupants, pedestrians, np.full(3000, 5.0))

@@ -44,18 +44,24 @@ COMMANDS: dict[str, str] = {
     "bench": "bench",
     "explore": "explore",
 }
-"""Each command and its module in :mod:`escs.cli`, in the order ``--help`` lists them."""
+"""Each command and its module in :mod:`escs.cli`.
+
+In the order ``--help`` lists them.
+"""
 
 
 def __getattr__(name: str) -> ModuleType:
-    """A command's module, imported when first asked for (``escs.cli.plan``)."""
+    """A command's module, imported when first asked for.
+
+    ``escs.cli.plan`` for ``escs plan``, say.
+    """
     if name in COMMANDS.values():
         return importlib.import_module(f"{__name__}.{name}")
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def _parser(argv: Sequence[str]) -> argparse.ArgumentParser:
-    """The parser: of the command ``argv`` names only, or of every command."""
+    """The parser of the command ``argv`` names, or of every command."""
     parser = Parser(
         prog="escs",
         description="Ethical Steering Control System of Pickering & Burnham: predict the "

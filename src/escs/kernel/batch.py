@@ -94,7 +94,7 @@ class Universe(NamedTuple):
 
 
 def _count(value: Any) -> tuple[float, bool]:  # pragma: no cover - compiled
-    """A count as read from its array, as a float, and whether it is whole.
+    """A count read from its array, as a float, and if it is whole.
 
     Compiled by :func:`_count_compiled`: an integer is whole, and is clamped
     into int32 before it is converted, as AVX2 converts int32 to float64 in
@@ -225,10 +225,10 @@ def regime_table(law: BrakingLaw, vehicle: LadenVehicle, seats: int) -> npt.NDAr
 
 @numba.njit(cache=True, nogil=True)
 def _pick(values: Any, index: float) -> Any:  # pragma: no cover - compiled
-    """``values[index]`` (a whole index in range, of any type), by selection.
+    """``values[index]`` by selection (a whole index in range).
 
-    The same as indexing a tuple, but with no bounds check and no branch,
-    so that loops calling it vectorise.
+    The index may be an int or a float.  The same as indexing a tuple, but
+    with no bounds check and no branch, so that loops calling it vectorise.
     """
     picked = values[0]
     for position, value in enumerate(values):

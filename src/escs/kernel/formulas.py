@@ -780,11 +780,11 @@ def membership(
 
 @jitable
 def _adjacent(values: Any, segment: int, exchanged: bool) -> tuple[Any, Any]:
-    """``values[segment]`` and ``values[segment + 1]``, swapped if exchanged.
+    """A segment's two values, ``values[segment]`` and the next.
 
-    Summed from the steps between values, not indexed, so that compiled
-    loops vectorise it (an index becomes a jump table); exact for the
-    weights, which are whole numbers.
+    Swapped if ``exchanged``.  Summed from the steps between values, not
+    indexed, so that compiled loops vectorise it (an index becomes a jump
+    table); exact for the weights, which are whole numbers.
     """
     low, high = values[0], values[1]
     for position in range(1, SETS - 1):
