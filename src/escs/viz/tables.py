@@ -12,15 +12,17 @@ import io
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 from escs._validation import printable
-from escs.analysis.crashtest import CrashTestFit
-from escs.analysis.reproduction import Comparison, Reproduction
-from escs.analysis.study import Study
 from escs.decision.pipeline import Decision
 from escs.decision.stages import stage_name
 from escs.parameters import CONVENTIONS
+
+if TYPE_CHECKING:  # only named here: escs decide need not import the studies
+    from escs.analysis.crashtest import CrashTestFit
+    from escs.analysis.reproduction import Comparison, Reproduction
+    from escs.analysis.study import Study
 
 __all__ = [
     "COST_HEADERS",
