@@ -156,15 +156,18 @@ def test_runs_small_and_warms_up(monkeypatch):
     batches = []
 
     def counted(speed, *args, **kwargs):
-        batches.append(len(speed))
+        batches.append((len(speed), kwargs.get("out") is not None))
         return evaluate(speed, *args, **kwargs)
 
     monkeypatch.setattr(bench, "evaluate", counted)
     result = run_bench(2000, repeats=1, reference=False, explorer=False)
     assert len(batches) > 2  # the timed runs and at least one untimed run first
-    assert set(batches) == {2000}
+    # The goal's batch writes into outputs written before, as the copy does; the
+    # rate into new ones is timed beside it.
+    assert set(batches) == {(2000, True), (2000, False)}
     assert result.scenarios == 2000
     assert result.evaluate_rate > 0
+    assert result.fresh_rate > 0
     assert result.copy_rate > 0
     assert result.evaluate_ratio > 0
     assert result.plan_time > 0

@@ -836,14 +836,14 @@ def test_decide_and_robustness_take_a_car(tmp_path, capsys):
 
 def test_a_command_imports_its_own_module_only():
     # escs decide starts without what other commands need: Numba, Dask, the
-    # survey's and the explorer's modules (the decide_process goal).
+    # survey's and the explorer's modules, the studies (the decide_process goal).
     code = (
         "import sys, io\n"
         "from escs.cli import main\n"
         "main(['decide', '--speed', '20', '--occupants', '1', '--pedestrians', '2'],"
         " stdout=io.StringIO())\n"
-        "print(sorted(m for m in ('numba', 'dask', 'escs.cli.survey', 'escs.cli.explore')"
-        " if m in sys.modules))\n"
+        "print(sorted(m for m in ('numba', 'dask', 'escs.cli.survey', 'escs.cli.explore',"
+        " 'escs.analysis.study', 'escs.analysis.reproduction') if m in sys.modules))\n"
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert done.stdout.strip() == "[]"

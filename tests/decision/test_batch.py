@@ -565,14 +565,30 @@ def test_integer_counts_cost_as_floats(dtype):
         np.testing.assert_array_equal(getattr(result, field), getattr(expected, field))
 
 
-@pytest.mark.parametrize("dtype", [np.int64, np.uint64])
-@pytest.mark.parametrize("count", [2**31 - 1, 2**31, 2**32 + 1, 2**40 + 2])
+@pytest.mark.parametrize(
+    ("dtype", "count"),
+    [
+        *((np.int64, n) for n in (2**31 - 1, 2**31, 2**32 + 1, 2**63 - 1, -1, -(2**32) + 1)),
+        (np.int64, -(2**63)),
+        *((np.uint64, n) for n in (2**31, 2**32 + 1, 2**63, 2**64 - 1)),
+    ],
+)
 def test_counts_beyond_int32_are_refused_not_wrapped(dtype, count):
-    # 2**32 + 1 would be 1 if narrowed by truncation; it is clamped, and out
-    # of range (MAX_COUNT is below the clamp).
-    # The arrays of test_integer_counts_cost_as_floats: its compiled batch.
+    # 2**32 + 1 (or -(2**32) + 1) would be 1 if narrowed by truncation; counts
+    # are clamped, and out of range (MAX_COUNT is below the clamp).  The arrays
+    # of test_integer_counts_cost_as_floats: its compiled batch.
     assert _validation.MAX_COUNT < 2**31 - 1
     occupants, pedestrians = np.full(3000, 1, dtype=dtype), np.full(3000, 2, dtype=dtype)
     pedestrians[1234] = count
     with pytest.raises(InputError, match=rf"^Invalid pedestrians {count}: must be a whole"):
         evaluate(np.full(3000, 20.0), occupants, pedestrians, np.full(3000, 5.0))
+
+
+def test_half_precision_inputs_are_read_as_double():
+    # Numba compiles no float16: such inputs are widened (exactly) at the boundary.
+    speed = np.array([20.0, 13.5, 0.5], dtype=np.float16)
+    counts = np.array([1, 2, 0], dtype=np.float16)
+    half = evaluate(speed, counts, counts, np.float16(7.0))
+    double = evaluate(speed.astype(float), counts.astype(float), counts.astype(float), 7.0)
+    for field in ("cost_barrier", "cost_pedestrians", "decision"):
+        np.testing.assert_array_equal(getattr(half, field), getattr(double, field))

@@ -50,6 +50,11 @@ In the order ``--help`` lists them.
 """
 
 
+def _module(name: str) -> ModuleType:
+    """The module of the command ``name`` (a key of :data:`COMMANDS`)."""
+    return importlib.import_module(f"{__name__}.{COMMANDS[name]}")
+
+
 def __getattr__(name: str) -> ModuleType:
     """A command's module, imported when first asked for.
 
@@ -71,7 +76,7 @@ def _parser(argv: Sequence[str]) -> argparse.ArgumentParser:
     commands = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
     named = [argv[0]] if argv and argv[0] in COMMANDS else list(COMMANDS)
     for name in named:
-        __getattr__(COMMANDS[name]).add(commands, name)
+        _module(name).add(commands, name)
     return parser
 
 

@@ -68,8 +68,10 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
         "",
         f"batch evaluate, 1 thread: {result.evaluate_rate / 1e6:7.2f} M scenarios/s"
         f"  ({result.threads} threads: {result.thread_speedup:.2f} x"
-        f"{'; another process keeps a core busy' if args.busy else ''})",
-        f"numpy copy, same bytes: {result.copy_rate / 1e6:9.2f} M scenarios/s",
+        f"{'; another process keeps a core busy' if args.busy else ''}),"
+        " into outputs written before",
+        f"numpy copy, same bytes: {result.copy_rate / 1e6:9.2f} M scenarios/s,"
+        " into arrays written before",
         f"ratio                 : {100 * result.evaluate_ratio:9.1f} %",
         f"batch into new outputs: {result.fresh_rate / 1e6:9.2f} M scenarios/s"
         " (the system zeroes their pages first)",

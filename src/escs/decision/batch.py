@@ -296,6 +296,8 @@ def evaluate(
             arrays[name] = np.asarray(None)
         if arrays[name].dtype.kind not in "iuf":
             raise InputError.of(name, value, "must be numeric")
+        if arrays[name].dtype == np.float16:  # which Numba does not compile: exact in float64
+            arrays[name] = arrays[name].astype(np.float64)
     shape: tuple[int, ...] = ()
     for name, array in arrays.items():
         try:

@@ -93,17 +93,20 @@ class Universe(NamedTuple):
     spacing: float
 
 
+_INT32_MAX = 2**31 - 1
+"""The largest count :func:`_count` converts as it is (``MAX_COUNT`` is below)."""
+
+
 def _count(value: Any) -> tuple[float, bool]:  # pragma: no cover - compiled
     """A count read from its array, as a float, and if it is whole.
 
-    Compiled by :func:`_count_compiled`: an integer is whole, and is clamped
-    into int32 before it is converted, as AVX2 converts int32 to float64 in
-    vector registers but int64 one element at a time (measured: the batch
-    loop vectorises only so).  A count above ``2**31 - 1`` is out of range
-    either way (``MAX_COUNT`` is 10**9), and a negative one stays negative.
+    Compiled only (:func:`_count_compiled`): an integer is whole, and is
+    clamped into int32 before it is converted, as AVX2 converts int32 to
+    float64 in vector registers but int64 one element at a time (measured:
+    the batch loop vectorises only so).  A count above :data:`_INT32_MAX` is
+    out of range either way, and a negative one stays negative.
     """
-    number = float(value)
-    return number, number == math.floor(number)
+    raise NotImplementedError("compiled only: called from the batch loop")
 
 
 @numba.extending.overload(_count)
@@ -112,13 +115,13 @@ def _count_compiled(value: Any) -> Any:
     if value in numba.types.signed_domain:
 
         def signed(value: Any) -> tuple[float, bool]:
-            return float(np.int32(min(max(value, -1), 2147483647))), True
+            return float(np.int32(min(max(value, -1), _INT32_MAX))), True
 
         return signed
     if isinstance(value, numba.types.Integer):
 
         def unsigned(value: Any) -> tuple[float, bool]:
-            return float(np.int32(min(value, 2147483647))), True
+            return float(np.int32(min(value, _INT32_MAX))), True
 
         return unsigned
 
@@ -131,11 +134,13 @@ def _count_compiled(value: Any) -> Any:
 
 @numba.njit(cache=True, nogil=True)
 def _within(value: float, low: float, high: float) -> bool:  # pragma: no cover - compiled
+    """Whether ``value`` is finite and in ``[low, high]``."""
     return math.isfinite(value) & (low <= value) & (value <= high)
 
 
 @numba.njit(cache=True, nogil=True)
 def _whole(value: float, low: float, high: float) -> bool:  # pragma: no cover - compiled
+    """:func:`_within`, and a whole number."""
     return _within(value, low, high) & (value == math.floor(value))
 
 

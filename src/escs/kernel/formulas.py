@@ -101,6 +101,7 @@ __all__ = [
     "two_vehicle_crash",
     "utilitarian_choice",
     "vulnerable_harm",
+    "weight_factors",
     "weights",
 ]
 
@@ -770,7 +771,7 @@ def membership(
             count += 1
     segment = min(max(count - 1, 0), SETS - 2)
     upper = peaks[SETS - 1]
-    for position in range(SETS - 2, 0, -1):
+    for position in range(SETS - 2, 0, -1):  # peaks[segment + 1], as the peaks ascend
         upper = peaks[position] if not peaks[position] < value else upper
     lower = (upper - value) / spacing  # Eqs. (14)-(15)
     clipped = min(max(lower, 0.0), 1.0)
@@ -779,18 +780,22 @@ def membership(
 
 
 @jitable
-def _adjacent(values: Any, segment: int, exchanged: bool) -> tuple[Any, Any]:
-    """A segment's two values, ``values[segment]`` and the next.
+def weight_factors(segment: int, exchanged: bool) -> tuple[float, float]:
+    """Weights of a segment's lower and higher set, as floats.
 
-    Swapped if ``exchanged``.  Summed from the steps between values, not
-    indexed, so that compiled loops vectorise it (an index becomes a jump
-    table); exact for the weights, which are whole numbers.
+    Eqs. (19)-(20): ``WEIGHT_FACTORS[segment]`` and the next, exchanged
+    (the lower set weighted by the higher set's weight and vice versa) as
+    the printed C-B deformation rows do (fact 5).  Summed from the steps
+    between weights rather than indexed, so that compiled loops vectorise
+    it (an index becomes a jump table, a load per element); exact, as the
+    weights are whole numbers.  Floats, so that the cost multiplies them
+    with no conversion from int64 (AVX2 converts those one at a time).
     """
-    low, high = values[0], values[1]
+    low, high = WEIGHT_FACTORS[0], WEIGHT_FACTORS[1]
     for position in range(1, SETS - 1):
         past = segment >= position
-        low += (values[position] - values[position - 1]) * past
-        high += (values[position + 1] - values[position]) * past
+        low += (WEIGHT_FACTORS[position] - WEIGHT_FACTORS[position - 1]) * past
+        high += (WEIGHT_FACTORS[position + 1] - WEIGHT_FACTORS[position]) * past
     return (high if exchanged else low), (low if exchanged else high)
 
 
@@ -798,13 +803,10 @@ def _adjacent(values: Any, segment: int, exchanged: bool) -> tuple[Any, Any]:
 def weights(segment: int, exchanged: bool) -> tuple[int, int]:
     """Weights of a segment's lower and higher set (Eqs. 19-20).
 
-    ``exchanged`` weights the lower set by the higher set's weight and vice
-    versa, as the printed C-B deformation rows do (fact 5).
+    :func:`weight_factors` as the whole numbers of :data:`WEIGHTS`.
     """
-    low: int
-    high: int
-    low, high = _adjacent(WEIGHTS, segment, exchanged)
-    return low, high
+    low, high = weight_factors(segment, exchanged)
+    return int(low), int(high)
 
 
 @jitable
@@ -846,12 +848,9 @@ def fuzzy_cost(
     """
     segment, lower, higher = membership(value, peaks, spacing, saturate)
     exchanged = segment == exchange
-    # The weights as floats, which compiled loops multiply without a
-    # conversion from int64 (AVX2 converts those one element at a time).
-    low, high = _adjacent(WEIGHT_FACTORS, segment, exchanged)
-    weight_low, weight_high = int(low), int(high)  # exact: whole numbers
+    low, high = weight_factors(segment, exchanged)
     cost = feature_cost(lower, higher, low, high, people)
-    return segment, lower, higher, weight_low, weight_high, exchanged, cost
+    return segment, lower, higher, int(low), int(high), exchanged, cost
 
 
 # --------------------------------------------------------------------------------------
