@@ -860,3 +860,37 @@ def test_help_lists_every_command_in_order(capsys):
     for name, module in COMMANDS.items():
         assert getattr(escs.cli, module).__name__ == f"escs.cli.{module}"
         assert f"\n    {name} " in listing
+
+
+def test_a_first_compilation_is_announced_once_on_a_terminal(monkeypatch):
+    # A first run compiles the kernels for about a minute: on a terminal, escs
+    # says so once; piped (as here, and in every other test) it says nothing.
+    import numba
+
+    from escs.cli import _common
+
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    piped, terminal = io.StringIO(), Terminal()
+    monkeypatch.setattr(_common, "_LISTENING", False)
+    _common.announce_compiling(piped)
+    assert not _common._LISTENING
+    _common.announce_compiling(terminal)
+    _common.announce_compiling(terminal)  # listens once
+    numba.njit(lambda x: x + 1)(1)  # compiled now: no cache
+    numba.njit(lambda x: x + 2)(1)
+    assert terminal.getvalue() == _common.COMPILING + "\n"
+    assert piped.getvalue() == ""
+
+
+def test_the_cli_page_lists_every_command():
+    from escs.cli import COMMANDS
+
+    text = (pathlib.Path(__file__).parents[2] / "docs" / "cli.md").read_text(encoding="utf-8")
+    listed = ", ".join(f"`{name}`" for name in COMMANDS).rsplit(", ", 1)
+    assert " and ".join(listed) in " ".join(text.split())
+    for name in COMMANDS:
+        assert f"[`escs {name}`](#escs-{name})" in text
+        assert f"\n## `escs {name}`" in text

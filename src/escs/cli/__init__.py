@@ -28,9 +28,9 @@ from typing import TextIO
 from escs import __version__
 from escs._status import INTERRUPTED
 from escs._validation import InputError, RunError, printable
-from escs.cli._common import Parser, Printable, UsageError
+from escs.cli._common import Parser, Printable, UsageError, announce_compiling
 
-__all__ = ["COMMANDS", "main", "printable"]
+__all__ = ["COMMANDS", "INTERPRETED", "main", "printable"]
 
 COMMANDS: dict[str, str] = {
     "decide": "decide",
@@ -47,6 +47,13 @@ COMMANDS: dict[str, str] = {
 """Each command and its module in :mod:`escs.cli`.
 
 In the order ``--help`` lists them.
+"""
+
+INTERPRETED = frozenset({"decide", "fit-stiffness"})
+"""The commands that run no compiled kernel: they never import Numba.
+
+The others say on a terminal when their run compiles the kernels
+(:func:`~escs.cli._common.announce_compiling`).
 """
 
 
@@ -106,6 +113,8 @@ def main(argv: Sequence[str] | None = None, *, stdout: TextIO | None = None) -> 
     arguments = list(sys.argv[1:] if argv is None else argv)
     try:
         args = _parser(arguments).parse_args(arguments)
+        if args.command not in INTERPRETED:
+            announce_compiling(sys.stderr)
         status: int = args.run(args, out)
     except UsageError as error:
         return _fail(str(error))

@@ -43,6 +43,49 @@ class Printable(io.TextIOBase):
         self._stream.flush()
 
 
+COMPILING = (
+    "escs: compiling the kernels for this machine, once (about a minute); later runs load them"
+)
+"""Said on a terminal when a run first compiles.
+
+By :func:`announce_compiling`.
+"""
+
+
+def announce_compiling(stream: TextIO) -> None:
+    """Say :data:`COMPILING` once if Numba compiles in this process.
+
+    Only on a terminal (``stream.isatty()``): a first run on a machine
+    compiles the kernels for a minute, which would otherwise look like a
+    hang.  Numba reports a compilation, not a load from its cache, so a
+    later run says nothing.  Imports Numba: for the commands that use it.
+    Listens once per process, whatever the calls.
+    """
+    global _LISTENING
+    if _LISTENING or not stream.isatty():
+        return
+    from numba.core import event
+
+    class Once(event.Listener):
+        said = False
+
+        def on_start(self, _: event.Event) -> None:
+            if not self.said:
+                self.said = True
+                print(COMPILING, file=stream, flush=True)
+
+        def on_end(self, _: event.Event) -> None:
+            pass
+
+    register: Any = event.register  # untyped in Numba
+    register("numba:compile", Once())
+    _LISTENING = True
+
+
+_LISTENING = False
+"""Whether :func:`announce_compiling` listens in this process."""
+
+
 class UsageError(Exception):
     """Bad command-line input, reported in one line (status 2)."""
 
