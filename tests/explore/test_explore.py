@@ -22,6 +22,7 @@ pytest.importorskip("starlette", reason="install the 'explore' extra: pip instal
 pytest.importorskip("uvicorn", reason="install the 'explore' extra: pip install -e '.[test]'")
 
 import escs
+from escs.analysis.browser import free_port
 from escs.explore import MAX_UPLOAD_BYTES, create_app
 from escs.planning.scenario_file import load_scenario
 
@@ -37,9 +38,7 @@ def server():
 
     _warm()  # the kernels compile here, not within a request's timeout (as escs explore does)
 
-    with socket.socket() as probe:
-        probe.bind(("127.0.0.1", 0))
-        port = probe.getsockname()[1]
+    port = free_port()
     config = uvicorn.Config(
         create_app(port=port), host="127.0.0.1", port=port, log_level="warning"
     )
@@ -321,9 +320,7 @@ def test_serving_beyond_loopback_warns_and_ctrl_c_is_130(tmp_path):
     import subprocess
     import sys
 
-    with socket.socket() as probe:
-        probe.bind(("127.0.0.1", 0))
-        port = probe.getsockname()[1]
+    port = free_port()
     process = subprocess.Popen(
         [sys.executable, "-m", "escs", "explore", "--no-browser", "--host", "0.0.0.0",
          "--port", str(port)],
@@ -599,9 +596,7 @@ def test_escs_explore_serves_on_loopback_and_says_so():
     import subprocess
     import sys
 
-    with socket.socket() as probe:
-        probe.bind(("127.0.0.1", 0))
-        port = probe.getsockname()[1]
+    port = free_port()
     process = subprocess.Popen(
         [sys.executable, "-m", "escs", "explore", "--no-browser", "--port", str(port)],
         stdout=subprocess.PIPE,

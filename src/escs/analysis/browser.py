@@ -28,7 +28,14 @@ from typing import Any
 
 from escs._io import EXAMPLES
 
-__all__ = ["CHROMIUM_ARGS", "ExplorerTimes", "chromium_path", "explorer_times", "missing"]
+__all__ = [
+    "CHROMIUM_ARGS",
+    "ExplorerTimes",
+    "chromium_path",
+    "explorer_times",
+    "free_port",
+    "missing",
+]
 
 CHROMIUM_ARGS = (
     "--headless",
@@ -146,12 +153,17 @@ def _browsed(url: str, repeats: int) -> ExplorerTimes:
             chromium.close()
 
 
+def free_port() -> int:
+    """A loopback port no one listens on now, for a server to take."""
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return int(probe.getsockname()[1])
+
+
 @contextlib.contextmanager
 def _server() -> Iterator[str | None]:
     """``escs explore`` on a free loopback port; its address, or None."""
-    with socket.socket() as probe:
-        probe.bind(("127.0.0.1", 0))
-        port = probe.getsockname()[1]
+    port = free_port()
     process = subprocess.Popen(
         [sys.executable, "-m", "escs", "explore", "--no-browser", "--port", str(port)],
         stdout=subprocess.DEVNULL,
