@@ -116,18 +116,18 @@ def _box_details(scenario: PlanScenario, contacts: _Contacts) -> _Contacts:
     """Face normals and poses of arcs' contacts with boxes."""
     from escs.kernel.contact import box_normals
 
-    bodies = scenario.bodies
-    aligned = np.array([o.aligned for o in bodies] or [False])
-    index = np.flatnonzero((contacts.obstacle >= 0) & aligned[np.maximum(contacts.obstacle, 0)])
+    table = scenario._aligned()
+    if not table.mask.size:
+        return contacts
+    index = np.flatnonzero((contacts.obstacle >= 0) & table.mask[np.maximum(contacts.obstacle, 0)])
     if not index.size:
         return contacts
     vehicle = scenario.vehicle
-    rows = np.cumsum(aligned) - 1  # each aligned body's row among scenario.boxes()
-    boxes = scenario.boxes()[rows[contacts.obstacle[index]]]
+    boxes = table.boxes[table.rows[contacts.obstacle[index]]]
     faces = np.empty((index.size, 2))
     box_normals(
-        np.asarray(scenario.steering_angles)[index],
-        np.ascontiguousarray(contacts.path_length[index]),
+        scenario._gammas[index],
+        contacts.path_length[index],
         vehicle.wheelbase,
         _rest_corners(vehicle),
         np.array([*vehicle.start, 0.0]),
@@ -156,30 +156,27 @@ def _exact_contacts(scenario: PlanScenario) -> _Contacts:
 
 def _arc_contacts(scenario: PlanScenario) -> _Contacts:
     stop = _stop_length(scenario)
-    gammas = np.asarray(scenario.steering_angles)
+    gammas = scenario._gammas
     n = gammas.size
-    bodies = scenario.bodies
     contacts = _no_contacts(n, stop)
-    if not bodies:
+    if not scenario.bodies:
         return contacts
-    aligned = np.array([o.aligned for o in bodies])
-    obstacle = np.full(n, -1)
-    length = np.full(n, np.inf)
-    point = np.full((n, 2), np.nan)
-    if aligned.any():
-        contact = first_contact(gammas, scenario.boxes(), vehicle=scenario.vehicle)
+    table = scenario._aligned()
+    if table.boxes.size:
+        contact = first_contact(gammas, table.boxes, vehicle=scenario.vehicle)
         reached = np.where(contact.path_length < stop, contact.path_length, np.inf)
         first = np.argmin(reached, axis=1)
-        length = reached[np.arange(n), first]
+        every = np.arange(n)
+        length = reached[every, first]
         hit = np.isfinite(length)
-        obstacle = np.where(hit, np.flatnonzero(aligned)[first], -1)
-        point = np.where(hit[:, None], contact.point[np.arange(n), first], np.nan)
-    contacts = _box_details(
-        scenario, contacts._replace(obstacle=obstacle, path_length=length, point=point)
-    )
-    if aligned.all():
+        obstacle = np.where(hit, table.which[first], -1)
+        point = np.where(hit[:, None], contact.point[every, first], np.nan)
+        contacts = _box_details(
+            scenario, contacts._replace(obstacle=obstacle, path_length=length, point=point)
+        )
+    if table.which.size == table.mask.size:
         return contacts
-    return _merge_moving(scenario, contacts, np.flatnonzero(~aligned))
+    return _merge_moving(scenario, contacts, np.flatnonzero(~table.mask))
 
 
 def _bodies(
@@ -326,7 +323,11 @@ def _grid(ego: Ego) -> float:
         span = formulas.stop_time(*ego.law.tolist())
     else:
         span = float(ego.knots[ego.offsets[1:] - 1, 0].max(initial=0.0))
-    span = min(span, float(ego.horizon.max(initial=0.0)))
+    return _window(min(span, float(ego.horizon.max(initial=0.0))))
+
+
+def _window(span: float) -> float:
+    """The broad phase's window over ``span`` [s] (:func:`_grid`)."""
     return span / WINDOWS if WINDOWS and span > 0.0 else 0.0
 
 
@@ -336,12 +337,14 @@ def _search(
     bodies: Bodies,
     skip: npt.NDArray[np.bool_] | None = None,
     budget: npt.NDArray[np.int64] | None = None,
+    grid: float | None = None,
 ) -> Found:
     """Each candidate's first contact, within the step budget.
 
     ``skip`` (C, B) marks the pairs not to search; ``budget`` (1,) holds
-    the steps left when searches share one (the rounds after contacts).  A
-    plan over the budget is refused (InputError).
+    the steps left when searches share one (the rounds after contacts);
+    ``grid`` is :func:`_grid` of ``ego`` when known.  A plan over the
+    budget is refused (InputError).
     """
     from escs.kernel.contact import MAX_STEPS, Found, moving_contacts, search_order
 
@@ -358,7 +361,7 @@ def _search(
     order = order[: search_order(ego, bodies, formulas.CONTACT_TIME_TOLERANCE, order)]
     moving_contacts(
         ego, bodies, np.ascontiguousarray(skip), formulas.CONTACT_TIME_TOLERANCE, budget,
-        found, order, _grid(ego), WINDOWS,
+        found, order, _grid(ego) if grid is None else grid, WINDOWS,
     )  # fmt: skip
     if budget[0] < 0:
         raise InputError(
@@ -378,7 +381,7 @@ def _merge_moving(
 
     bodies = [scenario.bodies[k] for k in which]
     vehicle = scenario.vehicle
-    gammas = np.asarray(scenario.steering_angles)
+    gammas = scenario._gammas
     n = gammas.size
     law = _braking_law(scenario)
     horizon = formulas.stop_time(float(scenario.speed), *law.tolist())

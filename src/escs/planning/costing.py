@@ -20,9 +20,6 @@ from escs.decision.policies import (
 )
 from escs.decision.stages import ContactFacts, own_cost, own_crash
 from escs.kernel import formulas
-from escs.model.dynamics import (
-    path_position_unchecked,
-)
 from escs.model.risk import JOKSCH_REFERENCE_SPEED
 from escs.planning.contacts import _at_rest, _body_table, _Contacts
 from escs.planning.results import (
@@ -63,7 +60,7 @@ def _ego_at_contact(scenario: PlanScenario, contacts: _Contacts, *, centres: boo
     if arcs:
         length = contacts.path_length[:arcs]
         arc = np.where(np.isfinite(length), np.maximum(length, 0.0), 0.0)
-        gammas = np.asarray(scenario.steering_angles)
+        gammas = scenario._gammas
         if centres:
             from escs.kernel.compiled import path_point_arrays
 
@@ -384,7 +381,7 @@ def _assemble(scenario: PlanScenario, contacts: _Contacts, method: str) -> Plan:
     if arcs:
         braking = np.array([law.force, law.drag_coefficient, law.gain, law.max_deceleration])
         friction_arrays(
-            float(scenario.speed), np.asarray(angles), scenario.vehicle.wheelbase,
+            float(scenario.speed), scenario._gammas, scenario.vehicle.wheelbase,
             scenario.mass, braking, needs,
         )  # fmt: skip
     supplied = scenario.candidates
@@ -408,7 +405,7 @@ def _assemble(scenario: PlanScenario, contacts: _Contacts, method: str) -> Plan:
             stop_length=contacts.stop_length,
             friction=needs.tolist() + contacts.demand[arcs:].tolist(),
             crash=crash,
-            intervention=np.abs(np.asarray(angles, dtype=np.float64)).tolist() + sharpest.tolist(),
+            intervention=np.abs(scenario._gammas).tolist() + sharpest.tolist(),
             maneuver=[None] * arcs + [t.name or f"trajectory {k}" for k, t in enumerate(supplied)],
             chains=chains,
             kinds=[o.kind for o in bodies],
@@ -444,11 +441,17 @@ def _ends(scenario: PlanScenario, contacts: _Contacts) -> tuple[list[bool], list
     moving = [False] * len(angles) + (~_at_rest(final[:, 4])).tolist()
     if scenario.road is None:
         return [False] * n, moving
+    from escs.kernel.compiled import path_point_arrays
+
     lo, hi = scenario.road.edges(scenario.lane)
-    wheelbase, middle = scenario.vehicle.wheelbase, scenario.vehicle.middle
-    end = path_position_unchecked(contacts.stop_length[: len(angles)], angles, wheelbase)
+    arcs = len(angles)
+    x, y, heading = np.empty(arcs), np.empty(arcs), np.empty(arcs)
+    path_point_arrays(
+        np.ascontiguousarray(contacts.stop_length[:arcs]), scenario._gammas,
+        scenario.vehicle.wheelbase, x, y, heading,
+    )  # fmt: skip
     rear = np.concatenate(
-        [end.y, final[:, 2] - middle * np.sin(final[:, 3])]
+        [y, final[:, 2] - scenario.vehicle.middle * np.sin(final[:, 3])]
     )  # rear axle at the end, relative to the start
     return ((rear < lo) | (rear > hi)).tolist(), moving
 
@@ -529,7 +532,7 @@ def _sequences(
     on_arc = index < arcs
     vehicle = scenario.vehicle
     kappa = np.empty(int(on_arc.sum()))
-    angles = np.asarray(scenario.steering_angles, dtype=np.float64)[index[on_arc]]
+    angles = scenario._gammas[index[on_arc]]
     curvature_arrays(angles, vehicle.wheelbase, kappa)
     turn[on_arc] = vehicle.middle * kappa
     moving = speed[index] * np.hypot(1.0, turn)

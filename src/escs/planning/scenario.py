@@ -11,7 +11,7 @@ import itertools
 import math
 from collections.abc import Iterable, Sequence, Sized
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar, NamedTuple, cast
 
 import numpy as np
 import numpy.typing as npt
@@ -165,6 +165,19 @@ def _check_friction(field: str, value: Any) -> None:
         check_positive(field, check_scalar(field, value), maximum=10.0)
 
 
+class _Aligned(NamedTuple):
+    """The aligned boxes among a scenario's bodies."""
+
+    mask: npt.NDArray[np.bool_]  # (B,): which bodies are aligned boxes
+    boxes: FloatArray  # (A, 4): theirs, grown by the clearance [m]
+    rows: npt.NDArray[np.int64]  # (B,): each aligned body's row among ``boxes``
+    which: npt.NDArray[np.int64]  # (A,): each box's body
+
+
+def _no_angles() -> FloatArray:
+    return np.empty(0)
+
+
 _LAST_LANE = Bound("road.lanes - 1", lambda s: None if s.road is None else s.road.lanes - 1)
 
 
@@ -298,6 +311,8 @@ class PlanScenario:
     _cache: dict[Any, Any] = field(init=False, repr=False, compare=False, default_factory=dict)
     _bodies: tuple[Obstacle, ...] = field(init=False, repr=False, compare=False, default=())
     _samples: Samples | None = field(init=False, repr=False, compare=False, default=None)
+    # The steering angles as one float64 array (never written).
+    _gammas: FloatArray = field(init=False, repr=False, compare=False, default_factory=_no_angles)
 
     RULES: ClassVar[Rules] = {
         "name": Text(),
@@ -369,6 +384,7 @@ class PlanScenario:
         )
         object.__setattr__(self, "obstacles", obstacles)
         object.__setattr__(self, "steering_angles", tuple(float(a) for a in angles))
+        object.__setattr__(self, "_gammas", np.array(self.steering_angles, dtype=np.float64))
         object.__setattr__(self, "candidates", supplied)
         for obstacle in self.obstacles:
             if not isinstance(obstacle, Obstacle):
@@ -476,10 +492,22 @@ class PlanScenario:
 
     def boxes(self) -> FloatArray:
         """Aligned boxes among :attr:`bodies`, grown by the clearance [m]."""
-        grow = np.array([-1.0, 1.0, -1.0, 1.0]) * self.clearance
-        boxes: FloatArray = np.array([o.box for o in self.bodies if o.aligned]).reshape(-1, 4)
-        boxes += grow
-        return boxes
+        return self._aligned()[1].copy()
+
+    def _aligned(self) -> _Aligned:
+        """Which bodies are aligned boxes, and those boxes (cached: never write).
+
+        Writable, as the compiled kernels are specialised for writable arrays.
+        """
+        known = self._cache.get("aligned")
+        if known is None:
+            aligned = np.array([o.aligned for o in self.bodies], dtype=np.bool_)
+            grow = np.array([-1.0, 1.0, -1.0, 1.0]) * self.clearance
+            boxes = np.array([o.box for o in self.bodies if o.aligned]).reshape(-1, 4) + grow
+            known = self._cache["aligned"] = _Aligned(
+                aligned, boxes, np.cumsum(aligned) - 1, np.flatnonzero(aligned)
+            )
+        return cast(_Aligned, known)
 
 
 def _centred_body(vehicle: Vehicle) -> FloatArray:

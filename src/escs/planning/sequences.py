@@ -24,7 +24,7 @@ import numpy.typing as npt
 from escs._validation import InputError, shown
 from escs.kernel import formulas
 from escs.kernel.contact import MAX_STEPS
-from escs.planning.contacts import _bodies, _body_table, _search
+from escs.planning.contacts import _bodies, _body_table, _search, _window
 from escs.planning.scenario import PlanScenario, _centred_body, _outlines
 from escs.planning.world import MAX_CONTACTS, MAX_RUN_OUT_SAMPLES, RUN_OUT_STEP, FloatArray
 
@@ -148,15 +148,17 @@ def _follow(scenario: PlanScenario, first: _Touch) -> _Followed:
         knots, offsets, box, after = _slides(scenario, fixed, touch, before)
         spread = np.zeros((n, 3))
         spread[:, :2] = np.abs(after) * (1.0 + 1e-12)
+        ends = knots[offsets[1:] - 1, 0]  # each slide's rest
         ego = Ego(
             False, np.zeros(n), knots, offsets, fixed.body, fixed.reach,
             np.hypot(after[:, 0], after[:, 1]) * (1.0 + 1e-12), spread,
-            knots[offsets[1:] - 1, 0], box, _UNUSED, _UNUSED, scenario.vehicle.wheelbase,
+            ends, box, _UNUSED, _UNUSED, scenario.vehicle.wheelbase,
             np.ones(n, dtype=np.bool_),  # a slide to rest along one line
         )  # fmt: skip
         done = hit[touch.candidate]
-        record = _record(scenario, float(ego.horizon.max()))
-        found = _search(scenario, ego, record, done, budget)  # never a pair of ``done``
+        until = float(ends.max())  # the last rest: the horizon, as _grid reads it
+        record = _record(scenario, until)
+        found = _search(scenario, ego, record, done, budget, _window(until))  # never ``done``
         when = found.time
         runs.append((touch.candidate, knots, offsets, when))
         on = np.isfinite(when)
@@ -195,8 +197,11 @@ def _follow(scenario: PlanScenario, first: _Touch) -> _Followed:
 
 def _velocity(touch: _Touch) -> FloatArray:
     """The vehicle's velocity at each contact (n, 2) [m/s]."""
-    velocity: FloatArray = np.column_stack([np.cos(touch.travel), np.sin(touch.travel)])
-    return touch.speed[:, None] * velocity
+    velocity = np.empty((touch.travel.size, 2))
+    np.cos(touch.travel, out=velocity[:, 0])
+    np.sin(touch.travel, out=velocity[:, 1])
+    velocity *= touch.speed[:, None]
+    return velocity
 
 
 def _slides(
