@@ -22,7 +22,7 @@ from escs._validation import (
 )
 from escs.kernel import formulas
 from escs.parameters import ROAD_USERS, RoadUserClass
-from escs.planning.geometry import _rest_corners, first_contact
+from escs.planning.geometry import _rest_corners, _start_pose, first_contact
 from escs.planning.scenario import (
     PlanScenario,
     _braking_law,
@@ -112,35 +112,34 @@ def _stiffness(body: Obstacle, kind: RoadUserClass) -> float:
     return float(kind.stiffness) * float(body.mass) / float(kind.mass)
 
 
-def _box_details(scenario: PlanScenario, contacts: _Contacts) -> _Contacts:
-    """Face normals and poses of arcs' contacts with boxes."""
+def _box_details(scenario: PlanScenario, contacts: _Contacts, rows: npt.NDArray[np.int64]) -> None:
+    """Write the face normals and poses of arcs' contacts with boxes.
+
+    ``rows`` (C,) holds each arc's box among the scenario's aligned boxes,
+    -1 for none; ``contacts``' normals and poses are written where it is
+    one.
+    """
     from escs.kernel.contact import box_normals
 
-    table = scenario._aligned()
-    if not table.mask.size:
-        return contacts
-    index = np.flatnonzero((contacts.obstacle >= 0) & table.mask[np.maximum(contacts.obstacle, 0)])
+    index = np.flatnonzero(rows >= 0)
     if not index.size:
-        return contacts
+        return
     vehicle = scenario.vehicle
-    boxes = table.boxes[table.rows[contacts.obstacle[index]]]
+    boxes = scenario._aligned().boxes[rows[index]]
     faces = np.empty((index.size, 2))
     box_normals(
         scenario._gammas[index],
         contacts.path_length[index],
         vehicle.wheelbase,
         _rest_corners(vehicle),
-        np.array([*vehicle.start, 0.0]),
+        _start_pose(vehicle),
         boxes,
         faces,
     )
-    normal = contacts.normal.copy()
-    normal[index] = faces
-    pose = contacts.pose.copy()
-    pose[index, 0] = 0.5 * (boxes[:, 0] + boxes[:, 1])
-    pose[index, 1] = 0.5 * (boxes[:, 2] + boxes[:, 3])
-    pose[index, 2] = 0.0
-    return contacts._replace(normal=normal, pose=pose)
+    contacts.normal[index] = faces
+    contacts.pose[index, 0] = 0.5 * (boxes[:, 0] + boxes[:, 1])
+    contacts.pose[index, 1] = 0.5 * (boxes[:, 2] + boxes[:, 3])
+    contacts.pose[index, 2] = 0.0
 
 
 def _exact_contacts(scenario: PlanScenario) -> _Contacts:
@@ -169,11 +168,12 @@ def _arc_contacts(scenario: PlanScenario) -> _Contacts:
         every = np.arange(n)
         length = reached[every, first]
         hit = np.isfinite(length)
-        obstacle = np.where(hit, table.which[first], -1)
-        point = np.where(hit[:, None], contact.point[every, first], np.nan)
-        contacts = _box_details(
-            scenario, contacts._replace(obstacle=obstacle, path_length=length, point=point)
+        contacts = contacts._replace(
+            obstacle=np.where(hit, table.which[first], -1),
+            path_length=length,
+            point=np.where(hit[:, None], contact.point[every, first], np.nan),
         )
+        _box_details(scenario, contacts, np.where(hit, first, -1))
     if table.which.size == table.mask.size:
         return contacts
     return _merge_moving(scenario, contacts, np.flatnonzero(~table.mask))

@@ -32,7 +32,7 @@ from escs.planning.results import (
     _ContactTable,
     _Option,
 )
-from escs.planning.scenario import PlanScenario
+from escs.planning.scenario import PlanScenario, _braking, _curvatures
 from escs.planning.world import SEVERITY_MODELS, FloatArray
 
 __all__ = []
@@ -69,11 +69,7 @@ def _ego_at_contact(scenario: PlanScenario, contacts: _Contacts, *, centres: boo
             ego[:arcs, 0], ego[:arcs, 1] = _centres(vehicle, _Pose(x, y, heading))
             ego[:arcs, 2] = heading
         else:  # the heading alone, as path_point turns it
-            from escs.kernel.compiled import curvature_arrays
-
-            kappa = np.empty(arcs)
-            curvature_arrays(gammas, vehicle.wheelbase, kappa)
-            ego[:arcs, 2] = kappa * arc
+            ego[:arcs, 2] = _curvatures(scenario) * arc
     return ego
 
 
@@ -104,7 +100,7 @@ def _struck(scenario: PlanScenario, obstacle: npt.NDArray[np.int64]) -> Struck:
 
     table = _body_table(scenario)
     index = np.where(obstacle >= 0, obstacle, 0)
-    return Struck(*(np.ascontiguousarray(column[index]) for column in table))
+    return Struck(*(column[index] for column in table))  # each a new, contiguous array
 
 
 def _impacts(
@@ -117,7 +113,6 @@ def _impacts(
     """
     from escs.kernel.costs import arc_impacts
 
-    law = scenario.parameters.longitudinal
     arcs = len(scenario.steering_angles)
     hit = contacts.obstacle >= 0
     speed = np.where(hit & ~np.isnan(contacts.speed), contacts.speed, 0.0)  # finite where known
@@ -126,11 +121,9 @@ def _impacts(
         index = np.where(hit[:arcs], contacts.obstacle[:arcs], 0)
         length = np.where(hit[:arcs], contacts.path_length[:arcs], np.nan)
         paper = braked_over(scenario, index, length)
-        braking = np.array([law.force, law.drag_coefficient, law.gain, law.max_deceleration])
         arc_impacts(
-            np.ascontiguousarray(length), np.ascontiguousarray(paper, dtype=np.float64),
-            float(scenario.speed), scenario.mass, braking, speed[:arcs], geometric[:arcs],
-            time[:arcs],
+            length, np.ascontiguousarray(paper, dtype=np.float64), float(scenario.speed),
+            scenario.mass, _braking(scenario), speed[:arcs], geometric[:arcs], time[:arcs],
         )  # fmt: skip
         # A moving body's contact keeps the search's time: the braking law's inverse
         # cannot tell the times apart once the vehicle (nearly) stands.
@@ -209,14 +202,14 @@ def _costs(
     crash = np.empty((n, 5))
     deformation, walkers = p.deformation_universe, p.pedestrian_universe
     struck = _struck(scenario, obstacle)
-    contact_costs(
+    contact_costs(  # np.where's arrays of one axis, and the areas' rows, are contiguous
         hit,
-        np.ascontiguousarray(np.where(hit, speed, 0.0)),
-        np.ascontiguousarray(np.where(hit, travel, 0.0)),
+        np.where(hit, speed, 0.0),
+        np.where(hit, travel, 0.0),
         np.ascontiguousarray(np.where(hit[:, None], normal, 0.0)),
         np.ascontiguousarray(np.where(hit[:, None], velocity, 0.0)),
-        np.ascontiguousarray(ego_area),
-        np.ascontiguousarray(other_area),
+        ego_area,
+        other_area,
         Laden(scenario.mass, p.crash.stiffness, int(scenario.occupants)),
         struck,
         Ethics(
@@ -353,7 +346,6 @@ def _assemble(scenario: PlanScenario, contacts: _Contacts, method: str) -> Plan:
     """Severity, cost and the choice from the contacts."""
     from escs.kernel.compiled import friction_arrays
 
-    law = scenario.parameters.longitudinal
     angles = scenario.steering_angles
     arcs = len(angles)
     n = arcs + len(scenario.candidates)
@@ -379,10 +371,9 @@ def _assemble(scenario: PlanScenario, contacts: _Contacts, method: str) -> Plan:
     off_road, moving = _ends(scenario, contacts)
     needs = np.empty(arcs)
     if arcs:
-        braking = np.array([law.force, law.drag_coefficient, law.gain, law.max_deceleration])
         friction_arrays(
             float(scenario.speed), scenario._gammas, scenario.vehicle.wheelbase,
-            scenario.mass, braking, needs,
+            scenario.mass, _braking(scenario), needs,
         )  # fmt: skip
     supplied = scenario.candidates
     # A trajectory's intervention: the steering angle of its sharpest curvature.
@@ -525,16 +516,14 @@ def _sequences(
     index = np.flatnonzero(contacts.obstacle >= 0)
     # The impulse acts on the centre: on an arc it moves at the rear axle's speed plus the
     # turn about it, the curvature times the centre's distance ahead, sideways.
-    from escs.kernel.compiled import curvature_arrays
-
     arcs = len(scenario.steering_angles)
-    turn = np.zeros(index.size)
-    on_arc = index < arcs
-    vehicle = scenario.vehicle
-    kappa = np.empty(int(on_arc.sum()))
-    angles = scenario._gammas[index[on_arc]]
-    curvature_arrays(angles, vehicle.wheelbase, kappa)
-    turn[on_arc] = vehicle.middle * kappa
+    middle = scenario.vehicle.middle
+    if scenario.candidates:
+        on_arc = index < arcs
+        turn = np.zeros(index.size)
+        turn[on_arc] = middle * _curvatures(scenario)[index[on_arc]]
+    else:
+        turn = middle * _curvatures(scenario)[index]
     moving = speed[index] * np.hypot(1.0, turn)
     travel = heading[index] + np.arctan(turn)
     if scenario.candidates:  # a trajectory's centre moves as its samples do

@@ -89,6 +89,19 @@ def _corners_at_origin(vehicle: Vehicle) -> FloatArray:
     return vehicle_corners(0.0, 0.0, 0.0, vehicle)
 
 
+@functools.lru_cache(maxsize=64)
+def _start_corners(vehicle: Vehicle) -> FloatArray:
+    """The vehicle's corners in the world at the start (cached: never write) [m]."""
+    corners: FloatArray = vehicle_corners(0.0, 0.0, 0.0, vehicle) + np.array(vehicle.start)
+    return corners
+
+
+@functools.lru_cache(maxsize=64)
+def _start_pose(vehicle: Vehicle) -> FloatArray:
+    """The rear axle's pose at the start, heading 0 (cached: never write)."""
+    return np.array([*vehicle.start, 0.0])
+
+
 def separation(corners: FloatArray, boxes: FloatArray) -> FloatArray:
     """Largest separating gap between vehicle and boxes [m].
 
@@ -187,7 +200,7 @@ def first_contact(steering_angles: FloatArray, boxes: FloatArray, *, vehicle: Ve
     gamma = np.ascontiguousarray(steering_angles, dtype=np.float64).reshape(-1)
     obstacles = np.ascontiguousarray(boxes, dtype=np.float64).reshape(-1, 4)
     x0, y0 = vehicle.start
-    body = _rest_corners(vehicle) + np.array([x0, y0])  # (4, 2), world at the start
+    body = _start_corners(vehicle)  # (4, 2), world at the start
     path_length = np.empty((gamma.size, obstacles.shape[0]))
     point = np.empty((gamma.size, obstacles.shape[0], 2))
     box_contacts(gamma, vehicle.wheelbase, body, x0, y0, obstacles, _STRAIGHT, path_length, point)

@@ -138,12 +138,10 @@ def plan_reference(scenario: PlanScenario) -> Plan:
         obstacle.append(k)
         length.append(s)
         point.append(where)
-    contacts = _box_details(
-        scenario,
-        _no_contacts(len(obstacle), stop)._replace(
-            obstacle=np.asarray(obstacle, dtype=np.int64),
-            path_length=np.asarray(length, dtype=np.float64),
-            point=np.asarray(point, dtype=np.float64),
-        ),
+    contacts = _no_contacts(len(obstacle), stop)._replace(
+        obstacle=np.asarray(obstacle, dtype=np.int64),
+        path_length=np.asarray(length, dtype=np.float64),
+        point=np.asarray(point, dtype=np.float64),
     )
+    _box_details(scenario, contacts, contacts.obstacle)  # every body is a box: its row
     return _assemble(scenario, contacts, "reference")

@@ -566,6 +566,28 @@ def _braking_law(scenario: PlanScenario) -> FloatArray:
     )
 
 
+def _braking(scenario: PlanScenario) -> FloatArray:
+    """The controller's force, drag, gain and deceleration cap (cached; never write)."""
+    known = scenario._cache.get("braking")
+    if known is None:
+        law = scenario.parameters.longitudinal
+        known = scenario._cache["braking"] = np.array(
+            [law.force, law.drag_coefficient, law.gain, law.max_deceleration]
+        )
+    return cast(FloatArray, known)
+
+
+def _curvatures(scenario: PlanScenario) -> FloatArray:
+    """Each arc's curvature [1/m] (cached; never write)."""
+    known = scenario._cache.get("curvatures")
+    if known is None:
+        from escs.kernel.compiled import curvature_arrays
+
+        known = scenario._cache["curvatures"] = np.empty(len(scenario.steering_angles))
+        curvature_arrays(scenario._gammas, scenario.vehicle.wheelbase, known)
+    return cast(FloatArray, known)
+
+
 def _stop_length(scenario: PlanScenario) -> float:
     """The distance braked to rest [m] (cached)."""
     known = scenario._cache.get("stop_length")

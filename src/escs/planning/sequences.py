@@ -214,8 +214,10 @@ def _slides(
     """
     from escs.kernel.after import after_impacts
 
+    start = np.empty((touch.time.size, 4))  # each contact's time and centre pose
+    start[:, 0], start[:, 1:] = touch.time, touch.ego
     knots, offsets, box, after = after_impacts(
-        np.column_stack([touch.time, touch.ego]), before, touch.velocity,
+        start, before, touch.velocity,
         np.ascontiguousarray(_normals(scenario, touch, before)), fixed.masses[touch.obstacle],
         fixed.laden, fixed.law, RUN_OUT_STEP, scenario.end, fixed.body, _LIMITS,
     )  # fmt: skip
