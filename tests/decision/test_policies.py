@@ -2,7 +2,10 @@
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
+from escs import InputError
 from escs.decision.policies import (
     POLICIES,
     Choice,
@@ -10,10 +13,12 @@ from escs.decision.policies import (
     OptionLike,
     OptionView,
     Utilitarian,
+    _OptionRows,
     choose,
     policy_name,
     resolve_policy,
 )
+from escs.kernel.formulas import per_person
 
 BARRIER = OptionView("barrier", 0.0, 2, 834.2)
 WALKERS = OptionView("pedestrians", 0.15, 2, 476.4)
@@ -286,3 +291,39 @@ def test_a_broken_installed_policy_is_one_line_and_breaks_no_sweep(monkeypatch):
         parse_grid('[grid]\nspeed = [10.0]\npolicies = ["broken"]\n', source="s.toml")
     with pytest.raises(ValueError, match=r"^Invalid policy 'broken': its entry point no_such"):
         resolve_policy("broken")
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.lists(
+        st.tuples(
+            st.sampled_from([0.0, -0.1, 0.1, 0.15]),
+            st.integers(0, 3),
+            st.sampled_from([0.0, 1.0, 1.0 - 1e-15, 2.5, 476.4, 834.2]),
+        ),
+        min_size=1,
+        max_size=6,
+    ),
+    st.sampled_from(sorted(POLICIES)),
+)
+def test_options_held_as_columns_are_chosen_as_the_options(rows, name):
+    # What a plan hands the built-in policies: columns, each option made when named.
+    options = [
+        OptionView(f"o{k}", angle, people, cost) for k, (angle, people, cost) in enumerate(rows)
+    ]
+    columns = _OptionRows(
+        options.__getitem__,
+        [o.cost for o in options],
+        [per_person(o.cost, o.people) for o in options],
+        [abs(o.steering_angle) for o in options],
+    )
+    assert choose(name, columns) == choose(name, options)
+    assert list(columns) == options
+    assert columns[-1] == options[-1]
+
+
+def test_a_column_of_costs_names_the_option_that_is_not_finite():
+    options = [BARRIER, OptionView("pedestrians", 0.15, 2, float("nan"))]
+    columns = _OptionRows(options.__getitem__, [834.2, float("nan")], [417.1, 0.0], [0.0, 0.15])
+    with pytest.raises(InputError, match=r"^Invalid cost nan of pedestrians: must be finite\.$"):
+        choose("utilitarian", columns)

@@ -1,6 +1,7 @@
 """Real roads: moving road users, two-vehicle crashes, oblique impacts, grip, road edges."""
 
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -249,6 +250,24 @@ def test_grip_marks_the_papers_steered_path_infeasible():
     assert "infeasible" in limited.reason
     nothing = plan(figure_1_scenario(20.0, 2, 2, steering_angles=(0.15,), friction=0.5))
     assert "no candidate is feasible" in nothing.reason
+
+
+@pytest.mark.parametrize("name", ["deontological", "maximin", "utilitarian"])
+@pytest.mark.parametrize("friction", [0.5, 1.0, math.inf])
+def test_a_policy_of_ones_own_chooses_among_the_feasible_as_a_built_in_one(name, friction):
+    # Built-in policies read a plan's columns; any other gets its candidates: one choice.
+    from escs.decision.policies import resolve_policy
+    from escs.planning.planner import figure_1_scenario
+
+    built_in = resolve_policy(name)
+
+    def own(options):
+        return built_in(options)
+
+    scenario = figure_1_scenario(20.0, 2, 1, friction=friction, policy=name)
+    columns = plan(scenario)
+    candidates = plan(replace(scenario, policy=own))
+    assert (candidates.chosen, candidates.reason) == (columns.chosen, columns.reason)
 
 
 def test_a_barrier_along_the_edge_is_the_road_boundary():

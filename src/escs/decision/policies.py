@@ -212,9 +212,52 @@ class _Interventions:
         return intervention(self._options[k])
 
 
+class _OptionRows(Sequence[OptionLike]):
+    """Options held as columns, each option made when read.
+
+    What a planner hands the built-in policies: they read the columns of
+    costs, worst-off and interventions whole, and make only the options
+    they name.  ``make(k)`` builds option ``k``; every column holds what
+    the option's attribute (and :func:`intervention`) gives.
+    """
+
+    __slots__ = ("_make", "cost", "intervention", "worst_off")
+
+    def __init__(
+        self,
+        make: Callable[[int], OptionLike],
+        cost: Sequence[float],
+        worst_off: Sequence[float],
+        intervention: Sequence[float],
+    ) -> None:
+        self._make = make
+        self.cost, self.worst_off, self.intervention = cost, worst_off, intervention
+
+    def __len__(self) -> int:
+        return len(self.cost)
+
+    def __getitem__(self, k: Any) -> Any:
+        if isinstance(k, slice):
+            return [self[i] for i in range(*k.indices(len(self)))]
+        return self._make(range(len(self))[k])  # IndexError, and negative indices, as a list's
+
+
+def _costs(options: Sequence[OptionLike]) -> Sequence[float]:
+    """Each option's cost."""
+    if isinstance(options, _OptionRows):
+        return options.cost
+    return [option.cost for option in options]
+
+
+def _interventions(options: Sequence[OptionLike]) -> Sequence[float] | _Interventions:
+    """Each option's :func:`intervention`, read when asked for."""
+    return options.intervention if isinstance(options, _OptionRows) else _Interventions(options)
+
+
 def _on_course(options: Sequence[OptionLike], among: Sequence[int]) -> int:
     """Index in ``among`` with the smallest intervention."""
-    return min(among, key=lambda i: (intervention(options[i]), i))
+    interventions = _interventions(options)
+    return min(among, key=lambda i: (interventions[i], i))
 
 
 def _course(option: OptionLike) -> str:
@@ -295,11 +338,11 @@ class Utilitarian:
 
     def __call__(self, options: Sequence[OptionLike], /) -> Choice:
         """Choose the cheapest option."""
-        costs = [option.cost for option in options]
+        costs = _costs(options)
         lowest = min(costs)
         limit = tie_limit(lowest, self.rtol)
         tied = [i for i, cost in enumerate(costs) if cost <= limit]
-        index = utilitarian_choice(costs, _Interventions(options), self.rtol)
+        index = utilitarian_choice(costs, _interventions(options), self.rtol)
         rest = [k for k in range(len(costs)) if k != index]  # in order: min keeps the first
         others = [options[k] for k in rest] if len(rest) <= 2 else []
         chosen = options[index]
@@ -417,13 +460,17 @@ class Maximin:
 
     def __call__(self, options: Sequence[OptionLike], /) -> Choice:
         """Choose the option with the least-bad worst outcome."""
-        worst = [_worst_off(o) for o in options]
+        if isinstance(options, _OptionRows):
+            worst = options.worst_off
+        else:
+            worst = [_worst_off(o) for o in options]
+        costs, interventions = _costs(options), _interventions(options)
         index = 0
         for i in range(1, len(options)):
-            a, b = options[i], options[index]
             if maximin_prefers(
-                worst[i], a.cost, intervention(a), worst[index], b.cost, intervention(b)
-            ):
+                worst[i], costs[i], interventions[i], worst[index], costs[index],
+                interventions[index],
+            ):  # fmt: skip
                 index = i
         chosen = options[index]
         if len(options) == 1:
@@ -611,11 +658,12 @@ def choose(policy: PolicyLike, options: Sequence[OptionLike]) -> Choice:
     """
     if len(options) == 0:
         raise InputError("Invalid options []: must hold at least one option.")
-    for option in options:
-        if not math.isfinite(option.cost):
-            raise InputError(
-                f"Invalid cost {shown(option.cost)} of {option.name}: must be finite."
-            )
+    costs = _costs(options)
+    if not all(map(math.isfinite, costs)):
+        bad = next(k for k, cost in enumerate(costs) if not math.isfinite(cost))
+        raise InputError(
+            f"Invalid cost {shown(costs[bad])} of {options[bad].name}: must be finite."
+        )
     resolved = resolve_policy(policy)
     result = resolved(options)
     if isinstance(result, Choice):

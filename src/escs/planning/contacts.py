@@ -68,11 +68,11 @@ def _no_contacts(n: int, stop: float) -> _Contacts:
 
 def _body_table(scenario: PlanScenario) -> Struck:
     """Every body's masses, stiffness, people and kind (cached)."""
-    from escs.kernel.costs import Struck
-
     cached = scenario._cache.get("struck")
     if cached is not None:
-        return cast(Struck, cached)
+        return cast("Struck", cached)
+    from escs.kernel.costs import Struck
+
     bodies = scenario.bodies
     classes = [o.road_user for o in bodies] or [ROAD_USERS["barrier"]]
     masses = np.array(

@@ -14,6 +14,7 @@ from escs.decision.policies import (
     Maximin,
     PolicyLike,
     Utilitarian,
+    _OptionRows,
     choose,
     policy_name,
     resolve_policy,
@@ -30,7 +31,6 @@ from escs.planning.results import (
     _Chains,
     _Columns,
     _ContactTable,
-    _Option,
 )
 from escs.planning.scenario import PlanScenario, _braking, _curvatures
 from escs.planning.world import SEVERITY_MODELS, FloatArray
@@ -455,37 +455,41 @@ def _choose_feasible(
     """The policy's choice among the feasible candidates.
 
     The built-in policies read only what :class:`~escs.decision.policies.OptionLike`
-    names (and ``worst_off``, ``intervention``), so they get light views;
-    any other policy gets the candidates.  ``policy`` replaces the
-    scenario's.
+    names (and ``worst_off``, ``intervention``), so they get the columns,
+    each option made only when named; any other policy gets the
+    candidates.  ``policy`` replaces the scenario's.
     """
     policy = scenario.policy if policy is None else policy
     resolved = resolve_policy(policy)
-    options: Sequence[Candidate | _Option] = (
-        candidates.options()
-        if type(resolved) in _BUILT_IN and isinstance(candidates, _Candidates)
-        else candidates
-    )
-    kept = [k for k, c in enumerate(options) if c.feasible]
-    feasible = [options[k] for k in kept]
-    if len(feasible) == len(candidates):
-        choice = choose(policy, options)
+    every: Sequence[Candidate] | _OptionRows
+    feasible: Sequence[Candidate] | _OptionRows
+    if type(resolved) in _BUILT_IN and isinstance(candidates, _Candidates):
+        columns = candidates._columns
+        demand = np.asarray(columns.friction)
+        kept = np.flatnonzero(demand <= columns.limit)
+        every = candidates.options()
+        feasible = every if kept.size == len(candidates) else candidates.options(kept)
+    else:
+        every = candidates
+        demand = np.array([c.friction_demand for c in candidates])
+        kept = np.flatnonzero([c.feasible for c in candidates])
+        feasible = [candidates[k] for k in kept.tolist()]
+    if kept.size == len(candidates):
+        choice = choose(policy, every)
         return choice.index, choice.reason
     limit = f"friction {scenario.friction:g}"
-    if not feasible:
-        choice = choose(policy, options)
-        least = min(c.friction_demand for c in options)
+    if not kept.size:
+        choice = choose(policy, every)
         return choice.index, (
             f"{choice.reason} (no candidate is feasible with {limit}: the least needs "
-            f"{least:.2f}; chosen among all)"
+            f"{demand.min():.2f}; chosen among all)"
         )
     choice = choose(policy, feasible)
-    dropped = len(candidates) - len(feasible)
-    most = max(c.friction_demand for c in feasible)
-    return kept[choice.index], (
+    dropped = len(candidates) - kept.size
+    return int(kept[choice.index]), (
         f"{choice.reason} ({dropped} of {len(candidates)} candidates need more than {limit} "
-        f"and are infeasible; the chosen one needs {feasible[choice.index].friction_demand:.2f}, "
-        f"the feasible up to {most:.2f})"
+        f"and are infeasible; the chosen one needs {demand[kept[choice.index]]:.2f}, "
+        f"the feasible up to {demand[kept].max():.2f})"
     )
 
 

@@ -19,7 +19,7 @@ from escs._validation import (
     check_scalar,
     shown,
 )
-from escs.decision.policies import POLICY_RULE, PolicyLike, policy_name
+from escs.decision.policies import POLICY_RULE, PolicyLike, _OptionRows, policy_name
 from escs.decision.stages import stage_name
 from escs.model.dynamics import (
     path_position_unchecked,
@@ -785,26 +785,27 @@ class _Candidates(Sequence[Candidate]):
     def __repr__(self) -> str:
         return repr(tuple(self))
 
-    def options(self) -> list[_Option]:
-        """Every candidate as the built-in policies read it."""
+    def options(self, rows: npt.NDArray[np.int64] | None = None) -> _OptionRows:
+        """The candidates ``rows`` (all) as the built-in policies read them."""
         c = self._columns
-        new = tuple.__new__
-        limit = c.limit
-        return [
-            new(_Option, row)
-            for row in zip(
-                range(len(self)),
-                c.steering,
-                c.maneuver,
-                c.people.tolist(),
-                c.cost.tolist(),
-                c.worst.tolist(),
-                c.intervention,
-                c.friction,
-                (np.asarray(c.friction) <= limit).tolist(),
-                strict=True,
-            )
-        ]
+        if rows is None:
+            return _OptionRows(self._option, c.cost.tolist(), c.worst.tolist(), c.intervention)
+        kept = rows.tolist()
+        return _OptionRows(
+            lambda k: self._option(kept[k]),
+            c.cost[rows].tolist(),
+            c.worst[rows].tolist(),
+            [c.intervention[k] for k in kept],
+        )
+
+    def _option(self, i: int) -> _Option:
+        """Candidate ``i`` as the built-in policies read it."""
+        c = self._columns
+        friction = c.friction[i]
+        return _Option(
+            i, c.steering[i], c.maneuver[i], int(c.people[i]), float(c.cost[i]),
+            float(c.worst[i]), c.intervention[i], friction, friction <= c.limit,
+        )  # fmt: skip
 
     def _make(self, i: int) -> Candidate:
         """Candidate ``i`` from its row."""

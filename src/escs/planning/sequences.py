@@ -23,7 +23,8 @@ import numpy.typing as npt
 
 from escs._validation import InputError, shown
 from escs.kernel import formulas
-from escs.kernel.contact import MAX_STEPS
+from escs.kernel.after import after_impacts
+from escs.kernel.contact import MAX_STEPS, Ego, pair_gaps
 from escs.planning.contacts import _bodies, _body_table, _search, _window
 from escs.planning.scenario import PlanScenario, _centred_body, _outlines
 from escs.planning.world import MAX_CONTACTS, MAX_RUN_OUT_SAMPLES, RUN_OUT_STEP, FloatArray
@@ -126,8 +127,6 @@ def _follow(scenario: PlanScenario, first: _Touch) -> _Followed:
 
     ``first`` holds the first contact of every candidate that has one.
     """
-    from escs.kernel.contact import Ego
-
     count = len(scenario.steering_angles) + len(scenario.candidates)
     fixed = _fixed(scenario)
     hit = np.zeros((count, len(scenario.bodies)), dtype=np.bool_)
@@ -212,8 +211,6 @@ def _slides(
     ``before`` is the vehicle's velocity at each contact (:func:`_velocity`).
     Refuses a round whose slides need more than the documented samples.
     """
-    from escs.kernel.after import after_impacts
-
     start = np.empty((touch.time.size, 4))  # each contact's time and centre pose
     start[:, 0], start[:, 1:] = touch.time, touch.ego
     knots, offsets, box, after = after_impacts(
@@ -271,7 +268,6 @@ def _still_touching(
     A boundary segment met while the vehicle still touches (within
     :data:`SUSTAINED_GAP`) the segment it met before is the same scrape.
     """
-    from escs.kernel.contact import pair_gaps
     from escs.planning.geometry import vehicle_corners
 
     before = last[touch.candidate]
