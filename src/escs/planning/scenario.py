@@ -7,6 +7,7 @@ manoeuvres) and the ethics; the paper's Figure 1 as a scenario.
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 from collections.abc import Iterable, Sequence, Sized
@@ -511,7 +512,15 @@ class PlanScenario:
 
 
 def _centred_body(vehicle: Vehicle) -> FloatArray:
-    """The vehicle's corners about its centre [m]."""
+    """The vehicle's corners about its centre [m].
+
+    Worked out once per vehicle (a fresh copy each call).
+    """
+    return _corners_about_centre(vehicle).copy()
+
+
+@functools.lru_cache(maxsize=64)
+def _corners_about_centre(vehicle: Vehicle) -> FloatArray:
     return vehicle_corners(-vehicle.middle, 0.0, 0.0, vehicle)
 
 
