@@ -186,15 +186,18 @@ def _unpruned_contact(gamma, box):
 
 
 def test_the_crossings_left_unmeasured_change_no_contact():
-    # The kernel skips a crossing whose chord already exceeds the best rotation, and seeks
-    # a box corner only before the vehicle's: the same contact, bit for bit, as measuring
-    # every crossing. Boxes on a whole-metre grid give flush faces and equal rotations.
+    # The kernel skips a crossing whose chord already exceeds the best rotation, seeks a
+    # box corner only before the vehicle's, and measures no box off the ring its body
+    # sweeps: the same contact, bit for bit, as measuring every crossing. Boxes on a
+    # whole-metre grid give flush faces and equal rotations; walls along the road, rings.
     rng = np.random.default_rng(19)
     for k in range(400):
         x, y = rng.uniform(-8, 30), rng.uniform(-12, 12)
         box = np.array([x, x + rng.uniform(0.05, 15), y, y + rng.uniform(0.05, 15)])
         if k % 4 == 0:
             box = np.round(box)
+        if k % 4 == 1:  # a wall along the road, beside the vehicle or farther off
+            box = np.array([-500.0, 500.0, y, y + 0.5])
         gammas = np.concatenate([rng.uniform(-0.6, 0.6, 6), [1e-9, -1e-7, 0.15, -0.15]])
         contact = first_contact(gammas, box[None], vehicle=SHAPE)
         for i, gamma in enumerate(gammas):

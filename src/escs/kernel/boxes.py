@@ -169,8 +169,9 @@ def box_contacts(
     edges = np.empty((4, 2, 3))  # the vehicle's vertical and horizontal edges, a box's
     _box_edges(x_rear, x_front, y_right, y_left, edges[0], edges[1])
     n = steering.shape[0]
-    # Each arc's curvature and centre, and the vehicle's corners about it.
-    turns = np.empty((n, 4))
+    # Each arc's curvature and centre, the vehicle's corners about it, and the ring
+    # between the body's nearest and farthest points from it, which it never leaves.
+    turns = np.empty((n, 6))
     offsets = np.empty((n, 3, 4))
     for c in range(n):
         kappa = f.curvature(steering[c], wheelbase)
@@ -179,8 +180,37 @@ def box_contacts(
         turns[c, 3] = 1.0 if kappa > 0.0 else -1.0
         if abs(kappa) > straight:
             _offsets(body, axle_x, cy, offsets, c)
+            turns[c, 4], turns[c, 5] = _ring(x_rear, x_front, y_right, y_left, axle_x, cy)
     _box_pairs(body, boxes, straight, edges, turns, offsets, np.empty((4, 2)),
                np.empty((1, 3, 4)), path_length, point)  # fmt: skip
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _ring(
+    x0: float, x1: float, y0: float, y1: float, cx: float, cy: float
+) -> tuple[float, float]:  # pragma: no cover - compiled
+    """The nearest and farthest distances of a box's points from ``(cx, cy)`` [m].
+
+    The box ``[x0, x1] x [y0, y1]``: its nearest point is the centre
+    clamped into it, its farthest a corner.
+    """
+    near = math.hypot(max(x0 - cx, 0.0, cx - x1), max(y0 - cy, 0.0, cy - y1))
+    far = math.hypot(max(cx - x0, x1 - cx), max(cy - y0, y1 - cy))
+    return near, far
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _apart(
+    near: float, far: float, x0: float, x1: float, y0: float, y1: float, cx: float, cy: float
+) -> bool:  # pragma: no cover - compiled
+    """Whether a box lies off the ring ``near..far`` about ``(cx, cy)``.
+
+    Wholly within its inner circle or beyond its outer one, by more than a
+    margin for rounding.
+    """
+    closest, farthest = _ring(x0, x1, y0, y1, cx, cy)
+    margin = 1e-9 * (far + farthest) + 1e-9
+    return closest > far + margin or farthest < near - margin
 
 
 @uncounted
@@ -199,9 +229,12 @@ def _box_pairs(
     """Every pair of :func:`box_contacts`, its arrays given.
 
     ``edges`` (4, 2, 3) holds the vehicle's edges, then a box's; ``turns``
-    (C, 4) each arc's curvature, centre and sense; ``offsets`` (C, 3, 4)
-    the vehicle's corners about each centre; ``corners`` and ``seen`` a
-    box's corners, and about a centre.
+    (C, 6) each arc's curvature, centre, sense and the ring its body sweeps
+    (:func:`_ring`); ``offsets`` (C, 3, 4) the vehicle's corners about each
+    centre; ``corners`` and ``seen`` a box's corners, and about a centre.
+    A box wholly within the ring's inner circle or beyond its outer one is
+    never met: rotation keeps every point of the body in the ring, so the
+    pair is not measured.
     """
     x_rear, x_front = body[0, 0], body[1, 0]
     y_right, y_left = body[0, 1], body[2, 1]
@@ -219,6 +252,8 @@ def _box_pairs(
             kappa, cx, cy, sigma = turns[c, 0], turns[c, 1], turns[c, 2], turns[c, 3]
             if abs(kappa) <= straight:
                 arc, px, py = _straight(body, corners, box_v, x_front, y_right, y_left)
+            elif not touching and _apart(turns[c, 4], turns[c, 5], bx0, bx1, by0, by1, cx, cy):
+                arc, px, py = math.inf, math.nan, math.nan  # as measured: never
             else:
                 angle_a, ax, ay = _rotation_event(
                     offsets, c, cx, cy, sigma, box_v, box_h, math.inf
