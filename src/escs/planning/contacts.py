@@ -179,6 +179,28 @@ def _arc_contacts(scenario: PlanScenario) -> _Contacts:
     return _merge_moving(scenario, contacts, np.flatnonzero(~table.mask))
 
 
+def _search_bodies(
+    scenario: PlanScenario,
+    which: npt.NDArray[np.int64] | None,
+    horizon: float,
+    *,
+    whole: bool = False,
+) -> Bodies:
+    """:func:`_bodies` of the scenario's bodies ``which`` (None: all), cached.
+
+    By horizon: bodies built for a later one would give the moving bodies'
+    knots other rounding, and a plan would then depend on the plans before
+    it.  The search only reads them.
+    """
+    key = ("bodies", None if which is None else which.tobytes(), horizon, whole)
+    known = scenario._cache.get(key)
+    if known is None:
+        every = scenario.bodies
+        chosen = every if which is None else [every[k] for k in which.tolist()]
+        known = scenario._cache[key] = _bodies(chosen, horizon, scenario.clearance, whole=whole)
+    return cast("Bodies", known)
+
+
 def _bodies(
     bodies: Sequence[Obstacle], horizon: float, clearance: float, *, whole: bool = False
 ) -> Bodies:
@@ -379,7 +401,6 @@ def _merge_moving(
     from escs.kernel.compiled import braking_arrays, braking_at_times
     from escs.kernel.contact import Ego
 
-    bodies = [scenario.bodies[k] for k in which]
     vehicle = scenario.vehicle
     gammas = scenario._gammas
     n = gammas.size
@@ -387,7 +408,7 @@ def _merge_moving(
     horizon = formulas.stop_time(float(scenario.speed), *law.tolist())
     if scenario.contacts == "all":  # once stopped, it is still a body until the end
         horizon = max(horizon, scenario.end)
-    record = _bodies(bodies, horizon, scenario.clearance)
+    record = _search_bodies(scenario, which, horizon)
     x0, y0 = vehicle.start
     body = _rest_corners(vehicle)  # about the rear axle
     reach = float(np.hypot(body[:, 0], body[:, 1]).max())
@@ -478,16 +499,19 @@ def _trajectory_contacts(scenario: PlanScenario) -> _Contacts:
     bodies = scenario.bodies
     if not bodies:
         return contacts
-    knots, offsets = samples.knots, samples.offsets
-    if scenario.contacts == "all":  # once stopped, it is still a body until the end
-        knots, offsets = _rested(knots, offsets, scenario.end)
-    horizon = knots[offsets[1:] - 1, 0]
-    ego = Ego(
-        False, np.zeros(n), knots, offsets, body, reach, samples.bound * (1.0 + 1e-12),
-        samples.spread * (1.0 + 1e-12), horizon, _swept(knots, offsets, body), np.zeros(3),
-        np.zeros(8), vehicle.wheelbase, np.zeros(n, dtype=np.bool_),
-    )  # fmt: skip
-    found = _search(scenario, ego, _bodies(bodies, float(horizon.max()), scenario.clearance))
+    ego = scenario._cache.get("trajectories")
+    if ego is None:  # the search only reads it: once a scenario
+        knots, offsets = samples.knots, samples.offsets
+        if scenario.contacts == "all":  # once stopped, it is still a body until the end
+            knots, offsets = _rested(knots, offsets, scenario.end)
+        ego = scenario._cache["trajectories"] = Ego(
+            False, np.zeros(n), knots, offsets, body, reach, samples.bound * (1.0 + 1e-12),
+            samples.spread * (1.0 + 1e-12), knots[offsets[1:] - 1, 0],
+            _swept(knots, offsets, body), np.zeros(3), np.zeros(8), vehicle.wheelbase,
+            np.zeros(n, dtype=np.bool_),
+        )  # fmt: skip
+    horizon = ego.horizon
+    found = _search(scenario, ego, _search_bodies(scenario, None, float(horizon.max())))
     first, time = found.body, found.time
     hit = np.isfinite(time)
     if not hit.any():

@@ -25,7 +25,7 @@ from escs._validation import InputError, shown
 from escs.kernel import formulas
 from escs.kernel.after import after_impacts
 from escs.kernel.contact import MAX_STEPS, Ego, pair_gaps
-from escs.planning.contacts import _bodies, _body_table, _search, _window
+from escs.planning.contacts import _body_table, _search, _search_bodies, _window
 from escs.planning.scenario import PlanScenario, _centred_body, _outlines
 from escs.planning.world import MAX_CONTACTS, MAX_RUN_OUT_SAMPLES, RUN_OUT_STEP, FloatArray
 
@@ -242,19 +242,13 @@ def _last_motion(
 def _record(scenario: PlanScenario, until: float) -> Bodies:
     """Every body for the searches after contacts.
 
-    Cached by horizon.
+    Cached by horizon (:func:`~escs.planning.contacts._search_bodies`).
 
     A road user at a constant speed keeps it while the vehicle slides on
     (past the scenario's end too); a recorded one is there within its
     recording, its speed bounded over the whole of it; what stands, stands.
     """
-    horizon = max(until, scenario.end)
-    # By horizon: bodies built for a later one would give the moving bodies' knots other
-    # rounding, and a plan would then depend on the plans before it.
-    known = scenario._cache.setdefault("bodies", {})
-    if horizon not in known:
-        known[horizon] = _bodies(scenario.bodies, horizon, scenario.clearance, whole=True)
-    return cast("Bodies", known[horizon])
+    return _search_bodies(scenario, None, max(until, scenario.end), whole=True)
 
 
 def _still_touching(
