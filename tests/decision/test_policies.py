@@ -10,6 +10,7 @@ from escs.decision.policies import (
     POLICIES,
     Choice,
     Deontological,
+    Maximin,
     OptionLike,
     OptionView,
     Utilitarian,
@@ -327,3 +328,19 @@ def test_a_column_of_costs_names_the_option_that_is_not_finite():
     columns = _OptionRows(options.__getitem__, [834.2, float("nan")], [417.1, 0.0], [0.0, 0.15])
     with pytest.raises(InputError, match=r"^Invalid cost nan of pedestrians: must be finite\.$"):
         choose("utilitarian", columns)
+
+
+def test_a_cost_is_read_only_up_to_the_first_that_is_not_finite():
+    class Costless:
+        name, steering_angle, people = "costless", 0.1, 1
+
+    options = [BARRIER, OptionView("pedestrians", 0.15, 2, float("nan")), Costless()]
+    with pytest.raises(InputError, match=r"^Invalid cost nan of pedestrians: must be finite\.$"):
+        choose("utilitarian", options)
+
+
+def test_maximin_reads_an_only_option_s_worst_off_alone():
+    class Worst:
+        name, steering_angle, people, worst_off = "only", 0.0, 1, 3.0
+
+    assert Maximin()([Worst()]).index == 0

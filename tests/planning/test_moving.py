@@ -270,6 +270,41 @@ def test_a_policy_of_ones_own_chooses_among_the_feasible_as_a_built_in_one(name,
     assert (candidates.chosen, candidates.reason) == (columns.chosen, columns.reason)
 
 
+def test_a_policy_s_index_among_the_feasible_is_read_as_a_list_s():
+    from escs.decision.policies import Choice
+    from escs.planning.planner import figure_1_scenario
+
+    def second(options):
+        return Choice(np.int64(1), "the second feasible one")
+
+    result = plan(figure_1_scenario(20.0, 2, 1, friction=0.75, policy=second))
+    feasible = [c.index for c in result.candidates if c.feasible]
+    assert len(feasible) < len(result.candidates)
+    assert result.chosen == feasible[1]
+    assert type(result.chosen) is int
+
+
+def test_a_scenario_s_curvatures_are_cached_only_once_filled(monkeypatch):
+    # Plans of one scenario may run in threads at once (the explorer's pool): a cached
+    # array is stored only when whole.
+    import escs.kernel.compiled as compiled
+    from escs.planning.planner import figure_1_scenario
+    from escs.planning.scenario import _curvatures
+
+    scenario = figure_1_scenario()
+    fill = compiled.curvature_arrays
+
+    def watched(*arguments):
+        assert "curvatures" not in scenario._cache
+        fill(*arguments)
+
+    monkeypatch.setattr(compiled, "curvature_arrays", watched)
+    kappa = _curvatures(scenario)
+    assert scenario._cache["curvatures"] is kappa
+    expected = np.tan(scenario._gammas) / scenario.vehicle.wheelbase
+    np.testing.assert_allclose(kappa, expected, rtol=1e-14, atol=0.0)
+
+
 def test_a_barrier_along_the_edge_is_the_road_boundary():
     road = Road(lanes=2, left="barrier")
     result = plan(_scenario([], road=road, angles=(math.radians(10.0),)))

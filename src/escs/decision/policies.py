@@ -199,17 +199,17 @@ def intervention(option: OptionLike) -> float:
     return abs(angle)
 
 
-class _Interventions:
-    """The options' interventions, each read when first asked for."""
+class _Read:
+    """One value of each option, read from it whenever asked for."""
 
-    def __init__(self, options: Sequence[OptionLike]) -> None:
-        self._options = options
+    def __init__(self, options: Sequence[OptionLike], read: Callable[[Any], float]) -> None:
+        self._options, self._read = options, read
 
     def __len__(self) -> int:
         return len(self._options)
 
     def __getitem__(self, k: int) -> float:
-        return intervention(self._options[k])
+        return self._read(self._options[k])
 
 
 class _OptionRows(Sequence[OptionLike]):
@@ -242,16 +242,20 @@ class _OptionRows(Sequence[OptionLike]):
         return self._make(range(len(self))[k])  # IndexError, and negative indices, as a list's
 
 
-def _costs(options: Sequence[OptionLike]) -> Sequence[float]:
-    """Each option's cost."""
-    if isinstance(options, _OptionRows):
-        return options.cost
-    return [option.cost for option in options]
+def _costs(options: Sequence[OptionLike]) -> Sequence[float] | _Read:
+    """Each option's cost, read when asked for."""
+    return options.cost if isinstance(options, _OptionRows) else _Read(options, _cost)
 
 
-def _interventions(options: Sequence[OptionLike]) -> Sequence[float] | _Interventions:
+def _cost(option: OptionLike) -> float:
+    return option.cost
+
+
+def _interventions(options: Sequence[OptionLike]) -> Sequence[float] | _Read:
     """Each option's :func:`intervention`, read when asked for."""
-    return options.intervention if isinstance(options, _OptionRows) else _Interventions(options)
+    return (
+        options.intervention if isinstance(options, _OptionRows) else _Read(options, intervention)
+    )
 
 
 def _on_course(options: Sequence[OptionLike], among: Sequence[int]) -> int:
@@ -338,7 +342,7 @@ class Utilitarian:
 
     def __call__(self, options: Sequence[OptionLike], /) -> Choice:
         """Choose the cheapest option."""
-        costs = _costs(options)
+        costs = options.cost if isinstance(options, _OptionRows) else [o.cost for o in options]
         lowest = min(costs)
         limit = tie_limit(lowest, self.rtol)
         tied = [i for i, cost in enumerate(costs) if cost <= limit]
@@ -460,10 +464,9 @@ class Maximin:
 
     def __call__(self, options: Sequence[OptionLike], /) -> Choice:
         """Choose the option with the least-bad worst outcome."""
-        if isinstance(options, _OptionRows):
-            worst = options.worst_off
-        else:
-            worst = [_worst_off(o) for o in options]
+        worst = (
+            options.worst_off if isinstance(options, _OptionRows) else _Read(options, _worst_off)
+        )
         costs, interventions = _costs(options), _interventions(options)
         index = 0
         for i in range(1, len(options)):
@@ -658,12 +661,18 @@ def choose(policy: PolicyLike, options: Sequence[OptionLike]) -> Choice:
     """
     if len(options) == 0:
         raise InputError("Invalid options []: must hold at least one option.")
-    costs = _costs(options)
-    if not all(map(math.isfinite, costs)):
-        bad = next(k for k, cost in enumerate(costs) if not math.isfinite(cost))
-        raise InputError(
-            f"Invalid cost {shown(costs[bad])} of {options[bad].name}: must be finite."
-        )
+    if isinstance(options, _OptionRows):  # a plan's: the column at once
+        bad = next((k for k, cost in enumerate(options.cost) if not math.isfinite(cost)), None)
+        if bad is not None:
+            raise InputError(
+                f"Invalid cost {shown(options.cost[bad])} of {options[bad].name}: must be finite."
+            )
+    else:
+        for option in options:
+            if not math.isfinite(option.cost):
+                raise InputError(
+                    f"Invalid cost {shown(option.cost)} of {option.name}: must be finite."
+                )
     resolved = resolve_policy(policy)
     result = resolved(options)
     if isinstance(result, Choice):

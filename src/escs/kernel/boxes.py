@@ -178,6 +178,7 @@ def box_contacts(
         cy = axle_y + 1.0 / kappa if abs(kappa) > straight else math.nan
         turns[c, 0], turns[c, 1], turns[c, 2] = kappa, axle_x, cy
         turns[c, 3] = 1.0 if kappa > 0.0 else -1.0
+        turns[c, 4], turns[c, 5] = math.nan, math.nan  # no ring: never off it
         if abs(kappa) > straight:
             _offsets(body, axle_x, cy, offsets, c)
             turns[c, 4], turns[c, 5] = _ring(x_rear, x_front, y_right, y_left, axle_x, cy)
@@ -191,8 +192,8 @@ def _ring(
 ) -> tuple[float, float]:  # pragma: no cover - compiled
     """The nearest and farthest distances of a box's points from ``(cx, cy)`` [m].
 
-    The box ``[x0, x1] x [y0, y1]``: its nearest point is the centre
-    clamped into it, its farthest a corner.
+    The box ``[x0, x1] x [y0, y1]`` (``x0 <= x1``, ``y0 <= y1``): its
+    nearest point is the centre clamped into it, its farthest a corner.
     """
     near = math.hypot(max(x0 - cx, 0.0, cx - x1), max(y0 - cy, 0.0, cy - y1))
     far = math.hypot(max(cx - x0, x1 - cx), max(cy - y0, y1 - cy))
@@ -232,9 +233,10 @@ def _box_pairs(
     (C, 6) each arc's curvature, centre, sense and the ring its body sweeps
     (:func:`_ring`); ``offsets`` (C, 3, 4) the vehicle's corners about each
     centre; ``corners`` and ``seen`` a box's corners, and about a centre.
-    A box wholly within the ring's inner circle or beyond its outer one is
-    never met: rotation keeps every point of the body in the ring, so the
-    pair is not measured.
+    A box wholly within the ring's inner circle or beyond its outer one, by
+    more than a margin for rounding (:func:`_apart`), is never met: rotation
+    keeps every point of the body in the ring, so the pair is not measured
+    (unless they touch at the start, where the contact is at 0).
     """
     x_rear, x_front = body[0, 0], body[1, 0]
     y_right, y_left = body[0, 1], body[2, 1]

@@ -57,6 +57,7 @@ class _Contacts(NamedTuple):
 
 
 def _no_contacts(n: int, stop: float) -> _Contacts:
+    # Every field its own array: _box_details writes normals and poses in place.
     nan2 = np.full((n, 2), np.nan)
     nan3 = np.full((n, 3), np.nan)
     return _Contacts(

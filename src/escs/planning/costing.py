@@ -486,9 +486,10 @@ def _choose_feasible(
         )
     choice = choose(policy, feasible)
     dropped = len(candidates) - kept.size
-    return int(kept[choice.index]), (
+    rows = kept.tolist()  # indexed as a list: by any index choose() accepts
+    return rows[choice.index], (
         f"{choice.reason} ({dropped} of {len(candidates)} candidates need more than {limit} "
-        f"and are infeasible; the chosen one needs {demand[kept[choice.index]]:.2f}, "
+        f"and are infeasible; the chosen one needs {demand[rows[choice.index]]:.2f}, "
         f"the feasible up to {demand[kept].max():.2f})"
     )
 

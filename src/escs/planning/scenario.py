@@ -171,7 +171,6 @@ class _Aligned(NamedTuple):
 
     mask: npt.NDArray[np.bool_]  # (B,): which bodies are aligned boxes
     boxes: FloatArray  # (A, 4): theirs, grown by the clearance [m]
-    rows: npt.NDArray[np.int64]  # (B,): each aligned body's row among ``boxes``
     which: npt.NDArray[np.int64]  # (A,): each box's body
 
 
@@ -505,9 +504,7 @@ class PlanScenario:
             aligned = np.array([o.aligned for o in self.bodies], dtype=np.bool_)
             grow = np.array([-1.0, 1.0, -1.0, 1.0]) * self.clearance
             boxes = np.array([o.box for o in self.bodies if o.aligned]).reshape(-1, 4) + grow
-            known = self._cache["aligned"] = _Aligned(
-                aligned, boxes, np.cumsum(aligned) - 1, np.flatnonzero(aligned)
-            )
+            known = self._cache["aligned"] = _Aligned(aligned, boxes, np.flatnonzero(aligned))
         return cast(_Aligned, known)
 
 
@@ -592,8 +589,9 @@ def _curvatures(scenario: PlanScenario) -> FloatArray:
     if known is None:
         from escs.kernel.compiled import curvature_arrays
 
-        known = scenario._cache["curvatures"] = np.empty(len(scenario.steering_angles))
+        known = np.empty(len(scenario.steering_angles))
         curvature_arrays(scenario._gammas, scenario.vehicle.wheelbase, known)
+        scenario._cache["curvatures"] = known  # whole: another thread may read it at once
     return cast(FloatArray, known)
 
 

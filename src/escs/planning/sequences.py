@@ -197,8 +197,8 @@ def _follow(scenario: PlanScenario, first: _Touch) -> _Followed:
 def _velocity(touch: _Touch) -> FloatArray:
     """The vehicle's velocity at each contact (n, 2) [m/s]."""
     velocity = np.empty((touch.travel.size, 2))
-    np.cos(touch.travel, out=velocity[:, 0])
-    np.sin(touch.travel, out=velocity[:, 1])
+    velocity[:, 0] = np.cos(touch.travel)  # into contiguous arrays first: NumPy's SIMD loops
+    velocity[:, 1] = np.sin(touch.travel)
     velocity *= touch.speed[:, None]
     return velocity
 
