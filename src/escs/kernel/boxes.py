@@ -190,7 +190,7 @@ def box_contacts(
 def _ring(
     x0: float, x1: float, y0: float, y1: float, cx: float, cy: float
 ) -> tuple[float, float]:  # pragma: no cover - compiled
-    """The nearest and farthest distances of a box's points from ``(cx, cy)`` [m].
+    """A box's nearest and farthest distances from ``(cx, cy)`` [m].
 
     The box ``[x0, x1] x [y0, y1]`` (``x0 <= x1``, ``y0 <= y1``): its
     nearest point is the centre clamped into it, its farthest a corner.
@@ -204,7 +204,7 @@ def _ring(
 def _apart(
     near: float, far: float, x0: float, x1: float, y0: float, y1: float, cx: float, cy: float
 ) -> bool:  # pragma: no cover - compiled
-    """Whether a box lies off the ring ``near..far`` about ``(cx, cy)``.
+    """Whether a box lies off the ring ``near..far`` about a centre.
 
     Wholly within its inner circle or beyond its outer one, by more than a
     margin for rounding.

@@ -187,11 +187,11 @@ def _search_bodies(
     *,
     whole: bool = False,
 ) -> Bodies:
-    """:func:`_bodies` of the scenario's bodies ``which`` (None: all), cached.
+    """:func:`_bodies` of the scenario's bodies ``which``, cached.
 
-    By horizon: bodies built for a later one would give the moving bodies'
-    knots other rounding, and a plan would then depend on the plans before
-    it.  The search only reads them.
+    ``which`` None: all of them.  By horizon: bodies built for a later one
+    would give the moving bodies' knots other rounding, and a plan would
+    then depend on the plans before it.  The search only reads them.
     """
     key = ("bodies", None if which is None else which.tobytes(), horizon, whole)
     known = scenario._cache.get(key)

@@ -91,14 +91,20 @@ def _corners_at_origin(vehicle: Vehicle) -> FloatArray:
 
 @functools.lru_cache(maxsize=64)
 def _start_corners(vehicle: Vehicle) -> FloatArray:
-    """The vehicle's corners in the world at the start (cached: never write) [m]."""
+    """The vehicle's corners in the world at the start [m].
+
+    Cached: never write.
+    """
     corners: FloatArray = vehicle_corners(0.0, 0.0, 0.0, vehicle) + np.array(vehicle.start)
     return corners
 
 
 @functools.lru_cache(maxsize=64)
 def _start_pose(vehicle: Vehicle) -> FloatArray:
-    """The rear axle's pose at the start, heading 0 (cached: never write)."""
+    """The rear axle's pose at the start, heading 0.
+
+    Cached: never write.
+    """
     return np.array([*vehicle.start, 0.0])
 
 

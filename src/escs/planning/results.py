@@ -786,7 +786,7 @@ class _Candidates(Sequence[Candidate]):
         return repr(tuple(self))
 
     def options(self, rows: npt.NDArray[np.int64] | None = None) -> _OptionRows:
-        """The candidates ``rows`` (all) as the built-in policies read them."""
+        """Candidates ``rows`` (all) as the built-in policies read them."""
         c = self._columns
         if rows is None:
             return _OptionRows(self._option, c.cost.tolist(), c.worst.tolist(), c.intervention)

@@ -495,9 +495,10 @@ class PlanScenario:
         return self._aligned()[1].copy()
 
     def _aligned(self) -> _Aligned:
-        """Which bodies are aligned boxes, and those boxes (cached: never write).
+        """Which bodies are aligned boxes, and those boxes.
 
-        Writable, as the compiled kernels are specialised for writable arrays.
+        Cached: never write.  Writable all the same, as the compiled kernels
+        are specialised for writable arrays.
         """
         known = self._cache.get("aligned")
         if known is None:
@@ -573,7 +574,10 @@ def _braking_law(scenario: PlanScenario) -> FloatArray:
 
 
 def _braking(scenario: PlanScenario) -> FloatArray:
-    """The controller's force, drag, gain and deceleration cap (cached; never write)."""
+    """The controller's force, drag, gain and deceleration cap.
+
+    Cached: never write.
+    """
     known = scenario._cache.get("braking")
     if known is None:
         law = scenario.parameters.longitudinal
