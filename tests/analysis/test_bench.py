@@ -171,6 +171,7 @@ def test_runs_small_and_warms_up(monkeypatch):
     assert result.copy_rate > 0
     assert result.evaluate_ratio > 0
     assert result.plan_time > 0
+    assert result.new_plan_time > 0  # a new scenario each time: what it keeps, built anew
     assert math.isnan(result.reference_time)
 
 
@@ -305,3 +306,17 @@ def test_without_commonroad_the_uploads_are_not_timed(monkeypatch):
     out = io.StringIO()
     assert main(["bench"], stdout=out) == 0
     assert "CommonRoad uploads not measured (install the extra 'commonroad')" in out.getvalue()
+
+
+def test_a_plan_of_a_new_scenario_is_printed_beside_a_plan_again(monkeypatch):
+    import dataclasses
+
+    timed = dataclasses.replace(_result(0.7, plan_time=4e-4), new_plan_time=6e-4)
+    assert timed.to_dict()["new_plan_time"] == 6e-4
+    assert "plan_41_new" not in {g.name for g in timed.goals}  # information, not a goal
+    monkeypatch.setattr(bench, "run_bench", lambda *a, **k: timed)
+    out = io.StringIO()
+    assert main(["bench", "--no-explorer"], stdout=out) == 0
+    assert (
+        "plan, 41 paths:              0.400 ms planned again, 0.600 ms a new scenario each time"
+    ) in out.getvalue()

@@ -157,6 +157,10 @@ class BenchResult:
     plan_time, reference_time : float
         Median time to plan Figure 1 with 41 candidates, fast and reference
         (NaN when the reference was not timed) [s].
+    new_plan_time : float
+        Median time to plan Figure 1 with 41 candidates, a new scenario each
+        time: without what a scenario keeps from its earlier plans (its
+        bodies, boxes and curvatures) [s].
     plan_1001_time : float
         Median time to plan Figure 1 with 1001 candidates [s].
     walled_1001_time : float
@@ -241,6 +245,7 @@ class BenchResult:
     explore_uploads: tuple[tuple[str, int, float], ...] = ()
     explore_failure: str = ""
     busy: bool = False
+    new_plan_time: float = float("nan")
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready measurements (None where not taken) and goals."""
@@ -255,6 +260,7 @@ class BenchResult:
                 "thread_speedup": self.thread_speedup,
                 "busy": self.busy,
                 "plan_time": self.plan_time,
+                "new_plan_time": self.new_plan_time,
                 "reference_time": self.reference_time,
                 "plan_ratio": self.plan_ratio,
                 "plan_1001_time": self.plan_1001_time,
@@ -501,6 +507,9 @@ def _measure(
     scenario = figure_1_scenario()
     plan(scenario)
     plans = [_seconds(lambda: plan(scenario)) for _ in range(max(repeats * 40, 50))]
+    # The same scenario made anew each time: nothing kept from earlier plans.
+    anew = [replace(scenario) for _ in range(max(repeats * 10, 20))]
+    new_plans = [_seconds(lambda: plan(new)) for new in anew]  # noqa: B023
     wide = figure_1_scenario(steering_angles=steering_grid(-10.0, 10.0, 0.02))
     plan(wide)
     walled = replace(wide, road=Road(left="barrier", right="barrier"))
@@ -545,6 +554,7 @@ def _measure(
         threads=threads,
         thread_speedup=speedup,
         plan_time=statistics.median(plans),
+        new_plan_time=statistics.median(new_plans),
         reference_time=reference_time,
         plan_1001_time=statistics.median(plans_1001),
         walled_1001_time=statistics.median(walled_1001),

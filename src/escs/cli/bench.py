@@ -76,6 +76,10 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
         f"batch into new outputs: {result.fresh_rate / 1e6:9.2f} M scenarios/s"
         " (the system zeroes their pages first)",
     ]
+    lines.append(
+        f"plan, 41 paths:          {result.plan_time * 1e3:9.3f} ms planned again, "
+        f"{result.new_plan_time * 1e3:.3f} ms a new scenario each time"
+    )
     if not args.no_reference:
         lines.append(f"plan_reference, 41 paths: {result.reference_time * 1e3:9.1f} ms")
     if math.isfinite(result.commonroad_time):
