@@ -318,5 +318,5 @@ def test_a_plan_of_a_new_scenario_is_printed_beside_a_plan_again(monkeypatch):
     out = io.StringIO()
     assert main(["bench", "--no-explorer"], stdout=out) == 0
     assert (
-        "plan, 41 paths:              0.400 ms planned again, 0.600 ms a new scenario each time"
+        "plan, 41 paths:               0.400 ms planned again, 0.600 ms a new scenario each time"
     ) in out.getvalue()

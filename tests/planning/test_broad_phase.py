@@ -495,3 +495,48 @@ def test_the_compiled_order_of_bodies_is_numpys(seed, monkeypatch):
     assert len(seen) >= 2  # the arcs, the trajectory, and the rounds after contacts
     for ego, bodies, order in seen:
         np.testing.assert_array_equal(order, _numpy_order(ego, bodies))
+
+
+def test_what_a_scenario_keeps_is_never_written_and_plans_alike_in_threads():
+    # A scenario keeps its search records (bodies, a trajectory's motion to rest) for its
+    # later plans: planned again, in threads at once, or anew, it plans the same.
+    import hashlib
+    from concurrent.futures import ThreadPoolExecutor
+    from dataclasses import replace
+
+    from escs.planning.planner import expanded
+
+    rng = np.random.default_rng(21)
+    movers = tuple(
+        Obstacle(kind="car", centre=(float(x), float(y)), heading=math.pi, speed=float(v))
+        for x, y, v in zip(
+            rng.uniform(15, 60, 6),
+            rng.choice([0.0, 3.5, 7.0], 6),
+            rng.uniform(0, 12, 6),
+            strict=True,
+        )
+    )
+    base = PlanScenario(
+        speed=20.0, occupants=1, obstacles=movers, steering_angles=(-0.1, 0.0, 0.1),
+        road=Road(lanes=4), lane=1, maneuvers="all",
+    )  # fmt: skip
+    scenario = expanded(base)  # arcs among movers and lane changes together
+
+    def kept():
+        return {
+            key: hashlib.sha256(
+                b"".join(a.tobytes() for a in value if isinstance(a, np.ndarray))
+            ).hexdigest()
+            for key, value in scenario._cache.items()
+            if isinstance(value, tuple)
+        }
+
+    first = plan(scenario).to_dict()
+    before = kept()
+    assert "trajectories" in before
+    assert sum(isinstance(key, tuple) and key[0] == "bodies" for key in before) >= 2
+    with ThreadPoolExecutor(4) as pool:
+        for result in pool.map(lambda _: plan(scenario).to_dict(), range(8)):
+            assert result == first
+    assert kept() == before
+    assert plan(replace(scenario)).to_dict() == first

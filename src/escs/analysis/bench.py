@@ -159,8 +159,10 @@ class BenchResult:
         (NaN when the reference was not timed) [s].
     new_plan_time : float
         Median time to plan Figure 1 with 41 candidates, a new scenario each
-        time: without what a scenario keeps from its earlier plans (its
-        bodies, boxes and curvatures) [s].
+        time, built beforehand (untimed): without what a scenario keeps from
+        its earlier plans (:attr:`PlanScenario._cache`: its bodies, boxes,
+        curvatures, braking law); the vehicle's corners, cached per vehicle,
+        stay warm [s].
     plan_1001_time : float
         Median time to plan Figure 1 with 1001 candidates [s].
     walled_1001_time : float
@@ -507,7 +509,8 @@ def _measure(
     scenario = figure_1_scenario()
     plan(scenario)
     plans = [_seconds(lambda: plan(scenario)) for _ in range(max(repeats * 40, 50))]
-    # The same scenario made anew each time: nothing kept from earlier plans.
+    # The same scenario made anew (untimed) for each plan: its own cache empty but for its
+    # stopping distance; what is cached per vehicle (its corners) stays warm.
     anew = [replace(scenario) for _ in range(max(repeats * 10, 20))]
     new_plans = [_seconds(lambda: plan(new)) for new in anew]  # noqa: B023
     wide = figure_1_scenario(steering_angles=steering_grid(-10.0, 10.0, 0.02))

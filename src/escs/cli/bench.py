@@ -77,7 +77,7 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
         " (the system zeroes their pages first)",
     ]
     lines.append(
-        f"plan, 41 paths:          {result.plan_time * 1e3:9.3f} ms planned again, "
+        f"plan, 41 paths:           {result.plan_time * 1e3:9.3f} ms planned again, "
         f"{result.new_plan_time * 1e3:.3f} ms a new scenario each time"
     )
     if not args.no_reference:

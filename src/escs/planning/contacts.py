@@ -193,10 +193,12 @@ def _search_bodies(
     would give the moving bodies' knots other rounding, and a plan would
     then depend on the plans before it.  The search only reads them.
     """
-    key = ("bodies", None if which is None else which.tobytes(), horizon, whole)
+    every = scenario.bodies
+    if which is not None and which.size == len(every):  # all of them, in order
+        which = None
+    key = ("bodies", None if which is None else tuple(which.tolist()), horizon, whole)
     known = scenario._cache.get(key)
     if known is None:
-        every = scenario.bodies
         chosen = every if which is None else [every[k] for k in which.tolist()]
         known = scenario._cache[key] = _bodies(chosen, horizon, scenario.clearance, whole=whole)
     return cast("Bodies", known)
