@@ -75,11 +75,9 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
         f"ratio                 : {100 * result.evaluate_ratio:9.1f} %",
         f"batch into new outputs: {result.fresh_rate / 1e6:9.2f} M scenarios/s"
         " (the system zeroes their pages first)",
-    ]
-    lines.append(
         f"plan, 41 paths:           {result.plan_time * 1e3:9.3f} ms planned again, "
-        f"{result.new_plan_time * 1e3:.3f} ms a new scenario each time"
-    )
+        f"{result.new_plan_time * 1e3:.3f} ms a new scenario each time",
+    ]
     if not args.no_reference:
         lines.append(f"plan_reference, 41 paths: {result.reference_time * 1e3:9.1f} ms")
     if math.isfinite(result.commonroad_time):

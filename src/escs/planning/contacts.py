@@ -197,11 +197,11 @@ def _search_bodies(
     if which is not None and which.size == len(every):  # all of them, in order
         which = None
     key = ("bodies", None if which is None else tuple(which.tolist()), horizon, whole)
-    known = scenario._cache.get(key)
-    if known is None:
-        chosen = every if which is None else [every[k] for k in which.tolist()]
-        known = scenario._cache[key] = _bodies(chosen, horizon, scenario.clearance, whole=whole)
-    return cast("Bodies", known)
+    chosen = every if which is None else [every[k] for k in which.tolist()]
+    return cast(
+        "Bodies",
+        scenario._kept(key, lambda: _bodies(chosen, horizon, scenario.clearance, whole=whole)),
+    )
 
 
 def _bodies(
@@ -502,17 +502,19 @@ def _trajectory_contacts(scenario: PlanScenario) -> _Contacts:
     bodies = scenario.bodies
     if not bodies:
         return contacts
-    ego = scenario._cache.get("trajectories")
-    if ego is None:  # the search only reads it: once a scenario
+
+    def motions() -> Ego:  # the search only reads it: once a scenario
         knots, offsets = samples.knots, samples.offsets
         if scenario.contacts == "all":  # once stopped, it is still a body until the end
             knots, offsets = _rested(knots, offsets, scenario.end)
-        ego = scenario._cache["trajectories"] = Ego(
+        return Ego(
             False, np.zeros(n), knots, offsets, body, reach, samples.bound * (1.0 + 1e-12),
             samples.spread * (1.0 + 1e-12), knots[offsets[1:] - 1, 0],
             _swept(knots, offsets, body), np.zeros(3), np.zeros(8), vehicle.wheelbase,
             np.zeros(n, dtype=np.bool_),
         )  # fmt: skip
+
+    ego = cast("Ego", scenario._kept("trajectories", motions))
     horizon = ego.horizon
     found = _search(scenario, ego, _search_bodies(scenario, None, float(horizon.max())))
     first, time = found.body, found.time

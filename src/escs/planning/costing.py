@@ -467,8 +467,9 @@ def _choose_feasible(
         columns = candidates._columns
         demand = np.asarray(columns.friction)
         kept = np.flatnonzero(demand <= columns.limit)
-        every = candidates.options()
-        feasible = every if kept.size == len(candidates) else candidates.options(kept)
+        # Only what is chosen among: all of them, or the feasible (every is unread then).
+        some = 0 < kept.size < len(candidates)
+        every = feasible = candidates.options(kept) if some else candidates.options()
     else:
         every = candidates
         demand = np.array([c.friction_demand for c in candidates])

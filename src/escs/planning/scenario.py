@@ -10,7 +10,7 @@ from __future__ import annotations
 import functools
 import itertools
 import math
-from collections.abc import Iterable, Sequence, Sized
+from collections.abc import Callable, Iterable, Sequence, Sized
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, ClassVar, NamedTuple, cast
 
@@ -492,7 +492,20 @@ class PlanScenario:
 
     def boxes(self) -> FloatArray:
         """Aligned boxes among :attr:`bodies`, grown by the clearance [m]."""
-        return self._aligned()[1].copy()
+        return self._aligned().boxes.copy()
+
+    def _kept(self, key: Any, compute: Callable[[], Any]) -> Any:
+        """``compute()``, kept under ``key`` for the plans after.
+
+        Stored only once computed whole: plans of one scenario may run in
+        threads at once (the explorer's pool), and two may both compute it.
+        What is kept is never written.
+        """
+        known = self._cache.get(key)
+        if known is None:
+            known = compute()
+            self._cache[key] = known
+        return known
 
     def _aligned(self) -> _Aligned:
         """Which bodies are aligned boxes, and those boxes.
@@ -500,13 +513,13 @@ class PlanScenario:
         Cached: never write.  Writable all the same, as the compiled kernels
         are specialised for writable arrays.
         """
-        known = self._cache.get("aligned")
-        if known is None:
-            aligned = np.array([o.aligned for o in self.bodies], dtype=np.bool_)
-            grow = np.array([-1.0, 1.0, -1.0, 1.0]) * self.clearance
-            boxes = np.array([o.box for o in self.bodies if o.aligned]).reshape(-1, 4) + grow
-            known = self._cache["aligned"] = _Aligned(aligned, boxes, np.flatnonzero(aligned))
-        return cast(_Aligned, known)
+        return cast(_Aligned, self._kept("aligned", self._aligned_boxes))
+
+    def _aligned_boxes(self) -> _Aligned:
+        aligned = np.array([o.aligned for o in self.bodies], dtype=np.bool_)
+        grow = np.array([-1.0, 1.0, -1.0, 1.0]) * self.clearance
+        boxes = np.array([o.box for o in self.bodies if o.aligned]).reshape(-1, 4) + grow
+        return _Aligned(aligned, boxes, np.flatnonzero(aligned))
 
 
 def _centred_body(vehicle: Vehicle) -> FloatArray:
@@ -578,25 +591,27 @@ def _braking(scenario: PlanScenario) -> FloatArray:
 
     Cached: never write.
     """
-    known = scenario._cache.get("braking")
-    if known is None:
-        law = scenario.parameters.longitudinal
-        known = scenario._cache["braking"] = np.array(
-            [law.force, law.drag_coefficient, law.gain, law.max_deceleration]
-        )
-    return cast(FloatArray, known)
+    law = scenario.parameters.longitudinal
+    return cast(
+        FloatArray,
+        scenario._kept(
+            "braking",
+            lambda: np.array([law.force, law.drag_coefficient, law.gain, law.max_deceleration]),
+        ),
+    )
 
 
 def _curvatures(scenario: PlanScenario) -> FloatArray:
     """Each arc's curvature [1/m] (cached; never write)."""
-    known = scenario._cache.get("curvatures")
-    if known is None:
+
+    def compute() -> FloatArray:
         from escs.kernel.compiled import curvature_arrays
 
-        known = np.empty(len(scenario.steering_angles))
-        curvature_arrays(scenario._gammas, scenario.vehicle.wheelbase, known)
-        scenario._cache["curvatures"] = known  # whole: another thread may read it at once
-    return cast(FloatArray, known)
+        kappa = np.empty(len(scenario.steering_angles))
+        curvature_arrays(scenario._gammas, scenario.vehicle.wheelbase, kappa)
+        return kappa
+
+    return cast(FloatArray, scenario._kept("curvatures", compute))
 
 
 def _stop_length(scenario: PlanScenario) -> float:
