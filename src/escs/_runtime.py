@@ -19,6 +19,11 @@ named here:
   workers start; :func:`start_helpers` starts multiprocessing's resource
   tracker (and fork server) with Ctrl-C ignored and ``PYTHONWARNINGS`` set
   for that start only; :func:`stop_pool` kills a pool's workers.
+* **The cyclic garbage collector** (:func:`collector_spared`): while a
+  survey's part or an explorer's request runs, the objects that existed
+  before it are moved out of the collector's scans (``gc.freeze``) and put
+  back as it ends (``gc.unfreeze``); nothing is done while a caller keeps
+  objects frozen of its own.
 """
 
 from __future__ import annotations
@@ -26,6 +31,7 @@ from __future__ import annotations
 import contextlib
 import ctypes
 import functools
+import gc
 import hashlib
 import os
 import pathlib
@@ -41,6 +47,7 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
+    "collector_spared",
     "die_with_parent",
     "drop_stale_cache",
     "in_blocks",
@@ -86,6 +93,50 @@ def drop_stale_cache(kernel: Path) -> None:
         partial.replace(marker)
     except OSError:
         pass
+
+
+# --------------------------------------------------------------------------------------
+# The cyclic garbage collector
+# --------------------------------------------------------------------------------------
+
+
+_spared = 0  # blocks of collector_spared open, from any thread
+
+_spared_frozen = False  # whether the first of them froze the objects (none were frozen)
+
+_spared_lock = threading.Lock()
+
+
+@contextlib.contextmanager
+def collector_spared() -> Iterator[None]:
+    """Run a block with the objects made before it left unscanned.
+
+    A process that has imported escs holds some 150,000 objects the cyclic
+    collector tracks (modules, compiled kernels, commonroad-io), and a full
+    collection scans them all, some 80 ms here.  A CommonRoad file read or a
+    survey's part makes enough objects to set off several: they were a
+    quarter of a survey's time.  The first block to enter moves every
+    tracked object to the collector's permanent generation (``gc.freeze``);
+    the last to leave puts them back (``gc.unfreeze``), so that garbage made
+    before is collected as ever, only later.  What a block makes is
+    collected as usual.  Blocks may nest and run in several threads at once.
+    Where the process keeps objects frozen of its own
+    (``gc.get_freeze_count()``), the blocks change nothing.
+    """
+    global _spared, _spared_frozen
+    with _spared_lock:
+        if _spared == 0 and not gc.get_freeze_count():
+            gc.freeze()
+            _spared_frozen = True
+        _spared += 1
+    try:
+        yield
+    finally:
+        with _spared_lock:
+            _spared -= 1
+            if _spared == 0 and _spared_frozen:
+                gc.unfreeze()
+                _spared_frozen = False
 
 
 # --------------------------------------------------------------------------------------

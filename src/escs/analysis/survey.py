@@ -38,6 +38,7 @@ from typing import Any, ClassVar, Literal
 import numpy as np
 
 from escs._rules import Each, Options, Rules, Satisfies, Size, Whole, check_fields
+from escs._runtime import collector_spared
 from escs._validation import MAX_CHUNKS, InputError, check_limit, require, shown
 from escs.analysis.sweep.grid import Backend
 from escs.analysis.sweep.run import SweepResult
@@ -231,10 +232,15 @@ class Survey:
         )
 
     def table(self, index: int) -> Any:
-        """Plan part ``index``: a pyarrow Table of its rows."""
+        """Plan part ``index``: a pyarrow Table of its rows.
+
+        The objects the process held before are spared the cyclic
+        collector's scans meanwhile (:func:`~escs._runtime.collector_spared`).
+        """
         import pyarrow as pa
 
-        rows = [row for situation in self.chunk(index) for row in self._rows(situation)]
+        with collector_spared():
+            rows = [row for situation in self.chunk(index) for row in self._rows(situation)]
         columns = {name: [row[k] for row in rows] for k, name in enumerate(SURVEY_COLUMNS)}
         return pa.table(columns, schema=_schema())
 

@@ -76,6 +76,7 @@ from starlette.staticfiles import StaticFiles
 
 from escs._io import EXAMPLES, json_ready
 from escs._rules import Bound, Real, Rules, Whole, check_fields
+from escs._runtime import collector_spared
 from escs._validation import InputError, check_limit, shown
 from escs.decision.batch import evaluate
 from escs.decision.pipeline import Scenario, decide, grip_note
@@ -570,7 +571,8 @@ def _encoded(handler: Callable[[dict[str, Any]], Any], data: dict[str, Any]) -> 
     only JSON's own values (a plan does), through
     :func:`~escs._io.json_ready` only when it does not.
     """
-    answer = handler(data)
+    with collector_spared():  # a plan's objects: see collector_spared
+        answer = handler(data)
     try:
         text = json.dumps(answer, separators=(",", ":"), ensure_ascii=False, allow_nan=False)
     except (TypeError, ValueError):

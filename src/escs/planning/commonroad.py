@@ -74,6 +74,7 @@ from xml.parsers import expat
 import numpy as np
 import numpy.typing as npt
 
+from escs._runtime import collector_spared
 from escs._validation import MAX_OBSTACLES, InputError, shown
 from escs.kernel.formulas import rotated
 from escs.parameters import PAPER, PAPER_VEHICLE, Vehicle
@@ -1719,16 +1720,17 @@ def _document(data: bytes, name: str, suffix: str) -> CommonRoadDocument:
                 f"Invalid scenario {name}: {len(data):,} bytes as XML; must be <= "
                 f"{MAX_COMMONROAD_BYTES:,} (the documented limit of a CommonRoad file)."
             )
-    survey = _Survey(name)
-    survey.feed(data)
-    from commonroad import SUPPORTED_COMMONROAD_VERSIONS
+    with collector_spared():  # a read makes some 100,000 objects: see collector_spared
+        survey = _Survey(name)
+        survey.feed(data)
+        from commonroad import SUPPORTED_COMMONROAD_VERSIONS
 
-    if survey.version not in SUPPORTED_COMMONROAD_VERSIONS:
-        raise InputError(
-            f"Invalid commonRoadVersion {shown(survey.version)} in {name}: must be one of "
-            f"{', '.join(sorted(SUPPORTED_COMMONROAD_VERSIONS))} (those commonroad-io reads)."
-        )
-    commonroad, problems = _read(reader, data, name)
+        if survey.version not in SUPPORTED_COMMONROAD_VERSIONS:
+            raise InputError(
+                f"Invalid commonRoadVersion {shown(survey.version)} in {name}: must be one of "
+                f"{', '.join(sorted(SUPPORTED_COMMONROAD_VERSIONS))} (those commonroad-io reads)."
+            )
+        commonroad, problems = _read(reader, data, name)
     return CommonRoadDocument(name, commonroad, problems, digest)
 
 

@@ -1,0 +1,87 @@
+"""escs's effects on the whole process: the cyclic collector spared."""
+
+import gc
+import threading
+
+import pytest
+
+from escs import _runtime
+from escs._runtime import collector_spared
+
+
+@pytest.fixture(autouse=True)
+def _thawed():
+    """Every test starts and ends with nothing frozen."""
+    gc.unfreeze()
+    yield
+    gc.unfreeze()
+    assert _runtime._spared == 0
+
+
+def test_what_exists_before_is_frozen_and_put_back():
+    before = object.__new__(type("Cycle", (), {}))
+    before.self = before  # a cycle: only the cyclic collector frees it
+    with collector_spared():
+        assert gc.get_freeze_count() > 0
+        frozen = gc.get_freeze_count()
+        made = [[] for _ in range(100)]  # what the block makes is not frozen
+        assert gc.get_freeze_count() == frozen
+        del made
+    assert gc.get_freeze_count() == 0
+    del before
+    assert gc.collect() > 0  # collected as ever, once put back
+
+
+def test_blocks_nest_and_overlap_in_threads():
+    inside = threading.Barrier(3)
+    leave = threading.Event()
+    counts = []
+
+    def block():
+        with collector_spared():
+            inside.wait()
+            leave.wait()
+            counts.append(gc.get_freeze_count())
+
+    threads = [threading.Thread(target=block) for _ in range(2)]
+    for thread in threads:
+        thread.start()
+    with collector_spared():
+        with collector_spared():
+            inside.wait()
+        assert gc.get_freeze_count() > 0  # the threads' blocks are open still
+    leave.set()
+    for thread in threads:
+        thread.join()
+    assert all(count > 0 for count in counts)  # frozen until the last left
+    assert gc.get_freeze_count() == 0
+
+
+def test_a_freeze_of_the_callers_own_is_left_alone():
+    gc.freeze()
+    own = gc.get_freeze_count()
+    with collector_spared():
+        pass
+    assert gc.get_freeze_count() == own  # still frozen: not escs's to thaw
+
+
+def test_an_error_in_the_block_puts_everything_back():
+    with pytest.raises(ValueError, match="in the block"), collector_spared():
+        raise ValueError("in the block")
+    assert gc.get_freeze_count() == 0
+
+
+def test_reading_a_commonroad_file_and_a_survey_part_are_spared(monkeypatch):
+    pytest.importorskip("commonroad")
+    from escs._io import EXAMPLES
+    from escs.analysis import survey as surveys
+
+    monkeypatch.setattr(surveys, "_DOCUMENTS", {})  # read here, not kept from another test
+    seen = []
+    freeze = gc.freeze
+    monkeypatch.setattr(gc, "freeze", lambda: (seen.append("frozen"), freeze()))
+    survey = surveys.plan_survey([EXAMPLES / "commonroad" / "DEU_Guetersloh-36_1_T-1.xml"])
+    assert seen == ["frozen"]  # the file read
+    assert survey.table(0).num_rows == survey.rows
+    assert seen == ["frozen"] * 2  # the part planned
+    assert gc.get_freeze_count() == 0
