@@ -540,3 +540,30 @@ def test_what_a_scenario_keeps_is_never_written_and_plans_alike_in_threads():
             assert result == first
     assert kept() == before
     assert plan(replace(scenario)).to_dict() == first
+
+
+def test_the_search_bodies_of_every_horizon_share_their_parts():
+    # A body's outline and recorded knots are read once for every horizon; a body moving
+    # at a constant velocity is placed at each horizon as Obstacle.knots places it.
+    recorded = Obstacle(
+        kind="car", trajectory=((0.0, 30.0, 3.5, math.pi), (1.0, 22.0, 3.5, -math.pi + 0.1))
+    )
+    bodies = (
+        Obstacle(kind="car", centre=(40.0, 0.0), heading=math.pi, speed=7.3),
+        Obstacle(kind="barrier", centre=(25.0, -3.0), length=1.0, width=2.0),
+        recorded,
+        Obstacle(kind="bicycle", centre=(18.0, 5.0), heading=-1.2, speed=4.1),
+    )
+    scenario = PlanScenario(
+        speed=15.0, occupants=1, obstacles=bodies, steering_angles=(0.0,), clearance=0.1
+    )
+    for horizon in (0.3, 2.0, 7.25):
+        searched = contacts._search_bodies(scenario, None, horizon)
+        knots = [o.knots(horizon) for o in scenario.bodies]
+        assert np.array_equal(searched.knots, np.concatenate(knots))
+        assert searched.offsets.tolist() == np.cumsum([0] + [len(k) for k in knots]).tolist()
+    some = np.array([0, 3])
+    first, later = (contacts._search_bodies(scenario, some, h) for h in (1.0, 4.0))
+    assert first.outlines is later.outlines  # one reading for both horizons
+    assert np.array_equal(first.knots[1], bodies[0].knots(1.0)[1])
+    assert np.array_equal(later.knots[3], bodies[3].knots(4.0)[1])

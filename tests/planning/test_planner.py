@@ -1,5 +1,6 @@
 """The planner: exact contacts, severity per contact, policies, reference agreement."""
 
+import dataclasses
 import itertools
 import math
 from collections.abc import Sequence
@@ -74,9 +75,17 @@ def test_gap_is_found_at_cost_zero():
     assert result.chosen_candidate.outcome == "stops"
     assert result.chosen_candidate.cost == 0.0
     assert 0.0 < result.chosen_candidate.steering_angle < 0.15
+    assert not result.unavoidable
     # Neither of the paper's two paths finds it.
     paper = plan(PlanScenario(**{**_fields(scenario), "steering_angles": PAPER_PATHS}))
     assert all(c.outcome == "contact" for c in paper.candidates)
+    assert paper.unavoidable
+    # Read from the column as from the candidates.
+    for planned in (paper, result):
+        assert (
+            planned.unavoidable
+            == dataclasses.replace(planned, candidates=tuple(planned.candidates)).unavoidable
+        )
 
 
 def _fields(scenario):

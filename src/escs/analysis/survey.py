@@ -256,7 +256,8 @@ class Survey:
             # Nothing was planned: null where a plan would have said something.
             skipped = (str(error), *([None] * 12))
             return [(*key, policy, self.severity, *skipped) for policy in self.policies]
-        return [(*key, policy, self.severity, *_row(planned.with_policy(policy)))
+        unavoidable = planned.unavoidable  # the same candidates for every policy
+        return [(*key, policy, self.severity, *_row(planned.with_policy(policy), unavoidable))
                 for policy in self.policies]  # fmt: skip
 
     def fault(self, index: int, table: Any) -> str | None:
@@ -375,15 +376,18 @@ def _schema() -> Any:
     return pa.schema([(name, types[name]) for name in SURVEY_COLUMNS])
 
 
-def _row(plan: Any) -> tuple[Any, ...]:
-    """The columns from ``status`` on of one plan's row."""
+def _row(plan: Any, unavoidable: bool) -> tuple[Any, ...]:
+    """The columns from ``status`` on of one plan's row.
+
+    ``unavoidable`` is the plan's :attr:`~escs.planning.results.Plan.unavoidable`.
+    """
     chosen = plan.chosen_candidate
     contacts = chosen.contacts
     return (
         PLANNED,
         float(plan.scenario.speed),
         len(plan.candidates),
-        all(c.outcome == "contact" for c in plan.candidates),
+        unavoidable,
         int(plan.chosen),
         chosen.name,
         None if chosen.steering_angle is None else math.degrees(chosen.steering_angle),

@@ -191,41 +191,107 @@ def _search_bodies(
 
     ``which`` None: all of them.  By horizon: bodies built for a later one
     would give the moving bodies' knots other rounding, and a plan would
-    then depend on the plans before it.  The search only reads them.
+    then depend on the plans before it.  What no horizon changes (their
+    outlines, their recorded knots) is read once for all horizons
+    (:class:`_BodyParts`).  The search only reads them.
     """
     every = scenario.bodies
     if which is not None and which.size == len(every):  # all of them, in order
         which = None
-    key = ("bodies", None if which is None else tuple(which.tolist()), horizon, whole)
-    chosen = every if which is None else [every[k] for k in which.tolist()]
+    chosen = None if which is None else tuple(which.tolist())
+    parts = cast(
+        "_BodyParts",
+        scenario._kept(
+            ("body parts", chosen),
+            lambda: _body_parts(
+                every if chosen is None else [every[k] for k in chosen], scenario.clearance
+            ),
+        ),
+    )
     return cast(
         "Bodies",
-        scenario._kept(key, lambda: _bodies(chosen, horizon, scenario.clearance, whole=whole)),
+        scenario._kept(("bodies", chosen, horizon, whole), lambda: _bodies(parts, horizon, whole)),
     )
 
 
-def _bodies(
-    bodies: Sequence[Obstacle], horizon: float, clearance: float, *, whole: bool = False
-) -> Bodies:
+class _BodyParts(NamedTuple):
+    """What the search reads of some bodies, at any horizon.
+
+    ``outlines``, ``sizes`` their polygons about their reference points,
+    grown by the clearance and padded; ``radius`` each one's farthest point
+    from its reference point [m]; ``knots`` (K, 4) and ``offsets`` (B + 1)
+    their poses one after another (:func:`_knots`), those of a body moving
+    at a constant velocity, row ``ahead`` its second, still to be placed at
+    the horizon from its first with velocity ``velocity`` (A, 2) [m/s].
+    """
+
+    outlines: FloatArray
+    sizes: npt.NDArray[np.int64]
+    radius: FloatArray
+    knots: FloatArray
+    offsets: npt.NDArray[np.int64]
+    ahead: npt.NDArray[np.int64]
+    velocity: FloatArray
+
+
+def _body_parts(bodies: Sequence[Obstacle], clearance: float) -> _BodyParts:
+    """The :class:`_BodyParts` of ``bodies``, clearance [m] added."""
+    outlines, sizes = _outlines(bodies, clearance=clearance)
+    knots_list = _knots(bodies, 1.0)  # a moving body's second knot is placed per horizon
+    offsets = np.zeros(len(bodies) + 1, dtype=np.int64)
+    np.cumsum([len(k) for k in knots_list], out=offsets[1:])
+    moving = [
+        k for k, o in enumerate(bodies) if o.poses() is None and o.centre is not None and o.speed
+    ]
+    velocity = _STANDING
+    if moving:
+        velocity = np.array(
+            [(o.speed * math.cos(o.heading), o.speed * math.sin(o.heading))
+             for o in (bodies[k] for k in moving)],
+            dtype=np.float64,
+        )  # fmt: skip
+    return _BodyParts(
+        outlines,
+        sizes,
+        np.hypot(outlines[..., 0], outlines[..., 1]).max(axis=1),  # padded with 0
+        np.concatenate(knots_list),  # one after another, never padded to the longest
+        offsets,
+        offsets[moving] + 1 if moving else _NONE_AHEAD,
+        velocity,
+    )
+
+
+_STANDING = np.zeros((0, 2))
+_STANDING.setflags(write=False)
+_NONE_AHEAD = np.zeros(0, dtype=np.int64)
+_NONE_AHEAD.setflags(write=False)
+
+
+def _bodies(parts: _BodyParts, horizon: float, whole: bool = False) -> Bodies:
     """The bodies for the contact search, up to ``horizon``.
 
-    Each is grown by ``clearance`` [m] on every side, so a contact with it
-    is a pass within the clearance.  A recorded body's speed bound covers
-    the segments that begin before ``horizon``, or, ``whole``, its whole
-    recording (a search that may run past ``horizon``).
+    Each is grown by the clearance on every side, so a contact with it is a
+    pass within the clearance.  A body moving at a constant velocity goes on
+    to ``horizon`` (as :meth:`~escs.planning.world.Obstacle.knots`).  A
+    recorded body's speed bound covers the segments that begin before
+    ``horizon``, or, ``whole``, its whole recording (a search that may run
+    past ``horizon``).
     """
     from escs.kernel.contact import Bodies
 
-    m = len(bodies)
-    outlines, sizes = _outlines(bodies, clearance=clearance)
-    knots_list = _knots(bodies, horizon)
-    offsets = np.zeros(m + 1, dtype=np.int64)
-    np.cumsum([len(k) for k in knots_list], out=offsets[1:])
-    knots = np.concatenate(knots_list)  # one after another, never padded to the longest
+    outlines, offsets, radius = parts.outlines, parts.offsets, parts.radius
+    knots = parts.knots
+    if parts.ahead.size:
+        knots = knots.copy()
+        end = max(horizon, 1e-9)
+        first = knots[parts.ahead - 1]
+        knots[parts.ahead, 0] = end
+        knots[parts.ahead, 1] = first[:, 1] + parts.velocity[:, 0] * end
+        knots[parts.ahead, 2] = first[:, 2] + parts.velocity[:, 1] * end
+    m = offsets.size - 1
     # The fastest point over the segments the plan can reach (those that begin before
     # the vehicle stops, the first always), not over the whole recording; every
     # body's segments at once, the rows between two bodies left out.
-    radius = np.hypot(outlines[..., 0], outlines[..., 1]).max(axis=1)  # padded with 0
     owner = np.repeat(np.arange(m), np.diff(offsets))[:-1]  # the body of each row's segment
     step = np.diff(knots, axis=0)
     speeds = np.full(len(knots), -np.inf)  # one row more: every body's range holds one
@@ -237,7 +303,7 @@ def _bodies(
     speeds[:-1][counted] = _point_speeds(step[counted], radius[owner[counted]])
     bound = np.maximum.reduceat(speeds, offsets[:-1]) * (1.0 + 1e-12)
     bound[np.diff(offsets) < 2] = 0.0  # one knot: it stands
-    return Bodies(outlines, sizes, knots, offsets, bound, _swept(knots, offsets, outlines))
+    return Bodies(outlines, parts.sizes, knots, offsets, bound, _swept(knots, offsets, outlines))
 
 
 def _knots(bodies: Sequence[Obstacle], horizon: float) -> list[FloatArray]:

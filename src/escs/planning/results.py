@@ -363,6 +363,14 @@ class Plan:
         """The chosen candidate."""
         return self.candidates[self.chosen]
 
+    @property
+    def unavoidable(self) -> bool:
+        """Whether every candidate contacts something."""
+        candidates = self.candidates
+        if isinstance(candidates, _Candidates):  # read from its column, no candidate made
+            return bool((candidates._columns.obstacle >= 0).all())
+        return all(c.outcome == "contact" for c in candidates)
+
     def dilemma(self, index: int | np.integer[Any]) -> Scenario | None:
         """Figure 1's two options that a candidate is one of, or None.
 
