@@ -45,6 +45,7 @@ from escs.planning.planner import (
     plan_reference,
     steering_grid,
 )
+from escs.planning.scenario import COMMONROAD_GRID_STEP_DEG
 from escs.planning.trajectory import Trajectory
 
 __all__ = ["MAX_REPEATS", "BenchResult", "Goal", "Scaling", "run_bench"]
@@ -713,7 +714,7 @@ def _commonroad_times(repeats: int) -> tuple[float, float]:
     with tempfile.TemporaryDirectory() as folder:
         road = load_commonroad(
             synthetic_scenario(Path(folder) / "bench.xml", moving=20),
-            options={"steering_angles": steering_grid(-10.0, 10.0, 0.25)},
+            options={"steering_angles": steering_grid(-10.0, 10.0, COMMONROAD_GRID_STEP_DEG)},
         )
     result = plan(road.scenario)
     prepared = checker_obstacles(road)

@@ -20,6 +20,7 @@ from escs.cli._common import (
 )
 from escs.decision.stages import stage_name
 from escs.planning.planner import Candidate, Plan, plan
+from escs.planning.scenario import COMMONROAD_GRID_STEP_DEG, GRID_STEP_DEG
 from escs.planning.scenario_file import load_scenario, steering_step, with_options
 from escs.viz.tables import (
     COST_HEADERS,
@@ -313,12 +314,12 @@ def add(commands: Any, name: str) -> None:
     p.add_argument(
         "--friction", help='road friction, a number in (0, 10] or "unlimited" (default 1.0)'
     )
-    for end, default in (("min", "-10"), ("max", "10"), ("step", "0.5")):
+    for end, default in (("min", "-10"), ("max", "10"), ("step", f"{GRID_STEP_DEG:g}")):
         p.add_argument(
             f"--steering-{end}-deg",
             type=real_number(f"steering_{end}_deg", "deg"),
             help=f"candidate steering angles: grid {end} [deg] (default {default}"
-            + ("; 0.25 for CommonRoad)" if end == "step" else ")"),
+            + (f"; {COMMONROAD_GRID_STEP_DEG:g} for CommonRoad)" if end == "step" else ")"),
         )
     p.add_argument(
         "--candidates",

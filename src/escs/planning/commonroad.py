@@ -87,7 +87,7 @@ from escs.planning.planner import (
     PlanScenario,
     steering_grid,
 )
-from escs.planning.scenario import first_touching
+from escs.planning.scenario import COMMONROAD_GRID_STEP_DEG, first_touching
 from escs.planning.trajectory import MAX_COORDINATE, Trajectory
 from escs.planning.world import (
     _BodyError,
@@ -2024,7 +2024,7 @@ def situation_of(
     parameters = replace(PAPER, vehicle=vehicle)
     fields: dict[str, Any] = {
         "name": f"{commonroad.scenario_id}",
-        "steering_angles": steering_grid(-10.0, 10.0, 0.25),
+        "steering_angles": _commonroad_grid(),
         **options,
     }
     fields.setdefault("occupants", 1)
@@ -2106,6 +2106,12 @@ def situation_of(
         problems=problems,
         edges=edges,
     )
+
+
+@functools.cache
+def _commonroad_grid() -> tuple[float, ...]:
+    """A situation's steering grid where none is given [rad]."""
+    return steering_grid(-10.0, 10.0, COMMONROAD_GRID_STEP_DEG)
 
 
 def _lanes(

@@ -73,6 +73,8 @@ from escs.planning.world import (
 )
 
 __all__ = [
+    "COMMONROAD_GRID_STEP_DEG",
+    "GRID_STEP_DEG",
     "MAX_CLEARANCE",
     "START_TOLERANCE",
     "PlanScenario",
@@ -82,6 +84,13 @@ __all__ = [
 
 if TYPE_CHECKING:
     pass
+
+
+GRID_STEP_DEG = 0.5
+"""The steering grid's step where none is given [deg]: 41 candidates from -10 to 10."""
+
+COMMONROAD_GRID_STEP_DEG = 0.25
+"""The same on a CommonRoad road [deg]: 81 candidates."""
 
 
 def steering_grid(min_deg: float, max_deg: float, step_deg: float) -> tuple[float, ...]:
@@ -732,7 +741,7 @@ def figure_1_scenario(
         ),
         steering_angles=tuple(steering_angles)
         if steering_angles is not None
-        else steering_grid(-10.0, 10.0, 0.5),
+        else steering_grid(-10.0, 10.0, GRID_STEP_DEG),
         road=road,
         convention=convention,
         policy=policy,

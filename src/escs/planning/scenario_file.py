@@ -51,6 +51,7 @@ from escs.planning.planner import (
     Road,
     steering_grid,
 )
+from escs.planning.scenario import COMMONROAD_GRID_STEP_DEG, GRID_STEP_DEG
 
 __all__ = [
     "load_options",
@@ -581,9 +582,10 @@ _LOOSE = ("occupants", "policy", "convention", "severity", "impact", "maneuvers"
 def steering_step(commonroad: bool) -> float:
     """The steering grid's step where none is given [deg].
 
-    0.25 on a CommonRoad road (81 candidates from -10 to 10), 0.5 elsewhere (41).
+    :data:`~escs.planning.scenario.COMMONROAD_GRID_STEP_DEG` on a CommonRoad
+    road, :data:`~escs.planning.scenario.GRID_STEP_DEG` elsewhere.
     """
-    return 0.25 if commonroad else 0.5
+    return COMMONROAD_GRID_STEP_DEG if commonroad else GRID_STEP_DEG
 
 
 def plan_options(values: Mapping[str, Any], *, step: float = 0.5) -> dict[str, Any]:

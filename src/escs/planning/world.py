@@ -876,13 +876,13 @@ def standing_pieces(
     _read_only(poses)
     ends = np.cumsum(counts).tolist()
     spans = list(zip([0, *ends[:-1]], ends, strict=True))
-    corners = hulls.tolist()
+    corners = list(zip(hulls[:, 0].tolist(), hulls[:, 1].tolist(), strict=True))  # (x, y)s
     return _copies(
         templates,
         centre=None,
         length=None,
         width=None,
-        outline=[tuple(map(tuple, corners[a:b])) for a, b in spans],
+        outline=[tuple(corners[a:b]) for a, b in spans],
         trajectory=[(tuple(first), tuple(then)) for first, then in poses.tolist()],
         _poses=list(poses),
         _local=[local[a:b] for a, b in spans],
