@@ -775,6 +775,10 @@ def test_drawn_values_are_rounded_and_answers_encoded_with_null_for_nan():
     from escs.explore import app
 
     assert app._drawn([[1.23456789, -2.00004999], [3.0, 1e-5]]) == [[1.2346, -2.0], [3.0, 0.0]]
+    rng = np.random.default_rng(7)
+    tables = [rng.normal(0, 50, (n, 4)) for n in (1, 5, 2, 9)]
+    assert app._drawn_each(tables) == [app._drawn(t) for t in tables]  # rounded at once
+    assert app._drawn_each([]) == []
     assert json.loads(app._encoded(lambda data: {"a": [1.5, "x"]}, {})) == {"a": [1.5, "x"]}
     encoded = app._encoded(lambda data: {"a": [math.nan, np.float64(2.5), math.inf]}, {})
     assert json.loads(encoded) == {"a": [None, 2.5, None]}  # through json_ready

@@ -60,12 +60,13 @@ import threading
 import time
 import webbrowser
 from collections import OrderedDict
-from collections.abc import Awaitable, Callable, MutableMapping
+from collections.abc import Awaitable, Callable, MutableMapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, ClassVar
 
 import numpy as np
+import numpy.typing as npt
 from starlette.applications import Starlette
 from starlette.concurrency import run_in_threadpool
 from starlette.datastructures import Headers
@@ -82,6 +83,7 @@ from escs.decision.batch import evaluate
 from escs.decision.pipeline import Scenario, decide, grip_note
 from escs.decision.policies import available_policies
 from escs.parameters import PAPER, PAPER_DISTANCE, PAPER_STEERING_ANGLE, SEVERITY_LABELS
+from escs.planning.contacts import _knots
 from escs.planning.planner import (
     Plan,
     PlanScenario,
@@ -347,6 +349,19 @@ def _drawn(values: Any) -> Any:
     return np.round(np.asarray(values, dtype=np.float64), DRAWN_DECIMALS).tolist()
 
 
+def _drawn_each(tables: Sequence[npt.NDArray[np.float64]]) -> list[Any]:
+    """:func:`_drawn` of each table of rows, all rounded at once.
+
+    A CommonRoad road user predicted by occupancies is hundreds of bodies:
+    one rounding and one conversion for all of them, not three each.
+    """
+    if not tables:
+        return []
+    rows = _drawn(np.concatenate(tables))
+    ends = np.cumsum([len(table) for table in tables]).tolist()
+    return [rows[a:b] for a, b in zip([0, *ends[:-1]], ends, strict=True)]
+
+
 def plan_json(data: dict[str, Any]) -> dict[str, Any]:
     """The Plan page's answer: the plan and what to draw."""
     scenario, road = _planned_scenario(data)
@@ -369,20 +384,24 @@ def plan_json(data: dict[str, Any]) -> dict[str, Any]:
     horizon = max(
         [scenario.end, *(row["path"]["t"][-1] for row in out["candidates"] if row["path"]["t"])]
     )
+    obstacles = scenario.obstacles
+    outlines = _drawn_each([o.world_outline() for o in obstacles])  # at its first pose
+    # Its polygon about its reference point, and that point's poses (t, x, y, heading),
+    # linear between them; a recorded body is there within them only.
+    shapes = _drawn_each([o.local_outline() for o in obstacles])
+    knots = _drawn_each([k[:, :4] for k in _knots(obstacles, horizon)])
     drawn = {
         "obstacles": [
             {
                 "kind": o.kind,
                 "label": o.label,
-                "outline": _drawn(o.world_outline()),  # at its first pose
+                "outline": outline,
                 "people": o.people,
-                # Its polygon about its reference point, and that point's poses (t, x, y,
-                # heading), linear between them; a recorded body is there within them only.
-                "shape": _drawn(o.local_outline()),
-                "knots": _drawn(o.knots(horizon)[:, :4]),
+                "shape": shape,
+                "knots": knot,
                 "recorded": o.trajectory is not None,
             }
-            for o in scenario.obstacles
+            for o, outline, shape, knot in zip(obstacles, outlines, shapes, knots, strict=True)
         ],
         "vehicle": vehicle_corners(*vehicle.start, 0.0, vehicle).tolist(),
         "vehicle_size": [vehicle.length, vehicle.width],
