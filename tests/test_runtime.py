@@ -2,6 +2,7 @@
 
 import gc
 import threading
+import weakref
 
 import pytest
 
@@ -21,15 +22,17 @@ def _thawed():
 def test_what_exists_before_is_frozen_and_put_back():
     before = object.__new__(type("Cycle", (), {}))
     before.self = before  # a cycle: only the cyclic collector frees it
+    gone = weakref.ref(before)
     with collector_spared():
-        assert gc.get_freeze_count() > 0
         frozen = gc.get_freeze_count()
+        assert frozen > 0
         made = [[] for _ in range(100)]  # what the block makes is not frozen
-        assert gc.get_freeze_count() == frozen
+        assert gc.get_freeze_count() <= frozen  # frozen objects freed elsewhere leave it
         del made
     assert gc.get_freeze_count() == 0
     del before
-    assert gc.collect() > 0  # collected as ever, once put back
+    gc.collect()
+    assert gone() is None  # collected as ever, once put back
 
 
 def test_blocks_nest_and_overlap_in_threads():
@@ -57,12 +60,16 @@ def test_blocks_nest_and_overlap_in_threads():
     assert gc.get_freeze_count() == 0
 
 
-def test_a_freeze_of_the_callers_own_is_left_alone():
+def test_a_freeze_of_the_callers_own_is_left_alone(monkeypatch):
     gc.freeze()
-    own = gc.get_freeze_count()
-    with collector_spared():
+    calls = []
+    monkeypatch.setattr(gc, "freeze", lambda: calls.append("freeze"))
+    monkeypatch.setattr(gc, "unfreeze", lambda: calls.append("unfreeze"))
+    with collector_spared(), collector_spared():
         pass
-    assert gc.get_freeze_count() == own  # still frozen: not escs's to thaw
+    assert calls == []  # neither frozen again nor thawed: not escs's to thaw
+    monkeypatch.undo()
+    assert gc.get_freeze_count() > 0
 
 
 def test_an_error_in_the_block_puts_everything_back():
