@@ -567,3 +567,12 @@ def test_the_search_bodies_of_every_horizon_share_their_parts():
     assert first.outlines is later.outlines  # one reading for both horizons
     assert np.array_equal(first.knots[1], bodies[0].knots(1.0)[1])
     assert np.array_equal(later.knots[3], bodies[3].knots(4.0)[1])
+    # Whole recordings, nothing to place at a horizon: one record for every horizon.
+    recorded_only = PlanScenario(
+        speed=15.0, occupants=1, obstacles=bodies[1:3], steering_angles=(0.0,)
+    )
+    whole = [contacts._search_bodies(recorded_only, None, h, whole=True) for h in (1.0, 4.0)]
+    assert whole[0] is whole[1]
+    assert contacts._search_bodies(scenario, None, 1.0, whole=True) is not (
+        contacts._search_bodies(scenario, None, 4.0, whole=True)
+    )

@@ -193,7 +193,9 @@ def _search_bodies(
     would give the moving bodies' knots other rounding, and a plan would
     then depend on the plans before it.  What no horizon changes (their
     outlines, their recorded knots) is read once for all horizons
-    (:class:`_BodyParts`).  The search only reads them.
+    (:class:`_BodyParts`), and bodies of ``whole`` recordings with none
+    moving at a constant velocity are one for every horizon.  The search
+    only reads them.
     """
     every = scenario.bodies
     if which is not None and which.size == len(every):  # all of them, in order
@@ -208,10 +210,9 @@ def _search_bodies(
             ),
         ),
     )
-    return cast(
-        "Bodies",
-        scenario._kept(("bodies", chosen, horizon, whole), lambda: _bodies(parts, horizon, whole)),
-    )
+    # With nothing to place at the horizon, the whole recordings' bodies are one for all.
+    key = ("bodies", chosen, None if whole and not parts.ahead.size else horizon, whole)
+    return cast("Bodies", scenario._kept(key, lambda: _bodies(parts, horizon, whole)))
 
 
 class _BodyParts(NamedTuple):
