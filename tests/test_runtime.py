@@ -1,6 +1,7 @@
 """escs's effects on the whole process: the cyclic collector spared."""
 
 import gc
+import os
 import threading
 import weakref
 
@@ -92,3 +93,34 @@ def test_reading_a_commonroad_file_and_a_survey_part_are_spared(monkeypatch):
     assert survey.table(0).num_rows == survey.rows
     assert seen == ["frozen"] * 2  # the part planned
     assert gc.get_freeze_count() == 0
+
+
+def test_a_child_forked_inside_a_block_starts_thawed():
+    inside, leave = threading.Event(), threading.Event()
+
+    def block():
+        with collector_spared():
+            inside.set()
+            leave.wait()
+
+    other = threading.Thread(target=block)
+    other.start()
+    inside.wait()
+    try:
+        child = os.fork()
+        if child == 0:  # the child: the other thread's block never ends here
+            thawed = gc.get_freeze_count() == 0 and _runtime._spared == 0
+            with collector_spared():
+                frozen = gc.get_freeze_count() > 0
+            os._exit(0 if thawed and frozen and gc.get_freeze_count() == 0 else 1)
+        _, status = os.waitpid(child, 0)
+        assert os.waitstatus_to_exitcode(status) == 0
+    finally:
+        leave.set()
+        other.join()
+    with collector_spared():
+        child = os.fork()  # forked inside a block, which the child leaves too
+    if child == 0:
+        os._exit(0 if gc.get_freeze_count() == 0 and _runtime._spared == 0 else 1)
+    _, status = os.waitpid(child, 0)
+    assert os.waitstatus_to_exitcode(status) == 0

@@ -20,10 +20,11 @@ named here:
   tracker (and fork server) with Ctrl-C ignored and ``PYTHONWARNINGS`` set
   for that start only; :func:`stop_pool` kills a pool's workers.
 * **The cyclic garbage collector** (:func:`collector_spared`): while a
-  survey's part or an explorer's request runs, the objects that existed
-  before it are moved out of the collector's scans (``gc.freeze``) and put
-  back as it ends (``gc.unfreeze``); nothing is done while a caller keeps
-  objects frozen of its own.
+  CommonRoad file is read, a survey's part planned or an explorer's request
+  answered, the objects that existed before are moved out of the
+  collector's scans (``gc.freeze``) and put back as the last such block
+  ends (``gc.unfreeze``), and in a forked child at once; nothing is done
+  where objects are frozen already.
 """
 
 from __future__ import annotations
@@ -119,9 +120,11 @@ def collector_spared() -> Iterator[None]:
     tracked object to the collector's permanent generation (``gc.freeze``);
     the last to leave puts them back (``gc.unfreeze``), so that garbage made
     before is collected as ever, only later.  What a block makes is
-    collected as usual.  Blocks may nest and run in several threads at once.
-    Where the process keeps objects frozen of its own
-    (``gc.get_freeze_count()``), the blocks change nothing.
+    collected as usual.  Blocks may nest and run in several threads at once;
+    a child forked meanwhile starts with nothing frozen.  Where objects are
+    frozen already as the first block enters (``gc.get_freeze_count()``),
+    the blocks change nothing; a ``gc.freeze()`` of the caller's own while a
+    block is open is undone as the last block leaves.
     """
     global _spared, _spared_frozen
     with _spared_lock:
@@ -133,10 +136,21 @@ def collector_spared() -> Iterator[None]:
         yield
     finally:
         with _spared_lock:
-            _spared -= 1
+            _spared = max(_spared - 1, 0)  # 0 already in a child forked inside the block
             if _spared == 0 and _spared_frozen:
                 gc.unfreeze()
                 _spared_frozen = False
+
+
+def _thaw_in_child() -> None:
+    """A forked child: no block open, nothing frozen by one."""
+    global _spared, _spared_frozen, _spared_lock
+    if _spared_frozen:
+        gc.unfreeze()
+    _spared, _spared_frozen, _spared_lock = 0, False, threading.Lock()
+
+
+os.register_at_fork(after_in_child=_thaw_in_child)
 
 
 # --------------------------------------------------------------------------------------

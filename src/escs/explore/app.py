@@ -83,7 +83,6 @@ from escs.decision.batch import evaluate
 from escs.decision.pipeline import Scenario, decide, grip_note
 from escs.decision.policies import available_policies
 from escs.parameters import PAPER, PAPER_DISTANCE, PAPER_STEERING_ANGLE, SEVERITY_LABELS
-from escs.planning.contacts import _knots
 from escs.planning.planner import (
     Plan,
     PlanScenario,
@@ -389,7 +388,7 @@ def plan_json(data: dict[str, Any]) -> dict[str, Any]:
     # Its polygon about its reference point, and that point's poses (t, x, y, heading),
     # linear between them; a recorded body is there within them only.
     shapes = _drawn_each([o.local_outline() for o in obstacles])
-    knots = _drawn_each([k[:, :4] for k in _knots(obstacles, horizon)])
+    knots = _drawn_each([o.knots(horizon)[:, :4] for o in obstacles])
     drawn = {
         "obstacles": [
             {

@@ -30,7 +30,7 @@ from escs.planning.scenario import (
     _outlines,
     _stop_length,
 )
-from escs.planning.world import FloatArray, Obstacle, _point_speeds
+from escs.planning.world import FloatArray, Obstacle, _ahead, _knot_end, _point_speeds
 
 __all__ = []
 
@@ -211,7 +211,7 @@ def _search_bodies(
         ),
     )
     # With nothing to place at the horizon, the whole recordings' bodies are one for all.
-    key = ("bodies", chosen, None if whole and not parts.ahead.size else horizon, whole)
+    key = ("bodies", chosen, None if whole and not parts.drifting.size else horizon, whole)
     return cast("Bodies", scenario._kept(key, lambda: _bodies(parts, horizon, whole)))
 
 
@@ -222,7 +222,7 @@ class _BodyParts(NamedTuple):
     grown by the clearance and padded; ``radius`` each one's farthest point
     from its reference point [m]; ``knots`` (K, 4) and ``offsets`` (B + 1)
     their poses one after another (:func:`_knots`), those of a body moving
-    at a constant velocity, row ``ahead`` its second, still to be placed at
+    at a constant velocity, row ``drifting`` its second, still to be placed at
     the horizon from its first with velocity ``velocity`` (A, 2) [m/s].
     """
 
@@ -231,7 +231,7 @@ class _BodyParts(NamedTuple):
     radius: FloatArray
     knots: FloatArray
     offsets: npt.NDArray[np.int64]
-    ahead: npt.NDArray[np.int64]
+    drifting: npt.NDArray[np.int64]
     velocity: FloatArray
 
 
@@ -241,31 +241,24 @@ def _body_parts(bodies: Sequence[Obstacle], clearance: float) -> _BodyParts:
     knots_list = _knots(bodies, 1.0)  # a moving body's second knot is placed per horizon
     offsets = np.zeros(len(bodies) + 1, dtype=np.int64)
     np.cumsum([len(k) for k in knots_list], out=offsets[1:])
-    moving = [
-        k for k, o in enumerate(bodies) if o.poses() is None and o.centre is not None and o.speed
-    ]
-    velocity = _STANDING
-    if moving:
-        velocity = np.array(
-            [(o.speed * math.cos(o.heading), o.speed * math.sin(o.heading))
-             for o in (bodies[k] for k in moving)],
-            dtype=np.float64,
-        )  # fmt: skip
+    drifts = [o._drift() for o in bodies]
+    moving = [k for k, drift in enumerate(drifts) if drift is not None]
+    velocity = np.array([drifts[k] for k in moving], dtype=np.float64) if moving else _STANDING
     return _BodyParts(
         outlines,
         sizes,
         np.hypot(outlines[..., 0], outlines[..., 1]).max(axis=1),  # padded with 0
         np.concatenate(knots_list),  # one after another, never padded to the longest
         offsets,
-        offsets[moving] + 1 if moving else _NONE_AHEAD,
+        offsets[moving] + 1 if moving else _NONE_DRIFTING,
         velocity,
     )
 
 
 _STANDING = np.zeros((0, 2))
 _STANDING.setflags(write=False)
-_NONE_AHEAD = np.zeros(0, dtype=np.int64)
-_NONE_AHEAD.setflags(write=False)
+_NONE_DRIFTING = np.zeros(0, dtype=np.int64)
+_NONE_DRIFTING.setflags(write=False)
 
 
 def _bodies(parts: _BodyParts, horizon: float, whole: bool = False) -> Bodies:
@@ -282,13 +275,14 @@ def _bodies(parts: _BodyParts, horizon: float, whole: bool = False) -> Bodies:
 
     outlines, offsets, radius = parts.outlines, parts.offsets, parts.radius
     knots = parts.knots
-    if parts.ahead.size:
+    if parts.drifting.size:
         knots = knots.copy()
-        end = max(horizon, 1e-9)
-        first = knots[parts.ahead - 1]
-        knots[parts.ahead, 0] = end
-        knots[parts.ahead, 1] = first[:, 1] + parts.velocity[:, 0] * end
-        knots[parts.ahead, 2] = first[:, 2] + parts.velocity[:, 1] * end
+        end = _knot_end(horizon)
+        first = knots[parts.drifting - 1]
+        knots[parts.drifting, 0] = end
+        knots[parts.drifting, 1], knots[parts.drifting, 2] = _ahead(
+            (first[:, 1], first[:, 2]), parts.velocity.T, end
+        )
     m = offsets.size - 1
     # The fastest point over the segments the plan can reach (those that begin before
     # the vehicle stops, the first always), not over the whole recording; every

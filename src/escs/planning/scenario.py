@@ -673,10 +673,11 @@ def _scenario_end(scenario: PlanScenario) -> float:
     sizes = np.hypot(grown[..., 0], grown[..., 1]).max(axis=1).tolist()
     for body_, size in zip(movers, sizes, strict=True):
         assert body_.centre is not None
-        velocity = body_.speed * np.array([math.cos(body_.heading), math.sin(body_.heading)])
+        velocity = body_._drift()
+        assert velocity is not None
         leaves = math.inf
         for axis in range(2):
-            v = float(velocity[axis])
+            v = velocity[axis]
             if abs(v) < 1e-12:
                 continue
             edge = centre[axis] + math.copysign(radius + size, v)

@@ -451,7 +451,7 @@ def _steering_angles(planner: _Reader) -> tuple[float, ...]:
         return tuple(sorted(seen))
     low = planner.number("steering_min_deg", -10.0)
     high = planner.number("steering_max_deg", 10.0)
-    step = planner.number("steering_step_deg", 0.5)
+    step = planner.number("steering_step_deg", GRID_STEP_DEG)
     for key, value in (("steering_min_deg", low), ("steering_max_deg", high)):
         if abs(value) > 10.0:
             raise planner.error(key, value, "must be within [-10, 10] (the paper's limit) [deg]")
@@ -588,7 +588,7 @@ def steering_step(commonroad: bool) -> float:
     return COMMONROAD_GRID_STEP_DEG if commonroad else GRID_STEP_DEG
 
 
-def plan_options(values: Mapping[str, Any], *, step: float = 0.5) -> dict[str, Any]:
+def plan_options(values: Mapping[str, Any], *, step: float = GRID_STEP_DEG) -> dict[str, Any]:
     """PlanScenario fields from loose values: flags or a web form.
 
     Reads ``occupants``, ``policy``, ``convention``, ``severity``,

@@ -476,13 +476,22 @@ class Obstacle:
         if self.centre is None:
             return np.array([[0.0, *self._anchor(), 0.0]])
         x, y = self.centre
-        if not self.speed:
+        drift = self._drift()
+        if drift is None:
             return np.array([[0.0, x, y, self.heading]])
-        end = max(horizon, 1e-9)
-        dx, dy = self.speed * math.cos(self.heading), self.speed * math.sin(self.heading)
+        end = _knot_end(horizon)
         return np.array(
-            [[0.0, x, y, self.heading], [end, x + dx * end, y + dy * end, self.heading]]
+            [[0.0, x, y, self.heading], [end, *_ahead((x, y), drift, end), self.heading]]
         )
+
+    def _drift(self) -> tuple[float, float] | None:
+        """Its constant velocity ``(vx, vy)`` [m/s], or None.
+
+        None for a body that is recorded, stands, or has no centre.
+        """
+        if self._poses is not None or self.centre is None or not self.speed:
+            return None
+        return self.speed * math.cos(self.heading), self.speed * math.sin(self.heading)
 
     def world_outline(self) -> FloatArray:
         """Its polygon in the world at the start (first pose) [m].
@@ -508,6 +517,23 @@ class Obstacle:
             _, x, y, h = self.knots(1.0)[0]
         dx, dy = rotated(local[:, 0], local[:, 1], math.cos(h), math.sin(h))
         return np.stack([x + dx, y + dy], -1)
+
+
+def _knot_end(horizon: float) -> float:
+    """A constant-velocity body's last knot's time [s].
+
+    The horizon, or a nanosecond if it is sooner.
+    """
+    return max(horizon, 1e-9)
+
+
+def _ahead(start: Any, velocity: Any, time: Any) -> Any:
+    """A point at a constant velocity after ``time`` [m].
+
+    ``start`` and ``velocity`` hold one value per axis: floats, or arrays
+    of many points [m, m/s].
+    """
+    return tuple(p + v * time for p, v in zip(start, velocity, strict=True))
 
 
 def _point_speeds(step: FloatArray, radius: float | FloatArray) -> FloatArray:
