@@ -298,7 +298,7 @@ def _bodies(parts: _BodyParts, horizon: float, whole: bool = False) -> Bodies:
     speeds[:-1][counted] = _point_speeds(step[counted], radius[owner[counted]])
     bound = np.maximum.reduceat(speeds, offsets[:-1]) * (1.0 + 1e-12)
     bound[np.diff(offsets) < 2] = 0.0  # one knot: it stands
-    return Bodies(outlines, parts.sizes, knots, offsets, bound, _swept(knots, offsets, outlines))
+    return Bodies(outlines, parts.sizes, knots, offsets, bound, _swept(knots, offsets, radius))
 
 
 def _knots(bodies: Sequence[Obstacle], horizon: float) -> list[FloatArray]:
@@ -375,15 +375,16 @@ def _arc_boxes(
     )
 
 
-def _swept(knots: FloatArray, offsets: npt.NDArray[np.int64], shapes: FloatArray) -> FloatArray:
+def _swept(
+    knots: FloatArray, offsets: npt.NDArray[np.int64], radius: float | FloatArray
+) -> FloatArray:
     """``(x_min, x_max, y_min, y_max)`` each body never leaves [m].
 
-    Its reference point's knots (linear between them) grown by the largest
-    distance of its polygon from that point; ``shapes`` (B, P, 2) or
-    (P, 2) for one shape of all.
+    Its reference point's knots (linear between them) grown by ``radius``,
+    the largest distance of its polygon from that point: one per body, or
+    one for all [m].
     """
     starts = offsets[:-1]
-    radius = np.hypot(shapes[..., 0], shapes[..., 1]).max(axis=-1)
     return np.column_stack(
         [
             np.minimum.reduceat(knots[:, 1], starts) - radius,
@@ -571,7 +572,7 @@ def _trajectory_contacts(scenario: PlanScenario) -> _Contacts:
         return Ego(
             False, np.zeros(n), knots, offsets, body, reach, samples.bound * (1.0 + 1e-12),
             samples.spread * (1.0 + 1e-12), knots[offsets[1:] - 1, 0],
-            _swept(knots, offsets, body), np.zeros(3), np.zeros(8), vehicle.wheelbase,
+            _swept(knots, offsets, reach), np.zeros(3), np.zeros(8), vehicle.wheelbase,
             np.zeros(n, dtype=np.bool_),
         )  # fmt: skip
 
