@@ -3,6 +3,7 @@
 import gc
 import os
 import threading
+import warnings
 import weakref
 
 import pytest
@@ -95,7 +96,19 @@ def test_reading_a_commonroad_file_and_a_survey_part_are_spared(monkeypatch):
     assert gc.get_freeze_count() == 0
 
 
-def test_a_child_forked_inside_a_block_starts_thawed():
+def _forked() -> int:
+    """``os.fork()``, its warning of other threads (Python >= 3.12) silenced."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        return os.fork()
+
+
+def _exit_code(child: int) -> int:
+    _, status = os.waitpid(child, 0)
+    return os.waitstatus_to_exitcode(status)
+
+
+def test_a_child_forked_while_another_thread_is_in_a_block_starts_thawed():
     inside, leave = threading.Event(), threading.Event()
 
     def block():
@@ -107,20 +120,38 @@ def test_a_child_forked_inside_a_block_starts_thawed():
     other.start()
     inside.wait()
     try:
-        child = os.fork()
+        child = _forked()
         if child == 0:  # the child: the other thread's block never ends here
             thawed = gc.get_freeze_count() == 0 and _runtime._spared == 0
             with collector_spared():
                 frozen = gc.get_freeze_count() > 0
             os._exit(0 if thawed and frozen and gc.get_freeze_count() == 0 else 1)
-        _, status = os.waitpid(child, 0)
-        assert os.waitstatus_to_exitcode(status) == 0
+        assert _exit_code(child) == 0
     finally:
         leave.set()
         other.join()
+
+
+def test_a_block_a_child_inherits_leaves_the_childs_own_blocks_frozen():
     with collector_spared():
-        child = os.fork()  # forked inside a block, which the child leaves too
+        child = _forked()  # forked inside a block, which the child leaves too
+        if child == 0:
+            opened, leave, ok = threading.Event(), threading.Event(), []
+
+            def own():
+                with collector_spared():
+                    opened.set()
+                    leave.wait()
+                    ok.append(gc.get_freeze_count() > 0)
+
+            thread = threading.Thread(target=own)
+            thread.start()
+            opened.wait()
     if child == 0:
-        os._exit(0 if gc.get_freeze_count() == 0 and _runtime._spared == 0 else 1)
-    _, status = os.waitpid(child, 0)
-    assert os.waitstatus_to_exitcode(status) == 0
+        # The inherited block has ended: the child's own is still open, still frozen.
+        still = gc.get_freeze_count() > 0 and _runtime._spared == 1
+        leave.set()
+        thread.join()
+        os._exit(0 if still and ok == [True] and gc.get_freeze_count() == 0 else 1)
+    assert _exit_code(child) == 0
+    assert gc.get_freeze_count() == 0

@@ -115,31 +115,43 @@ def collector_spared() -> Iterator[None]:
     A process that has imported escs holds some 150,000 objects the cyclic
     collector tracks (modules, compiled kernels, commonroad-io), and a full
     collection scans them all, some 80 ms here.  A CommonRoad file read or a
-    survey's part makes enough objects to set off several: they were a
-    quarter of a survey's time.  The first block to enter moves every
+    survey's part makes enough objects to set off several: they took a
+    seventh of a survey's time.  The first block to enter moves every
     tracked object to the collector's permanent generation (``gc.freeze``);
     the last to leave puts them back (``gc.unfreeze``), so that garbage made
     before is collected as ever, only later.  What a block makes is
     collected as usual.  Blocks may nest and run in several threads at once;
-    a child forked meanwhile starts with nothing frozen.  Where objects are
-    frozen already as the first block enters (``gc.get_freeze_count()``),
-    the blocks change nothing; a ``gc.freeze()`` of the caller's own while a
-    block is open is undone as the last block leaves.
+    a child forked meanwhile starts with nothing frozen, and a block it
+    inherits from the thread that forked ends there without effect.  Where
+    objects are frozen already as the first block enters
+    (``gc.get_freeze_count()``), the blocks change nothing; a
+    ``gc.freeze()`` of the caller's own while a block is open is undone as
+    the last block leaves.
     """
     global _spared, _spared_frozen
     with _spared_lock:
         if _spared == 0 and not gc.get_freeze_count():
-            gc.freeze()
             _spared_frozen = True
+            gc.freeze()
         _spared += 1
+    entered = os.getpid()
     try:
         yield
     finally:
-        with _spared_lock:
-            _spared = max(_spared - 1, 0)  # 0 already in a child forked inside the block
-            if _spared == 0 and _spared_frozen:
-                gc.unfreeze()
-                _spared_frozen = False
+        if os.getpid() == entered:  # a block a forked child inherits is not the child's
+            with _spared_lock:
+                _spared -= 1
+                if _spared == 0 and _spared_frozen:
+                    gc.unfreeze()
+                    _spared_frozen = False
+
+
+def _hold_for_fork() -> None:
+    _spared_lock.acquire()  # a fork waits for a block entering or leaving
+
+
+def _release_after_fork() -> None:
+    _spared_lock.release()
 
 
 def _thaw_in_child() -> None:
@@ -150,7 +162,9 @@ def _thaw_in_child() -> None:
     _spared, _spared_frozen, _spared_lock = 0, False, threading.Lock()
 
 
-os.register_at_fork(after_in_child=_thaw_in_child)
+os.register_at_fork(
+    before=_hold_for_fork, after_in_parent=_release_after_fork, after_in_child=_thaw_in_child
+)
 
 
 # --------------------------------------------------------------------------------------

@@ -127,12 +127,17 @@ def test_bodies_no_candidate_comes_near_change_nothing_and_are_never_searched(mo
     steps = []
     search = contacts._search
 
-    def counted(scenario, ego, bodies, skip=None, budget=None):
+    def counted(scenario, ego, bodies, skip=None, budget=None, grid=None):
         budget = np.array([MAX_STEPS], dtype=np.int64) if budget is None else budget
         before = int(budget[0])
-        found = search(scenario, ego, bodies, skip, budget)
+        found = search(scenario, ego, bodies, skip, budget, grid)
         steps.append(before - int(budget[0]))
         return found
+
+    # The first searches are counted. The rounds after contacts (escs.planning.sequences)
+    # bind the search as they are imported: imported first, they never bind this wrapper,
+    # whichever test of the worker plans first.
+    import escs.planning.sequences  # noqa: F401
 
     monkeypatch.setattr(contacts, "_search", counted)
     angles = tuple(np.radians(np.linspace(-10, 10, 41)))

@@ -304,7 +304,9 @@ def _bodies(parts: _BodyParts, horizon: float, whole: bool = False) -> Bodies:
 def _knots(bodies: Sequence[Obstacle], horizon: float) -> list[FloatArray]:
     """Every body's knots, their headings unwrapped at once.
 
-    As :meth:`~escs.planning.world.Obstacle.knots` gives them.
+    As :meth:`~escs.planning.world.Obstacle.knots` gives them, but for the
+    sign of a zero heading after the first, which :func:`numpy.unwrap`
+    turns from -0.0 to 0.0.
 
     A recorded heading is unwrapped (:func:`numpy.unwrap`) only where it
     jumps by pi or more: elsewhere unwrapping leaves it as it is, so the

@@ -668,13 +668,12 @@ def _scenario_end(scenario: PlanScenario) -> float:
     centre = np.array([vehicle.start[0] + vehicle.middle, vehicle.start[1]])
     last = max([float(o.trajectory[-1][0]) for o in scenario.bodies if o.trajectory], default=0.0)
     # What stands never runs into a stopped vehicle; a road user at a constant speed leaves.
-    movers = [o for o in scenario.bodies if not o.trajectory and o.speed and o.centre is not None]
-    grown, _ = _outlines(movers, clearance=scenario.clearance)  # padded with 0
+    drifts = [(o, o._drift()) for o in scenario.bodies]
+    movers = [(o, v) for o, v in drifts if v is not None]
+    grown, _ = _outlines([o for o, _ in movers], clearance=scenario.clearance)  # padded with 0
     sizes = np.hypot(grown[..., 0], grown[..., 1]).max(axis=1).tolist()
-    for body_, size in zip(movers, sizes, strict=True):
+    for (body_, velocity), size in zip(movers, sizes, strict=True):
         assert body_.centre is not None
-        velocity = body_._drift()
-        assert velocity is not None
         leaves = math.inf
         for axis in range(2):
             v = velocity[axis]

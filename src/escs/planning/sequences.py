@@ -242,7 +242,8 @@ def _last_motion(
 def _record(scenario: PlanScenario, until: float) -> Bodies:
     """Every body for the searches after contacts.
 
-    Cached by horizon (:func:`~escs.planning.contacts._search_bodies`).
+    Kept by the scenario (:func:`~escs.planning.contacts._search_bodies`):
+    by horizon where a body moves at a constant velocity, else one for all.
 
     A road user at a constant speed keeps it while the vehicle slides on
     (past the scenario's end too); a recorded one is there within its
