@@ -18,7 +18,8 @@ from escs.planning import contacts
 def test_an_arcs_box_holds_every_point_of_its_path(degrees, stop):
     wheelbase, reach, start = 2.7, 3.1, (-3.8, 0.2)
     gamma = math.radians(degrees)
-    (box,) = contacts._arc_boxes(np.array([gamma]), wheelbase, start, stop, reach)
+    kappa = np.array([formulas.curvature(gamma, wheelbase)])
+    (box,) = contacts._arc_boxes(kappa, start, stop, reach)
     s = np.linspace(0.0, stop, 20_001)
     points = np.array([formulas.path_point(float(d), gamma, wheelbase)[:2] for d in s])
     x, y = start[0] + points[:, 0], start[1] + points[:, 1]
@@ -34,8 +35,8 @@ def test_an_arcs_box_holds_every_point_of_its_path(degrees, stop):
     assert box[3] <= y.max() + reach + spacing
 
 
-def _unbounded(gammas, wheelbase, start, stop, reach):
-    return np.tile([-np.inf, np.inf, -np.inf, np.inf], (len(gammas), 1))
+def _unbounded(kappa, start, stop, reach):
+    return np.tile([-np.inf, np.inf, -np.inf, np.inf], (len(kappa), 1))
 
 
 FUZZ = settings(

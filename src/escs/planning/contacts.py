@@ -27,6 +27,7 @@ from escs.planning.scenario import (
     PlanScenario,
     _braking_law,
     _centred_body,
+    _curvatures,
     _outlines,
     _stop_length,
 )
@@ -327,11 +328,12 @@ def _knots(bodies: Sequence[Obstacle], horizon: float) -> list[FloatArray]:
 
 
 def _arc_boxes(
-    gammas: FloatArray, wheelbase: float, start: tuple[float, float], stop: float, reach: float
+    kappa: FloatArray, start: tuple[float, float], stop: float, reach: float
 ) -> FloatArray:
     """The box each braking arc's body never leaves [m].
 
-    ``(x_min, x_max, y_min, y_max)`` per arc.
+    ``(x_min, x_max, y_min, y_max)`` per arc of curvature ``kappa`` [1/m]
+    (:func:`~escs.planning.scenario._curvatures`).
 
     The broad phase of the arcs: the rear axle drives the circle of
     :func:`~escs.kernel.formulas.path_point` from ``start`` (heading 0) to the
@@ -340,10 +342,6 @@ def _arc_boxes(
     where its heading is a multiple of 90 degrees; a body whose whole motion
     misses the box is never searched against the arc.
     """
-    from escs.kernel.compiled import curvature_arrays
-
-    kappa = np.empty(len(gammas))
-    curvature_arrays(np.ascontiguousarray(gammas, dtype=np.float64), wheelbase, kappa)
     end = kappa * stop  # the heading at rest
     quarter = 0.5 * math.pi
     most = int(np.ceil(np.abs(end).max(initial=0.0) / quarter)) + 1
@@ -479,7 +477,7 @@ def _merge_moving(
     x0, y0 = vehicle.start
     body = _rest_corners(vehicle)  # about the rear axle
     reach = float(np.hypot(body[:, 0], body[:, 1]).max())
-    boxes = _arc_boxes(gammas, vehicle.wheelbase, (x0, y0), _stop_length(scenario), reach)
+    boxes = _arc_boxes(_curvatures(scenario), (x0, y0), _stop_length(scenario), reach)
     ego = Ego(
         True, gammas, np.zeros((1, 5)), np.zeros(n + 1, dtype=np.int64), body, reach,
         np.zeros(n), np.zeros((n, 3)), np.full(n, horizon), boxes, np.array([x0, y0, 0.0]),
