@@ -12,7 +12,13 @@ pytest.importorskip(
 )
 
 import escs.planning.commonroad as cr
-from commonroad_files import as_protobuf
+from commonroad_files import CIRCLE, RECTANGLE, as_protobuf
+from commonroad_files import lanelet as _lanelet
+from commonroad_files import moving as _moving
+from commonroad_files import parked as _parked
+from commonroad_files import planning_problem as _problem
+from commonroad_files import state as _state
+from commonroad_files import write as _write
 from escs import InputError
 from escs._validation import MAX_OBSTACLES
 from escs.cli import main
@@ -20,73 +26,6 @@ from escs.planning.commonroad import load_commonroad
 
 SCENARIOS = sorted((Path(__file__).resolve().parents[2] / "examples" / "commonroad").glob("*.xml"))
 LANKER = next(p for p in SCENARIOS if "Lanker" in p.name)
-
-HEAD = (
-    '<?xml version="1.0" encoding="UTF-8"?>\n<commonRoad timeStepSize="{dt}" '
-    'commonRoadVersion="2020a" author="t" affiliation="t" source="t" '
-    'benchmarkID="ZAM_Test-1_1_T-1" date="2020-01-01"><location><geoNameId>0</geoNameId>'
-    "<gpsLatitude>0</gpsLatitude><gpsLongitude>0</gpsLongitude></location>"
-    "<scenarioTags><highway/></scenarioTags>\n"
-)
-
-
-def _lanelet(ident=100, points=2, y=-5.25, x0="-50", x1="250"):
-    def bound(tag, at):
-        xs = [x0] + [str(-50 + 300 * k / (points - 1)) for k in range(1, points - 1)] + [x1]
-        return (
-            f"<{tag}>" + "".join(f"<point><x>{x}</x><y>{at}</y></point>" for x in xs) + f"</{tag}>"
-        )
-
-    return (
-        f'<lanelet id="{ident}">{bound("leftBound", y + 10.5)}{bound("rightBound", y)}</lanelet>\n'
-    )
-
-
-def _state(step, x, y, heading="0.0", tag="state"):
-    return (
-        f"<{tag}><position><point><x>{x}</x><y>{y}</y></point></position>"
-        f"<orientation><exact>{heading}</exact></orientation><time><exact>{step}</exact></time>"
-        f"<velocity><exact>1.0</exact></velocity></{tag}>"
-    )
-
-
-RECTANGLE = "<rectangle><length>4.5</length><width>1.8</width></rectangle>"
-CIRCLE = "<circle><radius>0.3</radius></circle>"
-
-
-def _moving(ident, x, y, steps, shape=RECTANGLE, kind="car", pace=0.1):
-    trajectory = "".join(_state(k, x + pace * k, y) for k in range(1, steps + 1))
-    return (
-        f'<dynamicObstacle id="{ident}"><type>{kind}</type><shape>{shape}</shape>'
-        f"{_state(0, x, y, tag='initialState')}<trajectory>{trajectory}</trajectory>"
-        "</dynamicObstacle>\n"
-    )
-
-
-def _parked(ident, x, y, length="4.5"):
-    return (
-        f'<staticObstacle id="{ident}"><type>parkedVehicle</type><shape><rectangle><length>'
-        f"{length}</length><width>1.8</width></rectangle></shape>"
-        f"{_state(0, x, y, tag='initialState')}</staticObstacle>\n"
-    )
-
-
-def _problem(ident=1, x="0.0", y="0.0", heading="0.0", speed="20.0"):
-    return (
-        f'<planningProblem id="{ident}"><initialState><position><point><x>{x}</x><y>{y}</y>'
-        f"</point></position><orientation><exact>{heading}</exact></orientation><time><exact>0"
-        f"</exact></time><velocity><exact>{speed}</exact></velocity><yawRate><exact>0.0</exact>"
-        "</yawRate><slipAngle><exact>0.0</exact></slipAngle></initialState><goalState><time>"
-        "<intervalStart>10</intervalStart><intervalEnd>20</intervalEnd></time></goalState>"
-        "</planningProblem>\n"
-    )
-
-
-def _write(folder, body, name="t.xml", dt="0.1", problem=None):
-    text = HEAD.format(dt=dt) + body + (_problem() if problem is None else problem)
-    path = folder / name
-    path.write_text(text + "</commonRoad>\n", encoding="utf-8")
-    return path
 
 
 def _one_line(path, capsys, *arguments):
@@ -623,28 +562,38 @@ def test_the_default_type_is_the_one_the_solution_declares(tmp_path):
 def test_of_two_bad_obstacles_the_first_in_the_files_order_is_named():
     # Found by a review: the obstacles made all at once were checked rule by rule, so a
     # later obstacle beyond the planner's world was named before an earlier one too fast.
-    import numpy as np
+    from dataclasses import replace
 
     path = Path(__file__).resolve().parents[2] / "examples" / "commonroad"
     document = cr.read_commonroad(path / "USA_US101-3_3_T-1.xml")
-    moving = [
-        o for o in document.commonroad.obstacles
-        if getattr(getattr(o, "prediction", None), "trajectory", None) is not None
-    ]  # fmt: skip
-    ego, step = moving[0], int(moving[0].prediction.trajectory.state_list[0].time_step)
+    records = document.records
+    moving = [o for o in records.obstacles if o.trajectory is not None]
+    ego, step = moving[0], moving[0].trajectory[0].time
     first, then = [
         o for o in moving[1:]
-        if o.prediction.trajectory.initial_time_step <= step + 2
-        and o.prediction.trajectory.final_state.time_step > step + 5
+        if o.trajectory[0].time <= step + 2 and o.trajectory[-1].time > step + 5
     ][:2]  # fmt: skip
-    order = [int(o.obstacle_id) for o in document.commonroad.obstacles]
-    assert order.index(int(first.obstacle_id)) < order.index(int(then.obstacle_id))
-    for obstacle, jump in ((first, 500.0), (then, 20_000.0)):  # too fast; beyond the world
-        states = obstacle.prediction.trajectory.state_list
-        state = next(s for s in states if s.time_step > step + 2)
-        state.position = np.add(state.position, [jump, 0.0])
-    with pytest.raises(InputError, match=rf"^Invalid obstacle {first.obstacle_id} in .*faster"):
-        cr.situation_of(document, ego=int(ego.obstacle_id), at=step)
+    order = [o.label for o in records.obstacles]
+    assert order.index(first.label) < order.index(then.label)
+    jumps = {first.label: 500.0, then.label: 20_000.0}  # too fast; beyond the world
+
+    def jumped(obstacle):
+        if obstacle.label not in jumps:
+            return obstacle
+        k = next(k for k, s in enumerate(obstacle.trajectory) if s.time > step + 2)
+        state = obstacle.trajectory[k]
+        x, y = state.position
+        moved = replace(state, position=(x + jumps[obstacle.label], y))
+        states = (*obstacle.trajectory[:k], moved, *obstacle.trajectory[k + 1 :])
+        return replace(obstacle, trajectory=states)
+
+    changed = cr.CommonRoadDocument(
+        document.name,
+        replace(records, obstacles=tuple(jumped(o) for o in records.obstacles)),
+        document.digest,
+    )
+    with pytest.raises(InputError, match=rf"^Invalid obstacle {first.label} in .*faster"):
+        cr.situation_of(changed, ego=ego.label, at=step)
 
 
 # 7. CommonRoad's protobuf format (.pb), told apart from XML by suffix and content.

@@ -549,9 +549,7 @@ def plan_survey(
 
 def _start(document: Any, problem: int) -> int:
     """The time step of a planning problem's initial state."""
-    state = document.problems.planning_problem_dict[problem].initial_state
-    step = state.time_step
-    return 0 if hasattr(step, "start") else int(step)
+    return int(document.start_step(problem))
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)

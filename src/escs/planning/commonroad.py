@@ -36,6 +36,15 @@ whole number in ``0..MAX_TIME_STEP``, and a ``timeStepSize`` outside
 ``(0, MAX_TIME_STEP_SIZE]``.  Within those limits a file loads in a few
 seconds (docs/limits.md).
 
+After the survey, :func:`~escs.planning.recording.read_xml` reads the
+lanelets, obstacles and planning problems a situation is made of into
+records (:class:`~escs.planning.recording.Recording`), the values
+commonroad-io would give, bit for bit; a file it leaves to commonroad-io is
+read by commonroad-io and its objects turned into the same records.  Every
+situation is made from the records; commonroad-io reads the file, once and
+when first asked, for lane changes, the drivability checker, the reactive
+planner and solutions (:attr:`CommonRoadDocument.commonroad`).
+
 A scenario in CommonRoad's protobuf format (a ``.pb`` file, told apart from
 XML by its suffix and its content; at most :data:`MAX_PROTOBUF_BYTES`) is
 parsed as a message first and its sizes counted against the same limits;
@@ -78,6 +87,7 @@ from escs._runtime import collector_spared
 from escs._validation import MAX_OBSTACLES, InputError, shown
 from escs.kernel.formulas import rotated
 from escs.parameters import PAPER, PAPER_VEHICLE, Vehicle
+from escs.planning import recording
 from escs.planning.maneuvers import Reference, lane_change_reach
 from escs.planning.planner import (
     MAX_KNOTS,
@@ -188,7 +198,6 @@ MAX_TIME_STEP = 10_000_000
 MAX_TIME_STEP_SIZE = 10.0
 """Longest ``timeStepSize`` of a CommonRoad file [s]."""
 
-_CIRCLE_SIDES = 16
 _SEAM = 0.05  # half the widest gap between lanelets closed [m]
 _REACH_MARGIN = 10.0  # road boundary kept this far beyond what the vehicle can reach [m]
 
@@ -769,12 +778,10 @@ class CommonRoadSituation:
         Id of the recorded vehicle the ESCS drives, if one.
     lanelets : tuple of numpy.ndarray
         Each lanelet's polygon in the scenario's frame [m].
-    commonroad : object
-        The commonroad-io ``Scenario`` it came from.
+    document : CommonRoadDocument
+        The file read, with :attr:`commonroad` and :attr:`problems`.
     vehicle_type : str
         The CommonRoad vehicle type planned, and declared in a solution.
-    problems : object or None
-        The commonroad-io ``PlanningProblemSet`` of the file, if any.
     edges : numpy.ndarray or None
         The boundary of the lanelets' union as segments ``(n, 2, 2)``, in the
         scenario's frame [m]; None to compute it from :attr:`lanelets` when
@@ -790,10 +797,19 @@ class CommonRoadSituation:
     planning_problem: int | None
     ego: int | None
     lanelets: tuple[FloatArray, ...]
-    commonroad: Any
+    document: CommonRoadDocument = field(repr=False)
     vehicle_type: str = DEFAULT_VEHICLE_TYPE
-    problems: Any = None
     edges: FloatArray | None = field(default=None, repr=False)
+
+    @property
+    def commonroad(self) -> Any:
+        """The commonroad-io ``Scenario`` (read when first asked)."""
+        return self.document.commonroad
+
+    @property
+    def problems(self) -> Any:
+        """The commonroad-io ``PlanningProblemSet`` of the file, or None."""
+        return self.document.problems
 
     def with_candidates(self, candidates: Sequence[Trajectory]) -> CommonRoadSituation:
         """The same road with these trajectories as its only candidates.
@@ -866,93 +882,66 @@ def _to_frame(points: FloatArray, origin: tuple[float, float, float], length: fl
     return np.stack([c * dx + s * dy - length / 2, -s * dx + c * dy], axis=-1)
 
 
-def _vertices(shape: Any) -> FloatArray:
-    """World vertices of a commonroad-io shape."""
-    name = type(shape).__name__
-    if name == "ShapeGroup":
-        return np.concatenate([_vertices(part) for part in shape.shapes])
-    if name == "Circle":
-        k = np.arange(_CIRCLE_SIDES) * 2 * math.pi / _CIRCLE_SIDES
-        r = shape.radius / math.cos(math.pi / _CIRCLE_SIDES)  # circumscribed
-        return np.stack([shape.center[0] + r * np.cos(k), shape.center[1] + r * np.sin(k)], -1)
-    return np.asarray(shape.vertices, dtype=np.float64)[:, :2]
+def _kind(obstacle: recording.Recorded) -> str:
+    kind = obstacle.type  # a phantom obstacle has none
+    return OBSTACLE_TYPES.get(kind, "unknown") if kind is not None else "unknown"
 
 
-def _kind(obstacle: Any) -> str:
-    kind = getattr(obstacle, "obstacle_type", None)  # a phantom obstacle has none
-    return OBSTACLE_TYPES.get(kind.value, "unknown") if kind is not None else "unknown"
-
-
-def _role(obstacle: Any) -> str:
-    """``static``, ``dynamic``, ``environment`` or ``phantom``."""
-    return str(obstacle.obstacle_role.value).lower()
-
-
-def _span(time_step: Any) -> tuple[int, int]:
+def _span(time_step: recording.Time) -> tuple[int, int]:
     """First and last step of a time step or an interval of them."""
-    if hasattr(time_step, "start"):
-        return int(time_step.start), int(time_step.end)
-    return int(time_step), int(time_step)
+    if isinstance(time_step, tuple):
+        return time_step
+    return time_step, time_step
 
 
-def _recorded(obstacle: Any) -> tuple[int, int]:
+def _recorded(obstacle: recording.Recorded) -> tuple[int, int]:
     """First and last time step of an obstacle's recording.
 
     An environment obstacle stands from step 0; a phantom one is recorded by
     its occupancies only.
     """
-    initial = getattr(obstacle, "initial_state", None)
-    prediction = getattr(obstacle, "prediction", None)
-    spans = [_span(initial.time_step)] if initial is not None else []
-    if prediction is not None:
-        trajectory = getattr(prediction, "trajectory", None)
-        if trajectory is not None:
-            spans.append(_span(trajectory.final_state.time_step))
-        else:
-            spans.extend(_span(o.time_step) for o in prediction.occupancy_set)
+    initial = obstacle.initial
+    spans = [_span(initial.time)] if initial is not None else []
+    if obstacle.trajectory is not None:
+        spans.append(_span(obstacle.trajectory[-1].time))
+    elif obstacle.occupancies is not None:
+        spans.extend(_span(o.time) for o in obstacle.occupancies)
     if not spans:
         return 0, 0
     return spans[0][0], max(last for _, last in spans)
 
 
-def _gone(obstacle: Any, start: int, span: tuple[int, int]) -> bool:
+def _gone(obstacle: recording.Recorded, start: int, span: tuple[int, int]) -> bool:
     """Whether a recorded obstacle has left before the start step.
 
     One with no prediction stands for ever if static (or environment), is
     recorded at its first step only if dynamic, and is nothing if phantom.
     ``span`` is its :func:`_recorded`.
     """
-    role = _role(obstacle)
-    if getattr(obstacle, "prediction", None) is None:
+    role = obstacle.role
+    if not obstacle.predicted:
         if role == "phantom":
             return True
         return role not in ("static", "environment") and span[0] < start
     return span[1] < start
 
 
-def _states(obstacle: Any) -> list[Any]:
+def _states(obstacle: recording.Recorded) -> list[recording.State]:
     """The initial state and the predicted ones, in time."""
-    states = [obstacle.initial_state]
-    trajectory = getattr(getattr(obstacle, "prediction", None), "trajectory", None)
-    if trajectory is not None:
-        states += list(trajectory.state_list)
-    return states
+    assert obstacle.initial is not None
+    return [obstacle.initial, *(obstacle.trajectory or ())]
 
 
-def _state_at(obstacle: Any, step: int) -> Any:
+def _state_at(obstacle: recording.Recorded, step: int) -> recording.State | None:
     """The recorded state at a time step, or None."""
-    if _span(obstacle.initial_state.time_step)[0] == step:
-        return obstacle.initial_state
-    trajectory = getattr(getattr(obstacle, "prediction", None), "trajectory", None)
-    if trajectory is None:
-        return None
-    return next((s for s in trajectory.state_list if _span(s.time_step)[0] == step), None)
+    assert obstacle.initial is not None
+    if _span(obstacle.initial.time)[0] == step:
+        return obstacle.initial
+    return next((s for s in obstacle.trajectory or () if _span(s.time)[0] == step), None)
 
 
-def _exact(state: Any) -> bool:
-    position = getattr(state, "position", None)
-    orientation = getattr(state, "orientation", None)
-    return isinstance(position, np.ndarray) and isinstance(orientation, int | float)
+def _exact(state: recording.State) -> bool:
+    return state.position is not None and state.orientation is not None
 
 
 def _near(points: FloatArray, steps: Any) -> FloatArray:
@@ -987,34 +976,31 @@ class _Track:
     exact: npt.NDArray[np.bool_]
 
 
-def _track(obstacle: Any) -> _Track | None:
+def _track(obstacle: recording.Recorded) -> _Track | None:
     """The states of a rectangle that follows a trajectory.
 
     None for any other obstacle (:func:`_obstacle` takes it its own way).
     """
-    prediction = getattr(obstacle, "prediction", None)
-    if getattr(prediction, "trajectory", None) is None:
-        return None
-    if type(obstacle.obstacle_shape).__name__ != "Rectangle":
+    if obstacle.trajectory is None or not isinstance(obstacle.shape, recording.Rectangle):
         return None
     states = _states(obstacle)
-    exact = np.array([_exact(s) for s in states], dtype=np.bool_)
+    exact = [_exact(s) for s in states]
     return _Track(
-        steps=np.array([int(s.time_step) for s in states], dtype=np.int64),
+        steps=np.array([_span(s.time)[0] for s in states], dtype=np.int64),
         centres=np.array(
-            [s.position[:2] if e else (0.0, 0.0) for s, e in zip(states, exact, strict=True)],
+            [s.position if e else (0.0, 0.0) for s, e in zip(states, exact, strict=True)],
             dtype=np.float64,
         ).reshape(-1, 2),
         headings=np.array(
-            [float(s.orientation) if e else 0.0 for s, e in zip(states, exact, strict=True)],
+            [s.orientation if e else 0.0 for s, e in zip(states, exact, strict=True)],
             dtype=np.float64,
         ),
-        exact=exact,
+        exact=np.array(exact, dtype=np.bool_),
     )
 
 
 def _obstacle(
-    obstacle: Any,
+    obstacle: recording.Recorded,
     origin: tuple[float, float, float],
     length: float,
     start: int,
@@ -1030,20 +1016,20 @@ def _obstacle(
     ``track`` is its :func:`_track` and ``span`` its :func:`_recorded`, if
     read before.
     """
-    role = _role(obstacle)
+    role = obstacle.role
     kind = _kind(obstacle)
-    label = int(obstacle.obstacle_id)
+    label = obstacle.label
     people = 1 if kind == "pedestrians" else None
     if role == "phantom":
         return None
     if role == "environment":
-        shape, first, last = obstacle.obstacle_shape, 0, 0  # in the scenario's frame
+        shape, first, last = obstacle.shape, 0, 0  # in the scenario's frame
     else:
         first, last = _recorded(obstacle) if span is None else span
-        standing = getattr(obstacle, "prediction", None) is None and first <= start
-        shape = obstacle.occupancy_at_time(first).shape if role == "static" or standing else None
+        standing = not obstacle.predicted and first <= start
+        shape = obstacle.start if role == "static" or standing else None
     if shape is not None:
-        if type(shape).__name__ == "Rectangle":  # its heading tells the impact areas apart
+        if isinstance(shape, recording.Rectangle):  # its heading tells the impact areas apart
             centre = _near(
                 _to_frame(np.asarray(shape.center, dtype=np.float64), origin, length), first
             )
@@ -1056,7 +1042,7 @@ def _obstacle(
                 label=label,
                 count=people,
             )
-        corners = _near(_to_frame(_vertices(shape), origin, length), first)
+        corners = _near(_to_frame(recording.vertices(shape), origin, length), first)
         return Obstacle(
             kind=kind,  # type: ignore[arg-type]
             outline=tuple(map(tuple, corners)),
@@ -1120,7 +1106,7 @@ def _poses(
     return poses
 
 
-def _template(obstacle: Any, sized: bool) -> Obstacle:
+def _template(obstacle: recording.Recorded, sized: bool) -> Obstacle:
     """An obstacle's kind, size, id and people, checked.
 
     The size is the rectangle's if ``sized``.
@@ -1129,18 +1115,19 @@ def _template(obstacle: Any, sized: bool) -> Obstacle:
     :mod:`escs.planning.world` give it its places.
     """
     kind = _kind(obstacle)
-    shape = obstacle.obstacle_shape if sized else None  # a phantom obstacle has none
+    shape = obstacle.shape if sized else None  # a phantom obstacle has none
+    assert shape is None or isinstance(shape, recording.Rectangle)
     return Obstacle(
         kind=kind,  # type: ignore[arg-type]
         centre=(0.0, 0.0),
-        length=None if shape is None else float(shape.length),
-        width=None if shape is None else float(shape.width),
-        label=int(obstacle.obstacle_id),
+        length=None if shape is None else shape.length,
+        width=None if shape is None else shape.width,
+        label=obstacle.label,
         count=1 if kind == "pedestrians" else None,
     )
 
 
-def _occupied(obstacle: Any) -> list[tuple[int, int, Any]]:
+def _occupied(obstacle: recording.Recorded) -> list[tuple[int, int, recording.Shape]]:
     """Each occupancy of an obstacle: first and last step, shape.
 
     One pass over the prediction's time steps, keeping at each step the
@@ -1151,19 +1138,18 @@ def _occupied(obstacle: Any) -> list[tuple[int, int, Any]]:
     trajectory's occupancies from its states, one each, in order).  In the
     order of their steps.
     """
-    prediction = getattr(obstacle, "prediction", None)
-    trajectory = getattr(prediction, "trajectory", None)
+    trajectory = obstacle.trajectory
     first: int | None = None
     last: int | None = None
     exact: dict[int, int | None] = {}  # step -> index of its occupancy; None: the initial state's
     spans: list[tuple[int, int, int | None]] = []
-    if getattr(obstacle, "initial_state", None) is not None:
+    if obstacle.initial is not None:
         first, last = _recorded(obstacle)
         exact[first] = None
     if trajectory is not None:
-        times = [_span(state.time_step) for state in trajectory.state_list]
+        times = [_span(state.time) for state in trajectory]
     else:
-        times = [_span(o.time_step) for o in prediction.occupancy_set] if prediction else []
+        times = [_span(o.time) for o in obstacle.occupancies or ()]
     for index, (low, high) in enumerate(times):
         if first is not None and high < first:
             continue
@@ -1175,13 +1161,9 @@ def _occupied(obstacle: Any) -> list[tuple[int, int, Any]]:
             spans.append((low if first is None else max(low, first), high, index))
     spans.extend((step, step, index) for step, index in exact.items())
     spans.sort(key=lambda span: span[:2])
-    occupancies = prediction.occupancy_set if prediction is not None and times else []
+    start = obstacle.start
     return [
-        (
-            low,
-            high,
-            obstacle.occupancy_at_time(low).shape if index is None else occupancies[index].shape,
-        )
+        (low, high, start if index is None else obstacle.occupancy(index))  # type: ignore[misc]
         for low, high, index in spans
     ]
 
@@ -1204,10 +1186,10 @@ class _Pieces:
     sizes: npt.NDArray[np.int64]
 
 
-def _pieces(obstacle: Any) -> _Pieces:
+def _pieces(obstacle: recording.Recorded) -> _Pieces:
     """An obstacle's occupancies, read once (:class:`_Pieces`)."""
     spans = _occupied(obstacle)
-    shapes = [_vertices(shape) for _, _, shape in spans]
+    shapes = [recording.vertices(shape) for _, _, shape in spans]
     means = np.array([points.mean(axis=0) for points in shapes]).reshape(-1, 2)
     hulls = [
         _convex_hull([(x, y) for x, y in (points - mean).tolist()])
@@ -1547,23 +1529,21 @@ class CommonRoadDocument:
     ----------
     name : str
         The file's name, for messages.
-    commonroad : commonroad.scenario.scenario.Scenario
-        The scenario.
-    problems : commonroad.planning.planning_problem.PlanningProblemSet or None
-        Its planning problems.
+    records : escs.planning.recording.Recording
+        What a situation is made of: the lanelets, obstacles and planning
+        problems, as :func:`~escs.planning.recording.read_xml` read them
+        (or commonroad-io, for a file that reader leaves to it).
     digest : str
         SHA-256 of the bytes read, in hexadecimal.
     """
 
     name: str
-    commonroad: Any = field(repr=False)
-    problems: Any = field(repr=False)
+    records: recording.Recording = field(repr=False, compare=False)
     digest: str = ""
+    _data: bytes = field(default=b"", repr=False, compare=False)
+    _read: list[tuple[Any, Any]] = field(default_factory=list, repr=False, compare=False)
     _edges: list[FloatArray] = field(default_factory=list, repr=False, compare=False)
     _index: list[EdgeIndex] = field(default_factory=list, repr=False, compare=False)
-    _lanelets: list[tuple[FloatArray, ...]] = field(
-        default_factory=list, repr=False, compare=False
-    )
     _tracks: dict[int, _Track | None] = field(default_factory=dict, repr=False, compare=False)
     _pieces: dict[int, _Pieces] = field(default_factory=dict, repr=False, compare=False)
     _spans: dict[int, tuple[int, int]] = field(default_factory=dict, repr=False, compare=False)
@@ -1592,45 +1572,71 @@ class CommonRoadDocument:
         return self._index[0]
 
     @property
-    def lanelets(self) -> tuple[FloatArray, ...]:
-        """Each lanelet's polygon, in the file's frame [m]; read once."""
-        with _FILLS:
-            if not self._lanelets:
-                self._lanelets.append(
-                    tuple(
-                        np.asarray(lanelet.polygon.vertices, dtype=np.float64)
-                        for lanelet in self.commonroad.lanelet_network.lanelets
-                    )
-                )
-        return self._lanelets[0]
+    def commonroad(self) -> Any:
+        """The commonroad-io ``Scenario``, read when first asked.
 
-    def track(self, obstacle: Any) -> _Track | None:
+        For what needs commonroad-io's objects: lane changes (its lanelet
+        network), the drivability checker, the reactive planner, solutions.
+
+        Raises
+        ------
+        InputError
+            If commonroad-io cannot read the file.
+        """
+        return self._commonroad_io()[0]
+
+    @property
+    def problems(self) -> Any:
+        """The commonroad-io planning problems (with :attr:`commonroad`)."""
+        return self._commonroad_io()[1]
+
+    def _commonroad_io(self) -> tuple[Any, Any]:
+        with _FILLS:
+            if not self._read:
+                with collector_spared():
+                    self._read.append(_read(_commonroad(), self._data, self.name))
+        return self._read[0]
+
+    @property
+    def lanelets(self) -> tuple[FloatArray, ...]:
+        """Each lanelet's polygon, in the file's frame [m]."""
+        return self.records.lanelets
+
+    def start_step(self, problem: int) -> int:
+        """The time step at which a planning problem starts.
+
+        Its initial state's; 0 if that is an interval.
+        """
+        time = self.records.problems[problem].time
+        return 0 if isinstance(time, tuple) else time
+
+    def track(self, obstacle: recording.Recorded) -> _Track | None:
         """An obstacle's states as arrays (:func:`_track`), read once."""
-        label = int(obstacle.obstacle_id)
+        label = obstacle.label
         with _FILLS:
             if label not in self._tracks:
                 self._tracks[label] = _track(obstacle)
         return self._tracks[label]
 
-    def span(self, obstacle: Any) -> tuple[int, int]:
+    def span(self, obstacle: recording.Recorded) -> tuple[int, int]:
         """An obstacle's first and last step (:func:`_recorded`)."""
-        label = int(obstacle.obstacle_id)
+        label = obstacle.label
         with _FILLS:
             if label not in self._spans:
                 self._spans[label] = _recorded(obstacle)
         return self._spans[label]
 
-    def pieces(self, obstacle: Any) -> _Pieces:
+    def pieces(self, obstacle: recording.Recorded) -> _Pieces:
         """An obstacle's occupancies (:func:`_pieces`), read once."""
-        label = int(obstacle.obstacle_id)
+        label = obstacle.label
         with _FILLS:
             if label not in self._pieces:
                 self._pieces[label] = _pieces(obstacle)
         return self._pieces[label]
 
-    def template(self, obstacle: Any, *, sized: bool) -> Obstacle:
+    def template(self, obstacle: recording.Recorded, *, sized: bool) -> Obstacle:
         """An obstacle's :func:`_template`, checked once."""
-        key = (int(obstacle.obstacle_id), sized)
+        key = (obstacle.label, sized)
         with _FILLS:
             if key not in self._templates:
                 self._templates[key] = _template(obstacle, sized)
@@ -1639,12 +1645,11 @@ class CommonRoadDocument:
     @property
     def planning_problems(self) -> tuple[int, ...]:
         """The ids of the planning problems, ascending."""
-        found = self.problems.planning_problem_dict if self.problems is not None else {}
-        return tuple(sorted(int(k) for k in found))
+        return tuple(sorted(self.records.problems))
 
     def recorded(self) -> dict[int, tuple[int, int]]:
         """Each dynamic obstacle's first and last recorded step, by id."""
-        return {int(o.obstacle_id): _recorded(o) for o in self.commonroad.dynamic_obstacles}
+        return {o.label: _recorded(o) for o in self.records.obstacles if o.role == "dynamic"}
 
     def states(self) -> dict[int, tuple[int, ...]]:
         """The steps at which each dynamic obstacle has a state, by id.
@@ -1653,8 +1658,9 @@ class CommonRoadDocument:
         over; an obstacle predicted by occupancies has its first step only.
         """
         return {
-            int(o.obstacle_id): tuple(sorted({_span(s.time_step)[0] for s in _states(o)}))
-            for o in self.commonroad.dynamic_obstacles
+            o.label: tuple(sorted({_span(s.time)[0] for s in _states(o)}))
+            for o in self.records.obstacles
+            if o.role == "dynamic"
         }
 
 
@@ -1705,7 +1711,7 @@ def parse_commonroad(data: bytes, *, source: str = "scenario.xml") -> CommonRoad
 
 
 def _document(data: bytes, name: str, suffix: str) -> CommonRoadDocument:
-    """A file's bytes, checked, then read by commonroad-io."""
+    """A file's bytes, checked, then read into records."""
     reader = _commonroad()
     digest = hashlib.sha256(data).hexdigest()  # of the file as it is
     if _is_protobuf(suffix, data, name):
@@ -1730,8 +1736,20 @@ def _document(data: bytes, name: str, suffix: str) -> CommonRoadDocument:
                 f"Invalid commonRoadVersion {shown(survey.version)} in {name}: must be one of "
                 f"{', '.join(sorted(SUPPORTED_COMMONROAD_VERSIONS))} (those commonroad-io reads)."
             )
-        commonroad, problems = _read(reader, data, name)
-    return CommonRoadDocument(name, commonroad, problems, digest)
+        records = recording.read_xml(data, _scenario_name)
+        read = []
+        if records is None:  # left to commonroad-io
+            read.append(_read(reader, data, name))
+            records = recording.from_commonroad(*read[0])
+    return CommonRoadDocument(name, records, digest, _data=data, _read=read)
+
+
+def _scenario_name(benchmark: str, version: str) -> str:
+    """A scenario's id as commonroad-io writes it."""
+    from commonroad.scenario.scenario import ScenarioID
+
+    with _quietly():
+        return f"{ScenarioID.from_benchmark_id(benchmark, version)}"
 
 
 def _situated(
@@ -1779,13 +1797,13 @@ class _Frame(NamedTuple):
 
 def _present(
     document: CommonRoadDocument, ego: int | None, step: int
-) -> Iterator[tuple[Any, tuple[int, int]]]:
+) -> Iterator[tuple[recording.Recorded, tuple[int, int]]]:
     """The file's obstacles at ``step`` and their spans.
 
     The ego's aside.
     """
-    for recorded in document.commonroad.obstacles:
-        if ego is not None and int(recorded.obstacle_id) == ego:
+    for recorded in document.records.obstacles:
+        if ego is not None and recorded.label == ego:
             continue
         span = document.span(recorded)
         if not _gone(recorded, step, span):
@@ -1802,12 +1820,13 @@ def _situated_at_once(
     origin, length, step, dt = frame
     name = document.name
 
-    def named(recorded: Any, error: InputError) -> InputError:
-        label = int(recorded.obstacle_id)
-        return InputError(f"Invalid obstacle {label} in {name}: {error.detail}")
+    def named(recorded: recording.Recorded, error: InputError) -> InputError:
+        return InputError(f"Invalid obstacle {recorded.label} in {name}: {error.detail}")
 
     # In the file's order: an obstacle, a moving rectangle's track, or None (occupancies).
-    entries: list[tuple[Any, Obstacle | tuple[_Track, npt.NDArray[np.bool_]] | None]] = []
+    entries: list[
+        tuple[recording.Recorded, Obstacle | tuple[_Track, npt.NDArray[np.bool_]] | None]
+    ] = []
     for recorded, span in _present(document, ego, step):
         try:
             item = _obstacle(recorded, origin, length, step, dt, document.track(recorded), span)
@@ -1859,7 +1878,7 @@ def _situated_at_once(
             at += count
             if not count:
                 continue
-        if getattr(recorded, "prediction", None) is not None:
+        if recorded.predicted:
             ends.append(document.span(recorded)[1])
     return made, ends
 
@@ -1891,8 +1910,9 @@ def _situated_one_by_one(document: CommonRoadDocument, ego: int | None, frame: _
             standing_pieces([template] * int(found[0]), points, sizes, windows)
             count += int(found[0])
         except InputError as error:
-            label = int(recorded.obstacle_id)
-            raise InputError(f"Invalid obstacle {label} in {name}: {error.detail}") from None
+            raise InputError(
+                f"Invalid obstacle {recorded.label} in {name}: {error.detail}"
+            ) from None
 
 
 def situation_of(
@@ -1924,9 +1944,9 @@ def situation_of(
             f"Invalid options {shown(options)} for {name}: must be a mapping of PlanScenario "
             "fields."
         )
-    commonroad, problems = document.commonroad, document.problems
-    dt = float(commonroad.dt)
-    problem_ids = sorted(problems.planning_problem_dict) if problems is not None else []
+    records = document.records
+    dt = records.dt
+    problem_ids = sorted(records.problems)
     options = dict(options or {})
     size = {
         key: options.pop(key) for key in ("length", "width", "front_overhang") if key in options
@@ -1940,7 +1960,7 @@ def situation_of(
                 f"Invalid planning problem {planning_problem} with ego {ego} in {name}: give "
                 "one of them."
             )
-        dynamic = {int(o.obstacle_id): o for o in commonroad.dynamic_obstacles}
+        dynamic = {o.label: o for o in records.obstacles if o.role == "dynamic"}
         if ego not in dynamic:
             ids = sorted(dynamic)
             shown_ids = ", ".join(map(str, ids[:12])) + (" ..." if len(ids) > 12 else "")
@@ -1968,11 +1988,11 @@ def situation_of(
                 f"Invalid ego {ego} in {name}: its position at step {step} is uncertain; the "
                 "ESCS needs a point and a heading."
             )
-        shape = recorded.obstacle_shape
-        if type(shape).__name__ == "Rectangle" and not size:
-            length = max(float(shape.length), vehicle.wheelbase + vehicle.front_overhang)
+        shape = recorded.shape
+        if isinstance(shape, recording.Rectangle) and not size:
+            length = max(shape.length, vehicle.wheelbase + vehicle.front_overhang)
             try:
-                vehicle = replace(vehicle, length=length, width=float(shape.width))
+                vehicle = replace(vehicle, length=length, width=shape.width)
             except InputError as error:
                 raise InputError(
                     f"Invalid ego {ego} in {name}: its rectangle cannot be the vehicle's "
@@ -1995,17 +2015,17 @@ def situation_of(
                 f"Invalid planning problem {shown(chosen_problem)} in {name}: the file has "
                 f"{shown_ids}{' ...' if len(problem_ids) > 12 else ''}."
             )
-        start_state = problems.planning_problem_dict[chosen_problem].initial_state
-        step = int(start_state.time_step) if not hasattr(start_state.time_step, "start") else 0
+        start_state = records.problems[chosen_problem]
+        step = document.start_step(chosen_problem)
         if not _exact(start_state):
             raise InputError(
                 f"Invalid planning problem {chosen_problem} in {name}: its initial position is "
                 "uncertain; the ESCS needs a point and a heading."
             )
-    velocity: Any = getattr(start_state, "velocity", None)
-    if hasattr(velocity, "start"):
+    velocity = start_state.velocity
+    if isinstance(velocity, tuple):
         raise InputError(
-            f"Invalid velocity [{velocity.start:g}, {velocity.end:g}] of the vehicle at step "
+            f"Invalid velocity [{velocity[0]:g}, {velocity[1]:g}] of the vehicle at step "
             f"{step} in {name}: an interval; the ESCS needs one speed [m/s]."
         )
     speed = float(velocity or 0.0)
@@ -2014,16 +2034,14 @@ def situation_of(
             f"Invalid velocity {speed!r} of the vehicle at step {step} in {name}: must be > 0 "
             f"and <= {PAPER.longitudinal.max_speed:g} [m/s]."
         )
-    origin = (
-        float(start_state.position[0]),
-        float(start_state.position[1]),
-        float(start_state.orientation),
-    )
+    assert start_state.position is not None
+    assert start_state.orientation is not None
+    origin = (*start_state.position, start_state.orientation)
     obstacles, ends = _situated(document, ego, origin, vehicle.length, step, dt)
     lanelets = document.lanelets
     parameters = replace(PAPER, vehicle=vehicle)
     fields: dict[str, Any] = {
-        "name": f"{commonroad.scenario_id}",
+        "name": records.name,
         "steering_angles": _commonroad_grid(),
         **options,
     }
@@ -2079,7 +2097,7 @@ def situation_of(
         )
     if fields.get("maneuvers", "arcs") != "arcs":
         fields["lanes"] = _lanes(
-            commonroad, origin, vehicle.length, lane_change_reach(draft), name
+            document.commonroad, origin, vehicle.length, lane_change_reach(draft), name
         )
     try:
         scenario = PlanScenario(
@@ -2101,9 +2119,8 @@ def situation_of(
         planning_problem=chosen_problem,
         ego=ego,
         lanelets=lanelets,
-        commonroad=commonroad,
+        document=document,
         vehicle_type=vehicle_type,
-        problems=problems,
         edges=edges,
     )
 
