@@ -49,9 +49,14 @@ def plain(value: Any) -> Any:
     return value
 
 
+def root_of(data: bytes) -> Any:
+    """The root element the survey of the bytes builds."""
+    return cr._Survey("t.xml").feed(data)
+
+
 def read_both(data: bytes) -> tuple[recording.Recording | None, recording.Recording]:
     """The XML reader's records, and those of commonroad-io's objects."""
-    fast = recording.read_xml(data, cr._scenario_name)
+    fast = recording.read_xml(root_of(data), cr._scenario_name)
     slow = recording.from_commonroad(*cr._read(cr._commonroad(), data, "t.xml"))
     return fast, slow
 
@@ -79,6 +84,24 @@ def test_a_protobuf_file_as_xml_reads_as_commonroad_io_reads_it(tmp_path):
     fast, slow = read_both(xml)
     assert fast is not None
     assert plain(fast) == plain(slow)
+
+
+def elements(root: Any) -> list[tuple[Any, ...]]:
+    return [(e.tag, e.attrib, e.text, e.tail, len(e)) for e in root.iter()]
+
+
+ODD = (
+    '<?xml version="1.0"?>\n<!-- a comment --><commonRoad timeStepSize="0.1" a="1">'
+    "<lanelet id='1'>t<!-- c -->ext<?pi x?> more<![CDATA[ <cdata> ]]>&amp;&#65;</lanelet>"
+    '<x:e xmlns:x="urn:x" x:b="2"><x:f/></x:e><g xmlns="urn:y"><h>1</h></g></commonRoad>'
+)
+
+
+@pytest.mark.parametrize("data", [*(p.read_bytes() for p in SCENARIOS), ODD.encode()])
+def test_the_survey_builds_the_tree_elementtree_parses(data):
+    from xml.etree import ElementTree
+
+    assert elements(root_of(data)) == elements(ElementTree.fromstring(data))
 
 
 POLYGON = (
@@ -160,7 +183,7 @@ DECLINED = {
 @pytest.mark.parametrize("body", DECLINED.values(), ids=DECLINED.keys())
 def test_what_the_reader_leaves_commonroad_io_reads(tmp_path, body):
     path = write(tmp_path, lanelet() + body + moving(5, 60.0, -2.0, 20))
-    assert recording.read_xml(path.read_bytes(), cr._scenario_name) is None
+    assert recording.read_xml(root_of(path.read_bytes()), cr._scenario_name) is None
     document = cr.read_commonroad(path)  # commonroad-io reads it, once
     assert document._read
     assert [o.label for o in document.records.obstacles] == [7, 5]
@@ -183,7 +206,7 @@ REFUSED = {
 def test_what_commonroad_io_refuses_is_refused_in_its_words(tmp_path, body):
     path = write(tmp_path, lanelet() + body)
     data = path.read_bytes()
-    assert recording.read_xml(data, cr._scenario_name) is None
+    assert recording.read_xml(root_of(data), cr._scenario_name) is None
     with pytest.raises(InputError, match=r"^Invalid scenario t\.xml: ") as expected:
         cr._read(cr._commonroad(), data, "t.xml")
     with pytest.raises(InputError) as refused:

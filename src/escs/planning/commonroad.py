@@ -78,6 +78,7 @@ from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, NamedTuple
+from xml.etree import ElementTree
 from xml.parsers import expat
 
 import numpy as np
@@ -300,9 +301,14 @@ class _Survey:
         self.bounds: dict[str, int] = {}  # points of the open lanelet's bounds so far
         self.corners = 0  # points of the open polygon
         self.polygon_points = 0  # points of every polygon so far
+        self.tree = ElementTree.TreeBuilder()  # the document, as ElementTree parses it
 
-    def feed(self, data: bytes) -> None:
-        """Parse the whole document.
+    def feed(self, data: bytes) -> ElementTree.Element:
+        """Parse the whole document; its root element.
+
+        The elements are built as they pass, by ElementTree's own builder:
+        the tree ``ElementTree.fromstring`` makes of the same bytes (no
+        comments, no processing instructions), for one parse, not two.
 
         Raises
         ------
@@ -327,6 +333,7 @@ class _Survey:
                 f"Invalid scenario {self.name}: not a CommonRoad scenario (not well-formed XML: "
                 f"{expat.ErrorString(error.code)}, line {error.lineno}, column {error.offset})."
             ) from None
+        return self.tree.close()
 
     def doctype(self, *_: Any) -> None:
         raise InputError(
@@ -352,10 +359,15 @@ class _Survey:
             )
 
     def characters(self, data: str) -> None:
+        self.tree.data(data)
         if self.text is not None:
             self.text.append(data)
 
     def start(self, tag: str, attributes: dict[str, str]) -> None:
+        named = attributes
+        if attributes and any(" " in name for name in attributes):
+            named = {_element_tag(name): value for name, value in attributes.items()}
+        self.tree.start(_element_tag(tag), named)
         tags = self.tags
         if self.text is not None:  # the text before a number element's first child
             self.number(tags[-1], tags[-2], "".join(self.text))
@@ -395,6 +407,7 @@ class _Survey:
             self.text = []
 
     def end(self, tag: str) -> None:
+        self.tree.end(_element_tag(tag))
         tags = self.tags
         if self.text is not None:
             self.number(tag, tags[-2] if len(tags) > 1 else "", "".join(self.text))
@@ -526,6 +539,14 @@ class _Survey:
                 f"Invalid {self.owner} in {self.name}: {self.place()} is an interval; an "
                 "obstacle's states need whole time steps (its occupancies may span intervals)."
             )
+
+
+def _element_tag(tag: str) -> str:
+    """ElementTree's name for expat's ``uri local``: ``{uri}local``."""
+    if " " in tag:
+        uri, local = tag.rsplit(" ", 1)
+        return f"{{{uri}}}{local}"
+    return tag
 
 
 _XML_START = re.compile(rb"(?:\xef\xbb\xbf)?[ \t\r\n]*<")
@@ -1728,7 +1749,7 @@ def _document(data: bytes, name: str, suffix: str) -> CommonRoadDocument:
             )
     with collector_spared():  # a read makes some 100,000 objects: see collector_spared
         survey = _Survey(name)
-        survey.feed(data)
+        root = survey.feed(data)
         from commonroad import SUPPORTED_COMMONROAD_VERSIONS
 
         if survey.version not in SUPPORTED_COMMONROAD_VERSIONS:
@@ -1736,7 +1757,7 @@ def _document(data: bytes, name: str, suffix: str) -> CommonRoadDocument:
                 f"Invalid commonRoadVersion {shown(survey.version)} in {name}: must be one of "
                 f"{', '.join(sorted(SUPPORTED_COMMONROAD_VERSIONS))} (those commonroad-io reads)."
             )
-        records = recording.read_xml(data, _scenario_name)
+        records = recording.read_xml(root, _scenario_name)
         read = []
         if records is None:  # left to commonroad-io
             read.append(_read(reader, data, name))

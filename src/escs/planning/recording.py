@@ -6,8 +6,10 @@ obstacle's shape, states and occupancies, and each planning problem's
 initial state.  Two readers make one, and one consumer
 (:mod:`escs.planning.commonroad`) takes either:
 
-- :func:`read_xml` reads an XML file of the formats 2018b and 2020a with the
-  standard library's ElementTree, straight into these records.  It reads
+- :func:`read_xml` reads an XML file of the formats 2018b and 2020a into these
+  records, from the tree of ElementTree's own builder (the parser
+  commonroad-io uses), which the check of the file's bytes builds as it
+  passes.  It reads
   only what commonroad-io would read into the same values, and declines
   (returns None) any file with something else in the elements it reads:
   an uncertain state, a trailer's wheelbase, a point with a ``z``, states
@@ -532,13 +534,14 @@ _OBSTACLES_2020A = {
 _ORDER = ("static", "dynamic", "phantom", "environment")  # commonroad-io's Scenario.obstacles
 
 
-def read_xml(data: bytes, name_of: Callable[[str, str], str]) -> Recording | None:
+def read_xml(root: ElementTree.Element, name_of: Callable[[str, str], str]) -> Recording | None:
     """A CommonRoad XML file's records, or None (commonroad-io's).
 
     Parameters
     ----------
-    data : bytes
-        The file, checked before (see the module's docstring).
+    root : xml.etree.ElementTree.Element
+        The file's root element, as ElementTree parses it (the survey that
+        checked it builds it: see the module's docstring).
     name_of : callable
         The scenario id as commonroad-io writes it, of the file's
         ``benchmarkID`` and format.
@@ -550,16 +553,15 @@ def read_xml(data: bytes, name_of: Callable[[str, str], str]) -> Recording | Non
         (the module's docstring), or that commonroad-io would refuse.
     """
     try:
-        return _read_xml(data, name_of)
+        return _read_xml(root, name_of)
     except Exception:  # whatever it cannot read, commonroad-io reads
         return None
 
 
-def _read_xml(data: bytes, name_of: Callable[[str, str], str]) -> Recording:
+def _read_xml(root: ElementTree.Element, name_of: Callable[[str, str], str]) -> Recording:
     from commonroad.scenario.obstacle import ObstacleType
 
     types = frozenset(kind.value for kind in ObstacleType)
-    root = ElementTree.fromstring(data)  # as commonroad-io parses it
     version = str(root.get("commonRoadVersion"))
     if version not in ("2018b", "2020a"):
         raise _declined(f"format {version}")
