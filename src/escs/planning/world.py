@@ -820,8 +820,13 @@ def convex_hulls(points: FloatArray, sizes: IntArray) -> tuple[FloatArray, IntAr
     angles = np.arctan2(e[:, 0] * f[:, 1] - e[:, 1] * f[:, 0], np.einsum("ij,ij->i", e, f))
     convex = np.logical_and.reduceat(turns > 0, firsts)
     convex &= (np.add.reduceat(angles, firsts) < 3 * math.pi) & (sizes >= 3)
-    # Each convex one turned to start at its lowest point (by x, then y).
-    lowest = np.lexsort((points[:, 1], points[:, 0], owner))[firsts]
+    # Each convex one turned to start at its lowest point (by x, then y; the first of equal
+    # ones), found by reductions over the polygons (a lexsort of every point is 10x slower).
+    x, y = points[:, 0], points[:, 1]
+    leftmost = x == np.minimum.reduceat(x, firsts)[owner]
+    low = np.where(leftmost, y, np.inf)
+    lowest_points = leftmost & (low == np.minimum.reduceat(low, firsts)[owner])
+    lowest = np.minimum.reduceat(np.where(lowest_points, index, len(points)), firsts)
     shift = (lowest - firsts)[owner]
     turned = firsts[owner] + (index - firsts[owner] + shift) % sizes[owner]
     if convex.all():
