@@ -8,10 +8,8 @@ outlines, moving or recorded bodies), with the limits that bound them.
 from __future__ import annotations
 
 import math
-from collections import deque
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field, fields
-from itertools import repeat
 from typing import Any, ClassVar, Literal, NoReturn, get_args
 
 import numpy as np
@@ -666,7 +664,10 @@ def _copies(templates: Sequence[Obstacle], **places: Any) -> list[Obstacle]:
     ]
     names = [*kept, *(name for name, _ in unset), *changed]
     defaults = [value for _, value in unset]
-    setter, make = object.__setattr__, object.__new__
+    # Each slot set by its own descriptor, as object.__setattr__ would (4.5 against 5.6 us a
+    # body, here).
+    setters = [getattr(Obstacle, name).__set__ for name in names]
+    make = object.__new__
     known: dict[int, list[Any]] = {}  # each template's fields kept, and the defaults
     built = []
     for template, *values in zip(templates, *columns, strict=True):
@@ -674,8 +675,8 @@ def _copies(templates: Sequence[Obstacle], **places: Any) -> list[Obstacle]:
         if base is None:
             base = known[id(template)] = [getattr(template, name) for name in kept] + defaults
         other: Obstacle = make(Obstacle)
-        # Every slot set in one pass (map, not a loop of statements: a body costs ~2 us).
-        deque(map(setter, repeat(other), names, [*base, *values]), maxlen=0)
+        for set_slot, value in zip(setters, [*base, *values], strict=True):
+            set_slot(other, value)
         built.append(other)
     return built
 
