@@ -287,3 +287,27 @@ def test_empty_tables_and_outlines_are_refused_as_alone():
         with pytest.raises(_BodyError, match="outline length 0") as caught:
             standing_pieces([people, people], points, np.array(sizes), windows)
         assert caught.value.index == sizes.index(0)
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    st.lists(st.tuples(finite, finite), min_size=1, max_size=12),
+    st.booleans(),
+    st.booleans(),
+)
+def test_an_occupancys_hull_is_the_hull_of_its_points(polygon, closed, twice):
+    # The CommonRoad reader turns each occupancy open and counter-clockwise so that
+    # convex_hulls takes it its short way: the hull is still _convex_hull's, to the sign of
+    # a zero (which of two equal points it keeps).
+    from escs.planning.commonroad import _open_counter_clockwise
+
+    points = np.array(polygon, dtype=np.float64)
+    if twice:
+        points = np.vstack([points, -points[::-1] * 0.0 + points[::-1]])
+    if closed:
+        points = np.vstack([points, points[:1]])
+    ring = _open_counter_clockwise(points)
+    hulls, counts = convex_hulls(ring, np.array([len(ring)]))
+    expected = _convex_hull(list(map(tuple, points.tolist())))
+    assert hulls.tobytes() == np.array(expected, dtype=np.float64).reshape(-1, 2).tobytes()
+    assert counts.tolist() == [len(expected)]

@@ -102,7 +102,7 @@ from escs.planning.scenario import COMMONROAD_GRID_STEP_DEG, first_touching
 from escs.planning.trajectory import MAX_COORDINATE, Trajectory
 from escs.planning.world import (
     _BodyError,
-    _convex_hull,
+    convex_hulls,
     recorded_rectangles,
     road_segments,
     standing_pieces,
@@ -367,7 +367,7 @@ class _Survey:
         named = attributes
         if attributes and any(" " in name for name in attributes):
             named = {_element_tag(name): value for name, value in attributes.items()}
-        self.tree.start(_element_tag(tag), named)
+        self.tree.start(tag if " " not in tag else _element_tag(tag), named)
         tags = self.tags
         if self.text is not None:  # the text before a number element's first child
             self.number(tags[-1], tags[-2], "".join(self.text))
@@ -407,7 +407,7 @@ class _Survey:
             self.text = []
 
     def end(self, tag: str) -> None:
-        self.tree.end(_element_tag(tag))
+        self.tree.end(tag if " " not in tag else _element_tag(tag))
         tags = self.tags
         if self.text is not None:
             self.number(tag, tags[-2] if len(tags) > 1 else "", "".join(self.text))
@@ -1212,19 +1212,39 @@ def _pieces(obstacle: recording.Recorded) -> _Pieces:
     spans = _occupied(obstacle)
     shapes = [recording.vertices(shape) for _, _, shape in spans]
     means = np.array([points.mean(axis=0) for points in shapes]).reshape(-1, 2)
-    hulls = [
-        _convex_hull([(x, y) for x, y in (points - mean).tolist()])
-        for points, mean in zip(shapes, means, strict=True)
+    # The hull of each about its mean: of the same points open and counter-clockwise, which
+    # convex_hulls turns its short way where they are a convex polygon already (most are).
+    rings = [
+        _open_counter_clockwise(points - mean) for points, mean in zip(shapes, means, strict=True)
     ]
+    hulls, sizes = convex_hulls(
+        np.concatenate(rings) if rings else np.zeros((0, 2)),
+        np.array([len(ring) for ring in rings], dtype=np.int64),
+    )
     return _Pieces(
         lows=np.array([low for low, _, _ in spans], dtype=np.int64),
         highs=np.array([high for _, high, _ in spans], dtype=np.int64),
         means=means,
-        hulls=np.array([point for hull in hulls for point in hull], dtype=np.float64).reshape(
-            -1, 2
-        ),
-        sizes=np.array([len(hull) for hull in hulls], dtype=np.int64),
+        hulls=hulls,
+        sizes=sizes,
     )
+
+
+def _open_counter_clockwise(points: FloatArray) -> FloatArray:
+    """A polygon's points without a closing repeat, counter-clockwise.
+
+    The same points (a hull is of the set), as :func:`convex_hulls` takes a
+    convex polygon its short way.  One with a point twice (no convex
+    polygon) keeps its order: the hull keeps the first of equal points
+    (0.0 or -0.0).
+    """
+    if len(points) > 1 and points[0, 0] == points[-1, 0] and points[0, 1] == points[-1, 1]:
+        points = points[:-1]
+    if len(set(map(tuple, points.tolist()))) < len(points):
+        return points
+    x, y = points[:, 0], points[:, 1]
+    twice_area = float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+    return points[::-1] if twice_area < 0 else points
 
 
 def _occupancies(
