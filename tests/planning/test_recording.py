@@ -189,6 +189,82 @@ def test_what_the_reader_leaves_commonroad_io_reads(tmp_path, body):
     assert [o.label for o in document.records.obstacles] == [7, 5]
 
 
+# Found by a review (helper-23): each read by commonroad-io as before, or planned alike.
+INCOMING = (
+    '<intersection id="300"><incoming id="100"><incomingLanelet ref="100"/></incoming>'
+    "</intersection>\n"
+)
+LEFT_AS_BEFORE = {
+    "a z in a trajectory": moving(7, 30.0, 2.0, 3).replace(
+        "<y>2.0</y></point></position><orientation><exact>0.0</exact></orientation><time><exact>2",
+        "<y>2.0</y><z>0</z></point></position><orientation><exact>0.0</exact></orientation>"
+        "<time><exact>2",
+    ),
+    "a field commonroad-io reads by another name": moving(7, 30.0, 2.0, 3).replace(
+        "<velocity>", "<curvatureRate><exact>0</exact></curvatureRate><velocity>"
+    ),
+    "ids equal as numbers": parked(7, 30.0, 2.0)
+    + parked(7, 40.0, 2.0).replace('id="7"', 'id="07"'),
+    "an intersection's incoming with a lanelet's id": INCOMING,
+    "a group turned beyond a turn": parked(7, 30.0, 2.0)
+    .replace(RECTANGLE, RECTANGLE + CIRCLE)
+    .replace("<exact>0.0</exact></orientation>", "<exact>7.0</exact></orientation>"),
+    "an interval that ends before it starts": moving(7, 30.0, 2.0, 3).replace(
+        "<velocity><exact>1.0</exact></velocity></state>",
+        "<velocity><intervalStart>2</intervalStart><intervalEnd>1</intervalEnd></velocity>"
+        "</state>",
+    ),
+}
+
+
+@pytest.mark.parametrize("body", LEFT_AS_BEFORE.values(), ids=LEFT_AS_BEFORE.keys())
+def test_what_commonroad_io_reads_its_own_way_it_reads(tmp_path, body):
+    path = write(tmp_path, lanelet() + body + moving(5, 60.0, -2.0, 20))
+    data = path.read_bytes()
+    assert recording.read_xml(root_of(data), cr._scenario_name) is None
+
+    def outcome(read: Any) -> Any:
+        try:
+            return plain(read())
+        except InputError as error:
+            return str(error)
+
+    expected = outcome(
+        lambda: recording.from_commonroad(*cr._read(cr._commonroad(), data, "t.xml"))
+    )
+    assert outcome(lambda: cr.read_commonroad(path).records) == expected
+
+
+def test_occupancies_commonroad_io_cannot_make_refuse_only_the_situations_with_them(tmp_path):
+    # A polygon turned beyond a turn at its states: commonroad-io fails when asked for its
+    # occupancies; a situation without it plans, one with it is refused in one line.
+    polygon = moving(8, 40.0, 2.0, 3, POLYGON).replace(
+        "<exact>0.0</exact></orientation><time><exact>1",
+        "<exact>7.0</exact></orientation><time><exact>1",
+    )
+    path = write(tmp_path, lanelet() + polygon + moving(5, 60.0, -2.0, 20))
+    document = cr.read_commonroad(path)
+    assert document._read  # commonroad-io read it
+    cr.situation_of(document, ego=8, at=0)  # without obstacle 8
+    with pytest.raises(InputError, match=r"^Invalid obstacle 8 in t\.xml: occupancies: "):
+        cr.situation_of(document, ego=5, at=0)
+
+
+def test_parts_escs_does_not_read_are_commonroad_io_s_to_refuse_when_asked(tmp_path):
+    goal = (
+        "<goalState><time><exact>5</exact></time><velocity><exact>fast</exact></velocity>"
+        "</goalState>"
+    )
+    path = write(tmp_path, lanelet() + moving(5, 60.0, -2.0, 20))
+    path.write_text(path.read_text().replace("<goalState>", goal + "<goalState>"))
+    document = cr.read_commonroad(path)  # what a situation is made of is read
+    cr.situation_of(document)
+    with pytest.raises(InputError, match=r"^Invalid scenario t\.xml: "):
+        _ = document.commonroad
+    with pytest.raises(InputError, match=r"^Invalid scenario t\.xml: "):
+        _ = document.problems  # said again, not read again
+
+
 REFUSED = {
     "a z": parked(7, 30.0, 2.0).replace("<y>2.0</y>", "<y>2.0</y><z>0.0</z>"),
     "states of different fields": moving(7, 30.0, 2.0, 3).replace(

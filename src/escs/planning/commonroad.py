@@ -1582,7 +1582,10 @@ class CommonRoadDocument:
     records: recording.Recording = field(repr=False, compare=False)
     digest: str = ""
     _data: bytes = field(default=b"", repr=False, compare=False)
-    _read: list[tuple[Any, Any]] = field(default_factory=list, repr=False, compare=False)
+    _read: list[tuple[Any, Any] | InputError] = field(
+        default_factory=list, repr=False, compare=False
+    )
+    _reading: threading.Lock = field(default_factory=threading.Lock, repr=False, compare=False)
     _edges: list[FloatArray] = field(default_factory=list, repr=False, compare=False)
     _index: list[EdgeIndex] = field(default_factory=list, repr=False, compare=False)
     _tracks: dict[int, _Track | None] = field(default_factory=dict, repr=False, compare=False)
@@ -1632,11 +1635,17 @@ class CommonRoadDocument:
         return self._commonroad_io()[1]
 
     def _commonroad_io(self) -> tuple[Any, Any]:
-        with _FILLS:
+        with self._reading:  # this document's read alone: others go on
             if not self._read:
-                with collector_spared():
-                    self._read.append(_read(_commonroad(), self._data, self.name))
-        return self._read[0]
+                try:
+                    with collector_spared():
+                        self._read.append(_read(_commonroad(), self._data, self.name))
+                except InputError as error:
+                    self._read.append(error)  # said once, and again when asked again
+        read = self._read[0]
+        if isinstance(read, InputError):
+            raise read
+        return read
 
     @property
     def lanelets(self) -> tuple[FloatArray, ...]:
@@ -1778,10 +1787,11 @@ def _document(data: bytes, name: str, suffix: str) -> CommonRoadDocument:
                 f"{', '.join(sorted(SUPPORTED_COMMONROAD_VERSIONS))} (those commonroad-io reads)."
             )
         records = recording.read_xml(root, _scenario_name)
-        read = []
+        read: list[tuple[Any, Any] | InputError] = []
         if records is None:  # left to commonroad-io
-            read.append(_read(reader, data, name))
-            records = recording.from_commonroad(*read[0])
+            scenario, problems = _read(reader, data, name)
+            read.append((scenario, problems))
+            records = recording.from_commonroad(scenario, problems)
     return CommonRoadDocument(name, records, digest, _data=data, _read=read)
 
 

@@ -41,6 +41,8 @@ from xml.etree import ElementTree
 import numpy as np
 import numpy.typing as npt
 
+from escs._validation import InputError
+
 FloatArray = npt.NDArray[np.float64]
 
 _Number = TypeVar("_Number", int, float)
@@ -138,6 +140,9 @@ class Recorded:
         :func:`moved` to its state, every state being exact).
     start : Shape or None
         Its occupancy at its initial state (static and dynamic ones).
+    refusal : str or None
+        Why commonroad-io cannot give its trajectory's occupancies, where
+        it cannot (a situation that needs them is refused, naming it).
     """
 
     label: int
@@ -148,6 +153,7 @@ class Recorded:
     trajectory: tuple[State, ...] | None
     occupancies: tuple[Occupancy, ...] | None
     start: Shape | None
+    refusal: str | None = None
 
     @property
     def predicted(self) -> bool:
@@ -155,7 +161,15 @@ class Recorded:
         return self.trajectory is not None or self.occupancies is not None
 
     def occupancy(self, index: int) -> Shape:
-        """Its prediction's occupancy ``index`` (a state's, or a set's)."""
+        """Its prediction's occupancy ``index`` (a state's, or a set's).
+
+        Raises
+        ------
+        InputError
+            If commonroad-io cannot give them (:attr:`refusal`).
+        """
+        if self.refusal is not None:
+            raise InputError(f"Invalid occupancies: {self.refusal}.")
         if self.occupancies is not None:
             return self.occupancies[index].shape
         assert self.trajectory is not None
@@ -256,6 +270,8 @@ def moved(shape: Shape, state: State) -> Shape:
             np.array([x, y]), state.orientation
         )
         return Polygon(np.asarray(turned.vertices), np.asarray(turned.vertices))
+    if not -_TWO_PI <= state.orientation <= _TWO_PI:
+        raise ValueError("commonroad-io turns a shape group within a turn only")
     return Group(tuple(moved(part, state) for part in shape.shapes))
 
 
@@ -343,7 +359,10 @@ def _exact_or_interval(
     start, end = node.find("intervalStart"), node.find("intervalEnd")
     if start is None or end is None:
         raise _declined("a value neither exact nor an interval")
-    return number(_text(start)), number(_text(end))
+    low, high = number(_text(start)), number(_text(end))
+    if not low <= high:
+        raise _declined("an interval that ends before it starts")  # commonroad-io asserts
+    return low, high
 
 
 def _time(node: ElementTree.Element | None) -> Time:
@@ -437,6 +456,8 @@ def _state(node: ElementTree.Element | None, initial: bool) -> State:
     if node is None:
         raise _declined("no state")
     found = {child.tag: child for child in reversed(node)}  # each tag's first, as find
+    if not initial and (len(found) != len(node) or not all(map(_read_alike, found))):
+        raise _declined("a state's field commonroad-io may not read")
     position = found.get("position")
     orientation = found.get("orientation")
     time = found.get("time")
@@ -458,6 +479,29 @@ def _state(node: ElementTree.Element | None, initial: bool) -> State:
         orientation=turn,
         velocity=_value(velocity) if velocity is not None else (0.0 if initial else None),
     )
+
+
+_ROUND_TRIPS: dict[str, bool] = {}
+
+
+def _read_alike(tag: str) -> bool:
+    """Whether commonroad-io reads a trajectory state's field ``tag``.
+
+    It reads a state's fields into its class's attributes, or, for a state
+    of no class, into attributes named after each tag, found again by the
+    tag each name gives back, and stops at the first it cannot find: every
+    tag must come back as itself (``curvatureRate`` comes back as
+    ``curvatureChange``).  Each tag asked once.
+    """
+    known = _ROUND_TRIPS.get(tag)
+    if known is None:
+        from commonroad.common.reader.file_reader_xml import StateFactory
+
+        known = _ROUND_TRIPS[tag] = (
+            isinstance(tag, str)
+            and StateFactory._map_to_xml_prop(StateFactory._map_to_prop(tag)) == tag
+        )
+    return known
 
 
 def _trajectory(node: ElementTree.Element) -> tuple[State, ...]:
@@ -532,6 +576,7 @@ _OBSTACLES_2020A = {
     "environmentObstacle": "environment",
 }
 _ORDER = ("static", "dynamic", "phantom", "environment")  # commonroad-io's Scenario.obstacles
+_NO_NESTED_IDS = frozenset({"lanelet", "obstacle", *_OBSTACLES_2020A})  # their parts have none
 
 
 def read_xml(root: ElementTree.Element, name_of: Callable[[str, str], str]) -> Recording | None:
@@ -571,7 +616,7 @@ def _read_xml(root: ElementTree.Element, name_of: Callable[[str, str], str]) -> 
     bounds: list[FloatArray] = []
     found: dict[str, list[Recorded]] = {role: [] for role in _ORDER}
     problems: dict[int, State] = {}
-    ids: list[str] = []
+    ids: list[int] = []
     for node in root:
         tag = node.tag
         if tag == "planningProblem":
@@ -581,7 +626,11 @@ def _read_xml(root: ElementTree.Element, name_of: Callable[[str, str], str]) -> 
             problems[label] = _state(node.find("initialState"), initial=True)
             continue
         if (ident := node.get("id")) is not None:
-            ids.append(ident)
+            ids.append(int(ident))  # commonroad-io's ids are whole numbers
+        if tag not in _NO_NESTED_IDS:  # an intersection's incomings have ids of the scenario's
+            ids.extend(
+                int(str(e.get("id"))) for e in node.iter() if e is not node and "id" in e.attrib
+            )
         if tag == "lanelet":
             left, right = _points(node.find("leftBound")), _points(node.find("rightBound"))
             if len(left) != len(right) or len(left) < 2:
@@ -690,11 +739,25 @@ def _recorded(obstacle: Any) -> Recorded:
     initial = getattr(obstacle, "initial_state", None)
     prediction = getattr(obstacle, "prediction", None)
     trajectory = getattr(prediction, "trajectory", None)
-    occupancies = None
-    if prediction is not None:
-        occupancies = tuple(
-            Occupancy(_time_of(o.time_step), _shape_of(o.shape)) for o in prediction.occupancy_set
-        )
+    states = None if trajectory is None else tuple(_state_of(s) for s in trajectory.state_list)
+    occupancies = refusal = None
+    converted = None if shape is None else _shape_of(shape)
+    # commonroad-io computes a trajectory's occupancies when first asked, and may fail: a
+    # rectangle through exact states needs none (its track is read), the rest on use.
+    if prediction is not None and not (
+        isinstance(converted, Rectangle)
+        and states is not None
+        and all(s.position is not None and s.orientation is not None for s in states)
+    ):
+        try:
+            occupancies = tuple(
+                Occupancy(_time_of(o.time_step), _shape_of(o.shape))
+                for o in prediction.occupancy_set
+            )
+        except Exception as error:  # commonroad-io's own
+            said = str(error).splitlines()[0][:200] if str(error).strip() else ""
+            reason = said or type(error).__name__
+            refusal = f"commonroad-io cannot place its shape at its states ({reason})"
     start = None
     if initial is not None and role in ("static", "dynamic"):
         time = _time_of(initial.time_step)  # an int: commonroad-io's default is 0.0
@@ -704,11 +767,10 @@ def _recorded(obstacle: Any) -> Recorded:
         label=int(obstacle.obstacle_id),
         role=role,
         type=None if kind is None else str(kind.value),
-        shape=None if shape is None else _shape_of(shape),
+        shape=converted,
         initial=None if initial is None else _state_of(initial),
-        trajectory=None
-        if trajectory is None
-        else tuple(_state_of(state) for state in trajectory.state_list),
+        trajectory=states,
         occupancies=occupancies,
         start=start,
+        refusal=refusal,
     )
