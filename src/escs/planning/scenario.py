@@ -574,8 +574,10 @@ def _outlines(
     shapes = [o.world_outline() if at_start else o.local_outline() for o in obstacles]
     sizes = np.array([len(p) for p in shapes], dtype=np.int64)
     padded = np.zeros((len(shapes), int(sizes.max(initial=1)), 2))
-    for k, shape in enumerate(shapes):
-        padded[k, : len(shape)] = shape
+    if shapes:  # every polygon into its row at once
+        rows = np.repeat(np.arange(len(shapes)), sizes)
+        columns = np.arange(len(rows)) - np.repeat(np.cumsum(sizes) - sizes, sizes)
+        padded[rows, columns] = np.concatenate(shapes)
     if clearance > 0.0:
         from escs.kernel.contact import grown_outlines
 
