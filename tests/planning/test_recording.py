@@ -373,3 +373,14 @@ def test_a_shape_moved_to_a_state_is_commonroad_io_s(heading):
         assert isinstance(turned, recording.Polygon)
         expected = Polygon(points).rotate_translate_local(where, heading).vertices
         assert turned.vertices.tobytes() == np.asarray(expected).tobytes()
+
+
+def test_a_document_and_its_situation_pickle(tmp_path):
+    import pickle
+
+    document = cr.read_commonroad(SCENARIOS[0])
+    road = cr.situation_of(document, planning_problem=document.planning_problems[0])
+    again = pickle.loads(pickle.dumps(road))
+    assert again.document == document
+    assert plain(again.document.records) == plain(document.records)
+    assert again.scenario == road.scenario

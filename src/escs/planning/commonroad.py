@@ -206,6 +206,7 @@ _COMMONROAD_LOCK = threading.RLock()
 """Held by every read of commonroad-io's (see the module's docstring)."""
 
 _FILLS = threading.RLock()
+_LAZY_READS = threading.Lock()  # a document read by commonroad-io when first asked
 """Held while a :class:`CommonRoadDocument` fills what it reads once, so that two
 plans of one document at once compute each thing once."""
 
@@ -1585,7 +1586,6 @@ class CommonRoadDocument:
     _read: list[tuple[Any, Any] | InputError] = field(
         default_factory=list, repr=False, compare=False
     )
-    _reading: threading.Lock = field(default_factory=threading.Lock, repr=False, compare=False)
     _edges: list[FloatArray] = field(default_factory=list, repr=False, compare=False)
     _index: list[EdgeIndex] = field(default_factory=list, repr=False, compare=False)
     _tracks: dict[int, _Track | None] = field(default_factory=dict, repr=False, compare=False)
@@ -1635,7 +1635,7 @@ class CommonRoadDocument:
         return self._commonroad_io()[1]
 
     def _commonroad_io(self) -> tuple[Any, Any]:
-        with self._reading:  # this document's read alone: others go on
+        with _LAZY_READS:  # not _FILLS: other documents' fills go on
             if not self._read:
                 try:
                     with collector_spared():
