@@ -33,6 +33,7 @@ entities, every number finite and bounded, the sizes within their limits).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any, TypeVar
@@ -231,8 +232,8 @@ def vertices(shape: Shape) -> FloatArray:
         placed = rotate_translate(corners, np.array(shape.center), shape.orientation)
         return np.asarray(placed, dtype=np.float64)[:, :2]
     if isinstance(shape, Circle):
-        k = np.arange(CIRCLE_SIDES) * 2 * np.pi / CIRCLE_SIDES
-        r = shape.radius / np.cos(np.pi / CIRCLE_SIDES)  # circumscribed
+        k = np.arange(CIRCLE_SIDES) * 2 * math.pi / CIRCLE_SIDES
+        r = shape.radius / math.cos(math.pi / CIRCLE_SIDES)  # circumscribed
         x, y = shape.center
         return np.stack([x + r * np.cos(k), y + r * np.sin(k)], -1)
     return np.concatenate([vertices(part) for part in shape.shapes])
@@ -310,19 +311,15 @@ class _Declined(Exception):
     """Something commonroad-io reads its own way: it reads the file."""
 
 
-def _declined(reason: str) -> _Declined:
-    return _Declined(reason)
-
-
 def _text(node: ElementTree.Element | None) -> str:
     if node is None or node.text is None:
-        raise _declined("a missing value")
+        raise _Declined("a missing value")
     return node.text
 
 
 def _point(node: ElementTree.Element) -> tuple[float, float]:
     if node.find("z") is not None:
-        raise _declined("a point with z")
+        raise _Declined("a point with z")
     return float(_text(node.find("x"))), float(_text(node.find("y")))
 
 
@@ -333,11 +330,11 @@ def _coordinates(node: ElementTree.Element | None) -> list[str]:
     (else declined).
     """
     if node is None:
-        raise _declined("no points")
+        raise _Declined("no points")
     points = node.findall("point")
     children = [child for point in points for child in point]
     if [child.tag for child in children] != ["x", "y"] * len(points):
-        raise _declined("a point that is not an x and a y")
+        raise _Declined("a point that is not an x and a y")
     return [child.text or "" for child in children]  # "" is no number: declined
 
 
@@ -352,16 +349,16 @@ def _exact_or_interval(
 ) -> _Number | tuple[_Number, _Number]:
     """An ``<exact>`` number, or an interval's start and end."""
     if node is None:
-        raise _declined("no value")
+        raise _Declined("no value")
     exact = node.find("exact")
     if exact is not None:
         return number(_text(exact))
     start, end = node.find("intervalStart"), node.find("intervalEnd")
     if start is None or end is None:
-        raise _declined("a value neither exact nor an interval")
+        raise _Declined("a value neither exact nor an interval")
     low, high = number(_text(start)), number(_text(end))
     if not low <= high:
-        raise _declined("an interval that ends before it starts")  # commonroad-io asserts
+        raise _Declined("an interval that ends before it starts")  # commonroad-io asserts
     return low, high
 
 
@@ -384,10 +381,10 @@ class _Shapes:
     def shape(self, node: ElementTree.Element | None) -> Shape:
         """A <shape>: its one shape, or a group of them."""
         if node is None:
-            raise _declined("no shape")
+            raise _Declined("no shape")
         parts = [self.single(child) for child in node]
         if not parts:
-            raise _declined("an empty shape")
+            raise _Declined("an empty shape")
         return parts[0] if len(parts) == 1 else Group(tuple(parts))
 
     def single(self, node: ElementTree.Element) -> Shape:
@@ -401,13 +398,13 @@ class _Shapes:
             center = _point(centre) if centre is not None else (0.0, 0.0)
             # What commonroad-io's Rectangle asserts.
             if not (length > 0.0 and width > 0.0 and -_TWO_PI <= orientation <= _TWO_PI):
-                raise _declined("a rectangle commonroad-io refuses")
+                raise _Declined("a rectangle commonroad-io refuses")
             return Rectangle(length, width, center, orientation)
         if tag == "circle":
             radius = float(_text(node.find("radius")))
             centre = node.find("center")
             if not radius > 0.0:
-                raise _declined("a circle commonroad-io refuses")
+                raise _Declined("a circle commonroad-io refuses")
             return Circle(radius, _point(centre) if centre is not None else (0.0, 0.0))
         if tag == "polygon":
             texts = _coordinates(node)
@@ -416,7 +413,7 @@ class _Shapes:
             polygon = Polygon(_NO_POINTS, _NO_POINTS)  # its points once every polygon is read
             self.polygons.append(polygon)
             return polygon
-        raise _declined(f"a shape <{tag}>")
+        raise _Declined(f"a shape <{tag}>")
 
     def orient(self, rings: Sequence[FloatArray]) -> list[FloatArray]:
         """``rings`` and every polygon read, closed and clockwise at once.
@@ -435,7 +432,7 @@ class _Shapes:
         return oriented[: len(rings)]
 
 
-_TWO_PI = 2 * np.pi
+_TWO_PI = 2 * math.pi
 _NO_POINTS = np.zeros((0, 2))
 
 
@@ -454,21 +451,21 @@ def _state(node: ElementTree.Element | None, initial: bool) -> State:
     value, exact or an interval, as it requires.
     """
     if node is None:
-        raise _declined("no state")
+        raise _Declined("no state")
     found = {child.tag: child for child in reversed(node)}  # each tag's first, as find
     if not initial and (len(found) != len(node) or not all(map(_read_alike, found))):
-        raise _declined("a state's field commonroad-io may not read")
+        raise _Declined("a state's field commonroad-io may not read")
     position = found.get("position")
     orientation = found.get("orientation")
     time = found.get("time")
     if position is None or orientation is None or time is None:
-        raise _declined("a state without a point, an orientation or a time")
+        raise _Declined("a state without a point, an orientation or a time")
     point = position.find("point")
     if point is None:
-        raise _declined("an uncertain position")
+        raise _Declined("an uncertain position")
     turn = _value(orientation)
     if isinstance(turn, tuple):
-        raise _declined("an uncertain orientation")
+        raise _Declined("an uncertain orientation")
     for name in _INITIAL_VALUES if initial else found.keys() - _PLACE:
         if name in found:
             _value(found[name])  # commonroad-io reads it: it must be a value
@@ -507,20 +504,20 @@ def _read_alike(tag: str) -> bool:
 def _trajectory(node: ElementTree.Element) -> tuple[State, ...]:
     states = node.findall("state")
     if not states:
-        raise _declined("an empty trajectory")
+        raise _Declined("an empty trajectory")
     fields = {tuple(sorted({child.tag for child in state})) for state in states}
     if len(fields) != 1:
-        raise _declined("states of different fields")  # commonroad-io asserts one set
+        raise _Declined("states of different fields")  # commonroad-io asserts one set
     read = tuple(_state(state, initial=False) for state in states)
     if any(isinstance(state.time, tuple) or state.time < 0 for state in read):
-        raise _declined("a trajectory's time interval")
+        raise _Declined("a trajectory's time interval")
     return read
 
 
 def _occupancies(node: ElementTree.Element, shapes: _Shapes) -> tuple[Occupancy, ...]:
     found = node.findall("occupancy")
     if not found:
-        raise _declined("an empty occupancy set")
+        raise _Declined("an empty occupancy set")
     return tuple(
         Occupancy(time=_time(each.find("time")), shape=shapes.shape(each.find("shape")))
         for each in found
@@ -533,7 +530,7 @@ def _obstacle(
     """One obstacle of the file (its start occupancy comes later)."""
     label = int(_attribute(node, "id"))
     if node.find("wheelbase") is not None:
-        raise _declined("a trailer's wheelbase")
+        raise _Declined("a trailer's wheelbase")
     if role == "phantom":
         occupancy_set = node.find("occupancySet")
         return Recorded(
@@ -548,7 +545,7 @@ def _obstacle(
         )
     kind = node.find("type")
     if kind is None or kind.text not in types:
-        raise _declined("an obstacle type commonroad-io refuses")
+        raise _Declined("an obstacle type commonroad-io refuses")
     shape = shapes.shape(node.find("shape"))
     if role == "environment":
         return Recorded(label, role, kind.text, shape, None, None, None, None)
@@ -565,7 +562,7 @@ def _obstacle(
 def _attribute(node: ElementTree.Element, name: str) -> str:
     value = node.get(name)
     if value is None:
-        raise _declined(f"no {name}")
+        raise _Declined(f"no {name}")
     return value
 
 
@@ -609,7 +606,7 @@ def _read_xml(root: ElementTree.Element, name_of: Callable[[str, str], str]) -> 
     types = frozenset(kind.value for kind in ObstacleType)
     version = str(root.get("commonRoadVersion"))
     if version not in ("2018b", "2020a"):
-        raise _declined(f"format {version}")
+        raise _Declined(f"format {version}")
     dt = float(_attribute(root, "timeStepSize"))
     name = name_of(_attribute(root, "benchmarkID"), version)
     shapes = _Shapes()
@@ -622,7 +619,7 @@ def _read_xml(root: ElementTree.Element, name_of: Callable[[str, str], str]) -> 
         if tag == "planningProblem":
             label = int(_attribute(node, "id"))
             if label in problems:
-                raise _declined("a planning problem's id given twice")
+                raise _Declined("a planning problem's id given twice")
             problems[label] = _state(node.find("initialState"), initial=True)
             continue
         if (ident := node.get("id")) is not None:
@@ -634,18 +631,18 @@ def _read_xml(root: ElementTree.Element, name_of: Callable[[str, str], str]) -> 
         if tag == "lanelet":
             left, right = _points(node.find("leftBound")), _points(node.find("rightBound"))
             if len(left) != len(right) or len(left) < 2:
-                raise _declined("a lanelet's bounds")
+                raise _Declined("a lanelet's bounds")
             bounds.append(np.concatenate((right, np.flip(left, 0))))  # as Lanelet.polygon
         elif tag == "obstacle" and version == "2018b":
             role = _text(node.find("role"))
             if role not in ("static", "dynamic"):
-                raise _declined(f"a role {role}")
+                raise _Declined(f"a role {role}")
             found[role].append(_obstacle(node, role, shapes, types))
         elif tag in _OBSTACLES_2020A and version == "2020a":
             role = _OBSTACLES_2020A[tag]
             found[role].append(_obstacle(node, role, shapes, types))
     if len(set(ids)) != len(ids):
-        raise _declined("an id given twice")  # commonroad-io refuses a scenario's id twice
+        raise _Declined("an id given twice")  # commonroad-io refuses a scenario's id twice
     lanelets = tuple(shapes.orient(bounds))
     obstacles = tuple(_started(obstacle) for role in _ORDER for obstacle in found[role])
     return Recording(name=name, dt=dt, lanelets=lanelets, obstacles=obstacles, problems=problems)
