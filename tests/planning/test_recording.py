@@ -259,10 +259,12 @@ def test_parts_escs_does_not_read_are_commonroad_io_s_to_refuse_when_asked(tmp_p
     path.write_text(path.read_text().replace("<goalState>", goal + "<goalState>"))
     document = cr.read_commonroad(path)  # what a situation is made of is read
     cr.situation_of(document)
-    with pytest.raises(InputError, match=r"^Invalid scenario t\.xml: "):
+    with pytest.raises(InputError, match=r"^Invalid scenario t\.xml: ") as first:
         _ = document.commonroad
-    with pytest.raises(InputError, match=r"^Invalid scenario t\.xml: "):
+    with pytest.raises(InputError, match=r"^Invalid scenario t\.xml: ") as again:
         _ = document.problems  # said again, not read again
+    assert again.value is not first.value  # anew: no traceback kept growing
+    assert str(again.value) == str(first.value)
 
 
 REFUSED = {
@@ -274,6 +276,10 @@ REFUSED = {
         "<velocity>", "<steeringAngle><exactly>0.1</exactly></steeringAngle><velocity>"
     ),
     "an id twice": parked(7, 30.0, 2.0) + parked(7, 40.0, 2.0),
+    "a state's field on a property of commonroad-io's state": moving(7, 30.0, 2.0, 3).replace(
+        "<velocity>", "<attributes><exact>0.5</exact></attributes><velocity>"
+    ),
+    "a lanelet's id below 0": lanelet(ident=-3, y=5.25),
     "an unknown type": parked(7, 30.0, 2.0).replace("parkedVehicle", "spaceship"),
 }
 

@@ -206,9 +206,11 @@ _COMMONROAD_LOCK = threading.RLock()
 """Held by every read of commonroad-io's (see the module's docstring)."""
 
 _FILLS = threading.RLock()
-_LAZY_READS = threading.Lock()  # a document read by commonroad-io when first asked
 """Held while a :class:`CommonRoadDocument` fills what it reads once, so that two
 plans of one document at once compute each thing once."""
+
+_LAZY_READS = threading.Lock()
+"""Held while commonroad-io reads a document when first asked (not :data:`_FILLS`)."""
 
 
 def _commonroad() -> Any:
@@ -1583,9 +1585,7 @@ class CommonRoadDocument:
     records: recording.Recording = field(repr=False, compare=False)
     digest: str = ""
     _data: bytes = field(default=b"", repr=False, compare=False)
-    _read: list[tuple[Any, Any] | InputError] = field(
-        default_factory=list, repr=False, compare=False
-    )
+    _read: list[tuple[Any, Any] | str] = field(default_factory=list, repr=False, compare=False)
     _edges: list[FloatArray] = field(default_factory=list, repr=False, compare=False)
     _index: list[EdgeIndex] = field(default_factory=list, repr=False, compare=False)
     _tracks: dict[int, _Track | None] = field(default_factory=dict, repr=False, compare=False)
@@ -1635,16 +1635,17 @@ class CommonRoadDocument:
         return self._commonroad_io()[1]
 
     def _commonroad_io(self) -> tuple[Any, Any]:
-        with _LAZY_READS:  # not _FILLS: other documents' fills go on
-            if not self._read:
-                try:
-                    with collector_spared():
-                        self._read.append(_read(_commonroad(), self._data, self.name))
-                except InputError as error:
-                    self._read.append(error)  # said once, and again when asked again
+        if not self._read:  # read once; a document read before waits for no other
+            with _LAZY_READS:
+                if not self._read:
+                    try:
+                        with collector_spared():
+                            self._read.append(_read(_commonroad(), self._data, self.name))
+                    except InputError as error:
+                        self._read.append(str(error))  # said again when asked again
         read = self._read[0]
-        if isinstance(read, InputError):
-            raise read
+        if isinstance(read, str):
+            raise InputError(read)  # anew: the first one's traceback is not kept growing
         return read
 
     @property
@@ -1787,7 +1788,7 @@ def _document(data: bytes, name: str, suffix: str) -> CommonRoadDocument:
                 f"{', '.join(sorted(SUPPORTED_COMMONROAD_VERSIONS))} (those commonroad-io reads)."
             )
         records = recording.read_xml(root, _scenario_name)
-        read: list[tuple[Any, Any] | InputError] = []
+        read: list[tuple[Any, Any] | str] = []
         if records is None:  # left to commonroad-io
             scenario, problems = _read(reader, data, name)
             read.append((scenario, problems))

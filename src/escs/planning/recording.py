@@ -488,15 +488,20 @@ def _read_alike(tag: str) -> bool:
     of no class, into attributes named after each tag, found again by the
     tag each name gives back, and stops at the first it cannot find: every
     tag must come back as itself (``curvatureRate`` comes back as
-    ``curvatureChange``).  Each tag asked once.
+    ``curvatureChange``), and not name one of the state's own properties
+    (``attributes``), which it cannot set.  Each tag asked once.
     """
     known = _ROUND_TRIPS.get(tag)
     if known is None:
         from commonroad.common.reader.file_reader_xml import StateFactory
+        from commonroad.scenario.state import CustomState
 
+        name = StateFactory._map_to_prop(tag) if isinstance(tag, str) else ""
         known = _ROUND_TRIPS[tag] = (
-            isinstance(tag, str)
-            and StateFactory._map_to_xml_prop(StateFactory._map_to_prop(tag)) == tag
+            bool(name)
+            and StateFactory._map_to_xml_prop(name) == tag
+            # A state of no class takes its fields by setattr: not on a property of its own.
+            and not isinstance(getattr(CustomState, name, None), property)
         )
     return known
 
@@ -618,8 +623,8 @@ def _read_xml(root: ElementTree.Element, name_of: Callable[[str, str], str]) -> 
         tag = node.tag
         if tag == "planningProblem":
             label = int(_attribute(node, "id"))
-            if label in problems:
-                raise _Declined("a planning problem's id given twice")
+            if label in problems or label < 0:
+                raise _Declined("a planning problem's id given twice, or below 0")
             problems[label] = _state(node.find("initialState"), initial=True)
             continue
         if (ident := node.get("id")) is not None:
@@ -629,6 +634,8 @@ def _read_xml(root: ElementTree.Element, name_of: Callable[[str, str], str]) -> 
                 int(str(e.get("id"))) for e in node.iter() if e is not node and "id" in e.attrib
             )
         if tag == "lanelet":
+            if int(_attribute(node, "id")) < 0:
+                raise _Declined("a lanelet's id below 0")  # commonroad-io asserts
             left, right = _points(node.find("leftBound")), _points(node.find("rightBound"))
             if len(left) != len(right) or len(left) < 2:
                 raise _Declined("a lanelet's bounds")
