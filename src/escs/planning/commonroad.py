@@ -784,10 +784,6 @@ class CommonRoadSituation:
     ----------
     scenario : PlanScenario
         The scenario in the vehicle's frame.
-    source : str
-        The file name.
-    dt : float
-        The scenario's time step [s].
     start_step : int
         Time step of the start.
     end_time : float
@@ -800,30 +796,44 @@ class CommonRoadSituation:
         Id of the planning problem used (or the first, for a solution).
     ego : int or None
         Id of the recorded vehicle the ESCS drives, if one.
-    lanelets : tuple of numpy.ndarray
-        Each lanelet's polygon in the scenario's frame [m].
     document : CommonRoadDocument
-        The file read, with :attr:`commonroad` and :attr:`problems`.
+        The file read: :attr:`source`, :attr:`dt`, :attr:`lanelets`,
+        :attr:`edges`, :attr:`commonroad` and :attr:`problems` are its.
     vehicle_type : str
         The CommonRoad vehicle type planned, and declared in a solution.
-    edges : numpy.ndarray or None
-        The boundary of the lanelets' union as segments ``(n, 2, 2)``, in the
-        scenario's frame [m]; None to compute it from :attr:`lanelets` when
-        needed.
     """
 
     scenario: PlanScenario
-    source: str
-    dt: float
     start_step: int
     end_time: float
     origin: tuple[float, float, float]
     planning_problem: int | None
     ego: int | None
-    lanelets: tuple[FloatArray, ...]
     document: CommonRoadDocument = field(repr=False)
     vehicle_type: str = DEFAULT_VEHICLE_TYPE
-    edges: FloatArray | None = field(default=None, repr=False)
+
+    @property
+    def source(self) -> str:
+        """The file's name."""
+        return self.document.name
+
+    @property
+    def dt(self) -> float:
+        """The scenario's time step [s]."""
+        return self.document.records.dt
+
+    @property
+    def lanelets(self) -> tuple[FloatArray, ...]:
+        """Each lanelet's polygon in the scenario's frame [m]."""
+        return self.document.lanelets
+
+    @property
+    def edges(self) -> FloatArray:
+        """The lanelets' union's boundary as segments ``(n, 2, 2)`` [m].
+
+        In the scenario's frame; computed once a file.
+        """
+        return self.document.edges
 
     @property
     def commonroad(self) -> Any:
@@ -876,10 +886,7 @@ class CommonRoadSituation:
     def _boundary_within(self, reach: float) -> tuple[Obstacle, ...]:
         """The obstacles, the road's edge within ``reach`` [m]."""
         kept = tuple(o for o in self.scenario.obstacles if o.kind != "road_boundary")
-        edges = _edges(self.lanelets) if self.edges is None and self.lanelets else self.edges
-        if edges is None:
-            edges = np.zeros((0, 2, 2))
-        edge = _boundary(edges, self.origin, self.scenario.vehicle.length, reach)
+        edge = _boundary(self.edges, self.origin, self.scenario.vehicle.length, reach)
         if len(kept) + len(edge) > MAX_OBSTACLES:
             raise InputError(
                 f"Invalid candidates for {self.source}: they reach {reach:.0f} m, where "
@@ -2163,17 +2170,13 @@ def situation_of(
         raise InputError(f"{error} ({name})") from None
     return CommonRoadSituation(
         scenario=scenario,
-        source=name,
-        dt=dt,
         start_step=step,
         end_time=(max(ends) - step) * dt if ends else math.inf,
         origin=origin,
         planning_problem=chosen_problem,
         ego=ego,
-        lanelets=lanelets,
         document=document,
         vehicle_type=vehicle_type,
-        edges=edges,
     )
 
 
