@@ -276,7 +276,10 @@ def test_a_recorded_bodys_windows_hold_it_where_it_is_and_nothing_where_it_is_no
     radius = np.array([0.5, 1.0, 2.0, 0.0])
     windows, grid = 10, 0.5
     boxes = np.empty((len(tables), windows + 1, 4))
-    knot_windows(knots, offsets, radius, grid, boxes)
+    boxes[2] = np.nan  # a body not listed is not written
+    knot_windows(knots, offsets, radius, grid, boxes, np.array([0, 1, 3]))
+    assert np.isnan(boxes[2]).all()
+    knot_windows(knots, offsets, radius, grid, boxes, np.array([2]))
     for b, table in enumerate(tables):
         for k in range(windows + 1):
             lo, hi = k * grid, ((k + 1) * grid if k < windows else 20.0)

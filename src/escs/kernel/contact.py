@@ -904,7 +904,7 @@ def arc_windows(ego: Any, grid: float, out: Any) -> None:  # pragma: no cover - 
 
 @numba.njit(cache=True, nogil=True)
 def knot_windows(
-    knots: Any, offsets: Any, radius: Any, grid: float, out: Any
+    knots: Any, offsets: Any, radius: Any, grid: float, out: Any, which: Any
 ) -> None:  # pragma: no cover - compiled
     """Each recorded body's box in each window of time [m].
 
@@ -914,9 +914,10 @@ def knot_windows(
     within them (one knot: it stands for ever);
     every point of it stays within ``radius[b]`` of its reference point.
     A window it is not in holds an empty box (``inf, -inf, inf, -inf``).
+    Only the bodies ``which`` lists are written.
     """
     windows = out.shape[1]
-    for b in range(out.shape[0]):
+    for b in which:
         start, end = offsets[b], offsets[b + 1] - 1
         r = radius[b]
         j = start  # the last knot at or before the window's start
@@ -991,8 +992,9 @@ def moving_contacts(
     count, points = bodies.outlines.shape[0], bodies.outlines.shape[1]
     faces = np.zeros((count + 3, max(points, 4), 2))
     _normals(ego.body, 4, faces[0])
+    # Only the bodies searched are measured: the others are never visited.
     reaches = np.zeros(count)  # each body's largest distance from its reference point
-    for b in range(count):
+    for b in order:
         _normals(bodies.outlines[b], bodies.sizes[b], faces[1 + b])
         for k in range(bodies.sizes[b]):
             reaches[b] = max(
@@ -1006,10 +1008,12 @@ def moving_contacts(
         if ego.arcs:
             arc_windows(ego, grid, ego_windows)
         else:
+            candidates = found.time.shape[0]
             knot_windows(
-                ego.knots, ego.offsets, np.full(found.time.shape[0], ego.reach), grid, ego_windows
-            )
-        knot_windows(bodies.knots, bodies.offsets, reaches, grid, body_windows)
+                ego.knots, ego.offsets, np.full(candidates, ego.reach), grid, ego_windows,
+                np.arange(candidates),
+            )  # fmt: skip
+        knot_windows(bodies.knots, bodies.offsets, reaches, grid, body_windows, order)
     found.time[:], found.body[:] = math.inf, -1  # no contact, until one is found
     found.point[:], found.normal[:], found.velocity[:] = math.nan, math.nan, 0.0
     found.pose[:], found.other[:], found.speed[:] = math.nan, math.nan, math.nan
