@@ -1,4 +1,4 @@
-"""Brute force for the contact tests, written independently of escs.kernel.contact."""
+"""Brute force for the contact and hull tests, written independently of escs.kernel."""
 
 import math
 
@@ -112,3 +112,23 @@ def darting(rng, kind="car"):
         x[k] = x[k - 1] + speed * (t[k] - t[k - 1]) * math.cos(direction)
         y[k] = y[k - 1] + speed * (t[k] - t[k - 1]) * math.sin(direction)
     return Obstacle(kind=kind, trajectory=np.column_stack([t, x, y, heading]).tolist())
+
+
+def monotone_chain(points):
+    """Andrew's monotone chain in plain Python: counter-clockwise, lowest first."""
+    unique = sorted(set(points))  # of equal points (0.0 and -0.0) the first is kept
+    if len(unique) <= 2:
+        return unique
+
+    def chain(ordered):
+        out = []
+        for q in ordered:
+            while len(out) >= 2:
+                (ox, oy), (ax, ay) = out[-2], out[-1]
+                if (ax - ox) * (q[1] - oy) - (ay - oy) * (q[0] - ox) > 0:
+                    break
+                out.pop()
+            out.append(q)
+        return out
+
+    return chain(unique)[:-1] + chain(reversed(unique))[:-1]

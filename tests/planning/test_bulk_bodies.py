@@ -14,13 +14,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial import ConvexHull
 
+from brute import monotone_chain
 from escs import InputError
 from escs.planning.world import (
     MAX_OUTLINE,
     WORLD,
     Obstacle,
     _BodyError,
-    _convex_hull,
     convex_hulls,
     recorded_rectangles,
     road_segments,
@@ -131,7 +131,7 @@ def test_convex_hulls_are_the_hulls_of_each_polygon(polygons, turn):
     for k, polygon in enumerate(polygons):
         points = np.array(polygon, dtype=np.float64)
         if k % 2:
-            hull = np.array(_convex_hull(list(map(tuple, points.tolist())))).reshape(-1, 2)
+            hull = np.array(monotone_chain(list(map(tuple, points.tolist())))).reshape(-1, 2)
             c, s = math.cos(turn), math.sin(turn)
             points = np.roll(hull @ np.array([[c, s], [-s, c]]), k, axis=0)
         given_.append(points)
@@ -139,7 +139,7 @@ def test_convex_hulls_are_the_hulls_of_each_polygon(polygons, turn):
     hulls, counts = convex_hulls(np.concatenate(given_), sizes)
     at = 0
     for points, count in zip(given_, counts.tolist(), strict=True):
-        expected = _convex_hull(list(map(tuple, points.tolist())))
+        expected = monotone_chain(list(map(tuple, points.tolist())))
         assert hulls[at : at + count].tolist() == [list(p) for p in expected]
         at += count
 
@@ -153,7 +153,7 @@ def test_a_star_whose_corners_all_turn_left_is_not_taken_for_convex():
     assert sorted(map(tuple, hulls.round(12).tolist())) == sorted(
         map(tuple, star[expected].round(12).tolist())
     )
-    assert hulls.tolist() == [list(p) for p in _convex_hull(list(map(tuple, star.tolist())))]
+    assert hulls.tolist() == [list(p) for p in monotone_chain(list(map(tuple, star.tolist())))]
 
 
 def _pieces(seed, count):
@@ -297,7 +297,7 @@ def test_empty_tables_and_outlines_are_refused_as_alone():
 )
 def test_an_occupancys_hull_is_the_hull_of_its_points(polygon, closed, twice):
     # The CommonRoad reader turns each occupancy open and counter-clockwise so that
-    # convex_hulls takes it its short way: the hull is still _convex_hull's, to the sign of
+    # convex_hulls takes it its short way: the hull is still the monotone chain's, to the sign of
     # a zero (which of two equal points it keeps).
     from escs.planning.commonroad import _open_counter_clockwise
 
@@ -308,6 +308,6 @@ def test_an_occupancys_hull_is_the_hull_of_its_points(polygon, closed, twice):
         points = np.vstack([points, points[:1]])
     ring = _open_counter_clockwise(points)
     hulls, counts = convex_hulls(ring, np.array([len(ring)]))
-    expected = _convex_hull(list(map(tuple, points.tolist())))
+    expected = monotone_chain(list(map(tuple, points.tolist())))
     assert hulls.tobytes() == np.array(expected, dtype=np.float64).reshape(-1, 2).tobytes()
     assert counts.tolist() == [len(expected)]

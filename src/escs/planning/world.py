@@ -211,23 +211,11 @@ def _pairs_slowly(name: str, value: Any, width: int, limit: int) -> None:
 
 
 def _convex_hull(points: Sequence[tuple[float, float]]) -> list[tuple[float, float]]:
-    """Counter-clockwise convex hull (Andrew's monotone chain)."""
-    unique = sorted(set(points))
-    if len(unique) <= 2:
-        return unique
+    """Counter-clockwise convex hull (:func:`~escs.kernel.hulls.convex_hulls_of`)."""
+    from escs.kernel.hulls import convex_hulls_of
 
-    def chain(ordered: Iterable[tuple[float, float]]) -> list[tuple[float, float]]:
-        out: list[tuple[float, float]] = []
-        for q in ordered:
-            while len(out) >= 2:  # drop the last point unless q turns left of it
-                (ox, oy), (ax, ay) = out[-2], out[-1]
-                if (ax - ox) * (q[1] - oy) - (ay - oy) * (q[0] - ox) > 0:
-                    break
-                out.pop()
-            out.append(q)
-        return out
-
-    return chain(unique)[:-1] + chain(reversed(unique))[:-1]
+    hull, _ = convex_hulls_of(np.array(points, dtype=np.float64).reshape(-1, 2), [len(points)])
+    return [(x, y) for x, y in hull.tolist()]
 
 
 def _check_label(field: str, label: Any) -> None:
@@ -830,19 +818,19 @@ def convex_hulls(points: FloatArray, sizes: IntArray) -> tuple[FloatArray, IntAr
     lowest = np.minimum.reduceat(np.where(lowest_points, index, len(points)), firsts)
     shift = (lowest - firsts)[owner]
     turned = firsts[owner] + (index - firsts[owner] + shift) % sizes[owner]
+    counts = np.array(sizes, dtype=np.int64)
     if convex.all():
-        return points[turned], np.asarray(sizes, dtype=np.int64)
-    hulls, counts = [], []
-    for k, (first, end) in enumerate(zip(firsts.tolist(), ends.tolist(), strict=True)):
-        if convex[k]:
-            hull = points[turned[first:end]]
-        else:
-            hull = np.array(
-                _convex_hull([(x, y) for x, y in points[first:end].tolist()]), dtype=np.float64
-            ).reshape(-1, 2)
-        hulls.append(hull)
-        counts.append(len(hull))
-    return np.concatenate(hulls), np.array(counts, dtype=np.int64)
+        return points[turned], counts
+    # The others' hulls by the monotone chain, all at once.
+    from escs.kernel.hulls import convex_hulls_of
+
+    rest = ~convex
+    hulls, counts[rest] = convex_hulls_of(points[rest[owner]], counts[rest])
+    kept = convex[np.repeat(np.arange(len(counts)), counts)]
+    out = np.empty((len(kept), 2))
+    out[kept] = points[turned[convex[owner]]]
+    out[~kept] = hulls
+    return out, counts
 
 
 def standing_pieces(
