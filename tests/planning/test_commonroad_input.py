@@ -5,6 +5,7 @@ import re
 import threading
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 pytest.importorskip(
@@ -195,6 +196,49 @@ def test_occupancies_over_intervals_and_phantom_and_environment_obstacles(tmp_pa
     assert building.trajectory is None
     phantom = next(o for o in road.scenario.obstacles if o.label == 10)
     assert phantom.kind == "unknown"
+
+
+def _set_based(ident, x, y, steps, pace):
+    """A car known by its occupancy at each step: a box that moves ``pace`` m a step."""
+    occupancies = "".join(
+        "<occupancy><shape><rectangle><length>4.5</length><width>1.8</width><orientation>0"
+        f"</orientation><center><x>{x + pace * k}</x><y>{y}</y></center></rectangle></shape>"
+        f"<time><exact>{k}</exact></time></occupancy>"
+        for k in range(1, steps + 1)
+    )
+    return (
+        f'<dynamicObstacle id="{ident}"><type>car</type><shape>{RECTANGLE}</shape>'
+        + _state(0, x, y, tag="initialState")
+        + f"<occupancySet>{occupancies}</occupancySet></dynamicObstacle>\n"
+    )
+
+
+def test_a_road_user_known_by_its_occupancies_is_hit_once(tmp_path):
+    # Found in the shipped set-based file: a path met the next step's occupancy of the car it
+    # had just hit, step after step, and each was costed as another collision (eight with one
+    # car, each with its occupant).  Its occupancies are one road user, hit once, as a body
+    # that follows a recorded trajectory is.
+    from escs.planning.planner import plan
+
+    body = _lanelet() + _set_based(8, 40.0, 0.0, 40, -1.0) + _set_based(9, 60.0, 3.0, 40, -1.0)
+    road = load_commonroad(_write(tmp_path, body))
+    assert len([o for o in road.scenario.obstacles if o.label == 8]) == 41
+    candidates = plan(road.scenario).to_dict()["candidates"]
+    hit = [[contact["obstacle"] for contact in c["contacts"]] for c in candidates]
+    assert all(len(set(labels)) == len(labels) for labels in hit)
+    assert any(8 in labels for labels in hit)
+
+
+def test_the_occupancies_of_one_road_user_share_its_group():
+    from escs.planning.sequences import _groups
+    from escs.planning.world import Obstacle, standing_pieces
+
+    template = Obstacle(kind="car", centre=(0.0, 0.0))
+    square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]] * 3)
+    windows = np.array([[0.0, 0.1, 5.0, 0.0], [0.1, 0.2, 6.0, 0.0], [0.0, 0.1, 9.0, 0.0]])
+    pieces = standing_pieces([template] * 3, square, np.array([4, 4, 4]), windows, [7, 7, 3])
+    wall = Obstacle(kind="barrier", x=20.0, y_min=-1.0, y_max=1.0)
+    assert _groups([wall, *pieces, wall]).tolist() == [0, 1, 1, 3, 4]
 
 
 def test_a_file_just_inside_the_limits_loads(tmp_path):

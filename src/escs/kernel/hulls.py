@@ -1,4 +1,8 @@
-"""Convex hulls of many point sets at once (Andrew's monotone chain)."""
+"""Convex hulls of many point sets at once.
+
+Andrew's monotone chain, compiled: the sets of a file's occupancies (a
+CommonRoad shape group's points) in one call.
+"""
 
 from __future__ import annotations
 
@@ -12,7 +16,7 @@ __all__ = ["convex_hulls_of"]
 
 @numba.njit(cache=True, nogil=True)
 def _hull(points: Any, out: Any) -> int:  # pragma: no cover - compiled
-    """The convex hull of ``points`` (N, 2), written to ``out``; its size.
+    """The convex hull of ``points`` (N, 2) in ``out``; its size.
 
     Counter-clockwise from the lowest point by x, then y, without
     collinear points; of equal points (``0.0`` and ``-0.0`` are equal) the
@@ -52,7 +56,10 @@ def _hull(points: Any, out: Any) -> int:  # pragma: no cover - compiled
 
 @numba.njit(cache=True, nogil=True)
 def _hulls(points: Any, firsts: Any, ends: Any, out: Any, sizes: Any) -> int:  # pragma: no cover
-    """Each set's hull (:func:`_hull`), concatenated in ``out``; their sizes."""
+    """Each set's hull (:func:`_hull`), one after another in ``out``.
+
+    Their sizes in ``sizes``; the points written.
+    """
     scratch = np.empty((points.shape[0] + 2, 2))
     at = 0
     for k in range(firsts.shape[0]):

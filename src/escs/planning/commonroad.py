@@ -1920,7 +1920,10 @@ def _situated_at_once(
         templates = [document.template(recorded, sized=False) for recorded in taken]
         owners = np.repeat(np.arange(len(taken)), found).tolist()
         try:
-            built = standing_pieces([templates[k] for k in owners], points, sizes, windows)
+            built = standing_pieces(
+                [templates[k] for k in owners], points, sizes, windows,
+                [taken[k].label for k in owners],
+            )  # fmt: skip
         except _BodyError as error:
             raise named(taken[owners[error.index]], error) from None
     made: list[Obstacle] = []
@@ -1966,7 +1969,10 @@ def _situated_one_by_one(document: CommonRoadDocument, ego: int | None, frame: _
             found, points, sizes, windows = _occupancies(
                 [document.pieces(recorded)], origin, length, step, dt, np.array([count])
             )
-            standing_pieces([template] * int(found[0]), points, sizes, windows)
+            standing_pieces(
+                [template] * int(found[0]), points, sizes, windows,
+                [recorded.label] * int(found[0]),
+            )  # fmt: skip
             count += int(found[0])
         except InputError as error:
             raise InputError(

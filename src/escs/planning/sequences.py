@@ -16,6 +16,7 @@ sustained contact.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import TYPE_CHECKING, NamedTuple, cast
 
 import numpy as np
@@ -27,7 +28,13 @@ from escs.kernel.after import after_impacts
 from escs.kernel.contact import MAX_STEPS, Ego, pair_gaps
 from escs.planning.contacts import _body_table, _search, _search_bodies, _window
 from escs.planning.scenario import PlanScenario, _centred_body, _outlines
-from escs.planning.world import MAX_CONTACTS, MAX_RUN_OUT_SAMPLES, RUN_OUT_STEP, FloatArray
+from escs.planning.world import (
+    MAX_CONTACTS,
+    MAX_RUN_OUT_SAMPLES,
+    RUN_OUT_STEP,
+    FloatArray,
+    Obstacle,
+)
 
 __all__ = []
 
@@ -101,6 +108,7 @@ class _Fixed(NamedTuple):
     laden: FloatArray  # mass, restitution, contact friction
     masses: FloatArray  # every body's mass in an impulse (inf: rigid)
     boundary: npt.NDArray[np.bool_]  # which bodies are the road boundary
+    groups: npt.NDArray[np.int64]  # each body's road user: bodies of one are hit together
 
 
 def _fixed(scenario: PlanScenario) -> _Fixed:
@@ -118,8 +126,25 @@ def _fixed(scenario: PlanScenario) -> _Fixed:
             ),
             np.where(table.rigid, math.inf, table.mass),
             np.array([o.kind == "road_boundary" for o in scenario.bodies] or [False]),
+            _groups(scenario.bodies),
         )
     return cast(_Fixed, cached)
+
+
+def _groups(bodies: Sequence[Obstacle]) -> npt.NDArray[np.int64]:
+    """Each body's road user, as the index of its first body.
+
+    The occupancies of one road user over time (a set-based prediction's,
+    :func:`~escs.planning.world.standing_pieces`) are one road user: once a
+    path has hit one of them, it has hit that road user, as it has hit a
+    body that moves (the same body is not hit twice).  Every other body is
+    a road user of its own.
+    """
+    first: dict[int, int] = {}
+    return np.array(
+        [k if o._group is None else first.setdefault(o._group, k) for k, o in enumerate(bodies)],
+        dtype=np.int64,
+    )
 
 
 def _follow(scenario: PlanScenario, first: _Touch) -> _Followed:
@@ -141,7 +166,8 @@ def _follow(scenario: PlanScenario, first: _Touch) -> _Followed:
     for _ in range(MAX_CONTACTS - 1):
         if not touch.candidate.size:
             break
-        hit[touch.candidate, touch.obstacle] = True
+        # Every body of the road user each contact is with.
+        hit[touch.candidate] |= fixed.groups[None, :] == fixed.groups[touch.obstacle][:, None]
         last[touch.candidate] = touch.obstacle
         n = touch.candidate.size
         knots, offsets, box, after = _slides(scenario, fixed, touch, before)

@@ -211,7 +211,10 @@ def _pairs_slowly(name: str, value: Any, width: int, limit: int) -> None:
 
 
 def _convex_hull(points: Sequence[tuple[float, float]]) -> list[tuple[float, float]]:
-    """Counter-clockwise convex hull (:func:`~escs.kernel.hulls.convex_hulls_of`)."""
+    """Counter-clockwise convex hull of ``points``.
+
+    :func:`~escs.kernel.hulls.convex_hulls_of` of the one set.
+    """
     from escs.kernel.hulls import convex_hulls_of
 
     hull, _ = convex_hulls_of(np.array(points, dtype=np.float64).reshape(-1, 2), [len(points)])
@@ -298,6 +301,8 @@ class Obstacle:
     _local: FloatArray | None = field(default=None, init=False, repr=False, compare=False)
     _world: FloatArray | None = field(default=None, init=False, repr=False, compare=False)
     _poses: FloatArray | None = field(default=None, init=False, repr=False, compare=False)
+    # The road user whose occupancies these are (standing_pieces), or None: one body.
+    _group: int | None = field(default=None, init=False, repr=False, compare=False)
 
     RULES: ClassVar[Rules] = {
         "kind": Options(OBSTACLE_KINDS),
@@ -834,14 +839,20 @@ def convex_hulls(points: FloatArray, sizes: IntArray) -> tuple[FloatArray, IntAr
 
 
 def standing_pieces(
-    templates: Sequence[Obstacle], points: FloatArray, sizes: IntArray, windows: FloatArray
+    templates: Sequence[Obstacle],
+    points: FloatArray,
+    sizes: IntArray,
+    windows: FloatArray,
+    groups: Sequence[int],
 ) -> list[Obstacle]:
     """Polygons that stand at a place for a while, checked at once.
 
     Each is ``Obstacle(outline=polygon, trajectory=((t0, x, y, 0), (t1, x,
     y, 0)))`` with the kind, label and people of ``templates[k]``
     (obstacles given by a centre, without a size, checked when they were
-    made): the occupancy of a road user over a time window.
+    made): the occupancy of a road user over a time window.  The pieces of
+    one ``groups`` value are one road user's: a path that has hit one of
+    them has hit it (:mod:`~escs.planning.sequences`).
 
     Parameters
     ----------
@@ -854,6 +865,8 @@ def standing_pieces(
         Points of each polygon.
     windows : ndarray
         ``(t0, t1, x, y)`` of each [s, s, m, m].
+    groups : sequence of int
+        The road user of each (a CommonRoad obstacle's id).
 
     Raises
     ------
@@ -907,6 +920,7 @@ def standing_pieces(
         _poses=list(poses),
         _local=[local[a:b] for a, b in spans],
         _world=[placed[a:b] for a, b in spans],
+        _group=list(groups),
     )
 
 
