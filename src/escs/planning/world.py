@@ -910,13 +910,14 @@ def standing_pieces(
     ends = np.cumsum(counts).tolist()
     spans = list(zip([0, *ends[:-1]], ends, strict=True))
     corners = list(zip(hulls[:, 0].tolist(), hulls[:, 1].tolist(), strict=True))  # (x, y)s
+    rows = map(tuple, poses.reshape(-1, 4).tolist())  # each piece's two poses, in turn
     return _copies(
         templates,
         centre=None,
         length=None,
         width=None,
         outline=[tuple(corners[a:b]) for a, b in spans],
-        trajectory=[(tuple(first), tuple(then)) for first, then in poses.tolist()],
+        trajectory=list(zip(rows, rows)),
         _poses=list(poses),
         _local=[local[a:b] for a, b in spans],
         _world=[placed[a:b] for a, b in spans],
