@@ -60,6 +60,9 @@ SCALING_MOVERS = (20, 50, 200)
 SCALING_CANDIDATES = (81, 1001)
 """Candidates (steering grids over +-10 degrees) of those plans."""
 
+SURVEYS = 5
+"""Timed surveys whose median is :attr:`BenchResult.survey_rate`: the machine is shared."""
+
 
 @dataclass(frozen=True, slots=True)
 class Scaling:
@@ -199,7 +202,8 @@ class BenchResult:
     survey_rate : float
         Situations a second of a survey of the shipped real scenarios (every
         recorded vehicle every 20 steps, three policies) in this one process,
-        reading the files included (NaN without the ``commonroad`` extra).
+        reading the files included: the median of :data:`SURVEYS` surveys
+        (NaN without the ``commonroad`` extra).
     scaling : tuple of Scaling
         Plans of :data:`SCALING_MOVERS` moving road users with
         :data:`SCALING_CANDIDATES` candidates, beside the checker (empty
@@ -767,9 +771,12 @@ def _real_times(
         return len(job.situations)
 
     surveyed()  # untimed: compiles what a first plan compiles
-    start = time.perf_counter()
-    situations = surveyed()
-    return statistics.median(ratios), situations / (time.perf_counter() - start)
+    rates = []
+    for _ in range(SURVEYS):
+        start = time.perf_counter()
+        situations = surveyed()
+        rates.append(situations / (time.perf_counter() - start))
+    return statistics.median(ratios), statistics.median(rates)
 
 
 def _run_python(*arguments: str) -> float:

@@ -917,7 +917,7 @@ def standing_pieces(
         length=None,
         width=None,
         outline=[tuple(corners[a:b]) for a, b in spans],
-        trajectory=list(zip(rows, rows)),
+        trajectory=list(zip(rows, rows, strict=True)),
         _poses=list(poses),
         _local=[local[a:b] for a, b in spans],
         _world=[placed[a:b] for a, b in spans],
