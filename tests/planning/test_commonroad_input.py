@@ -229,6 +229,44 @@ def test_a_road_user_known_by_its_occupancies_is_hit_once(tmp_path):
     assert any(8 in labels for labels in hit)
 
 
+@pytest.mark.parametrize("speed", [20.0, 5.0])  # a crash head-on; the car drives into it
+def test_a_road_user_known_by_its_occupancies_crashes_as_the_same_recorded_car(tmp_path, speed):
+    # Found by a review: an occupancy stands, so a contact with it had none of the car's
+    # speed: head-on at 20 m/s against 10 m/s a closing speed of 13.2 m/s, not 23.4, and a
+    # car that drove into the stopped vehicle no collision at all.  A contact with it is
+    # with the car moving as its occupancies do, step to step.
+    from dataclasses import replace
+
+    from escs.planning.planner import plan
+
+    def contact(body, name):
+        road = load_commonroad(_write(tmp_path, _lanelet() + body, name=name))
+        candidates = plan(replace(road.scenario, speed=speed)).to_dict()["candidates"]
+        (met,) = candidates[len(candidates) // 2]["contacts"]  # straight on
+        return met
+
+    known = contact(_set_based(8, 40.0, 0.0, 100, -1.0), "set.xml")
+    recorded = contact(_moving(8, 40.0, 0.0, 100, pace=-1.0), "recorded.xml")
+    assert known["closing_speed"] == pytest.approx(recorded["closing_speed"], abs=0.5)
+    assert known["closing_speed"] > speed  # the car's own speed in it
+    assert known["people"] == recorded["people"] == 2
+    assert known["cost"] == pytest.approx(recorded["cost"], rel=0.1)
+
+
+def test_an_occupancys_velocity_is_its_centres_step_to_the_next():
+    centres = np.array([[0.0, 0.0], [1.0, 0.0], [3.0, 0.0], [5.0, 5.0], [9.0, 9.0], [0.0, 0.0]])
+    lows = np.array([0, 1, 2, 0, 4, 0])
+    owner = np.array([0, 0, 0, 1, 1, 2])
+    velocity = cr._velocities(centres, lows, owner, 0.1)
+    np.testing.assert_allclose(
+        velocity, [[10, 0], [20, 0], [20, 0], [10, 10], [10, 10], [0, 0]], rtol=1e-12
+    )
+    far = cr._velocities(
+        np.array([[0.0, 0.0], [1e6, 0.0]]), np.array([0, 1]), np.array([0, 0]), 0.1
+    )
+    np.testing.assert_allclose(far, [[cr.MAX_BODY_SPEED, 0.0]] * 2, rtol=1e-12)  # bounded
+
+
 def test_the_occupancies_of_one_road_user_share_its_group():
     from escs.planning.sequences import _groups
     from escs.planning.world import Obstacle, standing_pieces

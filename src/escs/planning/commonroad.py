@@ -101,6 +101,7 @@ from escs.planning.planner import (
 from escs.planning.scenario import COMMONROAD_GRID_STEP_DEG, first_touching
 from escs.planning.trajectory import MAX_COORDINATE, Trajectory
 from escs.planning.world import (
+    MAX_BODY_SPEED,
     _BodyError,
     convex_hulls,
     recorded_rectangles,
@@ -1264,7 +1265,7 @@ def _occupancies(
     start: int,
     dt: float,
     before: npt.NDArray[np.int64],
-) -> tuple[npt.NDArray[np.int64], FloatArray, npt.NDArray[np.int64], FloatArray]:
+) -> tuple[npt.NDArray[np.int64], FloatArray, npt.NDArray[np.int64], FloatArray, FloatArray]:
     """Obstacles by their occupancy at each step.
 
     In the vehicle's frame.
@@ -1284,6 +1285,11 @@ def _occupancies(
         Their polygons about their vertices' means (concatenated), each
         one's points, and each one's ``(t0, t1, x, y)``, for
         :func:`~escs.planning.world.standing_pieces`.
+    velocities : ndarray
+        Each one's velocity (N, 2), for its contacts: from its mean to the
+        next occupancy's of the same obstacle, over the steps between their
+        first steps; the last takes the one before's, one alone stands
+        still; at most :data:`~escs.planning.world.MAX_BODY_SPEED` [m/s].
 
     Raises
     ------
@@ -1325,7 +1331,32 @@ def _occupancies(
         raise _BodyError(str(error), index=index) from None
     t0 = (steps - start) * dt
     t1 = np.where(highs == steps, t0 + dt, (highs + 1 - start) * dt)
-    return counts, about, sizes, np.column_stack([t0, t1, centres])
+    return (
+        counts,
+        about,
+        sizes,
+        np.column_stack([t0, t1, centres]),
+        _velocities(centres, lows[kept], owner[kept], dt),
+    )
+
+
+def _velocities(
+    centres: FloatArray, lows: npt.NDArray[np.int64], owner: npt.NDArray[np.int64], dt: float
+) -> FloatArray:
+    """Each occupancy's velocity (:func:`_occupancies`) [m/s]."""
+    velocity = np.zeros((len(centres), 2))
+    if len(centres) < 2:
+        return velocity
+    same = owner[1:] == owner[:-1]  # the next one is the same obstacle's
+    span = (lows[1:] - lows[:-1]) * dt
+    ahead = np.flatnonzero(same & (span > 0))
+    velocity[ahead] = (centres[ahead + 1] - centres[ahead]) / span[ahead, None]
+    last = np.flatnonzero(np.r_[~same, True] & np.r_[False, same])  # after one of its own
+    velocity[last] = velocity[last - 1]
+    speed = np.hypot(velocity[:, 0], velocity[:, 1])
+    fast = speed > MAX_BODY_SPEED
+    velocity[fast] *= (MAX_BODY_SPEED / speed[fast])[:, None]
+    return velocity
 
 
 def _edges(lanelets: Sequence[FloatArray]) -> FloatArray:
@@ -1911,7 +1942,7 @@ def _situated_at_once(
             [k for k, (_, item) in enumerate(entries) if item is None]
         ]
         try:
-            found, points, sizes, windows = _occupancies(
+            found, points, sizes, windows, velocities = _occupancies(
                 [document.pieces(recorded) for recorded in taken], origin, length, step, dt, before
             )
         except _BodyError as error:
@@ -1922,7 +1953,7 @@ def _situated_at_once(
         try:
             built = standing_pieces(
                 [templates[k] for k in owners], points, sizes, windows,
-                [taken[k].label for k in owners],
+                [taken[k].label for k in owners], velocities,
             )  # fmt: skip
         except _BodyError as error:
             raise named(taken[owners[error.index]], error) from None
@@ -1966,12 +1997,12 @@ def _situated_one_by_one(document: CommonRoadDocument, ego: int | None, frame: _
                 recorded_rectangles([template], _poses([item], origin, length, step, dt))
                 count += 1
                 continue
-            found, points, sizes, windows = _occupancies(
+            found, points, sizes, windows, velocities = _occupancies(
                 [document.pieces(recorded)], origin, length, step, dt, np.array([count])
             )
             standing_pieces(
                 [template] * int(found[0]), points, sizes, windows,
-                [recorded.label] * int(found[0]),
+                [recorded.label] * int(found[0]), velocities,
             )  # fmt: skip
             count += int(found[0])
         except InputError as error:

@@ -301,8 +301,12 @@ class Obstacle:
     _local: FloatArray | None = field(default=None, init=False, repr=False, compare=False)
     _world: FloatArray | None = field(default=None, init=False, repr=False, compare=False)
     _poses: FloatArray | None = field(default=None, init=False, repr=False, compare=False)
-    # The road user whose occupancies these are (standing_pieces), or None: one body.
+    # Of a road user's occupancy (standing_pieces): the road user (None: a body of its own)
+    # and its velocity [m/s] for the contacts.  Not kept by dataclasses.replace.
     _group: int | None = field(default=None, init=False, repr=False, compare=False)
+    _velocity: tuple[float, float] | None = field(
+        default=None, init=False, repr=False, compare=False
+    )
 
     RULES: ClassVar[Rules] = {
         "kind": Options(OBSTACLE_KINDS),
@@ -844,6 +848,7 @@ def standing_pieces(
     sizes: IntArray,
     windows: FloatArray,
     groups: Sequence[int],
+    velocities: FloatArray | None = None,
 ) -> list[Obstacle]:
     """Polygons that stand at a place for a while, checked at once.
 
@@ -852,7 +857,9 @@ def standing_pieces(
     (obstacles given by a centre, without a size, checked when they were
     made): the occupancy of a road user over a time window.  The pieces of
     one ``groups`` value are one road user's: a path that has hit one of
-    them has hit it (:mod:`~escs.planning.sequences`).
+    them has hit it (:mod:`~escs.planning.sequences`); a piece stands, but
+    a contact with it is with the road user moving at its ``velocities``
+    row (:func:`~escs.planning.contacts._search`).
 
     Parameters
     ----------
@@ -867,6 +874,9 @@ def standing_pieces(
         ``(t0, t1, x, y)`` of each [s, s, m, m].
     groups : sequence of int
         The road user of each (a CommonRoad obstacle's id).
+    velocities : ndarray, optional
+        The road user's velocity at each (N, 2) [m/s]; standing if not
+        given.
 
     Raises
     ------
@@ -922,6 +932,9 @@ def standing_pieces(
         _local=[local[a:b] for a, b in spans],
         _world=[placed[a:b] for a, b in spans],
         _group=list(groups),
+        _velocity=None
+        if velocities is None
+        else list(map(tuple, np.asarray(velocities).tolist())),
     )
 
 
