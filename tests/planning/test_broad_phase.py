@@ -128,10 +128,10 @@ def test_bodies_no_candidate_comes_near_change_nothing_and_are_never_searched(mo
     steps = []
     search = contacts._search
 
-    def counted(scenario, ego, bodies, skip=None, budget=None, grid=None, which=None):
+    def counted(scenario, ego, bodies, skip=None, budget=None, grid=None):
         budget = np.array([MAX_STEPS], dtype=np.int64) if budget is None else budget
         before = int(budget[0])
-        found = search(scenario, ego, bodies, skip, budget, grid, which)
+        found = search(scenario, ego, bodies, skip, budget, grid)
         steps.append(before - int(budget[0]))
         return found
 

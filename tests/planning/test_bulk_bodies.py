@@ -168,12 +168,13 @@ def _pieces(seed, count):
     return templates, outlines, np.array(windows)
 
 
-def _piece(template, outline, window):
+def _piece(template, outline, window, velocity=(0.0, 0.0)):
     t0, t1, x, y = window
+    vx, vy = velocity
     return Obstacle(
         kind=template.kind,
         outline=outline,
-        trajectory=((t0, x, y, 0.0), (t1, x, y, 0.0)),
+        trajectory=((t0, x, y, 0.0), (t1, x + vx * (t1 - t0), y + vy * (t1 - t0), 0.0)),
         label=template.label,
         count=template.count,
     )
@@ -194,6 +195,20 @@ def test_standing_pieces_are_the_obstacles_made_one_by_one(seed):
     assert built == alone
     assert [b._group for b in built] == groups  # each piece's road user, kept
     assert all(a._group is None for a in alone)
+    # moving on at a velocity each
+    velocities = np.random.default_rng(seed).uniform(-30, 30, (len(templates), 2))
+    built = standing_pieces(
+        templates,
+        np.concatenate(outlines),
+        np.array([len(o) for o in outlines]),
+        windows,
+        groups,
+        velocities,
+    )
+    alone = [_piece(*args) for args in zip(templates, outlines, windows, velocities, strict=True)]
+    assert built == alone
+    for b, a in zip(built, alone, strict=True):
+        np.testing.assert_array_equal(b.poses(), a.poses())
     for b, a in zip(built, alone, strict=True):
         np.testing.assert_array_equal(b.poses(), a.poses())
         np.testing.assert_array_equal(b.local_outline(), a.local_outline())

@@ -229,12 +229,22 @@ def test_a_road_user_known_by_its_occupancies_is_hit_once(tmp_path):
     assert any(8 in labels for labels in hit)
 
 
-@pytest.mark.parametrize("speed", [20.0, 5.0])  # a crash head-on; the car drives into it
-def test_a_road_user_known_by_its_occupancies_crashes_as_the_same_recorded_car(tmp_path, speed):
-    # Found by a review: an occupancy stands, so a contact with it had none of the car's
-    # speed: head-on at 20 m/s against 10 m/s a closing speed of 13.2 m/s, not 23.4, and a
-    # car that drove into the stopped vehicle no collision at all.  A contact with it is
-    # with the car moving as its occupancies do, step to step.
+@pytest.mark.parametrize(
+    ("speed", "pace"),
+    [
+        (20.0, -1.0),  # head-on
+        (20.0, -3.0),  # head-on, a car faster than its own length a step
+        (5.0, -1.0),  # the car drives into the stopped vehicle
+    ],
+)
+def test_a_road_user_known_by_its_occupancies_crashes_as_the_same_recorded_car(
+    tmp_path, speed, pace
+):
+    # Found by two reviews: each occupancy stood, so a contact with it had none of the car's
+    # speed (head-on at 20 m/s against 10 m/s a closing speed of 13.2 m/s, not 23.4; a car
+    # that drove into the stopped vehicle no collision at all), and one that appeared
+    # already overlapping the vehicle was met on its side.  Each occupancy now moves on
+    # towards the next step's as the car does.
     from dataclasses import replace
 
     from escs.planning.planner import plan
@@ -245,26 +255,39 @@ def test_a_road_user_known_by_its_occupancies_crashes_as_the_same_recorded_car(t
         (met,) = candidates[len(candidates) // 2]["contacts"]  # straight on
         return met
 
-    known = contact(_set_based(8, 40.0, 0.0, 100, -1.0), "set.xml")
-    recorded = contact(_moving(8, 40.0, 0.0, 100, pace=-1.0), "recorded.xml")
-    assert known["closing_speed"] == pytest.approx(recorded["closing_speed"], abs=0.5)
+    known = contact(_set_based(8, 40.0, 0.0, 100, pace), "set.xml")
+    recorded = contact(_moving(8, 40.0, 0.0, 100, pace=pace), "recorded.xml")
+    assert known["closing_speed"] == pytest.approx(recorded["closing_speed"], rel=1e-4)
     assert known["closing_speed"] > speed  # the car's own speed in it
+    assert known["time"] == pytest.approx(recorded["time"], abs=1e-4)
     assert known["people"] == recorded["people"] == 2
-    assert known["cost"] == pytest.approx(recorded["cost"], rel=0.1)
+    assert known["cost"] == pytest.approx(recorded["cost"], rel=1e-4)
 
 
-def test_an_occupancys_velocity_is_its_centres_step_to_the_next():
-    centres = np.array([[0.0, 0.0], [1.0, 0.0], [3.0, 0.0], [5.0, 5.0], [9.0, 9.0], [0.0, 0.0]])
-    lows = np.array([0, 1, 2, 0, 4, 0])
-    owner = np.array([0, 0, 0, 1, 1, 2])
-    velocity = cr._velocities(centres, lows, owner, 0.1)
+def test_an_occupancys_velocity_is_its_centroids_step_to_the_next():
+    square = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [1.0, 2.0], [0.0, 2.0]])  # a 5-gon
+    about = np.concatenate([square] * 7)
+    sizes = np.full(7, 5)
+    centres = np.array([[0, 0], [1, 0], [3, 0], [5, 5], [9, 9], [0, 0], [4, 0]], dtype=float)
+    lows = np.array([0, 1, 2, 0, 4, 0, 1])
+    highs = np.array([0, 1, 2, 0, 4, 3, 1])  # the sixth over an interval of steps
+    owner = np.array([0, 0, 0, 1, 1, 2, 3])
+    velocity = cr._velocities(about, sizes, centres, lows, highs, owner, 0.1)
     np.testing.assert_allclose(
-        velocity, [[10, 0], [20, 0], [20, 0], [10, 10], [10, 10], [0, 0]], rtol=1e-12
+        velocity,
+        [[10, 0], [20, 0], [20, 0], [10, 10], [10, 10], [0, 0], [0, 0]],
+        rtol=1e-12,
+        atol=1e-12,
     )
+    # The area centroid, not the vertices' mean: (1, 1), where the mean is (1, 1.2).
+    np.testing.assert_allclose(cr._centroids(square, np.array([5])), [[1.0, 1.0]], rtol=1e-12)
+    two = np.concatenate([square] * 2)
     far = cr._velocities(
-        np.array([[0.0, 0.0], [1e6, 0.0]]), np.array([0, 1]), np.array([0, 0]), 0.1
-    )
-    np.testing.assert_allclose(far, [[cr.MAX_BODY_SPEED, 0.0]] * 2, rtol=1e-12)  # bounded
+        two, np.array([5, 5]), np.array([[0.0, 0.0], [1e6, 0.0]]), np.array([0, 1]),
+        np.array([0, 1]), np.array([0, 0]), 0.1,
+    )  # fmt: skip
+    assert (np.hypot(far[:, 0], far[:, 1]) < cr.MAX_BODY_SPEED).all()  # bounded
+    assert far[0, 0] == pytest.approx(cr.MAX_BODY_SPEED)
 
 
 def test_the_occupancies_of_one_road_user_share_its_group():

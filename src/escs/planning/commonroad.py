@@ -1271,9 +1271,11 @@ def _occupancies(
     In the vehicle's frame.
 
     For uncertain positions, set-based predictions and shapes other than a
-    rectangle: the convex hull of the occupancy of step ``k`` stands from
-    ``k`` to ``k + 1``, that of an interval of steps ``[a, b]`` from ``a``
-    to ``b + 1``; it encloses every place the file allows at those steps.
+    rectangle: the convex hull of the occupancy of step ``k`` is there from
+    ``k`` to ``k + 1``, moving on from its place at ``k`` towards the next
+    step's occupancy (:func:`_velocities`); that of an interval of steps
+    ``[a, b]`` stands from ``a`` to ``b + 1``.  Each encloses every place
+    the file allows at its step.
     ``before`` holds the plan's other obstacles before each, for the limit
     :data:`~escs._validation.MAX_OBSTACLES`.
 
@@ -1286,10 +1288,8 @@ def _occupancies(
         one's points, and each one's ``(t0, t1, x, y)``, for
         :func:`~escs.planning.world.standing_pieces`.
     velocities : ndarray
-        Each one's velocity (N, 2), for its contacts: from its mean to the
-        next occupancy's of the same obstacle, over the steps between their
-        first steps; the last takes the one before's, one alone stands
-        still; at most :data:`~escs.planning.world.MAX_BODY_SPEED` [m/s].
+        Each one's velocity over its window (N, 2) (:func:`_velocities`)
+        [m/s].
 
     Raises
     ------
@@ -1336,27 +1336,72 @@ def _occupancies(
         about,
         sizes,
         np.column_stack([t0, t1, centres]),
-        _velocities(centres, lows[kept], owner[kept], dt),
+        _velocities(about, sizes, centres, lows[kept], highs, owner[kept], dt),
     )
 
 
 def _velocities(
-    centres: FloatArray, lows: npt.NDArray[np.int64], owner: npt.NDArray[np.int64], dt: float
+    about: FloatArray,
+    sizes: npt.NDArray[np.int64],
+    centres: FloatArray,
+    lows: npt.NDArray[np.int64],
+    highs: npt.NDArray[np.int64],
+    owner: npt.NDArray[np.int64],
+    dt: float,
 ) -> FloatArray:
-    """Each occupancy's velocity (:func:`_occupancies`) [m/s]."""
+    """Each occupancy's velocity over its step [m/s].
+
+    From the area centroid of its hull to that of the next occupancy of
+    the same obstacle, both of one step each, over the steps between them;
+    the last of such a run keeps the one before's.  An occupancy over an
+    interval of steps, and one alone, stand.  At most
+    :data:`~escs.planning.world.MAX_BODY_SPEED`.
+    """
     velocity = np.zeros((len(centres), 2))
     if len(centres) < 2:
         return velocity
-    same = owner[1:] == owner[:-1]  # the next one is the same obstacle's
-    span = (lows[1:] - lows[:-1]) * dt
-    ahead = np.flatnonzero(same & (span > 0))
-    velocity[ahead] = (centres[ahead + 1] - centres[ahead]) / span[ahead, None]
-    last = np.flatnonzero(np.r_[~same, True] & np.r_[False, same])  # after one of its own
-    velocity[last] = velocity[last - 1]
+    centroid = centres + _centroids(about, sizes)
+    exact = lows == highs
+    pair = (owner[1:] == owner[:-1]) & exact[1:] & exact[:-1] & (lows[1:] > highs[:-1])
+    ahead = np.flatnonzero(pair)
+    span = (lows[ahead + 1] - lows[ahead]) * dt
+    with np.errstate(over="ignore", invalid="ignore"):
+        velocity[ahead] = (centroid[ahead + 1] - centroid[ahead]) / span[:, None]
+    behind = np.flatnonzero(np.r_[False, pair] & ~np.r_[pair, False])
+    velocity[behind] = velocity[behind - 1]
     speed = np.hypot(velocity[:, 0], velocity[:, 1])
-    fast = speed > MAX_BODY_SPEED
-    velocity[fast] *= (MAX_BODY_SPEED / speed[fast])[:, None]
+    velocity[~np.isfinite(speed)] = 0.0  # a step too short to tell: it stands
+    fast = np.isfinite(speed) & (speed > _FASTEST)
+    velocity[fast] *= (_FASTEST / speed[fast])[:, None]
     return velocity
+
+
+_FASTEST = MAX_BODY_SPEED * (1.0 - 1e-9)  # an occupancy's speed, checked after rounding
+
+
+def _centroids(points: FloatArray, sizes: npt.NDArray[np.int64]) -> FloatArray:
+    """Each polygon's area centroid (N, 2) [m].
+
+    Its points' mean where it has no area.
+    """
+    ends = np.cumsum(sizes)
+    firsts = ends - sizes
+    after = np.arange(len(points)) + 1
+    after[ends - 1] = firsts
+    x, y = points[:, 0], points[:, 1]
+    xn, yn = x[after], y[after]
+    cross = x * yn - xn * y
+    twice = np.add.reduceat(cross, firsts)  # twice the signed area
+    mean = np.column_stack([np.add.reduceat(x, firsts), np.add.reduceat(y, firsts)])
+    mean /= sizes[:, None]
+    flat = ~(np.abs(twice) > 1e-12 * np.maximum(np.add.reduceat(x * x + y * y, firsts), 1.0))
+    moments = np.column_stack(
+        [np.add.reduceat((x + xn) * cross, firsts), np.add.reduceat((y + yn) * cross, firsts)]
+    )
+    centroid: FloatArray = mean.copy()
+    area = ~flat
+    centroid[area] = moments[area] / (3.0 * twice[area, None])
+    return centroid
 
 
 def _edges(lanelets: Sequence[FloatArray]) -> FloatArray:

@@ -425,19 +425,13 @@ def _search(
     skip: npt.NDArray[np.bool_] | None = None,
     budget: npt.NDArray[np.int64] | None = None,
     grid: float | None = None,
-    which: npt.NDArray[np.int64] | None = None,
 ) -> Found:
     """Each candidate's first contact, within the step budget.
 
     ``skip`` (C, B) marks the pairs not to search; ``budget`` (1,) holds
     the steps left when searches share one (the rounds after contacts);
-    ``grid`` is :func:`_grid` of ``ego`` when known; ``which`` the index
-    in :attr:`PlanScenario.bodies` of each of ``bodies`` (all of them, in
-    order, if None).  A plan over the budget is refused (InputError).
-
-    A contact with a road user's occupancy (it stands) is with the road user
-    moving at the occupancy's velocity
-    (:func:`~escs.planning.world.standing_pieces`).
+    ``grid`` is :func:`_grid` of ``ego`` when known.  A plan over the
+    budget is refused (InputError).
     """
     from escs.kernel.contact import MAX_STEPS, Found, moving_contacts, search_order
 
@@ -462,29 +456,7 @@ def _search(
             f"{MAX_STEPS:,} steps (the documented limit, a few seconds): bodies move fast or "
             "stay within millimetres of the paths for long; plan fewer candidates or bodies."
         )
-    velocities = _piece_velocities(scenario)
-    if velocities.size:
-        met = np.flatnonzero(found.body >= 0)
-        body = found.body[met] if which is None else which[found.body[met]]
-        moving = ~np.isnan(velocities[body, 0])
-        found.velocity[met[moving]] = velocities[body[moving]]
     return found
-
-
-def _piece_velocities(scenario: PlanScenario) -> FloatArray:
-    """The velocity of each body that is an occupancy (B, 2) [m/s].
-
-    NaN for the other bodies (their own motion gives theirs); no rows if no
-    body is one.  Kept by the scenario.
-    """
-
-    def compute() -> FloatArray:
-        given = [o._velocity for o in scenario.bodies]
-        if all(v is None for v in given):
-            return np.zeros((0, 2))
-        return np.array([(math.nan, math.nan) if v is None else v for v in given])
-
-    return cast("FloatArray", scenario._kept("piece velocities", compute))
 
 
 def _merge_moving(
@@ -512,7 +484,7 @@ def _merge_moving(
         np.concatenate([[float(scenario.speed)], law]), vehicle.wheelbase,
         np.zeros(n, dtype=np.bool_),
     )  # fmt: skip
-    found = _search(scenario, ego, record, which=which)
+    found = _search(scenario, ego, record)
     first, t_moving = found.body, found.time
     # The time of each box contact, to compare.
     t_box = np.full(n, np.inf)

@@ -301,12 +301,9 @@ class Obstacle:
     _local: FloatArray | None = field(default=None, init=False, repr=False, compare=False)
     _world: FloatArray | None = field(default=None, init=False, repr=False, compare=False)
     _poses: FloatArray | None = field(default=None, init=False, repr=False, compare=False)
-    # Of a road user's occupancy (standing_pieces): the road user (None: a body of its own)
-    # and its velocity [m/s] for the contacts.  Not kept by dataclasses.replace.
+    # Of a road user's occupancy (standing_pieces): the road user; None: a body of its own.
+    # Not kept by dataclasses.replace.
     _group: int | None = field(default=None, init=False, repr=False, compare=False)
-    _velocity: tuple[float, float] | None = field(
-        default=None, init=False, repr=False, compare=False
-    )
 
     RULES: ClassVar[Rules] = {
         "kind": Options(OBSTACLE_KINDS),
@@ -850,16 +847,15 @@ def standing_pieces(
     groups: Sequence[int],
     velocities: FloatArray | None = None,
 ) -> list[Obstacle]:
-    """Polygons that stand at a place for a while, checked at once.
+    """Polygons that are at a place for a while, checked at once.
 
-    Each is ``Obstacle(outline=polygon, trajectory=((t0, x, y, 0), (t1, x,
-    y, 0)))`` with the kind, label and people of ``templates[k]``
-    (obstacles given by a centre, without a size, checked when they were
-    made): the occupancy of a road user over a time window.  The pieces of
-    one ``groups`` value are one road user's: a path that has hit one of
-    them has hit it (:mod:`~escs.planning.sequences`); a piece stands, but
-    a contact with it is with the road user moving at its ``velocities``
-    row (:func:`~escs.planning.contacts._search`).
+    Each is ``Obstacle(outline=polygon, trajectory=((t0, x, y, 0), (t1, x
+    + vx (t1 - t0), y + vy (t1 - t0), 0)))`` with the kind, label and
+    people of ``templates[k]`` (obstacles given by a centre, without a size,
+    checked when they were made): the occupancy of a road user over a time
+    window, standing or moving on at its velocity.  The pieces of one
+    ``groups`` value are one road user's: a path that has hit one of them
+    has hit it (:mod:`~escs.planning.sequences`).
 
     Parameters
     ----------
@@ -875,8 +871,7 @@ def standing_pieces(
     groups : sequence of int
         The road user of each (a CommonRoad obstacle's id).
     velocities : ndarray, optional
-        The road user's velocity at each (N, 2) [m/s]; standing if not
-        given.
+        ``(vx, vy)`` of each (N, 2) [m/s]; all stand if not given.
 
     Raises
     ------
@@ -888,7 +883,11 @@ def standing_pieces(
         return []
     t0, t1, x, y = np.asarray(windows, dtype=np.float64).T
     zero = np.zeros_like(x)
-    poses = np.stack([np.stack([t0, x, y, zero], -1), np.stack([t1, x, y, zero], -1)], 1)
+    x1, y1 = x, y
+    if velocities is not None:
+        vx, vy = np.asarray(velocities, dtype=np.float64).reshape(-1, 2).T
+        x1, y1 = x + vx * (t1 - t0), y + vy * (t1 - t0)
+    poses = np.stack([np.stack([t0, x, y, zero], -1), np.stack([t1, x1, y1, zero], -1)], 1)
     try:
         if not 1 <= int(np.min(sizes)) <= int(np.max(sizes)) <= MAX_OUTLINE:
             raise _BodyError("an outline's length out of range")
@@ -932,9 +931,6 @@ def standing_pieces(
         _local=[local[a:b] for a, b in spans],
         _world=[placed[a:b] for a, b in spans],
         _group=list(groups),
-        _velocity=None
-        if velocities is None
-        else list(map(tuple, np.asarray(velocities).tolist())),
     )
 
 
