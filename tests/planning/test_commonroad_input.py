@@ -274,11 +274,17 @@ def test_an_occupancys_velocity_is_its_centroids_step_to_the_next():
     owner = np.array([0, 0, 0, 1, 1, 2, 3])
     velocity = cr._velocities(about, sizes, centres, lows, highs, owner, 0.1)
     np.testing.assert_allclose(
-        velocity,
-        [[10, 0], [20, 0], [20, 0], [10, 10], [10, 10], [0, 0], [0, 0]],
+        velocity,  # the first moves as the second; the last stands; so do an interval, one alone
+        [[20, 0], [20, 0], [0, 0], [10, 10], [0, 0], [0, 0], [0, 0]],
         rtol=1e-12,
         atol=1e-12,
     )
+    # An occupancy over an interval of steps among them is passed over.
+    between = cr._velocities(
+        np.concatenate([square] * 4), np.full(4, 5), np.array([[0, 0], [50, 50], [1, 0], [3, 0]],
+        dtype=float), np.array([0, 0, 1, 2]), np.array([0, 60, 1, 2]), np.zeros(4, dtype=int), 0.1,
+    )  # fmt: skip
+    np.testing.assert_allclose(between, [[20, 0], [0, 0], [20, 0], [0, 0]], rtol=1e-12, atol=1e-12)
     # The area centroid, not the vertices' mean: (1, 1), where the mean is (1, 1.2).
     np.testing.assert_allclose(cr._centroids(square, np.array([5])), [[1.0, 1.0]], rtol=1e-12)
     two = np.concatenate([square] * 2)
@@ -286,7 +292,7 @@ def test_an_occupancys_velocity_is_its_centroids_step_to_the_next():
         two, np.array([5, 5]), np.array([[0.0, 0.0], [1e6, 0.0]]), np.array([0, 1]),
         np.array([0, 1]), np.array([0, 0]), 0.1,
     )  # fmt: skip
-    assert (np.hypot(far[:, 0], far[:, 1]) < cr.MAX_BODY_SPEED).all()  # bounded
+    assert far[0, 0] < cr.MAX_BODY_SPEED  # bounded
     assert far[0, 0] == pytest.approx(cr.MAX_BODY_SPEED)
 
 

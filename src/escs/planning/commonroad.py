@@ -1351,24 +1351,29 @@ def _velocities(
 ) -> FloatArray:
     """Each occupancy's velocity over its step [m/s].
 
-    From the area centroid of its hull to that of the next occupancy of
-    the same obstacle, both of one step each, over the steps between them;
-    the last of such a run keeps the one before's.  An occupancy over an
-    interval of steps, and one alone, stand.  At most
-    :data:`~escs.planning.world.MAX_BODY_SPEED`.
+    From the area centroid of its hull to that of the next occupancy of one
+    step of the same obstacle, over the steps between them (occupancies
+    over an interval of steps stand, and are passed over).  The first of
+    such a run moves as the second does: the first is often the initial
+    state's own shape, and the sets after it grow, so that their centroids
+    lag behind it.  The last stands, as a recording ends at its last state.
+    At most :data:`~escs.planning.world.MAX_BODY_SPEED`.
     """
     velocity = np.zeros((len(centres), 2))
-    if len(centres) < 2:
+    exact = np.flatnonzero(lows == highs)
+    if len(exact) < 2:
         return velocity
-    centroid = centres + _centroids(about, sizes)
-    exact = lows == highs
-    pair = (owner[1:] == owner[:-1]) & exact[1:] & exact[:-1] & (lows[1:] > highs[:-1])
-    ahead = np.flatnonzero(pair)
-    span = (lows[ahead + 1] - lows[ahead]) * dt
+    centroid = centres[exact] + _centroids(about, sizes)[exact]
+    step = lows[exact]
+    pair = (owner[exact][1:] == owner[exact][:-1]) & (step[1:] > step[:-1])
+    ahead = np.flatnonzero(pair)  # among the exact ones: this one and the next
+    span = (step[ahead + 1] - step[ahead]) * dt
     with np.errstate(over="ignore", invalid="ignore"):
-        velocity[ahead] = (centroid[ahead + 1] - centroid[ahead]) / span[:, None]
-    behind = np.flatnonzero(np.r_[False, pair] & ~np.r_[pair, False])
-    velocity[behind] = velocity[behind - 1]
+        velocity[exact[ahead]] = (centroid[ahead + 1] - centroid[ahead]) / span[:, None]
+    after_one = np.r_[False, pair[:-1]]  # the one before pairs with this one
+    before_one = np.r_[pair[1:], False]  # the next pairs with the one after it
+    first = ahead[~after_one[ahead] & before_one[ahead]]
+    velocity[exact[first]] = velocity[exact[first + 1]]
     speed = np.hypot(velocity[:, 0], velocity[:, 1])
     velocity[~np.isfinite(speed)] = 0.0  # a step too short to tell: it stands
     fast = np.isfinite(speed) & (speed > _FASTEST)
