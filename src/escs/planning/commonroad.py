@@ -1353,10 +1353,11 @@ def _velocities(
 
     From the area centroid of its hull to that of the next occupancy of one
     step of the same obstacle, over the steps between them (occupancies
-    over an interval of steps stand, and are passed over).  The first of
-    such a run moves as the second does: the first is often the initial
-    state's own shape, and the sets after it grow, so that their centroids
-    lag behind it.  The last stands, as a recording ends at its last state.
+    over an interval of steps stand, and are passed over).  The first of a
+    run of three or more moves as the second does: the first is often the
+    initial state's own shape, and the sets after it grow, so that their
+    centroids lag behind it.  The last stands, as a recording ends at its
+    last state.
     At most :data:`~escs.planning.world.MAX_BODY_SPEED`.
     """
     velocity = np.zeros((len(centres), 2))
