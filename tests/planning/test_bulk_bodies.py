@@ -187,13 +187,12 @@ def test_standing_pieces_are_the_obstacles_made_one_by_one(seed):
     templates = [templates[k] for k in kept]
     outlines = [outlines[k] for k in kept]
     windows = windows[kept]
-    groups = [k // 3 for k in range(len(templates))]
     built = standing_pieces(
-        templates, np.concatenate(outlines), np.array([len(o) for o in outlines]), windows, groups
+        templates, np.concatenate(outlines), np.array([len(o) for o in outlines]), windows
     )
     alone = [_piece(*args) for args in zip(templates, outlines, windows, strict=True)]
     assert built == alone
-    assert [b._group for b in built] == groups  # each piece's road user, kept
+    assert [b._group for b in built] == [t.label for t in templates]  # its road user, kept
     assert all(a._group is None for a in alone)
     # moving on at a velocity each
     velocities = np.random.default_rng(seed).uniform(-30, 30, (len(templates), 2))
@@ -202,7 +201,6 @@ def test_standing_pieces_are_the_obstacles_made_one_by_one(seed):
         np.concatenate(outlines),
         np.array([len(o) for o in outlines]),
         windows,
-        groups,
         velocities,
     )
     alone = [_piece(*args) for args in zip(templates, outlines, windows, velocities, strict=True)]
@@ -235,7 +233,6 @@ def test_a_bad_piece_is_refused_as_alone_and_named(spoil):
             np.concatenate(outlines),
             np.array([len(o) for o in outlines]),
             windows,
-            range(len(templates)),
         )
     assert caught.value.index == 4
     assert str(caught.value) == alone
@@ -284,7 +281,7 @@ def test_the_first_bad_body_in_order_is_named_with_its_first_broken_rule():
     alone = _refusal(lambda: _piece(pieces[0], outlines[0], windows[0]))
     sizes = np.array([len(o) for o in outlines])
     with pytest.raises(_BodyError) as caught:
-        standing_pieces(pieces, np.concatenate(outlines), sizes, windows, [0, 0, 0])
+        standing_pieces(pieces, np.concatenate(outlines), sizes, windows)
     assert (caught.value.index, str(caught.value)) == (0, alone)
 
 
@@ -307,7 +304,7 @@ def test_empty_tables_and_outlines_are_refused_as_alone():
         points = np.ones((3, 2)) * [[0.0], [1.0], [2.0]]
         windows = np.array([[0.0, 0.1, 1.0, 1.0], [0.0, 0.1, 5.0, 5.0]])
         with pytest.raises(_BodyError, match="outline length 0") as caught:
-            standing_pieces([people, people], points, np.array(sizes), windows, [1, 2])
+            standing_pieces([people, people], points, np.array(sizes), windows)
         assert caught.value.index == sizes.index(0)
 
 

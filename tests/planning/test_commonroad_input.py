@@ -300,10 +300,10 @@ def test_the_occupancies_of_one_road_user_share_its_group():
     from escs.planning.sequences import _groups
     from escs.planning.world import Obstacle, standing_pieces
 
-    template = Obstacle(kind="car", centre=(0.0, 0.0))
+    seven, three = (Obstacle(kind="car", centre=(0.0, 0.0), label=k) for k in (7, 3))
     square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]] * 3)
     windows = np.array([[0.0, 0.1, 5.0, 0.0], [0.1, 0.2, 6.0, 0.0], [0.0, 0.1, 9.0, 0.0]])
-    pieces = standing_pieces([template] * 3, square, np.array([4, 4, 4]), windows, [7, 7, 3])
+    pieces = standing_pieces([seven, seven, three], square, np.array([4, 4, 4]), windows)
     wall = Obstacle(kind="barrier", x=20.0, y_min=-1.0, y_max=1.0)
     assert _groups([wall, *pieces, wall]).tolist() == [0, 1, 1, 3, 4]
 

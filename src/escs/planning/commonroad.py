@@ -825,7 +825,7 @@ class CommonRoadSituation:
 
     @property
     def lanelets(self) -> tuple[FloatArray, ...]:
-        """Each lanelet's polygon in the scenario's frame [m]."""
+        """Each lanelet's polygon, in the file's frame [m]."""
         return self.document.lanelets
 
     @property
@@ -887,7 +887,9 @@ class CommonRoadSituation:
     def _boundary_within(self, reach: float) -> tuple[Obstacle, ...]:
         """The obstacles, the road's edge within ``reach`` [m]."""
         kept = tuple(o for o in self.scenario.obstacles if o.kind != "road_boundary")
-        edge = _boundary(self.edges, self.origin, self.scenario.vehicle.length, reach)
+        edge = _boundary(
+            self.edges, self.origin, self.scenario.vehicle.length, reach, self.document.edge_index
+        )
         if len(kept) + len(edge) > MAX_OBSTACLES:
             raise InputError(
                 f"Invalid candidates for {self.source}: they reach {reach:.0f} m, where "
@@ -1364,7 +1366,7 @@ def _velocities(
     exact = np.flatnonzero(lows == highs)
     if len(exact) < 2:
         return velocity
-    centroid = centres[exact] + _centroids(about, sizes)[exact]
+    centroid = centres[exact] + _centroids(about[np.repeat(lows == highs, sizes)], sizes[exact])
     step = lows[exact]
     pair = (owner[exact][1:] == owner[exact][:-1]) & (step[1:] > step[:-1])
     ahead = np.flatnonzero(pair)  # among the exact ones: this one and the next
@@ -2003,8 +2005,7 @@ def _situated_at_once(
         owners = np.repeat(np.arange(len(taken)), found).tolist()
         try:
             built = standing_pieces(
-                [templates[k] for k in owners], points, sizes, windows,
-                [taken[k].label for k in owners], velocities,
+                [templates[k] for k in owners], points, sizes, windows, velocities
             )  # fmt: skip
         except _BodyError as error:
             raise named(taken[owners[error.index]], error) from None
@@ -2052,8 +2053,7 @@ def _situated_one_by_one(document: CommonRoadDocument, ego: int | None, frame: _
                 [document.pieces(recorded)], origin, length, step, dt, np.array([count])
             )
             standing_pieces(
-                [template] * int(found[0]), points, sizes, windows,
-                [recorded.label] * int(found[0]), velocities,
+                [template] * int(found[0]), points, sizes, windows, velocities
             )  # fmt: skip
             count += int(found[0])
         except InputError as error:

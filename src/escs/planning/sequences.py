@@ -140,7 +140,7 @@ def _groups(bodies: Sequence[Obstacle]) -> npt.NDArray[np.int64]:
     body that moves (the same body is not hit twice).  Every other body is
     a road user of its own.
     """
-    first: dict[int, int] = {}
+    first: dict[str | int, int] = {}
     return np.array(
         [k if o._group is None else first.setdefault(o._group, k) for k, o in enumerate(bodies)],
         dtype=np.int64,

@@ -303,7 +303,7 @@ class Obstacle:
     _poses: FloatArray | None = field(default=None, init=False, repr=False, compare=False)
     # Of a road user's occupancy (standing_pieces): the road user; None: a body of its own.
     # Not kept by dataclasses.replace.
-    _group: int | None = field(default=None, init=False, repr=False, compare=False)
+    _group: str | int | None = field(default=None, init=False, repr=False, compare=False)
 
     RULES: ClassVar[Rules] = {
         "kind": Options(OBSTACLE_KINDS),
@@ -832,7 +832,7 @@ def convex_hulls(points: FloatArray, sizes: IntArray) -> tuple[FloatArray, IntAr
 
     rest = ~convex
     hulls, counts[rest] = convex_hulls_of(points[rest[owner]], counts[rest])
-    kept = convex[np.repeat(np.arange(len(counts)), counts)]
+    kept = np.repeat(convex, counts)
     out = np.empty((len(kept), 2))
     out[kept] = points[turned[convex[owner]]]
     out[~kept] = hulls
@@ -844,7 +844,6 @@ def standing_pieces(
     points: FloatArray,
     sizes: IntArray,
     windows: FloatArray,
-    groups: Sequence[int],
     velocities: FloatArray | None = None,
 ) -> list[Obstacle]:
     """Polygons that are at a place for a while, checked at once.
@@ -854,8 +853,9 @@ def standing_pieces(
     people of ``templates[k]`` (obstacles given by a centre, without a size,
     checked when they were made): the occupancy of a road user over a time
     window, standing or moving on at its velocity.  The pieces of one
-    ``groups`` value are one road user's: a path that has hit one of them
-    has hit it (:mod:`~escs.planning.sequences`).
+    template are one road user's (its label, kept as the piece's road
+    user): a path that has hit one of them has hit it
+    (:mod:`~escs.planning.sequences`).
 
     Parameters
     ----------
@@ -868,8 +868,6 @@ def standing_pieces(
         Points of each polygon.
     windows : ndarray
         ``(t0, t1, x, y)`` of each [s, s, m, m].
-    groups : sequence of int
-        The road user of each (a CommonRoad obstacle's id).
     velocities : ndarray, optional
         ``(vx, vy)`` of each (N, 2) [m/s]; all stand if not given.
 
@@ -930,7 +928,7 @@ def standing_pieces(
         _poses=list(poses),
         _local=[local[a:b] for a, b in spans],
         _world=[placed[a:b] for a, b in spans],
-        _group=list(groups),
+        _group=[template.label for template in templates],
     )
 
 
