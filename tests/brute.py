@@ -22,12 +22,18 @@ def gaps(a, b):
     best = np.full(a.shape[0], -np.inf)
     for p, q in ((a, b), (b, a)):
         edges = np.roll(p, -1, axis=1) - p
-        normals = np.stack([edges[..., 1], -edges[..., 0]], -1)
-        normals /= np.linalg.norm(normals, axis=-1, keepdims=True)
-        faces = np.einsum("tij,tij->ti", p, normals)
-        lowest = np.einsum("tqj,tij->tqi", q, normals).min(axis=1)
+        length = np.hypot(edges[..., 0], edges[..., 1])
+        nx, ny = edges[..., 1] / length, -edges[..., 0] / length  # (T, P) outward normals
+        faces = p[..., 0] * nx + p[..., 1] * ny
+        # Each vertex of q on each normal of p: (T, Q, P), the lowest over Q.
+        lowest = (q[:, :, None, 0] * nx[:, None, :] + q[:, :, None, 1] * ny[:, None, :]).min(1)
         best = np.maximum(best, (lowest - faces).max(axis=1))
     return best
+
+
+def _radius(outline):
+    """The largest distance of an outline's (P, 2) vertices from their mean."""
+    return float(np.hypot(*(outline - outline.mean(axis=0)).T).max())
 
 
 def grown(local, clearance):
@@ -63,15 +69,25 @@ def first_touch(ego, obstacle, times, horizon, clearance=0.0):
     """First of ``times`` at which the ego's (T, 4, 2) polygons come within ``clearance``.
 
     Within: touching the obstacle grown by ``clearance`` (:func:`grown`).
+    Only the samples where the two polygons' enclosing circles meet are
+    tested: elsewhere they are apart.
     """
+    if not times.size:
+        return math.inf
     knots = obstacle.knots(horizon)
     there = np.ones(times.size, dtype=bool)
     if len(knots) > 1:
         there = (times >= knots[0, 0]) & (times <= knots[-1, 0])
     poses = [np.interp(times, knots[:, 0], knots[:, k]) for k in (1, 2, 3)]
-    other = polygons(grown(obstacle.local_outline(), clearance), *poses)
-    touching = (gaps(ego, other) <= 0.0) & there
-    return float(times[np.argmax(touching)]) if touching.any() else math.inf
+    local = grown(obstacle.local_outline(), clearance)
+    # Rigid outlines: each keeps its vertices' distances from their mean, rounding aside.
+    reach = (_radius(ego[0]) + _radius(local)) * (1 + 1e-9) + 1e-9
+    centre = polygons(local.mean(axis=0)[None], *poses)[:, 0]
+    apart = np.hypot(*(ego.mean(axis=1) - centre).T)
+    near = np.flatnonzero(there & (apart <= reach))
+    other = polygons(local, *(pose[near] for pose in poses))
+    touching = near[gaps(ego[near], other) <= 0.0]
+    return float(times[touching[0]]) if touching.size else math.inf
 
 
 def assert_never_later(candidate, firsts, slack):
