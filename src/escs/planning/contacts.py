@@ -446,6 +446,10 @@ def _search(
     # A body whose box misses the box of every candidate's is never visited.
     order = np.empty(m, dtype=np.int64)
     order = order[: search_order(ego, bodies, formulas.CONTACT_TIME_TOLERANCE, order)]
+    if not (np.diff(bodies.offsets)[order] > 1).any():
+        # Only standing bodies: each one's box is its box in every window, and bounding
+        # the candidates' motions window by window costs more than the pairs it drops.
+        grid = 0.0
     moving_contacts(
         ego, bodies, np.ascontiguousarray(skip), formulas.CONTACT_TIME_TOLERANCE, budget,
         found, order, _grid(ego) if grid is None else grid, WINDOWS,
