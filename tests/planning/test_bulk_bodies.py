@@ -318,14 +318,14 @@ def test_an_occupancys_hull_is_the_hull_of_its_points(polygon, closed, twice):
     # The CommonRoad reader turns each occupancy open and counter-clockwise so that
     # convex_hulls takes it its short way: the hull is still the monotone chain's, to the sign of
     # a zero (which of two equal points it keeps).
-    from escs.planning.commonroad import _open_counter_clockwise
+    from escs.planning.commonroad import _counter_clockwise, _open
 
     points = np.array(polygon, dtype=np.float64)
     if twice:
         points = np.vstack([points, -points[::-1] * 0.0 + points[::-1]])
     if closed:
         points = np.vstack([points, points[:1]])
-    ring = _open_counter_clockwise(points)
+    (ring,) = _counter_clockwise([_open(points)])
     hulls, counts = convex_hulls(ring, np.array([len(ring)]))
     expected = monotone_chain(list(map(tuple, points.tolist())))
     assert hulls.tobytes() == np.array(expected, dtype=np.float64).reshape(-1, 2).tobytes()

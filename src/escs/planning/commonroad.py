@@ -106,7 +106,9 @@ from escs.planning.world import (
     convex_hulls,
     recorded_rectangles,
     road_segments,
+    shoelace_terms,
     standing_pieces,
+    twice_areas,
 )
 
 __all__ = [
@@ -974,10 +976,6 @@ def _state_at(obstacle: recording.Recorded, step: int) -> recording.State | None
     return next((s for s in obstacle.trajectory or () if _span(s.time)[0] == step), None)
 
 
-def _exact(state: recording.State) -> bool:
-    return state.position is not None and state.orientation is not None
-
-
 def _near(points: FloatArray, steps: Any) -> FloatArray:
     """Points in the vehicle's frame, checked to lie in its world.
 
@@ -1001,7 +999,7 @@ class _Track:
 
     ``steps`` their time steps, ``centres`` their positions (the file's
     frame) [m], ``headings`` their orientations [rad], ``exact`` whether
-    each is a point with a heading (:func:`_exact`).
+    each is a point with a heading (:attr:`~escs.planning.recording.State.exact`).
     """
 
     steps: npt.NDArray[np.int64]
@@ -1018,7 +1016,7 @@ def _track(obstacle: recording.Recorded) -> _Track | None:
     if obstacle.trajectory is None or not isinstance(obstacle.shape, recording.Rectangle):
         return None
     states = _states(obstacle)
-    exact = [_exact(s) for s in states]
+    exact = [s.exact for s in states]
     return _Track(
         steps=np.array([_span(s.time)[0] for s in states], dtype=np.int64),
         centres=np.array(
@@ -1227,9 +1225,9 @@ def _pieces(obstacle: recording.Recorded) -> _Pieces:
     means = np.array([points.mean(axis=0) for points in shapes]).reshape(-1, 2)
     # The hull of each about its mean: of the same points open and counter-clockwise, which
     # convex_hulls turns its short way where they are a convex polygon already (most are).
-    rings = [
-        _open_counter_clockwise(points - mean) for points, mean in zip(shapes, means, strict=True)
-    ]
+    rings = _counter_clockwise(
+        [_open(points - mean) for points, mean in zip(shapes, means, strict=True)]
+    )
     hulls, sizes = convex_hulls(
         np.concatenate(rings) if rings else np.zeros((0, 2)),
         np.array([len(ring) for ring in rings], dtype=np.int64),
@@ -1243,21 +1241,29 @@ def _pieces(obstacle: recording.Recorded) -> _Pieces:
     )
 
 
-def _open_counter_clockwise(points: FloatArray) -> FloatArray:
-    """A polygon's points without a closing repeat, counter-clockwise.
+def _open(points: FloatArray) -> FloatArray:
+    """A polygon's points without a closing repeat."""
+    if len(points) > 1 and points[0, 0] == points[-1, 0] and points[0, 1] == points[-1, 1]:
+        return points[:-1]
+    return points
+
+
+def _counter_clockwise(rings: list[FloatArray]) -> list[FloatArray]:
+    """Open polygons' points, each counter-clockwise.
 
     The same points (a hull is of the set), as :func:`convex_hulls` takes a
     convex polygon its short way.  One with a point twice (no convex
     polygon) keeps its order: the hull keeps the first of equal points
     (0.0 or -0.0).
     """
-    if len(points) > 1 and points[0, 0] == points[-1, 0] and points[0, 1] == points[-1, 1]:
-        points = points[:-1]
-    if len(set(map(tuple, points.tolist()))) < len(points):
-        return points
-    x, y = points[:, 0], points[:, 1]
-    twice_area = float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
-    return points[::-1] if twice_area < 0 else points
+    if not rings:
+        return rings
+    sizes = np.array([len(ring) for ring in rings], dtype=np.int64)
+    for k in np.flatnonzero(twice_areas(np.concatenate(rings), sizes) < 0).tolist():
+        ring = rings[k]
+        if len(set(map(tuple, ring.tolist()))) == len(ring):
+            rings[k] = ring[::-1]
+    return rings
 
 
 def _occupancies(
@@ -1392,13 +1398,9 @@ def _centroids(points: FloatArray, sizes: npt.NDArray[np.int64]) -> FloatArray:
 
     Its points' mean where it has no area.
     """
-    ends = np.cumsum(sizes)
-    firsts = ends - sizes
-    after = np.arange(len(points)) + 1
-    after[ends - 1] = firsts
+    firsts, after, cross = shoelace_terms(points, sizes)
     x, y = points[:, 0], points[:, 1]
     xn, yn = x[after], y[after]
-    cross = x * yn - xn * y
     twice = np.add.reduceat(cross, firsts)  # twice the signed area
     mean = np.column_stack([np.add.reduceat(x, firsts), np.add.reduceat(y, firsts)])
     mean /= sizes[:, None]
@@ -2130,7 +2132,7 @@ def situation_of(
                 "prediction is a set of occupancies, or its trajectory skips the step); the "
                 "ESCS needs a point and a heading."
             )
-        if not _exact(state):
+        if not state.exact:
             raise InputError(
                 f"Invalid ego {ego} in {name}: its position at step {step} is uncertain; the "
                 "ESCS needs a point and a heading."
@@ -2164,7 +2166,7 @@ def situation_of(
             )
         start_state = records.problems[chosen_problem]
         step = document.start_step(chosen_problem)
-        if not _exact(start_state):
+        if not start_state.exact:
             raise InputError(
                 f"Invalid planning problem {chosen_problem} in {name}: its initial position is "
                 "uncertain; the ESCS needs a point and a heading."

@@ -107,6 +107,11 @@ class State:
     orientation: float | None
     velocity: float | tuple[float, float] | None
 
+    @property
+    def exact(self) -> bool:
+        """Whether it is a point with a heading."""
+        return self.position is not None and self.orientation is not None
+
 
 @dataclass(frozen=True, slots=True)
 class Occupancy:
@@ -271,7 +276,7 @@ def moved(shape: Shape, state: State) -> Shape:
             np.array([x, y]), state.orientation
         )
         return Polygon(np.asarray(turned.vertices), np.asarray(turned.vertices))
-    if not -_TWO_PI <= state.orientation <= _TWO_PI:
+    if not _within_a_turn(state.orientation):
         raise ValueError("commonroad-io turns a shape group within a turn only")
     return Group(tuple(moved(part, state) for part in shape.shapes))
 
@@ -397,7 +402,7 @@ class _Shapes:
             centre = node.find("center")
             center = _point(centre) if centre is not None else (0.0, 0.0)
             # What commonroad-io's Rectangle asserts.
-            if not (length > 0.0 and width > 0.0 and -_TWO_PI <= orientation <= _TWO_PI):
+            if not (length > 0.0 and width > 0.0 and _within_a_turn(orientation)):
                 raise _Declined("a rectangle commonroad-io refuses")
             return Rectangle(length, width, center, orientation)
         if tag == "circle":
@@ -433,6 +438,13 @@ class _Shapes:
 
 
 _TWO_PI = 2 * math.pi
+
+
+def _within_a_turn(angle: float) -> bool:
+    """Whether an angle lies in [-2 pi, 2 pi], as commonroad-io asserts [rad]."""
+    return -_TWO_PI <= angle <= _TWO_PI
+
+
 _NO_POINTS = np.zeros((0, 2))
 
 
@@ -749,9 +761,7 @@ def _recorded(obstacle: Any) -> Recorded:
     # commonroad-io computes a trajectory's occupancies when first asked, and may fail: a
     # rectangle through exact states needs none (its track is read), the rest on use.
     if prediction is not None and not (
-        isinstance(converted, Rectangle)
-        and states is not None
-        and all(s.position is not None and s.orientation is not None for s in states)
+        isinstance(converted, Rectangle) and states is not None and all(s.exact for s in states)
     ):
         try:
             occupancies = tuple(

@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field, fields
-from typing import Any, ClassVar, Literal, NoReturn, get_args
+from typing import Any, ClassVar, Literal, NoReturn, cast, get_args
 
 import numpy as np
 import numpy.typing as npt
@@ -777,6 +777,40 @@ def recorded_rectangles(
     )
 
 
+def ring_successors(sizes: IntArray) -> tuple[IntArray, IntArray]:
+    """Each polygon's first point, and each point's successor in its polygon.
+
+    For polygons of ``sizes`` points (>= 1 each) concatenated: the index
+    of each polygon's first point, and of the point after each point (the
+    first after the last).
+    """
+    ends = np.cumsum(sizes)
+    firsts = ends - sizes
+    after = np.arange(int(ends[-1]) if len(ends) else 0) + 1
+    after[ends - 1] = firsts
+    return firsts, after
+
+
+def shoelace_terms(points: FloatArray, sizes: IntArray) -> tuple[IntArray, IntArray, FloatArray]:
+    """The shoelace formula's terms of polygons concatenated.
+
+    Returns :func:`ring_successors` and each point's cross product with its
+    successor, ``x_i y_(i+1) - x_(i+1) y_i`` [m^2]: their sum over a polygon
+    is twice its signed area (positive counter-clockwise).
+    """
+    firsts, after = ring_successors(sizes)
+    x, y = points[:, 0], points[:, 1]
+    return firsts, after, x * y[after] - x[after] * y
+
+
+def twice_areas(points: FloatArray, sizes: IntArray) -> FloatArray:
+    """Twice each polygon's signed area (counter-clockwise positive) [m^2]."""
+    if not len(sizes):
+        return np.zeros(0)
+    firsts, _, cross = shoelace_terms(points, sizes)
+    return np.add.reduceat(cross, firsts)
+
+
 def convex_hulls(points: FloatArray, sizes: IntArray) -> tuple[FloatArray, IntArray]:
     """Each polygon's convex hull, as :class:`Obstacle` takes it.
 
@@ -799,13 +833,11 @@ def convex_hulls(points: FloatArray, sizes: IntArray) -> tuple[FloatArray, IntAr
     """
     if not len(sizes):
         return np.zeros((0, 2)), np.zeros(0, dtype=np.int64)
-    ends = np.cumsum(sizes)
-    firsts = ends - sizes
+    firsts, after = ring_successors(sizes)
+    ends = firsts + sizes
     owner = np.repeat(np.arange(len(sizes)), sizes)
-    # Each point's successor and predecessor within its polygon.
+    # Each point's predecessor within its polygon.
     index = np.arange(len(points))
-    after = index + 1
-    after[ends - 1] = firsts
     before = index - 1
     before[firsts] = ends - 1
     o, a, q = points[before], points, points[after]
@@ -823,7 +855,7 @@ def convex_hulls(points: FloatArray, sizes: IntArray) -> tuple[FloatArray, IntAr
     lowest_points = leftmost & (low == np.minimum.reduceat(low, firsts)[owner])
     lowest = np.minimum.reduceat(np.where(lowest_points, index, len(points)), firsts)
     shift = (lowest - firsts)[owner]
-    turned = firsts[owner] + (index - firsts[owner] + shift) % sizes[owner]
+    turned = cast(IntArray, firsts[owner] + (index - firsts[owner] + shift) % sizes[owner])
     counts = np.array(sizes, dtype=np.int64)
     if convex.all():
         return points[turned], counts
