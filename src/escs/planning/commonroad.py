@@ -98,7 +98,7 @@ from escs.planning.planner import (
     PlanScenario,
     steering_grid,
 )
-from escs.planning.scenario import COMMONROAD_GRID_STEP_DEG, first_touching
+from escs.planning.scenario import COMMONROAD_GRID_STEP_DEG, STARTS_CLEAR, first_touching
 from escs.planning.trajectory import MAX_COORDINATE, Trajectory
 from escs.planning.world import (
     MAX_BODY_SPEED,
@@ -2217,32 +2217,11 @@ def situation_of(
     boundary = (
         _boundary(edges, origin, vehicle.length, reach, document.edge_index) if lanelets else []
     )
-    # A vehicle that starts across the road's edge is refused, like one an obstacle touches:
-    # dropping the edge would hide every later departure from the road, and keeping it
-    # would give every path a contact at 0 m.
-    touched = first_touching(boundary, vehicle, draft.clearance)
-    if touched is not None:
-        across = boundary[touched]
-        assert across.outline is not None
-        (x0, y0), (x1, y1) = across.outline
-        raise InputError(
-            f"Invalid ego start in {name}: the vehicle starts across the road's edge (the "
-            f"boundary of the lanelets, from ({x0:.2f}, {y0:.2f}) to ({x1:.2f}, {y1:.2f}) m "
-            f"in the vehicle's frame) at step {step}; the ESCS starts on the road."
-        )
     if len(obstacles) + len(boundary) > MAX_OBSTACLES:
         raise InputError(
             f"Invalid scenario {name}: {len(obstacles):,} obstacles and {len(boundary):,} "
             f"road-boundary segments within reach make {len(obstacles) + len(boundary):,}; "
             f"must be <= {MAX_OBSTACLES:,} (the documented limit)."
-        )
-    there = [o for o in obstacles if o.trajectory is None or o.trajectory[0][0] == 0.0]
-    touched = first_touching(there, vehicle, draft.clearance)
-    if touched is not None:
-        touching = there[touched]
-        raise InputError(
-            f"Invalid ego start in {name}: obstacle {touching.label} already touches the vehicle "
-            f"at step {step}; the ESCS starts clear of every obstacle."
         )
     if fields.get("maneuvers", "arcs") != "arcs":
         fields["lanes"] = _lanes(
@@ -2257,6 +2236,8 @@ def situation_of(
             **fields,
         )
     except InputError as error:
+        if error.rule == STARTS_CLEAR:  # said in the file's terms
+            _refuse_start(boundary, obstacles, vehicle, draft.clearance, name, step)
         raise InputError(f"{error} ({name})") from None
     return CommonRoadSituation(
         scenario=scenario,
@@ -2268,6 +2249,41 @@ def situation_of(
         document=document,
         vehicle_type=vehicle_type,
     )
+
+
+def _refuse_start(
+    boundary: Sequence[Obstacle],
+    obstacles: Sequence[Obstacle],
+    vehicle: Vehicle,
+    clearance: float,
+    name: str,
+    step: int,
+) -> None:
+    """Refuse a situation whose vehicle starts touching a body, in the file's terms.
+
+    The road's edge first: a vehicle that starts across it is refused, like
+    one an obstacle touches (dropping the edge would hide every later
+    departure from the road, and keeping it would give every path a contact
+    at 0 m); then the obstacles there at the start.  Returns if neither
+    touches it.
+    """
+    touched = first_touching(boundary, vehicle, clearance)
+    if touched is not None:
+        across = boundary[touched]
+        assert across.outline is not None
+        (x0, y0), (x1, y1) = across.outline
+        raise InputError(
+            f"Invalid ego start in {name}: the vehicle starts across the road's edge (the "
+            f"boundary of the lanelets, from ({x0:.2f}, {y0:.2f}) to ({x1:.2f}, {y1:.2f}) m "
+            f"in the vehicle's frame) at step {step}; the ESCS starts on the road."
+        )
+    there = [o for o in obstacles if o.trajectory is None or o.trajectory[0][0] == 0.0]
+    touched = first_touching(there, vehicle, clearance)
+    if touched is not None:
+        raise InputError(
+            f"Invalid ego start in {name}: obstacle {there[touched].label} already touches the "
+            f"vehicle at step {step}; the ESCS starts clear of every obstacle."
+        )
 
 
 @functools.cache

@@ -429,10 +429,12 @@ class PlanScenario:
             ]
         touching = first_touching([body for *_, body in standing], self.vehicle, self.clearance)
         if touching is not None:
-            name, what, _ = standing[touching]
+            name, what, touched = standing[touching]
             raise InputError(
-                f"Invalid {name}: {what} the vehicle at the start; the vehicle must start "
-                "clear of every obstacle and of the road's walls."
+                f"Invalid {name}: {what} the vehicle at the start; {STARTS_CLEAR}.",
+                field=name,
+                value=touched,
+                rule=STARTS_CLEAR,
             )
         self._check_starts()
         edges = () if self.road is None else self.road.edge_obstacles(self.lane)
@@ -542,6 +544,10 @@ def _centred_body(vehicle: Vehicle) -> FloatArray:
 @functools.lru_cache(maxsize=64)
 def _corners_about_centre(vehicle: Vehicle) -> FloatArray:
     return vehicle_corners(-vehicle.middle, 0.0, 0.0, vehicle)
+
+
+STARTS_CLEAR = "the vehicle must start clear of every obstacle and of the road's walls"
+"""The rule a scenario's start keeps (:attr:`InputError.rule` of its refusal)."""
 
 
 def first_touching(bodies: Sequence[Obstacle], vehicle: Vehicle, clearance: float) -> int | None:
