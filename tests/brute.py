@@ -22,8 +22,9 @@ def gaps(a, b):
     best = np.full(a.shape[0], -np.inf)
     for p, q in ((a, b), (b, a)):
         edges = np.roll(p, -1, axis=1) - p
-        length = np.hypot(edges[..., 0], edges[..., 1])
-        nx, ny = edges[..., 1] / length, -edges[..., 0] / length  # (T, P) outward normals
+        nx, ny = edges[..., 1], -edges[..., 0]  # (T, P) outward normals, made unit
+        length = np.sqrt(nx * nx + ny * ny)  # as np.linalg.norm rounds it (not hypot)
+        nx, ny = nx / length, ny / length
         faces = p[..., 0] * nx + p[..., 1] * ny
         # Each vertex of q on each normal of p: (T, Q, P), the lowest over Q.
         lowest = (q[:, :, None, 0] * nx[:, None, :] + q[:, :, None, 1] * ny[:, None, :]).min(1)

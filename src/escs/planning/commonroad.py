@@ -1256,10 +1256,12 @@ def _counter_clockwise(rings: list[FloatArray]) -> list[FloatArray]:
     polygon) keeps its order: the hull keeps the first of equal points
     (0.0 or -0.0).
     """
-    if not rings:
+    kept = [k for k, ring in enumerate(rings) if len(ring)]
+    if not kept:
         return rings
-    sizes = np.array([len(ring) for ring in rings], dtype=np.int64)
-    for k in np.flatnonzero(twice_areas(np.concatenate(rings), sizes) < 0).tolist():
+    sizes = np.array([len(rings[k]) for k in kept], dtype=np.int64)
+    areas = twice_areas(np.concatenate([rings[k] for k in kept]), sizes)
+    for k in (kept[j] for j in np.flatnonzero(areas < 0).tolist()):
         ring = rings[k]
         if len(set(map(tuple, ring.tolist()))) == len(ring):
             rings[k] = ring[::-1]
