@@ -2261,7 +2261,7 @@ def _refuse_start(
     name: str,
     step: int,
 ) -> None:
-    """Refuse a situation whose vehicle starts touching a body, in the file's terms.
+    """Refuse a start that touches a body, in the file's terms.
 
     The road's edge first: a vehicle that starts across it is refused, like
     one an obstacle touches (dropping the edge would hide every later

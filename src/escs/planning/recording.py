@@ -441,7 +441,11 @@ _TWO_PI = 2 * math.pi
 
 
 def _within_a_turn(angle: float) -> bool:
-    """Whether an angle lies in [-2 pi, 2 pi], as commonroad-io asserts [rad]."""
+    """Whether an angle is within [-2 pi, 2 pi] [rad].
+
+    The range commonroad-io asserts of a rectangle's orientation, and
+    within which it turns a shape group.
+    """
     return -_TWO_PI <= angle <= _TWO_PI
 
 

@@ -778,7 +778,7 @@ def recorded_rectangles(
 
 
 def ring_successors(sizes: IntArray) -> tuple[IntArray, IntArray]:
-    """Each polygon's first point, and each point's successor in its polygon.
+    """Each polygon's first point, and each point's successor.
 
     For polygons of ``sizes`` points (>= 1 each) concatenated: the index
     of each polygon's first point, and of the point after each point (the
@@ -804,7 +804,7 @@ def shoelace_terms(points: FloatArray, sizes: IntArray) -> tuple[IntArray, IntAr
 
 
 def twice_areas(points: FloatArray, sizes: IntArray) -> FloatArray:
-    """Twice each polygon's signed area (counter-clockwise positive) [m^2]."""
+    """Twice each polygon's signed area (+ counter-clockwise) [m^2]."""
     if not len(sizes):
         return np.zeros(0)
     firsts, _, cross = shoelace_terms(points, sizes)
