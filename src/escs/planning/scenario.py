@@ -315,7 +315,6 @@ class PlanScenario:
     contact_friction: float = CONTACT_FRICTION
     horizon: float | None = None
     parameters: ModelParameters = field(default_factory=lambda: PAPER)
-    _end: float = field(init=False, repr=False, compare=False, default=0.0)
     # What plans of this scenario compute once: per-body arrays, search records.
     _cache: dict[Any, Any] = field(init=False, repr=False, compare=False, default_factory=dict)
     _bodies: tuple[Obstacle, ...] = field(init=False, repr=False, compare=False, default=())
@@ -443,7 +442,6 @@ class PlanScenario:
             body = _centred_body(self.vehicle)
             reach = float(np.hypot(body[:, 0], body[:, 1]).max())
             object.__setattr__(self, "_samples", summarise(self.candidates, reach))
-        object.__setattr__(self, "_end", _scenario_end(self))
 
     def _check_starts(self) -> None:
         """Every trajectory starts where and as fast as the vehicle."""
@@ -493,8 +491,12 @@ class PlanScenario:
 
     @property
     def end(self) -> float:
-        """Until when contacts are looked for: the horizon, or rest [s]."""
-        return self._end
+        """Until when contacts are looked for: the horizon, or rest [s].
+
+        Worked out when first asked (a scenario made only to be checked
+        never needs it).
+        """
+        return float(self._kept("end", lambda: _scenario_end(self)))
 
     @property
     def bodies(self) -> tuple[Obstacle, ...]:
@@ -649,7 +651,13 @@ def _stop_length(scenario: PlanScenario) -> float:
 
 
 def _stop_time(scenario: PlanScenario) -> float:
-    return formulas.stop_time(float(scenario.speed), *_braking_law(scenario).tolist())
+    """The time braked to rest [s] (cached)."""
+    return float(
+        scenario._kept(
+            "stop_time",
+            lambda: formulas.stop_time(float(scenario.speed), *_braking_law(scenario).tolist()),
+        )
+    )
 
 
 def _scenario_end(scenario: PlanScenario) -> float:
