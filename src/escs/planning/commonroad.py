@@ -77,7 +77,7 @@ import warnings
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, NoReturn
 from xml.etree import ElementTree
 from xml.parsers import expat
 
@@ -2239,7 +2239,7 @@ def situation_of(
         )
     except InputError as error:
         if error.rule == STARTS_CLEAR:  # said in the file's terms
-            _refuse_start(boundary, obstacles, vehicle, draft.clearance, name, step)
+            _refuse_start(boundary, error.value, vehicle, draft.clearance, name, step)
         raise InputError(f"{error} ({name})") from None
     return CommonRoadSituation(
         scenario=scenario,
@@ -2255,23 +2255,23 @@ def situation_of(
 
 def _refuse_start(
     boundary: Sequence[Obstacle],
-    obstacles: Sequence[Obstacle],
+    touched: Obstacle,
     vehicle: Vehicle,
     clearance: float,
     name: str,
     step: int,
-) -> None:
+) -> NoReturn:
     """Refuse a start that touches a body, in the file's terms.
 
-    The road's edge first: a vehicle that starts across it is refused, like
-    one an obstacle touches (dropping the edge would hide every later
-    departure from the road, and keeping it would give every path a contact
-    at 0 m); then the obstacles there at the start.  Returns if neither
-    touches it.
+    ``touched`` is the body :class:`PlanScenario` found first.  The road's
+    edge is named before it: a vehicle that starts across the edge is
+    refused, like one an obstacle touches (dropping the edge would hide
+    every later departure from the road, and keeping it would give every
+    path a contact at 0 m).
     """
-    touched = first_touching(boundary, vehicle, clearance)
-    if touched is not None:
-        across = boundary[touched]
+    k = first_touching(boundary, vehicle, clearance)
+    if k is not None:
+        across = boundary[k]
         assert across.outline is not None
         (x0, y0), (x1, y1) = across.outline
         raise InputError(
@@ -2279,13 +2279,10 @@ def _refuse_start(
             f"boundary of the lanelets, from ({x0:.2f}, {y0:.2f}) to ({x1:.2f}, {y1:.2f}) m "
             f"in the vehicle's frame) at step {step}; the ESCS starts on the road."
         )
-    there = [o for o in obstacles if o.trajectory is None or o.trajectory[0][0] == 0.0]
-    touched = first_touching(there, vehicle, clearance)
-    if touched is not None:
-        raise InputError(
-            f"Invalid ego start in {name}: obstacle {there[touched].label} already touches the "
-            f"vehicle at step {step}; the ESCS starts clear of every obstacle."
-        )
+    raise InputError(
+        f"Invalid ego start in {name}: obstacle {touched.label} already touches the "
+        f"vehicle at step {step}; the ESCS starts clear of every obstacle."
+    )
 
 
 @functools.cache
