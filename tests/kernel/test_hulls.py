@@ -32,6 +32,16 @@ def test_each_hull_is_the_plain_monotone_chains_to_the_bit(sets):
         at += count
 
 
+def test_large_sets_with_many_ties_are_the_plain_monotone_chains():
+    rng = np.random.default_rng(7)
+    sets = [rng.integers(-5, 6, (size, 2)).astype(np.float64) for size in (1000, 333, 2, 1)]
+    sets[0][::3] *= -1.0  # zeros of both signs among the ties
+    hulls, counts = convex_hulls_of(np.concatenate(sets), [len(s) for s in sets])
+    expected = [np.array(monotone_chain(list(map(tuple, s.tolist()))), dtype=float) for s in sets]
+    assert counts.tolist() == [len(e) for e in expected]
+    assert hulls.tobytes() == np.concatenate(expected).tobytes()
+
+
 def test_the_hull_of_points_in_general_position_is_qhulls():
     rng = np.random.default_rng(7)
     sets = [rng.normal(size=(int(n), 2)) for n in rng.integers(3, 60, 200)]

@@ -15,6 +15,41 @@ __all__ = ["convex_hulls_of"]
 
 
 @numba.njit(cache=True, nogil=True)
+def _order(points: Any, order: Any, scratch: Any) -> Any:  # pragma: no cover - compiled
+    """The indices of ``points`` by x, then y, equal points in their order.
+
+    A bottom-up merge sort (stable: of equal points the left one first) in
+    ``order`` and ``scratch``; returns the one that holds the result.
+    """
+    n = points.shape[0]
+    for i in range(n):
+        order[i] = i
+    source, target = order, scratch
+    width = 1
+    while width < n:
+        for low in range(0, n, 2 * width):
+            middle, high = min(low + width, n), min(low + 2 * width, n)
+            i, j = low, middle
+            for k in range(low, high):
+                take_right = False
+                if i == middle:
+                    take_right = True
+                elif j < high:
+                    a, b = source[i], source[j]
+                    xa, xb = points[a, 0], points[b, 0]
+                    take_right = xb < xa or (xb == xa and points[b, 1] < points[a, 1])
+                if take_right:
+                    target[k] = source[j]
+                    j += 1
+                else:
+                    target[k] = source[i]
+                    i += 1
+        source, target = target, source
+        width *= 2
+    return source
+
+
+@numba.njit(cache=True, nogil=True)
 def _hull(points: Any, out: Any) -> int:  # pragma: no cover - compiled
     """The convex hull of ``points`` (N, 2) in ``out``; its size.
 
@@ -23,9 +58,7 @@ def _hull(points: Any, out: Any) -> int:  # pragma: no cover - compiled
     first is kept.  Two distinct points or fewer: those points, sorted.
     """
     n = points.shape[0]
-    # By x, then y, equal points in their order (two stable sorts).
-    by_y = np.argsort(points[:, 1], kind="mergesort")
-    order = by_y[np.argsort(points[by_y, 0], kind="mergesort")]
+    order = _order(points, np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64))
     unique = np.empty((n, 2))
     count = 0
     for i in order:
@@ -34,7 +67,8 @@ def _hull(points: Any, out: Any) -> int:  # pragma: no cover - compiled
             unique[count, 0], unique[count, 1] = x, y
             count += 1
     if count <= 2:
-        out[:count] = unique[:count]
+        for k in range(count):
+            out[k, 0], out[k, 1] = unique[k, 0], unique[k, 1]
         return count
     size = 0
     for half in range(2):  # the lower chain, then the upper one, each without its last point
@@ -60,11 +94,9 @@ def _hulls(points: Any, firsts: Any, ends: Any, out: Any, sizes: Any) -> int:  #
 
     Their sizes in ``sizes``; the points written.
     """
-    scratch = np.empty((points.shape[0] + 2, 2))
     at = 0
     for k in range(firsts.shape[0]):
-        size = _hull(points[firsts[k] : ends[k]], scratch)
-        out[at : at + size] = scratch[:size]
+        size = _hull(points[firsts[k] : ends[k]], out[at:])
         sizes[k] = size
         at += size
     return at
@@ -93,7 +125,7 @@ def convex_hulls_of(
     points = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
     sizes = np.asarray(sizes, dtype=np.int64)
     ends = np.cumsum(sizes)
-    out = np.empty((len(points) + 2, 2))
+    out = np.empty((2 * len(points) + 2, 2))  # each set's chains hold at most twice its points
     counts = np.empty(len(sizes), dtype=np.int64)
     used = _hulls(points, ends - sizes, ends, out, counts)
     return out[:used].copy(), counts
