@@ -109,6 +109,30 @@ def _piece(array: Any, start: int, stop: int, shape: tuple[int, ...]) -> Any:
     return np.ascontiguousarray(np.broadcast_to(array, shape).flat[start:stop])
 
 
+_COUNTS = ("occupants", "pedestrians")
+
+
+def _compiled_dtype(name: str, dtype: np.dtype[Any]) -> np.dtype[Any]:
+    """The dtype :func:`evaluate_block` takes a field in.
+
+    Counts of whole numbers as int64, all else as float64: one compiled form
+    for every input dtype (each other form took about 2 s to compile).  The
+    kernel converts each value to a float either way, so widening first
+    gives the same floats.
+    """
+    return np.dtype(np.int64 if name in _COUNTS and dtype.kind in "iu" else np.float64)
+
+
+def _compiled(name: str, piece: Any) -> Any:
+    """A chunk's input in :func:`_compiled_dtype`: itself, if it is already."""
+    dtype = _compiled_dtype(name, piece.dtype)
+    if piece.dtype == dtype:
+        return piece
+    if piece.dtype.kind == "u":  # above int64's range is out of a count's range either way
+        piece = np.minimum(piece, np.iinfo(np.int64).max)
+    return piece.astype(dtype)
+
+
 _FIELDS = (
     ("barrier_distance", "m"),
     ("pedestrian_distance", "m"),
@@ -343,24 +367,27 @@ def evaluate(
     # Inputs read in place and outputs written in place need no chunks: one pass,
     # so that threads never wait for each other at a chunk's end.
     in_place = all(
-        a.size == 1 or (a.shape == shape and a.flags.c_contiguous) for a in arrays.values()
+        a.size == 1
+        or (a.shape == shape and a.flags.c_contiguous and a.dtype == _compiled_dtype(k, a.dtype))
+        for k, a in arrays.items()
     )
     step = max(total, 1) if in_place and all(direct) else chunk_size
     for start in range(0, total, step):
         stop = min(start + step, total)
         pieces = {k: _piece(a, start, stop, shape) for k, a in arrays.items()}
+        given = {k: _compiled(k, piece) for k, piece in pieces.items()}
         views = [
             o[start:stop] if flat else o[: stop - start]
             for o, flat in zip(outputs, direct, strict=True)
         ]
         arguments = (
-            pieces["speed"],
-            pieces["barrier_distance"],
-            None if shared else pieces["pedestrian_distance"],
-            pieces.get("mass", empty),
-            pieces["occupants"],
-            pieces["pedestrians"],
-            pieces.get("stiffness", empty),
+            given["speed"],
+            given["barrier_distance"],
+            None if shared else given["pedestrian_distance"],
+            given.get("mass", empty),
+            given["occupants"],
+            given["pedestrians"],
+            given.get("stiffness", empty),
             limits,
             law,
             laden,
