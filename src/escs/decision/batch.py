@@ -124,7 +124,7 @@ def _compiled_dtype(name: str, dtype: np.dtype[Any]) -> np.dtype[Any]:
 
 
 def _compiled(name: str, piece: Any) -> Any:
-    """A chunk's input in :func:`_compiled_dtype`: itself, if it is already."""
+    """A chunk's input in :func:`_compiled_dtype` (itself if it is)."""
     dtype = _compiled_dtype(name, piece.dtype)
     if piece.dtype == dtype:
         return piece

@@ -36,6 +36,7 @@ import numpy as np
 from escs.kernel import formulas as f
 from escs.kernel import trajectories  # imports compiled, which registers the formulas
 from escs.kernel.compiled import counted, uncounted
+from escs.kernel.sorting import stable_order
 
 __all__ = [
     "MAX_STEPS",
@@ -628,7 +629,7 @@ def search_order(ego: Any, bodies: Any, tolerance: float, order: Any) -> int:  #
         dx = max(max(box[b, 0] - wx, wx - box[b, 1]), 0.0)
         dy = max(max(box[b, 2] - wy, wy - box[b, 3]), 0.0)
         distance[b] = math.hypot(dx, dy)
-    ranked = np.argsort(distance, kind="mergesort")  # stable
+    ranked = stable_order(distance, distance, np.empty(m, np.int64), np.empty(m, np.int64))
     grow, x0, x1, y0, y1 = 0.0, math.inf, -math.inf, math.inf, -math.inf
     if n:
         # Within the farthest pass any pair counts as touching (the search's own test).

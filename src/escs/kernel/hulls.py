@@ -11,42 +11,9 @@ from typing import Any
 import numba
 import numpy as np
 
+from escs.kernel.sorting import stable_order
+
 __all__ = ["convex_hulls_of"]
-
-
-@numba.njit(cache=True, nogil=True)
-def _order(points: Any, order: Any, scratch: Any) -> Any:  # pragma: no cover - compiled
-    """The indices of ``points`` by x, then y, equal points in their order.
-
-    A bottom-up merge sort (stable: of equal points the left one first) in
-    ``order`` and ``scratch``; returns the one that holds the result.
-    """
-    n = points.shape[0]
-    for i in range(n):
-        order[i] = i
-    source, target = order, scratch
-    width = 1
-    while width < n:
-        for low in range(0, n, 2 * width):
-            middle, high = min(low + width, n), min(low + 2 * width, n)
-            i, j = low, middle
-            for k in range(low, high):
-                take_right = False
-                if i == middle:
-                    take_right = True
-                elif j < high:
-                    a, b = source[i], source[j]
-                    xa, xb = points[a, 0], points[b, 0]
-                    take_right = xb < xa or (xb == xa and points[b, 1] < points[a, 1])
-                if take_right:
-                    target[k] = source[j]
-                    j += 1
-                else:
-                    target[k] = source[i]
-                    i += 1
-        source, target = target, source
-        width *= 2
-    return source
 
 
 @numba.njit(cache=True, nogil=True)
@@ -58,7 +25,7 @@ def _hull(points: Any, out: Any) -> int:  # pragma: no cover - compiled
     first is kept.  Two distinct points or fewer: those points, sorted.
     """
     n = points.shape[0]
-    order = _order(points, np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64))
+    order = stable_order(points[:, 0], points[:, 1], np.empty(n, np.int64), np.empty(n, np.int64))
     unique = np.empty((n, 2))
     count = 0
     for i in order:
