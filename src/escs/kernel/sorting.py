@@ -2,19 +2,19 @@
 
 NumPy's ``argsort(kind="mergesort")`` compiled by Numba costs about 1.2 s
 to compile for each key type, in every fresh cache; this merge sort of
-indices by one key, then another, costs a tenth of that.
+indices by one key, then another, about 0.25 s.
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-import numba
+from escs.kernel.compiled import counted
 
 __all__ = ["stable_order"]
 
 
-@numba.njit(cache=True, nogil=True)
+@counted  # it returns an array it is given: counted, whoever calls it first
 def stable_order(first: Any, second: Any, order: Any, scratch: Any) -> Any:  # pragma: no cover
     """Indices by ``first``, ties by ``second``, then by index.
 
