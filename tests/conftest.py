@@ -9,7 +9,10 @@ A test that fixes its own ``max_examples`` (the slow ones) keeps it.
 
 The tests run in several processes (pytest-xdist).  Every test that uses the
 session-wide ``paper_report`` runs on one worker, so the report is built
-once per run.
+once per run.  Before its first test, each worker compiles (or loads from
+Numba's cache) a share of the kernels, under a lock the workers share:
+with a fresh cache, the workers compile different kernels at once instead
+of the same ones twice (see ``_compiled_once``).
 
 Browser tests use Debian's Chromium (``/usr/bin/chromium``) through
 Playwright; no tool downloads a browser.  On CI (``CI=true``) a missing
@@ -19,8 +22,10 @@ to enable them.
 
 from __future__ import annotations
 
+import contextlib
 import os
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
+from pathlib import Path
 from typing import Any
 
 import pytest
@@ -34,6 +39,50 @@ settings.register_profile(
 )
 settings.register_profile("thorough", deadline=None, max_examples=1000)
 settings.load_profile("ci" if os.environ.get("CI") else "default")
+
+
+def _plans() -> None:
+    from escs.planning.planner import figure_1_scenario, plan
+
+    plan(figure_1_scenario())
+
+
+def _decisions_and_files() -> None:
+    import numpy as np
+
+    from escs.decision.batch import evaluate
+    from escs.planning.commonroad import load_commonroad
+
+    for counts in (np.array([1, 2]), np.array([1.0, 2.0])):
+        evaluate(np.array([10.0, 20.0]), counts, counts, np.array([20.0, 30.0]))
+    examples = Path(__file__).resolve().parents[1] / "examples" / "commonroad"
+    load_commonroad(examples / "USA_US101-3_3_T-1.xml")
+
+
+_SHARES: tuple[Callable[[], None], ...] = (_plans, _decisions_and_files)
+"""What the workers compile first, a share each: about 25 s and 8 s fresh."""
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _compiled_once(worker_id: str, tmp_path_factory: pytest.TempPathFactory) -> None:
+    """Compile each share of the kernels once across the workers.
+
+    Worker ``gwN`` takes the shares from the N-th on, each under a lock in
+    the run's temporary folder; a share another worker holds is waited for,
+    then loaded from the cache it wrote.  A share costs about 1 s once
+    compiled; one worker alone (``-n 0``) compiles as its tests ask.
+    """
+    if worker_id == "master":
+        return
+    import fcntl
+
+    first = int(worker_id.removeprefix("gw")) % len(_SHARES)
+    folder = tmp_path_factory.getbasetemp().parent
+    for share in _SHARES[first:] + _SHARES[:first]:
+        with (folder / f"compiled-{share.__name__}.lock").open("a") as lock:
+            fcntl.flock(lock, fcntl.LOCK_EX)
+            with contextlib.suppress(ImportError):  # an extra not installed: its tests skip
+                share()
 
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
