@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import fields
 from pathlib import Path
@@ -9,6 +10,8 @@ from typing import Any
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 pytest.importorskip(
     "commonroad_dc", reason="install the 'commonroad' extra: pip install -e '.[test]'"
@@ -390,3 +393,121 @@ def test_a_document_and_its_situation_pickle(tmp_path):
     assert again.document == document
     assert plain(again.document.records) == plain(document.records)
     assert again.scenario == road.scenario
+
+
+# The survey's bulk check (_cleared) against its stream (_Survey.feed): what the bulk check
+# clears, the stream clears too, with the same tree and version; the stream alone names a
+# breach.  Mutations of two small documents: a synthetic one (trajectories, a goal's
+# intervals) and one cut from the set-based shipped file (occupancy sets of polygons).
+
+SNIPPETS = [
+    "<!DOCTYPE commonRoad>",
+    '<!DOCTYPE c [<!ENTITY e "1">]>',
+    "&e;",
+    "&#65;",
+    "&amp;",
+    '<x:i xmlns:x="http://www.w3.org/2001/XInclude"/>',
+    '<a xmlns:x="http&#58;//www.w3.org/2001/XInclude"/>',
+    '<a xmlns="urn:a"><x>1e9</x></a>',
+    "<![CDATA[<!DOCTYPE]]>",
+    "<!-- <!ENTITY -->",
+    "<?pi <!DOCTYPE?>",
+    "<time><intervalStart>1</intervalStart><intervalEnd>2</intervalEnd></time>",
+    "<orientation><x>600</x></orientation>",
+    "<orientation>501</orientation>",
+    "<polygon><point><x>0</x></point><polygon><point/></polygon><point/></polygon>",
+    "<x>1<!-- c -->e9</x>",
+    "\x00",
+]
+TEXTS = [
+    "nan", "inf", "-inf", "-1", "0", "1e308", "", " ", "x", "1_0", "\u0661", " 7 ", "+3",
+    "5e2", "600", "-600", "1e6", "1.00001e6", "10000000", "10000001", "1" * 21, "0x10",
+]  # fmt: skip
+TAGS = ["exact", "intervalStart", "time", "orientation", "polygon", "point", "x", "trajectory"]
+
+
+class _Documents(list):  # type: ignore[type-arg]
+    def __repr__(self) -> str:  # Hypothesis prints its arguments
+        return f"<{len(self)} small documents>"
+
+
+@pytest.fixture(scope="module")
+def small_documents(tmp_path_factory: pytest.TempPathFactory) -> list[str]:
+    from xml.etree import ElementTree
+
+    synthetic = cr.synthetic_scenario(tmp_path_factory.mktemp("bulk") / "s.xml", moving=3, seed=1)
+    root = ElementTree.fromstring(SCENARIOS[2].read_bytes())  # USA_US101-3_3_S-1
+    kept = {"lanelet": 2, "dynamicObstacle": 2, "planningProblem": 1}
+    for top in list(root):
+        kept[top.tag] = kept.get(top.tag, 0) - 1
+        if kept[top.tag] < 0:
+            root.remove(top)
+    cut = ElementTree.tostring(root, encoding="unicode")
+    return _Documents([synthetic.read_text(), cut])
+
+
+@settings(
+    max_examples=300,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture],
+)
+@given(
+    st.integers(0, 1),
+    st.lists(
+        st.tuples(
+            st.sampled_from(["text", "tag", "delete", "duplicate", "insert"]),
+            st.integers(0, 10**6),
+            st.sampled_from(TEXTS),
+            st.sampled_from(TAGS),
+            st.sampled_from(SNIPPETS),
+        ),
+        min_size=1,
+        max_size=3,
+    ),
+)
+def test_the_bulk_check_clears_only_what_the_stream_clears(small_documents, which, mutations):
+    from xml.etree import ElementTree
+
+    root = ElementTree.fromstring(small_documents[which])
+    inserts = []
+    for action, pick, text, tag, snippet in mutations:
+        parents = [(p, c) for p in root.iter() for c in p]
+        parent, child = parents[pick % len(parents)]
+        if action == "text":
+            child.text = text
+        elif action == "tag":
+            child.tag = tag
+        elif action == "delete":
+            parent.remove(child)
+        elif action == "duplicate":
+            twin = copy.deepcopy(child)
+            twin.tail = None
+            parent.append(twin)
+        else:
+            child.tail = f"@{len(inserts)}@"  # replaced by the snippet, unescaped, below
+            inserts.append(snippet)
+    data = ElementTree.tostring(root, encoding="unicode")
+    for k, snippet in enumerate(inserts):
+        data = data.replace(f"@{k}@", snippet)
+    document = data.encode()
+    cleared = cr._cleared(document, "t.xml")
+    survey = cr._Survey("t.xml")
+    try:
+        streamed = survey.feed(document)
+    except InputError:
+        assert cleared is None, "the bulk check cleared what the stream refuses"
+        return
+    if cleared is not None:
+        assert elements(cleared[0]) == elements(streamed)
+        assert cleared[1] == survey.version
+
+
+@pytest.mark.parametrize("path", SCENARIOS, ids=lambda p: p.name)
+def test_the_shipped_files_are_cleared_in_bulk(path):
+    assert cr._cleared(path.read_bytes(), path.name) is not None
+
+
+def test_a_document_in_utf_16_is_streamed():
+    data = SCENARIOS[0].read_text().replace("encoding='UTF-8'", "encoding='UTF-16'")
+    assert cr._cleared(data.encode("utf-16"), "t.xml") is None
+    assert elements(root_of(data.encode("utf-16"))) == elements(root_of(SCENARIOS[0].read_bytes()))

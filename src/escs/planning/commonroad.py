@@ -23,8 +23,11 @@ Before commonroad-io builds a single object, the file is read once (at most
 :data:`MAX_COMMONROAD_BYTES`) and streamed through the standard library's
 expat parser (a survey): a document type declaration is refused, and
 with it every entity declaration (no entity is expanded, none fetched);
-XInclude is refused too, and commonroad-io is given the same bytes.  The
-survey refuses, in one line that names the element, its id and the file,
+XInclude is refused too, and commonroad-io is given the same bytes.  A file
+whose bytes hold no declaration, NUL byte or XInclude namespace is parsed by
+ElementTree's C parser instead and its tree checked in bulk (``_cleared``);
+only a file that check does not clear is streamed, to name its first breach
+in document order.  The survey refuses, in one line that names the element, its id and the file,
 more obstacles (:data:`~escs._validation.MAX_OBSTACLES`), states of one
 trajectory (:data:`~escs.planning.planner.MAX_KNOTS`), lanelets
 (:data:`MAX_LANELETS`), points of one lanelet bound
@@ -341,6 +344,53 @@ class _Survey:
             ) from None
         return self.tree.close()
 
+    def clears(self, root: ElementTree.Element) -> bool:
+        """Whether a tree breaks none of the rules :meth:`feed` checks.
+
+        The same checks on the tree ElementTree built, in bulk: the root,
+        each top-level element and each series or bound as :meth:`feed`
+        checks them, the polygons' points and every number by its kind.  A
+        breach raises, or returns False where it is only found, not named.
+        """
+        self.root(root.tag, root.attrib)
+        for top in root:
+            self.top(top.tag, top.attrib)
+            lanelet = top.tag == "lanelet"
+            for part in top:
+                if part.tag in _SERIES or (lanelet and part.tag in _BOUNDS):
+                    self.tags, self.counted, self.items = (
+                        [root.tag, top.tag, part.tag],
+                        True,
+                        len(part),
+                    )
+                    self.points += self.items if lanelet else 0
+                    self.series(part.tag)
+                if top.tag in _OBSTACLE_TAGS and part.tag != "occupancySet":
+                    for time in part.iter("time"):  # an obstacle's states: whole steps only
+                        if any(value.tag in _VALUES and value.tag != "exact" for value in time):
+                            return False
+        points = 0
+        for polygon in root.iter("polygon"):
+            corners = len(polygon.findall("point"))
+            points += corners
+            if corners > MAX_POLYGON_POINTS:
+                return False
+        if points > MAX_LANELET_POINTS:
+            return False
+        angles: list[str | None] = []
+        steps: list[str | None] = []
+        for orientation in root.iter("orientation"):
+            angles.append(orientation.text)
+            angles.extend(v.text for v in orientation if v.tag in _VALUES or v.tag in _COORDINATES)
+        for time in root.iter("time"):
+            steps.extend(value.text for value in time if value.tag in _VALUES)
+        coordinates = [e.text for tag in _COORDINATES for e in root.iter(tag)]
+        return (
+            _within(coordinates, MAX_COORDINATE)
+            and _within(angles, MAX_ORIENTATION)
+            and _whole_steps(steps)
+        )
+
     def doctype(self, *_: Any) -> None:
         raise InputError(
             f"Invalid scenario {self.name}: it has a document type declaration (<!DOCTYPE>); "
@@ -545,6 +595,85 @@ class _Survey:
                 f"Invalid {self.owner} in {self.name}: {self.place()} is an interval; an "
                 "obstacle's states need whole time steps (its occupancies may span intervals)."
             )
+
+
+def _within(texts: list[str | None], bound: float) -> bool:
+    """Whether each text is blank or a number in ``[-bound, bound]``.
+
+    As :meth:`_Survey.number` reads each (``float``; blank texts are left to
+    commonroad-io).
+    """
+    try:
+        numbers = [float(text) for text in texts if text and not text.isspace()]
+    except ValueError:
+        return False
+    values = np.array(numbers, dtype=np.float64)
+    return bool(np.all(np.abs(values) <= bound))
+
+
+def _whole_steps(texts: list[str | None]) -> bool:
+    """Whether each text is a whole step in ``0..MAX_TIME_STEP``.
+
+    As :meth:`_Survey.time_step` reads each (``int`` of at most 20 characters).
+    """
+    try:
+        values = [text.strip() for text in texts]  # type: ignore[union-attr]
+        if any(len(value) > 20 for value in values):
+            return False
+        steps = list(map(int, values))
+    except (AttributeError, ValueError):
+        return False
+    return not steps or (min(steps) >= 0 and max(steps) <= MAX_TIME_STEP)
+
+
+_DECLARATIONS = re.compile(rb"xmlns(?::[^\s=]*)?\s*=\s*(\"[^\"]*\"|'[^']*')")
+"""A namespace declaration's name and value, in the bytes of a document."""
+
+
+def _surveyed(data: bytes, name: str) -> tuple[ElementTree.Element, str | None]:
+    """The root element, checked by :class:`_Survey`; the version.
+
+    At once where :func:`_cleared` can clear it, else streamed through
+    :meth:`_Survey.feed`, which raises at the first breach in document
+    order.  Either way the same tree (``ElementTree.fromstring``'s).
+    """
+    cleared = _cleared(data, name)
+    if cleared is not None:
+        return cleared
+    survey = _Survey(name)
+    return survey.feed(data), survey.version
+
+
+def _cleared(data: bytes, name: str) -> tuple[ElementTree.Element, str | None] | None:
+    """The tree of a document breaking no survey rule, or None.
+
+    ElementTree's C parser builds the tree with no Python in between (three
+    times as fast as the stream), after scans of the bytes rule out what
+    only the stream sees: a declaration (``<!`` that opens neither a comment
+    nor a CDATA section: a document type, and with it every entity), a
+    namespace declaration of XInclude's, or one whose value holds a
+    reference, and NUL bytes (an encoding of two bytes or more, which the
+    scans would not read).  :meth:`_Survey.clears` then checks the tree.
+    None if anything is in doubt (a breach, or a document that is not
+    well-formed): the stream says what.
+    """
+    if b"\0" in data or _XINCLUDE.encode() in data:
+        return None
+    if data.count(b"<!") != data.count(b"<!--") + data.count(b"<![CDATA["):
+        return None
+    if any(b"&" in value for value in _DECLARATIONS.findall(data)):
+        return None
+    try:
+        root = ElementTree.fromstring(data)
+    except ElementTree.ParseError:
+        return None
+    survey = _Survey(name)
+    try:
+        if not survey.clears(root):
+            return None
+    except InputError:
+        return None
+    return root, survey.version
 
 
 def _element_tag(tag: str) -> str:
@@ -1873,13 +2002,12 @@ def _document(data: bytes, name: str, suffix: str) -> CommonRoadDocument:
                 f"{MAX_COMMONROAD_BYTES:,} (the documented limit of a CommonRoad file)."
             )
     with collector_spared():  # a read makes some 100,000 objects: see collector_spared
-        survey = _Survey(name)
-        root = survey.feed(data)
+        root, version = _surveyed(data, name)
         from commonroad import SUPPORTED_COMMONROAD_VERSIONS
 
-        if survey.version not in SUPPORTED_COMMONROAD_VERSIONS:
+        if version not in SUPPORTED_COMMONROAD_VERSIONS:
             raise InputError(
-                f"Invalid commonRoadVersion {shown(survey.version)} in {name}: must be one of "
+                f"Invalid commonRoadVersion {shown(version)} in {name}: must be one of "
                 f"{', '.join(sorted(SUPPORTED_COMMONROAD_VERSIONS))} (those commonroad-io reads)."
             )
         records = recording.read_xml(root, _scenario_name)
