@@ -511,3 +511,9 @@ def test_a_document_in_utf_16_is_streamed():
     data = SCENARIOS[0].read_text().replace("encoding='UTF-8'", "encoding='UTF-16'")
     assert cr._cleared(data.encode("utf-16"), "t.xml") is None
     assert elements(root_of(data.encode("utf-16"))) == elements(root_of(SCENARIOS[0].read_bytes()))
+
+
+@pytest.mark.parametrize("encoding", ["ISO-8859-1", "cp500", "latin1"])
+def test_a_document_declaring_another_encoding_is_streamed(encoding):
+    data = SCENARIOS[0].read_text().replace("encoding='UTF-8'", f"encoding='{encoding}'")
+    assert cr._cleared(data.encode("latin-1", "replace"), "t.xml") is None

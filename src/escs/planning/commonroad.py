@@ -626,6 +626,8 @@ def _whole_steps(texts: list[str | None]) -> bool:
     return not steps or (min(steps) >= 0 and max(steps) <= MAX_TIME_STEP)
 
 
+_ENCODING = re.compile(rb"(?:\xef\xbb\xbf)?<\?xml[^>]*?encoding\s*=\s*[\"']([^\"']*)")
+"""The encoding an XML declaration names."""
 _DECLARATIONS = re.compile(rb"xmlns(?::[^\s=]*)?\s*=\s*(\"[^\"]*\"|'[^']*')")
 """A namespace declaration's name and value, in the bytes of a document."""
 
@@ -652,12 +654,16 @@ def _cleared(data: bytes, name: str) -> tuple[ElementTree.Element, str | None] |
     only the stream sees: a declaration (``<!`` that opens neither a comment
     nor a CDATA section: a document type, and with it every entity), a
     namespace declaration of XInclude's, or one whose value holds a
-    reference, and NUL bytes (an encoding of two bytes or more, which the
-    scans would not read).  :meth:`_Survey.clears` then checks the tree.
-    None if anything is in doubt (a breach, or a document that is not
-    well-formed): the stream says what.
+    reference, NUL bytes (an encoding of two bytes or more) and a declared
+    encoding other than UTF-8 or ASCII (which the scans would not read).
+    :meth:`_Survey.clears` then checks the tree.  None if anything is in
+    doubt (a breach, or a document that is not well-formed): the stream
+    says what.
     """
     if b"\0" in data or _XINCLUDE.encode() in data:
+        return None
+    declared = _ENCODING.match(data)
+    if declared and declared.group(1).lower() not in (b"utf-8", b"us-ascii"):
         return None
     if data.count(b"<!") != data.count(b"<!--") + data.count(b"<![CDATA["):
         return None
