@@ -53,14 +53,22 @@ def _decisions_and_files() -> None:
     from escs.decision.batch import evaluate
     from escs.planning.commonroad import load_commonroad
 
-    for counts in (np.array([1, 2]), np.array([1.0, 2.0])):
-        evaluate(np.array([10.0, 20.0]), counts, counts, np.array([20.0, 30.0]))
+    # Each compiled form the suite asks for: integer or real counts, one distance or two.
+    whole, real, speeds, distances = (
+        np.array([1, 2]),
+        np.array([1.0, 2.0]),
+        [10.0, 20.0],
+        [20.0, 30.0],
+    )
+    for occupants, pedestrians in ((whole, whole), (real, real), (whole, real), (real, whole)):
+        evaluate(speeds, occupants, pedestrians, distances)
+    evaluate(speeds, whole, real, distances, pedestrian_distance=[25.0, 35.0])
     examples = Path(__file__).resolve().parents[1] / "examples" / "commonroad"
     load_commonroad(examples / "USA_US101-3_3_T-1.xml")
 
 
 _SHARES: tuple[Callable[[], None], ...] = (_plans, _decisions_and_files)
-"""What the workers compile first, a share each: about 25 s and 8 s fresh."""
+"""What the workers compile first, a share each: about 25 s and 17 s fresh."""
 
 
 @pytest.fixture(scope="session", autouse=True)
