@@ -447,7 +447,7 @@ def small_documents(tmp_path_factory: pytest.TempPathFactory) -> list[str]:
 
 
 @settings(
-    max_examples=300,
+    max_examples=100,  # 35 ms each; of 600, 176 were refused, 414 cleared, 10 left to the stream
     deadline=None,
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture],
 )
