@@ -330,3 +330,16 @@ def test_an_occupancys_hull_is_the_hull_of_its_points(polygon, closed, twice):
     expected = monotone_chain(list(map(tuple, points.tolist())))
     assert hulls.tobytes() == np.array(expected, dtype=np.float64).reshape(-1, 2).tobytes()
     assert counts.tolist() == [len(expected)]
+
+
+headings = st.one_of(
+    st.floats(-10.0, 10.0),
+    st.sampled_from([0.0, -0.0, math.pi, -math.pi, 1.0 + math.pi, 3.0, -3.0]),
+)
+
+
+@given(st.lists(headings, min_size=2, max_size=4))
+def test_a_bodys_knots_unwrap_its_headings_as_numpy_does(turns):
+    poses = [(float(k), 0.0, 0.0, h) for k, h in enumerate(turns)]
+    body = Obstacle(kind="car", length=4.0, width=2.0, trajectory=tuple(poses))
+    assert body.knots(10.0)[:, 3].tobytes() == np.unwrap(np.array(turns)).tobytes()

@@ -463,7 +463,10 @@ class Obstacle:
         """Poses ``(t, x, y, heading)`` of its reference point."""
         if self._poses is not None:
             poses = self._poses.copy()
-            poses[:, 3] = np.unwrap(poses[:, 3])
+            if len(poses) == 2 and abs(poses[1, 3] - poses[0, 3]) <= math.pi:
+                poses[1, 3] += 0.0  # np.unwrap's result (it adds no turn) at a tenth of its cost
+            else:
+                poses[:, 3] = np.unwrap(poses[:, 3])
             return poses
         if self.centre is None:
             return np.array([[0.0, *self._anchor(), 0.0]])
