@@ -21,21 +21,22 @@ occupancy over an interval of steps, until the step after it).
 
 Before commonroad-io builds a single object, the file is read once (at most
 :data:`MAX_COMMONROAD_BYTES`) and streamed through the standard library's
-expat parser (a survey): a document type declaration is refused, and
-with it every entity declaration (no entity is expanded, none fetched);
-XInclude is refused too, and commonroad-io is given the same bytes.  A file
-whose bytes hold no declaration, NUL byte or XInclude namespace is parsed by
+expat parser (a survey): a document type declaration is refused, and with it
+every entity declaration (no entity is expanded, none fetched); XInclude is
+refused too, and commonroad-io is given the same bytes.  A file whose bytes
+hold no declaration, NUL byte or XInclude namespace is parsed by
 ElementTree's C parser instead and its tree checked in bulk (``_cleared``);
 only a file that check does not clear is streamed, to name its first breach
-in document order.  The survey refuses, in one line that names the element, its id and the file,
-more obstacles (:data:`~escs._validation.MAX_OBSTACLES`), states of one
-trajectory (:data:`~escs.planning.planner.MAX_KNOTS`), lanelets
-(:data:`MAX_LANELETS`), points of one lanelet bound
-(:data:`MAX_BOUND_POINTS`) or of all (:data:`MAX_LANELET_POINTS`) and
-planning problems (:data:`MAX_PLANNING_PROBLEMS`) than the limits, and any
-coordinate or size that is not finite or beyond :data:`MAX_COORDINATE`, any
-orientation beyond :data:`MAX_ORIENTATION`, any time step that is not a
-whole number in ``0..MAX_TIME_STEP``, and a ``timeStepSize`` outside
+in document order.  The survey refuses, in one line that names the element,
+its id and the file, more obstacles
+(:data:`~escs._validation.MAX_OBSTACLES`), states of one trajectory
+(:data:`~escs.planning.planner.MAX_KNOTS`), lanelets (:data:`MAX_LANELETS`),
+points of one lanelet bound (:data:`MAX_BOUND_POINTS`) or of all
+(:data:`MAX_LANELET_POINTS`) and planning problems
+(:data:`MAX_PLANNING_PROBLEMS`) than the limits, and any coordinate or size
+that is not finite or beyond :data:`MAX_COORDINATE`, any orientation beyond
+:data:`MAX_ORIENTATION`, any time step that is not a whole number in
+``0..MAX_TIME_STEP``, and a ``timeStepSize`` outside
 ``(0, MAX_TIME_STEP_SIZE]``.  Within those limits a file loads in a few
 seconds (docs/limits.md).
 
