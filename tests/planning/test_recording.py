@@ -418,6 +418,9 @@ SNIPPETS = [
     "<polygon><point><x>0</x></point><polygon><point/></polygon><point/></polygon>",
     "<x>1<!-- c -->e9</x>",
     "\x00",
+    'xmlns="<a xmlns:x="http&#58;//www.w3.org/2001/XInclude"/>',
+    '<a xmlns:p="urn:a b"/>',
+    "<polygon><point/><polygon><point/></polygon><point/></polygon>",
 ]
 TEXTS = [
     "nan", "inf", "-inf", "-1", "0", "1e308", "", " ", "x", "1_0", "\u0661", " 7 ", "+3",
@@ -517,3 +520,22 @@ def test_a_document_in_utf_16_is_streamed():
 def test_a_document_declaring_another_encoding_is_streamed(encoding):
     data = SCENARIOS[0].read_text().replace("encoding='UTF-8'", f"encoding='{encoding}'")
     assert cr._cleared(data.encode("latin-1", "replace"), "t.xml") is None
+
+
+# Found by review helper-30: documents the bulk check cleared and the stream refuses.
+DECOYED = (
+    b"<commonRoad timeStepSize='0.1'>xmlns=\"<xi:include xmlns:xi=\"http&#58;//www.w3.org/"
+    b'2001/XInclude" href="/etc/passwd" parse="text"/></commonRoad>'
+)  # a namespace declaration's value after a decoy "xmlns=" in text, its colon a reference
+SPACED = b'<commonRoad timeStepSize="0.1"><a xmlns:p="urn:a\tb"/></commonRoad>'
+NESTED = (
+    b'<commonRoad timeStepSize="0.1"><polygon><polygon>' + b"<point/>" * 501 + b"</polygon>"
+    + b"<point/>" * 500 + b"</polygon></commonRoad>"
+)  # fmt: skip
+
+
+@pytest.mark.parametrize("data", [DECOYED, SPACED, NESTED], ids=["decoy", "space", "nested"])
+def test_what_only_the_stream_refuses_is_left_to_it(data):
+    assert cr._cleared(data, "t.xml") is None
+    with pytest.raises(InputError):
+        cr._Survey("t.xml").feed(data)

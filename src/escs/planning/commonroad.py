@@ -24,10 +24,10 @@ Before commonroad-io builds a single object, the file is read once (at most
 expat parser (a survey): a document type declaration is refused, and with it
 every entity declaration (no entity is expanded, none fetched); XInclude is
 refused too, and commonroad-io is given the same bytes.  A file whose bytes
-hold no declaration, NUL byte or XInclude namespace is parsed by
-ElementTree's C parser instead and its tree checked in bulk (``_cleared``);
-only a file that check does not clear is streamed, to name its first breach
-in document order.  The survey refuses, in one line that names the element,
+hold no declaration or NUL byte, and that declares no XInclude namespace,
+is parsed by ElementTree's C parser instead and its tree checked in bulk
+(``_cleared``); only a file that check does not clear is streamed, to name
+its first breach in document order.  The survey refuses, in one line that names the element,
 its id and the file, more obstacles
 (:data:`~escs._validation.MAX_OBSTACLES`), states of one trajectory
 (:data:`~escs.planning.planner.MAX_KNOTS`), lanelets (:data:`MAX_LANELETS`),
@@ -72,6 +72,8 @@ from __future__ import annotations
 import contextlib
 import functools
 import hashlib
+import io
+import itertools
 import logging
 import math
 import numbers
@@ -376,6 +378,8 @@ class _Survey:
             points += corners
             if corners > MAX_POLYGON_POINTS:
                 return False
+            if next(itertools.islice(polygon.iter("polygon"), 1, None), None) is not None:
+                return False  # a polygon within: the stream counts on across it
         if points > MAX_LANELET_POINTS:
             return False
         angles: list[str | None] = []
@@ -629,8 +633,6 @@ def _whole_steps(texts: list[str | None]) -> bool:
 
 _ENCODING = re.compile(rb"(?:\xef\xbb\xbf)?<\?xml[^>]*?encoding\s*=\s*[\"']([^\"']*)")
 """The encoding an XML declaration names."""
-_DECLARATIONS = re.compile(rb"xmlns(?::[^\s=]*)?\s*=\s*(\"[^\"]*\"|'[^']*')")
-"""A namespace declaration's name and value, in the bytes of a document."""
 
 
 def _surveyed(data: bytes, name: str) -> tuple[ElementTree.Element, str | None]:
@@ -651,29 +653,32 @@ def _cleared(data: bytes, name: str) -> tuple[ElementTree.Element, str | None] |
     """The tree of a document breaking no survey rule, or None.
 
     ElementTree's C parser builds the tree with no Python in between (three
-    times as fast as the stream), after scans of the bytes rule out what
-    only the stream sees: a declaration (``<!`` that opens neither a comment
-    nor a CDATA section: a document type, and with it every entity), a
-    namespace declaration of XInclude's, or one whose value holds a
-    reference, NUL bytes (an encoding of two bytes or more) and a declared
-    encoding other than UTF-8 or ASCII (which the scans would not read).
+    times as fast as the stream), after scans of the bytes rule out a
+    declaration (``<!`` that opens neither a comment nor a CDATA section: a
+    document type, and with it every entity), NUL bytes (an encoding of two
+    bytes or more) and a declared encoding other than UTF-8 or ASCII (which
+    the scans would not read); the parser reports each namespace declared,
+    and XInclude's, or one with whitespace in it, is left to the stream.
     :meth:`_Survey.clears` then checks the tree.  None if anything is in
     doubt (a breach, or a document that is not well-formed): the stream
     says what.
     """
-    if b"\0" in data or _XINCLUDE.encode() in data:
+    if b"\0" in data:
         return None
     declared = _ENCODING.match(data)
     if declared and declared.group(1).lower() not in (b"utf-8", b"us-ascii"):
         return None
     if data.count(b"<!") != data.count(b"<!--") + data.count(b"<![CDATA["):
         return None
-    if any(b"&" in value for value in _DECLARATIONS.findall(data)):
-        return None
     try:
-        root = ElementTree.fromstring(data)
+        parsed = ElementTree.iterparse(io.BytesIO(data), events=("start-ns",))
+        namespaces = [uri for _, (_, uri) in parsed]
     except ElementTree.ParseError:
         return None
+    # XInclude's is refused; expat refuses a URI with a space, the stream's separator.
+    if any(uri == _XINCLUDE or any(c.isspace() for c in uri) for uri in namespaces):
+        return None
+    root: ElementTree.Element = parsed.root  # type: ignore[attr-defined]  # documented; not in typeshed
     survey = _Survey(name)
     try:
         if not survey.clears(root):
