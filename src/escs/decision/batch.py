@@ -115,10 +115,11 @@ _COUNTS = ("occupants", "pedestrians")
 def _compiled_dtype(name: str, dtype: np.dtype[Any]) -> np.dtype[Any]:
     """The dtype :func:`evaluate_block` takes a field in.
 
-    Counts of whole numbers as int64, all else as float64: one compiled form
-    for every input dtype (each other form took about 2 s to compile).  The
-    kernel converts each value to a float either way, so widening first
-    gives the same floats.
+    Counts of whole numbers as int64, all else as float64: the loop is
+    compiled once for each kind of count (whole or real), not once for each
+    input dtype (each form takes about 2 s to compile).  The kernel converts
+    each value to a float either way, so widening first gives the same
+    floats.
     """
     return np.dtype(np.int64 if name in _COUNTS and dtype.kind in "iu" else np.float64)
 
@@ -128,7 +129,7 @@ def _compiled(name: str, piece: Any) -> Any:
     dtype = _compiled_dtype(name, piece.dtype)
     if piece.dtype == dtype:
         return piece
-    if piece.dtype.kind == "u":  # above int64's range is out of a count's range either way
+    if dtype.kind == "i" and piece.dtype.kind == "u":  # a count above int64's is out of range
         piece = np.minimum(piece, np.iinfo(np.int64).max)
     return piece.astype(dtype)
 
