@@ -68,7 +68,7 @@ def _decisions_and_files() -> None:
 
 
 _SHARES: tuple[Callable[[], None], ...] = (_plans, _decisions_and_files)
-"""What the workers compile first, a share each: about 25 s and 17 s fresh."""
+"""What the workers compile first, a share each: about 26 s and 14 s fresh."""
 
 
 @pytest.fixture(scope="session", autouse=True)
