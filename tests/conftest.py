@@ -23,6 +23,7 @@ to enable them.
 from __future__ import annotations
 
 import contextlib
+import importlib.util
 import os
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -63,8 +64,9 @@ def _decisions_and_files() -> None:
     for occupants, pedestrians in ((whole, whole), (real, real), (whole, real), (real, whole)):
         evaluate(speeds, occupants, pedestrians, distances)
     evaluate(speeds, whole, real, distances, pedestrian_distance=[25.0, 35.0])
-    examples = Path(__file__).resolve().parents[1] / "examples" / "commonroad"
-    load_commonroad(examples / "USA_US101-3_3_T-1.xml")
+    if importlib.util.find_spec("commonroad") is not None:  # the extra: else its tests skip
+        examples = Path(__file__).resolve().parents[1] / "examples" / "commonroad"
+        load_commonroad(examples / "USA_US101-3_3_T-1.xml")
 
 
 _SHARES: tuple[Callable[[], None], ...] = (_plans, _decisions_and_files)

@@ -549,12 +549,12 @@ def test_inputs_that_do_not_broadcast_are_named():
         evaluate([20, [1]], 2, 2)  # ragged
 
 
-@pytest.mark.parametrize("dtype", [np.int64, np.uint64])
+@pytest.mark.parametrize("dtype", [np.int64, np.uint64, np.uint8, np.uint16, np.uint32, np.int8])
 def test_integer_counts_cost_as_floats(dtype):
-    # Integer counts are narrowed to int32 before the vectorised pass
-    # converts them (kernel.batch._count), signed or not: the costs are those
-    # of the same counts as float64, bit for bit.  (Each dtype compiles the
-    # batch anew, a few seconds each: the two branches of _count only.)
+    # Integer counts are widened to int64 (an unsigned one above int64's range clamped)
+    # and narrowed to int32 before the vectorised pass converts them
+    # (kernel.batch._count): the costs are those of the same counts as float64, bit for
+    # bit.  Every integer dtype runs the one compiled form of int64 counts.
     rng = np.random.default_rng(11)
     n = 5000
     speed, distance = rng.uniform(1.0, 40.0, n), rng.uniform(1.0, 60.0, n)
@@ -575,13 +575,26 @@ def test_integer_counts_cost_as_floats(dtype):
 )
 def test_counts_beyond_int32_are_refused_not_wrapped(dtype, count):
     # 2**32 + 1 (or -(2**32) + 1) would be 1 if narrowed by truncation; counts
-    # are clamped, and out of range (MAX_COUNT is below the clamp).  The arrays
-    # of test_integer_counts_cost_as_floats: its compiled batch.
+    # are clamped, and out of range (MAX_COUNT is below the clamp).
     assert _validation.MAX_COUNT < 2**31 - 1
     occupants, pedestrians = np.full(3000, 1, dtype=dtype), np.full(3000, 2, dtype=dtype)
     pedestrians[1234] = count
     with pytest.raises(InputError, match=rf"^Invalid pedestrians {count}: must be a whole"):
         evaluate(np.full(3000, 20.0), occupants, pedestrians, np.full(3000, 5.0))
+
+
+def test_any_real_dtype_of_a_separate_distance_and_big_endian_inputs_are_read():
+    # Widened before the compiled loop (which Numba refused to type before): the costs
+    # of the same values in float64 and int64, bit for bit.
+    speed, counts = np.array([20.0, 13.5, 5.0]), np.array([1, 2, 0])
+    far, near = np.array([9.0, 30.0, 2.0]), np.array([12.0, 7.0, 40.0])
+    for other in (near.astype(np.float32), near.astype(np.int32), near.astype(">f8")):
+        native = evaluate(speed, counts, counts, far, pedestrian_distance=other.astype(float))
+        given = evaluate(
+            speed.astype(">f8"), counts.astype(">i8"), counts, far, pedestrian_distance=other
+        )
+        for field in ("cost_barrier", "cost_pedestrians", "decision"):
+            np.testing.assert_array_equal(getattr(given, field), getattr(native, field))
 
 
 def test_half_precision_inputs_are_read_as_double():

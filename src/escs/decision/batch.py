@@ -129,8 +129,8 @@ def _compiled(name: str, piece: Any) -> Any:
     dtype = _compiled_dtype(name, piece.dtype)
     if piece.dtype == dtype:
         return piece
-    if dtype.kind == "i" and piece.dtype.kind == "u":  # a count above int64's is out of range
-        piece = np.minimum(piece, np.iinfo(np.int64).max)
+    if dtype.kind == "i" and piece.dtype == np.uint64:  # a count above int64's is out of range
+        piece = np.minimum(piece, np.uint64(np.iinfo(np.int64).max))
     return piece.astype(dtype)
 
 
@@ -263,7 +263,8 @@ def evaluate(
     parameters : ModelParameters, optional
         Model parameters.
     chunk_size : int, optional
-        Scenarios per chunk where inputs must be broadcast or outputs are not
+        Scenarios per chunk where inputs must be broadcast or widened (those
+        not float64, or int64 for integer counts) or outputs are not
         C-contiguous, which bounds the memory of their buffers: about 8 bytes
         a scenario each (32 MB at the default 4,194,304).  Inputs and outputs
         used in place need no chunks and are evaluated in one pass.

@@ -652,8 +652,9 @@ def _surveyed(data: bytes, name: str) -> tuple[ElementTree.Element, str | None]:
 def _cleared(data: bytes, name: str) -> tuple[ElementTree.Element, str | None] | None:
     """The tree of a document breaking no survey rule, or None.
 
-    ElementTree's C parser builds the tree with no Python in between (three
-    times as fast as the stream), after scans of the bytes rule out a
+    ElementTree's C parser builds the tree with no Python in between (in
+    about a third of the stream's time; with the checks, two thirds), after
+    scans of the bytes rule out a
     declaration (``<!`` that opens neither a comment nor a CDATA section: a
     document type, and with it every entity), NUL bytes (an encoding of two
     bytes or more) and a declared encoding other than UTF-8 or ASCII (which
