@@ -368,20 +368,16 @@ class _Survey:
                     )
                     self.points += self.items if lanelet else 0
                     self.series(part.tag)
-                if top.tag in _OBSTACLE_TAGS and part.tag != "occupancySet":
-                    for time in part.iter("time"):  # an obstacle's states: whole steps only
+                if not _intervals_allowed(top.tag, part.tag):
+                    for time in part.iter("time"):
                         if any(value.tag in _VALUES and value.tag != "exact" for value in time):
                             return False
-        points = 0
         for polygon in root.iter("polygon"):
-            corners = len(polygon.findall("point"))
-            points += corners
-            if corners > MAX_POLYGON_POINTS:
-                return False
             if next(itertools.islice(polygon.iter("polygon"), 1, None), None) is not None:
                 return False  # a polygon within: the stream counts on across it
-        if points > MAX_LANELET_POINTS:
-            return False
+            self.corners = 0
+            for _ in polygon.iterfind("point"):
+                self.corner()
         angles: list[str | None] = []
         steps: list[str | None] = []
         for orientation in root.iter("orientation"):
@@ -449,23 +445,27 @@ class _Survey:
         if tag == "polygon":
             self.corners = 0
         elif tag == "point" and tags[-1] == "polygon":
-            self.corners += 1
-            self.polygon_points += 1
-            if self.corners > MAX_POLYGON_POINTS:
-                raise InputError(
-                    f"Invalid {self.owner} in {self.name}: a polygon of its shape has more than "
-                    f"{MAX_POLYGON_POINTS:,} points; must be <= {MAX_POLYGON_POINTS:,} (the "
-                    "documented limit)."
-                )
-            if self.polygon_points > MAX_LANELET_POINTS:
-                raise InputError(
-                    f"Invalid {self.owner} in {self.name}: its polygon brings the points of the "
-                    f"file's polygons over {MAX_LANELET_POINTS:,}; must be <= "
-                    f"{MAX_LANELET_POINTS:,} in all (the documented limit)."
-                )
+            self.corner()
         tags.append(tag)
         if tag in _NUMBERS:
             self.text = []
+
+    def corner(self) -> None:
+        """Count a point of a polygon: the polygon's, and the file's."""
+        self.corners += 1
+        self.polygon_points += 1
+        if self.corners > MAX_POLYGON_POINTS:
+            raise InputError(
+                f"Invalid {self.owner} in {self.name}: a polygon of its shape has more than "
+                f"{MAX_POLYGON_POINTS:,} points; must be <= {MAX_POLYGON_POINTS:,} (the "
+                "documented limit)."
+            )
+        if self.polygon_points > MAX_LANELET_POINTS:
+            raise InputError(
+                f"Invalid {self.owner} in {self.name}: its polygon brings the points of the "
+                f"file's polygons over {MAX_LANELET_POINTS:,}; must be <= "
+                f"{MAX_LANELET_POINTS:,} in all (the documented limit)."
+            )
 
     def end(self, tag: str) -> None:
         self.tree.end(tag if " " not in tag else _element_tag(tag))
@@ -569,10 +569,10 @@ class _Survey:
         try:
             number = float(text)  # as commonroad-io reads it
         except ValueError:
-            if not text.strip():
+            if _blank(text):
                 return  # an element of elements, or empty: commonroad-io says what it misses
             number = math.nan
-        if -bound <= number <= bound:
+        if _in_bound(number, bound):
             return
         unit = "rad" if angle else "m"
         value = shown(text.strip())
@@ -586,49 +586,79 @@ class _Survey:
 
     def time_step(self, tag: str, text: str) -> None:
         value = text.strip()
-        try:
-            step = int(value) if len(value) <= 20 else -1
-        except ValueError:
-            step = -1
-        if not 0 <= step <= MAX_TIME_STEP:
+        if not _is_step(_step_of(value)):
             raise InputError(
                 f"Invalid {self.owner} in {self.name}: {self.place()} {shown(value)}; must be a "
                 f"whole time step in 0..{MAX_TIME_STEP:,} (the documented bound)."
             )
-        if tag != "exact" and self.tags[1] in _OBSTACLE_TAGS and self.tags[2] != "occupancySet":
+        if tag != "exact" and not _intervals_allowed(self.tags[1], self.tags[2]):
             raise InputError(
                 f"Invalid {self.owner} in {self.name}: {self.place()} is an interval; an "
                 "obstacle's states need whole time steps (its occupancies may span intervals)."
             )
 
 
+def _blank(text: str | None) -> bool:
+    """Whether a number element's text is blank.
+
+    Such an element is left to commonroad-io, which says what it misses.
+    """
+    return not text or text.isspace()
+
+
+def _in_bound(number: float, bound: float) -> bool:
+    """Whether a number is within ``[-bound, bound]`` (NaN is not)."""
+    return -bound <= number <= bound
+
+
+def _step_of(value: str) -> int:
+    """A stripped text's time step, or -1 if it holds none.
+
+    An ``int`` of at most 20 characters.
+    """
+    try:
+        return int(value) if len(value) <= 20 else -1
+    except ValueError:
+        return -1
+
+
+def _is_step(step: int) -> bool:
+    """Whether a time step is within ``0..MAX_TIME_STEP``."""
+    return 0 <= step <= MAX_TIME_STEP
+
+
+def _intervals_allowed(top: str, part: str) -> bool:
+    """Whether time steps may be intervals within ``top`` / ``part``.
+
+    An obstacle's states need whole steps; its occupancies may span intervals.
+    """
+    return top not in _OBSTACLE_TAGS or part == "occupancySet"
+
+
 def _within(texts: list[str | None], bound: float) -> bool:
     """Whether each text is blank or a number in ``[-bound, bound]``.
 
-    As :meth:`_Survey.number` reads each (``float``; blank texts are left to
-    commonroad-io).
+    As :meth:`_Survey.number` reads each.
     """
     try:
-        numbers = [float(text) for text in texts if text and not text.isspace()]
+        numbers = [float(text) for text in texts if not _blank(text)]  # type: ignore[arg-type]
     except ValueError:
         return False
+    if not numbers:
+        return True
     values = np.array(numbers, dtype=np.float64)
-    return bool(np.all(np.abs(values) <= bound))
+    return _in_bound(float(values.min()), bound) and _in_bound(float(values.max()), bound)
 
 
 def _whole_steps(texts: list[str | None]) -> bool:
     """Whether each text is a whole step in ``0..MAX_TIME_STEP``.
 
-    As :meth:`_Survey.time_step` reads each (``int`` of at most 20 characters).
+    As :meth:`_Survey.time_step` reads each.
     """
-    try:
-        values = [text.strip() for text in texts]  # type: ignore[union-attr]
-        if any(len(value) > 20 for value in values):
-            return False
-        steps = list(map(int, values))
-    except (AttributeError, ValueError):
-        return False
-    return not steps or (min(steps) >= 0 and max(steps) <= MAX_TIME_STEP)
+    if not texts:
+        return True
+    steps = [_step_of((text or "").strip()) for text in texts]
+    return _is_step(min(steps)) and _is_step(max(steps))
 
 
 _ENCODING = re.compile(rb"(?:\xef\xbb\xbf)?<\?xml[^>]*?encoding\s*=\s*[\"']([^\"']*)")
